@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.22)
+project(sigmad VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SIGMAD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SIGMAD_BUILD_TESTS "Build the unit and integration tests" ON)
+option(SIGMAD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SuiteSparse REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Warnings apply to our own targets only, through this interface library.
+add_library(sigmad_warnings INTERFACE)
+target_compile_options(sigmad_warnings INTERFACE -Wall -Wextra -Werror)
+if(SIGMAD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(common)
+add_subdirectory(proto-json)
+add_subdirectory(client)
+
+if(SIGMAD_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

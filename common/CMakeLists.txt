@@ -1,0 +1,32 @@
+add_library(sigmad_core
+  src/error.cpp
+  src/lie/so2.cpp
+  src/lie/se2.cpp
+  src/graph/values.cpp
+  src/graph/noise_model.cpp
+  src/graph/factor_type.cpp
+  src/graph/factor.cpp
+  src/graph/between_factor.cpp
+  src/graph/pose_factor.cpp
+  src/graph/position_factor.cpp
+  src/graph/factor_graph.cpp
+  src/graph/observation_model.cpp
+  src/linear/sparse_cholesky.cpp
+  src/linear/normal_equations.cpp
+  src/solve/batch_solver.cpp
+  src/data/trajectory.cpp
+  src/data/trajectory_metrics.cpp
+  src/data/pose_graph_io.cpp
+  src/data/random.cpp
+  src/data/nav2d.cpp
+)
+add_library(sigmad::core ALIAS sigmad_core)
+target_include_directories(sigmad_core
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>
+  PRIVATE src)
+target_link_libraries(sigmad_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE SuiteSparse::CHOLMOD SuiteSparse::CCOLAMD sigmad_warnings)
+target_compile_features(sigmad_core PUBLIC cxx_std_20)

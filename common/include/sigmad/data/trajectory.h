@@ -1,0 +1,50 @@
+// A trajectory: the measurement stream of one robot run in arrival order,
+// plus its ground truth. Step t adds pose t and the factors whose newest key
+// is t (DESIGN.md §4); replaying the stream one step per update is what the
+// robot's smoother sees.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sigmad/graph/factor.h"
+#include "sigmad/graph/factor_graph.h"
+#include "sigmad/graph/values.h"
+#include "sigmad/lie/se2.h"
+
+namespace sigmad {
+
+class Trajectory {
+ public:
+  std::string name;
+  // ground_truth[t] is pose t; empty when the run has no ground truth.
+  std::vector<SE2> ground_truth;
+
+  // Appends the factors of the next step (pose num_steps()). Throws
+  // InvalidArgumentError if a factor's newest key is not that pose.
+  void AddStep(std::span<const Factor> factors);
+
+  std::size_t num_steps() const { return step_end_.size(); }
+  std::size_t num_factors() const { return factors_.size(); }
+  std::span<const Factor> StepFactors(std::size_t t) const;
+  const std::vector<Factor>& factors() const { return factors_; }
+  bool has_ground_truth() const {
+    return ground_truth.size() == num_steps() && num_steps() > 0;
+  }
+
+  FactorGraph Graph() const { return FactorGraph(factors_); }
+  // Ground truth as Values keyed 0..T-1.
+  Values GroundTruthValues() const;
+  // An initial guess from the absolute measurements of each pose (gps; gps_xy
+  // with the heading of the odometry chain), falling back to chaining
+  // odometry from the previous pose, and to the origin for pose 0.
+  Values AbsoluteGuess() const;
+
+ private:
+  std::vector<Factor> factors_;
+  std::vector<std::size_t> step_end_;
+};
+
+}  // namespace sigmad

@@ -1,0 +1,33 @@
+// Accuracy of an estimated trajectory against ground truth (DESIGN.md §2).
+#pragma once
+
+#include <span>
+
+#include "sigmad/lie/se2.h"
+
+namespace sigmad {
+
+struct TrajectoryErrors {
+  double rmse_t = 0.0;       // √(mean ‖t̂ − t_gt‖²), Euclidean
+  double rmse_t_axis = 0.0;  // √(mean of dx² and dy² pooled) = rmse_t / √2,
+                             // the figure LEO and the paper report
+  double rmse_r = 0.0;  // √(mean wrap(φ̂ − φ_gt)²)
+};
+
+// Throws InvalidArgumentError if the lengths differ or are zero.
+TrajectoryErrors CompareTrajectories(std::span<const SE2> estimate,
+                                     std::span<const SE2> ground_truth);
+
+// The mean of each figure over several trajectories.
+class TrajectoryErrorsMean {
+ public:
+  void Add(const TrajectoryErrors& errors);
+  TrajectoryErrors Mean() const;
+  int count() const { return count_; }
+
+ private:
+  TrajectoryErrors sum_;
+  int count_ = 0;
+};
+
+}  // namespace sigmad

@@ -1,0 +1,43 @@
+// A factor: one measurement of one or two poses with its noise. A small value
+// type (no virtual dispatch, no heap) so that graphs of millions copy and
+// stream cheaply; the error functions per kind live in between_factor.h,
+// pose_factor.h and position_factor.h.
+#pragma once
+
+#include <array>
+
+#include "sigmad/graph/factor_type.h"
+#include "sigmad/graph/key.h"
+#include "sigmad/graph/noise_model.h"
+#include "sigmad/lie/se2.h"
+
+namespace sigmad {
+
+struct Factor {
+  FactorType type = FactorType::kPrior;
+  std::array<Key, 2> keys = {0, 0};  // keys[1] only for binary factors
+  SE2 z;                             // measured pose (all but gps_xy)
+  Vector2 z_xy = Vector2::Zero();    // measured position (gps_xy)
+  DiagonalNoise noise;
+
+  static Factor Odom(Key i, Key j, const SE2& z, const DiagonalNoise& noise);
+  static Factor Between(Key i, Key j, const SE2& z, const DiagonalNoise& noise);
+  static Factor Gps(Key i, const SE2& z, const DiagonalNoise& noise);
+  static Factor GpsXy(Key i, const Vector2& z, const DiagonalNoise& noise);
+  static Factor Prior(Key i, const SE2& z, const DiagonalNoise& noise);
+
+  int arity() const { return FactorArity(type); }
+  int dim() const { return FactorDim(type); }
+  // The larger key: the step at which the factor arrives in a stream.
+  Key NewestKey() const {
+    return arity() == 2 && keys[1] > keys[0] ? keys[1] : keys[0];
+  }
+};
+
+// Unwhitened error e(x) of a factor (rows past dim() are 0) and, optionally,
+// its Jacobians with respect to right perturbations of x0 (keys[0]) and x1
+// (keys[1], binary factors only); rows past dim() are 0 too.
+Vector3 FactorError(const Factor& factor, const SE2& x0, const SE2* x1,
+                    Matrix3* J_e_x0 = nullptr, Matrix3* J_e_x1 = nullptr);
+
+}  // namespace sigmad

@@ -1,0 +1,42 @@
+// Values: an assignment of SE(2) poses to keys. Insertion-ordered and dense,
+// so that a pose's slot (its index) is stable and cheap to use as a column
+// block index.
+#pragma once
+
+#include <cstddef>
+#include <unordered_map>
+#include <vector>
+
+#include "sigmad/graph/key.h"
+#include "sigmad/lie/se2.h"
+
+namespace sigmad {
+
+class Values {
+ public:
+  // Throws InvalidArgumentError if the key is already present.
+  void Insert(Key key, const SE2& pose);
+  // Inserts or overwrites.
+  void InsertOrAssign(Key key, const SE2& pose);
+  bool Contains(Key key) const { return slot_.contains(key); }
+  // Throws NotFoundError naming the key if it is absent.
+  const SE2& At(Key key) const;
+  SE2& At(Key key);
+  // Index of the key in insertion order; throws NotFoundError.
+  std::size_t Slot(Key key) const;
+
+  std::size_t size() const { return keys_.size(); }
+  bool empty() const { return keys_.empty(); }
+  const std::vector<Key>& keys() const { return keys_; }
+  const std::vector<SE2>& poses() const { return poses_; }
+  const SE2& pose_at_slot(std::size_t slot) const { return poses_[slot]; }
+  SE2& pose_at_slot(std::size_t slot) { return poses_[slot]; }
+  void Reserve(std::size_t n);
+
+ private:
+  std::vector<Key> keys_;
+  std::vector<SE2> poses_;
+  std::unordered_map<Key, std::size_t> slot_;
+};
+
+}  // namespace sigmad

@@ -1,0 +1,52 @@
+// The Gauss-Newton normal equations of a factor graph linearized at Values:
+// H = Σ Aᵢᵀ Aᵢ and g = Σ Aᵢᵀ bᵢ with the whitened Jacobians Aᵢ = Σᵢ^{-1/2} Jᵢ
+// and errors bᵢ = Σᵢ^{-1/2} eᵢ, so that the step δ = -H⁻¹ g minimizes the
+// linearized 0.5 Σ ‖bᵢ + Aᵢ δ‖². Pose slot s owns columns 3s..3s+2. H is kept
+// as its upper triangle in compressed columns whose pattern is built once;
+// Assemble refills the values in place.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <cstdint>
+#include <vector>
+
+#include "sigmad/graph/factor_graph.h"
+#include "sigmad/graph/values.h"
+
+namespace sigmad {
+
+class NormalEquations {
+ public:
+  // Builds the pattern of H for the graph over the slots of `values`.
+  // Throws NotFoundError if a factor's key has no value.
+  NormalEquations(const FactorGraph& graph, const Values& values);
+
+  // Linearizes every factor at `values` (same graph and slots as at
+  // construction) and returns the error 0.5 Σ ‖bᵢ‖².
+  double Assemble(const FactorGraph& graph, const Values& values);
+
+  const Eigen::SparseMatrix<double>& hessian() const { return hessian_; }
+  const Eigen::VectorXd& gradient() const { return gradient_; }
+  // H + λ diag(max(diag H, min_diagonal)) into `damped`, which keeps H's
+  // pattern (Levenberg-Marquardt with Marquardt's scaling).
+  void Damped(double lambda, double min_diagonal,
+              Eigen::SparseMatrix<double>* damped) const;
+  // δᵀ H δ, for the model's predicted decrease.
+  double QuadraticForm(const Eigen::VectorXd& delta) const;
+
+ private:
+  // Where a factor writes into H: slots and, per block, the offset of its
+  // first entry within each of the block's three columns.
+  struct FactorSlots {
+    std::uint32_t slot[2];
+    std::uint32_t block_row[3];  // (0,0), (1,1), (lo,hi) row offset in column
+  };
+
+  std::vector<FactorSlots> factor_slots_;
+  std::vector<int> diagonal_index_;  // value index of H(k, k)
+  Eigen::SparseMatrix<double> hessian_;
+  Eigen::VectorXd gradient_;
+};
+
+}  // namespace sigmad

@@ -1,0 +1,208 @@
+#include "sigmad/data/nav2d.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+
+#include "sigmad/data/random.h"
+#include "sigmad/error.h"
+#include "sigmad/graph/factor.h"
+#include "sigmad/lie/se2.h"
+
+namespace sigmad {
+namespace {
+
+// Paths start at least this far inside the border ...
+constexpr double kStartMargin = 15.0;
+// ... and steer back toward the centre once closer than this to it.
+constexpr double kSteerMargin = 10.0;
+// Away from the border, ω is a mean-reverting bounded random walk:
+// ωₜ₊₁ = clamp(kTurnRateDecay ωₜ + kTurnRateNoise N(0, 1)), stationary
+// standard deviation ≈ 0.064 rad/step (turning radius ~15 m).
+constexpr double kTurnRateDecay = 0.95;
+constexpr double kTurnRateNoise = 0.02;
+// Near the border ω moves toward kSteerGain × (heading error to the centre),
+// clamped to kNav2dMaxTurnRate, by at most kMaxSteerChange per step. With
+// these values 3000 seeds × 5 runs × 2000 steps never come closer
+// to the border than 2.2 m (the unit test checks a subset).
+constexpr double kSteerGain = 1.0;
+constexpr double kMaxSteerChange = 0.2;
+
+constexpr double kCentreX = 0.5 * (kNav2dXMin + kNav2dXMax);
+constexpr double kCentreY = 0.5 * (kNav2dYMin + kNav2dYMax);
+
+struct PresetSigmas {
+  const char* name;
+  Eigen::Vector3d odom;
+  Eigen::Vector3d gps;
+};
+
+std::vector<PresetSigmas> Presets() {
+  return {{"d1", {0.1, 0.1, 0.1}, {1.0, 1.0, 0.1}},
+          {"d2", {1.0, 2.0, 0.1}, {2.0, 1.0, 0.1}}};
+}
+
+std::string KnownPresets() {
+  std::string names;
+  for (const PresetSigmas& p : Presets()) {
+    if (!names.empty()) names += ", ";
+    names += p.name;
+  }
+  return names;
+}
+
+std::string CheckSigmas(const char* field, const Eigen::Vector3d& sigmas) {
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(sigmas[i]) || sigmas[i] <= 0.0) {
+      std::ostringstream out;
+      out << field << "[" << i << "] must be finite and > 0, got " << sigmas[i];
+      return out.str();
+    }
+  }
+  return {};
+}
+
+double DistanceToBorder(const SE2& pose) {
+  return std::min({pose.x() - kNav2dXMin, kNav2dXMax - pose.x(),
+                   pose.y() - kNav2dYMin, kNav2dYMax - pose.y()});
+}
+
+// The ground-truth path: `steps` poses, each 1 m ahead of the previous one
+// and turned by ωₜ.
+std::vector<SE2> GeneratePath(Rng& rng, int steps) {
+  std::vector<SE2> path;
+  path.reserve(static_cast<std::size_t>(steps));
+  const double x0 =
+      rng.Uniform(kNav2dXMin + kStartMargin, kNav2dXMax - kStartMargin);
+  const double y0 =
+      rng.Uniform(kNav2dYMin + kStartMargin, kNav2dYMax - kStartMargin);
+  const double theta0 = rng.Uniform(-std::numbers::pi, std::numbers::pi);
+  path.emplace_back(x0, y0, theta0);
+  double omega = 0.0;
+  for (int t = 1; t < steps; ++t) {
+    const SE2 pose = path.back();
+    // One draw per step whichever branch runs: the stream stays aligned.
+    const double noise = rng.Normal();
+    if (DistanceToBorder(pose) < kSteerMargin) {
+      const double bearing =
+          std::atan2(kCentreY - pose.y(), kCentreX - pose.x());
+      const double error = WrapAngle(bearing - pose.theta());
+      const double target =
+          std::clamp(kSteerGain * error, -kNav2dMaxTurnRate, kNav2dMaxTurnRate);
+      omega += std::clamp(target - omega, -kMaxSteerChange, kMaxSteerChange);
+    } else {
+      omega = kTurnRateDecay * omega + kTurnRateNoise * noise;
+    }
+    omega = std::clamp(omega, -kNav2dMaxTurnRate, kNav2dMaxTurnRate);
+    const SE2 next = pose * SE2(kNav2dStepLength, 0.0, omega);
+    // Renormalize the rotation so that thousands of compositions do not
+    // drift off the unit circle.
+    path.emplace_back(next.translation(), SO2::FromCosSin(next.rotation().c(),
+                                                          next.rotation().s()));
+  }
+  return path;
+}
+
+Eigen::Vector3d ScaledNormal(Rng& rng, const Eigen::Vector3d& sigmas) {
+  // Drawn in the order x, y, θ (sequenced statements, not one expression).
+  const double nx = rng.Normal();
+  const double ny = rng.Normal();
+  const double nt = rng.Normal();
+  return {sigmas.x() * nx, sigmas.y() * ny, sigmas.z() * nt};
+}
+
+std::string TrajectoryName(int k) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "traj-%03d", k);
+  return name;
+}
+
+}  // namespace
+
+std::string Nav2dOptions::Validate() const {
+  const std::vector<std::string> names = PresetNames();
+  if (std::find(names.begin(), names.end(), preset) == names.end()) {
+    return "unknown nav2d preset '" + preset +
+           "'; known presets: " + KnownPresets();
+  }
+  if (trajectories < 1) {
+    return "trajectories must be >= 1, got " + std::to_string(trajectories);
+  }
+  if (steps < 1) {
+    return "steps (poses per trajectory) must be >= 1, got " +
+           std::to_string(steps);
+  }
+  if (std::string problem = CheckSigmas("odom_sigmas", odom_sigmas);
+      !problem.empty()) {
+    return problem;
+  }
+  return CheckSigmas("gps_sigmas", gps_sigmas);
+}
+
+Nav2dOptions Nav2dOptions::Preset(const std::string& name) {
+  for (const PresetSigmas& p : Presets()) {
+    if (name == p.name) {
+      Nav2dOptions options;
+      options.preset = p.name;
+      options.odom_sigmas = p.odom;
+      options.gps_sigmas = p.gps;
+      return options;
+    }
+  }
+  throw InvalidArgumentError("unknown nav2d preset '" + name +
+                             "'; known presets: " + KnownPresets());
+}
+
+std::vector<std::string> Nav2dOptions::PresetNames() {
+  std::vector<std::string> names;
+  for (const PresetSigmas& p : Presets()) names.emplace_back(p.name);
+  return names;
+}
+
+Dataset GenerateNav2d(const Nav2dOptions& options) {
+  if (std::string problem = options.Validate(); !problem.empty()) {
+    throw InvalidArgumentError("nav2d: " + problem);
+  }
+  const DiagonalNoise odom_noise(options.odom_sigmas);
+  const DiagonalNoise gps_noise(options.gps_sigmas);
+
+  Dataset dataset;
+  dataset.preset = options.preset;
+  dataset.seed = options.seed;
+  dataset.generating_model.Set(FactorType::kOdom, odom_noise);
+  dataset.generating_model.Set(FactorType::kGps, gps_noise);
+  dataset.trajectories.reserve(static_cast<std::size_t>(options.trajectories));
+
+  for (int k = 0; k < options.trajectories; ++k) {
+    const auto stream = static_cast<std::uint64_t>(k);
+    Rng path_rng = Rng::ForStream(options.seed, stream, 0);
+    Rng noise_rng = Rng::ForStream(options.seed, stream, 1);
+
+    Trajectory trajectory;
+    trajectory.name = TrajectoryName(k);
+    trajectory.ground_truth = GeneratePath(path_rng, options.steps);
+    const std::vector<SE2>& gt = trajectory.ground_truth;
+
+    std::vector<Factor> step;
+    for (int t = 0; t < options.steps; ++t) {
+      const auto key = static_cast<Key>(t);
+      step.clear();
+      if (t > 0) {
+        const SE2 motion = gt[t - 1].Between(gt[t]);
+        const SE2 z =
+            motion * SE2::Exp(ScaledNormal(noise_rng, options.odom_sigmas));
+        step.push_back(Factor::Odom(key - 1, key, z, odom_noise));
+      }
+      const SE2 z =
+          gt[t] * SE2::Exp(ScaledNormal(noise_rng, options.gps_sigmas));
+      step.push_back(Factor::Gps(key, z, gps_noise));
+      trajectory.AddStep(step);
+    }
+    dataset.trajectories.push_back(std::move(trajectory));
+  }
+  return dataset;
+}
+
+}  // namespace sigmad

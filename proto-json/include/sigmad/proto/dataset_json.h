@@ -1,0 +1,45 @@
+// The dataset file: a Dataset (trajectories with their measurement streams
+// and ground truth, and the model that generated them) as one JSON document.
+// The format is specified in proto-json/DATASET.md.
+//
+// Doubles are written in the shortest form that reads back to the same
+// double, and angles are read so that they write back unchanged, so
+// write → read → write is byte-exact and every number of a dataset (each
+// pose's x, y, θ, each sigma) survives a round trip bit for bit.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sigmad/data/dataset.h"
+
+namespace sigmad {
+
+inline constexpr const char* kDatasetFormat = "sigmad.dataset";
+inline constexpr int kDatasetVersion = 1;
+// Deeper JSON is rejected while reading a file (a dataset needs 7 levels).
+inline constexpr int kDatasetMaxDepth = 64;
+
+// Throws InvalidArgumentError if a trajectory's ground truth is neither empty
+// nor one pose per step.
+nlohmann::json DatasetToJson(const Dataset& dataset);
+
+// Validates strictly (format and version, known fields only, finite numbers,
+// arrays of the right length, positive sigmas, keys matching their step,
+// ground truth one pose per step or absent). Throws
+// ParseError(source, 0, "<json path>: <what is wrong>"), the path like
+// "trajectories[2].steps[5].factors[0].z" ("$" for the document itself).
+Dataset DatasetFromJson(const nlohmann::json& document,
+                        const std::string& source);
+
+// One line for the header and one per trajectory. Throws IoError if the file
+// cannot be written, InvalidArgumentError as DatasetToJson does or if a
+// string is not valid UTF-8.
+void WriteDatasetFile(const Dataset& dataset, const std::string& path);
+
+// Throws IoError if the file cannot be read, ParseError (with the line, and
+// the byte offset in the message) on malformed JSON or nesting deeper than
+// kDatasetMaxDepth, and ParseError as DatasetFromJson does.
+Dataset ReadDatasetFile(const std::string& path);
+
+}  // namespace sigmad

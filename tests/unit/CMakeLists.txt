@@ -1,0 +1,22 @@
+set(SIGMAD_TEST_LIBS sigmad::core)
+sigmad_add_test(lie_test
+  common/lie/so2_test.cpp
+  common/lie/se2_test.cpp)
+sigmad_add_test(graph_test
+  common/graph/noise_model_test.cpp
+  common/graph/values_test.cpp
+  common/graph/factor_test.cpp
+  common/graph/factor_graph_test.cpp)
+sigmad_add_test(data_test
+  common/data/random_test.cpp
+  common/data/nav2d_test.cpp)
+sigmad_add_test(proto_test proto-json/dataset_json_test.cpp)
+target_link_libraries(proto_test PRIVATE sigmad::proto)
+sigmad_add_test(pose_graph_io_test common/data/pose_graph_io_test.cpp)
+sigmad_add_test(trajectory_test common/data/trajectory_test.cpp)
+sigmad_add_test(linear_test
+  common/linear/sparse_cholesky_test.cpp
+  common/linear/normal_equations_test.cpp)
+sigmad_add_test(solve_test
+  common/solve/batch_solver_test.cpp
+  common/solve/batch_solver_files_test.cpp)

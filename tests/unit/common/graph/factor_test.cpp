@@ -1,0 +1,141 @@
+#include "sigmad/graph/factor.h"
+
+#include <gtest/gtest.h>
+
+#include "../testing/numerical_derivative.h"
+#include "../testing/random_poses.h"
+#include "sigmad/error.h"
+#include "sigmad/graph/observation_model.h"
+
+namespace sigmad {
+namespace {
+
+using testing::NumericJacobian;
+using testing::RandomPoses;
+
+constexpr double kTol = 1e-7;
+
+const DiagonalNoise kNoise3(Eigen::Vector3d(0.1, 0.2, 0.05));
+const DiagonalNoise kNoise2(Eigen::Vector2d(1.0, 2.0));
+
+TEST(Factor, ErrorIsZeroAtTheMeasurement) {
+  const SE2 xi(1, 2, 0.3), xj(2, 4, -2.9);
+  EXPECT_LT(
+      FactorError(Factor::Odom(0, 1, xi.Between(xj), kNoise3), xi, &xj).norm(),
+      1e-14);
+  EXPECT_LT(FactorError(Factor::Gps(0, xi, kNoise3), xi, nullptr).norm(),
+            1e-15);
+  EXPECT_LT(
+      FactorError(Factor::GpsXy(0, xi.translation(), kNoise2), xi, nullptr)
+          .norm(),
+      1e-15);
+}
+
+TEST(Factor, BetweenErrorMatchesDefinition) {
+  const SE2 z(1, 0, 0.1), xi(0, 0, 0), xj(1.1, 0.2, 0.15);
+  const Vector3 e = FactorError(Factor::Between(0, 5, z, kNoise3), xi, &xj);
+  EXPECT_TRUE(e.isApprox((z.Inverse() * xi.Inverse() * xj).Log(), 1e-14));
+}
+
+TEST(Factor, GpsXyErrorIsPositionDifference) {
+  const SE2 x(3, 4, 1.0);
+  const Vector3 e =
+      FactorError(Factor::GpsXy(0, Vector2(1, 1), kNoise2), x, nullptr);
+  EXPECT_DOUBLE_EQ(e.x(), 2.0);
+  EXPECT_DOUBLE_EQ(e.y(), 3.0);
+  EXPECT_DOUBLE_EQ(e.z(), 0.0);
+}
+
+TEST(Factor, ConstructorsCheckDimensionAndSelfLoops) {
+  EXPECT_THROW(Factor::Gps(0, SE2(), kNoise2), InvalidArgumentError);
+  EXPECT_THROW(Factor::GpsXy(0, Vector2::Zero(), kNoise3),
+               InvalidArgumentError);
+  EXPECT_THROW(Factor::Odom(3, 3, SE2(), kNoise3), InvalidArgumentError);
+}
+
+TEST(Factor, NewestKey) {
+  EXPECT_EQ(Factor::Between(9, 2, SE2(), kNoise3).NewestKey(), 9u);
+  EXPECT_EQ(Factor::Odom(2, 3, SE2(), kNoise3).NewestKey(), 3u);
+  EXPECT_EQ(Factor::Gps(4, SE2(), kNoise3).NewestKey(), 4u);
+}
+
+// Every factor's analytic Jacobians against central differences, at random
+// poses (angles near 0 and ±π included) and a random measurement.
+class FactorJacobianTest : public ::testing::TestWithParam<FactorType> {};
+
+TEST_P(FactorJacobianTest, MatchesCentralDifferences) {
+  const FactorType type = GetParam();
+  const std::vector<SE2> poses = RandomPoses(40, 21);
+  for (std::size_t k = 0; k + 2 < poses.size(); ++k) {
+    const SE2& x0 = poses[k];
+    const SE2& x1 = poses[k + 1];
+    // A measurement near the truth keeps the error away from the ±π cut
+    // of Log, where the error itself is discontinuous.
+    const SE2 z_rel = x0.Between(x1).Retract({0.05, -0.03, 0.02});
+    const SE2 z_abs = x0.Retract({0.1, 0.2, -0.04});
+    Factor f;
+    switch (type) {
+      case FactorType::kOdom:
+        f = Factor::Odom(0, 1, z_rel, kNoise3);
+        break;
+      case FactorType::kBetween:
+        f = Factor::Between(0, 1, z_rel, kNoise3);
+        break;
+      case FactorType::kGps:
+        f = Factor::Gps(0, z_abs, kNoise3);
+        break;
+      case FactorType::kGpsXy:
+        f = Factor::GpsXy(0, z_abs.translation(), kNoise2);
+        break;
+      case FactorType::kPrior:
+        f = Factor::Prior(0, z_abs, kNoise3);
+        break;
+    }
+    const bool binary = f.arity() == 2;
+    Matrix3 J0, J1;
+    FactorError(f, x0, binary ? &x1 : nullptr, &J0, binary ? &J1 : nullptr);
+    const Matrix3 numeric0 = NumericJacobian<3>(
+        [&](const SE2& y) { return FactorError(f, y, binary ? &x1 : nullptr); },
+        x0);
+    EXPECT_TRUE(J0.isApprox(numeric0, kTol))
+        << FactorTypeName(type) << " " << k << "\n"
+        << J0 << "\n"
+        << numeric0;
+    if (binary) {
+      const Matrix3 numeric1 = NumericJacobian<3>(
+          [&](const SE2& y) { return FactorError(f, x0, &y); }, x1);
+      EXPECT_TRUE(J1.isApprox(numeric1, kTol)) << FactorTypeName(type) << k;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTypes, FactorJacobianTest,
+                         ::testing::ValuesIn(kAllFactorTypes),
+                         [](const auto& info) {
+                           return std::string(FactorTypeName(info.param));
+                         });
+
+TEST(FactorType, NamesRoundTrip) {
+  for (FactorType t : kAllFactorTypes) {
+    EXPECT_EQ(ParseFactorType(FactorTypeName(t)), t);
+  }
+  EXPECT_FALSE(ParseFactorType("lidar").has_value());
+}
+
+TEST(ObservationModel, AppliesOnlyTheTypesItNames) {
+  ObservationModel model;
+  model.Set(FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(1, 2, 3)));
+  FactorGraph graph;
+  graph.Add(Factor::Odom(0, 1, SE2(), kNoise3));
+  graph.Add(Factor::Prior(0, SE2(), kNoise3));
+  model.Apply(graph);
+  EXPECT_EQ(graph[0].noise.sigmas(), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(graph[1].noise.sigmas(), kNoise3.sigmas());
+  EXPECT_TRUE(model.Has(FactorType::kOdom));
+  EXPECT_FALSE(model.Has(FactorType::kGps));
+  EXPECT_THROW(model.Get(FactorType::kGps), NotFoundError);
+  EXPECT_THROW(model.Set(FactorType::kGpsXy, kNoise3), InvalidArgumentError);
+}
+
+}  // namespace
+}  // namespace sigmad

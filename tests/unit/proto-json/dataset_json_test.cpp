@@ -1,0 +1,536 @@
+#include "sigmad/proto/dataset_json.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sigmad/data/nav2d.h"
+#include "sigmad/error.h"
+#include "sigmad/graph/factor.h"
+
+namespace sigmad {
+namespace {
+
+using nlohmann::json;
+
+// A scratch directory removed after each test.
+class DatasetJsonTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("sigmad_dataset_json_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string Path(const std::string& name) const { return dir_ / name; }
+  void WriteText(const std::string& name, const std::string& text) const {
+    std::ofstream(Path(name), std::ios::binary) << text;
+  }
+  std::string ReadText(const std::string& name) const {
+    std::ifstream in(Path(name), std::ios::binary);
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    return buffer.str();
+  }
+
+  std::filesystem::path dir_;
+};
+
+// Every number of a dataset, compared bit for bit.
+void ExpectSameDataset(const Dataset& a, const Dataset& b) {
+  EXPECT_EQ(a.preset, b.preset);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_TRUE(a.generating_model == b.generating_model);
+  ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
+  for (std::size_t k = 0; k < a.trajectories.size(); ++k) {
+    const Trajectory& ta = a.trajectories[k];
+    const Trajectory& tb = b.trajectories[k];
+    EXPECT_EQ(ta.name, tb.name);
+    ASSERT_EQ(ta.ground_truth.size(), tb.ground_truth.size());
+    for (std::size_t t = 0; t < ta.ground_truth.size(); ++t) {
+      ASSERT_EQ(ta.ground_truth[t].Vector(), tb.ground_truth[t].Vector());
+    }
+    ASSERT_EQ(ta.num_steps(), tb.num_steps());
+    for (std::size_t t = 0; t < ta.num_steps(); ++t) {
+      const auto fa = ta.StepFactors(t);
+      const auto fb = tb.StepFactors(t);
+      ASSERT_EQ(fa.size(), fb.size()) << "step " << t;
+      for (std::size_t i = 0; i < fa.size(); ++i) {
+        ASSERT_EQ(fa[i].type, fb[i].type);
+        ASSERT_EQ(fa[i].keys, fb[i].keys);
+        ASSERT_EQ(fa[i].noise.dim(), fb[i].noise.dim());
+        ASSERT_EQ(fa[i].noise.sigmas(), fb[i].noise.sigmas());
+        if (fa[i].type == FactorType::kGpsXy) {
+          ASSERT_EQ(fa[i].z_xy, fb[i].z_xy);
+        } else {
+          ASSERT_EQ(fa[i].z.Vector(), fb[i].z.Vector());
+        }
+      }
+    }
+  }
+}
+
+// A generated dataset plus a recorded-style trajectory with every factor
+// type, factors with their own sigmas, and no ground truth.
+Dataset MixedDataset() {
+  Nav2dOptions options = Nav2dOptions::Preset("d1");
+  options.trajectories = 3;
+  options.steps = 150;
+  options.seed = 7;
+  Dataset dataset = GenerateNav2d(options);
+
+  Trajectory recorded;
+  recorded.name = "recorded \"run\" ü";
+  const DiagonalNoise prior(Eigen::Vector3d(1e-3, 1e-3, 1e-4));
+  const DiagonalNoise xy(Eigen::Vector2d(0.7, 0.3));
+  const DiagonalNoise odd(Eigen::Vector3d(0.123456789012345678, 2.0, 0.5));
+  const DiagonalNoise model_odom =
+      dataset.generating_model.Get(FactorType::kOdom);
+  const std::vector<Factor> step0 = {
+      Factor::Prior(0, SE2(-0.0, 1e-300, 3.141592653589793), prior)};
+  const std::vector<Factor> step1 = {
+      Factor::Odom(0, 1, SE2(1.0 / 3.0, -2.0 / 7.0, -3.141592653589793),
+                   model_odom),
+      Factor::GpsXy(1, Vector2(12.5, -1e-17), xy)};
+  const std::vector<Factor> step2 = {
+      Factor::Odom(2, 1, SE2(0.9, 0.1, 0.05), odd),  // reversed keys
+      Factor::Between(0, 2, SE2(2.0, 0.2, 1.0), odd)};
+  recorded.AddStep(step0);
+  recorded.AddStep(step1);
+  recorded.AddStep(step2);
+  dataset.trajectories.push_back(recorded);
+  return dataset;
+}
+
+TEST_F(DatasetJsonTest, JsonRoundTripIsExact) {
+  const Dataset original = MixedDataset();
+  const json first = DatasetToJson(original);
+  const Dataset read = DatasetFromJson(first, "memory");
+  ExpectSameDataset(original, read);
+  const json second = DatasetToJson(read);
+  EXPECT_EQ(first, second);
+  EXPECT_EQ(first.dump(), second.dump());
+}
+
+TEST_F(DatasetJsonTest, FileRoundTripIsExactToTheByte) {
+  const Dataset original = MixedDataset();
+  WriteDatasetFile(original, Path("a.json"));
+  const Dataset read = ReadDatasetFile(Path("a.json"));
+  ExpectSameDataset(original, read);
+  WriteDatasetFile(read, Path("b.json"));
+  EXPECT_EQ(ReadText("a.json"), ReadText("b.json"));
+  // The file is the same document as DatasetToJson, laid out in lines.
+  EXPECT_EQ(json::parse(ReadText("a.json")), DatasetToJson(original));
+}
+
+TEST_F(DatasetJsonTest, FileHasAHeaderLineAndOneLinePerTrajectory) {
+  const Dataset original = MixedDataset();
+  WriteDatasetFile(original, Path("a.json"));
+  std::istringstream in(ReadText("a.json"));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), original.trajectories.size() + 2);
+  EXPECT_EQ(lines.front(),
+            "{\"format\":\"sigmad.dataset\",\"version\":1,\"preset\":\"d1\","
+            "\"seed\":7,\"model\":{\"gps\":[1.0,1.0,0.1],\"odom\":[0.1,0.1,"
+            "0.1]},\"trajectories\":[");
+  EXPECT_EQ(lines[1].rfind("{\"name\":\"traj-000\",\"ground_truth\":[[", 0),
+            0u);
+  EXPECT_EQ(lines.back(), "]}");
+}
+
+TEST_F(DatasetJsonTest, EmptyDatasetRoundTrips) {
+  Dataset empty;
+  WriteDatasetFile(empty, Path("e.json"));
+  EXPECT_EQ(ReadText("e.json"),
+            "{\"format\":\"sigmad.dataset\",\"version\":1,\"preset\":\"\","
+            "\"seed\":0,\"model\":{},\"trajectories\":[]}\n");
+  ExpectSameDataset(empty, ReadDatasetFile(Path("e.json")));
+}
+
+TEST_F(DatasetJsonTest, FactorsCarrySigmasOnlyWhereTheModelDiffers) {
+  const json j = DatasetToJson(MixedDataset());
+  const json& generated = j["trajectories"][0]["steps"][1]["factors"];
+  EXPECT_FALSE(generated[0].contains("sigmas"));  // odom, as the model
+  EXPECT_FALSE(generated[1].contains("sigmas"));  // gps, as the model
+  const json& recorded = j["trajectories"][3]["steps"];
+  EXPECT_EQ(recorded[0]["factors"][0]["sigmas"], json({1e-3, 1e-3, 1e-4}));
+  EXPECT_FALSE(recorded[1]["factors"][0].contains("sigmas"));
+  EXPECT_EQ(recorded[1]["factors"][1]["sigmas"], json({0.7, 0.3}));
+  EXPECT_EQ(recorded[1]["factors"][1]["z"], json({12.5, -1e-17}));
+  EXPECT_EQ(recorded[2]["factors"][0]["keys"], json({2, 1}));
+  EXPECT_FALSE(j["trajectories"][3].contains("ground_truth"));
+}
+
+TEST_F(DatasetJsonTest, ReadsTheDocumentedExample) {
+  // The example of proto-json/DATASET.md.
+  const json j = json::parse(R"({
+    "format": "sigmad.dataset", "version": 1, "preset": "d1", "seed": 7,
+    "model": {"odom": [0.1, 0.1, 0.1], "gps": [1, 1, 0.1]},
+    "trajectories": [
+      {"name": "traj-000",
+       "ground_truth": [[3.5, 20.25, 0.5], [4.38, 20.73, 0.55]],
+       "steps": [
+         {"pose": 0, "factors": [
+           {"type": "gps", "keys": [0], "z": [3.1, 21.0, 0.45]},
+           {"type": "prior", "keys": [0], "z": [3.5, 20.25, 0.5],
+            "sigmas": [0.001, 0.001, 0.001]}]},
+         {"pose": 1, "factors": [
+           {"type": "odom", "keys": [0, 1], "z": [1.02, -0.03, 0.06]},
+           {"type": "gps", "keys": [1], "z": [4.9, 19.8, 0.61]}]}]}]})");
+  const Dataset dataset = DatasetFromJson(j, "example");
+  EXPECT_EQ(dataset.preset, "d1");
+  EXPECT_EQ(dataset.seed, 7u);
+  ASSERT_EQ(dataset.trajectories.size(), 1u);
+  const Trajectory& t = dataset.trajectories[0];
+  EXPECT_TRUE(t.has_ground_truth());
+  ASSERT_EQ(t.num_steps(), 2u);
+  ASSERT_EQ(t.StepFactors(0).size(), 2u);
+  EXPECT_EQ(t.StepFactors(0)[0].noise.sigmas(), Eigen::Vector3d(1, 1, 0.1));
+  EXPECT_EQ(t.StepFactors(0)[1].type, FactorType::kPrior);
+  EXPECT_EQ(t.StepFactors(0)[1].noise.sigmas(),
+            Eigen::Vector3d(0.001, 0.001, 0.001));
+  EXPECT_EQ(t.StepFactors(1)[0].type, FactorType::kOdom);
+  EXPECT_EQ(t.StepFactors(1)[0].z.Vector(), Eigen::Vector3d(1.02, -0.03, 0.06));
+  EXPECT_EQ(t.ground_truth[1].Vector(), Eigen::Vector3d(4.38, 20.73, 0.55));
+}
+
+TEST_F(DatasetJsonTest, AnglesReadBackTheValueWritten) {
+  // For about 1% of doubles θ, atan2(sin θ, cos θ) != θ; the reader picks a
+  // rotation whose angle is θ exactly. Collect some such θ and round-trip.
+  std::vector<double> hard;
+  for (int i = 0; hard.size() < 50 && i < 100000; ++i) {
+    const double theta = -3.0 + 6.0 * i / 100000.0;
+    if (SO2(theta).angle() != theta) hard.push_back(theta);
+  }
+  ASSERT_FALSE(hard.empty());
+  json gt = json::array();
+  json steps = json::array();
+  for (std::size_t t = 0; t < hard.size(); ++t) {
+    gt.push_back({0.0, 0.0, hard[t]});
+    steps.push_back({{"pose", t},
+                     {"factors", json::array({{{"type", "gps"},
+                                               {"keys", {t}},
+                                               {"z", {1.0, 2.0, hard[t]}}}})}});
+  }
+  const json doc = {
+      {"format", "sigmad.dataset"},
+      {"version", 1},
+      {"model", {{"gps", {1.0, 1.0, 0.1}}}},
+      {"trajectories",
+       {{{"name", "hard"}, {"ground_truth", gt}, {"steps", steps}}}}};
+  const Dataset dataset = DatasetFromJson(doc, "hard");
+  for (std::size_t t = 0; t < hard.size(); ++t) {
+    EXPECT_EQ(dataset.trajectories[0].ground_truth[t].theta(), hard[t]);
+    EXPECT_EQ(dataset.trajectories[0].StepFactors(t)[0].z.theta(), hard[t]);
+  }
+}
+
+TEST_F(DatasetJsonTest, OptionalFieldsMayBeAbsent) {
+  // No preset, seed, model, name or ground truth; sigmas on the factor.
+  const json doc = json::parse(R"({"format":"sigmad.dataset","version":1,
+    "trajectories":[{"steps":[{"pose":0,"factors":[
+      {"type":"gps_xy","keys":[0],"z":[1,2],"sigmas":[3,4]}]},
+      {"pose":1,"factors":[]}]}]})");
+  const Dataset dataset = DatasetFromJson(doc, "minimal");
+  EXPECT_EQ(dataset.preset, "");
+  EXPECT_EQ(dataset.seed, 0u);
+  ASSERT_EQ(dataset.trajectories.size(), 1u);
+  EXPECT_EQ(dataset.trajectories[0].name, "");
+  EXPECT_FALSE(dataset.trajectories[0].has_ground_truth());
+  EXPECT_EQ(dataset.trajectories[0].num_steps(), 2u);
+  EXPECT_EQ(dataset.trajectories[0].factors()[0].z_xy, Vector2(1, 2));
+}
+
+TEST_F(DatasetJsonTest, LargeSeedsSurvive) {
+  Dataset dataset;
+  dataset.seed = std::numeric_limits<std::uint64_t>::max();
+  EXPECT_EQ(DatasetFromJson(DatasetToJson(dataset), "s").seed,
+            std::numeric_limits<std::uint64_t>::max());
+}
+
+// ------------------------------------------------------------- bad input
+
+json ValidDocument() {
+  return json::parse(R"({"format":"sigmad.dataset","version":1,
+    "preset":"d1","seed":7,
+    "model":{"odom":[0.1,0.1,0.1],"gps":[1,1,0.1]},
+    "trajectories":[{"name":"traj-000",
+      "ground_truth":[[0,0,0],[1,0,0.1]],
+      "steps":[
+        {"pose":0,"factors":[{"type":"gps","keys":[0],"z":[0.1,-0.2,0.01]}]},
+        {"pose":1,"factors":[{"type":"odom","keys":[0,1],"z":[1,0,0.1]},
+                             {"type":"gps","keys":[1],"z":[1,0,0.1]}]}]}]})");
+}
+
+TEST_F(DatasetJsonTest, ValidDocumentIsValid) {
+  EXPECT_NO_THROW(DatasetFromJson(ValidDocument(), "doc"));
+}
+
+struct BadCase {
+  std::string pointer;  // JSON pointer of the value to change ("" = root)
+  json value;           // its new value, or discarded to erase it
+  bool erase;
+  std::string message;  // expected message after "doc: "
+};
+
+TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::string f0 = "/trajectories/0/steps/1/factors/0";
+  const std::string p0 = "trajectories[0].steps[1].factors[0]";
+  const std::vector<BadCase> cases = {
+      {"", json::array(), false, "$: expected an object, got an array"},
+      {"/format", {}, true, "$: missing field \"format\""},
+      {"/format", "sigmad.model", false,
+       "format: expected \"sigmad.dataset\", got string \"sigmad.model\""},
+      {"/version", 2, false,
+       "version: this reader reads version 1, got number 2"},
+      {"/version", "1", false, "version: this reader reads version 1"},
+      {"/extra", true, false,
+       "extra: unknown field (known fields: format, version, preset, seed, "
+       "model, trajectories)"},
+      {"/preset", 5, false, "preset: expected a string, got number 5"},
+      {"/seed", -1, false,
+       "seed: expected a non-negative integer, got "
+       "number -1"},
+      {"/seed", 1.5, false, "seed: expected a non-negative integer"},
+      {"/model", json::array(), false, "model: expected an object"},
+      {"/model/lidar",
+       {1, 1},
+       false,
+       "model.lidar: unknown factor type; known types: odom between gps "
+       "gps_xy prior"},
+      {"/model/odom",
+       {0.1, 0.1},
+       false,
+       "model.odom: expected an array of 3 numbers, got 2 elements"},
+      {"/model/gps/1", -1, false, "model.gps[1]: a sigma must be > 0, got -1"},
+      {"/model/gps/2", 0, false, "model.gps[2]: a sigma must be > 0, got 0"},
+      {"/model/gps/0", nan, false,
+       "model.gps[0]: expected a finite number, got NaN"},
+      {"/trajectories", {}, true, "$: missing field \"trajectories\""},
+      {"/trajectories", json::object(), false,
+       "trajectories: expected an array, got an object (empty)"},
+      {"/trajectories/0", 3, false,
+       "trajectories[0]: expected an object, got number 3"},
+      {"/trajectories/0/steps",
+       {},
+       true,
+       "trajectories[0]: missing field \"steps\""},
+      {"/trajectories/0/name", json::array(), false,
+       "trajectories[0].name: expected a string"},
+      {"/trajectories/0/ground_truth/1",
+       {},
+       true,
+       "trajectories[0].ground_truth: has 1 poses for 2 steps"},
+      {"/trajectories/0/ground_truth/1/0", inf, false,
+       "trajectories[0].ground_truth[1][0]: expected a finite number, got an "
+       "infinity"},
+      {"/trajectories/0/ground_truth/0",
+       {0, 0},
+       false,
+       "trajectories[0].ground_truth[0]: expected an array of 3 numbers, got "
+       "2 elements"},
+      {"/trajectories/0/steps/1/pose", 2, false,
+       "trajectories[0].steps[1].pose: step 1 must add pose 1, got 2"},
+      {"/trajectories/0/steps/1/factors",
+       {},
+       true,
+       "trajectories[0].steps[1]: missing field \"factors\""},
+      {"/trajectories/0/steps/1/velocity", 1, false,
+       "trajectories[0].steps[1].velocity: unknown field (known fields: "
+       "pose, factors)"},
+      {f0 + "/type", "lidar", false,
+       p0 + ".type: unknown factor type \"lidar\"; known types: odom between "
+            "gps gps_xy prior"},
+      {f0 + "/type", {}, true, p0 + ": missing field \"type\""},
+      {f0 + "/sigma",
+       {1, 1, 1},
+       false,
+       p0 + ".sigma: unknown field (known fields: type, keys, z, sigmas)"},
+      {f0 + "/keys",
+       {1},
+       false,
+       p0 + ".keys: a factor of type odom has 2 keys, got 1"},
+      {f0 + "/keys/0", -1, false,
+       p0 + ".keys[0]: expected a non-negative integer, got number -1"},
+      {f0 + "/keys/0", 0.5, false,
+       p0 + ".keys[0]: expected a non-negative integer, got number 0.5"},
+      {f0 + "/keys/0", 1, false, p0 + ": odom factor joins pose 1 to itself"},
+      {f0 + "/keys",
+       {0, 2},
+       false,
+       "trajectories[0].steps[1]: step 1 holds a odom factor whose newest "
+       "pose is 2"},
+      {f0 + "/z", {}, true, p0 + ": missing field \"z\""},
+      {f0 + "/z/2", nan, false,
+       p0 + ".z[2]: expected a finite number, got NaN"},
+      {f0 + "/z/0", "1", false,
+       p0 + ".z[0]: expected a number, got string \"1\""},
+      {f0 + "/z",
+       {1, 0, 0, 0},
+       false,
+       p0 + ".z: expected an array of 3 numbers, got 4 elements"},
+      {f0 + "/sigmas",
+       {1, 1},
+       false,
+       p0 + ".sigmas: expected an array of 3 numbers, got 2 elements"},
+      {f0 + "/sigmas",
+       {1, 1, -2},
+       false,
+       p0 + ".sigmas[2]: a sigma must be > 0, got -2"},
+      {"/model/odom",
+       {},
+       true,
+       p0 + ": no \"sigmas\", and the model has none for odom"},
+  };
+  for (const BadCase& c : cases) {
+    json doc = ValidDocument();
+    if (c.pointer.empty()) {
+      doc = c.value;
+    } else if (c.erase) {
+      const json::json_pointer pointer(c.pointer);
+      json& parent = doc[pointer.parent_pointer()];
+      if (parent.is_array()) {
+        parent.erase(std::stoul(pointer.back()));
+      } else {
+        parent.erase(pointer.back());
+      }
+    } else {
+      doc[json::json_pointer(c.pointer)] = c.value;
+    }
+    try {
+      DatasetFromJson(doc, "doc");
+      ADD_FAILURE() << "no error for " << c.pointer;
+    } catch (const ParseError& e) {
+      EXPECT_EQ(e.line(), 0);
+      const std::string message = e.what();
+      EXPECT_EQ(message.rfind("doc: " + c.message, 0), 0u)
+          << "got:      " << message << "\nexpected: doc: " << c.message;
+    }
+  }
+}
+
+TEST_F(DatasetJsonTest, GpsXyNeedsTwoNumbersAndTwoSigmas) {
+  json doc = ValidDocument();
+  doc["model"]["gps_xy"] = {1, 1, 1};
+  EXPECT_THROW(
+      {
+        try {
+          DatasetFromJson(doc, "doc");
+        } catch (const ParseError& e) {
+          EXPECT_STREQ(e.what(),
+                       "doc: model.gps_xy: expected an array of 2 numbers, "
+                       "got 3 elements");
+          throw;
+        }
+      },
+      ParseError);
+  doc = ValidDocument();
+  doc["trajectories"][0]["steps"][0]["factors"][0] = {
+      {"type", "gps_xy"}, {"keys", {0}}, {"z", {1, 2, 3}}, {"sigmas", {1, 1}}};
+  try {
+    DatasetFromJson(doc, "doc");
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_STREQ(e.what(),
+                 "doc: trajectories[0].steps[0].factors[0].z: expected an "
+                 "array of 2 numbers, got 3 elements");
+  }
+}
+
+TEST_F(DatasetJsonTest, WriterRejectsPartialGroundTruth) {
+  Dataset dataset = MixedDataset();
+  dataset.trajectories[0].ground_truth.pop_back();
+  EXPECT_THROW(DatasetToJson(dataset), InvalidArgumentError);
+}
+
+TEST_F(DatasetJsonTest, WriterRejectsInvalidUtf8) {
+  Dataset dataset;
+  dataset.preset = "\xff\xfe";
+  EXPECT_THROW(WriteDatasetFile(dataset, Path("bad.json")),
+               InvalidArgumentError);
+}
+
+TEST_F(DatasetJsonTest, MissingFileIsAnIoError) {
+  try {
+    ReadDatasetFile(Path("absent.json"));
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("absent.json"), std::string::npos);
+  }
+  EXPECT_THROW(WriteDatasetFile(Dataset(), Path("no/such/dir/x.json")),
+               IoError);
+}
+
+TEST_F(DatasetJsonTest, JsonSyntaxErrorsNameTheLineAndByte) {
+  WriteText("broken.json",
+            "{\"format\":\"sigmad.dataset\",\n\"version\":1,\n"
+            "\"trajectories\":[}\n");
+  try {
+    ReadDatasetFile(Path("broken.json"));
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 3);
+    const std::string message = e.what();
+    EXPECT_EQ(
+        message.rfind(Path("broken.json") + ":3: invalid JSON at byte ", 0), 0u)
+        << message;
+    EXPECT_EQ(message.find("json.exception"), std::string::npos) << message;
+  }
+  WriteText("empty.json", "");
+  EXPECT_THROW(ReadDatasetFile(Path("empty.json")), ParseError);
+  WriteText("nul.json", std::string("{\"a\":\0}", 7));
+  EXPECT_THROW(ReadDatasetFile(Path("nul.json")), ParseError);
+}
+
+TEST_F(DatasetJsonTest, DeepNestingIsRejectedBeforeParsing) {
+  // Brackets inside strings do not count.
+  std::string ok = "{\"format\":\"[[[[" + std::string(100, '[') + "\"}";
+  WriteText("ok.json", ok);
+  try {
+    ReadDatasetFile(Path("ok.json"));
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("format: expected"), std::string::npos)
+        << e.what();
+  }
+  WriteText("deep.json",
+            "\n" + std::string(100000, '[') + std::string(100000, ']'));
+  try {
+    ReadDatasetFile(Path("deep.json"));
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(std::string(e.what()).find("nested deeper than 64 levels"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(DatasetJsonTest, SemanticErrorsInFilesNameTheFile) {
+  json doc = ValidDocument();
+  doc["version"] = 3;
+  WriteText("v3.json", doc.dump());
+  try {
+    ReadDatasetFile(Path("v3.json"));
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              Path("v3.json") +
+                  ": version: this reader reads version 1, got number 3");
+  }
+}
+
+}  // namespace
+}  // namespace sigmad
