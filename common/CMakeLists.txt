@@ -13,7 +13,16 @@ add_library(sigmad_core
   src/graph/observation_model.cpp
   src/linear/sparse_cholesky.cpp
   src/linear/normal_equations.cpp
+  src/linear/constrained_ordering.cpp
   src/solve/batch_solver.cpp
+  src/solve/bayes_tree.cpp
+  src/solve/isam2_options.cpp
+  src/solve/isam2.cpp
+  src/solve/isam2_relinearize.cpp
+  src/solve/isam2_remove_top.cpp
+  src/solve/isam2_eliminate.cpp
+  src/solve/isam2_back_substitution.cpp
+  src/solve/trajectory_replay.cpp
   src/data/trajectory.cpp
   src/data/trajectory_metrics.cpp
   src/data/pose_graph_io.cpp

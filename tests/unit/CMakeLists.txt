@@ -18,5 +18,6 @@ sigmad_add_test(linear_test
   common/linear/sparse_cholesky_test.cpp
   common/linear/normal_equations_test.cpp)
 sigmad_add_test(solve_test
+  common/solve/isam2_test.cpp
   common/solve/batch_solver_test.cpp
   common/solve/batch_solver_files_test.cpp)

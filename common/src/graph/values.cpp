@@ -42,6 +42,14 @@ std::size_t Values::Slot(Key key) const {
   return it->second;
 }
 
+void Values::Truncate(std::size_t n) {
+  for (std::size_t i = n; i < keys_.size(); ++i) slot_.erase(keys_[i]);
+  if (n < keys_.size()) {
+    keys_.resize(n);
+    poses_.resize(n);
+  }
+}
+
 void Values::Reserve(std::size_t n) {
   keys_.reserve(n);
   poses_.reserve(n);

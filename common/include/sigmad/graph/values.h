@@ -32,6 +32,9 @@ class Values {
   const SE2& pose_at_slot(std::size_t slot) const { return poses_[slot]; }
   SE2& pose_at_slot(std::size_t slot) { return poses_[slot]; }
   void Reserve(std::size_t n);
+  // Keeps the first n poses (in insertion order); keeps capacity.
+  void Truncate(std::size_t n);
+  void Clear() { Truncate(0); }
 
  private:
   std::vector<Key> keys_;

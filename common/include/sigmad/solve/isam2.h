@@ -1,0 +1,155 @@
+// The incremental smoother: iSAM2 (Kaess et al., "iSAM2: Incremental
+// smoothing and mapping using the Bayes tree", IJRR 2012) over SE(2) pose
+// graphs. Update() is Algorithm 1 with fluid relinearization (Alg. 5) and
+// partial back-substitution (Alg. 4); each step is a function of its own.
+//
+// A smoother is a value: it owns its graph, linearization point and Bayes
+// tree, touches no global state, and is cheap to Reset() and reuse.
+#pragma once
+
+#include <array>
+#include <span>
+#include <vector>
+
+#include "sigmad/graph/factor.h"
+#include "sigmad/graph/factor_graph.h"
+#include "sigmad/graph/values.h"
+#include "sigmad/linear/constrained_ordering.h"
+#include "sigmad/solve/bayes_tree.h"
+#include "sigmad/solve/isam2_options.h"
+
+namespace sigmad {
+
+class Rng;
+
+struct Isam2UpdateResult {
+  int variables_reeliminated = 0;  // poses in the removed top, new included
+  int cliques_recomputed = 0;      // back-substituted cliques
+  int variables_relinearized = 0;
+  bool batch = false;  // the whole tree was re-eliminated
+  double time_s = 0.0;
+};
+
+class Isam2 {
+ public:
+  // Throws InvalidArgumentError if !options.Validate().empty().
+  explicit Isam2(const Isam2Options& options = {});
+
+  // Adds factors and new poses with their initial guesses, then updates the
+  // estimate. Every key of a new factor must be a pose already present or
+  // in `new_values`. Throws InvalidArgumentError (unknown key, key given
+  // twice) or IndeterminateSystemError (a pose the factors do not fully
+  // constrain); in both cases the smoother is left as it was before.
+  Isam2UpdateResult Update(std::span<const Factor> new_factors,
+                           const Values& new_values);
+  Isam2UpdateResult Update(const FactorGraph& new_factors,
+                           const Values& new_values) {
+    return Update(std::span<const Factor>(new_factors.factors()), new_values);
+  }
+  // Relinearizes every pose at its current estimate and re-eliminates the
+  // whole tree: one Gauss-Newton step over the whole graph.
+  Isam2UpdateResult RelinearizeAll();
+  // Forgets everything but the options; keeps allocated capacity.
+  void Reset();
+
+  // θ ⊕ Δ for every pose, in insertion order.
+  Values Estimate() const;
+  // θ ⊕ Δ for one pose. Throws NotFoundError.
+  SE2 Estimate(Key key) const;
+  // Covariance of the tangent of `key` at the linearization point.
+  Matrix3 MarginalCovariance(Key key) const;
+  // A draw x̂ ⊕ R⁻¹ε (ε ~ N(0, I)) from the Gaussian posterior.
+  Values SamplePosterior(Rng& rng) const;
+
+  // Linearization access (for the adjoint gradient): the linearization
+  // point, the deltas and the Bayes tree (R, S, d per clique) by slot.
+  const Values& linearization_point() const { return theta_; }
+  const std::vector<Vector3>& delta() const { return delta_; }
+  const BayesTree& bayes_tree() const { return tree_; }
+  const std::vector<Factor>& factors() const { return factors_; }
+  std::size_t Slot(Key key) const { return theta_.Slot(key); }
+  // 0.5 Σ ‖e‖²_Σ at the current estimate.
+  double Error() const;
+
+  std::size_t size() const { return theta_.size(); }
+  const Isam2Options& options() const { return options_; }
+
+ private:
+  // Cached linearization of one factor in information form: the blocks of
+  // AᵀA and of r = −Aᵀb for its one or two slots.
+  struct LinearFactor {
+    Matrix3 H00 = Matrix3::Zero();
+    Matrix3 H01 = Matrix3::Zero();
+    Matrix3 H11 = Matrix3::Zero();
+    Vector3 r0 = Vector3::Zero();
+    Vector3 r1 = Vector3::Zero();
+    bool valid = false;
+  };
+  // Work that one Update() shares between its steps; kept between updates
+  // so that its buffers keep their capacity.
+  struct UpdateState {
+    std::size_t old_num_factors = 0;
+    std::size_t old_num_slots = 0;
+    std::vector<std::uint32_t> new_factors;   // indices into factors_
+    std::vector<std::uint32_t> relinearized;  // slots
+    std::vector<SE2> relinearized_theta;      // their θ before, for rollback
+    std::vector<Vector3> relinearized_delta;  // their Δ before
+    std::vector<std::uint32_t> marked;    // cliques to remove with ancestors
+    std::vector<std::uint32_t> removed;   // slots to (re-)eliminate
+    std::vector<std::uint32_t> orphans;   // cliques cut from removed parents
+    std::vector<std::uint32_t> gathered;  // factors all inside `removed`
+    std::vector<std::uint32_t> order;     // `removed` in elimination order
+    bool batch = false;
+    // Ordering scratch.
+    std::vector<std::int32_t> group, row_ptr, row_vars;
+  };
+
+  // Algorithm 1, line by line.
+  void AddFactorsAndValues(std::span<const Factor> new_factors,
+                           const Values& new_values, UpdateState& state);
+  void RelinearizeFluid(UpdateState& state);
+  void RelinearizeAllSlots(UpdateState& state);
+  void RelinearizeSlot(std::uint32_t slot, UpdateState& state);
+  void MarkAffectedCliques(UpdateState& state);
+  void RemoveTop(UpdateState& state);
+  void GatherFactors(UpdateState& state);
+  void OrderRemoved(UpdateState& state);
+  void EliminateRemoved(UpdateState& state);
+  void AttachOrphans(UpdateState& state);
+  int BackSubstituteWildfire(UpdateState& state);
+  Isam2UpdateResult RunUpdate(std::span<const Factor> new_factors,
+                              const Values& new_values, bool relinearize_all);
+  void RollBack(UpdateState& state);
+
+  void Linearize(std::uint32_t f);
+  void EliminateOne(std::uint32_t slot);
+
+  Isam2Options options_;
+  Values theta_;
+  std::vector<Vector3> delta_;
+  std::vector<Factor> factors_;
+  std::vector<std::array<std::uint32_t, 2>> factor_slots_;
+  std::vector<LinearFactor> linear_;
+  std::vector<std::vector<std::uint32_t>> slot_factors_;
+  BayesTree tree_;
+  int update_count_ = 0;
+  // Slots whose delta changed since the last relinearization check.
+  std::vector<std::uint32_t> delta_touched_;
+
+  // Per-slot scratch, valid for the stamp of the current update.
+  std::uint64_t stamp_ = 0;
+  std::vector<std::uint64_t> removed_stamp_;
+  std::vector<std::uint64_t> touched_stamp_;
+  std::vector<std::uint64_t> replaced_stamp_;
+  std::vector<std::uint64_t> factor_stamp_;  // by factor
+  UpdateState state_;
+  ConstrainedOrdering ordering_;
+  std::vector<std::int32_t> elim_pos_;
+  std::vector<std::int32_t> front_pos_;
+  std::vector<std::vector<std::int32_t>> pending_;
+  std::vector<std::uint32_t> stack_;
+  Eigen::MatrixXd front_H_;
+  Eigen::VectorXd front_r_;
+};
+
+}  // namespace sigmad

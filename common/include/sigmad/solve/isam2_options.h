@@ -1,0 +1,30 @@
+// Options of the incremental smoother (iSAM2, Kaess et al. IJRR 2012).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+namespace sigmad {
+
+struct Isam2Options {
+  // Fluid relinearization (Alg. 5): a pose whose delta exceeds this in any
+  // component (x, y, θ) is relinearized. A scalar threshold sets all three.
+  Eigen::Vector3d relinearize_threshold = Eigen::Vector3d::Constant(0.1);
+  // Check for relinearization every this many updates.
+  int relinearize_skip = 10;
+  bool enable_relinearization = true;
+  // Partial back-substitution (Alg. 4): a clique is recomputed only when a
+  // separator delta changed by more than this; 0 recomputes all.
+  double wildfire_threshold = 0.001;
+  // Re-eliminate the whole graph when an update would remove at least this
+  // fraction of the tree anyway (fresh global ordering, same result).
+  double batch_fraction = 0.6;
+
+  void SetRelinearizeThreshold(double threshold) {
+    relinearize_threshold.setConstant(threshold);
+  }
+  // Empty when usable, else what is wrong.
+  std::string Validate() const;
+};
+
+}  // namespace sigmad

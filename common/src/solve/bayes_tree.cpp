@@ -1,0 +1,105 @@
+#include "sigmad/solve/bayes_tree.h"
+
+#include "sigmad/data/random.h"
+
+namespace sigmad {
+
+Vector3 Clique::Solve(const std::vector<Vector3>& delta) const {
+  Vector3 rhs = d;
+  for (std::size_t k = 0; k < separator.size(); ++k) {
+    rhs.noalias() -= S.middleCols<3>(3 * k) * delta[separator[k]];
+  }
+  return R.triangularView<Eigen::Upper>().solve(rhs);
+}
+
+void BayesTree::Clear() {
+  for (Clique& c : cliques_) {
+    c.in_tree = false;
+    c.parent = Clique::kNone;
+    c.children.clear();
+    c.separator.clear();
+  }
+  roots_.clear();
+}
+
+std::vector<std::uint32_t> BayesTree::TopDownOrder() const {
+  std::vector<std::uint32_t> order(roots_.begin(), roots_.end());
+  order.reserve(cliques_.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const Clique& c = cliques_[order[i]];
+    order.insert(order.end(), c.children.begin(), c.children.end());
+  }
+  return order;
+}
+
+void BayesTree::BackSubstitute(std::vector<Vector3>* delta) const {
+  for (std::uint32_t slot : TopDownOrder()) {
+    (*delta)[slot] = cliques_[slot].Solve(*delta);
+  }
+}
+
+Matrix3 BayesTree::MarginalCovariance(std::uint32_t slot) const {
+  // Forward substitution Rᵀ Y = E_slot: Y is zero but on the path from the
+  // clique to its root. For an ancestor a, Rₐᵀ Yₐ = −Σ S_c[a]ᵀ Y_c over the
+  // path cliques c whose separator holds a.
+  std::vector<std::uint32_t> path;
+  for (std::int32_t c = static_cast<std::int32_t>(slot); c != Clique::kNone;
+       c = cliques_[c].parent) {
+    path.push_back(static_cast<std::uint32_t>(c));
+  }
+  std::vector<Matrix3> y(path.size(), Matrix3::Zero());
+  Matrix3 sigma = Matrix3::Zero();
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    Matrix3 rhs = Matrix3::Zero();
+    if (i == 0) rhs.setIdentity();
+    for (std::size_t j = 0; j < i; ++j) {
+      const Clique& c = cliques_[path[j]];
+      for (std::size_t k = 0; k < c.separator.size(); ++k) {
+        if (c.separator[k] == path[i]) {
+          rhs.noalias() -= c.S.middleCols<3>(3 * k).transpose() * y[j];
+        }
+      }
+    }
+    y[i] = cliques_[path[i]].R.transpose().triangularView<Eigen::Lower>().solve(
+        rhs);
+    sigma.noalias() += y[i].transpose() * y[i];
+  }
+  return sigma;
+}
+
+void BayesTree::SampleZeroMean(Rng& rng, std::vector<Vector3>* z) const {
+  z->assign(cliques_.size(), Vector3::Zero());
+  for (std::uint32_t slot : TopDownOrder()) {
+    const Clique& c = cliques_[slot];
+    Vector3 rhs(rng.Normal(), rng.Normal(), rng.Normal());
+    for (std::size_t k = 0; k < c.separator.size(); ++k) {
+      rhs.noalias() -= c.S.middleCols<3>(3 * k) * (*z)[c.separator[k]];
+    }
+    (*z)[slot] = c.R.triangularView<Eigen::Upper>().solve(rhs);
+  }
+}
+
+void BayesTree::SolveInformation(std::vector<Vector3>* b) const {
+  // RᵀR x = b: Rᵀ y = b bottom-up (children before parents), then R x = y
+  // top-down. Row block of Rᵀ for a: Rₐᵀ yₐ + Σ_{c: a ∈ sep(c)} S_c[a]ᵀ y_c.
+  const std::vector<std::uint32_t> order = TopDownOrder();
+  std::vector<Vector3>& v = *b;
+  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+    const Clique& c = cliques_[*it];
+    v[*it] = c.R.transpose().triangularView<Eigen::Lower>().solve(v[*it]);
+    for (std::size_t k = 0; k < c.separator.size(); ++k) {
+      v[c.separator[k]].noalias() -=
+          c.S.middleCols<3>(3 * k).transpose() * v[*it];
+    }
+  }
+  for (std::uint32_t slot : order) {
+    const Clique& c = cliques_[slot];
+    Vector3 rhs = v[slot];
+    for (std::size_t k = 0; k < c.separator.size(); ++k) {
+      rhs.noalias() -= c.S.middleCols<3>(3 * k) * v[c.separator[k]];
+    }
+    v[slot] = c.R.triangularView<Eigen::Upper>().solve(rhs);
+  }
+}
+
+}  // namespace sigmad

@@ -1,0 +1,233 @@
+// iSAM2 Algorithm 1 (Kaess et al. 2012): the update and the queries. The
+// steps live in isam2_relinearize.cpp, isam2_remove_top.cpp,
+// isam2_eliminate.cpp and isam2_back_substitution.cpp.
+#include "sigmad/solve/isam2.h"
+
+#include <chrono>
+
+#include "sigmad/data/random.h"
+#include "sigmad/error.h"
+
+namespace sigmad {
+
+Isam2::Isam2(const Isam2Options& options) : options_(options) {
+  if (std::string problem = options.Validate(); !problem.empty()) {
+    throw InvalidArgumentError("isam2 options: " + problem);
+  }
+}
+
+void Isam2::Reset() {
+  theta_.Clear();
+  delta_.clear();
+  factors_.clear();
+  factor_slots_.clear();
+  linear_.clear();
+  factor_stamp_.clear();
+  for (auto& list : slot_factors_) list.clear();
+  tree_.Clear();
+  update_count_ = 0;
+  delta_touched_.clear();
+}
+
+Isam2UpdateResult Isam2::Update(std::span<const Factor> new_factors,
+                                const Values& new_values) {
+  return RunUpdate(new_factors, new_values, false);
+}
+
+Isam2UpdateResult Isam2::RelinearizeAll() { return RunUpdate({}, {}, true); }
+
+Isam2UpdateResult Isam2::RunUpdate(std::span<const Factor> new_factors,
+                                   const Values& new_values,
+                                   bool relinearize_all) {
+  const auto start = std::chrono::steady_clock::now();
+  UpdateState& state = state_;
+  ++stamp_;
+  AddFactorsAndValues(new_factors, new_values, state);  // Alg. 1, line 1
+  ++update_count_;
+  Isam2UpdateResult result;
+  try {
+    if (relinearize_all) {
+      RelinearizeAllSlots(state);
+    } else {
+      RelinearizeFluid(state);  // Alg. 1, lines 2-3 (Alg. 5)
+    }
+    MarkAffectedCliques(state);
+    RemoveTop(state);         // Alg. 1 line 4 (Alg. 2): top and orphans
+    GatherFactors(state);     // the removed top's factors, orphans' marginals
+    OrderRemoved(state);      // CCOLAMD, new factors' keys last
+    EliminateRemoved(state);  // multifrontal elimination into new cliques
+    AttachOrphans(state);
+  } catch (const IndeterminateSystemError&) {
+    RollBack(state);
+    throw;
+  }
+  result.cliques_recomputed = BackSubstituteWildfire(state);  // Alg. 4
+  result.variables_reeliminated = static_cast<int>(state.removed.size());
+  result.variables_relinearized = static_cast<int>(state.relinearized.size());
+  result.batch = state.batch;
+  result.time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  return result;
+}
+
+void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
+                                const Values& new_values, UpdateState& state) {
+  // Validate everything before changing anything.
+  for (Key key : new_values.keys()) {
+    if (theta_.Contains(key)) {
+      throw InvalidArgumentError("pose " + std::to_string(key) +
+                                 " is already in the smoother");
+    }
+  }
+  for (const Factor& f : new_factors) {
+    for (int k = 0; k < f.arity(); ++k) {
+      if (!theta_.Contains(f.keys[k]) && !new_values.Contains(f.keys[k])) {
+        throw InvalidArgumentError(
+            std::string(FactorTypeName(f.type)) + " factor on pose " +
+            std::to_string(f.keys[k]) +
+            ", which has no value: give its initial guess with the update");
+      }
+    }
+  }
+
+  state.old_num_factors = factors_.size();
+  state.old_num_slots = theta_.size();
+  for (std::size_t i = 0; i < new_values.size(); ++i) {
+    theta_.Insert(new_values.keys()[i], new_values.pose_at_slot(i));
+    delta_.push_back(Vector3::Zero());
+  }
+  const std::size_t n = theta_.size();
+  if (slot_factors_.size() < n) slot_factors_.resize(n);
+  if (tree_.size() < n) tree_.Resize(n);
+  if (removed_stamp_.size() < n) {
+    removed_stamp_.resize(n, 0);
+    touched_stamp_.resize(n, 0);
+    replaced_stamp_.resize(n, 0);
+    elim_pos_.resize(n, -1);
+    front_pos_.resize(n, -1);
+    pending_.resize(n);
+  }
+
+  state.new_factors.clear();
+  for (const Factor& f : new_factors) {
+    const auto index = static_cast<std::uint32_t>(factors_.size());
+    std::array<std::uint32_t, 2> slots;
+    slots[0] = static_cast<std::uint32_t>(theta_.Slot(f.keys[0]));
+    slots[1] = f.arity() == 2
+                   ? static_cast<std::uint32_t>(theta_.Slot(f.keys[1]))
+                   : slots[0];
+    factors_.push_back(f);
+    factor_slots_.push_back(slots);
+    linear_.push_back(LinearFactor{});
+    factor_stamp_.push_back(0);
+    slot_factors_[slots[0]].push_back(index);
+    if (f.arity() == 2) slot_factors_[slots[1]].push_back(index);
+    state.new_factors.push_back(index);
+  }
+}
+
+void Isam2::RollBack(UpdateState& state) {
+  // Forget the new factors and poses.
+  for (std::size_t f = factors_.size(); f-- > state.old_num_factors;) {
+    const auto& slots = factor_slots_[f];
+    slot_factors_[slots[0]].pop_back();
+    if (factors_[f].arity() == 2) slot_factors_[slots[1]].pop_back();
+  }
+  factors_.resize(state.old_num_factors);
+  factor_slots_.resize(state.old_num_factors);
+  linear_.resize(state.old_num_factors);
+  factor_stamp_.resize(state.old_num_factors);
+  theta_.Truncate(state.old_num_slots);
+  delta_.resize(state.old_num_slots);
+  --update_count_;
+
+  // Undo the relinearization, then rebuild the removed top exactly as it was:
+  // same factors, same linearization point, same ordering.
+  for (std::size_t i = 0; i < state.relinearized.size(); ++i) {
+    const std::uint32_t s = state.relinearized[i];
+    theta_.pose_at_slot(s) = state.relinearized_theta[i];
+    delta_[s] = state.relinearized_delta[i];
+    for (std::uint32_t f : slot_factors_[s]) linear_[f].valid = false;
+  }
+  state.relinearized.clear();
+  state.new_factors.clear();
+  std::erase_if(state.removed,
+                [&](std::uint32_t s) { return s >= state.old_num_slots; });
+  for (std::size_t s = state.old_num_slots; s < tree_.size(); ++s) {
+    Clique& c = tree_.clique(static_cast<std::uint32_t>(s));
+    c.in_tree = false;
+    c.parent = Clique::kNone;
+    c.children.clear();
+  }
+  ++stamp_;
+  for (std::uint32_t s : state.removed) {
+    removed_stamp_[s] = stamp_;
+    Clique& c = tree_.clique(s);
+    c.in_tree = false;
+    c.parent = Clique::kNone;
+    c.children.clear();
+  }
+  std::erase_if(tree_.mutable_roots(), [&](std::uint32_t r) {
+    return r >= state.old_num_slots || removed_stamp_[r] == stamp_;
+  });
+  try {
+    GatherFactors(state);
+    OrderRemoved(state);
+    EliminateRemoved(state);
+    AttachOrphans(state);
+  } catch (const IndeterminateSystemError& e) {
+    throw sigmad::Error(ErrorCode::kInternal,
+                        std::string("isam2 rollback failed: ") + e.what());
+  }
+  BackSubstituteWildfire(state);
+}
+
+Values Isam2::Estimate() const {
+  Values out;
+  out.Reserve(theta_.size());
+  for (std::size_t s = 0; s < theta_.size(); ++s) {
+    out.Insert(theta_.keys()[s], theta_.pose_at_slot(s).Retract(delta_[s]));
+  }
+  return out;
+}
+
+SE2 Isam2::Estimate(Key key) const {
+  const std::size_t s = theta_.Slot(key);
+  return theta_.pose_at_slot(s).Retract(delta_[s]);
+}
+
+Matrix3 Isam2::MarginalCovariance(Key key) const {
+  return tree_.MarginalCovariance(static_cast<std::uint32_t>(theta_.Slot(key)));
+}
+
+Values Isam2::SamplePosterior(Rng& rng) const {
+  std::vector<Vector3> z;
+  tree_.SampleZeroMean(rng, &z);
+  Values out;
+  out.Reserve(theta_.size());
+  for (std::size_t s = 0; s < theta_.size(); ++s) {
+    const SE2 estimate = theta_.pose_at_slot(s).Retract(delta_[s]);
+    out.Insert(theta_.keys()[s], estimate.Retract(z[s]));
+  }
+  return out;
+}
+
+double Isam2::Error() const {
+  double total = 0.0;
+  for (std::size_t f = 0; f < factors_.size(); ++f) {
+    const Factor& factor = factors_[f];
+    const auto& slots = factor_slots_[f];
+    const SE2 x0 = theta_.pose_at_slot(slots[0]).Retract(delta_[slots[0]]);
+    if (factor.arity() == 2) {
+      const SE2 x1 = theta_.pose_at_slot(slots[1]).Retract(delta_[slots[1]]);
+      total += factor.noise.SquaredMahalanobis(FactorError(factor, x0, &x1));
+    } else {
+      total +=
+          factor.noise.SquaredMahalanobis(FactorError(factor, x0, nullptr));
+    }
+  }
+  return 0.5 * total;
+}
+
+}  // namespace sigmad

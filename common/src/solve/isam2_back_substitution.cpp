@@ -1,0 +1,33 @@
+// iSAM2 Alg. 4: partial state update. Descend from the roots; a clique is
+// solved again when it was re-eliminated or a separator delta changed by
+// more than the wildfire threshold, and below a clique that needed nothing,
+// nothing needs anything.
+#include "sigmad/solve/isam2.h"
+
+namespace sigmad {
+
+int Isam2::BackSubstituteWildfire(UpdateState& /*state*/) {
+  int recomputed = 0;
+  std::vector<std::uint32_t>& stack = stack_;
+  stack.assign(tree_.roots().begin(), tree_.roots().end());
+  while (!stack.empty()) {
+    const std::uint32_t c = stack.back();
+    stack.pop_back();
+    const Clique& clique = tree_.clique(c);
+    bool needed = removed_stamp_[c] == stamp_;
+    for (std::size_t k = 0; !needed && k < clique.separator.size(); ++k) {
+      needed = replaced_stamp_[clique.separator[k]] == stamp_;
+    }
+    if (!needed) continue;
+    const Vector3 solved = clique.Solve(delta_);
+    const double change = (solved - delta_[c]).lpNorm<Eigen::Infinity>();
+    if (change > options_.wildfire_threshold) replaced_stamp_[c] = stamp_;
+    if (change > 0.0) delta_touched_.push_back(c);
+    delta_[c] = solved;
+    ++recomputed;
+    stack.insert(stack.end(), clique.children.begin(), clique.children.end());
+  }
+  return recomputed;
+}
+
+}  // namespace sigmad

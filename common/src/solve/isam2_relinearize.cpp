@@ -1,0 +1,96 @@
+// iSAM2 relinearization: fluid relinearization (Alg. 5) and the marking of
+// the cliques an update invalidates.
+#include "sigmad/solve/isam2.h"
+
+namespace sigmad {
+
+void Isam2::RelinearizeSlot(std::uint32_t slot, UpdateState& state) {
+  state.relinearized.push_back(slot);
+  state.relinearized_theta.push_back(theta_.pose_at_slot(slot));
+  state.relinearized_delta.push_back(delta_[slot]);
+  theta_.pose_at_slot(slot) = theta_.pose_at_slot(slot).Retract(delta_[slot]);
+  delta_[slot].setZero();
+  for (std::uint32_t f : slot_factors_[slot]) linear_[f].valid = false;
+}
+
+void Isam2::RelinearizeFluid(UpdateState& state) {
+  state.relinearized.clear();
+  state.relinearized_theta.clear();
+  state.relinearized_delta.clear();
+  if (!options_.enable_relinearization ||
+      update_count_ % options_.relinearize_skip != 0) {
+    return;
+  }
+  // Only a delta that changed since the last check can newly exceed the
+  // threshold: the others were below it then and have not moved.
+  for (std::uint32_t s : delta_touched_) {
+    if (s >= state.old_num_slots || touched_stamp_[s] == stamp_) continue;
+    touched_stamp_[s] = stamp_;
+    const Vector3 excess =
+        delta_[s].cwiseAbs() - options_.relinearize_threshold;
+    if (excess.maxCoeff() > 0.0) RelinearizeSlot(s, state);
+  }
+  delta_touched_.clear();
+}
+
+void Isam2::RelinearizeAllSlots(UpdateState& state) {
+  state.relinearized.clear();
+  state.relinearized_theta.clear();
+  state.relinearized_delta.clear();
+  for (std::uint32_t s = 0; s < state.old_num_slots; ++s) {
+    RelinearizeSlot(s, state);
+  }
+  delta_touched_.clear();
+}
+
+void Isam2::MarkAffectedCliques(UpdateState& state) {
+  // The cliques of the keys of new factors, and every clique holding a
+  // relinearized key (as frontal or in its separator: the clique of each key
+  // of each factor on it). New poses have no clique yet.
+  state.marked.clear();
+  auto mark = [&](std::uint32_t slot) {
+    if (slot < state.old_num_slots) state.marked.push_back(slot);
+  };
+  for (std::uint32_t f : state.new_factors) {
+    mark(factor_slots_[f][0]);
+    if (factors_[f].arity() == 2) mark(factor_slots_[f][1]);
+  }
+  for (std::uint32_t s : state.relinearized) {
+    for (std::uint32_t f : slot_factors_[s]) {
+      mark(factor_slots_[f][0]);
+      if (factors_[f].arity() == 2) mark(factor_slots_[f][1]);
+    }
+  }
+}
+
+void Isam2::Linearize(std::uint32_t f) {
+  // Whitened Jacobians Aₖ = Σ^{-1/2} Jₖ and error b = Σ^{-1/2} e at θ; the
+  // information blocks AᵢᵀAⱼ and r = −Aᵀb.
+  const Factor& factor = factors_[f];
+  const auto& slots = factor_slots_[f];
+  LinearFactor& lf = linear_[f];
+  const SE2& x0 = theta_.pose_at_slot(slots[0]);
+  const Vector3& w = factor.noise.inv_sigmas();
+  Matrix3 J0, J1;
+  if (factor.arity() == 2) {
+    const Vector3 e =
+        FactorError(factor, x0, &theta_.pose_at_slot(slots[1]), &J0, &J1);
+    const Vector3 b = w.cwiseProduct(e);
+    const Matrix3 A0 = w.asDiagonal() * J0;
+    const Matrix3 A1 = w.asDiagonal() * J1;
+    lf.H00.noalias() = A0.transpose() * A0;
+    lf.H01.noalias() = A0.transpose() * A1;
+    lf.H11.noalias() = A1.transpose() * A1;
+    lf.r0.noalias() = -A0.transpose() * b;
+    lf.r1.noalias() = -A1.transpose() * b;
+  } else {
+    const Vector3 e = FactorError(factor, x0, nullptr, &J0, nullptr);
+    const Vector3 b = w.cwiseProduct(e);
+    const Matrix3 A0 = w.asDiagonal() * J0;
+    lf.H00.noalias() = A0.transpose() * A0;
+    lf.r0.noalias() = -A0.transpose() * b;
+  }
+  lf.valid = true;
+}
+
+}  // namespace sigmad

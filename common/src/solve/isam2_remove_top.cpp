@@ -1,0 +1,89 @@
+// iSAM2 Alg. 2 (updating the Bayes tree): remove the top of the tree above
+// the affected cliques, collect the orphans and the factors to re-eliminate.
+#include <algorithm>
+
+#include "sigmad/solve/isam2.h"
+
+namespace sigmad {
+
+void Isam2::RemoveTop(UpdateState& state) {
+  state.removed.clear();
+  state.orphans.clear();
+  // Each marked clique and all its ancestors up to the root.
+  for (std::uint32_t slot : state.marked) {
+    for (std::int32_t c = static_cast<std::int32_t>(slot);
+         c != Clique::kNone && removed_stamp_[c] != stamp_;
+         c = tree_.clique(c).parent) {
+      removed_stamp_[c] = stamp_;
+      state.removed.push_back(static_cast<std::uint32_t>(c));
+    }
+  }
+  // When most of the tree goes anyway, re-eliminate all of it with a fresh
+  // global ordering.
+  const std::size_t n = theta_.size();
+  state.batch =
+      state.old_num_slots > 0 &&
+      static_cast<double>(state.removed.size() + n - state.old_num_slots) >=
+          options_.batch_fraction * static_cast<double>(n);
+  if (state.batch) {
+    state.removed.clear();
+    for (std::uint32_t s = 0; s < state.old_num_slots; ++s) {
+      removed_stamp_[s] = stamp_;
+      state.removed.push_back(s);
+    }
+  }
+  for (std::uint32_t c : state.removed) {
+    for (std::uint32_t child : tree_.clique(c).children) {
+      if (removed_stamp_[child] != stamp_) state.orphans.push_back(child);
+    }
+  }
+  for (std::uint32_t c : state.removed) {
+    Clique& clique = tree_.clique(c);
+    clique.in_tree = false;
+    clique.parent = Clique::kNone;
+    clique.children.clear();
+  }
+  std::erase_if(tree_.mutable_roots(),
+                [&](std::uint32_t r) { return removed_stamp_[r] == stamp_; });
+  for (std::uint32_t s = static_cast<std::uint32_t>(state.old_num_slots); s < n;
+       ++s) {
+    removed_stamp_[s] = stamp_;
+    state.removed.push_back(s);
+  }
+}
+
+void Isam2::GatherFactors(UpdateState& state) {
+  // The factors whose keys all lie in the removed top; a factor with a key
+  // outside lives on in an orphan's subtree and reaches the top through the
+  // orphan's cached marginal. Stale linearizations are refreshed here.
+  state.gathered.clear();
+  for (std::uint32_t v : state.removed) {
+    for (std::uint32_t f : slot_factors_[v]) {
+      if (factor_stamp_[f] == stamp_) continue;
+      const auto& slots = factor_slots_[f];
+      if (removed_stamp_[slots[0]] != stamp_ ||
+          removed_stamp_[slots[1]] != stamp_) {
+        continue;
+      }
+      factor_stamp_[f] = stamp_;
+      state.gathered.push_back(f);
+      if (!linear_[f].valid) Linearize(f);
+    }
+  }
+}
+
+void Isam2::AttachOrphans(UpdateState& state) {
+  // An orphan's marginal was absorbed by the clique of its separator key
+  // eliminated first: that clique is its new parent.
+  for (std::uint32_t o : state.orphans) {
+    Clique& orphan = tree_.clique(o);
+    std::uint32_t parent = orphan.separator.front();
+    for (std::uint32_t s : orphan.separator) {
+      if (elim_pos_[s] < elim_pos_[parent]) parent = s;
+    }
+    orphan.parent = static_cast<std::int32_t>(parent);
+    tree_.clique(parent).children.push_back(o);
+  }
+}
+
+}  // namespace sigmad

@@ -1,0 +1,293 @@
+#include "sigmad/solve/isam2.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "../testing/data_dir.h"
+#include "../testing/small_graphs.h"
+#include "sigmad/data/nav2d.h"
+#include "sigmad/data/pose_graph_io.h"
+#include "sigmad/data/random.h"
+#include "sigmad/error.h"
+#include "sigmad/linear/normal_equations.h"
+#include "sigmad/solve/batch_solver.h"
+#include "sigmad/solve/trajectory_replay.h"
+
+namespace sigmad {
+namespace {
+
+double MaxDifference(const Values& a, const Values& b) {
+  double worst = 0.0;
+  for (Key k : a.keys()) {
+    worst = std::max(
+        worst, a.At(k).LocalCoordinates(b.At(k)).lpNorm<Eigen::Infinity>());
+  }
+  return worst;
+}
+
+// Feeds a problem to the smoother one pose at a time, in key order, each
+// factor at the step of its newest key, as a robot would: the guess of a
+// pose is the previous estimate composed with odometry (the first pose's
+// from `problem.initial`).
+void FeedIncrementally(const testing::Problem& problem, Isam2* isam) {
+  const std::vector<Key> keys = problem.initial.keys();
+  SE2 previous;
+  for (Key key : keys) {
+    FactorGraph step;
+    for (const Factor& f : problem.graph) {
+      if (f.NewestKey() == key) step.Add(f);
+    }
+    Values value;
+    value.Insert(key, key == keys.front()
+                          ? problem.initial.At(key)
+                          : PredictPose(step.factors(), key, &previous));
+    isam->Update(step, value);
+    previous = isam->Estimate(key);
+  }
+}
+
+Values BatchOptimum(const FactorGraph& graph, const Values& initial) {
+  Values values = initial;
+  BatchSolverOptions options;
+  options.relative_error_tol = 1e-14;
+  options.absolute_error_tol = 0.0;
+  options.step_tol = 1e-14;
+  SolveBatch(graph, &values, options);
+  return values;
+}
+
+TEST(Isam2, ForcedFullRelinearizationReachesTheBatchOptimum) {
+  for (const testing::Problem& p :
+       {testing::GpsChain(120, 1), testing::NoisyLoop(60, 2)}) {
+    Isam2 isam;
+    FeedIncrementally(p, &isam);
+    for (int i = 0; i < 6; ++i) isam.RelinearizeAll();
+    const Values optimum = BatchOptimum(p.graph, p.initial);
+    EXPECT_LT(MaxDifference(isam.Estimate(), optimum), 1e-8);
+  }
+}
+
+TEST(Isam2, DefaultOptionsStayNearTheBatchOptimumOnNav2d) {
+  for (const char* preset : {"d1", "d2"}) {
+    Nav2dOptions options = Nav2dOptions::Preset(preset);
+    options.trajectories = 3;
+    options.steps = 300;
+    options.seed = 11;
+    const Dataset dataset = GenerateNav2d(options);
+    for (const Trajectory& t : dataset.trajectories) {
+      Isam2 isam;
+      ReplayResult replay;
+      ReplayTrajectory(t, nullptr, &isam, &replay);
+      const FactorGraph graph = t.Graph();
+      const double batch = graph.Error(BatchOptimum(graph, t.AbsoluteGuess()));
+      EXPECT_LT(isam.Error(), 1.01 * batch) << preset << " " << t.name;
+      EXPECT_GE(isam.Error(), batch * (1 - 1e-9));
+    }
+  }
+}
+
+TEST(Isam2, W100WithinATenthOfAPercentOfTheBatchOptimum) {
+  const std::string path = testing::DataFile("w100.graph");
+  if (path.empty()) GTEST_SKIP() << "no w100.graph";
+  PoseGraph pg = ReadPoseGraph(path);
+  pg.graph.Add(
+      Factor::Prior(0, pg.initial.At(0), DiagonalNoise::Isotropic(3, 1e-4)));
+  testing::Problem p{pg.graph, pg.initial, pg.initial};
+  Isam2 isam;
+  FeedIncrementally(p, &isam);
+  const double batch = pg.graph.Error(BatchOptimum(pg.graph, pg.initial));
+  EXPECT_NEAR(batch, 0.5689273821, 1e-6);
+  EXPECT_LT(isam.Error(), batch * 1.001) << isam.Error();
+}
+
+TEST(Isam2, WildfireZeroEqualsFullBackSubstitution) {
+  const testing::Problem p = testing::NoisyLoop(80, 3);
+  Isam2Options options;
+  options.wildfire_threshold = 0.0;
+  Isam2 isam(options);
+  FeedIncrementally(p, &isam);
+  std::vector<Vector3> full(isam.size(), Vector3::Zero());
+  isam.bayes_tree().BackSubstitute(&full);
+  for (std::size_t s = 0; s < isam.size(); ++s) {
+    EXPECT_EQ(full[s], isam.delta()[s]) << s;
+  }
+}
+
+TEST(Isam2, PartialBackSubstitutionStaysCloseToFull) {
+  const testing::Problem p = testing::GpsChain(300, 4);
+  Isam2 isam;
+  FeedIncrementally(p, &isam);
+  std::vector<Vector3> full(isam.size(), Vector3::Zero());
+  isam.bayes_tree().BackSubstitute(&full);
+  double worst = 0.0;
+  for (std::size_t s = 0; s < isam.size(); ++s) {
+    worst =
+        std::max(worst, (full[s] - isam.delta()[s]).lpNorm<Eigen::Infinity>());
+  }
+  EXPECT_LT(worst, 0.01);
+}
+
+// The dense information matrix at the linearization point, and its inverse.
+Eigen::MatrixXd DenseInformation(const Isam2& isam) {
+  FactorGraph graph(isam.factors());
+  NormalEquations normal(graph, isam.linearization_point());
+  normal.Assemble(graph, isam.linearization_point());
+  const Eigen::MatrixXd upper(normal.hessian());
+  return upper.selfadjointView<Eigen::Upper>();
+}
+
+TEST(Isam2, MarginalCovarianceIsABlockOfTheInverseInformation) {
+  for (const testing::Problem& p :
+       {testing::GpsChain(40, 5), testing::NoisyLoop(30, 6)}) {
+    Isam2 isam;
+    FeedIncrementally(p, &isam);
+    const Eigen::MatrixXd covariance = DenseInformation(isam).inverse();
+    for (Key key : {Key{0}, Key{7}, Key{15}, Key{29}}) {
+      const std::size_t s = isam.Slot(key);
+      const Matrix3 expected = covariance.block<3, 3>(3 * s, 3 * s);
+      EXPECT_LT((isam.MarginalCovariance(key) - expected).norm(),
+                1e-9 * expected.norm())
+          << key;
+    }
+  }
+}
+
+TEST(Isam2, SolveInformationMatchesADenseSolve) {
+  const testing::Problem p = testing::NoisyLoop(25, 7);
+  Isam2 isam;
+  FeedIncrementally(p, &isam);
+  const Eigen::MatrixXd H = DenseInformation(isam);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(H.rows(), -2.0, 3.0);
+  std::vector<Vector3> x(isam.size());
+  for (std::size_t s = 0; s < isam.size(); ++s) x[s] = b.segment<3>(3 * s);
+  isam.bayes_tree().SolveInformation(&x);
+  const Eigen::VectorXd expected = H.ldlt().solve(b);
+  for (std::size_t s = 0; s < isam.size(); ++s) {
+    EXPECT_LT((x[s] - expected.segment<3>(3 * s)).norm(),
+              1e-9 * expected.norm());
+  }
+}
+
+TEST(Isam2, PosteriorSamplesHaveTheMarginalCovariance) {
+  // 20,000 draws: the sample covariance of a pose's tangent matches the
+  // marginal covariance within 5% (relative Frobenius norm; the standard
+  // error of a sample covariance from n draws is about √(2/n) ≈ 1%).
+  const testing::Problem p = testing::GpsChain(30, 8);
+  Isam2 isam;
+  FeedIncrementally(p, &isam);
+  Rng rng(123);
+  const Key key = 12;
+  const SE2 mean = isam.Estimate(key);
+  Matrix3 sum = Matrix3::Zero();
+  constexpr int kDraws = 20000;
+  for (int i = 0; i < kDraws; ++i) {
+    const Vector3 d = mean.LocalCoordinates(isam.SamplePosterior(rng).At(key));
+    sum += d * d.transpose();
+  }
+  const Matrix3 sample = sum / kDraws;
+  const Matrix3 marginal = isam.MarginalCovariance(key);
+  EXPECT_LT((sample - marginal).norm(), 0.05 * marginal.norm())
+      << sample << "\n vs \n"
+      << marginal;
+}
+
+TEST(Isam2, ResultsAreIdenticalRunToRun) {
+  const testing::Problem p = testing::NoisyLoop(70, 9);
+  Isam2 a, b;
+  FeedIncrementally(p, &a);
+  FeedIncrementally(p, &b);
+  const Values ea = a.Estimate(), eb = b.Estimate();
+  for (Key k : ea.keys()) {
+    EXPECT_EQ(ea.At(k).Vector(), eb.At(k).Vector());
+  }
+  // And after Reset, the same smoother gives the same again.
+  a.Reset();
+  FeedIncrementally(p, &a);
+  const Values ea2 = a.Estimate();
+  for (Key k : ea.keys()) EXPECT_EQ(ea.At(k).Vector(), ea2.At(k).Vector());
+}
+
+TEST(Isam2, AnUnderconstrainedPoseRaisesAndChangesNothing) {
+  const testing::Problem p = testing::GpsChain(10, 10);
+  Isam2 isam;
+  FeedIncrementally(p, &isam);
+  const Values before = isam.Estimate();
+
+  // Pose 10 seen only by a position fix: its heading is free.
+  FactorGraph bad;
+  bad.Add(
+      Factor::GpsXy(10, Vector2(11, 0), DiagonalNoise(Eigen::Vector2d(1, 1))));
+  Values guess;
+  guess.Insert(10, SE2(11, 0, 0));
+  try {
+    isam.Update(bad, guess);
+    FAIL() << "expected IndeterminateSystemError";
+  } catch (const IndeterminateSystemError& e) {
+    EXPECT_EQ(e.key(), 10u);
+    EXPECT_NE(std::string(e.what()).find("pose 10"), std::string::npos);
+  }
+  EXPECT_EQ(isam.size(), before.size());
+  EXPECT_EQ(isam.factors().size(), p.graph.size());
+  EXPECT_LT(MaxDifference(isam.Estimate(), before), 1e-12);
+
+  // The smoother keeps working: the same pose with odometry goes in.
+  FactorGraph good;
+  good.Add(Factor::Odom(9, 10, SE2(1, 0, 0), DiagonalNoise()));
+  isam.Update(good, guess);
+  EXPECT_EQ(isam.size(), before.size() + 1);
+}
+
+TEST(Isam2, UnknownKeysAndDuplicatePosesAreRejected) {
+  Isam2 isam;
+  Values v;
+  v.Insert(0, SE2());
+  FactorGraph g;
+  g.Add(Factor::Prior(0, SE2(), DiagonalNoise()));
+  isam.Update(g, v);
+  FactorGraph dangling;
+  dangling.Add(Factor::Odom(0, 5, SE2(), DiagonalNoise()));
+  EXPECT_THROW(isam.Update(dangling, Values()), InvalidArgumentError);
+  EXPECT_THROW(isam.Update(FactorGraph(), v), InvalidArgumentError);
+  EXPECT_EQ(isam.size(), 1u);
+  EXPECT_EQ(isam.factors().size(), 1u);
+}
+
+TEST(Isam2, DisconnectedPartsWithPriorsFormAForest) {
+  Isam2 isam;
+  const DiagonalNoise n(Eigen::Vector3d(0.1, 0.1, 0.05));
+  for (Key base : {Key{0}, Key{100}}) {
+    FactorGraph g;
+    g.Add(Factor::Prior(base, SE2(base, 0, 0), n));
+    Values v;
+    v.Insert(base, SE2(base, 0, 0));
+    isam.Update(g, v);
+    for (Key k = base + 1; k < base + 5; ++k) {
+      FactorGraph step;
+      step.Add(Factor::Odom(k - 1, k, SE2(1, 0, 0), n));
+      Values value;
+      value.Insert(k, SE2(k, 0.1, 0));
+      isam.Update(step, value);
+    }
+  }
+  EXPECT_EQ(isam.bayes_tree().roots().size(), 2u);
+  EXPECT_NEAR(isam.Estimate(104).x(), 104.0, 1e-9);
+  // Connecting them merges the trees.
+  FactorGraph link;
+  link.Add(Factor::Between(4, 104, SE2(100, 0, 0), n));
+  isam.Update(link, Values());
+  EXPECT_EQ(isam.bayes_tree().roots().size(), 1u);
+}
+
+TEST(Isam2, RejectsBadOptions) {
+  Isam2Options options;
+  options.relinearize_skip = 0;
+  EXPECT_FALSE(options.Validate().empty());
+  EXPECT_THROW(Isam2{options}, InvalidArgumentError);
+  options = Isam2Options();
+  options.wildfire_threshold = -1;
+  EXPECT_THROW(Isam2{options}, InvalidArgumentError);
+}
+
+}  // namespace
+}  // namespace sigmad
