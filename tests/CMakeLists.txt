@@ -15,3 +15,7 @@ set(SIGMAD_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Directory of the public pose graphs used by tests")
 
 add_subdirectory(unit)
+
+if(SIGMAD_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

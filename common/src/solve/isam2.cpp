@@ -3,6 +3,7 @@
 // isam2_eliminate.cpp and isam2_back_substitution.cpp.
 #include "sigmad/solve/isam2.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "sigmad/data/random.h"
@@ -27,6 +28,25 @@ void Isam2::Reset() {
   tree_.Clear();
   update_count_ = 0;
   delta_touched_.clear();
+}
+
+void Isam2::Reserve(std::size_t poses, std::size_t factors) {
+  theta_.Reserve(poses);
+  delta_.reserve(poses);
+  factors_.reserve(factors);
+  factor_slots_.reserve(factors);
+  linear_.reserve(factors);
+  factor_stamp_.reserve(factors);
+  if (slot_factors_.size() < poses) slot_factors_.resize(poses);
+  if (tree_.size() < poses) tree_.Resize(poses);
+  if (removed_stamp_.size() < poses) {
+    removed_stamp_.resize(poses, 0);
+    touched_stamp_.resize(poses, 0);
+    replaced_stamp_.resize(poses, 0);
+    elim_pos_.resize(poses, -1);
+    front_pos_.resize(poses, -1);
+    pending_.resize(poses);
+  }
 }
 
 Isam2UpdateResult Isam2::Update(std::span<const Factor> new_factors,
@@ -98,15 +118,9 @@ void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
     delta_.push_back(Vector3::Zero());
   }
   const std::size_t n = theta_.size();
-  if (slot_factors_.size() < n) slot_factors_.resize(n);
-  if (tree_.size() < n) tree_.Resize(n);
-  if (removed_stamp_.size() < n) {
-    removed_stamp_.resize(n, 0);
-    touched_stamp_.resize(n, 0);
-    replaced_stamp_.resize(n, 0);
-    elim_pos_.resize(n, -1);
-    front_pos_.resize(n, -1);
-    pending_.resize(n);
+  if (slot_factors_.size() < n || removed_stamp_.size() < n) {
+    // Grow the per-slot arrays geometrically, all at once.
+    Reserve(std::max(n, 2 * slot_factors_.size()), factors_.size());
   }
 
   state.new_factors.clear();

@@ -35,6 +35,7 @@ void ReplayTrajectory(const Trajectory& trajectory,
   using Clock = std::chrono::steady_clock;
   smoother->Reset();
   const std::size_t steps = trajectory.num_steps();
+  smoother->Reserve(steps, trajectory.num_factors());
   result->online.clear();
   result->update_s.clear();
   std::vector<Factor> factors;

@@ -51,6 +51,9 @@ class Isam2 {
   Isam2UpdateResult RelinearizeAll();
   // Forgets everything but the options; keeps allocated capacity.
   void Reset();
+  // Allocates room for `poses` poses and `factors` factors, so that growing
+  // to them never reallocates (no latency spikes at powers of two).
+  void Reserve(std::size_t poses, std::size_t factors);
 
   // θ ⊕ Δ for every pose, in insertion order.
   Values Estimate() const;

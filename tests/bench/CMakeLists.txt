@@ -1,0 +1,9 @@
+find_package(benchmark REQUIRED)
+
+function(sigmad_add_benchmark name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE sigmad::core benchmark::benchmark
+                        sigmad_warnings)
+endfunction()
+
+sigmad_add_benchmark(isam2_bench isam2_bench.cpp)

@@ -1,0 +1,69 @@
+// Update time of the incremental smoother against trajectory length, and the
+// time of one replay of a trajectory (the inner loop of learning). Prints
+// figures; asserts nothing.
+//   build/bin/isam2_bench --benchmark_repetitions=5
+//                         --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <map>
+
+#include "sigmad/data/nav2d.h"
+#include "sigmad/solve/trajectory_replay.h"
+
+namespace sigmad {
+namespace {
+
+const Trajectory& D1Trajectory(int steps) {
+  static std::map<int, Dataset> cache;
+  auto it = cache.find(steps);
+  if (it == cache.end()) {
+    Nav2dOptions options = Nav2dOptions::Preset("d1");
+    options.steps = steps;
+    options.seed = 5;
+    it = cache.emplace(steps, GenerateNav2d(options)).first;
+  }
+  return it->second.trajectories[0];
+}
+
+// Mean time per update over a whole T-step d1 chain (gps on every pose),
+// one pose per update; the counter per_update is that mean.
+void BM_Isam2UpdateD1Chain(benchmark::State& state) {
+  const Trajectory& trajectory = D1Trajectory(static_cast<int>(state.range(0)));
+  Isam2 isam;
+  ReplayResult result;
+  ReplayOptions options;
+  options.record_online = false;
+  for (auto _ : state) {
+    ReplayTrajectory(trajectory, nullptr, &isam, &result, options);
+    benchmark::DoNotOptimize(result.smoothed.data());
+  }
+  // Seconds per update, shown with an SI prefix (u = µs).
+  state.counters["per_update"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * trajectory.num_steps()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Isam2UpdateD1Chain)
+    ->Arg(100)
+    ->Arg(300)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
+
+// One replay of a 100-step d1 trajectory with a reused smoother, online
+// estimates recorded: one pass of the learning loop.
+void BM_ReplayD1Trajectory100(benchmark::State& state) {
+  const Trajectory& trajectory = D1Trajectory(100);
+  Isam2 isam;
+  ReplayResult result;
+  for (auto _ : state) {
+    ReplayTrajectory(trajectory, nullptr, &isam, &result);
+    benchmark::DoNotOptimize(result.online.data());
+  }
+}
+BENCHMARK(BM_ReplayD1Trajectory100)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace sigmad
+
+BENCHMARK_MAIN();
