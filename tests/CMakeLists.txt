@@ -15,6 +15,7 @@ set(SIGMAD_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Directory of the public pose graphs used by tests")
 
 add_subdirectory(unit)
+add_subdirectory(integration)
 
 if(SIGMAD_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -1,5 +1,6 @@
 #include "cli/solve_command.h"
 
+#include <algorithm>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -11,6 +12,8 @@
 #include "sigmad/error.h"
 #include "sigmad/proto/dataset_json.h"
 #include "sigmad/solve/batch_solver.h"
+#include "sigmad/solve/isam2.h"
+#include "sigmad/solve/trajectory_replay.h"
 
 namespace sigmad::cli {
 namespace {
@@ -18,8 +21,12 @@ namespace {
 struct SolveFlags {
   std::string file;
   bool batch = false;
+  bool incremental = false;
   std::string method = "lm";
   int max_iterations = 100;
+  double relinearize_threshold = 0.1;
+  int relinearize_skip = 10;
+  double wildfire = 0.001;
   bool json = false;
 };
 
@@ -28,16 +35,65 @@ struct SolveFlags {
 // the prior adds nothing to the final error.
 constexpr double kAnchorSigma = 1e-4;
 
+// Figures of incremental runs, over all updates of all trajectories.
+struct IncrementalStats {
+  std::vector<double> update_s;
+  double total_s = 0.0;
+  double final_error = 0.0;
+  TrajectoryErrorsMean online;
+};
+
 struct SolveReport {
   std::string kind;  // "dataset" or "pose_graph"
   std::size_t poses = 0;
   std::size_t factors = 0;
   int trajectories = 0;
   BatchSolverSummary batch;  // summed over trajectories (iterations: max)
+  IncrementalStats incremental;
   bool has_accuracy = false;
   TrajectoryErrors accuracy;
   std::vector<std::string> notes;
 };
+
+// A pose graph as a measurement stream: step k adds pose k (in key order)
+// with the factors whose newest key is k.
+Trajectory StreamOf(const PoseGraph& pg) {
+  std::vector<Key> keys = pg.initial.keys();
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::vector<Factor>> by_key(keys.size());
+  for (const Factor& f : pg.graph) {
+    const auto it = std::lower_bound(keys.begin(), keys.end(), f.NewestKey());
+    by_key[it - keys.begin()].push_back(f);
+  }
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i] != i) {
+      throw InvalidArgumentError(
+          "incremental solving needs poses numbered 0, 1, 2, ...: pose " +
+          std::to_string(i) + " is missing");
+    }
+  }
+  Trajectory t;
+  for (const auto& step : by_key) t.AddStep(step);
+  return t;
+}
+
+// Replays the stream through iSAM2 and returns the smoothed estimate.
+Values RunIncremental(const Trajectory& t, const Isam2Options& options,
+                      IncrementalStats* stats) {
+  Isam2 isam(options);
+  ReplayResult replay;
+  ReplayOptions replay_options;
+  replay_options.record_update_times = true;
+  ReplayTrajectory(t, nullptr, &isam, &replay, replay_options);
+  for (double s : replay.update_s) stats->total_s += s;
+  stats->update_s.insert(stats->update_s.end(), replay.update_s.begin(),
+                         replay.update_s.end());
+  stats->final_error += isam.Error();
+  if (t.has_ground_truth()) {
+    stats->online.Add(CompareTrajectories(replay.online, t.ground_truth));
+  }
+  return isam.Estimate();
+}
 
 // Dataset files are JSON objects; anything else is a pose-graph text file.
 bool LooksLikeJson(const std::string& path) {
@@ -60,8 +116,13 @@ void Accumulate(const BatchSolverSummary& s, BatchSolverSummary* total) {
   }
 }
 
-SolveReport SolveDataset(const std::string& path,
-                         const BatchSolverOptions& options) {
+struct Solvers {
+  bool incremental = false;
+  BatchSolverOptions batch;
+  Isam2Options isam2;
+};
+
+SolveReport SolveDataset(const std::string& path, const Solvers& solvers) {
   const Dataset dataset = ReadDatasetFile(path);
   SolveReport report;
   report.kind = "dataset";
@@ -69,8 +130,13 @@ SolveReport SolveDataset(const std::string& path,
   TrajectoryErrorsMean mean;
   for (const Trajectory& t : dataset.trajectories) {
     const FactorGraph graph = t.Graph();
-    Values values = t.AbsoluteGuess();
-    Accumulate(SolveBatch(graph, &values, options), &report.batch);
+    Values values;
+    if (solvers.incremental) {
+      values = RunIncremental(t, solvers.isam2, &report.incremental);
+    } else {
+      values = t.AbsoluteGuess();
+      Accumulate(SolveBatch(graph, &values, solvers.batch), &report.batch);
+    }
     report.poses += values.size();
     report.factors += graph.size();
     if (t.has_ground_truth()) {
@@ -89,8 +155,7 @@ bool HasAbsoluteFactor(const FactorGraph& graph) {
   return false;
 }
 
-SolveReport SolvePoseGraph(const std::string& path,
-                           const BatchSolverOptions& options) {
+SolveReport SolvePoseGraph(const std::string& path, const Solvers& solvers) {
   PoseGraph pg = ReadPoseGraph(path);
   SolveReport report;
   report.kind = "pose_graph";
@@ -103,14 +168,94 @@ SolveReport SolvePoseGraph(const std::string& path,
     report.notes.push_back("anchored pose " + std::to_string(first) +
                            " with a prior (the graph has no absolute factor)");
   }
-  report.batch = SolveBatch(pg.graph, &pg.initial, options);
+  if (solvers.incremental) {
+    // The first pose starts at its vertex; the others are predicted from
+    // the estimate of the previous pose, as a robot would.
+    RunIncremental(StreamOf(pg), solvers.isam2, &report.incremental);
+  } else {
+    report.batch = SolveBatch(pg.graph, &pg.initial, solvers.batch);
+  }
   report.poses = pg.initial.size();
   report.factors = pg.graph.size();
   report.trajectories = 1;
   return report;
 }
 
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = static_cast<std::size_t>(q * (v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+void PrintIncremental(const SolveFlags& flags, const SolveReport& r) {
+  const IncrementalStats& inc = r.incremental;
+  const double n = std::max<double>(1.0, inc.update_s.size());
+  const double mean_us = 1e6 * inc.total_s / n;
+  const double p50_us = 1e6 * Percentile(inc.update_s, 0.5);
+  const double p99_us = 1e6 * Percentile(inc.update_s, 0.99);
+  const TrajectoryErrors online = inc.online.Mean();
+  if (flags.json) {
+    nlohmann::json out = {
+        {"file", flags.file},
+        {"kind", r.kind},
+        {"solver", "incremental"},
+        {"trajectories", r.trajectories},
+        {"poses", r.poses},
+        {"factors", r.factors},
+        {"updates", inc.update_s.size()},
+        {"update_us_mean", mean_us},
+        {"update_us_p50", p50_us},
+        {"update_us_p99", p99_us},
+        {"total_s", inc.total_s},
+        {"final_error", inc.final_error},
+        {"relinearize_threshold", flags.relinearize_threshold},
+        {"relinearize_skip", flags.relinearize_skip},
+        {"wildfire", flags.wildfire},
+        {"notes", r.notes}};
+    if (r.has_accuracy) {
+      out["rmse_t"] = r.accuracy.rmse_t;
+      out["rmse_t_axis"] = r.accuracy.rmse_t_axis;
+      out["rmse_r"] = r.accuracy.rmse_r;
+      out["online_rmse_t"] = online.rmse_t;
+      out["online_rmse_t_axis"] = online.rmse_t_axis;
+      out["online_rmse_r"] = online.rmse_r;
+    }
+    std::cout << out.dump() << "\n";
+    return;
+  }
+  std::cout << std::setprecision(10);
+  std::cout << "file          " << flags.file << " (" << r.kind << ", "
+            << r.trajectories << " trajectories)\n"
+            << "size          " << r.poses << " poses, " << r.factors
+            << " factors\n"
+            << "solver        incremental (iSAM2, relinearize "
+            << flags.relinearize_threshold << " every "
+            << flags.relinearize_skip << ", wildfire " << flags.wildfire
+            << ")\n"
+            << "final error   " << inc.final_error
+            << "  (0.5 sum |e|^2_Sigma)\n"
+            << std::setprecision(4) << "updates       " << inc.update_s.size()
+            << ", mean " << mean_us << " us, p50 " << p50_us << " us, p99 "
+            << p99_us << " us, total " << inc.total_s << " s\n";
+  if (r.has_accuracy) {
+    std::cout << "smoothed      rmse_t " << r.accuracy.rmse_t
+              << " m, rmse_t_axis " << r.accuracy.rmse_t_axis << " m, rmse_r "
+              << r.accuracy.rmse_r << " rad\n"
+              << "online        rmse_t " << online.rmse_t << " m, rmse_t_axis "
+              << online.rmse_t_axis << " m, rmse_r " << online.rmse_r
+              << " rad (each pose right after its update)\n";
+  }
+  for (const std::string& note : r.notes) {
+    std::cout << "note          " << note << "\n";
+  }
+}
+
 void Print(const SolveFlags& flags, const SolveReport& r) {
+  if (flags.incremental) {
+    PrintIncremental(flags, r);
+    return;
+  }
   const BatchSolverSummary& b = r.batch;
   if (flags.json) {
     nlohmann::json out = {{"file", flags.file},
@@ -158,14 +303,24 @@ void Print(const SolveFlags& flags, const SolveReport& r) {
 }
 
 int RunSolve(const SolveFlags& flags) {
-  BatchSolverOptions options;
-  options.method = flags.method == "gn"
-                       ? BatchSolverOptions::Method::kGaussNewton
-                       : BatchSolverOptions::Method::kLevenbergMarquardt;
-  options.max_iterations = flags.max_iterations;
+  if (flags.batch && flags.incremental) {
+    throw InvalidArgumentError("choose one of --batch and --incremental");
+  }
+  Solvers solvers;
+  solvers.incremental = flags.incremental;
+  solvers.batch.method = flags.method == "gn"
+                             ? BatchSolverOptions::Method::kGaussNewton
+                             : BatchSolverOptions::Method::kLevenbergMarquardt;
+  solvers.batch.max_iterations = flags.max_iterations;
+  solvers.isam2.SetRelinearizeThreshold(flags.relinearize_threshold);
+  solvers.isam2.relinearize_skip = flags.relinearize_skip;
+  solvers.isam2.wildfire_threshold = flags.wildfire;
+  if (std::string problem = solvers.isam2.Validate(); !problem.empty()) {
+    throw InvalidArgumentError(problem);
+  }
   const SolveReport report = LooksLikeJson(flags.file)
-                                 ? SolveDataset(flags.file, options)
-                                 : SolvePoseGraph(flags.file, options);
+                                 ? SolveDataset(flags.file, solvers)
+                                 : SolvePoseGraph(flags.file, solvers);
   Print(flags, report);
   return 0;
 }
@@ -176,14 +331,33 @@ void AddSolveCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<SolveFlags>();
   CLI::App* cmd = app.add_subcommand(
       "solve",
-      "Optimize a dataset file (each trajectory from its gps) or a pose-graph\n"
-      "file (g2o or TORO, from its vertices) and report error and accuracy.\n"
-      "Example: sigmactl solve train.json --batch --json");
+      "Optimize a dataset file or a pose-graph file (g2o or TORO) and report\n"
+      "error, accuracy against ground truth and timing.\n"
+      "  --batch: Gauss-Newton / Levenberg-Marquardt over the whole graph,\n"
+      "    datasets from each pose's gps, pose graphs from their vertices.\n"
+      "  --incremental: iSAM2, one pose per update as a robot would, each\n"
+      "    guess the previous estimate composed with odometry.\n"
+      "Examples: sigmactl solve train.json --batch --json\n"
+      "          sigmactl solve w100.graph --incremental");
   cmd->add_option("file", flags->file, "Dataset (.json) or pose-graph file")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_flag("--batch", flags->batch,
                 "Batch nonlinear least squares over the whole graph (default)");
+  cmd->add_flag("--incremental", flags->incremental,
+                "Incremental smoothing with iSAM2, one update per pose");
+  cmd->add_option("--relinearize-threshold", flags->relinearize_threshold,
+                  "iSAM2: relinearize a pose whose delta exceeds this")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--relinearize-skip", flags->relinearize_skip,
+                  "iSAM2: check for relinearization every N updates")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--wildfire", flags->wildfire,
+                  "iSAM2: partial back-substitution threshold (0 = full)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--method", flags->method,
                   "Batch method: lm (Levenberg-Marquardt) or gn "
                   "(Gauss-Newton)")

@@ -1,0 +1,161 @@
+// sigmactl's embedded commands, run as a user would: the real binary, files
+// in a temporary directory, JSON output parsed.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct CommandResult {
+  int status = -1;
+  std::string out;  // stdout and stderr
+};
+
+CommandResult Sigmactl(const std::string& args) {
+  const std::string command = std::string(SIGMACTL_PATH) + " " + args + " 2>&1";
+  CommandResult run;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return run;
+  std::array<char, 4096> buffer;
+  std::size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
+    run.out.append(buffer.data(), n);
+  }
+  const int status = pclose(pipe);
+  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+nlohmann::json LastJsonLine(const std::string& out) {
+  const std::size_t end = out.find_last_not_of('\n');
+  const std::size_t begin = out.rfind('\n', end);
+  return nlohmann::json::parse(
+      out.substr(begin == std::string::npos ? 0 : begin + 1));
+}
+
+class SigmactlEmbedded : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("sigmactl_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Path(const std::string& name) const {
+    return (dir_ / name).string();
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(SigmactlEmbedded, GenerateThenSolveBatchReportsAccuracy) {
+  const CommandResult gen = Sigmactl(
+      "generate --preset d1 --trajectories 3 --steps 80 "
+      "--seed 4 --out " +
+      Path("d1.json"));
+  ASSERT_EQ(gen.status, 0) << gen.out;
+  const CommandResult solve =
+      Sigmactl("solve " + Path("d1.json") + " --batch --json");
+  ASSERT_EQ(solve.status, 0) << solve.out;
+  const nlohmann::json j = LastJsonLine(solve.out);
+  EXPECT_EQ(j["poses"], 240);
+  EXPECT_EQ(j["factors"], 3 * (80 + 79));
+  EXPECT_LT(j["final_error"].get<double>(), j["initial_error"].get<double>());
+  EXPECT_GT(j["iterations"].get<int>(), 0);
+  // Smoothing with the true model beats the raw gps (σ = 1 m per axis).
+  EXPECT_LT(j["rmse_t"].get<double>(), 0.8);
+  EXPECT_NEAR(j["rmse_t_axis"].get<double>(),
+              j["rmse_t"].get<double>() / std::sqrt(2.0), 1e-12);
+  EXPECT_LT(j["rmse_r"].get<double>(), 0.1);
+}
+
+TEST_F(SigmactlEmbedded, SolveIncrementalReportsUpdatesAndOnlineAccuracy) {
+  ASSERT_EQ(Sigmactl("generate --preset d2 -n 2 -t 60 --seed 2 --out " +
+                     Path("d2.json"))
+                .status,
+            0);
+  const CommandResult solve = Sigmactl("solve " + Path("d2.json") +
+                                       " --incremental --wildfire 0 --json");
+  ASSERT_EQ(solve.status, 0) << solve.out;
+  const nlohmann::json j = LastJsonLine(solve.out);
+  EXPECT_EQ(j["updates"], 120);
+  for (const char* key :
+       {"update_us_mean", "update_us_p50", "update_us_p99", "total_s",
+        "final_error", "rmse_t", "online_rmse_t", "online_rmse_r"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  // The online estimate has seen less data than the smoothed one.
+  EXPECT_GT(j["online_rmse_t"].get<double>(), j["rmse_t"].get<double>());
+}
+
+TEST_F(SigmactlEmbedded, GeneratingSigmasCanBeOverridden) {
+  ASSERT_EQ(Sigmactl("generate -n 1 -t 5 --gps-sigmas 2,3,0.5 --odom-sigmas "
+                     "0.2,0.3,0.05 --out " +
+                     Path("o.json"))
+                .status,
+            0);
+  std::ifstream in(Path("o.json"));
+  std::string header;
+  std::getline(in, header);
+  EXPECT_NE(header.find("\"gps\":[2.0,3.0,0.5]"), std::string::npos) << header;
+  const CommandResult bad = Sigmactl(
+      "generate -n 1 -t 5 --gps-sigmas 2,-3,0.5 --out " + Path("bad.json"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("sigma"), std::string::npos) << bad.out;
+  const CommandResult short_list =
+      Sigmactl("generate -n 1 -t 5 --gps-sigmas 2,3 --out " + Path("b.json"));
+  EXPECT_NE(short_list.status, 0);
+  EXPECT_NE(short_list.out.find("expected 3 numbers"), std::string::npos)
+      << short_list.out;
+}
+
+TEST_F(SigmactlEmbedded, BadFilesFailWithTheLineAndANonZeroStatus) {
+  {
+    std::ofstream(Path("bad.g2o")) << "VERTEX_SE2 0 0 0 0\n"
+                                      "EDGE_SE2 0 1 1 0 zero 1 0 0 1 0 1\n";
+  }
+  const CommandResult r = Sigmactl("solve " + Path("bad.g2o") + " --batch");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("bad.g2o:2"), std::string::npos) << r.out;
+  { std::ofstream(Path("bad.json")) << "{\"format\": \"sigmad.dataset\","; }
+  const CommandResult j = Sigmactl("solve " + Path("bad.json") + " --batch");
+  EXPECT_EQ(j.status, 1);
+  EXPECT_NE(j.out.find("error"), std::string::npos) << j.out;
+  EXPECT_NE(Sigmactl("solve " + Path("missing.json")).status, 0);
+  EXPECT_NE(Sigmactl("solve").status, 0);
+  EXPECT_NE(Sigmactl("frobnicate").status, 0);
+}
+
+TEST_F(SigmactlEmbedded, PoseGraphsReachTheReferenceMinimum) {
+  const char* dir = std::getenv("SIGMAD_DATA_DIR");
+  if (!dir || !std::filesystem::exists(std::string(dir) + "/w100.graph")) {
+    GTEST_SKIP() << "no shared data";
+  }
+  const std::string file = std::string(dir) + "/w100.graph";
+  const CommandResult batch = Sigmactl("solve " + file + " --batch --json");
+  ASSERT_EQ(batch.status, 0) << batch.out;
+  EXPECT_NEAR(LastJsonLine(batch.out)["final_error"].get<double>(),
+              0.5689273821, 1e-6);
+  const CommandResult inc = Sigmactl("solve " + file + " --incremental --json");
+  ASSERT_EQ(inc.status, 0) << inc.out;
+  EXPECT_LT(LastJsonLine(inc.out)["final_error"].get<double>(),
+            0.5689273821 * 1.001);
+}
+
+TEST_F(SigmactlEmbedded, HelpListsCommandsWithExamples) {
+  const CommandResult help = Sigmactl("--help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("generate"), std::string::npos);
+  EXPECT_NE(help.out.find("solve"), std::string::npos);
+  const CommandResult solve_help = Sigmactl("solve --help");
+  EXPECT_NE(solve_help.out.find("Example"), std::string::npos);
+}
+
+}  // namespace
