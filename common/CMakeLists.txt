@@ -23,11 +23,20 @@ add_library(sigmad_core
   src/solve/isam2_eliminate.cpp
   src/solve/isam2_back_substitution.cpp
   src/solve/trajectory_replay.cpp
+  src/util/thread_pool.cpp
+  src/learn/model_parameters.cpp
+  src/learn/tracking_loss.cpp
+  src/learn/gradient.cpp
+  src/learn/ift_gradient.cpp
+  src/learn/mle.cpp
+  src/learn/leo.cpp
+  src/learn/trainer.cpp
   src/data/trajectory.cpp
   src/data/trajectory_metrics.cpp
   src/data/pose_graph_io.cpp
   src/data/random.cpp
   src/data/nav2d.cpp
+  src/data/city.cpp
 )
 add_library(sigmad::core ALIAS sigmad_core)
 target_include_directories(sigmad_core
@@ -35,7 +44,8 @@ target_include_directories(sigmad_core
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:include>
   PRIVATE src)
+find_package(Threads REQUIRED)
 target_link_libraries(sigmad_core
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE SuiteSparse::CHOLMOD SuiteSparse::CCOLAMD sigmad_warnings)
 target_compile_features(sigmad_core PUBLIC cxx_std_20)

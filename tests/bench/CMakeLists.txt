@@ -7,3 +7,4 @@ function(sigmad_add_benchmark name)
 endfunction()
 
 sigmad_add_benchmark(isam2_bench isam2_bench.cpp)
+sigmad_add_benchmark(city_bench city_bench.cpp)

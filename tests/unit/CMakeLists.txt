@@ -9,7 +9,8 @@ sigmad_add_test(graph_test
   common/graph/factor_graph_test.cpp)
 sigmad_add_test(data_test
   common/data/random_test.cpp
-  common/data/nav2d_test.cpp)
+  common/data/nav2d_test.cpp
+  common/data/city_test.cpp)
 sigmad_add_test(proto_test proto-json/dataset_json_test.cpp)
 target_link_libraries(proto_test PRIVATE sigmad::proto)
 sigmad_add_test(pose_graph_io_test common/data/pose_graph_io_test.cpp)
@@ -21,3 +22,7 @@ sigmad_add_test(solve_test
   common/solve/isam2_test.cpp
   common/solve/batch_solver_test.cpp
   common/solve/batch_solver_files_test.cpp)
+sigmad_add_test(learn_test
+  common/util/thread_pool_test.cpp
+  common/learn/gradient_test.cpp
+  common/learn/trainer_test.cpp)

@@ -122,6 +122,80 @@ double NormalEquations::Assemble(const FactorGraph& graph,
   return error;
 }
 
+void NormalEquations::AddFactorBlocks(const FactorSlots& s, bool binary,
+                                      const Matrix3& H00, const Matrix3& H11,
+                                      const Matrix3& H01) {
+  double* h = hessian_.valuePtr();
+  const int* col_ptr = hessian_.outerIndexPtr();
+  auto add_block = [&](std::uint32_t c, std::uint32_t row_offset,
+                       const Matrix3& m, bool diagonal) {
+    for (int j = 0; j < 3; ++j) {
+      double* column = h + col_ptr[3 * c + j] + row_offset;
+      const int rows = diagonal ? j + 1 : 3;
+      for (int i = 0; i < rows; ++i) column[i] += m(i, j);
+    }
+  };
+  add_block(s.slot[0], s.block_row[0], H00, true);
+  if (!binary) return;
+  add_block(s.slot[1], s.block_row[1], H11, true);
+  if (s.slot[0] < s.slot[1]) {
+    add_block(s.slot[1], s.block_row[2], H01, false);
+  } else {
+    add_block(s.slot[0], s.block_row[2], H01.transpose(), false);
+  }
+}
+
+double NormalEquations::AssembleExactHessian(const FactorGraph& graph,
+                                             const Values& values,
+                                             double step) {
+  std::fill_n(hessian_.valuePtr(), hessian_.nonZeros(), 0.0);
+  gradient_.setZero();
+  double error = 0.0;
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  for (std::size_t k = 0; k < graph.size(); ++k) {
+    const Factor& f = graph[k];
+    const FactorSlots& s = factor_slots_[k];
+    const bool binary = f.arity() == 2;
+    const Vector3& w = f.noise.inv_sigmas();
+    // The factor's gradient [A0ᵀb; A1ᵀb] at (x0, x1).
+    auto local_gradient = [&](const SE2& x0, const SE2& x1, double* err) {
+      Matrix3 J0, J1;
+      const Vector3 e = FactorError(f, x0, binary ? &x1 : nullptr, &J0,
+                                    binary ? &J1 : nullptr);
+      const Vector3 b = w.cwiseProduct(e);
+      if (err) *err = 0.5 * b.squaredNorm();
+      Vector6 g = Vector6::Zero();
+      g.head<3>() = (w.asDiagonal() * J0).transpose() * b;
+      if (binary) g.tail<3>() = (w.asDiagonal() * J1).transpose() * b;
+      return g;
+    };
+    const SE2& x0 = values.pose_at_slot(s.slot[0]);
+    const SE2& x1 = binary ? values.pose_at_slot(s.slot[1]) : x0;
+    double e = 0.0;
+    const Vector6 g = local_gradient(x0, x1, &e);
+    error += e;
+    gradient_.segment<3>(3 * s.slot[0]) += g.head<3>();
+    if (binary) gradient_.segment<3>(3 * s.slot[1]) += g.tail<3>();
+    Matrix6 M = Matrix6::Zero();
+    const int columns = binary ? 6 : 3;
+    for (int c = 0; c < columns; ++c) {
+      Vector3 d = Vector3::Zero();
+      d[c % 3] = step;
+      const bool first = c < 3;
+      const Vector6 plus = first ? local_gradient(x0.Retract(d), x1, nullptr)
+                                 : local_gradient(x0, x1.Retract(d), nullptr);
+      const Vector6 minus = first ? local_gradient(x0.Retract(-d), x1, nullptr)
+                                  : local_gradient(x0, x1.Retract(-d), nullptr);
+      M.col(c) = (plus - minus) / (2.0 * step);
+    }
+    const Matrix6 sym = 0.5 * (M + M.transpose());
+    AddFactorBlocks(s, binary, sym.topLeftCorner<3, 3>(),
+                    sym.bottomRightCorner<3, 3>(), sym.topRightCorner<3, 3>());
+  }
+  return error;
+}
+
 void NormalEquations::Damped(double lambda, double min_diagonal,
                              Eigen::SparseMatrix<double>* damped) const {
   if (damped->nonZeros() != hessian_.nonZeros() ||

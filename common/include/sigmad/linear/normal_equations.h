@@ -26,6 +26,14 @@ class NormalEquations {
   // construction) and returns the error 0.5 Σ ‖bᵢ‖².
   double Assemble(const FactorGraph& graph, const Values& values);
 
+  // The exact Hessian of 0.5 Σ ‖bᵢ‖² in place of the Gauss-Newton JᵀWJ: the
+  // derivative of each factor's analytic gradient Aᵢᵀbᵢ with respect to right
+  // perturbations of its poses, by central differences of step `step`,
+  // symmetrized. It adds the second-order terms Σ bᵢ ∇²bᵢ that Gauss-Newton
+  // drops (needed by the implicit function theorem). Returns the error.
+  double AssembleExactHessian(const FactorGraph& graph, const Values& values,
+                              double step = 1e-5);
+
   const Eigen::SparseMatrix<double>& hessian() const { return hessian_; }
   const Eigen::VectorXd& gradient() const { return gradient_; }
   // H + λ diag(max(diag H, min_diagonal)) into `damped`, which keeps H's
@@ -42,6 +50,10 @@ class NormalEquations {
     std::uint32_t slot[2];
     std::uint32_t block_row[3];  // (0,0), (1,1), (lo,hi) row offset in column
   };
+
+  // Adds a factor's blocks H00, H11 (binary only) and H01 = ∂²/∂x0∂x1.
+  void AddFactorBlocks(const FactorSlots& s, bool binary, const Matrix3& H00,
+                       const Matrix3& H11, const Matrix3& H01);
 
   std::vector<FactorSlots> factor_slots_;
   std::vector<int> diagonal_index_;  // value index of H(k, k)

@@ -1,0 +1,111 @@
+// The tracking loss (Qadri & Kaess, §3.2; DESIGN.md §4): with the stacked
+// residuals rʲ(θ) = vec(x̂ʲ(θ) ⊖ xʲ_gt), x̂ ⊖ x_gt = Log(x_gt⁻¹ ∘ x̂),
+//   L(θ) = 1/(2|D|) Σⱼ ‖rʲ(θ)‖² + λ‖θ‖²,
+// where x̂ʲ(θ) is the incremental smoother's output on trajectory j: the
+// smoothed trajectory after its last update (kSmoothed, the paper's), or each
+// pose's estimate right after its own update (kOnline, what a robot acts on).
+#pragma once
+
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+#include "sigmad/data/trajectory.h"
+#include "sigmad/data/trajectory_metrics.h"
+#include "sigmad/learn/model_parameters.h"
+#include "sigmad/solve/isam2.h"
+#include "sigmad/solve/trajectory_replay.h"
+#include "sigmad/util/thread_pool.h"
+
+namespace sigmad {
+
+enum class LossMode { kSmoothed, kOnline };
+
+const char* LossModeName(LossMode mode);
+
+// What the learner optimizes and how the smoother in the loop runs.
+struct LearningProblem {
+  LearningProblem(std::span<const Trajectory> runs, ModelParameters params)
+      : trajectories(runs), parameters(std::move(params)) {}
+
+  std::span<const Trajectory> trajectories;  // each with ground truth
+  ModelParameters parameters;
+  LossMode loss = LossMode::kSmoothed;
+  double lambda = 0.0;  // weight of λ‖θ‖²
+  Isam2Options smoother;
+  // Weights of the squared residual components (x, y, θ): the paper's loss
+  // has all ones, which lets metres drown radians.
+  Eigen::Vector3d residual_weights = Eigen::Vector3d::Ones();
+
+  // Optional anchor: + κ ‖log θ − log θ_anchor‖², a Gaussian prior on log σ
+  // (e.g. centred at the closed-form mle); empty = none.
+  double anchor_weight = 0.0;
+  Eigen::VectorXd anchor;
+
+  // Throws InvalidArgumentError naming the first trajectory without ground
+  // truth. Factors of types the parameters do not name keep their sigmas.
+  void Check() const;
+  // The regularization terms λ‖θ‖² + κ‖log θ − log θ_anchor‖²; adds their
+  // gradient and Gauss-Newton Hessian (in θ) when asked.
+  double Regularization(const Eigen::VectorXd& theta,
+                        Eigen::VectorXd* gradient = nullptr,
+                        Eigen::MatrixXd* hessian = nullptr) const;
+};
+
+// Per-worker smoothers and buffers, so that thousands of replays allocate
+// nothing after the first.
+class LearningWorkspace {
+ public:
+  LearningWorkspace(const Isam2Options& options, int workers);
+  Isam2& smoother(int worker) { return smoothers_[worker]; }
+  ReplayResult& replay(int worker) { return replays_[worker]; }
+
+ private:
+  std::vector<Isam2> smoothers_;
+  std::vector<ReplayResult> replays_;
+};
+
+// vec(√w ⊙ (x̂ ⊖ x_gt)), 3 per pose.
+Eigen::VectorXd TrackingResidual(std::span<const SE2> estimate,
+                                 std::span<const SE2> ground_truth,
+                                 const Eigen::Vector3d& weights);
+
+// One trajectory replayed with a model: its residual under the loss mode
+// and its accuracy.
+struct TrajectoryOutcome {
+  Eigen::VectorXd residual;
+  TrajectoryErrors smoothed;
+  TrajectoryErrors online;
+};
+
+// Replays trajectory j with θ on `worker`'s smoother; afterwards that
+// smoother holds the final state of the replay.
+TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
+                                  const Eigen::VectorXd& theta, std::size_t j,
+                                  int worker, LearningWorkspace& workspace);
+
+struct LossSummary {
+  double loss = 0.0;
+  TrajectoryErrors smoothed;  // means over trajectories
+  TrajectoryErrors online;
+  std::vector<TrajectoryOutcome> outcomes;  // by trajectory
+};
+
+// L(θ) and accuracy over all trajectories, in parallel on `pool`.
+LossSummary EvaluateLoss(const LearningProblem& problem,
+                         const Eigen::VectorXd& theta, ThreadPool& pool,
+                         LearningWorkspace& workspace);
+
+// Accuracy of a model on trajectories (a test set): the smoother replayed on
+// each, means of the smoothed and online RMSE. Trajectories need ground
+// truth.
+struct ModelEvaluation {
+  TrajectoryErrors smoothed;
+  TrajectoryErrors online;
+  int trajectories = 0;
+};
+ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
+                              const ObservationModel& model,
+                              const Isam2Options& smoother, ThreadPool& pool);
+
+}  // namespace sigmad

@@ -1,0 +1,195 @@
+#include "sigmad/learn/gradient.h"
+
+#include <cmath>
+
+#include "learn/ift_gradient.h"
+#include "sigmad/error.h"
+
+namespace sigmad {
+
+const char* GradientMethodName(GradientMethod method) {
+  switch (method) {
+    case GradientMethod::kFd:
+      return "fd";
+    case GradientMethod::kFdCentral:
+      return "fd-central";
+    case GradientMethod::kIft:
+      return "ift";
+  }
+  return "unknown";
+}
+
+std::optional<GradientMethod> ParseGradientMethod(const std::string& name) {
+  for (GradientMethod m : {GradientMethod::kFd, GradientMethod::kFdCentral,
+                           GradientMethod::kIft}) {
+    if (name == GradientMethodName(m)) return m;
+  }
+  return std::nullopt;
+}
+
+std::string GradientOptions::Validate() const {
+  if (!(relative_step > 0.0) || !(relative_step < 0.5)) {
+    return "relative_step must be in (0, 0.5)";
+  }
+  if (polish_iterations < 0) return "polish_iterations must be >= 0";
+  return {};
+}
+
+namespace {
+
+// Replays trajectory j with θ and polishes it; the outcome's residual is at
+// the smoother's final state.
+TrajectoryOutcome Replay(const LearningProblem& problem,
+                         const Eigen::VectorXd& theta, std::size_t j,
+                         int worker, LearningWorkspace& workspace,
+                         int polish_iterations) {
+  TrajectoryOutcome outcome =
+      ReplayWithModel(problem, theta, j, worker, workspace);
+  if (polish_iterations > 0) {
+    Isam2& isam = workspace.smoother(worker);
+    for (int i = 0; i < polish_iterations; ++i) isam.RelinearizeAll();
+    const Trajectory& t = problem.trajectories[j];
+    const Values estimate = isam.Estimate();
+    outcome.residual = TrackingResidual(estimate.poses(), t.ground_truth,
+                                        problem.residual_weights);
+    outcome.smoothed = CompareTrajectories(estimate.poses(), t.ground_truth);
+  }
+  return outcome;
+}
+
+void Finish(const LearningProblem& problem, const Eigen::VectorXd& theta,
+            const std::vector<TrajectoryOutcome>& base,
+            const std::vector<Eigen::MatrixXd>& S, bool want_jacobian,
+            GradientResult* result) {
+  const double n = static_cast<double>(base.size());
+  const int m = problem.parameters.size();
+  result->gradient = Eigen::VectorXd::Zero(m);
+  if (want_jacobian) {
+    result->jtj = Eigen::MatrixXd::Zero(m, m);
+    result->jtr = Eigen::VectorXd::Zero(m);
+  }
+  double sum = 0.0;
+  TrajectoryErrorsMean smoothed, online;
+  for (std::size_t j = 0; j < base.size(); ++j) {
+    sum += base[j].residual.squaredNorm();
+    smoothed.Add(base[j].smoothed);
+    online.Add(base[j].online);
+    if (!S.empty()) {
+      const Eigen::VectorXd str = S[j].transpose() * base[j].residual;
+      result->gradient += str / n;
+      if (want_jacobian) {
+        result->jtj.noalias() += S[j].transpose() * S[j] / n;
+        result->jtr += str / n;
+      }
+    }
+  }
+  result->loss =
+      sum / (2.0 * n) + problem.Regularization(theta, &result->gradient);
+  result->smoothed = smoothed.Mean();
+  result->online = online.Mean();
+}
+
+GradientResult FiniteDifferences(const LearningProblem& problem,
+                                 const Eigen::VectorXd& theta,
+                                 const GradientOptions& options,
+                                 ThreadPool& pool,
+                                 LearningWorkspace& workspace) {
+  const bool central = options.method == GradientMethod::kFdCentral;
+  const int m = problem.parameters.size();
+  const std::size_t n = problem.trajectories.size();
+  // Perturbations: 0 is θ itself, then +τₖ (and −τₖ for central).
+  const int perturbations = central ? 2 * m + 1 : m + 1;
+  Eigen::VectorXd tau = options.relative_step * theta;
+  std::vector<TrajectoryOutcome> runs(n * perturbations);
+  pool.ParallelFor(runs.size(), [&](std::size_t index, int worker) {
+    const std::size_t j = index / perturbations;
+    const int p = static_cast<int>(index % perturbations);
+    Eigen::VectorXd perturbed = theta;
+    if (p > 0) {
+      const int k = (p - 1) % m;
+      perturbed[k] += p <= m ? tau[k] : -tau[k];
+    }
+    runs[index] = Replay(problem, perturbed, j, worker, workspace,
+                         options.polish_iterations);
+  });
+  std::vector<TrajectoryOutcome> base(n);
+  std::vector<Eigen::MatrixXd> S(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const TrajectoryOutcome* row = &runs[j * perturbations];
+    base[j] = row[0];
+    S[j].resize(row[0].residual.size(), m);
+    for (int k = 0; k < m; ++k) {
+      S[j].col(k) = central ? (row[1 + k].residual - row[1 + m + k].residual) /
+                                  (2.0 * tau[k])
+                            : (row[1 + k].residual - row[0].residual) / tau[k];
+    }
+  }
+  GradientResult result;
+  Finish(problem, theta, base, S, options.want_jacobian, &result);
+  result.replays = static_cast<int>(runs.size());
+  return result;
+}
+
+GradientResult ImplicitFunction(const LearningProblem& problem,
+                                const Eigen::VectorXd& theta,
+                                const GradientOptions& options,
+                                ThreadPool& pool,
+                                LearningWorkspace& workspace) {
+  if (problem.loss != LossMode::kSmoothed) {
+    throw InvalidArgumentError(
+        "the ift gradient needs the smoothed loss (each online estimate is "
+        "the optimum of a different graph): use fd for loss online");
+  }
+  const std::size_t n = problem.trajectories.size();
+  const ObservationModel model = problem.parameters.ToModel(theta);
+  std::vector<TrajectoryOutcome> base(n);
+  std::vector<Eigen::MatrixXd> S(options.want_jacobian ? n : 0);
+  std::vector<Eigen::VectorXd> str(n);
+  pool.ParallelFor(n, [&](std::size_t j, int worker) {
+    base[j] =
+        Replay(problem, theta, j, worker, workspace, options.polish_iterations);
+    const Values estimate = workspace.smoother(worker).Estimate();
+    IftSensitivity sensitivity(problem.trajectories[j], model,
+                               problem.parameters, estimate,
+                               problem.residual_weights);
+    if (options.want_jacobian) {
+      S[j] = sensitivity.Jacobian();
+    } else {
+      str[j] = sensitivity.AdjointGradient();
+    }
+  });
+  GradientResult result;
+  Finish(problem, theta, base, S, options.want_jacobian, &result);
+  if (!options.want_jacobian) {
+    for (std::size_t j = 0; j < n; ++j) {
+      result.gradient += str[j] / static_cast<double>(n);
+    }
+  }
+  result.replays = static_cast<int>(n);
+  return result;
+}
+
+}  // namespace
+
+GradientResult ComputeGradient(const LearningProblem& problem,
+                               const Eigen::VectorXd& theta,
+                               const GradientOptions& options, ThreadPool& pool,
+                               LearningWorkspace& workspace) {
+  if (std::string problem_text = options.Validate(); !problem_text.empty()) {
+    throw InvalidArgumentError("gradient options: " + problem_text);
+  }
+  problem.Check();
+  if (theta.size() != problem.parameters.size()) {
+    throw InvalidArgumentError("theta has the wrong size");
+  }
+  switch (options.method) {
+    case GradientMethod::kFd:
+    case GradientMethod::kFdCentral:
+      return FiniteDifferences(problem, theta, options, pool, workspace);
+    case GradientMethod::kIft:
+      return ImplicitFunction(problem, theta, options, pool, workspace);
+  }
+  throw InvalidArgumentError("unknown gradient method");
+}
+
+}  // namespace sigmad

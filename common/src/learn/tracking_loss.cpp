@@ -1,0 +1,124 @@
+#include "sigmad/learn/tracking_loss.h"
+
+#include "sigmad/error.h"
+
+namespace sigmad {
+
+const char* LossModeName(LossMode mode) {
+  return mode == LossMode::kSmoothed ? "smoothed" : "online";
+}
+
+void LearningProblem::Check() const {
+  if (anchor_weight > 0.0 && anchor.size() != parameters.size()) {
+    throw InvalidArgumentError("the anchor needs one sigma per parameter");
+  }
+  if (trajectories.empty()) {
+    throw InvalidArgumentError("no training trajectories");
+  }
+  for (const Trajectory& t : trajectories) {
+    if (!t.has_ground_truth()) {
+      throw InvalidArgumentError("trajectory '" + t.name +
+                                 "' has no ground truth to learn from");
+    }
+  }
+}
+
+double LearningProblem::Regularization(const Eigen::VectorXd& theta,
+                                       Eigen::VectorXd* gradient,
+                                       Eigen::MatrixXd* hessian) const {
+  double value = lambda * theta.squaredNorm();
+  if (gradient) *gradient += 2.0 * lambda * theta;
+  if (hessian) hessian->diagonal().array() += 2.0 * lambda;
+  if (anchor_weight > 0.0) {
+    const Eigen::VectorXd d = (theta.array() / anchor.array()).log().matrix();
+    value += anchor_weight * d.squaredNorm();
+    if (gradient) *gradient += 2.0 * anchor_weight * d.cwiseQuotient(theta);
+    if (hessian) {
+      hessian->diagonal() +=
+          2.0 * anchor_weight * theta.cwiseAbs2().cwiseInverse();
+    }
+  }
+  return value;
+}
+
+LearningWorkspace::LearningWorkspace(const Isam2Options& options, int workers)
+    : smoothers_(std::max(workers, 1), Isam2(options)),
+      replays_(std::max(workers, 1)) {}
+
+Eigen::VectorXd TrackingResidual(std::span<const SE2> estimate,
+                                 std::span<const SE2> ground_truth,
+                                 const Eigen::Vector3d& weights) {
+  const Eigen::Vector3d root = weights.cwiseSqrt();
+  Eigen::VectorXd r(3 * static_cast<Eigen::Index>(estimate.size()));
+  for (std::size_t t = 0; t < estimate.size(); ++t) {
+    r.segment<3>(3 * t) =
+        root.cwiseProduct(ground_truth[t].LocalCoordinates(estimate[t]));
+  }
+  return r;
+}
+
+TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
+                                  const Eigen::VectorXd& theta, std::size_t j,
+                                  int worker, LearningWorkspace& workspace) {
+  const Trajectory& t = problem.trajectories[j];
+  const ObservationModel model = problem.parameters.ToModel(theta);
+  ReplayResult& replay = workspace.replay(worker);
+  ReplayTrajectory(t, &model, &workspace.smoother(worker), &replay);
+  TrajectoryOutcome outcome;
+  outcome.smoothed = CompareTrajectories(replay.smoothed, t.ground_truth);
+  outcome.online = CompareTrajectories(replay.online, t.ground_truth);
+  outcome.residual = TrackingResidual(
+      problem.loss == LossMode::kSmoothed ? replay.smoothed : replay.online,
+      t.ground_truth, problem.residual_weights);
+  return outcome;
+}
+
+LossSummary EvaluateLoss(const LearningProblem& problem,
+                         const Eigen::VectorXd& theta, ThreadPool& pool,
+                         LearningWorkspace& workspace) {
+  LossSummary summary;
+  const std::size_t n = problem.trajectories.size();
+  summary.outcomes.resize(n);
+  pool.ParallelFor(n, [&](std::size_t j, int worker) {
+    summary.outcomes[j] = ReplayWithModel(problem, theta, j, worker, workspace);
+  });
+  TrajectoryErrorsMean smoothed, online;
+  double sum = 0.0;
+  for (const TrajectoryOutcome& o : summary.outcomes) {
+    sum += o.residual.squaredNorm();
+    smoothed.Add(o.smoothed);
+    online.Add(o.online);
+  }
+  summary.loss =
+      sum / (2.0 * static_cast<double>(n)) + problem.Regularization(theta);
+  summary.smoothed = smoothed.Mean();
+  summary.online = online.Mean();
+  return summary;
+}
+
+ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
+                              const ObservationModel& model,
+                              const Isam2Options& smoother, ThreadPool& pool) {
+  LearningWorkspace workspace(smoother, pool.workers());
+  std::vector<TrajectoryErrors> smoothed(trajectories.size());
+  std::vector<TrajectoryErrors> online(trajectories.size());
+  pool.ParallelFor(trajectories.size(), [&](std::size_t j, int worker) {
+    const Trajectory& t = trajectories[j];
+    if (!t.has_ground_truth()) {
+      throw InvalidArgumentError("trajectory '" + t.name +
+                                 "' has no ground truth to evaluate against");
+    }
+    ReplayResult& replay = workspace.replay(worker);
+    ReplayTrajectory(t, &model, &workspace.smoother(worker), &replay);
+    smoothed[j] = CompareTrajectories(replay.smoothed, t.ground_truth);
+    online[j] = CompareTrajectories(replay.online, t.ground_truth);
+  });
+  TrajectoryErrorsMean s, o;
+  for (std::size_t j = 0; j < trajectories.size(); ++j) {
+    s.Add(smoothed[j]);
+    o.Add(online[j]);
+  }
+  return {s.Mean(), o.Mean(), static_cast<int>(trajectories.size())};
+}
+
+}  // namespace sigmad
