@@ -4,6 +4,11 @@ add_library(sigmad_cli STATIC
   cli/parse_vector.cpp
   cli/generate_command.cpp
   cli/solve_command.cpp
+  cli/progress_bar.cpp
+  cli/json_output.cpp
+  cli/learning_run.cpp
+  cli/learn_command.cpp
+  cli/eval_command.cpp
 )
 target_include_directories(sigmad_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_cli

@@ -1,5 +1,6 @@
 add_library(sigmad_proto
   src/dataset_json.cpp
+  src/model_json.cpp
 )
 add_library(sigmad::proto ALIAS sigmad_proto)
 target_include_directories(sigmad_proto

@@ -4,7 +4,9 @@
 #include <functional>
 #include <iostream>
 
+#include "cli/eval_command.h"
 #include "cli/generate_command.h"
+#include "cli/learn_command.h"
 #include "cli/solve_command.h"
 #include "sigmad/error.h"
 
@@ -18,6 +20,8 @@ int main(int argc, char** argv) {
   std::function<int()> run;
   sigmad::cli::AddGenerateCommand(app, run);
   sigmad::cli::AddSolveCommand(app, run);
+  sigmad::cli::AddLearnCommand(app, run);
+  sigmad::cli::AddEvalCommand(app, run);
 
   try {
     app.parse(argc, argv);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -11,8 +12,10 @@
 #include <limits>
 #include <numbers>
 #include <string_view>
+#include <utility>
 #include <vector>
 
+#include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
 #include "sigmad/graph/factor.h"
 #include "sigmad/graph/factor_type.h"
@@ -32,6 +35,29 @@ json SigmasToJson(const DiagonalNoise& noise) {
   json sigmas = json::array();
   for (int i = 0; i < noise.dim(); ++i) sigmas.push_back(noise.sigmas()[i]);
   return sigmas;
+}
+
+// The generator object's fields (json objects write their keys sorted).
+constexpr std::array<std::pair<const char*, double Nav2dMisspecification::*>, 4>
+    kGeneratorFields = {{
+        {"gps_correlation", &Nav2dMisspecification::gps_correlation},
+        {"odom_scale_bias", &Nav2dMisspecification::odom_scale_bias},
+        {"odom_heading_drift", &Nav2dMisspecification::odom_heading_drift},
+        {"gps_outlier_dof", &Nav2dMisspecification::gps_outlier_dof},
+    }};
+
+// The fields that are not zero (none: an empty object, not written).
+json GeneratorToJson(const Nav2dMisspecification& m) {
+  if (std::string problem = ValidateNav2dMisspecification(m);
+      !problem.empty()) {
+    throw InvalidArgumentError("cannot write the generator settings: " +
+                               problem);
+  }
+  json out = json::object();
+  for (const auto& [name, field] : kGeneratorFields) {
+    if (m.*field != 0.0) out[name] = m.*field;
+  }
+  return out;
 }
 
 bool SameNoise(const DiagonalNoise& a, const DiagonalNoise& b) {
@@ -178,6 +204,24 @@ class Reader {
     return model;
   }
 
+  Nav2dMisspecification Generator(const json& j,
+                                  const std::string& path) const {
+    ExpectObject(j, path,
+                 {"gps_correlation", "odom_scale_bias", "odom_heading_drift",
+                  "gps_outlier_dof"});
+    Nav2dMisspecification m;
+    for (const auto& [name, field] : kGeneratorFields) {
+      if (const json* value = Optional(j, name)) {
+        m.*field = Number(*value, Field(path, name));
+      }
+    }
+    if (std::string problem = ValidateNav2dMisspecification(m);
+        !problem.empty()) {
+      Fail(path, problem);
+    }
+    return m;
+  }
+
   Factor ReadFactor(const json& j, const std::string& path,
                     const ObservationModel& model) const {
     ExpectObject(j, path, {"type", "keys", "z", "sigmas"});
@@ -290,9 +334,9 @@ class Reader {
   }
 
   Dataset ReadDataset(const json& j) const {
-    ExpectObject(
-        j, "",
-        {"format", "version", "preset", "seed", "model", "trajectories"});
+    ExpectObject(j, "",
+                 {"format", "version", "preset", "seed", "model", "generator",
+                  "trajectories"});
     const json& format = Required(j, "", "format");
     if (!format.is_string() || format.get<std::string>() != kDatasetFormat) {
       Fail("format", std::string("expected \"") + kDatasetFormat + "\", got " +
@@ -314,6 +358,9 @@ class Reader {
     }
     if (const json* model = Optional(j, "model")) {
       dataset.generating_model = Model(*model, "model");
+    }
+    if (const json* generator = Optional(j, "generator")) {
+      dataset.misspecification = Generator(*generator, "generator");
     }
     const json& trajectories =
         Array(Required(j, "", "trajectories"), "trajectories");
@@ -477,10 +524,16 @@ json DatasetToJson(const Dataset& dataset) {
     out["steps"] = std::move(steps);
     trajectories.push_back(std::move(out));
   }
-  return {
+  json out = {
       {"format", kDatasetFormat},  {"version", kDatasetVersion},
       {"preset", dataset.preset},  {"seed", dataset.seed},
       {"model", std::move(model)}, {"trajectories", std::move(trajectories)}};
+  // Only misspecified data has it, so other files read as before.
+  if (json generator = GeneratorToJson(dataset.misspecification);
+      !generator.empty()) {
+    out["generator"] = std::move(generator);
+  }
+  return out;
 }
 
 Dataset DatasetFromJson(const json& document, const std::string& source) {
@@ -495,7 +548,11 @@ void WriteDatasetFile(const Dataset& dataset, const std::string& path) {
     text = "{\"format\":" + Dump(j["format"]) +
            ",\"version\":" + Dump(j["version"]) +
            ",\"preset\":" + Dump(j["preset"]) + ",\"seed\":" + Dump(j["seed"]) +
-           ",\"model\":" + Dump(j["model"]) + ",\"trajectories\":[";
+           ",\"model\":" + Dump(j["model"]);
+    if (j.contains("generator")) {
+      text += ",\"generator\":" + Dump(j["generator"]);
+    }
+    text += ",\"trajectories\":[";
     const json& trajectories = j["trajectories"];
     for (std::size_t k = 0; k < trajectories.size(); ++k) {
       const json& t = trajectories[k];

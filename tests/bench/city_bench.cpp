@@ -46,7 +46,7 @@ double Percentile(std::vector<double> v, double q) {
 
 // Counters (seconds, shown with SI prefixes: u = µs, m = ms): update_mean,
 // update_p50, update_p99 and update_max per update; loops, the number of
-// loop closures in the run.
+// loop closures in the run; blocks, the city's size.
 void ReplayCity(benchmark::State& state, int blocks) {
   const Trajectory& trajectory =
       CityTrajectory(static_cast<int>(state.range(0)), blocks);

@@ -1,6 +1,8 @@
 #include "sigmad/data/nav2d.h"
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -64,6 +66,14 @@ std::string CheckSigmas(const char* field, const Eigen::Vector3d& sigmas) {
   return {};
 }
 
+// The shortest text that reads back as `value` ("0.1", "nan", "-inf").
+std::string Shortest(double value) {
+  std::array<char, 32> buffer;
+  const auto result =
+      std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  return std::string(buffer.data(), result.ptr);
+}
+
 double DistanceToBorder(const SE2& pose) {
   return std::min({pose.x() - kNav2dXMin, kNav2dXMax - pose.x(),
                    pose.y() - kNav2dYMin, kNav2dYMax - pose.y()});
@@ -113,6 +123,81 @@ Eigen::Vector3d ScaledNormal(Rng& rng, const Eigen::Vector3d& sigmas) {
   return {sigmas.x() * nx, sigmas.y() * ny, sigmas.z() * nt};
 }
 
+// Gamma(shape, 1) for shape ≥ 1 by Marsaglia and Tsang, "A simple method
+// for generating gamma variables" (ACM TOMS 26(3), 2000): x ~ N(0, 1),
+// v = (1 + c x)³, accept d v with the squeeze test, else the log test.
+double Gamma(Rng& rng, double shape) {
+  const double d = shape - 1.0 / 3.0;
+  const double c = 1.0 / std::sqrt(9.0 * d);
+  while (true) {
+    const double x = rng.Normal();
+    double v = 1.0 + c * x;
+    if (v <= 0.0) continue;
+    v = v * v * v;
+    const double u = rng.Uniform();
+    const double x2 = x * x;
+    if (u < 1.0 - 0.0331 * x2 * x2) return d * v;
+    if (std::log(u) < 0.5 * x2 + d * (1.0 - v + std::log(v))) return d * v;
+  }
+}
+
+// Student-t with `dof` > 2 degrees of freedom scaled to unit variance:
+// t √((ν−2)/ν) with t = z / √(χ²/ν), i.e. z √((ν−2)/χ²), where z ~ N(0, 1) is
+// drawn first and χ² = 2 Gamma(ν/2) after it.
+double UnitStudentT(Rng& rng, double dof) {
+  const double z = rng.Normal();
+  const double chi2 = 2.0 * Gamma(rng, 0.5 * dof);
+  return z * std::sqrt((dof - 2.0) / chi2);
+}
+
+// The gps noise of one trajectory, n = σ ∘ u, with u of unit variance per
+// component: independent normals by default (exactly ScaledNormal's draws),
+// unit Student-t draws when gps_outlier_dof > 0, and AR(1) in time,
+// u₀ = ε₀, uₜ = ρ uₜ₋₁ + √(1−ρ²) εₜ, when gps_correlation > 0.
+class GpsNoise {
+ public:
+  explicit GpsNoise(const Nav2dOptions& options)
+      : sigmas_(options.gps_sigmas),
+        rho_(options.gps_correlation),
+        innovation_(std::sqrt(1.0 - rho_ * rho_)),
+        dof_(options.gps_outlier_dof) {}
+
+  Vector3 Next(Rng& rng) {
+    if (rho_ == 0.0 && dof_ == 0.0) return ScaledNormal(rng, sigmas_);
+    // Drawn in the order x, y, θ.
+    Vector3 epsilon;
+    for (int i = 0; i < 3; ++i) epsilon[i] = Draw(rng);
+    if (rho_ == 0.0) return sigmas_.cwiseProduct(epsilon);
+    state_ =
+        started_ ? Vector3(rho_ * state_ + innovation_ * epsilon) : epsilon;
+    started_ = true;
+    return sigmas_.cwiseProduct(state_);
+  }
+
+ private:
+  double Draw(Rng& rng) const {
+    return dof_ == 0.0 ? rng.Normal() : UnitStudentT(rng, dof_);
+  }
+
+  Vector3 sigmas_;
+  double rho_;
+  double innovation_;  // √(1−ρ²)
+  double dof_;
+  Vector3 state_ = Vector3::Zero();
+  bool started_ = false;
+};
+
+// The motion odometry measures before its noise: the true one, or with the
+// translation scaled by (1 + b) and the rotation turned by d. Untouched
+// (bit for bit) when both are zero.
+SE2 MeasuredMotion(const SE2& motion, const Nav2dOptions& options) {
+  if (options.odom_scale_bias == 0.0 && options.odom_heading_drift == 0.0) {
+    return motion;
+  }
+  return SE2((1.0 + options.odom_scale_bias) * motion.translation(),
+             motion.rotation() * SO2(options.odom_heading_drift));
+}
+
 std::string TrajectoryName(int k) {
   char name[32];
   std::snprintf(name, sizeof(name), "traj-%03d", k);
@@ -138,7 +223,41 @@ std::string Nav2dOptions::Validate() const {
       !problem.empty()) {
     return problem;
   }
-  return CheckSigmas("gps_sigmas", gps_sigmas);
+  if (std::string problem = CheckSigmas("gps_sigmas", gps_sigmas);
+      !problem.empty()) {
+    return problem;
+  }
+  return ValidateNav2dMisspecification(Misspecification());
+}
+
+Nav2dMisspecification Nav2dOptions::Misspecification() const {
+  Nav2dMisspecification m;
+  m.gps_correlation = gps_correlation;
+  m.odom_scale_bias = odom_scale_bias;
+  m.odom_heading_drift = odom_heading_drift;
+  m.gps_outlier_dof = gps_outlier_dof;
+  return m;
+}
+
+std::string ValidateNav2dMisspecification(const Nav2dMisspecification& m) {
+  if (!(m.gps_correlation >= 0.0 && m.gps_correlation < 1.0)) {
+    return "gps_correlation must be in [0, 1), got " +
+           Shortest(m.gps_correlation);
+  }
+  if (!(std::abs(m.odom_scale_bias) < 0.5)) {
+    return "odom_scale_bias must be finite with |b| < 0.5, got " +
+           Shortest(m.odom_scale_bias);
+  }
+  if (!std::isfinite(m.odom_heading_drift)) {
+    return "odom_heading_drift must be finite, got " +
+           Shortest(m.odom_heading_drift);
+  }
+  if (m.gps_outlier_dof != 0.0 &&
+      !(m.gps_outlier_dof > 2.0 && std::isfinite(m.gps_outlier_dof))) {
+    return "gps_outlier_dof must be 0 (Gaussian) or finite and > 2, got " +
+           Shortest(m.gps_outlier_dof);
+  }
+  return {};
 }
 
 Nav2dOptions Nav2dOptions::Preset(const std::string& name) {
@@ -173,12 +292,14 @@ Dataset GenerateNav2d(const Nav2dOptions& options) {
   dataset.seed = options.seed;
   dataset.generating_model.Set(FactorType::kOdom, odom_noise);
   dataset.generating_model.Set(FactorType::kGps, gps_noise);
+  dataset.misspecification = options.Misspecification();
   dataset.trajectories.reserve(static_cast<std::size_t>(options.trajectories));
 
   for (int k = 0; k < options.trajectories; ++k) {
     const auto stream = static_cast<std::uint64_t>(k);
     Rng path_rng = Rng::ForStream(options.seed, stream, 0);
     Rng noise_rng = Rng::ForStream(options.seed, stream, 1);
+    GpsNoise gps_draws(options);
 
     Trajectory trajectory;
     trajectory.name = TrajectoryName(k);
@@ -190,13 +311,12 @@ Dataset GenerateNav2d(const Nav2dOptions& options) {
       const auto key = static_cast<Key>(t);
       step.clear();
       if (t > 0) {
-        const SE2 motion = gt[t - 1].Between(gt[t]);
+        const SE2 motion = MeasuredMotion(gt[t - 1].Between(gt[t]), options);
         const SE2 z =
             motion * SE2::Exp(ScaledNormal(noise_rng, options.odom_sigmas));
         step.push_back(Factor::Odom(key - 1, key, z, odom_noise));
       }
-      const SE2 z =
-          gt[t] * SE2::Exp(ScaledNormal(noise_rng, options.gps_sigmas));
+      const SE2 z = gt[t] * SE2::Exp(gps_draws.Next(noise_rng));
       step.push_back(Factor::Gps(key, z, gps_noise));
       trajectory.AddStep(step);
     }

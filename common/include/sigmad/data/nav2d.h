@@ -8,6 +8,14 @@
 // Rng::ForStream(seed, k, 1), so a dataset with other sigmas (or more
 // trajectories, or more steps) has the same ground-truth paths, and the
 // data of N steps is the first N steps of the data of more.
+//
+// Misspecified data: the options gps_correlation, odom_scale_bias,
+// odom_heading_drift and gps_outlier_dof add noise the Gaussian model does
+// not describe (time-correlated or heavy-tailed gps errors, biased
+// odometry), while the factors and generating_model still carry the
+// Gaussian sigmas: the closed-form MLE of Σ then fits the wrong model, and
+// learning through the smoother can do better. At their defaults (0, off)
+// the data is bit for bit that of the generator without them.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,6 +46,32 @@ struct Nav2dOptions {
   Eigen::Vector3d odom_sigmas{0.1, 0.1, 0.1};
   Eigen::Vector3d gps_sigmas{1.0, 1.0, 0.1};
 
+  // Noise beyond the Gaussian model, all off (0) by default.
+  //
+  // Time-correlated gps error, ρ in [0, 1): each component of the gps noise
+  // is AR(1) along the trajectory, n₀ = σ ε₀, nₜ = ρ nₜ₋₁ + √(1−ρ²) σ εₜ,
+  // so every nₜ still has standard deviation σ (lag-k correlation ρᵏ).
+  double gps_correlation = 0.0;
+  // Odometry translation scale error b, |b| < 0.5: the translation of the
+  // true motion is multiplied by (1 + b) before the noise is applied.
+  double odom_scale_bias = 0.0;
+  // A constant bias d (rad per step) added to the heading change of every
+  // odometry measurement, before the noise.
+  double odom_heading_drift = 0.0;
+  // Heavy-tailed gps noise: 0 for Gaussian, else ν > 2 and every gps noise
+  // draw ε (each component, and the innovations of the AR(1) above) is
+  // Student-t with ν degrees of freedom scaled to unit variance,
+  // ε = t_ν √((ν−2)/ν), so the noise still has standard deviation σ.
+  // t_ν = N / √(χ²_ν / ν), with χ²_ν = 2 Gamma(ν/2) from Marsaglia and
+  // Tsang's sampler (any real ν, not only integers; one normal and one
+  // uniform per try, over 95% of tries accepted): a t draw takes more
+  // numbers from the noise stream than a normal one, so the data after it
+  // differs from ν = 0's.
+  double gps_outlier_dof = 0.0;
+
+  // The four fields above, as Dataset::misspecification records them.
+  Nav2dMisspecification Misspecification() const;
+
   // An empty string if the options are usable, else what to change.
   std::string Validate() const;
 
@@ -50,12 +84,22 @@ struct Nav2dOptions {
   static std::vector<std::string> PresetNames();
 };
 
+// The checks of Nav2dOptions::Validate() on the misspecification fields:
+// an empty string, or what is wrong, naming the field. gps_correlation in
+// [0, 1), |odom_scale_bias| < 0.5, odom_heading_drift finite,
+// gps_outlier_dof 0 or finite and > 2.
+std::string ValidateNav2dMisspecification(const Nav2dMisspecification& m);
+
 // Trajectories "traj-000", "traj-001", ...; step 0 holds gps(0), step t ≥ 1
 // holds odom(t−1, t) then gps(t), with
 //   odom z = (xₜ₋₁⁻¹ ∘ xₜ) ∘ Exp(n), n ~ N(0, diag σ²_odom),
 //   gps  z = xₜ ∘ Exp(n),            n ~ N(0, diag σ²_gps),
 // each factor's noise the generating sigmas, which generating_model holds
-// too. Throws InvalidArgumentError with options.Validate()'s message.
+// too. With the misspecification options, odom z = m ∘ Exp(n) where m is
+// xₜ₋₁⁻¹ ∘ xₜ with its translation scaled by (1 + b) and its rotation turned
+// by d, and the gps n is AR(1) and/or Student-t as described above;
+// dataset.misspecification records them. Throws InvalidArgumentError with
+// options.Validate()'s message.
 Dataset GenerateNav2d(const Nav2dOptions& options);
 
 }  // namespace sigmad

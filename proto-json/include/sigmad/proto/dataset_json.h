@@ -21,14 +21,17 @@ inline constexpr int kDatasetVersion = 1;
 inline constexpr int kDatasetMaxDepth = 64;
 
 // Throws InvalidArgumentError if a trajectory's ground truth is neither empty
-// nor one pose per step.
+// nor one pose per step, or if dataset.misspecification is out of range
+// (ValidateNav2dMisspecification). The "generator" object is written only
+// when the misspecification is not none.
 nlohmann::json DatasetToJson(const Dataset& dataset);
 
 // Validates strictly (format and version, known fields only, finite numbers,
 // arrays of the right length, positive sigmas, keys matching their step,
-// ground truth one pose per step or absent). Throws
-// ParseError(source, 0, "<json path>: <what is wrong>"), the path like
-// "trajectories[2].steps[5].factors[0].z" ("$" for the document itself).
+// ground truth one pose per step or absent, generator settings in range).
+// Throws ParseError(source, 0, "<json path>: <what is wrong>"), the path
+// like "trajectories[2].steps[5].factors[0].z" ("$" for the document
+// itself).
 Dataset DatasetFromJson(const nlohmann::json& document,
                         const std::string& source);
 

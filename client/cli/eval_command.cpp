@@ -1,0 +1,84 @@
+#include "cli/eval_command.h"
+
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "cli/json_output.h"
+#include "sigmad/learn/tracking_loss.h"
+#include "sigmad/proto/dataset_json.h"
+#include "sigmad/proto/model_json.h"
+
+namespace sigmad::cli {
+namespace {
+
+struct EvalFlags {
+  std::string data;
+  std::string model = "true";
+  bool rescaled = false;
+  int threads = 0;
+  bool json = false;
+};
+
+int RunEval(const EvalFlags& flags) {
+  const Dataset dataset = ReadDatasetFile(flags.data);
+  ObservationModel model = dataset.generating_model;
+  if (flags.model != "true") {
+    const ModelFile file = ReadModelFile(flags.model);
+    model = flags.rescaled ? file.rescaled : file.sigmas;
+  }
+  const int threads = flags.threads > 0
+                          ? flags.threads
+                          : std::max(1u, std::thread::hardware_concurrency());
+  ThreadPool pool(threads);
+  const ModelEvaluation e =
+      EvaluateModel(dataset.trajectories, model, Isam2Options(), pool);
+  if (flags.json) {
+    nlohmann::json out = {{"data", flags.data},
+                          {"model", ObservationModelToJson(model)},
+                          {"trajectories", e.trajectories},
+                          {"smoothed", ErrorsToJson(e.smoothed)},
+                          {"online", ErrorsToJson(e.online)}};
+    // The smoothed figures at top level, as `solve` prints them.
+    out.update(ErrorsToJson(e.smoothed));
+    std::cout << out.dump() << "\n";
+    return 0;
+  }
+  std::cout << std::setprecision(4) << "data          " << flags.data << " ("
+            << e.trajectories << " trajectories)\n"
+            << "model         " << flags.model << "\n"
+            << "smoothed      rmse_t " << e.smoothed.rmse_t
+            << " m, rmse_t_axis " << e.smoothed.rmse_t_axis << " m, rmse_r "
+            << e.smoothed.rmse_r << " rad\n"
+            << "online        rmse_t " << e.online.rmse_t << " m, rmse_t_axis "
+            << e.online.rmse_t_axis << " m, rmse_r " << e.online.rmse_r
+            << " rad\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<EvalFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval",
+      "Replay every trajectory of a dataset through the incremental smoother\n"
+      "with a model and report its accuracy against ground truth.\n"
+      "Example: sigmactl eval --data d1_test.json --model learned.json");
+  cmd->add_option("--data", flags->data, "Dataset file with ground truth")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--model", flags->model,
+                  "'true' (the file's generating sigmas) or a model file "
+                  "written by `sigmactl learn --out`")
+      ->capture_default_str();
+  cmd->add_flag("--rescaled", flags->rescaled,
+                "Use the model file's maximum-likelihood rescaled sigmas");
+  cmd->add_option("--threads", flags->threads,
+                  "Worker threads (default: all cores)");
+  cmd->add_flag("--json", flags->json, "Print one JSON object");
+  cmd->callback([flags, &run] { run = [flags] { return RunEval(*flags); }; });
+}
+
+}  // namespace sigmad::cli

@@ -1,0 +1,201 @@
+#include "cli/learn_command.h"
+
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "cli/json_output.h"
+#include "cli/learning_run.h"
+#include "cli/parse_vector.h"
+#include "cli/progress_bar.h"
+#include "sigmad/error.h"
+#include "sigmad/proto/dataset_json.h"
+#include "sigmad/proto/model_json.h"
+
+namespace sigmad::cli {
+namespace {
+
+struct LearnFlags {
+  std::string train;
+  std::string test;
+  std::string method = "fd";
+  std::string optimizer = "lm";
+  double learning_rate = 0.05;
+  int iterations = 100;
+  double lambda = 0.0;
+  double mle_prior = 10.0;
+  double rotation_weight = 1.0;
+  std::string loss = "smoothed";
+  int threads = 0;
+  std::string init;
+  std::string out;
+  bool json = false;
+};
+
+std::string FormatSigmas(const ObservationModel& model) {
+  std::ostringstream out;
+  out << std::setprecision(4);
+  bool first = true;
+  for (FactorType type : kAllFactorTypes) {
+    if (!model.Has(type)) continue;
+    out << (first ? "" : "  ") << FactorTypeName(type) << " ("
+        << model.Get(type).SigmasVector().transpose() << ")";
+    first = false;
+  }
+  return out.str();
+}
+
+int RunLearn(const LearnFlags& flags) {
+  TrainerOptions options;
+  options.method = *ParseLearnMethod(flags.method);
+  options.optimizer = *ParseOptimizer(flags.optimizer);
+  options.learning_rate = flags.learning_rate;
+  options.iterations = flags.iterations;
+  options.lambda = flags.lambda;
+  options.anchor_weight = flags.mle_prior;
+  options.residual_weights = Eigen::Vector3d(1, 1, flags.rotation_weight);
+  options.loss =
+      flags.loss == "online" ? LossMode::kOnline : LossMode::kSmoothed;
+  const Dataset train = ReadDatasetFile(flags.train);
+  std::optional<Dataset> test;
+  if (!flags.test.empty()) test = ReadDatasetFile(flags.test);
+  std::optional<Eigen::VectorXd> initial;
+  const ModelParameters parameters =
+      ModelParameters::ForTrajectories(train.trajectories);
+  if (!flags.init.empty()) {
+    initial = ParseVector(flags.init, parameters.size(), "--init");
+  }
+  const int threads = flags.threads > 0
+                          ? flags.threads
+                          : std::max(1u, std::thread::hardware_concurrency());
+  ThreadPool pool(threads);
+
+  ProgressBar bar(flags.iterations, !flags.json);
+  auto progress = [&](const IterationRecord& r) {
+    if (flags.json) {
+      std::cout << IterationToJson(r, parameters).dump() << "\n"
+                << std::flush;
+    } else {
+      std::ostringstream status;
+      status << std::setprecision(4) << "loss " << r.loss << "  rmse_t "
+             << r.train.rmse_t << "  rmse_r " << r.train.rmse_r;
+      bar.Update(r.iteration + 1, status.str());
+    }
+    return true;
+  };
+  const LearningRun run = RunLearning(options, train, test ? &*test : nullptr,
+                                      pool, initial, progress);
+  bar.Finish();
+  const TrainerSummary& s = run.summary;
+  if (!flags.out.empty()) {
+    WriteModelFile({flags.method, s.learned, s.rescaled, s.scale}, flags.out);
+  }
+  if (flags.json) {
+    nlohmann::json out = {
+        {"method", flags.method},
+        {"optimizer", flags.optimizer},
+        {"iterations", s.iterations},
+        {"termination", s.termination},
+        {"time_per_iteration_s", s.median_iteration_s},
+        {"total_s", s.total_s},
+        {"model", ObservationModelToJson(s.learned)},
+        {"model_rescaled", ObservationModelToJson(s.rescaled)},
+        {"scale", s.scale},
+        {"generating_model", ObservationModelToJson(train.generating_model)},
+        {"train", ErrorsToJson(run.train.smoothed)}};
+    if (run.test) out["test"] = ErrorsToJson(run.test->smoothed);
+    std::cout << out.dump() << "\n";
+    return 0;
+  }
+  std::cout << std::setprecision(4);
+  std::cout << "method        " << flags.method
+            << (options.method == LearnMethod::kMle ||
+                        options.method == LearnMethod::kOracle
+                    ? std::string()
+                    : " (" + std::string(options.method == LearnMethod::kLeo
+                                             ? "adam, LEO's settings"
+                                             : flags.optimizer) +
+                          ")")
+            << ", " << s.iterations << " iterations, " << s.termination
+            << ", " << s.median_iteration_s * 1e3 << " ms per iteration\n"
+            << "learned       " << FormatSigmas(s.learned) << "\n"
+            << "rescaled      " << FormatSigmas(s.rescaled) << "  (x " << s.scale
+            << ", maximum-likelihood scale)\n";
+  if (train.generating_model.Has(FactorType::kOdom) ||
+      train.generating_model.Has(FactorType::kGps)) {
+    std::cout << "generating    " << FormatSigmas(train.generating_model)
+              << "\n";
+  }
+  std::cout << "train         rmse_t " << run.train.smoothed.rmse_t
+            << " m, rmse_t_axis " << run.train.smoothed.rmse_t_axis
+            << " m, rmse_r " << run.train.smoothed.rmse_r << " rad\n";
+  if (run.test) {
+    std::cout << "test          rmse_t " << run.test->smoothed.rmse_t
+              << " m, rmse_t_axis " << run.test->smoothed.rmse_t_axis
+              << " m, rmse_r " << run.test->smoothed.rmse_r << " rad ("
+              << run.test->trajectories << " trajectories)\n";
+  }
+  if (!flags.out.empty()) std::cout << "wrote         " << flags.out << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<LearnFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "learn",
+      "Learn the sigmas of a dataset's factor types with the smoother in the\n"
+      "loop, then report accuracy on the training and test sets.\n"
+      "Example: sigmactl learn --train d1_train.json --test d1_test.json "
+      "--method fd --json");
+  cmd->add_option("--train", flags->train, "Training dataset (ground truth)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--test", flags->test, "Test dataset")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--method", flags->method,
+                  "fd (the paper's finite differences), fd-central, ift "
+                  "(implicit function theorem), leo, mle, oracle")
+      ->capture_default_str()
+      ->check(CLI::IsMember(
+          {"fd", "fd-central", "ift", "leo", "mle", "oracle"}));
+  cmd->add_option("--optimizer", flags->optimizer,
+                  "lm (Levenberg-Marquardt), gd (gradient descent, the "
+                  "paper's), adam")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"lm", "gd", "adam"}));
+  cmd->add_option("--lr", flags->learning_rate,
+                  "Step size of gd and adam (on log sigma)")
+      ->capture_default_str();
+  cmd->add_option("--iterations", flags->iterations, "Iteration limit")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--lambda", flags->lambda, "Weight of lambda*|theta|^2")
+      ->capture_default_str();
+  cmd->add_option("--mle-prior", flags->mle_prior,
+                  "Weight k of k*|log sigma - log sigma_mle|^2 (0 = the "
+                  "paper's plain tracking loss)")
+      ->capture_default_str();
+  cmd->add_option("--rotation-weight", flags->rotation_weight,
+                  "Weight of heading residuals in the tracking loss")
+      ->capture_default_str();
+  cmd->add_option("--loss", flags->loss,
+                  "smoothed (after the last update) or online (each pose "
+                  "after its own update)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"smoothed", "online"}));
+  cmd->add_option("--threads", flags->threads,
+                  "Worker threads (default: all cores)");
+  cmd->add_option("--init", flags->init,
+                  "Initial sigmas, comma separated (default all 1), in the "
+                  "order odom x,y,theta then gps x,y,theta");
+  cmd->add_option("--out,-o", flags->out, "Write the learned model (JSON)");
+  cmd->add_flag("--json", flags->json,
+                "One JSON line per iteration, then a summary line");
+  cmd->callback([flags, &run] { run = [flags] { return RunLearn(*flags); }; });
+}
+
+}  // namespace sigmad::cli
