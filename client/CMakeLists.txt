@@ -9,6 +9,8 @@ add_library(sigmad_cli STATIC
   cli/learning_run.cpp
   cli/learn_command.cpp
   cli/eval_command.cpp
+  cli/svg_plot.cpp
+  cli/reproduce_command.cpp
 )
 target_include_directories(sigmad_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_cli

@@ -29,6 +29,11 @@ struct GenerateFlags {
   std::uint64_t seed = 0;
   std::string odom_sigmas;
   std::string gps_sigmas;
+  // nav2d misspecification (Nav2dOptions' fields of the same names; 0 = off).
+  double gps_correlation = 0.0;
+  double odom_scale_bias = 0.0;
+  double odom_heading_drift = 0.0;
+  double gps_outlier_dof = 0.0;
   std::string loop_sigmas;
   int blocks = CityOptions().blocks;
   bool blocks_given = false;
@@ -92,6 +97,10 @@ Dataset GenerateNav2dDataset(const GenerateFlags& flags) {
   if (!flags.gps_sigmas.empty()) {
     options.gps_sigmas = ParseVector(flags.gps_sigmas, 3, "--gps-sigmas");
   }
+  options.gps_correlation = flags.gps_correlation;
+  options.odom_scale_bias = flags.odom_scale_bias;
+  options.odom_heading_drift = flags.odom_heading_drift;
+  options.gps_outlier_dof = flags.gps_outlier_dof;
   return GenerateNav2d(options);
 }
 
@@ -152,6 +161,8 @@ void AddGenerateCommand(CLI::App& app, std::function<int()>& run) {
       "        0.05,0.05,0.01\n"
       "Examples: sigmactl generate --preset d1 --trajectories 5 --steps 100 "
       "--seed 1 --out train.json\n"
+      "          sigmactl generate --preset d1 --gps-correlation 0.9 "
+      "--gps-outlier-dof 4 --odom-scale-bias 0.05 --out misspecified.json\n"
       "          sigmactl generate --preset city --steps 3000 --blocks 20 "
       "--out city.json");
   cmd->add_option("--preset", flags->preset,
@@ -171,6 +182,24 @@ void AddGenerateCommand(CLI::App& app, std::function<int()>& run) {
                   "Override the preset's odometry sigmas: x,y,theta");
   cmd->add_option("--gps-sigmas", flags->gps_sigmas,
                   "Override the preset's gps sigmas: x,y,theta (d1, d2)");
+  // Misspecified nav2d data: noise the Gaussian model does not describe.
+  cmd->add_option("--gps-correlation", flags->gps_correlation,
+                  "GPS noise AR(1) in time with coefficient R in [0, 1), "
+                  "std still the gps sigma (d1, d2) [default: 0]")
+      ->type_name("R");
+  cmd->add_option("--odom-scale-bias", flags->odom_scale_bias,
+                  "Odometry translation scaled by (1 + B) before the noise, "
+                  "|B| < 0.5 (d1, d2) [default: 0]")
+      ->type_name("B");
+  cmd->add_option("--odom-heading-drift", flags->odom_heading_drift,
+                  "D rad added to every odometry heading change before the "
+                  "noise (d1, d2) [default: 0]")
+      ->type_name("D");
+  cmd->add_option("--gps-outlier-dof", flags->gps_outlier_dof,
+                  "Heavy-tailed gps noise: Student-t with NU > 2 degrees of "
+                  "freedom, std the gps sigma; 0 = Gaussian (d1, d2) "
+                  "[default: 0]")
+      ->type_name("NU");
   cmd->add_option("--loop-sigmas", flags->loop_sigmas,
                   "Override the loop-closure sigmas: x,y,theta (city)");
   CLI::Option* blocks =

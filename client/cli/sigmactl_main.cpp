@@ -7,6 +7,7 @@
 #include "cli/eval_command.h"
 #include "cli/generate_command.h"
 #include "cli/learn_command.h"
+#include "cli/reproduce_command.h"
 #include "cli/solve_command.h"
 #include "sigmad/error.h"
 
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   sigmad::cli::AddSolveCommand(app, run);
   sigmad::cli::AddLearnCommand(app, run);
   sigmad::cli::AddEvalCommand(app, run);
+  sigmad::cli::AddReproduceCommand(app, run);
 
   try {
     app.parse(argc, argv);

@@ -71,7 +71,7 @@ double TextWidth(std::string_view text, double font_size) {
   for (const char c : text) {
     if ((static_cast<unsigned char>(c) & 0xC0) != 0x80) ++glyphs;  // UTF-8
   }
-  return glyphs * font_size * 0.6;
+  return glyphs * font_size * 0.62;
 }
 
 // A coordinate: at most 2 decimals, no trailing zeros, never "-0".
@@ -261,6 +261,40 @@ void SetLogTicks(const std::vector<double>& ticks, Axis& axis) {
   }
 }
 
+// m * 10^e, correctly rounded.
+double Decade(int m, int e) { return e >= 0 ? m * Pow10(e) : m / Pow10(-e); }
+
+// v > 0 rounded down (or up) to 1, 2 or 5 times a power of ten.
+double Round125(double v, bool up) {
+  const int e = static_cast<int>(std::floor(std::log10(v)));
+  const std::array<double, 7> candidates = {
+      Decade(1, e - 1), Decade(2, e - 1), Decade(5, e - 1), Decade(1, e),
+      Decade(2, e),     Decade(5, e),     Decade(1, e + 1)};
+  if (up) {
+    for (const double c : candidates) {
+      if (c >= v * (1 - 1e-12)) return c;
+    }
+    return candidates.back();
+  }
+  for (auto it = candidates.rbegin(); it != candidates.rend(); ++it) {
+    if (*it <= v * (1 + 1e-12)) return *it;
+  }
+  return candidates.front();
+}
+
+// LogTicks within [lo, hi]; 1-2-5 ticks when fewer than two decades fall
+// inside.
+std::vector<double> InsideLogTicks(double lo, double hi, int target) {
+  for (const int t : {target, kMaxTarget}) {
+    std::vector<double> ticks;
+    for (const double v : LogTicks(lo, hi, t)) {
+      if (v >= lo * (1 - 1e-9) && v <= hi * (1 + 1e-9)) ticks.push_back(v);
+    }
+    if (ticks.size() >= 2) return ticks;
+  }
+  return {lo, hi};
+}
+
 double WidestLabel(const Axis& axis) {
   double w = 0;
   for (const auto& label : axis.labels) {
@@ -304,13 +338,22 @@ Axis FreeAxis(double lo, double hi, bool log, double pixels,
     lo = log ? 1 : 0;
     hi = log ? 10 : 1;
   }
+  if (log) {  // tight 1-2-5 bounds, ticks inside
+    const double v = lo;
+    lo = Round125(lo, false);
+    hi = Round125(hi, true);
+    if (!(hi > lo)) {
+      lo = Round125(v * 0.99, false);
+      hi = Round125(v * 1.01, true);
+    }
+  }
   axis.lo = lo;
   axis.hi = hi;
   const int wanted = std::max(2, static_cast<int>(pixels / pixels_per_tick));
   for (int target = wanted; target >= 1; --target) {
     Axis a = axis;
     if (log) {
-      SetLogTicks(LogTicks(lo, hi, target), a);
+      SetLogTicks(InsideLogTicks(lo, hi, target), a);
     } else {
       SetLinearTicks(LinearTicks(lo, hi, target), false, a);
     }
@@ -366,6 +409,33 @@ std::pair<Axis, Axis> EqualAxes(const Extent& ext, double w, double h) {
 struct Point {
   double x, y;
 };
+
+struct Segment {
+  Point a, b;
+};
+
+// Whether `seg` meets the box of corner `c` and size w x h (Liang-Barsky).
+bool SegmentHitsBox(const Segment& seg, Point c, double w, double h) {
+  const double dx = seg.b.x - seg.a.x, dy = seg.b.y - seg.a.y;
+  const std::array<double, 4> p = {-dx, dx, -dy, dy};
+  const std::array<double, 4> q = {seg.a.x - c.x, c.x + w - seg.a.x,
+                                   seg.a.y - c.y, c.y + h - seg.a.y};
+  double t0 = 0, t1 = 1;
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0) {
+      if (q[i] < 0) return false;  // parallel to this edge and outside
+    } else {
+      const double t = q[i] / p[i];
+      if (p[i] < 0) {
+        t0 = std::max(t0, t);
+      } else {
+        t1 = std::min(t1, t);
+      }
+      if (t0 > t1) return false;
+    }
+  }
+  return true;
+}
 
 // The drawable points of a series, split where a point is dropped.
 std::vector<std::vector<Point>> Runs(const Series& s, bool log_x, bool log_y) {
@@ -457,7 +527,7 @@ void RenderPanel(const LineChart& chart, int width, int height,
         x.labels.empty() ? 0 : TextWidth(x.labels.back(), kTickFont) / 2;
     f.left = std::max((chart.y_label.empty() ? 8.0 : 26.0) + WidestLabel(y) + 6,
                       first_x + 6);
-    f.right = w - std::max(14.0, last_x + 4);
+    f.right = w - std::max(14.0, last_x + 6);
     if (f.right - f.left < 10) f.right = f.left + 10;
   }
   x.pixel_lo = f.left;
@@ -488,8 +558,9 @@ void RenderPanel(const LineChart& chart, int width, int height,
   }
   out += "</g>\n";
 
-  // Series, keeping every vertex for the legend placement.
-  std::vector<Point> vertices;
+  // Series, keeping every segment (a point is a segment of length 0) for
+  // the legend placement.
+  std::vector<Segment> segments;
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const Series& s = chart.series[i];
     const std::string color = Escape(SeriesColor(s, i));
@@ -500,7 +571,7 @@ void RenderPanel(const LineChart& chart, int width, int height,
       for (const auto& run : runs[i]) {
         for (const Point& p : run) {
           const Point q{x.Map(p.x), y.Map(p.y)};
-          vertices.push_back(q);
+          segments.push_back({q, q});
           out += "<circle cx=\"" + Num(q.x) + "\" cy=\"" + Num(q.y) +
                  "\" r=\"" + Num(sw + 1) + "\"/>\n";
         }
@@ -511,9 +582,10 @@ void RenderPanel(const LineChart& chart, int width, int height,
     for (const auto& run : runs[i]) {
       std::string points, last;
       int count = 0;
-      for (const Point& p : run) {
-        const Point q{x.Map(p.x), y.Map(p.y)};
-        vertices.push_back(q);
+      for (std::size_t k = 0; k < run.size(); ++k) {
+        const Point q{x.Map(run[k].x), y.Map(run[k].y)};
+        const Point& prev = k == 0 ? q : segments.back().b;
+        segments.push_back({prev, q});
         std::string pair = Num(q.x) + "," + Num(q.y);
         if (pair == last) continue;  // same pixel as the previous point
         if (!points.empty()) points += ' ';
@@ -564,7 +636,7 @@ void RenderPanel(const LineChart& chart, int width, int height,
              Num(lx) + " " + Num(ly) + ")\"");
   }
 
-  // Legend in the corner of the plot covering the fewest data points.
+  // Legend in the corner of the plot crossed by the fewest segments.
   std::vector<std::size_t> entries;
   double text_w = 0;
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
@@ -583,10 +655,8 @@ void RenderPanel(const LineChart& chart, int width, int height,
   std::size_t best = std::numeric_limits<std::size_t>::max();
   for (const Point& c : corners) {
     std::size_t covered = 0;
-    for (const Point& v : vertices) {
-      if (v.x >= c.x && v.x <= c.x + lw && v.y >= c.y && v.y <= c.y + lh) {
-        ++covered;
-      }
+    for (const Segment& seg : segments) {
+      if (SegmentHitsBox(seg, c, lw, lh)) ++covered;
     }
     if (covered < best) {
       best = covered;
@@ -651,7 +721,7 @@ std::vector<double> LogTicks(double lo, double hi, int target) {
   if (decades * 3 <= target) {
     for (int e = e0; e < e1; ++e) {
       for (const int m : {1, 2, 5}) {
-        ticks.push_back(e >= 0 ? m * Pow10(e) : m / Pow10(-e));
+        ticks.push_back(Decade(m, e));
       }
     }
     ticks.push_back(Pow10(e1));

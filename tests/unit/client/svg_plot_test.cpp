@@ -191,6 +191,20 @@ TEST(SvgPlot, TextIsPresentAndEscaped) {
   EXPECT_EQ(CheckTags(svg), "");
 }
 
+TEST(SvgPlot, LegendAvoidsTheData) {
+  LineChart chart;
+  chart.series.push_back(Line({0, 1}, {0, 1}, "rising"));  // crosses top-right
+  const std::string svg = RenderSvg(chart);
+  const std::size_t box = svg.find("fill-opacity=\"0.85\"");
+  ASSERT_NE(box, std::string::npos);
+  const std::size_t rect = svg.rfind("<rect x=\"", box);
+  const double x = std::stod(svg.substr(rect + 9));
+  const double y = std::stod(svg.substr(svg.find("y=\"", rect) + 3));
+  EXPECT_LT(x, 360);  // top-left
+  EXPECT_LT(y, 220);
+  EXPECT_EQ(RenderSvg(LineChart{}).find("fill-opacity"), std::string::npos);
+}
+
 TEST(SvgPlot, SeriesWithoutColourCycleThroughEightPaletteColours) {
   std::vector<std::string> seen;
   for (std::size_t i = 0; i < 8; ++i) {

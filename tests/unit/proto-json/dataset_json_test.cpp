@@ -50,6 +50,7 @@ void ExpectSameDataset(const Dataset& a, const Dataset& b) {
   EXPECT_EQ(a.preset, b.preset);
   EXPECT_EQ(a.seed, b.seed);
   EXPECT_TRUE(a.generating_model == b.generating_model);
+  EXPECT_TRUE(a.misspecification == b.misspecification);
   ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
   for (std::size_t k = 0; k < a.trajectories.size(); ++k) {
     const Trajectory& ta = a.trajectories[k];
@@ -298,7 +299,7 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
       {"/version", "1", false, "version: this reader reads version 1"},
       {"/extra", true, false,
        "extra: unknown field (known fields: format, version, preset, seed, "
-       "model, trajectories)"},
+       "model, generator, trajectories)"},
       {"/preset", 5, false, "preset: expected a string, got number 5"},
       {"/seed", -1, false,
        "seed: expected a non-negative integer, got "
@@ -530,6 +531,133 @@ TEST_F(DatasetJsonTest, SemanticErrorsInFilesNameTheFile) {
               Path("v3.json") +
                   ": version: this reader reads version 1, got number 3");
   }
+}
+
+// ------------------------------------------------ generator settings
+
+Dataset MisspecifiedDataset() {
+  Nav2dOptions options = Nav2dOptions::Preset("d2");
+  options.trajectories = 2;
+  options.steps = 40;
+  options.seed = 3;
+  options.gps_correlation = 0.75;
+  options.odom_scale_bias = -0.1;
+  options.odom_heading_drift = 1.0 / 3.0;
+  options.gps_outlier_dof = 4.5;
+  return GenerateNav2d(options);
+}
+
+TEST_F(DatasetJsonTest, GeneratorSettingsRoundTripExactly) {
+  const Dataset original = MisspecifiedDataset();
+  ASSERT_FALSE(original.misspecification.IsNone());
+  const json first = DatasetToJson(original);
+  EXPECT_EQ(first["generator"], json({{"gps_correlation", 0.75},
+                                      {"odom_scale_bias", -0.1},
+                                      {"odom_heading_drift", 1.0 / 3.0},
+                                      {"gps_outlier_dof", 4.5}}));
+  const Dataset read = DatasetFromJson(first, "memory");
+  ExpectSameDataset(original, read);
+  EXPECT_EQ(read.misspecification.odom_heading_drift, 1.0 / 3.0);
+  EXPECT_EQ(DatasetToJson(read), first);
+
+  WriteDatasetFile(original, Path("a.json"));
+  const Dataset from_file = ReadDatasetFile(Path("a.json"));
+  ExpectSameDataset(original, from_file);
+  WriteDatasetFile(from_file, Path("b.json"));
+  EXPECT_EQ(ReadText("a.json"), ReadText("b.json"));
+  EXPECT_EQ(json::parse(ReadText("a.json")), first);
+  // On the header line, after the model (keys sorted, as json objects are).
+  const std::string text = ReadText("a.json");
+  const std::string header = text.substr(0, text.find('\n'));
+  EXPECT_NE(header.find("\"model\":{\"gps\":[2.0,1.0,0.1],\"odom\":[1.0,2.0,"
+                        "0.1]},\"generator\":{\"gps_correlation\":0.75,"
+                        "\"gps_outlier_dof\":4.5,\"odom_heading_drift\":"
+                        "0.3333333333333333,\"odom_scale_bias\":-0.1},"
+                        "\"trajectories\":["),
+            std::string::npos)
+      << header;
+}
+
+TEST_F(DatasetJsonTest, GeneratorHoldsOnlyTheSettingsThatAreOn) {
+  // None on: no object, the file of before.
+  const json plain = DatasetToJson(MixedDataset());
+  EXPECT_FALSE(plain.contains("generator"));
+  Dataset zeros;
+  zeros.misspecification.gps_correlation = -0.0;
+  EXPECT_FALSE(DatasetToJson(zeros).contains("generator"));
+  // Old files, without the object, read as none.
+  EXPECT_TRUE(DatasetFromJson(ValidDocument(), "doc").misspecification ==
+              Nav2dMisspecification());
+  // One on: only it is written, and reading the others gives 0.
+  Dataset one;
+  one.misspecification.gps_outlier_dof = 3.0;
+  const json j = DatasetToJson(one);
+  EXPECT_EQ(j["generator"], json({{"gps_outlier_dof", 3.0}}));
+  const Nav2dMisspecification read = DatasetFromJson(j, "one").misspecification;
+  EXPECT_EQ(read.gps_outlier_dof, 3.0);
+  EXPECT_EQ(read.gps_correlation, 0.0);
+  EXPECT_EQ(read.odom_scale_bias, 0.0);
+  EXPECT_EQ(read.odom_heading_drift, 0.0);
+  // An explicit zero, or an empty object, reads as off too.
+  json doc = ValidDocument();
+  doc["generator"] = {{"odom_scale_bias", 0}};
+  EXPECT_TRUE(DatasetFromJson(doc, "doc").misspecification.IsNone());
+  doc["generator"] = json::object();
+  EXPECT_TRUE(DatasetFromJson(doc, "doc").misspecification.IsNone());
+}
+
+TEST_F(DatasetJsonTest, BadGeneratorSettingsAreNamedByTheirPath) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Case {
+    json generator;
+    std::string message;  // expected message after "doc: "
+  };
+  const std::vector<Case> cases = {
+      {json::array(), "generator: expected an object, got an array (empty)"},
+      {{{"gps_corelation", 0.5}},
+       "generator.gps_corelation: unknown field (known fields: "
+       "gps_correlation, odom_scale_bias, odom_heading_drift, "
+       "gps_outlier_dof)"},
+      {{{"gps_outlier_dof", "5"}},
+       "generator.gps_outlier_dof: expected a number, got string \"5\""},
+      {{{"odom_heading_drift", nan}},
+       "generator.odom_heading_drift: expected a finite number, got NaN"},
+      {{{"gps_correlation", 1}},
+       "generator: gps_correlation must be in [0, 1), got 1"},
+      {{{"odom_scale_bias", -0.5}},
+       "generator: odom_scale_bias must be finite with |b| < 0.5, got -0.5"},
+      {{{"gps_outlier_dof", 2}},
+       "generator: gps_outlier_dof must be 0 (Gaussian) or finite and > 2, "
+       "got 2"},
+  };
+  for (const Case& c : cases) {
+    json doc = ValidDocument();
+    doc["generator"] = c.generator;
+    try {
+      DatasetFromJson(doc, "doc");
+      ADD_FAILURE() << "no error for " << c.generator.dump();
+    } catch (const ParseError& e) {
+      EXPECT_EQ(std::string(e.what()), "doc: " + c.message);
+    }
+  }
+}
+
+TEST_F(DatasetJsonTest, WriterRejectsBadGeneratorSettings) {
+  Dataset dataset;
+  dataset.misspecification.gps_correlation = 1.0;
+  try {
+    DatasetToJson(dataset);
+    FAIL() << "no error";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("gps_correlation must be in [0, 1)"),
+              std::string::npos)
+        << e.what();
+  }
+  dataset.misspecification = Nav2dMisspecification();
+  dataset.misspecification.odom_heading_drift =
+      std::numeric_limits<double>::infinity();
+  EXPECT_THROW(WriteDatasetFile(dataset, Path("bad.json")),
+               InvalidArgumentError);
 }
 
 }  // namespace

@@ -364,5 +364,345 @@ TEST(Nav2dTest, GenerateRejectsInvalidOptions) {
   EXPECT_THROW(GenerateNav2d(options), InvalidArgumentError);
 }
 
+// ------------------------------------------------------ misspecified data
+
+// Numbers of GenerateNav2d(d2, 2 runs × 50 steps, seed 42) computed before
+// the misspecification options existed: with them off, the generator must
+// still produce these bit for bit.
+TEST(Nav2dTest, DefaultsReproduceTheDataOfBeforeTheMisspecificationOptions) {
+  const Dataset dataset = GenerateNav2d(Options("d2", 2, 50, 42));
+  EXPECT_TRUE(dataset.misspecification.IsNone());
+  struct Pinned {
+    int trajectory;
+    std::size_t factor;
+    Vector3 z;
+  };
+  const std::vector<Pinned> pinned = {
+      {0, 0, {-30.476984922675843, 31.780805850649969, -0.40488453536838931}},
+      {0, 1, {2.3887908242341762, 3.2853261159433549, 0.05917116350179237}},
+      {0, 2, {-24.798216670014277, 31.46550474251945, -0.52266416464839383}},
+      {0, 97, {0.9133275281227482, 0.11192524884013547, 0.0052279679810198296}},
+      {0, 98, {13.428753662076023, 29.46997514434678, 1.2672373071451426}},
+      {1, 0, {7.8712817616462054, 25.715712537696099, 0.93501302089785643}},
+      {1, 1, {1.3017968690705324, 3.4305603585579711, 0.10799063765719749}},
+      {1, 2, {8.9886177588372647, 26.80566816183077, 1.0726592627849001}},
+      {1, 97, {0.050548985603270591, 3.514791906929474, -0.17010828057648034}},
+      {1, 98, {-1.4183076268989461, 24.187399937560688, -1.9146463998023693}},
+  };
+  for (const Pinned& p : pinned) {
+    const Factor& f = dataset.trajectories[p.trajectory].factors()[p.factor];
+    EXPECT_EQ(f.z.Vector(), p.z) << p.trajectory << " " << p.factor;
+  }
+  // Zeros of either sign are "off".
+  Nav2dOptions zeros = Options("d2", 2, 50, 42);
+  zeros.gps_correlation = -0.0;
+  zeros.odom_scale_bias = -0.0;
+  zeros.odom_heading_drift = -0.0;
+  zeros.gps_outlier_dof = -0.0;
+  const Dataset same = GenerateNav2d(zeros);
+  for (int k = 0; k < 2; ++k) {
+    ExpectSameTrajectory(dataset.trajectories[k], same.trajectories[k]);
+  }
+}
+
+// Per trajectory, the gps noise n of each pose divided by the sigmas.
+std::vector<std::vector<Vector3>> StandardGpsNoise(const Dataset& dataset,
+                                                   const Vector3& sigmas) {
+  std::vector<std::vector<Vector3>> runs;
+  for (const Trajectory& trajectory : dataset.trajectories) {
+    std::vector<Vector3>& run = runs.emplace_back();
+    for (const Factor& f : trajectory.factors()) {
+      if (f.type != FactorType::kGps) continue;
+      // z = x ∘ Exp(n): n = Log(x⁻¹ ∘ z).
+      const Vector3 n =
+          trajectory.ground_truth[f.keys[0]].Inverse().Compose(f.z).Log();
+      run.push_back(n.cwiseQuotient(sigmas));
+    }
+  }
+  return runs;
+}
+
+struct Moments {
+  double mean = 0.0;
+  double sd = 0.0;
+  double excess_kurtosis = 0.0;
+  // Σ (uₜ − ū)(uₜ₊₁ − ū) / Σ (uₜ − ū)² within the runs.
+  double lag1 = 0.0;
+};
+
+Moments ComponentMoments(const std::vector<std::vector<Vector3>>& runs,
+                         int component) {
+  double n = 0.0;
+  double sum = 0.0;
+  for (const auto& run : runs) {
+    for (const Vector3& u : run) {
+      sum += u[component];
+      n += 1.0;
+    }
+  }
+  Moments m;
+  m.mean = sum / n;
+  double m2 = 0.0;
+  double m4 = 0.0;
+  double lag = 0.0;
+  for (const auto& run : runs) {
+    for (std::size_t t = 0; t < run.size(); ++t) {
+      const double d = run[t][component] - m.mean;
+      m2 += d * d;
+      m4 += d * d * d * d;
+      if (t + 1 < run.size()) lag += d * (run[t + 1][component] - m.mean);
+    }
+  }
+  m.sd = std::sqrt(m2 / (n - 1.0));
+  m.excess_kurtosis = (m4 / n) / ((m2 / n) * (m2 / n)) - 3.0;
+  m.lag1 = lag / m2;
+  return m;
+}
+
+// AR(1) with coefficient ρ over N samples: the lag-1 sample autocorrelation
+// has standard error sqrt((1−ρ²)/N), the sample standard deviation relative
+// standard error sqrt((1+ρ²)/(1−ρ²)/(2N)). With N = 2·10⁴ (10 runs × 2000
+// poses) and ρ ≤ 0.7 these are ≤ 0.0071 and ≤ 0.0086; allow 0.04 and 5%
+// (over 5 standard errors). Unit Student-t innovations (ν = 10) keep both
+// (the AR(1) sums them) up to a larger spread of the variance estimate
+// (kurtosis 4 instead of 3), still within these tolerances.
+TEST(Nav2dTest, GpsCorrelationMakesAr1NoiseWithTheGeneratingSigma) {
+  struct Case {
+    double rho;
+    double dof;
+  };
+  for (const Case& c : {Case{0.7, 0.0}, Case{0.3, 0.0}, Case{0.5, 10.0}}) {
+    SCOPED_TRACE(testing::Message() << "rho " << c.rho << " dof " << c.dof);
+    Nav2dOptions options = Options("d2", 10, 2000, 8);
+    options.gps_correlation = c.rho;
+    options.gps_outlier_dof = c.dof;
+    const Dataset dataset = GenerateNav2d(options);
+    EXPECT_EQ(dataset.misspecification.gps_correlation, c.rho);
+    const auto runs = StandardGpsNoise(dataset, options.gps_sigmas);
+    for (int i = 0; i < 3; ++i) {
+      const Moments m = ComponentMoments(runs, i);
+      EXPECT_NEAR(m.lag1, c.rho, 0.04) << "component " << i;
+      EXPECT_NEAR(m.sd, 1.0, 0.05) << "component " << i;
+      // The mean of an AR(1) sample has standard error
+      // sqrt((1+ρ)/(1−ρ)/N) ≤ 0.017 for ρ ≤ 0.7.
+      EXPECT_LT(std::abs(m.mean), 0.1) << "component " << i;
+    }
+    // The same noise stream: the paths and, when the draws are normals,
+    // the odometry and the first gps of each run are those of ρ = 0.
+    const Dataset plain = GenerateNav2d(Options("d2", 10, 2000, 8));
+    for (int k = 0; k < 10; ++k) {
+      const Trajectory& a = dataset.trajectories[k];
+      const Trajectory& b = plain.trajectories[k];
+      ASSERT_TRUE(SameGroundTruth(a, b));
+      if (c.dof != 0.0) continue;
+      EXPECT_EQ(a.factors()[0].z.Vector(), b.factors()[0].z.Vector());
+      for (std::size_t i = 0; i < a.num_factors(); ++i) {
+        if (a.factors()[i].type != FactorType::kOdom) continue;
+        ASSERT_EQ(a.factors()[i].z.Vector(), b.factors()[i].z.Vector()) << i;
+      }
+    }
+  }
+}
+
+// z = m ∘ Exp(n) with m the true 1 m step scaled by (1 + b) and turned by d:
+// z's x exceeds the true one by b on average and its heading change by d,
+// up to the noise (σ = 0.1; the mean of N = 9995 has standard error 0.001,
+// allowed 0.005); y is unbiased; the spread is still σ.
+TEST(Nav2dTest, OdomScaleBiasAndHeadingDriftAreTheMeanOdometryError) {
+  struct Case {
+    double bias;
+    double drift;
+  };
+  for (const Case& c : {Case{0.05, 0.0}, Case{0.0, -0.02}, Case{-0.1, 0.01}}) {
+    SCOPED_TRACE(testing::Message()
+                 << "bias " << c.bias << " drift " << c.drift);
+    Nav2dOptions options = Options("d1", 5, 2000, 13);
+    options.odom_scale_bias = c.bias;
+    options.odom_heading_drift = c.drift;
+    const Dataset dataset = GenerateNav2d(options);
+    EXPECT_EQ(dataset.misspecification.odom_scale_bias, c.bias);
+    EXPECT_EQ(dataset.misspecification.odom_heading_drift, c.drift);
+    std::vector<Vector3> errors;
+    for (const Trajectory& trajectory : dataset.trajectories) {
+      const std::vector<SE2>& gt = trajectory.ground_truth;
+      for (const Factor& f : trajectory.factors()) {
+        if (f.type != FactorType::kOdom) continue;
+        const SE2 truth = gt[f.keys[0]].Between(gt[f.keys[1]]);
+        errors.emplace_back(f.z.x() - truth.x(), f.z.y() - truth.y(),
+                            WrapAngle(f.z.theta() - truth.theta()));
+      }
+    }
+    ASSERT_EQ(errors.size(), 5u * 1999u);
+    const double n = static_cast<double>(errors.size());
+    Vector3 mean = Vector3::Zero();
+    for (const Vector3& e : errors) mean += e;
+    mean /= n;
+    Vector3 variance = Vector3::Zero();
+    for (const Vector3& e : errors) variance += (e - mean).cwiseAbs2();
+    variance /= n - 1.0;
+    EXPECT_NEAR(mean.x(), c.bias, 0.005);
+    EXPECT_NEAR(mean.y(), 0.0, 0.005);
+    EXPECT_NEAR(mean.z(), c.drift, 0.005);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(std::sqrt(variance[i]) / options.odom_sigmas[i], 1.0, 0.05)
+          << "component " << i;
+    }
+    // Odometry draws no extra numbers: the gps data is that of b = d = 0.
+    const Dataset plain = GenerateNav2d(Options("d1", 5, 2000, 13));
+    for (int k = 0; k < 5; ++k) {
+      const Trajectory& a = dataset.trajectories[k];
+      const Trajectory& b = plain.trajectories[k];
+      for (std::size_t i = 0; i < a.num_factors(); ++i) {
+        if (a.factors()[i].type != FactorType::kGps) continue;
+        ASSERT_EQ(a.factors()[i].z.Vector(), b.factors()[i].z.Vector()) << i;
+      }
+    }
+  }
+}
+
+// Unit-variance Student-t gps noise, N = 1.5·10⁵ draws per component (10
+// runs × 5000 poses; x, y and θ pooled: 4.5·10⁵). ν = 10: excess kurtosis
+// 6/(ν−4) = 1, and the sample excess kurtosis has standard error
+// sqrt(720/N) (from the moments of t₁₀ up to the 8th): 0.07 per component,
+// 0.04 pooled; a Gaussian's would be 0 ± 0.013 per component. Require
+// > 0.5 per component and > 0.7 pooled (7 standard errors). The sample sd
+// has relative standard error sqrt((κ−1)/(4N)) ≈ 0.0022 per component
+// (κ = 4); allow 2%. ν = 6.5, not an integer (Gamma shape 3.25): the sd
+// likewise (κ = 5.4, standard error 0.0027), and a kurtosis > 0.8 per
+// component, > 1 pooled (population 2.4; the estimator has no finite
+// variance for ν ≤ 8, so only a loose bound).
+TEST(Nav2dTest, GpsOutliersAreStudentTWithTheGeneratingSigma) {
+  struct Case {
+    double dof;
+    double min_excess_kurtosis;
+  };
+  for (const Case& c : {Case{10.0, 0.7}, Case{6.5, 1.0}}) {
+    SCOPED_TRACE(testing::Message() << "dof " << c.dof);
+    Nav2dOptions options = Options("d1", 10, 5000, 2);
+    options.gps_outlier_dof = c.dof;
+    const Dataset dataset = GenerateNav2d(options);
+    EXPECT_EQ(dataset.misspecification.gps_outlier_dof, c.dof);
+    const auto runs = StandardGpsNoise(dataset, options.gps_sigmas);
+    std::vector<std::vector<Vector3>> pooled(1);
+    for (const auto& run : runs) {
+      for (const Vector3& u : run) {
+        for (int i = 0; i < 3; ++i) pooled[0].emplace_back(u[i], 0.0, 0.0);
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      const Moments m = ComponentMoments(runs, i);
+      EXPECT_NEAR(m.sd, 1.0, 0.02) << "component " << i;
+      EXPECT_LT(std::abs(m.mean), 0.02) << "component " << i;  // 7 s.e.
+      EXPECT_GT(m.excess_kurtosis, c.min_excess_kurtosis - 0.2)
+          << "component " << i;
+      // Independent in time.
+      EXPECT_LT(std::abs(m.lag1), 0.02) << "component " << i;
+    }
+    const Moments all = ComponentMoments(pooled, 0);
+    EXPECT_NEAR(all.sd, 1.0, 0.01);
+    EXPECT_GT(all.excess_kurtosis, c.min_excess_kurtosis);
+    // The paths do not depend on the noise.
+    const Dataset plain = GenerateNav2d(Options("d1", 10, 5000, 2));
+    for (int k = 0; k < 10; ++k) {
+      EXPECT_TRUE(
+          SameGroundTruth(dataset.trajectories[k], plain.trajectories[k]));
+    }
+  }
+  // The default gps noise has no excess kurtosis (0 ± 0.007 pooled).
+  const auto runs = StandardGpsNoise(GenerateNav2d(Options("d1", 10, 5000, 2)),
+                                     Nav2dOptions::Preset("d1").gps_sigmas);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(ComponentMoments(runs, i).excess_kurtosis), 0.1);
+  }
+}
+
+TEST(Nav2dTest, MisspecifiedRunsAreDeterministicAndShorterOnesArePrefixes) {
+  Nav2dOptions options = Options("d2", 3, 400, 31);
+  options.gps_correlation = 0.9;
+  options.odom_scale_bias = 0.02;
+  options.odom_heading_drift = 0.003;
+  options.gps_outlier_dof = 3.5;
+  const Dataset big = GenerateNav2d(options);
+  const Dataset again = GenerateNav2d(options);
+  options.trajectories = 2;
+  options.steps = 150;
+  const Dataset small = GenerateNav2d(options);
+  for (int k = 0; k < 3; ++k) {
+    ExpectSameTrajectory(big.trajectories[k], again.trajectories[k]);
+  }
+  for (int k = 0; k < 2; ++k) {
+    const Trajectory& b = big.trajectories[k];
+    const Trajectory& s = small.trajectories[k];
+    for (std::size_t i = 0; i < s.num_factors(); ++i) {
+      ASSERT_EQ(s.factors()[i].z.Vector(), b.factors()[i].z.Vector()) << i;
+    }
+  }
+  // The factors and the generating model keep the Gaussian sigmas.
+  EXPECT_EQ(big.generating_model.Get(FactorType::kGps).sigmas(),
+            options.gps_sigmas);
+  EXPECT_EQ(big.misspecification, options.Misspecification());
+}
+
+TEST(Nav2dTest, ValidateReportsEachMisspecificationProblem) {
+  Nav2dOptions edge;
+  edge.gps_correlation = 0.999;
+  edge.odom_scale_bias = -0.499;
+  edge.odom_heading_drift = -0.5;
+  edge.gps_outlier_dof = 2.001;
+  EXPECT_EQ(edge.Validate(), "");
+  EXPECT_EQ(ValidateNav2dMisspecification(edge.Misspecification()), "");
+
+  auto problem = [](auto change) {
+    Nav2dOptions options;
+    change(options);
+    return options.Validate();
+  };
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    std::string message;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {problem([](Nav2dOptions& o) { o.gps_correlation = 1.0; }),
+       "gps_correlation must be in [0, 1), got 1"},
+      {problem([](Nav2dOptions& o) { o.gps_correlation = -0.1; }),
+       "gps_correlation must be in [0, 1), got -0.1"},
+      {problem([](Nav2dOptions& o) { o.gps_correlation = nan; }),
+       "gps_correlation must be in [0, 1), got nan"},
+      {problem([](Nav2dOptions& o) { o.odom_scale_bias = 0.5; }),
+       "odom_scale_bias must be finite with |b| < 0.5, got 0.5"},
+      {problem([](Nav2dOptions& o) { o.odom_scale_bias = -0.75; }),
+       "odom_scale_bias must be finite with |b| < 0.5, got -0.75"},
+      {problem([](Nav2dOptions& o) { o.odom_scale_bias = inf; }),
+       "odom_scale_bias must be finite with |b| < 0.5, got inf"},
+      {problem([](Nav2dOptions& o) { o.odom_heading_drift = -inf; }),
+       "odom_heading_drift must be finite, got -inf"},
+      {problem([](Nav2dOptions& o) { o.odom_heading_drift = nan; }),
+       "odom_heading_drift must be finite, got nan"},
+      {problem([](Nav2dOptions& o) { o.gps_outlier_dof = 2.0; }),
+       "gps_outlier_dof must be 0 (Gaussian) or finite and > 2, got 2"},
+      {problem([](Nav2dOptions& o) { o.gps_outlier_dof = 1.5; }), "got 1.5"},
+      {problem([](Nav2dOptions& o) { o.gps_outlier_dof = -3.0; }), "got -3"},
+      {problem([](Nav2dOptions& o) { o.gps_outlier_dof = inf; }), "got inf"},
+      {problem([](Nav2dOptions& o) { o.gps_outlier_dof = nan; }), "got nan"},
+  };
+  for (const Case& c : cases) {
+    EXPECT_NE(c.message.find(c.expected), std::string::npos)
+        << "'" << c.message << "' lacks '" << c.expected << "'";
+  }
+
+  Nav2dOptions options;
+  options.gps_outlier_dof = 1.0;
+  try {
+    GenerateNav2d(options);
+    FAIL() << "no exception";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("nav2d: gps_outlier_dof"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace sigmad
