@@ -8,3 +8,4 @@ endfunction()
 
 sigmad_add_benchmark(isam2_bench isam2_bench.cpp)
 sigmad_add_benchmark(city_bench city_bench.cpp)
+sigmad_add_benchmark(learn_bench learn_bench.cpp)

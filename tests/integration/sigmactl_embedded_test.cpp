@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -156,6 +157,70 @@ TEST_F(SigmactlEmbedded, HelpListsCommandsWithExamples) {
   EXPECT_NE(help.out.find("solve"), std::string::npos);
   const CommandResult solve_help = Sigmactl("solve --help");
   EXPECT_NE(solve_help.out.find("Example"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(SigmactlEmbedded, LearnEvalAndReproduceEndToEnd) {
+  ASSERT_EQ(Sigmactl("generate --preset d2 -n 3 -t 60 --seed 1 --out " +
+                     Path("train.json"))
+                .status,
+            0);
+  ASSERT_EQ(Sigmactl("generate --preset d2 -n 4 -t 80 --seed 2 --out " +
+                     Path("test.json"))
+                .status,
+            0);
+  const CommandResult learn = Sigmactl(
+      "learn --train " + Path("train.json") + " --test " + Path("test.json") +
+      " --method ift --iterations 20 --json --out " + Path("model.json"));
+  ASSERT_EQ(learn.status, 0) << learn.out;
+  // One line per iteration, then the summary.
+  const nlohmann::json summary = LastJsonLine(learn.out);
+  const int iterations = summary["iterations"];
+  EXPECT_GT(iterations, 0);
+  EXPECT_EQ(
+      static_cast<int>(std::count(learn.out.begin(), learn.out.end(), '\n')),
+      iterations + 1);
+  for (const char* key : {"method", "time_per_iteration_s", "model", "train",
+                          "test", "model_rescaled", "scale"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  EXPECT_EQ(summary["model"]["odom"].size(), 3u);
+  EXPECT_EQ(summary["model"]["gps"].size(), 3u);
+
+  // The learned model does better than all-ones sigmas, and eval of the
+  // written model file reproduces learn's test figure.
+  const CommandResult eval =
+      Sigmactl("eval --data " + Path("test.json") + " --model " +
+               Path("model.json") + " --json");
+  ASSERT_EQ(eval.status, 0) << eval.out;
+  EXPECT_NEAR(LastJsonLine(eval.out)["rmse_t"].get<double>(),
+              summary["test"]["rmse_t"].get<double>(), 1e-12);
+  const CommandResult initial =
+      Sigmactl("learn --train " + Path("train.json") + " --test " +
+               Path("test.json") + " --method fd --iterations 0 --json");
+  ASSERT_EQ(initial.status, 0) << initial.out;
+  EXPECT_LT(summary["test"]["rmse_r"].get<double>(),
+            LastJsonLine(initial.out)["test"]["rmse_r"].get<double>());
+
+  const CommandResult reproduce =
+      Sigmactl("reproduce --out " + Path("repro") +
+               " --iterations 3 --train-trajectories 2 --train-steps 30 "
+               "--test-trajectories 2 --test-steps 40");
+  ASSERT_EQ(reproduce.status, 0) << reproduce.out;
+  EXPECT_NE(reproduce.out.find("Table I (d1)"), std::string::npos);
+  EXPECT_NE(reproduce.out.find("Time per training iteration"),
+            std::string::npos);
+  for (const char* file :
+       {"table1.csv", "fig2_d1.svg", "fig3_d2.svg", "history_d2_leo.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "repro" / file)) << file;
+  }
+  EXPECT_NE(Sigmactl("learn --train " + Path("missing.json")).status, 0);
+  EXPECT_NE(
+      Sigmactl("learn --train " + Path("train.json") + " --init 1,2,3").status,
+      0);
 }
 
 }  // namespace

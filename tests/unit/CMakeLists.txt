@@ -26,3 +26,5 @@ sigmad_add_test(learn_test
   common/util/thread_pool_test.cpp
   common/learn/gradient_test.cpp
   common/learn/trainer_test.cpp)
+sigmad_add_test(svg_plot_test client/svg_plot_test.cpp)
+target_link_libraries(svg_plot_test PRIVATE sigmad_cli)
