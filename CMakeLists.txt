@@ -34,6 +34,21 @@ add_subdirectory(common)
 add_subdirectory(proto-json)
 add_subdirectory(client)
 
+# The CMake package of the engine (sigmad::core).
+include(CMakePackageConfigHelpers)
+set(SIGMAD_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sigmad)
+install(EXPORT sigmadTargets NAMESPACE sigmad:: DESTINATION ${SIGMAD_CMAKE_DIR})
+configure_package_config_file(cmake/sigmadConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/sigmadConfig.cmake
+  INSTALL_DESTINATION ${SIGMAD_CMAKE_DIR})
+write_basic_package_version_file(
+  ${CMAKE_CURRENT_BINARY_DIR}/sigmadConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sigmadConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/sigmadConfigVersion.cmake
+              cmake/FindSuiteSparse.cmake
+        DESTINATION ${SIGMAD_CMAKE_DIR})
+
 if(SIGMAD_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

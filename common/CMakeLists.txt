@@ -47,5 +47,14 @@ target_include_directories(sigmad_core
 find_package(Threads REQUIRED)
 target_link_libraries(sigmad_core
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE SuiteSparse::CHOLMOD SuiteSparse::CCOLAMD sigmad_warnings)
+  PRIVATE SuiteSparse::CHOLMOD SuiteSparse::CCOLAMD
+          $<BUILD_INTERFACE:sigmad_warnings>)
 target_compile_features(sigmad_core PUBLIC cxx_std_20)
+set_target_properties(sigmad_core PROPERTIES EXPORT_NAME core)
+
+# Installed as a CMake package: find_package(sigmad) gives sigmad::core.
+include(GNUInstallDirs)
+install(TARGETS sigmad_core EXPORT sigmadTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

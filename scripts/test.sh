@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The whole test suite from a fresh machine: install the Debian packages,
-# build, run every test with CTest.
+# build, check the installed package with an outside consumer, run every
+# test with CTest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
+bash scripts/check_install.sh
 ctest --test-dir build --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" \
   --timeout 600
