@@ -81,7 +81,7 @@ Isam2UpdateResult Isam2::RunUpdate(std::span<const Factor> new_factors,
     RollBack(state);
     throw;
   }
-  result.cliques_recomputed = BackSubstituteWildfire(state);  // Alg. 4
+  result.cliques_recomputed = BackSubstituteWildfire();  // Alg. 4
   result.variables_reeliminated = static_cast<int>(state.removed.size());
   result.variables_relinearized = static_cast<int>(state.relinearized.size());
   result.batch = state.batch;
@@ -194,7 +194,7 @@ void Isam2::RollBack(UpdateState& state) {
     throw sigmad::Error(ErrorCode::kInternal,
                         std::string("isam2 rollback failed: ") + e.what());
   }
-  BackSubstituteWildfire(state);
+  BackSubstituteWildfire();
 }
 
 Values Isam2::Estimate() const {
@@ -204,6 +204,13 @@ Values Isam2::Estimate() const {
     out.Insert(theta_.keys()[s], theta_.pose_at_slot(s).Retract(delta_[s]));
   }
   return out;
+}
+
+void Isam2::EstimatePoses(std::vector<SE2>* poses) const {
+  poses->resize(theta_.size());
+  for (std::size_t s = 0; s < theta_.size(); ++s) {
+    (*poses)[s] = theta_.pose_at_slot(s).Retract(delta_[s]);
+  }
 }
 
 SE2 Isam2::Estimate(Key key) const {

@@ -6,7 +6,7 @@
 
 namespace sigmad {
 
-int Isam2::BackSubstituteWildfire(UpdateState& /*state*/) {
+int Isam2::BackSubstituteWildfire() {
   int recomputed = 0;
   std::vector<std::uint32_t>& stack = stack_;
   stack.assign(tree_.roots().begin(), tree_.roots().end());

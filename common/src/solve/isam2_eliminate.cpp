@@ -51,10 +51,11 @@ void Isam2::OrderRemoved(UpdateState& state) {
       }
       state.row_ptr.push_back(static_cast<std::int32_t>(state.row_vars.size()));
     }
-    std::vector<std::int32_t>& local = state.row_ptr;  // reused below
-    std::vector<std::int32_t> permutation;
-    ordering_.Compute(n, local, state.row_vars, state.group, &permutation);
-    for (int p = 0; p < n; ++p) state.order[p] = state.removed[permutation[p]];
+    ordering_.Compute(n, state.row_ptr, state.row_vars, state.group,
+                      &state.permutation);
+    for (int p = 0; p < n; ++p) {
+      state.order[p] = state.removed[state.permutation[p]];
+    }
   }
   for (int p = 0; p < n; ++p) elim_pos_[state.order[p]] = p;
 }

@@ -59,8 +59,7 @@ void ReplayTrajectory(const Trajectory& trajectory,
     previous = smoother->Estimate(t);
     if (options.record_online) result->online.push_back(previous);
   }
-  const Values estimate = smoother->Estimate();
-  result->smoothed.assign(estimate.poses().begin(), estimate.poses().end());
+  smoother->EstimatePoses(&result->smoothed);
 }
 
 }  // namespace sigmad

@@ -59,6 +59,8 @@ class Isam2 {
   Values Estimate() const;
   // θ ⊕ Δ for one pose. Throws NotFoundError.
   SE2 Estimate(Key key) const;
+  // θ ⊕ Δ for every pose by slot, into `poses` (no map is built).
+  void EstimatePoses(std::vector<SE2>* poses) const;
   // Covariance of the tangent of `key` at the linearization point.
   Matrix3 MarginalCovariance(Key key) const;
   // A draw x̂ ⊕ R⁻¹ε (ε ~ N(0, I)) from the Gaussian posterior.
@@ -103,8 +105,8 @@ class Isam2 {
     std::vector<std::uint32_t> gathered;  // factors all inside `removed`
     std::vector<std::uint32_t> order;     // `removed` in elimination order
     bool batch = false;
-    // Ordering scratch.
-    std::vector<std::int32_t> group, row_ptr, row_vars;
+      // Ordering scratch.
+    std::vector<std::int32_t> group, row_ptr, row_vars, permutation;
   };
 
   // Algorithm 1, line by line.
@@ -119,7 +121,7 @@ class Isam2 {
   void OrderRemoved(UpdateState& state);
   void EliminateRemoved(UpdateState& state);
   void AttachOrphans(UpdateState& state);
-  int BackSubstituteWildfire(UpdateState& state);
+  int BackSubstituteWildfire();
   Isam2UpdateResult RunUpdate(std::span<const Factor> new_factors,
                               const Values& new_values, bool relinearize_all);
   void RollBack(UpdateState& state);
