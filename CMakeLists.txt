@@ -24,7 +24,10 @@ find_package(CLI11 REQUIRED)
 
 # Warnings apply to our own targets only, through this interface library.
 add_library(sigmad_warnings INTERFACE)
-target_compile_options(sigmad_warnings INTERFACE -Wall -Wextra -Werror)
+target_compile_options(sigmad_warnings INTERFACE -Wall -Wextra -Werror
+  # GCC 12 at -O3 reports false -Wrestrict overlaps inside std::string
+  # concatenation (GCC bug 105329); it finds nothing real here.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(SIGMAD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -32,6 +35,7 @@ endif()
 
 add_subdirectory(common)
 add_subdirectory(proto-json)
+add_subdirectory(server)
 add_subdirectory(client)
 
 # The CMake package of the engine (sigmad::core).

@@ -1,5 +1,18 @@
 # sigmactl: the command-line client. Embedded subcommands work on files
-# without a daemon.
+# without a daemon; online ones talk to sigmad through sigmad_client.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+# The client library: JSON-RPC over TCP (Asio in lib/client.cpp only).
+add_library(sigmad_client STATIC
+  lib/address.cpp
+  lib/client.cpp
+  lib/wire.cpp
+)
+target_include_directories(sigmad_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sigmad_client
+  PUBLIC sigmad::core nlohmann_json::nlohmann_json
+  PRIVATE Boost::headers Threads::Threads sigmad_warnings)
+
 add_library(sigmad_cli STATIC
   cli/parse_vector.cpp
   cli/generate_command.cpp
@@ -11,11 +24,18 @@ add_library(sigmad_cli STATIC
   cli/eval_command.cpp
   cli/svg_plot.cpp
   cli/reproduce_command.cpp
+  cli/connection.cpp
+  cli/online_commands.cpp
+  cli/stream_command.cpp
+  cli/learn_online.cpp
+  cli/load_report.cpp
+  cli/load_command.cpp
+  cli/daemon_process.cpp
 )
 target_include_directories(sigmad_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_cli
-  PUBLIC sigmad::core sigmad::proto CLI11::CLI11
-  PRIVATE sigmad_warnings)
+  PUBLIC sigmad::core sigmad::proto sigmad_client CLI11::CLI11
+  PRIVATE Threads::Threads sigmad_warnings)
 
 add_executable(sigmactl cli/sigmactl_main.cpp)
 target_link_libraries(sigmactl PRIVATE sigmad_cli sigmad_warnings)

@@ -1,6 +1,12 @@
 add_library(sigmad_proto
   src/dataset_json.cpp
+  src/dispatcher.cpp
+  src/factor_json.cpp
+  src/framing.cpp
+  src/json_limits.cpp
+  src/messages.cpp
   src/model_json.cpp
+  src/rpc_error.cpp
 )
 add_library(sigmad::proto ALIAS sigmad_proto)
 target_include_directories(sigmad_proto

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "cli/json_output.h"
+#include "cli/learn_online.h"
 #include "cli/learning_run.h"
 #include "cli/parse_vector.h"
 #include "cli/progress_bar.h"
@@ -32,6 +33,7 @@ struct LearnFlags {
   std::string init;
   std::string out;
   bool json = false;
+  OnlineLearnFlags online;
 };
 
 std::string FormatSigmas(const ObservationModel& model) {
@@ -152,7 +154,6 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
       "Example: sigmactl learn --train d1_train.json --test d1_test.json "
       "--method fd --json");
   cmd->add_option("--train", flags->train, "Training dataset (ground truth)")
-      ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--test", flags->test, "Test dataset")
       ->check(CLI::ExistingFile);
@@ -195,7 +196,20 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--out,-o", flags->out, "Write the learned model (JSON)");
   cmd->add_flag("--json", flags->json,
                 "One JSON line per iteration, then a summary line");
-  cmd->callback([flags, &run] { run = [flags] { return RunLearn(*flags); }; });
+  AddOnlineLearnFlags(cmd, flags->online);
+  cmd->callback([flags, &run] {
+    if (flags->train.empty() && OnlineLearnRequested(flags->online)) {
+      run = [flags] {
+        return RunLearnOnline(
+            flags->online, {flags->method, flags->optimizer, flags->iterations,
+                            flags->learning_rate, flags->mle_prior, flags->init,
+                            flags->out, flags->json});
+      };
+      return;
+    }
+    if (flags->train.empty()) throw CLI::RequiredError("--train");
+    run = [flags] { return RunLearn(*flags); };
+  });
 }
 
 }  // namespace sigmad::cli

@@ -7,14 +7,19 @@
 #include "cli/eval_command.h"
 #include "cli/generate_command.h"
 #include "cli/learn_command.h"
+#include "cli/load_command.h"
+#include "cli/online_commands.h"
 #include "cli/reproduce_command.h"
 #include "cli/solve_command.h"
+#include "cli/stream_command.h"
 #include "sigmad/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app(
       "sigmactl: learn the noise covariances of factor-graph estimators.\n"
-      "Embedded commands work on files, no daemon needed.");
+      "Embedded commands work on files, no daemon needed; online ones talk\n"
+      "to sigmad at --addr (or SIGMAD_ADDR, default 127.0.0.1:7474) with the\n"
+      "token in SIGMAD_TOKEN.");
   app.require_subcommand(1);
   app.set_version_flag("--version", "sigmactl 0.1.0");
 
@@ -24,6 +29,9 @@ int main(int argc, char** argv) {
   sigmad::cli::AddLearnCommand(app, run);
   sigmad::cli::AddEvalCommand(app, run);
   sigmad::cli::AddReproduceCommand(app, run);
+  sigmad::cli::AddOnlineCommands(app, run);
+  sigmad::cli::AddStreamCommand(app, run);
+  sigmad::cli::AddLoadCommand(app, run);
 
   try {
     app.parse(argc, argv);

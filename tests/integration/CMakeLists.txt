@@ -8,3 +8,26 @@ add_dependencies(sigmactl_embedded_test sigmactl)
 gtest_discover_tests(sigmactl_embedded_test
   PROPERTIES ENVIRONMENT "SIGMAD_DATA_DIR=${SIGMAD_DATA_DIR}"
   DISCOVERY_TIMEOUT 60)
+
+add_executable(sigmad_server_test sigmad_server_test.cpp)
+target_link_libraries(sigmad_server_test PRIVATE GTest::gtest_main sigmad::core
+                      nlohmann_json::nlohmann_json sigmad_warnings)
+target_compile_definitions(sigmad_server_test PRIVATE
+                           SIGMAD_PATH="$<TARGET_FILE:sigmad>")
+add_dependencies(sigmad_server_test sigmad)
+gtest_discover_tests(sigmad_server_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300)
+
+# sigmactl's online commands against the real daemon (when it is built).
+if(TARGET sigmad)
+  add_executable(sigmactl_online_test sigmactl_online_test.cpp)
+  target_link_libraries(sigmactl_online_test PRIVATE sigmad_cli
+                        GTest::gtest_main nlohmann_json::nlohmann_json
+                        sigmad_warnings)
+  target_compile_definitions(sigmactl_online_test PRIVATE
+                             SIGMACTL_PATH="$<TARGET_FILE:sigmactl>"
+                             SIGMAD_PATH="$<TARGET_FILE:sigmad>")
+  add_dependencies(sigmactl_online_test sigmactl sigmad)
+  gtest_discover_tests(sigmactl_online_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300)
+endif()

@@ -13,6 +13,16 @@ sigmad_add_test(data_test
   common/data/city_test.cpp)
 sigmad_add_test(proto_test proto-json/dataset_json_test.cpp)
 target_link_libraries(proto_test PRIVATE sigmad::proto)
+sigmad_add_test(protocol_test
+  proto-json/dispatcher_test.cpp
+  proto-json/framing_test.cpp
+  proto-json/json_limits_test.cpp
+  proto-json/messages_test.cpp
+  proto-json/rpc_error_test.cpp
+  proto-json/schema_test.cpp)
+target_link_libraries(protocol_test PRIVATE sigmad::proto)
+target_compile_definitions(protocol_test PRIVATE
+  SIGMAD_PROTO_DIR="${CMAKE_SOURCE_DIR}/proto-json")
 sigmad_add_test(pose_graph_io_test common/data/pose_graph_io_test.cpp)
 sigmad_add_test(trajectory_test common/data/trajectory_test.cpp)
 sigmad_add_test(linear_test
@@ -28,3 +38,11 @@ sigmad_add_test(learn_test
   common/learn/trainer_test.cpp)
 sigmad_add_test(svg_plot_test client/svg_plot_test.cpp)
 target_link_libraries(svg_plot_test PRIVATE sigmad_cli)
+sigmad_add_test(client_test
+  client/client_lib_test.cpp
+  client/load_report_test.cpp)
+target_link_libraries(client_test PRIVATE sigmad_cli)
+sigmad_add_test(server_unit_test
+  server/session_registry_test.cpp
+  server/job_runner_test.cpp)
+target_link_libraries(server_unit_test PRIVATE sigmad::server)

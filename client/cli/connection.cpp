@@ -1,0 +1,74 @@
+#include "cli/connection.h"
+
+#include <chrono>
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "lib/address.h"
+
+namespace sigmad::cli {
+
+void AddConnectionFlags(CLI::App* cmd, ConnectionFlags& flags) {
+  cmd->add_option("--addr", flags.addr,
+                  "Daemon address host:port (default: SIGMAD_ADDR, else " +
+                      std::string(client::kDefaultAddress) + ")");
+  cmd->add_option("--timeout", flags.timeout_s,
+                  "Seconds to wait to connect and for each response")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
+std::string ResolveAddress(const std::string& flag) {
+  if (!flag.empty()) return flag;
+  const char* env = std::getenv("SIGMAD_ADDR");
+  if (env != nullptr && *env != '\0') return env;
+  return client::kDefaultAddress;
+}
+
+bool AddressGiven(const std::string& flag) {
+  const char* env = std::getenv("SIGMAD_ADDR");
+  return !flag.empty() || (env != nullptr && *env != '\0');
+}
+
+std::string TokenFromEnvironment() {
+  const char* env = std::getenv("SIGMAD_TOKEN");
+  return env != nullptr ? env : "";
+}
+
+client::Client OpenClient(const ConnectionFlags& flags, nlohmann::json* hello) {
+  const auto timeout =
+      std::chrono::milliseconds(static_cast<long long>(flags.timeout_s * 1e3));
+  client::Client c =
+      client::Client::Connect(ResolveAddress(flags.addr), timeout);
+  nlohmann::json result = c.Hello(TokenFromEnvironment(), "sigmactl");
+  if (hello != nullptr) *hello = std::move(result);
+  return c;
+}
+
+void PrintJson(const nlohmann::json& j) {
+  std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+            << "\n";
+}
+
+std::string Human(const nlohmann::json& j) {
+  if (j.is_string()) return j.get<std::string>();
+  if (j.is_number_float()) {
+    std::ostringstream out;
+    out << std::setprecision(4) << j.get<double>();
+    return out.str();
+  }
+  if (j.is_array()) {
+    std::string out = "(";
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (i > 0) out += ' ';
+      out += Human(j[i]);
+    }
+    return out + ")";
+  }
+  if (j.is_null()) return "-";
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+}  // namespace sigmad::cli

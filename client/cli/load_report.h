@@ -1,0 +1,58 @@
+// The figures of `sigmactl load` and their text, CSV and JSON forms.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace sigmad::cli {
+
+// The q-quantile (q in [0, 1]) of sorted values by the nearest-rank method:
+// the smallest value with at least q·n values at or below it (q = 0 gives
+// the minimum, 1 the maximum). 0 for no values.
+double Percentile(const std::vector<double>& sorted, double q);
+
+struct LatencySummary {
+  double p50 = 0, p95 = 0, p99 = 0, p999 = 0, max = 0;  // milliseconds
+};
+// Sorts `latencies_ms` and summarises it.
+LatencySummary Summarize(std::vector<double> latencies_ms);
+
+struct LoadReport {
+  std::string mode;  // "closed" (pipeline K) or "open" (rate R)
+  int sessions = 0;
+  int steps = 0;
+  int connections = 0;
+  int pipeline = 0;
+  double rate = 0.0;           // requests/s asked for (open loop)
+  std::uint64_t requests = 0;  // answered without error
+  std::uint64_t factors = 0;   // in those requests
+  std::uint64_t errors = 0;    // error responses and lost requests
+  double duration_s = 0.0;
+  bool time_limited = false;  // stopped by --duration-limit
+  LatencySummary latency_ms;
+  std::string train_job;        // id, or empty
+  std::string train_job_state;  // at the end
+  std::string first_error;      // message of the first error, if any
+
+  double requests_per_s() const {
+    return duration_s > 0 ? static_cast<double>(requests) / duration_s : 0.0;
+  }
+  double factors_per_s() const {
+    return duration_s > 0 ? static_cast<double>(factors) / duration_s : 0.0;
+  }
+};
+
+// {"requests_per_s", "factors_per_s", "latency_ms": {"p50", "p95", "p99",
+// "p999", "max"}, "errors", "requests", "duration_s", ...settings}.
+nlohmann::json LoadReportToJson(const LoadReport& report);
+// A header line and one line of values.
+std::string LoadReportToCsv(const LoadReport& report);
+// For people, redis-benchmark style.
+std::string LoadReportToText(const LoadReport& report);
+// By --format: "text", "csv" or "json". Throws InvalidArgumentError else.
+std::string FormatLoadReport(const LoadReport& report,
+                             const std::string& format);
+
+}  // namespace sigmad::cli

@@ -1,0 +1,393 @@
+#include "cli/online_commands.h"
+
+#include <chrono>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "cli/connection.h"
+#include "lib/wire.h"
+#include "sigmad/error.h"
+#include "sigmad/proto/model_json.h"
+
+namespace sigmad::cli {
+namespace {
+
+using nlohmann::json;
+
+struct PingFlags {
+  ConnectionFlags connection;
+  bool json = false;
+};
+
+int RunPing(const PingFlags& flags) {
+  const auto timeout = std::chrono::milliseconds(
+      static_cast<long long>(flags.connection.timeout_s * 1e3));
+  const auto start = std::chrono::steady_clock::now();
+  client::Client c =
+      client::Client::Connect(ResolveAddress(flags.connection.addr), timeout);
+  const auto connected = std::chrono::steady_clock::now();
+  const json hello = c.Hello(TokenFromEnvironment(), "sigmactl");
+  const auto end = std::chrono::steady_clock::now();
+  const double rtt_ms =
+      std::chrono::duration<double, std::milli>(end - connected).count();
+  const double connect_ms =
+      std::chrono::duration<double, std::milli>(connected - start).count();
+  if (flags.json) {
+    PrintJson({{"address", c.address()},
+               {"server", hello.value("server", "")},
+               {"version", hello.value("version", "")},
+               {"protocol", hello.value("protocol", 0)},
+               {"round_trip_ms", rtt_ms},
+               {"connect_ms", connect_ms}});
+    return 0;
+  }
+  std::cout << std::setprecision(3) << hello.value("server", "?") << " "
+            << hello.value("version", "?") << " (protocol "
+            << hello.value("protocol", 0) << ") at " << c.address()
+            << ": round trip " << rtt_ms << " ms (connect " << connect_ms
+            << " ms)\n";
+  return 0;
+}
+
+struct SessionsFlags {
+  ConnectionFlags connection;
+  std::string tag;
+  bool json = false;
+};
+
+int RunSessions(const SessionsFlags& flags) {
+  client::Client c = OpenClient(flags.connection);
+  json params = json::object();
+  if (!flags.tag.empty()) params["tag"] = flags.tag;
+  const json result = c.Call("session.list", params);
+  if (flags.json) {
+    PrintJson(result);
+    return 0;
+  }
+  const json& sessions = result.at("sessions");
+  std::cout << std::left << std::setw(10) << "SESSION" << std::setw(20)
+            << "NAME" << std::setw(16) << "TAGS" << std::right << std::setw(8)
+            << "POSES" << std::setw(9) << "FACTORS"
+            << "\n";
+  for (const json& s : sessions) {
+    std::string tags;
+    const json tag_list = s.value("tags", json::array());
+    for (const json& t : tag_list) {
+      if (!tags.empty()) tags += ',';
+      tags += t.get<std::string>();
+    }
+    std::cout << std::left << std::setw(10) << Human(s.value("session", json()))
+              << std::setw(20) << Human(s.value("name", json()))
+              << std::setw(16) << (tags.empty() ? "-" : tags) << std::right
+              << std::setw(8) << Human(s.value("poses", json())) << std::setw(9)
+              << Human(s.value("factors", json())) << "\n";
+  }
+  std::cout << sessions.size() << " session"
+            << (sessions.size() == 1 ? "" : "s") << "\n";
+  return 0;
+}
+
+struct GradientFlags {
+  ConnectionFlags connection;
+  std::string sessions;
+  std::string tag;
+  std::string method = "fd";
+  std::string loss = "smoothed";
+  double lambda = 0.0;
+  std::string model_file;
+  bool json = false;
+};
+
+// The selection of --sessions a,b or --tag t.
+json Selection(const std::string& sessions, const std::string& tag,
+               const char* what) {
+  if (!sessions.empty() && !tag.empty()) {
+    throw InvalidArgumentError(std::string("give either ") + what +
+                               "-sessions or " + what + "-tag, not both");
+  }
+  if (!sessions.empty()) return {{"sessions", client::SplitList(sessions)}};
+  if (!tag.empty()) return {{"tag", tag}};
+  throw InvalidArgumentError("no sessions: give --sessions a,b or --tag t");
+}
+
+// All-ones sigmas for the learned types of the first selected session.
+json OnesForSelection(client::Client& c, const json& selection) {
+  std::string first;
+  if (selection.contains("sessions")) {
+    first = selection["sessions"].at(0).get<std::string>();
+  } else {
+    const json list = c.Call("session.list", {{"tag", selection["tag"]}});
+    if (list.at("sessions").empty()) {
+      throw InvalidArgumentError("no session has the tag '" +
+                                 selection["tag"].get<std::string>() + "'");
+    }
+    first = list["sessions"][0].at("session").get<std::string>();
+  }
+  const json info = c.Call("session.info", {{"session", first}});
+  std::vector<std::string> types;
+  const json session_model = info.value("model", json::object());
+  for (const auto& [type, sigmas] : session_model.items()) {
+    if (type != "prior") types.push_back(type);
+  }
+  if (types.empty()) types = {"odom", "gps"};
+  return client::OnesModel(types);
+}
+
+void PrintModel(const char* label, const json& model) {
+  std::cout << label;
+  for (const auto& [type, sigmas] : model.items()) {
+    std::cout << "  " << type << " " << Human(sigmas);
+  }
+  std::cout << "\n";
+}
+
+int RunGradient(const GradientFlags& flags) {
+  json selection = Selection(flags.sessions, flags.tag, "--");
+  client::Client c = OpenClient(flags.connection);
+  json model =
+      flags.model_file.empty()
+          ? OnesForSelection(c, selection)
+          : ObservationModelToJson(ReadModelFile(flags.model_file).sigmas);
+  json params = {{"train", selection},
+                 {"model", model},
+                 {"method", flags.method},
+                 {"loss", flags.loss}};
+  if (flags.lambda != 0.0) params["lambda"] = flags.lambda;
+  const json result = c.Call("learn.gradient", params);
+  if (flags.json) {
+    PrintJson(result);
+    return 0;
+  }
+  std::cout << std::setprecision(6) << "loss      " << Human(result.at("loss"))
+            << "  (" << flags.method << ")\n";
+  PrintModel("at        ", model);
+  const json& names = result.at("parameters");
+  const json& gradient = result.at("gradient");
+  for (std::size_t i = 0; i < names.size() && i < gradient.size(); ++i) {
+    std::cout << "  d/d " << std::left << std::setw(10)
+              << names[i].get<std::string>() << std::right << std::setw(14)
+              << gradient[i].get<double>() << "\n";
+  }
+  if (result.contains("train")) {
+    const json& t = result["train"];
+    std::cout << "train     rmse_t " << Human(t.value("rmse_t", json()))
+              << " m, rmse_t_axis " << Human(t.value("rmse_t_axis", json()))
+              << " m, rmse_r " << Human(t.value("rmse_r", json())) << " rad\n";
+  }
+  return 0;
+}
+
+struct JobsFlags {
+  ConnectionFlags connection;
+  std::string cancel;
+  std::string wait;
+  double wait_s = 30.0;
+  bool json = false;
+};
+
+void PrintJob(const json& job) {
+  std::cout << std::left << std::setw(8) << Human(job.value("job", json()))
+            << std::setw(12) << Human(job.value("state", json()))
+            << std::setw(11) << Human(job.value("method", json())) << std::right
+            << std::setw(5) << Human(job.value("iteration", json())) << "/"
+            << std::left << std::setw(6)
+            << Human(job.value("iterations", json())) << "loss "
+            << Human(job.value("loss", json()));
+  if (job.contains("error")) std::cout << "  error: " << Human(job["error"]);
+  std::cout << "\n";
+}
+
+int RunJobs(const JobsFlags& flags) {
+  client::Client c = OpenClient(flags.connection);
+  json result;
+  if (!flags.cancel.empty()) {
+    result = c.Call("job.cancel", {{"job", flags.cancel}});
+  } else if (!flags.wait.empty()) {
+    c.set_timeout(
+        c.timeout() +
+        std::chrono::milliseconds(static_cast<long long>(flags.wait_s * 1e3)));
+    result =
+        c.Call("job.wait", {{"job", flags.wait}, {"timeout_s", flags.wait_s}});
+  } else {
+    result = c.Call("job.list", json::object());
+  }
+  if (flags.json) {
+    PrintJson(result);
+    return 0;
+  }
+  if (result.contains("jobs")) {
+    for (const json& job : result["jobs"]) PrintJob(job);
+    std::cout << result["jobs"].size() << " job"
+              << (result["jobs"].size() == 1 ? "" : "s") << "\n";
+  } else {
+    PrintJob(result);
+  }
+  return 0;
+}
+
+struct ModelFlags {
+  ConnectionFlags connection;
+  std::string job;
+  std::string session;
+  std::string out;
+  bool json = false;
+};
+
+int RunModel(const ModelFlags& flags) {
+  if (flags.job.empty() == flags.session.empty()) {
+    throw InvalidArgumentError("give exactly one of --job ID or --session ID");
+  }
+  client::Client c = OpenClient(flags.connection);
+  const json params = flags.job.empty() ? json{{"session", flags.session}}
+                                        : json{{"job", flags.job}};
+  const json result = c.Call("model.get", params);
+  if (!flags.out.empty()) {
+    ModelFile file;
+    file.method = "session";
+    if (!flags.job.empty()) {
+      file.method = c.Call("job.get", {{"job", flags.job}}).value("method", "");
+    }
+    file.sigmas = ObservationModelFromJson(result.at("model"), "model.get");
+    file.rescaled =
+        result.contains("model_rescaled")
+            ? ObservationModelFromJson(result["model_rescaled"], "model.get")
+            : file.sigmas;
+    file.scale = result.value("scale", 1.0);
+    WriteModelFile(file, flags.out);
+  }
+  if (flags.json) {
+    PrintJson(result);
+    return 0;
+  }
+  std::cout << std::setprecision(4);
+  PrintModel("sigmas     ", result.at("model"));
+  if (result.contains("model_rescaled")) {
+    PrintModel("rescaled   ", result["model_rescaled"]);
+    std::cout << "scale       " << Human(result.value("scale", json())) << "\n";
+  }
+  const json covariances = result.value("covariances", json::object());
+  for (const auto& [type, matrix] : covariances.items()) {
+    std::cout << "covariance " << type << "\n";
+    for (const json& row : matrix) {
+      std::cout << "  ";
+      for (const json& v : row) {
+        std::cout << std::setw(12) << v.get<double>();
+      }
+      std::cout << "\n";
+    }
+  }
+  if (!flags.out.empty()) std::cout << "wrote       " << flags.out << "\n";
+  return 0;
+}
+
+struct StatsFlags {
+  ConnectionFlags connection;
+  bool json = false;
+};
+
+void PrintFlat(const std::string& prefix, const json& j) {
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) {
+      PrintFlat(prefix.empty() ? key : prefix + "." + key, value);
+    }
+    return;
+  }
+  std::cout << std::left << std::setw(22) << prefix << Human(j) << "\n";
+}
+
+int RunStats(const StatsFlags& flags) {
+  client::Client c = OpenClient(flags.connection);
+  const json result = c.Call("server.stats", json::object());
+  if (flags.json) {
+    PrintJson(result);
+  } else {
+    PrintFlat("", result);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
+  {
+    auto flags = std::make_shared<PingFlags>();
+    CLI::App* cmd = app.add_subcommand(
+        "ping", "Say hello to a daemon: its name, version and round trip.");
+    AddConnectionFlags(cmd, flags->connection);
+    cmd->add_flag("--json", flags->json, "One JSON object");
+    cmd->callback([flags, &run] { run = [flags] { return RunPing(*flags); }; });
+  }
+  {
+    auto flags = std::make_shared<SessionsFlags>();
+    CLI::App* cmd =
+        app.add_subcommand("sessions", "List the daemon's sessions.");
+    AddConnectionFlags(cmd, flags->connection);
+    cmd->add_option("--tag", flags->tag, "Only the sessions with this tag");
+    cmd->add_flag("--json", flags->json, "session.list's result");
+    cmd->callback(
+        [flags, &run] { run = [flags] { return RunSessions(*flags); }; });
+  }
+  {
+    auto flags = std::make_shared<GradientFlags>();
+    CLI::App* cmd = app.add_subcommand(
+        "gradient",
+        "The tracking loss and its gradient over sessions (learn.gradient).\n"
+        "Example: sigmactl gradient --tag train --method ift");
+    AddConnectionFlags(cmd, flags->connection);
+    cmd->add_option("--sessions", flags->sessions, "Session ids, a,b,...");
+    cmd->add_option("--tag", flags->tag, "Sessions with this tag");
+    cmd->add_option("--method", flags->method, "fd, fd-central or ift")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"fd", "fd-central", "ift"}));
+    cmd->add_option("--loss", flags->loss, "smoothed or online")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"smoothed", "online"}));
+    cmd->add_option("--lambda", flags->lambda, "Weight of lambda*|theta|^2");
+    cmd->add_option("--model-file", flags->model_file,
+                    "Sigmas from a model file (default: all ones)")
+        ->check(CLI::ExistingFile);
+    cmd->add_flag("--json", flags->json, "learn.gradient's result");
+    cmd->callback(
+        [flags, &run] { run = [flags] { return RunGradient(*flags); }; });
+  }
+  {
+    auto flags = std::make_shared<JobsFlags>();
+    CLI::App* cmd = app.add_subcommand(
+        "jobs", "List training jobs, or cancel one, or wait for one.");
+    AddConnectionFlags(cmd, flags->connection);
+    CLI::Option* cancel =
+        cmd->add_option("--cancel", flags->cancel, "Cancel this job");
+    cmd->add_option("--wait", flags->wait, "Wait for this job to end")
+        ->excludes(cancel);
+    cmd->add_option("--wait-s", flags->wait_s,
+                    "Longest wait of --wait, in seconds")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    cmd->add_flag("--json", flags->json, "The method's result");
+    cmd->callback([flags, &run] { run = [flags] { return RunJobs(*flags); }; });
+  }
+  {
+    auto flags = std::make_shared<ModelFlags>();
+    CLI::App* cmd = app.add_subcommand(
+        "model",
+        "A job's learned model or a session's model, with covariances.");
+    AddConnectionFlags(cmd, flags->connection);
+    cmd->add_option("--job", flags->job, "Job id");
+    cmd->add_option("--session", flags->session, "Session id");
+    cmd->add_option("--out,-o", flags->out, "Write a model file");
+    cmd->add_flag("--json", flags->json, "model.get's result");
+    cmd->callback(
+        [flags, &run] { run = [flags] { return RunModel(*flags); }; });
+  }
+  {
+    auto flags = std::make_shared<StatsFlags>();
+    CLI::App* cmd = app.add_subcommand("stats", "The daemon's counters.");
+    AddConnectionFlags(cmd, flags->connection);
+    cmd->add_flag("--json", flags->json, "server.stats's result");
+    cmd->callback(
+        [flags, &run] { run = [flags] { return RunStats(*flags); }; });
+  }
+}
+
+}  // namespace sigmad::cli

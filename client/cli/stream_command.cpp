@@ -1,0 +1,131 @@
+#include "cli/stream_command.h"
+
+#include <chrono>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "cli/connection.h"
+#include "cli/progress_bar.h"
+#include "lib/wire.h"
+#include "sigmad/error.h"
+#include "sigmad/proto/dataset_json.h"
+#include "sigmad/proto/model_json.h"
+
+namespace sigmad::cli {
+namespace {
+
+using nlohmann::json;
+
+struct StreamFlags {
+  ConnectionFlags connection;
+  std::string file;
+  std::vector<std::string> tags = {"train"};
+  std::string model_file;
+  int pipeline = 16;
+  bool json = false;
+};
+
+int RunStream(const StreamFlags& flags) {
+  const Dataset dataset = ReadDatasetFile(flags.file);
+  const ObservationModel model = flags.model_file.empty()
+                                     ? dataset.generating_model
+                                     : ReadModelFile(flags.model_file).sigmas;
+  const json model_json = ObservationModelToJson(model);
+  if (model_json.empty()) {
+    throw InvalidArgumentError(flags.file +
+                               " names no generating model: give --model-file");
+  }
+  client::Client c = OpenClient(flags.connection);
+  const auto start = std::chrono::steady_clock::now();
+
+  std::vector<std::string> ids;
+  for (const Trajectory& trajectory : dataset.trajectories) {
+    const json created = c.Call("session.create", {{"name", trajectory.name},
+                                                   {"tags", flags.tags},
+                                                   {"model", model_json}});
+    ids.push_back(created.at("session").get<std::string>());
+  }
+
+  std::size_t total = 0;
+  for (const Trajectory& t : dataset.trajectories) total += t.num_steps();
+  ProgressBar bar(static_cast<int>(total), !flags.json);
+  std::size_t done = 0;
+  const std::size_t window = static_cast<std::size_t>(flags.pipeline);
+  auto receive_one = [&] {
+    const client::Response r = c.ReceiveAny();
+    if (r.error) throw *r.error;
+    ++done;
+    if (done % 16 == 0 || done == total) {
+      bar.Update(static_cast<int>(done), std::to_string(done) + " updates");
+    }
+  };
+  for (std::size_t k = 0; k < dataset.trajectories.size(); ++k) {
+    const Trajectory& trajectory = dataset.trajectories[k];
+    for (std::size_t step = 0; step < trajectory.num_steps(); ++step) {
+      while (c.in_flight() >= window) receive_one();
+      c.Send("session.update",
+             client::StepUpdateParams(ids[k], trajectory, step, model));
+    }
+  }
+  while (c.in_flight() > 0) receive_one();
+  bar.Finish();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+
+  json sessions = json::array();
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const Trajectory& t = dataset.trajectories[k];
+    sessions.push_back({{"session", ids[k]},
+                        {"name", t.name},
+                        {"poses", t.num_steps()},
+                        {"factors", t.num_factors()}});
+  }
+  if (flags.json) {
+    PrintJson({{"sessions", sessions},
+               {"updates", total},
+               {"duration_s", seconds},
+               {"updates_per_s", seconds > 0 ? total / seconds : 0.0}});
+    return 0;
+  }
+  for (const json& s : sessions) {
+    std::cout << std::left << std::setw(10) << s["session"].get<std::string>()
+              << std::setw(20) << s["name"].get<std::string>() << std::right
+              << std::setw(6) << s["poses"].get<std::size_t>() << " poses"
+              << std::setw(7) << s["factors"].get<std::size_t>()
+              << " factors\n";
+  }
+  std::cout << std::fixed << std::setprecision(3) << total << " updates in "
+            << seconds << " s (" << (seconds > 0 ? total / seconds : 0.0)
+            << " updates/s, pipeline " << flags.pipeline << ")\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddStreamCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<StreamFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "stream",
+      "Stream a dataset file into daemon sessions: one session per\n"
+      "trajectory (named after it), one pose per update.\n"
+      "Example: sigmactl stream d1_train.json --tag train");
+  AddConnectionFlags(cmd, flags->connection);
+  cmd->add_option("file", flags->file, "Dataset file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--tag", flags->tags, "Tags of the new sessions")
+      ->capture_default_str();
+  cmd->add_option("--model-file", flags->model_file,
+                  "Sessions' model from a model file (default: the file's "
+                  "generating model)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--pipeline", flags->pipeline, "Updates in flight")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  cmd->add_flag("--json", flags->json, "One JSON object");
+  cmd->callback([flags, &run] { run = [flags] { return RunStream(*flags); }; });
+}
+
+}  // namespace sigmad::cli

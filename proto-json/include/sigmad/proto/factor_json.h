@@ -1,0 +1,57 @@
+// JSON forms of poses and factors, shared by the dataset file (DATASET.md)
+// and the protocol (PROTOCOL.md):
+//   pose   [x, y, theta]
+//   factor {"type": "odom", "keys": [i, j], "z": [x, y, theta],
+//           "sigmas"?: [σ1, σ2, σ3]}   (gps_xy: "z": [x, y], 2 sigmas)
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sigmad/error.h"
+#include "sigmad/graph/factor.h"
+#include "sigmad/graph/observation_model.h"
+#include "sigmad/lie/se2.h"
+
+namespace sigmad {
+
+// A JSON value that does not have the expected shape. path() is its JSON
+// path ("trajectories[2].steps[5].factors[0].z", "" for the document
+// itself) and reason() what is wrong; what() is "<path>: <reason>" with "$"
+// for an empty path.
+class JsonFieldError : public InvalidArgumentError {
+ public:
+  JsonFieldError(std::string path, std::string reason);
+  const std::string& path() const { return path_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string path_;
+  std::string reason_;
+};
+
+nlohmann::json PoseToJson(const SE2& pose);
+// An array of 3 finite numbers; θ is kept so that the pose writes back the
+// same θ. Throws JsonFieldError naming `path`.
+SE2 PoseFromJson(const nlohmann::json& j, const std::string& path);
+
+// The factor's own "sigmas" are written unless `model` gives the same ones
+// for its type.
+nlohmann::json FactorToJson(const Factor& factor,
+                            const ObservationModel& model);
+
+struct FactorFromJsonResult {
+  Factor factor;
+  bool has_sigmas = false;  // the JSON gave "sigmas"
+};
+
+// Validates strictly (known fields only, type, key count, finite numbers,
+// positive sigmas, distinct keys). Without "sigmas" the factor takes the
+// model's sigmas for its type; with `model` null it keeps unit sigmas of
+// its dimension (has_sigmas false says so) and with `model` lacking the
+// type it is an error. Throws JsonFieldError naming the bad field.
+FactorFromJsonResult FactorFromJson(const nlohmann::json& j,
+                                    const std::string& path,
+                                    const ObservationModel* model);
+
+}  // namespace sigmad

@@ -1,0 +1,51 @@
+#include "sigmad/proto/factor_json.h"
+
+#include <utility>
+
+#include "json_reader.h"
+
+namespace sigmad {
+
+using nlohmann::json;
+
+JsonFieldError::JsonFieldError(std::string path, std::string reason)
+    : InvalidArgumentError((path.empty() ? "$" : path) + ": " + reason),
+      path_(std::move(path)),
+      reason_(std::move(reason)) {}
+
+json PoseToJson(const SE2& pose) { return {pose.x(), pose.y(), pose.theta()}; }
+
+SE2 PoseFromJson(const json& j, const std::string& path) {
+  return proto_internal::JsonReader().Pose(j, path);
+}
+
+json FactorToJson(const Factor& factor, const ObservationModel& model) {
+  json out = json::object();
+  out["type"] = std::string(FactorTypeName(factor.type));
+  json keys = json::array();
+  for (int i = 0; i < factor.arity(); ++i) keys.push_back(factor.keys[i]);
+  out["keys"] = std::move(keys);
+  if (factor.type == FactorType::kGpsXy) {
+    out["z"] = {factor.z_xy.x(), factor.z_xy.y()};
+  } else {
+    out["z"] = PoseToJson(factor.z);
+  }
+  // A factor carries its own sigmas only where the model does not give them.
+  const DiagonalNoise& noise = factor.noise;
+  const bool same = model.Has(factor.type) &&
+                    model.Get(factor.type).dim() == noise.dim() &&
+                    model.Get(factor.type).sigmas() == noise.sigmas();
+  if (!same) {
+    json sigmas = json::array();
+    for (int i = 0; i < noise.dim(); ++i) sigmas.push_back(noise.sigmas()[i]);
+    out["sigmas"] = std::move(sigmas);
+  }
+  return out;
+}
+
+FactorFromJsonResult FactorFromJson(const json& j, const std::string& path,
+                                    const ObservationModel* model) {
+  return proto_internal::JsonReader().ReadFactor(j, path, model);
+}
+
+}  // namespace sigmad

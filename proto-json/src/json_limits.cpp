@@ -1,0 +1,116 @@
+#include "sigmad/proto/json_limits.h"
+
+#include <cstdint>
+
+#include "sigmad/proto/rpc_error.h"
+
+namespace sigmad {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void Reject(const std::string& what, std::size_t byte) {
+  throw RpcError(RpcErrorCode::kParseError,
+                 "invalid JSON at byte " + std::to_string(byte) + ": " + what);
+}
+
+// The length of the UTF-8 sequence at text[i], or 0 if it is not valid.
+std::size_t Utf8SequenceLength(std::string_view text, std::size_t i) {
+  const auto byte = [&](std::size_t k) {
+    return static_cast<unsigned char>(text[k]);
+  };
+  const unsigned char b0 = byte(i);
+  if (b0 < 0x80) return 1;
+  std::size_t length = 0;
+  unsigned char lo = 0x80;
+  unsigned char hi = 0xBF;
+  if (b0 >= 0xC2 && b0 <= 0xDF) {
+    length = 2;
+  } else if (b0 >= 0xE0 && b0 <= 0xEF) {
+    length = 3;
+    if (b0 == 0xE0) lo = 0xA0;  // overlong
+    if (b0 == 0xED) hi = 0x9F;  // surrogates
+  } else if (b0 >= 0xF0 && b0 <= 0xF4) {
+    length = 4;
+    if (b0 == 0xF0) lo = 0x90;  // overlong
+    if (b0 == 0xF4) hi = 0x8F;  // above U+10FFFF
+  } else {
+    return 0;
+  }
+  if (i + length > text.size()) return 0;
+  const unsigned char b1 = byte(i + 1);
+  if (b1 < lo || b1 > hi) return 0;
+  for (std::size_t k = 2; k < length; ++k) {
+    if ((byte(i + k) & 0xC0) != 0x80) return 0;
+  }
+  return length;
+}
+
+// "[json.exception.parse_error.101] parse error at line 1, column 4:
+// syntax error ..." → "syntax error ...".
+std::string Reason(const std::string& what) {
+  std::string_view reason = what;
+  if (const auto end = reason.find("] "); end != std::string_view::npos) {
+    reason.remove_prefix(end + 2);
+  }
+  if (reason.starts_with("parse error")) {
+    if (const auto colon = reason.find(": "); colon != std::string_view::npos) {
+      reason.remove_prefix(colon + 2);
+    }
+  }
+  return std::string(reason);
+}
+
+}  // namespace
+
+std::string ValidateUtf8(std::string_view text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t length = Utf8SequenceLength(text, i);
+    if (length == 0) return "invalid UTF-8 at byte " + std::to_string(i);
+    i += length;
+  }
+  return "";
+}
+
+json ParseFrame(std::string_view frame, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  bool escaped = false;
+  for (std::size_t i = 0; i < frame.size();) {
+    const char c = frame[i];
+    if (c == '\0') Reject("NUL byte", i);
+    if (static_cast<unsigned char>(c) >= 0x80) {
+      const std::size_t length = Utf8SequenceLength(frame, i);
+      if (length == 0) Reject("invalid UTF-8", i);
+      escaped = false;
+      i += length;
+      continue;
+    }
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) {
+        Reject("nested deeper than " + std::to_string(max_depth) + " levels",
+               i);
+      }
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+    ++i;
+  }
+  try {
+    return json::parse(frame.begin(), frame.end());
+  } catch (const json::parse_error& e) {
+    Reject(Reason(e.what()), e.byte == 0 ? 0 : e.byte - 1);
+  }
+}
+
+}  // namespace sigmad

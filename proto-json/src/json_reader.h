@@ -1,0 +1,275 @@
+// Internal: reading JSON values strictly, naming in each error the JSON path
+// of the bad value (shared by the dataset reader and the protocol messages).
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <initializer_list>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "sigmad/error.h"
+#include "sigmad/graph/factor.h"
+#include "sigmad/graph/factor_type.h"
+#include "sigmad/graph/noise_model.h"
+#include "sigmad/graph/observation_model.h"
+#include "sigmad/lie/se2.h"
+#include "sigmad/proto/factor_json.h"
+
+namespace sigmad::proto_internal {
+
+using nlohmann::json;
+
+// Every check throws JsonFieldError(path, what).
+class JsonReader {
+ public:
+  [[noreturn]] static void Fail(const std::string& path,
+                                const std::string& what) {
+    throw JsonFieldError(path, what);
+  }
+
+  static std::string Field(const std::string& path, std::string_view key) {
+    return path.empty() ? std::string(key) : path + "." + std::string(key);
+  }
+  static std::string Index(const std::string& path, std::size_t i) {
+    return path + "[" + std::to_string(i) + "]";
+  }
+
+  // An object holding only the given fields.
+  void ExpectObject(const json& j, const std::string& path,
+                    std::initializer_list<std::string_view> fields) const {
+    if (!j.is_object()) Fail(path, "expected an object, got " + Describe(j));
+    for (const auto& [key, value] : j.items()) {
+      if (std::find(fields.begin(), fields.end(), key) == fields.end()) {
+        std::string known;
+        for (std::string_view f : fields) {
+          known += known.empty() ? "" : ", ";
+          known += f;
+        }
+        Fail(Field(path, key), "unknown field (known fields: " + known + ")");
+      }
+    }
+  }
+
+  const json& Required(const json& object, const std::string& path,
+                       const char* key) const {
+    const auto it = object.find(key);
+    if (it == object.end()) {
+      Fail(path, std::string("missing field \"") + key + "\"");
+    }
+    return *it;
+  }
+
+  static const json* Optional(const json& object, const char* key) {
+    const auto it = object.find(key);
+    return it == object.end() ? nullptr : &*it;
+  }
+
+  std::string String(const json& j, const std::string& path) const {
+    if (!j.is_string()) Fail(path, "expected a string, got " + Describe(j));
+    return j.get<std::string>();
+  }
+
+  std::uint64_t Unsigned(const json& j, const std::string& path) const {
+    // Parsed text holds non-negative integers as unsigned, values built in
+    // code may hold them as signed.
+    if (j.is_number_unsigned()) return j.get<std::uint64_t>();
+    if (j.is_number_integer() && j.get<std::int64_t>() >= 0) {
+      return static_cast<std::uint64_t>(j.get<std::int64_t>());
+    }
+    Fail(path, "expected a non-negative integer, got " + Describe(j));
+  }
+
+  const json& Array(const json& j, const std::string& path) const {
+    if (!j.is_array()) Fail(path, "expected an array, got " + Describe(j));
+    return j;
+  }
+
+  double Number(const json& j, const std::string& path) const {
+    if (!j.is_number()) Fail(path, "expected a number, got " + Describe(j));
+    const double value = j.get<double>();
+    if (!std::isfinite(value)) {
+      Fail(path, "expected a finite number, got " + Describe(j));
+    }
+    return value;
+  }
+
+  // An array of exactly n finite numbers.
+  Eigen::VectorXd Numbers(const json& j, const std::string& path, int n) const {
+    const std::string expected =
+        "expected an array of " + std::to_string(n) + " numbers";
+    if (!j.is_array()) Fail(path, expected + ", got " + Describe(j));
+    if (j.size() != static_cast<std::size_t>(n)) {
+      Fail(path, expected + ", got " + std::to_string(j.size()) + " elements");
+    }
+    Eigen::VectorXd values(n);
+    for (int i = 0; i < n; ++i) {
+      values[i] = Number(j[static_cast<std::size_t>(i)], Index(path, i));
+    }
+    return values;
+  }
+
+  DiagonalNoise Sigmas(const json& j, const std::string& path, int n) const {
+    const Eigen::VectorXd sigmas = Numbers(j, path, n);
+    for (int i = 0; i < n; ++i) {
+      if (sigmas[i] <= 0.0) {
+        Fail(Index(path, i), "a sigma must be > 0, got " +
+                                 j[static_cast<std::size_t>(i)].dump());
+      }
+    }
+    return DiagonalNoise(sigmas);
+  }
+
+  SE2 Pose(const json& j, const std::string& path) const {
+    const Eigen::VectorXd v = Numbers(j, path, 3);
+    return SE2(Vector2(v[0], v[1]), RotationWithAngle(v[2]));
+  }
+
+  ObservationModel Model(const json& j, const std::string& path) const {
+    if (!j.is_object()) Fail(path, "expected an object, got " + Describe(j));
+    ObservationModel model;
+    for (const auto& [key, value] : j.items()) {
+      const std::optional<FactorType> type = ParseFactorType(key);
+      const std::string field = Field(path, key);
+      if (!type) Fail(field, "unknown factor type; " + KnownTypes());
+      model.Set(*type, Sigmas(value, field, FactorDim(*type)));
+    }
+    return model;
+  }
+
+  // See FactorFromJson (factor_json.h).
+  FactorFromJsonResult ReadFactor(const json& j, const std::string& path,
+                                  const ObservationModel* model) const {
+    ExpectObject(j, path, {"type", "keys", "z", "sigmas"});
+    const std::string type_path = Field(path, "type");
+    const std::string name = String(Required(j, path, "type"), type_path);
+    const std::optional<FactorType> type = ParseFactorType(name);
+    if (!type) {
+      Fail(type_path, "unknown factor type \"" + name + "\"; " + KnownTypes());
+    }
+    const int arity = FactorArity(*type);
+    const int dim = FactorDim(*type);
+
+    const std::string keys_path = Field(path, "keys");
+    const json& keys_json = Array(Required(j, path, "keys"), keys_path);
+    if (keys_json.size() != static_cast<std::size_t>(arity)) {
+      Fail(keys_path, "a factor of type " + name + " has " +
+                          std::to_string(arity) +
+                          (arity == 1 ? " key" : " keys") + ", got " +
+                          std::to_string(keys_json.size()));
+    }
+    std::array<Key, 2> keys = {0, 0};
+    for (int i = 0; i < arity; ++i) {
+      keys[i] =
+          Unsigned(keys_json[static_cast<std::size_t>(i)], Index(keys_path, i));
+    }
+
+    const std::string z_path = Field(path, "z");
+    const json& z_json = Required(j, path, "z");
+
+    DiagonalNoise noise = DiagonalNoise::Isotropic(dim, 1.0);
+    const json* sigmas = Optional(j, "sigmas");
+    if (sigmas != nullptr) {
+      noise = Sigmas(*sigmas, Field(path, "sigmas"), dim);
+    } else if (model != nullptr && model->Has(*type)) {
+      noise = model->Get(*type);
+    } else if (model != nullptr) {
+      Fail(path, "no \"sigmas\", and the model has none for " + name);
+    }
+    const bool has_sigmas = sigmas != nullptr;
+
+    try {
+      switch (*type) {
+        case FactorType::kOdom:
+          return {Factor::Odom(keys[0], keys[1], Pose(z_json, z_path), noise),
+                  has_sigmas};
+        case FactorType::kBetween:
+          return {
+              Factor::Between(keys[0], keys[1], Pose(z_json, z_path), noise),
+              has_sigmas};
+        case FactorType::kGps:
+          return {Factor::Gps(keys[0], Pose(z_json, z_path), noise),
+                  has_sigmas};
+        case FactorType::kPrior:
+          return {Factor::Prior(keys[0], Pose(z_json, z_path), noise),
+                  has_sigmas};
+        case FactorType::kGpsXy: {
+          const Eigen::VectorXd z = Numbers(z_json, z_path, 2);
+          return {Factor::GpsXy(keys[0], Vector2(z[0], z[1]), noise),
+                  has_sigmas};
+        }
+      }
+    } catch (const JsonFieldError&) {
+      throw;
+    } catch (const InvalidArgumentError& e) {
+      Fail(path, e.what());
+    }
+    Fail(type_path, "unhandled factor type \"" + name + "\"");
+  }
+
+  // A short description of a value for messages: its type, and the value
+  // itself when that is short.
+  static std::string Describe(const json& j) {
+    if (j.is_number_float() && !std::isfinite(j.get<double>())) {
+      return std::isnan(j.get<double>()) ? "NaN" : "an infinity";
+    }
+    if (j.is_object() || j.is_array()) {
+      return std::string(j.is_object() ? "an object" : "an array") +
+             (j.empty() ? " (empty)" : "");
+    }
+    std::string text = j.dump(-1, ' ', false, json::error_handler_t::replace);
+    if (text.size() > 40) text = text.substr(0, 37) + "...";
+    return std::string(j.type_name()) + " " + text;
+  }
+
+  static std::string KnownTypes() {
+    std::string known = "known types:";
+    for (FactorType type : kAllFactorTypes) {
+      known += " ";
+      known += FactorTypeName(type);
+    }
+    return known;
+  }
+
+  // SO2(θ) stores (cos θ, sin θ), whose atan2 is not always θ again (it is
+  // an ulp off for about 4% of doubles). A unit vector a few ulps away from
+  // (cos θ, sin θ) whose angle is exactly θ is then used, so that the pose
+  // writes back the θ it was read with; the nearest such one is taken.
+  static SO2 RotationWithAngle(double theta) {
+    const SO2 rotation(theta);
+    if (rotation.angle() == theta || std::abs(theta) > std::numbers::pi) {
+      return rotation;
+    }
+    constexpr int kReach = 3;  // ulps; enough for every angle tried
+    for (int distance = 1; distance <= 2 * kReach; ++distance) {
+      for (int dc = -kReach; dc <= kReach; ++dc) {
+        const int ds_abs = distance - std::abs(dc);
+        if (ds_abs < 0 || ds_abs > kReach) continue;
+        for (int ds : {-ds_abs, ds_abs}) {
+          const SO2 nearby =
+              SO2::FromCosSin(Ulps(rotation.c(), dc), Ulps(rotation.s(), ds));
+          if (nearby.angle() == theta) return nearby;
+          if (ds == 0) break;
+        }
+      }
+    }
+    return rotation;
+  }
+
+  // x moved by n ulps (down for n < 0).
+  static double Ulps(double x, int n) {
+    const double toward = n < 0 ? -std::numeric_limits<double>::infinity()
+                                : std::numeric_limits<double>::infinity();
+    for (int i = 0; i < std::abs(n); ++i) x = std::nextafter(x, toward);
+    return x;
+  }
+};
+
+}  // namespace sigmad::proto_internal

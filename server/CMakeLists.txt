@@ -1,0 +1,21 @@
+find_package(Boost 1.74 REQUIRED)
+
+# The engine-facing parts and the transport; Asio is in service.cpp and
+# tcp_server.cpp only.
+add_library(sigmad_server
+  session_registry.cpp
+  job_runner.cpp
+  service.cpp
+  tcp_server.cpp
+)
+add_library(sigmad::server ALIAS sigmad_server)
+target_include_directories(sigmad_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sigmad_server
+  PUBLIC sigmad::core sigmad::proto nlohmann_json::nlohmann_json
+         Boost::headers spdlog::spdlog
+  PRIVATE sigmad_warnings)
+target_compile_features(sigmad_server PUBLIC cxx_std_20)
+
+add_executable(sigmad main.cpp)
+target_link_libraries(sigmad PRIVATE sigmad_server CLI11::CLI11
+                      sigmad_warnings)

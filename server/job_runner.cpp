@@ -1,0 +1,390 @@
+#include "job_runner.h"
+
+#include <utility>
+
+#include "sigmad/error.h"
+#include "sigmad/learn/model_parameters.h"
+#include "sigmad/learn/tracking_loss.h"
+#include "sigmad/proto/messages.h"
+
+namespace sigmad::server {
+
+using nlohmann::json;
+
+struct JobRunner::Job {
+  std::string id;
+  JobSpec spec;
+  ModelParameters parameters;
+  ObservationModel init;
+  std::atomic<bool> cancel{false};
+  // Guarded by the runner's mutex from here on.
+  JobState state = JobState::kQueued;
+  int iteration = 0;
+  std::optional<double> loss;
+  std::string error;
+  json history = json::array();
+  std::optional<json> result;
+  std::optional<JobModel> model;
+  std::vector<std::weak_ptr<NotificationSink>> subscribers;
+  std::vector<std::function<void()>> waiters;
+
+  Job(std::string job_id, JobSpec job_spec, ModelParameters params)
+      : id(std::move(job_id)),
+        spec(std::move(job_spec)),
+        parameters(std::move(params)) {}
+  bool finished() const {
+    return state != JobState::kQueued && state != JobState::kRunning;
+  }
+};
+
+namespace {
+
+std::string NotificationLine(const char* method, json params) {
+  json message = {
+      {"jsonrpc", "2.0"}, {"method", method}, {"params", std::move(params)}};
+  return message.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+void SendAll(const std::vector<std::weak_ptr<NotificationSink>>& sinks,
+             const std::string& line) {
+  for (const auto& weak : sinks) {
+    if (auto sink = weak.lock()) sink->SendLine(line);
+  }
+}
+
+std::optional<std::uint64_t> JobNumber(const std::string& id) {
+  if (id.size() < 3 || id.size() > 22 || id[0] != 'j' || id[1] != '-') {
+    return std::nullopt;
+  }
+  std::uint64_t number = 0;
+  for (std::size_t i = 2; i < id.size(); ++i) {
+    if (id[i] < '0' || id[i] > '9') return std::nullopt;
+    number = number * 10 + static_cast<std::uint64_t>(id[i] - '0');
+  }
+  return number;
+}
+
+}  // namespace
+
+const char* JobStateName(JobState state) {
+  switch (state) {
+    case JobState::kQueued:
+      return "queued";
+    case JobState::kRunning:
+      return "running";
+    case JobState::kSucceeded:
+      return "succeeded";
+    case JobState::kFailed:
+      return "failed";
+    case JobState::kCancelled:
+      return "cancelled";
+  }
+  return "unknown";
+}
+
+JobRunner::JobRunner(int threads) {
+  for (int i = 0; i < std::max(1, threads); ++i) {
+    threads_.emplace_back([this, i] { WorkerLoop(i); });
+  }
+}
+
+JobRunner::~JobRunner() { Shutdown(); }
+
+void JobRunner::Shutdown() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stop_ && threads_.empty()) return;
+    stop_ = true;
+    for (auto& [number, job] : jobs_) job->cancel = true;
+  }
+  wake_.notify_all();
+  for (std::thread& thread : threads_) {
+    if (thread.joinable()) thread.join();
+  }
+  threads_.clear();
+}
+
+void JobRunner::WorkerLoop(int /*worker*/) {
+  ThreadPool pool(1);  // the job thread itself runs the replays
+  for (;;) {
+    std::function<void(ThreadPool&)> task;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this] { return stop_ || !tasks_.empty(); });
+      if (tasks_.empty()) return;
+      task = std::move(tasks_.front());
+      tasks_.pop_front();
+    }
+    task(pool);
+  }
+}
+
+void JobRunner::Post(std::function<void(ThreadPool&)> task) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stop_) throw CancelledError("the server is shutting down");
+    tasks_.push_back(std::move(task));
+  }
+  wake_.notify_one();
+}
+
+std::string JobRunner::Start(JobSpec spec) {
+  if (std::string problem = spec.options.Validate(); !problem.empty()) {
+    throw InvalidArgumentError("params: " + problem);
+  }
+  if (spec.train.empty()) {
+    throw InvalidArgumentError("params.train: no sessions selected");
+  }
+  for (const Trajectory& t : spec.train) {
+    if (!t.has_ground_truth()) {
+      throw InvalidArgumentError("params.train: session \"" + t.name +
+                                 "\" lacks ground truth for some pose "
+                                 "(send \"gt\" with every pose)");
+    }
+  }
+  for (const Trajectory& t : spec.test) {
+    if (!t.has_ground_truth()) {
+      throw InvalidArgumentError("params.test: session \"" + t.name +
+                                 "\" lacks ground truth for some pose");
+    }
+  }
+  if (spec.options.method == LearnMethod::kOracle && !spec.oracle) {
+    throw InvalidArgumentError(
+        "params.oracle: the oracle method needs the generating model");
+  }
+  ModelParameters parameters = ModelParameters::ForTrajectories(spec.train);
+  ObservationModel init;
+  if (spec.init) {
+    try {
+      init = parameters.ToModel(parameters.ToVector(*spec.init));
+    } catch (const Error& e) {
+      throw InvalidArgumentError(std::string("params.init: ") + e.what());
+    }
+  } else {
+    init = parameters.ToModel(Eigen::VectorXd::Ones(parameters.size()));
+  }
+  std::shared_ptr<Job> job;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stop_) throw CancelledError("the server is shutting down");
+    const std::uint64_t number = next_id_++;
+    job = std::make_shared<Job>("j-" + std::to_string(number), std::move(spec),
+                                std::move(parameters));
+    job->init = std::move(init);
+    jobs_.emplace(number, job);
+    tasks_.push_back([this, job](ThreadPool& pool) { Run(job, pool); });
+  }
+  wake_.notify_one();
+  return job->id;
+}
+
+void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (job->finished()) return;
+    if (job->cancel) {
+      job->state = JobState::kCancelled;
+    } else {
+      job->state = JobState::kRunning;
+    }
+  }
+  if (job->state == JobState::kCancelled) {
+    Finish(job);
+    return;
+  }
+  const JobSpec& spec = job->spec;
+  try {
+    Trainer trainer(spec.options, pool);
+    auto progress = [this, &job](const IterationRecord& record) {
+      json theta = json::object();
+      for (int k = 0; k < job->parameters.size() &&
+                      k < static_cast<int>(record.theta.size());
+           ++k) {
+        theta[job->parameters.Name(k)] = record.theta[k];
+      }
+      json params = {{"job", job->id},
+                     {"iteration", record.iteration},
+                     {"iterations", job->spec.options.iterations},
+                     {"loss", record.loss},
+                     {"train", ErrorsToJson(record.train)},
+                     {"theta", theta}};
+      std::vector<std::weak_ptr<NotificationSink>> sinks;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        job->iteration = record.iteration;
+        job->loss = record.loss;
+        json entry = params;
+        entry.erase("job");
+        entry.erase("iterations");
+        entry["elapsed_s"] = record.elapsed_s;
+        job->history.push_back(std::move(entry));
+        sinks = job->subscribers;
+      }
+      SendAll(sinks, NotificationLine("job.progress", std::move(params)));
+      return !job->cancel.load();
+    };
+    const TrainerSummary summary = trainer.Train(
+        spec.train, job->init, spec.oracle ? &*spec.oracle : nullptr, progress,
+        &job->cancel);
+    const ModelEvaluation train_eval =
+        EvaluateModel(spec.train, summary.learned, spec.options.smoother, pool);
+    json result = {{"model", ModelToJson(summary.learned)},
+                   {"model_rescaled", ModelToJson(summary.rescaled)},
+                   {"scale", summary.scale},
+                   {"iterations", summary.iterations},
+                   {"time_per_iteration_s", summary.median_iteration_s},
+                   {"total_s", summary.total_s},
+                   {"termination", summary.termination},
+                   {"train", ErrorsToJson(train_eval.smoothed)}};
+    if (!spec.test.empty()) {
+      const ModelEvaluation test_eval = EvaluateModel(
+          spec.test, summary.learned, spec.options.smoother, pool);
+      result["test"] = ErrorsToJson(test_eval.smoothed);
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    job->iteration = summary.iterations;
+    job->result = std::move(result);
+    job->model = JobModel{summary.learned, summary.rescaled, summary.scale};
+    job->state = summary.cancelled || job->cancel ? JobState::kCancelled
+                                                  : JobState::kSucceeded;
+  } catch (const CancelledError&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job->state = JobState::kCancelled;
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job->state = JobState::kFailed;
+    job->error = e.what();
+  }
+  Finish(job);
+}
+
+void JobRunner::Finish(const std::shared_ptr<Job>& job) {
+  std::vector<std::weak_ptr<NotificationSink>> sinks;
+  std::vector<std::function<void()>> waiters;
+  json done;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    sinks.swap(job->subscribers);
+    waiters.swap(job->waiters);
+    done = ToJson(*job, false);
+    // The streams are not needed any more.
+    job->spec.train = {};
+    job->spec.test = {};
+  }
+  SendAll(sinks, NotificationLine("job.done", std::move(done)));
+  for (auto& waiter : waiters) waiter();
+}
+
+std::shared_ptr<JobRunner::Job> JobRunner::Find(const std::string& id) const {
+  const std::optional<std::uint64_t> number = JobNumber(id);
+  if (!number) return nullptr;
+  auto it = jobs_.find(*number);
+  return it == jobs_.end() ? nullptr : it->second;
+}
+
+json JobRunner::ToJson(const Job& job, bool with_history) const {
+  json out = {{"job", job.id},
+              {"state", JobStateName(job.state)},
+              {"method", LearnMethodName(job.spec.options.method)},
+              {"iteration", job.iteration},
+              {"iterations", job.spec.options.iterations},
+              {"loss", job.loss ? json(*job.loss) : json(nullptr)}};
+  if (!job.error.empty()) out["error"] = job.error;
+  if (job.result) out["result"] = *job.result;
+  if (with_history) out["history"] = job.history;
+  return out;
+}
+
+std::optional<json> JobRunner::Get(const std::string& id,
+                                   bool with_history) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::shared_ptr<Job> job = Find(id);
+  if (!job) return std::nullopt;
+  return ToJson(*job, with_history);
+}
+
+json JobRunner::List() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  json jobs = json::array();
+  for (const auto& [number, job] : jobs_) jobs.push_back(ToJson(*job, false));
+  return {{"jobs", std::move(jobs)}};
+}
+
+std::optional<json> JobRunner::Cancel(const std::string& id) {
+  std::shared_ptr<Job> job;
+  bool finish_now = false;
+  json out;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job = Find(id);
+    if (!job) return std::nullopt;
+    job->cancel = true;
+    if (job->state == JobState::kQueued) {
+      job->state = JobState::kCancelled;
+      finish_now = true;
+    }
+    out = ToJson(*job, false);
+  }
+  if (finish_now) Finish(job);
+  return out;
+}
+
+bool JobRunner::Subscribe(const std::string& id,
+                          std::weak_ptr<NotificationSink> sink) {
+  json done;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::shared_ptr<Job> job = Find(id);
+    if (!job) return false;
+    if (!job->finished()) {
+      // Drop the subscriptions of closed connections while here.
+      std::erase_if(job->subscribers,
+                    [](const auto& weak) { return weak.expired(); });
+      job->subscribers.push_back(std::move(sink));
+      return true;
+    }
+    done = ToJson(*job, false);
+  }
+  SendAll({sink}, NotificationLine("job.done", std::move(done)));
+  return true;
+}
+
+bool JobRunner::WhenDone(const std::string& id, std::function<void()> done) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::shared_ptr<Job> job = Find(id);
+    if (!job) return false;
+    if (!job->finished()) {
+      job->waiters.push_back(std::move(done));
+      return true;
+    }
+  }
+  done();
+  return true;
+}
+
+std::optional<JobModel> JobRunner::Model(const std::string& id,
+                                         bool* known) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::shared_ptr<Job> job = Find(id);
+  *known = job != nullptr;
+  if (!job) return std::nullopt;
+  return job->model;
+}
+
+JobCounts JobRunner::Counts() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  JobCounts counts;
+  for (const auto& [number, job] : jobs_) {
+    if (job->state == JobState::kQueued) {
+      ++counts.queued;
+    } else if (job->state == JobState::kRunning) {
+      ++counts.running;
+    } else {
+      ++counts.finished;
+    }
+  }
+  return counts;
+}
+
+}  // namespace sigmad::server

@@ -1,0 +1,113 @@
+// Training jobs (learn.start) on a job pool of their own threads, separate
+// from the compute pool that serves session updates, so that a long job never
+// stalls streaming. A job owns copies of its sessions' streams; it outlives
+// the connection that started it; cancellation is cooperative (checked
+// between iterations); progress is recorded (polling is the source of truth)
+// and sent as notifications to the subscribers that are still connected.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sigmad/data/trajectory.h"
+#include "sigmad/data/trajectory_metrics.h"
+#include "sigmad/graph/observation_model.h"
+#include "sigmad/learn/trainer.h"
+#include "sigmad/util/thread_pool.h"
+
+namespace sigmad::server {
+
+// Where notifications for one connection go; held weakly by subscriptions,
+// so a closed connection is dropped.
+class NotificationSink {
+ public:
+  virtual ~NotificationSink() = default;
+  // One complete JSON line without the newline.
+  virtual void SendLine(std::string line) = 0;
+};
+
+struct JobSpec {
+  TrainerOptions options;
+  std::vector<Trajectory> train;
+  std::vector<Trajectory> test;
+  std::optional<ObservationModel> init;    // all ones if not given
+  std::optional<ObservationModel> oracle;  // for the "oracle" method
+};
+
+enum class JobState { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
+const char* JobStateName(JobState state);
+
+struct JobCounts {
+  std::size_t queued = 0;
+  std::size_t running = 0;
+  std::size_t finished = 0;
+};
+
+struct JobModel {
+  ObservationModel learned;
+  ObservationModel rescaled;
+  double scale = 1.0;
+};
+
+class JobRunner {
+ public:
+  // `threads` job threads (at least 1).
+  explicit JobRunner(int threads);
+  ~JobRunner();
+  JobRunner(const JobRunner&) = delete;
+  JobRunner& operator=(const JobRunner&) = delete;
+
+  // Validates the spec (InvalidArgumentError) and queues the job: "j-1", ...
+  std::string Start(JobSpec spec);
+  // Runs other work (learn.gradient) on the job pool; `pool` is the
+  // worker's own engine thread pool.
+  void Post(std::function<void(ThreadPool& pool)> task);
+
+  // The Job object of the protocol; nullopt for an unknown id.
+  std::optional<nlohmann::json> Get(const std::string& id,
+                                    bool with_history) const;
+  nlohmann::json List() const;
+  // Requests cancellation; the Job after the request, nullopt if unknown.
+  std::optional<nlohmann::json> Cancel(const std::string& id);
+  // False for an unknown id. A finished job's job.done is sent at once.
+  bool Subscribe(const std::string& id, std::weak_ptr<NotificationSink> sink);
+  // Calls `done` once when the job has ended (at once, on this thread, if
+  // it has). False for an unknown id.
+  bool WhenDone(const std::string& id, std::function<void()> done);
+  // nullopt with *known false for an unknown id, with *known true for a job
+  // without a result.
+  std::optional<JobModel> Model(const std::string& id, bool* known) const;
+  JobCounts Counts() const;
+  // Cancels every job and joins the threads.
+  void Shutdown();
+
+ private:
+  struct Job;
+  void WorkerLoop(int worker);
+  void Run(const std::shared_ptr<Job>& job, ThreadPool& pool);
+  void Finish(const std::shared_ptr<Job>& job);
+  std::shared_ptr<Job> Find(const std::string& id) const;
+  nlohmann::json ToJson(const Job& job, bool with_history) const;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::function<void(ThreadPool&)>> tasks_;
+  std::map<std::uint64_t, std::shared_ptr<Job>> jobs_;
+  std::uint64_t next_id_ = 1;
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace sigmad::server

@@ -1,0 +1,173 @@
+// sigmad: the daemon. Flags, logging, then the service on a TCP transport
+// until SIGTERM/SIGINT or server.shutdown.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "service.h"
+#include "sigmad/proto/dispatcher.h"
+#include "tcp_server.h"
+
+namespace {
+
+constexpr const char* kDescription =
+    "sigmad: learns the noise covariances of factor-graph state estimators "
+    "with an incremental smoother in the loop, served over TCP as JSON-RPC "
+    "2.0, one JSON object per line (proto-json/PROTOCOL.md).\n\n"
+    "Example:\n"
+    "  SIGMAD_TOKEN=secret sigmad --listen 127.0.0.1:7474 --io-threads 2\n"
+    "  printf '{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"hello\","
+    "\"params\":{\"protocol\":1,\"token\":\"secret\"}}\\n' | nc 127.0.0.1 "
+    "7474\n\n"
+    "The token comes from SIGMAD_TOKEN or --token-file, never from the "
+    "command line. Without one, any local client is served.";
+
+std::string Trim(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' ||
+                        s.back() == ' ' || s.back() == '\t')) {
+    s.pop_back();
+  }
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app(kDescription, "sigmad");
+  sigmad::server::TcpServerOptions tcp;
+  sigmad::server::ServiceOptions service_options;
+  std::string data_dir = "./sigmad-data";
+  std::string log_level = "info";
+  std::string token_file;
+  int compute_threads =
+      static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int max_depth = 64;
+  std::size_t max_batch = 1000;
+
+  app.add_option("--listen", tcp.listen,
+                 "host:port to listen on; port 0 picks a free one")
+      ->capture_default_str();
+  app.add_option("--port-file", tcp.port_file,
+                 "write the bound port (a decimal line) to this file");
+  app.add_option("--data-dir", data_dir,
+                 "data directory (created if missing). Durability is not "
+                 "implemented yet: sessions and jobs live in memory and are "
+                 "lost when the daemon stops")
+      ->capture_default_str();
+  app.add_option("--io-threads", tcp.io_threads, "I/O threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--compute-threads", compute_threads,
+                 "threads of the compute pool serving session updates "
+                 "(default: the number of cores)")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  app.add_option("--job-threads", service_options.job_threads,
+                 "threads of the job pool (learning, gradients)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--log-level", log_level,
+                 "trace, debug, info, warn, error, critical or off")
+      ->check(CLI::IsMember(
+          {"trace", "debug", "info", "warn", "error", "critical", "off"}))
+      ->capture_default_str();
+  app.add_option("--max-sessions", service_options.max_sessions,
+                 "open sessions at most")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-connections", tcp.max_connections,
+                 "open connections at most")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-frame-bytes", tcp.max_frame_bytes,
+                 "largest request line in bytes")
+      ->check(CLI::Range(std::size_t{64}, std::size_t{1} << 30))
+      ->capture_default_str();
+  app.add_option("--max-output-bytes", tcp.max_output_bytes,
+                 "queued reply bytes per connection before it is dropped")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-depth", max_depth, "JSON nesting depth at most")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
+  app.add_option("--max-batch", max_batch, "requests per batch at most")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--token-file", token_file,
+                 "file holding the access token (else SIGMAD_TOKEN; a token "
+                 "makes hello with it required)");
+  CLI11_PARSE(app, argc, argv);
+
+  auto logger = spdlog::stderr_color_mt("sigmad");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+
+  std::string token;
+  if (!token_file.empty()) {
+    std::ifstream in(token_file);
+    if (!in) {
+      spdlog::critical("cannot read --token-file {}", token_file);
+      return 2;
+    }
+    std::stringstream text;
+    text << in.rdbuf();
+    token = Trim(text.str());
+    if (token.empty()) {
+      spdlog::critical("--token-file {} is empty", token_file);
+      return 2;
+    }
+  } else if (const char* env = std::getenv("SIGMAD_TOKEN")) {
+    token = Trim(env);
+  }
+
+  std::error_code ec;
+  std::filesystem::create_directories(data_dir, ec);
+  if (ec) {
+    spdlog::critical("cannot create --data-dir {}: {}", data_dir, ec.message());
+    return 2;
+  }
+
+  service_options.compute_threads = compute_threads;
+  service_options.token = token;
+  service_options.max_frame_bytes = tcp.max_frame_bytes;
+  service_options.max_depth = max_depth;
+  service_options.max_connections = tcp.max_connections;
+  service_options.max_batch = max_batch;
+
+  try {
+    sigmad::server::Service service(service_options);
+    sigmad::DispatcherOptions dispatch;
+    dispatch.max_depth = max_depth;
+    dispatch.max_batch = max_batch;
+    dispatch.require_hello = !token.empty();
+    sigmad::Dispatcher dispatcher(dispatch);
+    service.Register(dispatcher);
+    sigmad::server::TcpServer server(tcp, dispatcher, service);
+    server.Start();
+    spdlog::info(
+        "sigmad {} ready: compute_threads={} job_threads={} io_threads={} "
+        "token={} data_dir={} (not durable yet)",
+        sigmad::server::kServerVersion, compute_threads,
+        service_options.job_threads, tcp.io_threads,
+        token.empty() ? "none" : "required", data_dir);
+    server.Run();
+    service.Stop();
+    spdlog::info("stopped");
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    spdlog::shutdown();
+    return 1;
+  }
+  spdlog::shutdown();
+  return 0;
+}

@@ -1,0 +1,701 @@
+#include "service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "asio.h"  // first: <utility> before Asio
+#include "session_registry.h"
+#include "sigmad/error.h"
+#include "sigmad/learn/gradient.h"
+#include "sigmad/learn/model_parameters.h"
+#include "sigmad/learn/tracking_loss.h"
+#include "sigmad/proto/messages.h"
+#include "sigmad/proto/model_json.h"
+
+namespace sigmad::server {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+bool SecretsEqual(const std::string& a, const std::string& b) {
+  const std::size_t n = std::max(a.size(), b.size());
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    diff |= static_cast<unsigned char>(x ^ y);
+  }
+  // Keep the loop from being cut short.
+  volatile unsigned char result = diff;
+  return result == 0;
+}
+
+namespace {
+
+// Latencies of the recent updates, for percentiles.
+class LatencyWindow {
+ public:
+  void Add(double us) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (samples_.size() < kCapacity) {
+      samples_.push_back(us);
+    } else {
+      samples_[next_] = us;
+    }
+    next_ = (next_ + 1) % kCapacity;
+  }
+  json Percentiles() const {
+    std::vector<double> sorted;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      sorted = samples_;
+    }
+    if (sorted.empty()) return {{"p50", nullptr}, {"p99", nullptr}};
+    std::sort(sorted.begin(), sorted.end());
+    auto at = [&](double q) {
+      const std::size_t i = static_cast<std::size_t>(
+          std::ceil(q * static_cast<double>(sorted.size())));
+      return sorted[std::min(sorted.size() - 1, i == 0 ? 0 : i - 1)];
+    };
+    return {{"p50", at(0.5)}, {"p99", at(0.99)}, {"max", sorted.back()}};
+  }
+
+ private:
+  static constexpr std::size_t kCapacity = 10000;
+  mutable std::mutex mutex_;
+  std::vector<double> samples_;
+  std::size_t next_ = 0;
+};
+
+json EstimateToJson(const std::vector<PoseEstimate>& poses) {
+  json out = json::array();
+  for (const PoseEstimate& p : poses) {
+    out.push_back({{"key", p.key}, {"pose", PoseToJson(p.pose)}});
+  }
+  return out;
+}
+
+json SessionSummary(const Session& s, std::size_t poses, std::size_t factors) {
+  return {{"session", s.id()},
+          {"name", s.name()},
+          {"tags", s.tags()},
+          {"poses", poses},
+          {"factors", factors}};
+}
+
+}  // namespace
+
+struct Service::Impl {
+  explicit Impl(const ServiceOptions& o)
+      : options(o),
+        compute(static_cast<std::size_t>(std::max(1, o.compute_threads))),
+        registry(o.max_sessions),
+        jobs(o.job_threads),
+        started(Clock::now()) {}
+
+  ServiceOptions options;
+  asio::thread_pool compute;
+  SessionRegistry registry;
+  JobRunner jobs;
+  Clock::time_point started;
+  std::atomic<std::uint64_t> requests{0};
+  std::atomic<std::uint64_t> errors{0};
+  std::atomic<std::uint64_t> updates{0};
+  LatencyWindow latency;
+  std::mutex mutex;
+  std::map<std::uint64_t, std::weak_ptr<NotificationSink>> sinks;
+  std::function<void()> shutdown;
+  std::atomic<bool> stopped{false};
+
+  SerialExecutor NewStrand() {
+    auto strand =
+        std::make_shared<asio::strand<asio::thread_pool::executor_type>>(
+            asio::make_strand(compute.get_executor()));
+    return [strand](std::function<void()> task) {
+      asio::post(*strand, std::move(task));
+    };
+  }
+
+  std::shared_ptr<Session> RequireSession(const std::string& id) {
+    std::shared_ptr<Session> session = registry.Get(id);
+    if (!session) {
+      throw RpcError(RpcErrorCode::kUnknownSession,
+                     "no session \"" + id +
+                         "\" (session.list shows the open "
+                         "ones)",
+                     {{"session", id}});
+    }
+    return session;
+  }
+
+  void Fail(Responder& r, std::exception_ptr e) {
+    ++errors;
+    r.Fail(std::move(e));
+  }
+
+  // Runs f(session) on the session's strand; its value is the result.
+  template <typename F>
+  void OnSession(const std::string& id, Responder r, F f) {
+    std::shared_ptr<Session> session = RequireSession(id);
+    session->Post([this, session, r, f = std::move(f)]() mutable {
+      try {
+        r.Result(f(*session));
+      } catch (...) {
+        Fail(r, std::current_exception());
+      }
+    });
+  }
+
+  std::vector<std::shared_ptr<Session>> Select(const Selection& selection,
+                                               const std::string& path) {
+    std::vector<std::shared_ptr<Session>> out;
+    if (selection.tag) {
+      out = registry.List(selection.tag);
+      if (out.empty()) {
+        throw InvalidArgumentError(path + ".tag: no open session has tag \"" +
+                                   *selection.tag + "\"");
+      }
+    } else {
+      for (const std::string& id : selection.sessions) {
+        out.push_back(RequireSession(id));
+      }
+    }
+    return out;
+  }
+
+  // Copies the sessions' streams, each on its strand, then calls done with
+  // them in selection order (on the last strand to finish).
+  void Gather(std::vector<std::shared_ptr<Session>> sessions,
+              std::function<void(std::vector<Trajectory>)> done) {
+    struct State {
+      std::vector<Trajectory> out;
+      std::atomic<std::size_t> remaining;
+      std::function<void(std::vector<Trajectory>)> done;
+    };
+    auto state = std::make_shared<State>();
+    state->out.resize(sessions.size());
+    state->remaining = sessions.size();
+    state->done = std::move(done);
+    if (sessions.empty()) {
+      state->done({});
+      return;
+    }
+    for (std::size_t i = 0; i < sessions.size(); ++i) {
+      std::shared_ptr<Session> session = sessions[i];
+      session->Post([state, session, i] {
+        state->out[i] = session->stream();
+        state->out[i].name = session->id();
+        if (--state->remaining == 0) state->done(std::move(state->out));
+      });
+    }
+  }
+
+  // ---------------------------------------------------------------- methods
+
+  json Hello(const json& params, ConnectionState& connection) {
+    const HelloParams hello = ParseHelloParams(params);
+    if (!options.token.empty()) {
+      if (!hello.token || !SecretsEqual(*hello.token, options.token)) {
+        spdlog::warn("peer={} conn={} hello with a wrong or missing token",
+                     connection.peer, connection.id);
+        throw RpcError(RpcErrorCode::kUnauthorized,
+                       "wrong or missing token: pass the server's token in "
+                       "hello's \"token\"");
+      }
+    }
+    connection.authenticated = true;
+    const std::string client = hello.client.value_or("");
+    spdlog::info("peer={} conn={} hello client={}", connection.peer,
+                 connection.id, client);
+    return {{"server", "sigmad"},
+            {"version", kServerVersion},
+            {"protocol", kProtocolVersion},
+            {"limits",
+             {{"max_frame_bytes", options.max_frame_bytes},
+              {"max_depth", options.max_depth},
+              {"max_sessions", options.max_sessions},
+              {"max_connections", options.max_connections},
+              {"max_batch", options.max_batch}}},
+            {"capabilities", {"sessions", "learn", "jobs"}}};
+  }
+
+  void SessionCreate(const json& params, Responder r) {
+    SessionCreateParams input = ParseSessionCreateParams(params);
+    std::shared_ptr<Session> session;
+    try {
+      session = registry.Create(std::move(input), NewStrand());
+    } catch (const LimitError& e) {
+      throw RpcError(RpcErrorCode::kLimitExceeded, e.what());
+    }
+    spdlog::info("session={} created name={}", session->id(), session->name());
+    r.Result({{"session", session->id()}, {"name", session->name()}});
+  }
+
+  void SessionUpdate(const json& params, Responder r) {
+    auto input =
+        std::make_shared<SessionUpdateParams>(ParseSessionUpdateParams(params));
+    OnSession(input->session, r, [this, input](Session& s) {
+      const auto start = Clock::now();
+      UpdateOutcome outcome;
+      try {
+        outcome = s.Apply(*input);
+      } catch (const IndeterminateSystemError& e) {
+        throw RpcError(RpcErrorCode::kIndeterminate,
+                       std::string(e.what()) +
+                           " (the session is unchanged; add a measurement "
+                           "that constrains the pose)",
+                       {{"key", e.key()}, {"session", s.id()}});
+      }
+      const double us =
+          std::chrono::duration<double, std::micro>(Clock::now() - start)
+              .count();
+      updates += static_cast<std::uint64_t>(outcome.updates);
+      if (outcome.updates > 0) latency.Add(us / outcome.updates);
+      spdlog::debug("session={} update poses={} us={:.0f}", s.id(),
+                    outcome.poses, us);
+      return json{{"estimate", EstimateToJson(outcome.estimate)},
+                  {"poses", outcome.poses},
+                  {"factors", outcome.factors},
+                  {"stats",
+                   {{"updates", outcome.updates},
+                    {"variables_reeliminated", outcome.variables_reeliminated},
+                    {"cliques_recomputed", outcome.cliques_recomputed},
+                    {"variables_relinearized", outcome.variables_relinearized},
+                    {"update_us", us}}}};
+    });
+  }
+
+  void SessionEstimate(const json& params, Responder r) {
+    SessionEstimateParams p = ParseSessionEstimateParams(params);
+    OnSession(p.session, r, [keys = std::move(p.keys)](Session& s) {
+      return json{
+          {"poses", EstimateToJson(s.Estimate(keys ? &*keys : nullptr))}};
+    });
+  }
+
+  void SessionMarginal(const json& params, Responder r) {
+    const SessionMarginalParams p = ParseSessionMarginalParams(params);
+    const Key key = p.key;
+    OnSession(p.session, r, [key](Session& s) {
+      return json{
+          {"key", key},
+          {"covariance", MatrixToJson(Eigen::MatrixXd(s.Marginal(key)))}};
+    });
+  }
+
+  void SessionInfo(const json& params, Responder r) {
+    OnSession(ParseSessionParams(params).session, r, [](Session& s) {
+      json out = SessionSummary(s, s.poses(), s.factors());
+      out["ground_truth"] = s.has_ground_truth();
+      out["model"] = ModelToJson(s.model());
+      out["error"] = s.poses() > 0 ? s.Error() : 0.0;
+      out["updates"] = s.updates();
+      return out;
+    });
+  }
+
+  void SessionList(const json& params, Responder r) {
+    const std::optional<std::string> tag = ParseSessionListParams(params).tag;
+    std::vector<std::shared_ptr<Session>> sessions = registry.List(tag);
+    // Counts are read on each session's strand.
+    struct State {
+      State(std::size_t n, Responder responder)
+          : rows(n), remaining(n), r(std::move(responder)) {}
+      std::vector<json> rows;
+      std::atomic<std::size_t> remaining;
+      Responder r;
+    };
+    auto state = std::make_shared<State>(sessions.size(), r);
+    if (sessions.empty()) {
+      r.Result({{"sessions", json::array()}});
+      return;
+    }
+    for (std::size_t i = 0; i < sessions.size(); ++i) {
+      std::shared_ptr<Session> s = sessions[i];
+      s->Post([state, s, i] {
+        state->rows[i] = SessionSummary(*s, s->poses(), s->factors());
+        if (--state->remaining == 0) {
+          state->r.Result({{"sessions", std::move(state->rows)}});
+        }
+      });
+    }
+  }
+
+  void SessionSetModel(const json& params, Responder r) {
+    SessionSetModelParams p = ParseSessionSetModelParams(params);
+    auto model = std::make_shared<ObservationModel>(std::move(p.model));
+    const std::string id = p.session;
+    OnSession(id, r, [model](Session& s) {
+      try {
+        s.SetModel(*model);
+      } catch (const IndeterminateSystemError& e) {
+        throw RpcError(RpcErrorCode::kIndeterminate,
+                       std::string(e.what()) + " (the session is unchanged)",
+                       {{"key", e.key()}, {"session", s.id()}});
+      }
+      spdlog::info("session={} set_model poses={}", s.id(), s.poses());
+      return json{{"session", s.id()},
+                  {"poses", s.poses()},
+                  {"error", s.poses() > 0 ? s.Error() : 0.0}};
+    });
+  }
+
+  void SessionClose(const json& params, Responder r) {
+    const std::string id = ParseSessionParams(params).session;
+    if (!registry.Close(id)) RequireSession(id);  // throws unknown session
+    spdlog::info("session={} closed", id);
+    r.Result({{"closed", true}});
+  }
+
+  void LearnGradient(const json& params, Responder r) {
+    LearnGradientParams p = ParseLearnGradientParams(params);
+    const Selection& train = p.train;
+    auto model = std::make_shared<ObservationModel>(std::move(p.model));
+    GradientOptions options;
+    options.method = p.method;
+    const LossMode loss = p.loss;
+    const double lambda = p.lambda;
+    std::vector<std::shared_ptr<Session>> sessions =
+        Select(train, "params.train");
+    Gather(std::move(sessions), [this, r, model, options, loss,
+                                 lambda](std::vector<Trajectory> runs) mutable {
+      auto shared = std::make_shared<std::vector<Trajectory>>(std::move(runs));
+      try {
+        jobs.Post([this, r, model, options, loss, lambda,
+                   shared](ThreadPool& pool) mutable {
+          try {
+            for (const Trajectory& t : *shared) {
+              if (!t.has_ground_truth()) {
+                throw InvalidArgumentError(
+                    "params.train: session " + t.name +
+                    " lacks ground truth for some pose (send \"gt\" with "
+                    "every pose)");
+              }
+            }
+            LearningProblem problem(*shared,
+                                    ModelParameters::ForTrajectories(*shared));
+            problem.loss = loss;
+            problem.lambda = lambda;
+            Eigen::VectorXd theta;
+            try {
+              theta = problem.parameters.ToVector(*model);
+            } catch (const Error& e) {
+              throw InvalidArgumentError(std::string("params.model: ") +
+                                         e.what());
+            }
+            LearningWorkspace workspace(problem.smoother, pool.workers());
+            const GradientResult g =
+                ComputeGradient(problem, theta, options, pool, workspace);
+            json names = json::array();
+            json gradient = json::array();
+            for (int k = 0; k < problem.parameters.size(); ++k) {
+              names.push_back(problem.parameters.Name(k));
+              gradient.push_back(g.gradient[k]);
+            }
+            r.Result({{"loss", g.loss},
+                      {"parameters", std::move(names)},
+                      {"gradient", std::move(gradient)},
+                      {"train", ErrorsToJson(g.smoothed)}});
+          } catch (...) {
+            Fail(r, std::current_exception());
+          }
+        });
+      } catch (...) {
+        Fail(r, std::current_exception());
+      }
+    });
+  }
+
+  void LearnStart(const json& params, Responder r) {
+    LearnStartParams p = ParseLearnStartParams(params);
+    const Selection& train = p.train;
+    const std::optional<Selection>& test = p.test;
+    auto spec = std::make_shared<JobSpec>();
+    TrainerOptions& o = spec->options;
+    o.method = p.method;
+    if (p.optimizer) o.optimizer = *p.optimizer;
+    o.iterations = p.iterations;
+    if (p.lr) o.learning_rate = *p.lr;
+    o.anchor_weight = p.mle_prior;
+    spec->init = std::move(p.init);
+    spec->oracle = std::move(p.oracle);
+    if (std::string problem = o.Validate(); !problem.empty()) {
+      throw InvalidArgumentError("params: " + problem);
+    }
+    std::vector<std::shared_ptr<Session>> train_sessions =
+        Select(train, "params.train");
+    std::vector<std::shared_ptr<Session>> test_sessions;
+    if (test) test_sessions = Select(*test, "params.test");
+    Gather(
+        std::move(train_sessions),
+        [this, r, spec, test_sessions](std::vector<Trajectory> runs) mutable {
+          spec->train = std::move(runs);
+          Gather(test_sessions,
+                 [this, r, spec](std::vector<Trajectory> tests) mutable {
+                   spec->test = std::move(tests);
+                   try {
+                     const std::string id = jobs.Start(std::move(*spec));
+                     spdlog::info("job={} started", id);
+                     r.Result({{"job", id}});
+                   } catch (...) {
+                     Fail(r, std::current_exception());
+                   }
+                 });
+        });
+  }
+
+  static std::string RequireJobId(const json& params) {
+    return ParseJobParams(params).job;
+  }
+
+  static RpcError UnknownJob(const std::string& id) {
+    return RpcError(RpcErrorCode::kUnknownJob,
+                    "no job \"" + id + "\" (job.list shows them)",
+                    {{"job", id}});
+  }
+
+  void JobGet(const json& params, Responder r) {
+    const std::string id = RequireJobId(params);
+    std::optional<json> job = jobs.Get(id, true);
+    if (!job) throw UnknownJob(id);
+    r.Result(std::move(*job));
+  }
+
+  void JobWait(const json& params, Responder r) {
+    const JobParams p = ParseJobParams(params);
+    const std::string& id = p.job;
+    double timeout = p.timeout_s;
+    if (!(timeout >= 0)) {
+      throw InvalidArgumentError("params.timeout_s: must be ≥ 0");
+    }
+    timeout = std::min(timeout, 3600.0);
+    if (!jobs.Get(id, false)) throw UnknownJob(id);
+    auto strand = asio::make_strand(compute.get_executor());
+    auto timer = std::make_shared<asio::steady_timer>(strand);
+    timer->expires_after(std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(timeout)));
+    auto answer = [this, id, r]() mutable {
+      if (r.answered()) return;
+      std::optional<json> job = jobs.Get(id, false);
+      if (job) {
+        r.Result(std::move(*job));
+      } else {
+        r.Error(UnknownJob(id));
+      }
+    };
+    timer->async_wait(
+        [timer, answer](const boost::system::error_code&) mutable {
+          answer();
+        });
+    jobs.WhenDone(id, [timer, strand, answer]() mutable {
+      asio::post(strand, [timer, answer]() mutable {
+        answer();
+        timer->cancel();
+      });
+    });
+  }
+
+  void JobCancel(const json& params, Responder r) {
+    const std::string id = RequireJobId(params);
+    std::optional<json> job = jobs.Cancel(id);
+    if (!job) throw UnknownJob(id);
+    spdlog::info("job={} cancel requested", id);
+    r.Result(std::move(*job));
+  }
+
+  void JobSubscribe(const json& params,
+                    const std::shared_ptr<ConnectionState>& connection,
+                    Responder r) {
+    const std::string id = RequireJobId(params);
+    std::weak_ptr<NotificationSink> sink;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      auto it = sinks.find(connection->id);
+      if (it != sinks.end()) sink = it->second;
+    }
+    if (!jobs.Get(id, false)) throw UnknownJob(id);
+    // Answer first, so that the reply precedes the notifications.
+    r.Result({{"subscribed", true}});
+    jobs.Subscribe(id, sink);
+  }
+
+  void ModelGet(const json& params, Responder r) {
+    const ModelGetParams p = ParseModelGetParams(params);
+    if (p.job) {
+      const std::string& id = *p.job;
+      bool known = false;
+      std::optional<JobModel> model = jobs.Model(id, &known);
+      if (!known) throw UnknownJob(id);
+      if (!model) {
+        throw RpcError(RpcErrorCode::kJobNotFinished,
+                       "job \"" + id + "\" has no result yet (job.wait for it)",
+                       {{"job", id}});
+      }
+      r.Result({{"model", ModelToJson(model->learned)},
+                {"covariances", ModelCovariancesToJson(model->learned)},
+                {"model_rescaled", ModelToJson(model->rescaled)},
+                {"scale", model->scale}});
+      return;
+    }
+    if (!p.session) {
+      throw InvalidArgumentError("params: give \"job\" or \"session\"");
+    }
+    OnSession(*p.session, r, [](Session& s) {
+      return json{{"model", ModelToJson(s.model())},
+                  {"covariances", ModelCovariancesToJson(s.model())}};
+    });
+  }
+
+  json Stats() {
+    const JobCounts counts = jobs.Counts();
+    std::size_t connections = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      connections = sinks.size();
+    }
+    return {{"uptime_s",
+             std::chrono::duration<double>(Clock::now() - started).count()},
+            {"connections", connections},
+            {"sessions", registry.size()},
+            {"jobs",
+             {{"queued", counts.queued},
+              {"running", counts.running},
+              {"finished", counts.finished}}},
+            {"requests", requests.load()},
+            {"errors", errors.load()},
+            {"updates", updates.load()},
+            {"update_us", latency.Percentiles()}};
+  }
+};
+
+Service::Service(const ServiceOptions& options)
+    : impl_(std::make_unique<Impl>(options)) {}
+
+Service::~Service() { Stop(); }
+
+void Service::Stop() {
+  if (impl_->stopped.exchange(true)) return;
+  impl_->jobs.Shutdown();
+  // Pending job.wait timers would hold join() up to their timeout; the
+  // transport is drained by now, so what is left has nobody to answer.
+  impl_->compute.stop();
+  impl_->compute.join();
+}
+
+void Service::AttachConnection(std::uint64_t id,
+                               std::weak_ptr<NotificationSink> sink) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->sinks[id] = std::move(sink);
+}
+
+void Service::DetachConnection(std::uint64_t id) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->sinks.erase(id);
+}
+
+void Service::SetShutdownHandler(std::function<void()> handler) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->shutdown = std::move(handler);
+}
+
+void Service::Register(Dispatcher& dispatcher) {
+  Impl* impl = impl_.get();
+  using Connection = std::shared_ptr<ConnectionState>;
+  // Counts the request and the errors thrown before it was handed on.
+  auto add = [&dispatcher, impl](const char* method, auto body,
+                                 bool public_method = false) {
+    dispatcher.Register(
+        method,
+        [impl, body](const json& params, const Connection& connection,
+                     Responder r) {
+          ++impl->requests;
+          try {
+            body(params, connection, r);
+          } catch (...) {
+            ++impl->errors;
+            throw;
+          }
+        },
+        public_method);
+  };
+  add(
+      "hello",
+      [impl](const json& p, const Connection& c, Responder r) {
+        r.Result(impl->Hello(p, *c));
+      },
+      true);
+  add("session.create", [impl](const json& p, const Connection&, Responder r) {
+    impl->SessionCreate(p, r);
+  });
+  add("session.update", [impl](const json& p, const Connection&, Responder r) {
+    impl->SessionUpdate(p, r);
+  });
+  add("session.estimate", [impl](const json& p, const Connection&,
+                                 Responder r) { impl->SessionEstimate(p, r); });
+  add("session.marginal", [impl](const json& p, const Connection&,
+                                 Responder r) { impl->SessionMarginal(p, r); });
+  add("session.info", [impl](const json& p, const Connection&, Responder r) {
+    impl->SessionInfo(p, r);
+  });
+  add("session.list", [impl](const json& p, const Connection&, Responder r) {
+    impl->SessionList(p, r);
+  });
+  add("session.set_model",
+      [impl](const json& p, const Connection&, Responder r) {
+        impl->SessionSetModel(p, r);
+      });
+  add("session.close", [impl](const json& p, const Connection&, Responder r) {
+    impl->SessionClose(p, r);
+  });
+  add("learn.gradient", [impl](const json& p, const Connection&, Responder r) {
+    impl->LearnGradient(p, r);
+  });
+  add("learn.start", [impl](const json& p, const Connection&, Responder r) {
+    impl->LearnStart(p, r);
+  });
+  add("job.get", [impl](const json& p, const Connection&, Responder r) {
+    impl->JobGet(p, r);
+  });
+  add("job.wait", [impl](const json& p, const Connection&, Responder r) {
+    impl->JobWait(p, r);
+  });
+  add("job.cancel", [impl](const json& p, const Connection&, Responder r) {
+    impl->JobCancel(p, r);
+  });
+  add("job.list", [impl](const json& p, const Connection&, Responder r) {
+    ParseEmptyParams(p);
+    r.Result(impl->jobs.List());
+  });
+  add("job.subscribe", [impl](const json& p, const Connection& c, Responder r) {
+    impl->JobSubscribe(p, c, r);
+  });
+  add("model.get", [impl](const json& p, const Connection&, Responder r) {
+    impl->ModelGet(p, r);
+  });
+  add("server.stats", [impl](const json& p, const Connection&, Responder r) {
+    ParseEmptyParams(p);
+    r.Result(impl->Stats());
+  });
+  add("server.shutdown",
+      [impl](const json& p, const Connection& c, Responder r) {
+        ParseEmptyParams(p);
+        spdlog::info("peer={} conn={} server.shutdown", c->peer, c->id);
+        r.Result({{"shutting_down", true}});
+        std::function<void()> shutdown;
+        {
+          std::lock_guard<std::mutex> lock(impl->mutex);
+          shutdown = impl->shutdown;
+        }
+        if (shutdown) shutdown();
+      });
+}
+
+}  // namespace sigmad::server

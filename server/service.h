@@ -1,0 +1,61 @@
+// The methods of PROTOCOL.md on a Dispatcher: sessions on their strands of
+// the compute pool, learning on the job pool, nothing of the engine on the
+// caller's (I/O) thread. Transport-free: a transport feeds frames to the
+// dispatcher and attaches each connection's notification sink here.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "job_runner.h"
+#include "sigmad/proto/dispatcher.h"
+
+namespace sigmad::server {
+
+inline constexpr const char* kServerVersion = "0.1.0";
+
+struct ServiceOptions {
+  int compute_threads = 2;
+  int job_threads = 1;
+  std::size_t max_sessions = 10000;
+  // Empty: no token, hello is optional.
+  std::string token;
+  // Reported by hello.
+  std::size_t max_frame_bytes = 1 << 20;
+  int max_depth = 64;
+  std::size_t max_connections = 256;
+  std::size_t max_batch = 1000;
+};
+
+class Service {
+ public:
+  explicit Service(const ServiceOptions& options);
+  ~Service();
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+
+  // Registers every method on `dispatcher`, which must outlive this.
+  void Register(Dispatcher& dispatcher);
+
+  // A connection's notification sink, for job.subscribe.
+  void AttachConnection(std::uint64_t id, std::weak_ptr<NotificationSink> sink);
+  void DetachConnection(std::uint64_t id);
+  // Called (once, from any thread) after server.shutdown was answered.
+  void SetShutdownHandler(std::function<void()> handler);
+
+  // Cancels jobs, waits for the compute and job threads.
+  void Stop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Constant-time comparison of two secrets (time depends on the lengths
+// only).
+bool SecretsEqual(const std::string& a, const std::string& b);
+
+}  // namespace sigmad::server

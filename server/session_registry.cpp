@@ -1,0 +1,271 @@
+#include "session_registry.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "sigmad/error.h"
+#include "sigmad/graph/noise_model.h"
+#include "sigmad/solve/trajectory_replay.h"
+
+namespace sigmad::server {
+namespace {
+
+std::string FactorPath(std::size_t i) {
+  return "params.factors[" + std::to_string(i) + "]";
+}
+
+}  // namespace
+
+Session::Session(std::string id, SessionCreateParams input,
+                 SerialExecutor executor)
+    : id_(std::move(id)),
+      name_(input.name && !input.name->empty() ? std::move(*input.name) : id_),
+      tags_(std::move(input.tags)),
+      executor_(std::move(executor)),
+      model_(std::move(input.model)),
+      smoother_(input.smoother) {
+  stream_.name = name_;
+}
+
+bool Session::HasTag(const std::string& tag) const {
+  return std::find(tags_.begin(), tags_.end(), tag) != tags_.end();
+}
+
+Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
+  Factor factor = in.factor;
+  if (in.has_sigmas) return factor;
+  if (!model_.Has(factor.type)) {
+    throw InvalidArgumentError(
+        path + ": no sigmas, and the session model has none for \"" +
+        std::string(FactorTypeName(factor.type)) +
+        "\" (give \"sigmas\" or set the model)");
+  }
+  factor.noise = model_.Get(factor.type);
+  return factor;
+}
+
+UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
+  const Key first = stream_.num_steps();
+  const std::size_t n = input.poses.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (input.poses[i].key != first + i) {
+      throw InvalidArgumentError(
+          "params.poses[" + std::to_string(i) + "].key: expected " +
+          std::to_string(first + i) +
+          " (poses are numbered in arrival order; " + "the session has " +
+          std::to_string(first) + "), got " +
+          std::to_string(input.poses[i].key));
+    }
+  }
+  if (n == 0 && !input.factors.empty()) {
+    throw InvalidArgumentError(
+        "params.factors: factors arrive with their newest pose; send them "
+        "with that pose in \"poses\"");
+  }
+  // Validate and group every factor before anything changes.
+  std::vector<std::vector<Factor>> steps(n);
+  std::vector<std::vector<bool>> explicit_steps(n);
+  const Key last = first + n - 1;
+  for (std::size_t i = 0; i < input.factors.size(); ++i) {
+    const FactorIn& in = input.factors[i];
+    const std::string path = FactorPath(i);
+    const int arity = in.factor.arity();
+    for (int k = 0; k < arity; ++k) {
+      if (in.factor.keys[k] > last) {
+        throw InvalidArgumentError(
+            path + ".keys: pose " + std::to_string(in.factor.keys[k]) +
+            " does not exist (newest pose after this request: " +
+            std::to_string(last) + ")");
+      }
+    }
+    Factor factor = Resolve(in, path);
+    const Key newest = factor.NewestKey();
+    if (newest < first) {
+      throw InvalidArgumentError(
+          path + ".keys: the newest key must be one of this request's poses (" +
+          std::to_string(first) + ".." + std::to_string(last) +
+          "); factors arrive with their newest pose");
+    }
+    steps[newest - first].push_back(factor);
+    explicit_steps[newest - first].push_back(in.has_sigmas);
+  }
+
+  // A failure in a later step of the request undoes the earlier ones too.
+  std::optional<Isam2> backup;
+  if (n > 1) backup = smoother_;
+  UpdateOutcome outcome;
+  try {
+    for (std::size_t t = 0; t < n; ++t) {
+      const Key key = first + t;
+      SE2 guess;
+      if (input.poses[t].guess) {
+        guess = *input.poses[t].guess;
+      } else {
+        std::optional<SE2> previous;
+        if (key > 0) previous = smoother_.Estimate(key - 1);
+        guess = PredictPose(steps[t], key, previous ? &*previous : nullptr);
+      }
+      Values values;
+      values.Insert(key, guess);
+      const Isam2UpdateResult r = smoother_.Update(
+          std::span<const Factor>(steps[t].data(), steps[t].size()), values);
+      outcome.estimate.push_back({key, smoother_.Estimate(key)});
+      outcome.variables_reeliminated += r.variables_reeliminated;
+      outcome.cliques_recomputed += r.cliques_recomputed;
+      outcome.variables_relinearized += r.variables_relinearized;
+      outcome.update_s += r.time_s;
+      ++outcome.updates;
+    }
+  } catch (...) {
+    if (backup) smoother_ = std::move(*backup);
+    throw;
+  }
+
+  // Commit the stream.
+  bool all_gt = true;
+  for (const PoseIn& pose : input.poses) all_gt = all_gt && pose.gt;
+  for (std::size_t t = 0; t < n; ++t) {
+    stream_.AddStep(steps[t]);
+    explicit_sigmas_.insert(explicit_sigmas_.end(), explicit_steps[t].begin(),
+                            explicit_steps[t].end());
+  }
+  if (!ground_truth_missing_ && all_gt) {
+    for (const PoseIn& pose : input.poses) {
+      stream_.ground_truth.push_back(*pose.gt);
+    }
+  } else if (n > 0) {
+    ground_truth_missing_ = true;
+    stream_.ground_truth.clear();
+  }
+  updates_ += outcome.updates;
+  outcome.poses = stream_.num_steps();
+  outcome.factors = stream_.num_factors();
+  return outcome;
+}
+
+void Session::SetModel(const ObservationModel& model) {
+  Trajectory replayed;
+  replayed.name = stream_.name;
+  replayed.ground_truth = stream_.ground_truth;
+  std::size_t f = 0;
+  for (std::size_t t = 0; t < stream_.num_steps(); ++t) {
+    std::vector<Factor> step(stream_.StepFactors(t).begin(),
+                             stream_.StepFactors(t).end());
+    for (Factor& factor : step) {
+      if (!explicit_sigmas_[f++]) {
+        if (!model.Has(factor.type)) {
+          throw InvalidArgumentError("params.model: no sigmas for \"" +
+                                     std::string(FactorTypeName(factor.type)) +
+                                     "\", which the session's factors use");
+        }
+        factor.noise = model.Get(factor.type);
+      }
+    }
+    replayed.AddStep(step);
+  }
+  Isam2 fresh(smoother_.options());
+  if (replayed.num_steps() > 0) {
+    ReplayResult result;
+    ReplayOptions options;
+    options.record_online = false;
+    ReplayTrajectory(replayed, nullptr, &fresh, &result, options);
+  }
+  smoother_ = std::move(fresh);
+  stream_ = std::move(replayed);
+  model_ = model;
+}
+
+std::vector<PoseEstimate> Session::Estimate(
+    const std::vector<Key>* keys) const {
+  std::vector<PoseEstimate> out;
+  if (keys == nullptr) {
+    const Values values = smoother_.Estimate();
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      out.push_back({values.keys()[i], values.poses()[i]});
+    }
+    return out;
+  }
+  for (std::size_t i = 0; i < keys->size(); ++i) {
+    const Key key = (*keys)[i];
+    if (key >= poses()) {
+      throw InvalidArgumentError(
+          "params.keys[" + std::to_string(i) + "]: the session has no pose " +
+          std::to_string(key) + " (it has " + std::to_string(poses()) + ")");
+    }
+    out.push_back({key, smoother_.Estimate(key)});
+  }
+  return out;
+}
+
+Matrix3 Session::Marginal(Key key) const {
+  if (key >= poses()) {
+    throw InvalidArgumentError("params.key: the session has no pose " +
+                               std::to_string(key) + " (it has " +
+                               std::to_string(poses()) + ")");
+  }
+  return smoother_.MarginalCovariance(key);
+}
+
+std::shared_ptr<Session> SessionRegistry::Create(SessionCreateParams input,
+                                                 SerialExecutor executor) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (sessions_.size() >= max_sessions_) {
+    throw LimitError("too many sessions (the limit is " +
+                     std::to_string(max_sessions_) +
+                     "); close some with session.close");
+  }
+  const std::uint64_t number = next_id_++;
+  auto session = std::make_shared<Session>(
+      "s-" + std::to_string(number), std::move(input), std::move(executor));
+  sessions_.emplace(number, session);
+  return session;
+}
+
+namespace {
+
+std::optional<std::uint64_t> ParseNumberedId(const std::string& id,
+                                             char prefix) {
+  if (id.size() < 3 || id[0] != prefix || id[1] != '-' || id.size() > 22) {
+    return std::nullopt;
+  }
+  std::uint64_t number = 0;
+  for (std::size_t i = 2; i < id.size(); ++i) {
+    if (id[i] < '0' || id[i] > '9') return std::nullopt;
+    number = number * 10 + static_cast<std::uint64_t>(id[i] - '0');
+  }
+  return number;
+}
+
+}  // namespace
+
+std::shared_ptr<Session> SessionRegistry::Get(const std::string& id) const {
+  const std::optional<std::uint64_t> number = ParseNumberedId(id, 's');
+  if (!number) return nullptr;
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = sessions_.find(*number);
+  return it == sessions_.end() ? nullptr : it->second;
+}
+
+bool SessionRegistry::Close(const std::string& id) {
+  const std::optional<std::uint64_t> number = ParseNumberedId(id, 's');
+  if (!number) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  return sessions_.erase(*number) > 0;
+}
+
+std::vector<std::shared_ptr<Session>> SessionRegistry::List(
+    const std::optional<std::string>& tag) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::shared_ptr<Session>> out;
+  for (const auto& [number, session] : sessions_) {
+    if (!tag || session->HasTag(*tag)) out.push_back(session);
+  }
+  return out;
+}
+
+std::size_t SessionRegistry::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return sessions_.size();
+}
+
+}  // namespace sigmad::server

@@ -1,0 +1,123 @@
+// Sessions: one trajectory each, streamed into its own incremental smoother.
+// A Session's engine objects are touched only through its executor (a strand
+// on the compute pool, set by the service): updates to one session are
+// ordered, different sessions run in parallel, the engine takes no locks.
+// The registry maps ids ("s-1", "s-2", ...) to sessions under a mutex.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sigmad/data/trajectory.h"
+#include "sigmad/graph/observation_model.h"
+#include "sigmad/proto/messages.h"
+#include "sigmad/solve/isam2.h"
+
+namespace sigmad::server {
+
+// Runs a task later, in order with the other tasks of the same executor.
+using SerialExecutor = std::function<void(std::function<void()>)>;
+
+struct PoseEstimate {
+  Key key = 0;
+  SE2 pose;
+};
+
+struct UpdateOutcome {
+  std::vector<PoseEstimate> estimate;  // the new poses, after their updates
+  std::size_t poses = 0;               // totals after the request
+  std::size_t factors = 0;
+  int updates = 0;  // smoother updates of this request
+  int variables_reeliminated = 0;
+  int cliques_recomputed = 0;
+  int variables_relinearized = 0;
+  double update_s = 0.0;
+};
+
+class Session {
+ public:
+  Session(std::string id, SessionCreateParams params, SerialExecutor executor);
+
+  const std::string& id() const { return id_; }
+  const std::string& name() const { return name_; }
+  const std::vector<std::string>& tags() const { return tags_; }
+  bool HasTag(const std::string& tag) const;
+  // Posts `task` to the session's executor.
+  void Post(std::function<void()> task) const { executor_(std::move(task)); }
+
+  // --- Only on the session's executor from here on.
+
+  // Validates the whole request, then runs one smoother update per new pose.
+  // Throws InvalidArgumentError (nothing applied) or IndeterminateSystemError
+  // (the session is left as it was).
+  UpdateOutcome Apply(const SessionUpdateParams& input);
+  // Replaces the model and replays the stream with it (factors that came
+  // with their own sigmas keep them). Throws IndeterminateSystemError with
+  // the session unchanged.
+  void SetModel(const ObservationModel& model);
+
+  std::vector<PoseEstimate> Estimate(const std::vector<Key>* keys) const;
+  // Throws InvalidArgumentError for a key the session does not have.
+  Matrix3 Marginal(Key key) const;
+  double Error() const { return smoother_.Error(); }
+  std::size_t poses() const { return stream_.num_steps(); }
+  std::size_t factors() const { return stream_.num_factors(); }
+  std::uint64_t updates() const { return updates_; }
+  bool has_ground_truth() const { return stream_.has_ground_truth(); }
+  const ObservationModel& model() const { return model_; }
+  // The stream (with ground truth if every pose has one), for learning.
+  const Trajectory& stream() const { return stream_; }
+
+ private:
+  Factor Resolve(const FactorIn& in, const std::string& path) const;
+
+  const std::string id_;
+  const std::string name_;
+  const std::vector<std::string> tags_;
+  const SerialExecutor executor_;
+  ObservationModel model_;
+  Isam2 smoother_;
+  Trajectory stream_;
+  std::vector<bool> explicit_sigmas_;  // by factor of the stream
+  bool ground_truth_missing_ = false;
+  std::uint64_t updates_ = 0;
+};
+
+class SessionRegistry {
+ public:
+  explicit SessionRegistry(std::size_t max_sessions)
+      : max_sessions_(max_sessions) {}
+
+  // Throws LimitError when max_sessions are open.
+  std::shared_ptr<Session> Create(SessionCreateParams params,
+                                  SerialExecutor executor);
+  // nullptr when there is no such session.
+  std::shared_ptr<Session> Get(const std::string& id) const;
+  bool Close(const std::string& id);
+  // Open sessions in creation order, those with `tag` only if given.
+  std::vector<std::shared_ptr<Session>> List(
+      const std::optional<std::string>& tag) const;
+  std::size_t size() const;
+  std::size_t max_sessions() const { return max_sessions_; }
+
+ private:
+  const std::size_t max_sessions_;
+  mutable std::mutex mutex_;
+  std::map<std::uint64_t, std::shared_ptr<Session>> sessions_;  // by number
+  std::uint64_t next_id_ = 1;
+};
+
+// Too many sessions (or another configured limit).
+class LimitError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace sigmad::server

@@ -1,0 +1,493 @@
+#include "tcp_server.h"
+
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "asio.h"  // first: <utility> before Asio
+#include "sigmad/error.h"
+#include "sigmad/proto/framing.h"
+
+namespace sigmad::server {
+namespace {
+
+using asio::ip::tcp;
+using Strand = asio::strand<asio::io_context::executor_type>;
+
+constexpr std::size_t kReadChunk = 64 * 1024;
+
+// host:port, host an IPv4/IPv6 literal or "localhost" (brackets allowed).
+tcp::endpoint ParseListen(const std::string& listen) {
+  const std::size_t colon = listen.rfind(':');
+  if (colon == std::string::npos || colon + 1 == listen.size()) {
+    throw InvalidArgumentError("--listen: expected host:port, got \"" + listen +
+                               "\"");
+  }
+  std::string host = listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  if (host == "localhost") host = "127.0.0.1";
+  const std::string port_text = listen.substr(colon + 1);
+  int port = 0;
+  for (char c : port_text) {
+    if (c < '0' || c > '9' || port > 65535) {
+      throw InvalidArgumentError("--listen: bad port \"" + port_text + "\"");
+    }
+    port = port * 10 + (c - '0');
+  }
+  if (port > 65535) {
+    throw InvalidArgumentError("--listen: bad port \"" + port_text + "\"");
+  }
+  boost::system::error_code ec;
+  const asio::ip::address address = asio::ip::make_address(host, ec);
+  if (ec) {
+    throw InvalidArgumentError("--listen: \"" + host +
+                               "\" is not an IP address");
+  }
+  return tcp::endpoint(address, static_cast<std::uint16_t>(port));
+}
+
+class Connection : public NotificationSink,
+                   public std::enable_shared_from_this<Connection> {
+ public:
+  Connection(tcp::socket socket, Strand strand, std::uint64_t id,
+             const TcpServerOptions& options, Dispatcher& dispatcher)
+      : strand_(std::move(strand)),
+        socket_(std::move(socket)),
+        wake_(strand_),
+        grace_(strand_),
+        framer_(options.max_frame_bytes),
+        max_output_bytes_(options.max_output_bytes),
+        dispatcher_(dispatcher),
+        state_(std::make_shared<ConnectionState>()) {
+    state_->id = id;
+    boost::system::error_code ec;
+    const tcp::endpoint remote = socket_.remote_endpoint(ec);
+    state_->peer =
+        ec ? "?"
+           : remote.address().to_string() + ":" + std::to_string(remote.port());
+    wake_.expires_at(std::chrono::steady_clock::time_point::max());
+  }
+
+  const std::shared_ptr<ConnectionState>& state() const { return state_; }
+
+  void Begin(std::function<void()> on_end) {
+    on_end_ = std::move(on_end);
+    auto self = shared_from_this();
+    asio::co_spawn(strand_, Reader(self), asio::detached);
+    asio::co_spawn(strand_, Writer(self), asio::detached);
+  }
+
+  // Any thread.
+  void SendLine(std::string line) override {
+    line.push_back('\n');
+    asio::post(strand_,
+               [self = shared_from_this(), line = std::move(line)]() mutable {
+                 self->Enqueue(std::move(line));
+               });
+  }
+
+  // Any thread: stop reading, write what is queued, then close.
+  void CloseAfterFlush() {
+    asio::post(strand_, [self = shared_from_this()] { self->BeginClose(); });
+  }
+
+  // Any thread: stop reading; close once the replies still due (at most
+  // `grace` more) are written.
+  void Drain(std::chrono::milliseconds grace) {
+    asio::post(strand_,
+               [self = shared_from_this(), grace] { self->StartDrain(grace); });
+  }
+
+ private:
+  // On the strand.
+  void Enqueue(std::string line) {
+    if (closed_) return;
+    queued_bytes_ += line.size();
+    if (queued_bytes_ > max_output_bytes_) {
+      spdlog::warn("peer={} conn={} output queue over {} bytes: disconnecting",
+                   state_->peer, state_->id, max_output_bytes_);
+      CloseNow();
+      return;
+    }
+    // An unauthorized caller is answered, then disconnected.
+    if (line.find("\"code\":-32003") != std::string::npos) closing_ = true;
+    queue_.push_back(std::move(line));
+    wake_.cancel();
+  }
+
+  // A reply to a frame read (not a notification).
+  void Reply(std::string line) {
+    line.push_back('\n');
+    asio::post(strand_,
+               [self = shared_from_this(), line = std::move(line)]() mutable {
+                 if (self->outstanding_ > 0) --self->outstanding_;
+                 self->Enqueue(std::move(line));
+               });
+  }
+
+  void StartDrain(std::chrono::milliseconds grace) {
+    if (draining_ || closing_) return;
+    draining_ = true;
+    boost::system::error_code ec;
+    socket_.shutdown(tcp::socket::shutdown_receive, ec);
+    grace_.expires_after(grace);
+    grace_.async_wait(
+        [self = shared_from_this()](const boost::system::error_code& error) {
+          if (error) return;
+          self->closing_ = true;
+          self->wake_.cancel();
+        });
+    wake_.cancel();
+  }
+
+  // The writer may stop once the queue is empty.
+  bool Done() const {
+    return closing_ || closed_ || (draining_ && outstanding_ == 0);
+  }
+
+  void BeginClose() {
+    closing_ = true;
+    boost::system::error_code ec;
+    socket_.shutdown(tcp::socket::shutdown_receive, ec);
+    wake_.cancel();
+  }
+
+  void CloseNow() {
+    if (closed_) return;
+    closed_ = true;
+    closing_ = true;
+    queue_.clear();
+    boost::system::error_code ec;
+    socket_.shutdown(tcp::socket::shutdown_both, ec);
+    socket_.close(ec);
+    wake_.cancel();
+    grace_.cancel();
+  }
+
+  void Ended() {
+    if (++ended_ == 2 && on_end_) on_end_();
+  }
+
+  static asio::awaitable<void> Reader(std::shared_ptr<Connection> self) {
+    std::vector<char> buffer(kReadChunk);
+    std::vector<std::string> frames;
+    auto weak = std::weak_ptr<Connection>(self);
+    auto send = [weak](std::string line) {
+      if (auto c = weak.lock()) c->Reply(std::move(line));
+    };
+    while (!self->closing_ && !self->draining_) {
+      boost::system::error_code ec;
+      const std::size_t n = co_await self->socket_.async_read_some(
+          asio::buffer(buffer), asio::redirect_error(asio::use_awaitable, ec));
+      if (ec || self->closing_ || self->draining_) break;
+      frames.clear();
+      const bool ok =
+          self->framer_.Feed(std::string_view(buffer.data(), n), &frames);
+      for (const std::string& frame : frames) {
+        // Blank frames get no reply; notifications neither (the drain's
+        // grace period covers those).
+        if (frame.find_first_not_of(" \t\r") == std::string::npos) continue;
+        ++self->outstanding_;
+        self->dispatcher_.HandleFrame(frame, self->state_, send);
+      }
+      if (!ok) {
+        spdlog::warn("peer={} conn={} frame over {} bytes: closing",
+                     self->state_->peer, self->state_->id,
+                     self->framer_.max_frame_bytes());
+        self->Enqueue(
+            Dispatcher::ErrorLine(RpcError(
+                RpcErrorCode::kLimitExceeded,
+                "frame over " +
+                    std::to_string(self->framer_.max_frame_bytes()) +
+                    " bytes (the server's --max-frame-bytes); send smaller "
+                    "requests")) +
+            "\n");
+        // Close after the error line; the reader stops here, so the writer
+        // can drain the rest of the peer's bytes (no reset before it reads).
+        self->closing_ = true;
+        self->wake_.cancel();
+        break;
+      }
+    }
+    // The peer closed its side: the replies still due are written, then
+    // the connection closes.
+    if (!self->closing_) self->StartDrain(std::chrono::seconds(30));
+    self->Ended();
+  }
+
+  static asio::awaitable<void> Writer(std::shared_ptr<Connection> self) {
+    for (;;) {
+      if (self->queue_.empty()) {
+        if (self->Done()) break;
+        boost::system::error_code ec;
+        co_await self->wake_.async_wait(
+            asio::redirect_error(asio::use_awaitable, ec));
+        continue;
+      }
+      std::string line = std::move(self->queue_.front());
+      self->queue_.pop_front();
+      boost::system::error_code ec;
+      co_await asio::async_write(self->socket_, asio::buffer(line),
+                                 asio::redirect_error(asio::use_awaitable, ec));
+      self->queued_bytes_ -= std::min(self->queued_bytes_, line.size());
+      if (ec) {
+        self->CloseNow();
+        break;
+      }
+    }
+    if (!self->closed_) {
+      boost::system::error_code ec;
+      self->socket_.shutdown(tcp::socket::shutdown_send, ec);
+      if (self->ended_ == 1) {
+        // The reader is done: read and drop what the peer still sends (up
+        // to 1 s), so that closing with unread bytes does not reset the
+        // connection before the peer has read our last line.
+        self->grace_.expires_after(std::chrono::seconds(1));
+        self->grace_.async_wait([self](const boost::system::error_code& error) {
+          boost::system::error_code ignored;
+          if (!error) self->socket_.cancel(ignored);
+        });
+        std::vector<char> sink(4096);
+        std::size_t dropped = 0;
+        while (dropped < (4u << 20)) {
+          const std::size_t n = co_await self->socket_.async_read_some(
+              asio::buffer(sink),
+              asio::redirect_error(asio::use_awaitable, ec));
+          if (ec) break;
+          dropped += n;
+        }
+      }
+      self->closed_ = true;
+      self->socket_.close(ec);
+    }
+    self->grace_.cancel();
+    self->Ended();
+  }
+
+  Strand strand_;
+  tcp::socket socket_;
+  asio::steady_timer wake_;
+  asio::steady_timer grace_;
+  LineFramer framer_;
+  const std::size_t max_output_bytes_;
+  Dispatcher& dispatcher_;
+  std::shared_ptr<ConnectionState> state_;
+  std::deque<std::string> queue_;
+  std::size_t queued_bytes_ = 0;
+  bool closing_ = false;         // close once the queue is written
+  bool draining_ = false;        // close once the replies due are written
+  std::size_t outstanding_ = 0;  // frames read and not answered yet
+  bool closed_ = false;
+  int ended_ = 0;
+  std::function<void()> on_end_;
+};
+
+}  // namespace
+
+struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
+  Impl(const TcpServerOptions& o, Dispatcher& d, Service& s)
+      : options(o), dispatcher(d), service(s), acceptor(io), signals(io) {}
+
+  TcpServerOptions options;
+  Dispatcher& dispatcher;
+  Service& service;
+  asio::io_context io;
+  tcp::acceptor acceptor;
+  asio::signal_set signals;
+  std::uint16_t port = 0;
+  std::atomic<bool> stopping{false};
+  std::mutex mutex;
+  std::map<std::uint64_t, std::weak_ptr<Connection>> connections;
+  std::uint64_t next_connection = 1;
+  // Bounds the drain after a stop; cancelled once every connection closed.
+  std::shared_ptr<asio::steady_timer> deadline;
+
+  // On the io_context.
+  void CancelDeadlineIfDrained() {
+    bool open = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      open = !connections.empty();
+    }
+    if (!open && deadline) deadline->cancel();
+  }
+
+  asio::awaitable<void> Accept() {
+    for (;;) {
+      boost::system::error_code ec;
+      tcp::socket socket = co_await acceptor.async_accept(
+          asio::make_strand(io), asio::redirect_error(asio::use_awaitable, ec));
+      if (ec) {
+        if (stopping || ec == asio::error::operation_aborted) break;
+        spdlog::warn("accept failed: {}", ec.message());
+        continue;
+      }
+      std::size_t open = 0;
+      std::uint64_t id = 0;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        open = connections.size();
+        id = next_connection++;
+      }
+      if (open >= options.max_connections) {
+        asio::co_spawn(io, Refuse(std::move(socket)), asio::detached);
+        continue;
+      }
+      auto strand = asio::make_strand(io);
+      auto connection = std::make_shared<Connection>(std::move(socket), strand,
+                                                     id, options, dispatcher);
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        connections[id] = connection;
+      }
+      service.AttachConnection(id, connection);
+      spdlog::info("peer={} conn={} connected", connection->state()->peer, id);
+      auto self = shared_from_this();
+      const std::string peer = connection->state()->peer;
+      connection->Begin([self, id, peer] {
+        {
+          std::lock_guard<std::mutex> lock(self->mutex);
+          self->connections.erase(id);
+        }
+        self->service.DetachConnection(id);
+        spdlog::info("peer={} conn={} disconnected", peer, id);
+        if (self->stopping) {
+          asio::post(self->io, [self] { self->CancelDeadlineIfDrained(); });
+        }
+      });
+    }
+  }
+
+  asio::awaitable<void> Refuse(tcp::socket socket) {
+    spdlog::warn("refusing a connection: {} open (--max-connections)",
+                 options.max_connections);
+    const std::string line =
+        Dispatcher::ErrorLine(RpcError(
+            RpcErrorCode::kLimitExceeded,
+            "too many connections (the limit is " +
+                std::to_string(options.max_connections) + "); retry later")) +
+        "\n";
+    boost::system::error_code ec;
+    co_await asio::async_write(socket, asio::buffer(line),
+                               asio::redirect_error(asio::use_awaitable, ec));
+    socket.shutdown(tcp::socket::shutdown_both, ec);
+    socket.close(ec);
+  }
+
+  void StopOnIo() {
+    if (stopping.exchange(true)) return;
+    spdlog::info("stopping: no new connections, draining the open ones");
+    boost::system::error_code ec;
+    acceptor.close(ec);
+    signals.cancel(ec);
+    // Let replies in flight arrive, then close every connection after its
+    // queue is written.
+    auto timer = std::make_shared<asio::steady_timer>(io);
+    timer->expires_after(std::chrono::milliseconds(200));
+    timer->async_wait(
+        [self = shared_from_this(), timer](const boost::system::error_code&) {
+          std::vector<std::shared_ptr<Connection>> open;
+          {
+            std::lock_guard<std::mutex> lock(self->mutex);
+            for (auto& [id, weak] : self->connections) {
+              if (auto c = weak.lock()) open.push_back(c);
+            }
+          }
+          for (auto& c : open) c->Drain(std::chrono::seconds(1));
+        });
+    // A peer that does not read its replies does not hold the exit up.
+    deadline = std::make_shared<asio::steady_timer>(io);
+    deadline->expires_after(std::chrono::seconds(5));
+    deadline->async_wait([this](const boost::system::error_code& ec) {
+      if (ec) return;
+      bool open = false;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        open = !connections.empty();
+      }
+      if (open) {
+        spdlog::warn("connections still open after 5 s: closing them");
+        io.stop();
+      }
+    });
+  }
+};
+
+TcpServer::TcpServer(const TcpServerOptions& options, Dispatcher& dispatcher,
+                     Service& service)
+    : impl_(std::make_shared<Impl>(options, dispatcher, service)) {}
+
+TcpServer::~TcpServer() { impl_->io.stop(); }
+
+void TcpServer::Start() {
+  const tcp::endpoint endpoint = ParseListen(impl_->options.listen);
+  boost::system::error_code ec;
+  impl_->acceptor.open(endpoint.protocol(), ec);
+  if (!ec) impl_->acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
+  if (!ec) impl_->acceptor.bind(endpoint, ec);
+  if (!ec)
+    impl_->acceptor.listen(asio::socket_base::max_listen_connections, ec);
+  if (ec) {
+    throw IoError("cannot listen on " + impl_->options.listen + ": " +
+                  ec.message());
+  }
+  impl_->port = impl_->acceptor.local_endpoint().port();
+  if (!impl_->options.port_file.empty()) {
+    const std::string tmp = impl_->options.port_file + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::trunc);
+      out << impl_->port << "\n";
+      if (!out) throw IoError("cannot write the port file " + tmp);
+    }
+    if (std::rename(tmp.c_str(), impl_->options.port_file.c_str()) != 0) {
+      throw IoError("cannot write the port file " + impl_->options.port_file);
+    }
+  }
+  spdlog::info("listening on {}:{}", endpoint.address().to_string(),
+               impl_->port);
+  if (impl_->options.handle_signals) {
+    impl_->signals.add(SIGTERM);
+    impl_->signals.add(SIGINT);
+    impl_->signals.async_wait(
+        [impl = impl_](const boost::system::error_code& error, int signal) {
+          if (error) return;
+          spdlog::info("signal {}: shutting down", signal);
+          impl->StopOnIo();
+        });
+  }
+  impl_->service.SetShutdownHandler([weak = std::weak_ptr<Impl>(impl_)] {
+    if (auto impl = weak.lock()) {
+      asio::post(impl->io, [impl] { impl->StopOnIo(); });
+    }
+  });
+  asio::co_spawn(impl_->io, impl_->Accept(), asio::detached);
+}
+
+std::uint16_t TcpServer::port() const { return impl_->port; }
+
+void TcpServer::Run() {
+  const int n = std::max(1, impl_->options.io_threads);
+  std::vector<std::thread> threads;
+  for (int i = 1; i < n; ++i) {
+    threads.emplace_back([this] { impl_->io.run(); });
+  }
+  impl_->io.run();
+  for (std::thread& t : threads) t.join();
+  impl_->service.SetShutdownHandler({});
+}
+
+void TcpServer::Stop() {
+  asio::post(impl_->io, [impl = impl_] { impl->StopOnIo(); });
+}
+
+}  // namespace sigmad::server

@@ -1,0 +1,277 @@
+// sigmactl's online commands against the real sigmad on an ephemeral
+// loopback port, run as a user would: the real binaries, JSON output
+// parsed. Every command runs under `timeout`, so no wait is unbounded.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "cli/daemon_process.h"
+
+namespace {
+
+using nlohmann::json;
+
+struct CommandResult {
+  int status = -1;
+  std::string out;  // stdout and stderr
+};
+
+// sigmactl with `args`, at most `seconds` long, SIGMAD_ADDR unset.
+CommandResult Sigmactl(const std::string& args, int seconds = 60) {
+  const std::string command = "env -u SIGMAD_ADDR -u SIGMAD_TOKEN timeout " +
+                              std::to_string(seconds) + " " +
+                              std::string(SIGMACTL_PATH) + " " + args + " 2>&1";
+  CommandResult run;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return run;
+  std::array<char, 4096> buffer;
+  std::size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
+    run.out.append(buffer.data(), n);
+  }
+  const int status = pclose(pipe);
+  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+json LastJsonLine(const std::string& out) {
+  const std::size_t end = out.find_last_not_of('\n');
+  const std::size_t begin =
+      end == std::string::npos ? std::string::npos : out.rfind('\n', end);
+  return json::parse(out.substr(begin == std::string::npos ? 0 : begin + 1),
+                     nullptr, false);
+}
+
+class SigmactlOnline : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("sigmactl_online_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+    daemon_.emplace(sigmad::cli::DaemonProcess::Start(
+        SIGMAD_PATH, std::chrono::seconds(20)));
+    addr_ = " --addr " + daemon_->address();
+  }
+  void TearDown() override {
+    if (HasFailure()) std::cerr << "sigmad log:\n" << daemon_->LogTail();
+    EXPECT_EQ(daemon_->Stop(std::chrono::seconds(10)), 0);
+    daemon_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  std::string Path(const std::string& name) const {
+    return (dir_ / name).string();
+  }
+  // A small d1 dataset in the test directory.
+  std::string Generate(int trajectories, int steps) {
+    const std::string path = Path("d1.json");
+    const CommandResult gen = Sigmactl(
+        "generate --preset d1 --trajectories " + std::to_string(trajectories) +
+        " --steps " + std::to_string(steps) + " --seed 3 --out " + path);
+    EXPECT_EQ(gen.status, 0) << gen.out;
+    return path;
+  }
+
+  std::filesystem::path dir_;
+  std::optional<sigmad::cli::DaemonProcess> daemon_;
+  std::string addr_;
+};
+
+TEST_F(SigmactlOnline, PingReportsServerVersionAndRoundTrip) {
+  const CommandResult ping = Sigmactl("ping --json" + addr_);
+  ASSERT_EQ(ping.status, 0) << ping.out;
+  const json j = LastJsonLine(ping.out);
+  EXPECT_EQ(j["server"], "sigmad");
+  EXPECT_EQ(j["protocol"], 1);
+  EXPECT_FALSE(j["version"].get<std::string>().empty());
+  EXPECT_GE(j["round_trip_ms"].get<double>(), 0.0);
+  const CommandResult human = Sigmactl("ping" + addr_);
+  ASSERT_EQ(human.status, 0) << human.out;
+  EXPECT_NE(human.out.find("round trip"), std::string::npos) << human.out;
+}
+
+TEST_F(SigmactlOnline, StreamThenSessionsGradientLearnModelJobsStats) {
+  const std::string data = Generate(3, 30);
+  const CommandResult stream =
+      Sigmactl("stream " + data + " --tag train --pipeline 4 --json" + addr_);
+  ASSERT_EQ(stream.status, 0) << stream.out;
+  const json streamed = LastJsonLine(stream.out);
+  ASSERT_EQ(streamed["sessions"].size(), 3u);
+  EXPECT_EQ(streamed["updates"], 90);
+  EXPECT_EQ(streamed["sessions"][0]["name"], "traj-000");
+
+  const CommandResult sessions =
+      Sigmactl("sessions --tag train --json" + addr_);
+  ASSERT_EQ(sessions.status, 0) << sessions.out;
+  const json list = LastJsonLine(sessions.out)["sessions"];
+  ASSERT_EQ(list.size(), 3u);
+  for (const json& s : list) EXPECT_EQ(s["poses"], 30);
+  const CommandResult none = Sigmactl("sessions --tag nothing --json" + addr_);
+  ASSERT_EQ(none.status, 0) << none.out;
+  EXPECT_TRUE(LastJsonLine(none.out)["sessions"].empty());
+
+  const std::string first = streamed["sessions"][0]["session"];
+  const std::string second = streamed["sessions"][1]["session"];
+  const CommandResult gradient =
+      Sigmactl("gradient --sessions " + first + "," + second +
+               " --method fd --json" + addr_);
+  ASSERT_EQ(gradient.status, 0) << gradient.out;
+  const json g = LastJsonLine(gradient.out);
+  EXPECT_TRUE(std::isfinite(g["loss"].get<double>()));
+  EXPECT_EQ(g["gradient"].size(), g["parameters"].size());
+  EXPECT_EQ(g["gradient"].size(), 6u);
+  const CommandResult human_gradient =
+      Sigmactl("gradient --tag train --method ift" + addr_);
+  ASSERT_EQ(human_gradient.status, 0) << human_gradient.out;
+  EXPECT_NE(human_gradient.out.find("loss"), std::string::npos);
+
+  const CommandResult learn = Sigmactl(
+      "learn --train-tag train --method fd --iterations 3 --follow --json "
+      "--out " +
+          Path("learned.json") + addr_,
+      120);
+  ASSERT_EQ(learn.status, 0) << learn.out;
+  const json job = LastJsonLine(learn.out);
+  EXPECT_EQ(job["state"], "succeeded") << learn.out;
+  EXPECT_TRUE(job["result"]["model"].contains("odom"));
+  EXPECT_TRUE(std::filesystem::exists(Path("learned.json")));
+  const std::string id = job["job"];
+
+  const CommandResult model = Sigmactl("model --job " + id + " --json --out " +
+                                       Path("model.json") + addr_);
+  ASSERT_EQ(model.status, 0) << model.out;
+  const json m = LastJsonLine(model.out);
+  EXPECT_EQ(m["model"]["odom"].size(), 3u);
+  EXPECT_EQ(m["covariances"]["gps"].size(), 3u);
+  EXPECT_TRUE(std::filesystem::exists(Path("model.json")));
+  const CommandResult session_model =
+      Sigmactl("model --session " + first + addr_);
+  ASSERT_EQ(session_model.status, 0) << session_model.out;
+  EXPECT_NE(session_model.out.find("covariance odom"), std::string::npos)
+      << session_model.out;
+
+  // The learned model streams a file again.
+  const CommandResult restream =
+      Sigmactl("stream " + data + " --tag again --model-file " +
+               Path("model.json") + " --json" + addr_);
+  ASSERT_EQ(restream.status, 0) << restream.out;
+
+  const CommandResult jobs = Sigmactl("jobs --json" + addr_);
+  ASSERT_EQ(jobs.status, 0) << jobs.out;
+  ASSERT_EQ(LastJsonLine(jobs.out)["jobs"].size(), 1u);
+  const CommandResult wait =
+      Sigmactl("jobs --wait " + id + " --wait-s 5 --json" + addr_);
+  ASSERT_EQ(wait.status, 0) << wait.out;
+  EXPECT_EQ(LastJsonLine(wait.out)["state"], "succeeded");
+
+  const CommandResult stats = Sigmactl("stats --json" + addr_);
+  ASSERT_EQ(stats.status, 0) << stats.out;
+  const json st = LastJsonLine(stats.out);
+  EXPECT_EQ(st["sessions"], 6);
+  EXPECT_GE(st["updates"].get<int>(), 180);
+  const CommandResult human_stats = Sigmactl("stats" + addr_);
+  ASSERT_EQ(human_stats.status, 0) << human_stats.out;
+  EXPECT_NE(human_stats.out.find("uptime_s"), std::string::npos);
+}
+
+TEST_F(SigmactlOnline, LearnWithoutFollowPrintsTheJobAndJobsCancelIt) {
+  Generate(2, 20);
+  ASSERT_EQ(Sigmactl("stream " + Path("d1.json") + addr_).status, 0);
+  const CommandResult learn = Sigmactl(
+      "learn --train-tag train --method fd --iterations 50 --json" + addr_);
+  ASSERT_EQ(learn.status, 0) << learn.out;
+  const std::string id = LastJsonLine(learn.out)["job"];
+  const CommandResult cancel = Sigmactl("jobs --cancel " + id + addr_);
+  ASSERT_EQ(cancel.status, 0) << cancel.out;
+  const CommandResult wait =
+      Sigmactl("jobs --wait " + id + " --wait-s 30 --json" + addr_);
+  ASSERT_EQ(wait.status, 0) << wait.out;
+  const std::string state = LastJsonLine(wait.out)["state"];
+  EXPECT_TRUE(state == "cancelled" || state == "succeeded") << state;
+}
+
+TEST_F(SigmactlOnline, ErrorsExitNonZeroWithTheServersMessage) {
+  const CommandResult model = Sigmactl("model --session s-404" + addr_);
+  EXPECT_NE(model.status, 0);
+  EXPECT_NE(model.out.find("-32001"), std::string::npos) << model.out;
+  const CommandResult job = Sigmactl("jobs --wait j-404" + addr_);
+  EXPECT_NE(job.status, 0);
+  EXPECT_NE(job.out.find("-32002"), std::string::npos) << job.out;
+  const CommandResult both = Sigmactl("model" + addr_);
+  EXPECT_NE(both.status, 0);
+  // Online learn needs a daemon address.
+  const CommandResult no_addr = Sigmactl("learn --train-tag train");
+  EXPECT_NE(no_addr.status, 0);
+  EXPECT_NE(no_addr.out.find("SIGMAD_ADDR"), std::string::npos) << no_addr.out;
+  // The embedded form still wants --train.
+  EXPECT_NE(Sigmactl("learn").status, 0);
+}
+
+TEST_F(SigmactlOnline, NothingListeningIsATransportError) {
+  const std::string addr = daemon_->address();
+  daemon_->Stop(std::chrono::seconds(10));
+  const CommandResult ping = Sigmactl("ping --timeout 2 --addr " + addr, 20);
+  EXPECT_NE(ping.status, 0);
+  EXPECT_NE(ping.out.find("cannot connect"), std::string::npos) << ping.out;
+  daemon_.emplace(
+      sigmad::cli::DaemonProcess::Start(SIGMAD_PATH, std::chrono::seconds(20)));
+}
+
+TEST_F(SigmactlOnline, LoadClosedLoopAgainstARunningDaemon) {
+  const CommandResult load = Sigmactl(
+      "load --sessions 4 --steps 20 --connections 2 --pipeline 3 "
+      "--duration-limit 20 --format json" +
+          addr_,
+      60);
+  ASSERT_EQ(load.status, 0) << load.out;
+  const json j = LastJsonLine(load.out);
+  EXPECT_EQ(j["requests"], 80);
+  EXPECT_EQ(j["errors"], 0);
+  EXPECT_GT(j["requests_per_s"].get<double>(), 0.0);
+  // Step 0 has one factor (gps), later steps two (odom, gps).
+  EXPECT_NEAR(
+      j["factors_per_s"].get<double>() / j["requests_per_s"].get<double>(),
+      (4.0 * 39) / 80, 1e-9);
+  const json& l = j["latency_ms"];
+  EXPECT_LE(l["p50"].get<double>(), l["p95"].get<double>());
+  EXPECT_LE(l["p95"].get<double>(), l["p99"].get<double>());
+  EXPECT_LE(l["p99"].get<double>(), l["p999"].get<double>());
+  EXPECT_LE(l["p999"].get<double>(), l["max"].get<double>());
+  EXPECT_GT(j["duration_s"].get<double>(), 0.0);
+  // The load's sessions were closed at the end.
+  const CommandResult sessions = Sigmactl("sessions --tag load --json" + addr_);
+  ASSERT_EQ(sessions.status, 0) << sessions.out;
+  EXPECT_TRUE(LastJsonLine(sessions.out)["sessions"].empty());
+}
+
+TEST_F(SigmactlOnline, LoadOpenLoopWithATrainingJobAndCsv) {
+  const CommandResult load = Sigmactl(
+      "load --sessions 4 --steps 20 --connections 2 --rate 400 --train-job "
+      "--train-iterations 2 --duration-limit 20 --format csv" +
+          addr_,
+      60);
+  ASSERT_EQ(load.status, 0) << load.out;
+  EXPECT_NE(load.out.find("mode,sessions"), std::string::npos) << load.out;
+  EXPECT_NE(load.out.find("\nopen,4,20,2,"), std::string::npos) << load.out;
+}
+
+TEST_F(SigmactlOnline, LoadStartsAndStopsItsOwnDaemon) {
+  const CommandResult load = Sigmactl(
+      std::string("load --sigmad ") + SIGMAD_PATH +
+          " --sessions 2 --steps 10 --connections 1 --duration-limit 20",
+      60);
+  ASSERT_EQ(load.status, 0) << load.out;
+  EXPECT_NE(load.out.find("requests/s"), std::string::npos) << load.out;
+  EXPECT_NE(load.out.find("20 requests"), std::string::npos) << load.out;
+}
+
+}  // namespace

@@ -1,0 +1,584 @@
+// The real sigmad daemon on an ephemeral loopback port, driven over a plain
+// blocking socket: hello, sessions, errors, batches, learning, jobs,
+// notifications, tokens and shutdown. Every wait has a deadline.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sigmad/data/nav2d.h"
+#include "sigmad/graph/factor_type.h"
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+using std::chrono::seconds;
+
+// One sigmad process; SIGKILLed in the destructor if still running.
+class Daemon {
+ public:
+  Daemon(const std::filesystem::path& dir, std::vector<std::string> args,
+         const std::string& token = "")
+      : port_file_(dir / "port") {
+    std::filesystem::remove(port_file_);
+    args.insert(args.begin(),
+                {SIGMAD_PATH, "--listen", "127.0.0.1:0", "--port-file",
+                 port_file_.string(), "--data-dir", (dir / "data").string(),
+                 "--compute-threads", "2", "--log-level", "warn"});
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      if (token.empty()) {
+        ::unsetenv("SIGMAD_TOKEN");
+      } else {
+        ::setenv("SIGMAD_TOKEN", token.c_str(), 1);
+      }
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    const auto deadline = Clock::now() + seconds(20);
+    while (Clock::now() < deadline) {
+      std::ifstream in(port_file_);
+      int port = 0;
+      if (in >> port && port > 0) {
+        port_ = port;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  ~Daemon() {
+    if (pid_ > 0 && !exited_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  int port() const { return port_; }
+  void Signal(int signal) { ::kill(pid_, signal); }
+  // The exit status, or nullopt if it did not exit within `timeout`
+  // (-1 for a death by signal).
+  std::optional<int> Wait(Clock::duration timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        exited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::filesystem::path port_file_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+  bool exited_ = false;
+};
+
+// A blocking NDJSON client with deadlines.
+class Client {
+ public:
+  explicit Client(int port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<std::uint16_t>(port));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ =
+        ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+  }
+  ~Client() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool connected() const { return connected_; }
+  void ShutdownWrite() { ::shutdown(fd_, SHUT_WR); }
+
+  void SendLine(const std::string& line) {
+    const std::string data = line + "\n";
+    std::size_t sent = 0;
+    while (sent < data.size()) {
+      const ssize_t n =
+          ::send(fd_, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) return;
+      sent += static_cast<std::size_t>(n);
+    }
+  }
+
+  // The next line; nullopt on EOF, error or timeout.
+  std::optional<std::string> ReadLine(Clock::duration timeout = seconds(30)) {
+    const auto deadline = Clock::now() + timeout;
+    for (;;) {
+      const std::size_t nl = buffer_.find('\n');
+      if (nl != std::string::npos) {
+        std::string line = buffer_.substr(0, nl);
+        buffer_.erase(0, nl + 1);
+        return line;
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - Clock::now());
+      if (left.count() <= 0) return std::nullopt;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) {
+        return std::nullopt;
+      }
+      char chunk[65536];
+      const ssize_t n = ::recv(fd_, chunk, sizeof chunk, 0);
+      if (n <= 0) return std::nullopt;
+      buffer_.append(chunk, static_cast<std::size_t>(n));
+    }
+  }
+
+  // Sends a request and returns its response; notifications read meanwhile
+  // are kept in notifications(). A null json on timeout or EOF.
+  json Call(const std::string& method, const json& params = json::object(),
+            Clock::duration timeout = seconds(60)) {
+    const int id = next_id_++;
+    SendLine(json{
+        {"jsonrpc", "2.0"}, {"id", id}, {"method", method}, {"params", params}}
+                 .dump());
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      std::optional<std::string> line = ReadLine(deadline - Clock::now());
+      if (!line) return nullptr;
+      json message = json::parse(*line);
+      if (message.is_object() && message.contains("id") &&
+          message["id"] == id) {
+        return message;
+      }
+      notifications_.push_back(std::move(message));
+    }
+    return nullptr;
+  }
+  // The result of a call that must succeed.
+  json Result(const std::string& method, const json& params = json::object(),
+              Clock::duration timeout = seconds(60)) {
+    json response = Call(method, params, timeout);
+    EXPECT_TRUE(response.is_object() && response.contains("result"))
+        << method << " → " << response.dump();
+    return response.is_object() && response.contains("result")
+               ? response["result"]
+               : json();
+  }
+  // The error code of a call that must fail.
+  int ErrorCode(const std::string& method, const json& params) {
+    json response = Call(method, params);
+    if (!response.is_object() || !response.contains("error")) {
+      ADD_FAILURE() << method << " did not fail: " << response.dump();
+      return 0;
+    }
+    EXPECT_TRUE(response["error"]["message"].is_string());
+    return response["error"]["code"].get<int>();
+  }
+  std::vector<json>& notifications() { return notifications_; }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false;
+  int next_id_ = 1;
+  std::string buffer_;
+  std::vector<json> notifications_;
+};
+
+json D1Model() { return {{"odom", {0.1, 0.1, 0.1}}, {"gps", {1.0, 1.0, 0.1}}}; }
+
+json Pose(const sigmad::SE2& p) { return {p.x(), p.y(), p.theta()}; }
+
+// Streams a nav2d trajectory into a new session, `chunk` poses per update.
+std::string StreamTrajectory(Client& client, const sigmad::Trajectory& traj,
+                             const std::string& tag, std::size_t chunk = 5) {
+  json created = client.Result(
+      "session.create",
+      {{"name", traj.name}, {"tags", {tag}}, {"model", D1Model()}});
+  const std::string id = created["session"].get<std::string>();
+  for (std::size_t begin = 0; begin < traj.num_steps(); begin += chunk) {
+    json poses = json::array();
+    json factors = json::array();
+    for (std::size_t t = begin; t < std::min(traj.num_steps(), begin + chunk);
+         ++t) {
+      poses.push_back({{"key", t}, {"gt", Pose(traj.ground_truth[t])}});
+      for (const sigmad::Factor& f : traj.StepFactors(t)) {
+        json keys = json::array();
+        for (int k = 0; k < f.arity(); ++k) keys.push_back(f.keys[k]);
+        factors.push_back({{"type", std::string(FactorTypeName(f.type))},
+                           {"keys", keys},
+                           {"z", Pose(f.z)}});
+      }
+    }
+    json result = client.Result(
+        "session.update",
+        {{"session", id}, {"poses", poses}, {"factors", factors}});
+    EXPECT_EQ(result["estimate"].size(), poses.size());
+  }
+  return id;
+}
+
+class SigmadServer : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("sigmad_server_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+    sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
+    options.trajectories = 3;
+    options.steps = 30;
+    options.seed = 7;
+    data_ = sigmad::GenerateNav2d(options);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::filesystem::path dir_;
+  sigmad::Dataset data_;
+};
+
+TEST_F(SigmadServer, HelloAndSessionLifecycle) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  ASSERT_TRUE(client.connected());
+  json hello = client.Result("hello", {{"protocol", 1}, {"client", "test"}});
+  EXPECT_EQ(hello["server"], "sigmad");
+  EXPECT_EQ(hello["protocol"], 1);
+  EXPECT_TRUE(hello["limits"].contains("max_frame_bytes"));
+
+  const std::string id = StreamTrajectory(client, data_.trajectories[0], "a");
+  json all = client.Result("session.estimate", {{"session", id}});
+  ASSERT_EQ(all["poses"].size(), 30u);
+  // The smoothed estimate is close to the ground truth (gps σ = 1 m).
+  const sigmad::SE2& gt = data_.trajectories[0].ground_truth[29];
+  EXPECT_NEAR(all["poses"][29]["pose"][0].get<double>(), gt.x(), 3.0);
+  json some =
+      client.Result("session.estimate", {{"session", id}, {"keys", {3, 7}}});
+  ASSERT_EQ(some["poses"].size(), 2u);
+  EXPECT_EQ(some["poses"][1]["key"], 7);
+
+  json marginal =
+      client.Result("session.marginal", {{"session", id}, {"key", 10}});
+  ASSERT_EQ(marginal["covariance"].size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(marginal["covariance"][i][i].get<double>(), 0.0);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(marginal["covariance"][i][j].get<double>(),
+                  marginal["covariance"][j][i].get<double>(), 1e-12);
+    }
+  }
+
+  json info = client.Result("session.info", {{"session", id}});
+  EXPECT_EQ(info["poses"], 30);
+  EXPECT_EQ(info["factors"], 59);
+  EXPECT_EQ(info["ground_truth"], true);
+  EXPECT_EQ(info["tags"], json({"a"}));
+  EXPECT_GT(info["error"].get<double>(), 0.0);
+
+  StreamTrajectory(client, data_.trajectories[1], "b");
+  json listed = client.Result("session.list", {{"tag", "a"}});
+  ASSERT_EQ(listed["sessions"].size(), 1u);
+  EXPECT_EQ(listed["sessions"][0]["session"], id);
+  EXPECT_EQ(client.Result("session.list")["sessions"].size(), 2u);
+
+  json set = client.Result(
+      "session.set_model",
+      {{"session", id},
+       {"model", {{"odom", {0.2, 0.2, 0.2}}, {"gps", {1.0, 1.0, 0.1}}}}});
+  EXPECT_EQ(set["poses"], 30);
+  json model = client.Result("model.get", {{"session", id}});
+  EXPECT_DOUBLE_EQ(model["model"]["odom"][0].get<double>(), 0.2);
+  EXPECT_NEAR(model["covariances"]["odom"][0][0].get<double>(), 0.04, 1e-12);
+
+  EXPECT_EQ(client.Result("session.close", {{"session", id}})["closed"], true);
+  EXPECT_EQ(client.ErrorCode("session.info", {{"session", id}}), -32001);
+
+  json stats = client.Result("server.stats");
+  EXPECT_EQ(stats["sessions"], 1);
+  EXPECT_EQ(stats["updates"], 60);
+  EXPECT_GE(stats["connections"].get<int>(), 1);
+}
+
+TEST_F(SigmadServer, BadRequestsGetErrorsAndTheServerKeepsServing) {
+  Daemon daemon(dir_, {"--max-frame-bytes", "4096"});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  ASSERT_TRUE(client.connected());
+  EXPECT_EQ(client.ErrorCode("no.such.method", json::object()), -32601);
+  EXPECT_EQ(
+      client.ErrorCode("session.create", {{"model", {{"odom", {-1, 1, 1}}}}}),
+      -32602);
+  EXPECT_EQ(client.ErrorCode("session.update", {{"session", "s-99"}}), -32001);
+  const std::string id =
+      client.Result("session.create", {{"model", D1Model()}})["session"];
+  // Keys out of order, a factor to a missing pose, a missing field.
+  EXPECT_EQ(client.ErrorCode("session.update",
+                             {{"session", id}, {"poses", {{{"key", 1}}}}}),
+            -32602);
+  EXPECT_EQ(client.ErrorCode(
+                "session.update",
+                {{"session", id},
+                 {"poses", {{{"key", 0}}}},
+                 {"factors",
+                  {{{"type", "odom"}, {"keys", {0, 1}}, {"z", {1, 0, 0}}}}}}),
+            -32602);
+  EXPECT_EQ(client.ErrorCode("session.marginal", {{"session", id}}), -32602);
+  // A pose nothing constrains: indeterminate, the session unchanged.
+  EXPECT_EQ(client.ErrorCode("session.update",
+                             {{"session", id}, {"poses", {{{"key", 0}}}}}),
+            -32010);
+  EXPECT_EQ(client.Result("session.info", {{"session", id}})["poses"], 0);
+  EXPECT_EQ(client.ErrorCode("job.get", {{"job", "j-5"}}), -32002);
+
+  client.SendLine("{not json");
+  std::optional<std::string> line = client.ReadLine();
+  ASSERT_TRUE(line);
+  json parse_error = json::parse(*line);
+  EXPECT_EQ(parse_error["error"]["code"], -32700);
+  EXPECT_TRUE(parse_error["id"].is_null());
+
+  // Still serving on this connection and on a new one.
+  EXPECT_EQ(client.Result("hello", {{"protocol", 1}})["server"], "sigmad");
+  Client other(daemon.port());
+  EXPECT_EQ(other.Result("hello", {{"protocol", 1}})["server"], "sigmad");
+
+  // A frame over the limit: an error with id null, then the connection
+  // closes; the server goes on.
+  other.SendLine(std::string(8000, ' ') + "{}");
+  line = other.ReadLine();
+  ASSERT_TRUE(line);
+  json too_large = json::parse(*line);
+  EXPECT_EQ(too_large["error"]["code"], -32004);
+  EXPECT_TRUE(too_large["id"].is_null());
+  EXPECT_FALSE(other.ReadLine(seconds(10)));
+  EXPECT_EQ(client.Result("server.stats")["sessions"], 1);
+}
+
+TEST_F(SigmadServer, BatchAnswersEveryRequestInOneLine) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  client.SendLine(
+      json::array({{{"jsonrpc", "2.0"},
+                    {"id", 10},
+                    {"method", "hello"},
+                    {"params", {{"protocol", 1}}}},
+                   {{"jsonrpc", "2.0"},
+                    {"id", 11},
+                    {"method", "session.create"},
+                    {"params", {{"model", D1Model()}}}},
+                   {{"jsonrpc", "2.0"}, {"method", "server.stats"}},
+                   {{"jsonrpc", "2.0"}, {"id", 12}, {"method", "nope"}}})
+          .dump());
+  std::optional<std::string> line = client.ReadLine();
+  ASSERT_TRUE(line);
+  json responses = json::parse(*line);
+  ASSERT_TRUE(responses.is_array());
+  ASSERT_EQ(responses.size(), 3u);
+  EXPECT_EQ(responses[0]["id"], 10);
+  EXPECT_EQ(responses[1]["id"], 11);
+  EXPECT_EQ(responses[1]["result"]["session"], "s-1");
+  EXPECT_EQ(responses[2]["error"]["code"], -32601);
+}
+
+TEST_F(SigmadServer, LearnGradientOverSessions) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  const std::string a =
+      StreamTrajectory(client, data_.trajectories[0], "train");
+  const std::string b =
+      StreamTrajectory(client, data_.trajectories[1], "train");
+  for (const char* method : {"fd", "ift"}) {
+    json g = client.Result("learn.gradient", {{"train", {{"sessions", {a, b}}}},
+                                              {"model", D1Model()},
+                                              {"method", method}});
+    EXPECT_TRUE(std::isfinite(g["loss"].get<double>()));
+    EXPECT_GT(g["loss"].get<double>(), 0.0);
+    ASSERT_EQ(g["gradient"].size(), 6u);
+    EXPECT_EQ(g["parameters"][0], "odom.x");
+    EXPECT_GT(g["train"]["rmse_t"].get<double>(), 0.0);
+  }
+  // By tag, and a model without gps sigmas is refused.
+  EXPECT_TRUE(client
+                  .Result("learn.gradient", {{"train", {{"tag", "train"}}},
+                                             {"model", D1Model()},
+                                             {"method", "fd"}})
+                  .contains("gradient"));
+  EXPECT_EQ(
+      client.ErrorCode("learn.gradient", {{"train", {{"tag", "train"}}},
+                                          {"model", {{"odom", {1, 1, 1}}}},
+                                          {"method", "fd"}}),
+      -32602);
+}
+
+TEST_F(SigmadServer, LearnJobWithProgressNotificationsAndModel) {
+  Daemon daemon(dir_, {"--job-threads", "1"});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  StreamTrajectory(client, data_.trajectories[0], "train");
+  StreamTrajectory(client, data_.trajectories[1], "train");
+  StreamTrajectory(client, data_.trajectories[2], "test");
+  // A long job holds the one job thread, so the second is still queued
+  // when it is subscribed to.
+  const std::string blocker =
+      client
+          .Result("learn.start", {{"train", {{"tag", "train"}}},
+                                  {"method", "fd"},
+                                  {"optimizer", "adam"},
+                                  {"lr", 0.001},
+                                  {"iterations", 100000}})["job"]
+          .get<std::string>();
+  EXPECT_EQ(blocker, "j-1");
+  const std::string job =
+      client
+          .Result("learn.start", {{"train", {{"tag", "train"}}},
+                                  {"test", {{"tag", "test"}}},
+                                  {"method", "fd"},
+                                  {"optimizer", "lm"},
+                                  {"iterations", 4}})["job"]
+          .get<std::string>();
+  EXPECT_EQ(job, "j-2");
+  EXPECT_EQ(client.Result("job.subscribe", {{"job", job}})["subscribed"], true);
+
+  // A short wait on an unfinished job returns it unfinished; cancel ends it.
+  json early =
+      client.Result("job.wait", {{"job", blocker}, {"timeout_s", 0.2}});
+  EXPECT_TRUE(early["state"] == "queued" || early["state"] == "running");
+  EXPECT_EQ(client.ErrorCode("model.get", {{"job", blocker}}), -32006);
+  client.Result("job.cancel", {{"job", blocker}});
+  json cancelled = client.Result(
+      "job.wait", {{"job", blocker}, {"timeout_s", 60}}, seconds(90));
+  EXPECT_EQ(cancelled["state"], "cancelled");
+
+  json waited = client.Result("job.wait", {{"job", job}, {"timeout_s", 120}},
+                              seconds(150));
+  ASSERT_EQ(waited["state"], "succeeded") << waited.dump();
+  EXPECT_TRUE(waited["result"]["model"].contains("odom"));
+  EXPECT_TRUE(waited["result"].contains("test"));
+  EXPECT_GT(waited["result"]["train"]["rmse_t"].get<double>(), 0.0);
+
+  json model = client.Result("model.get", {{"job", job}});
+  EXPECT_EQ(model["model"]["gps"].size(), 3u);
+  EXPECT_TRUE(model["covariances"].contains("odom"));
+  EXPECT_TRUE(model.contains("scale"));
+
+  // job.done follows the progress notifications (read on for any still in
+  // flight).
+  auto has_done = [&] {
+    for (const json& n : client.notifications()) {
+      if (n["method"] == "job.done" && n["params"]["job"] == job) return true;
+    }
+    return false;
+  };
+  const auto deadline = Clock::now() + seconds(10);
+  while (!has_done() && Clock::now() < deadline) {
+    std::optional<std::string> line = client.ReadLine(seconds(1));
+    if (line) client.notifications().push_back(json::parse(*line));
+  }
+  int progress = 0;
+  for (const json& n : client.notifications()) {
+    if (n["method"] == "job.progress") {
+      ++progress;
+      EXPECT_EQ(n["params"]["job"], job);
+      EXPECT_TRUE(n["params"]["theta"].contains("odom.x"));
+    }
+  }
+  EXPECT_GE(progress, 1);
+  EXPECT_TRUE(has_done());
+
+  json got = client.Result("job.get", {{"job", job}});
+  EXPECT_EQ(got["state"], "succeeded");
+  EXPECT_TRUE(got["history"].is_array());
+  EXPECT_EQ(client.Result("job.list")["jobs"].size(), 2u);
+}
+
+TEST_F(SigmadServer, RepliesArriveAfterThePeerHalfCloses) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  client.Result("session.create", {{"model", D1Model()}});
+  // Requests then EOF on our side: every reply still comes, then EOF.
+  for (int i = 0; i < 3; ++i) {
+    client.SendLine(json{{"jsonrpc", "2.0"},
+                         {"id", 100 + i},
+                         {"method", "session.info"},
+                         {"params", {{"session", "s-1"}}}}
+                        .dump());
+  }
+  client.ShutdownWrite();
+  int replies = 0;
+  while (std::optional<std::string> line = client.ReadLine(seconds(20))) {
+    if (json::parse(*line).contains("result")) ++replies;
+  }
+  EXPECT_EQ(replies, 3);
+}
+
+TEST_F(SigmadServer, TokenIsRequiredWhenConfigured) {
+  Daemon daemon(dir_, {}, "s3cret-token");
+  ASSERT_GT(daemon.port(), 0);
+  {
+    Client client(daemon.port());
+    EXPECT_EQ(client.ErrorCode("session.list", json::object()), -32003);
+    EXPECT_FALSE(client.ReadLine(seconds(10)));  // closed
+  }
+  {
+    Client client(daemon.port());
+    EXPECT_EQ(client.ErrorCode("hello", {{"protocol", 1}, {"token", "wrong"}}),
+              -32003);
+  }
+  Client client(daemon.port());
+  client.Result("hello", {{"protocol", 1}, {"token", "s3cret-token"}});
+  EXPECT_TRUE(client.Result("session.list")["sessions"].is_array());
+}
+
+TEST_F(SigmadServer, SigtermExitsZero) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  client.Result("hello", {{"protocol", 1}});
+  // A long job and a long job.wait in flight do not hold the exit up.
+  StreamTrajectory(client, data_.trajectories[0], "train");
+  const std::string job =
+      client
+          .Result("learn.start", {{"train", {{"tag", "train"}}},
+                                  {"method", "fd"},
+                                  {"optimizer", "adam"},
+                                  {"lr", 0.001},
+                                  {"iterations", 100000}})["job"]
+          .get<std::string>();
+  client.SendLine(json{{"jsonrpc", "2.0"},
+                       {"id", 999},
+                       {"method", "job.wait"},
+                       {"params", {{"job", job}, {"timeout_s", 3600}}}}
+                      .dump());
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  daemon.Signal(SIGTERM);
+  EXPECT_EQ(daemon.Wait(seconds(20)), std::optional<int>(0));
+}
+
+TEST_F(SigmadServer, ServerShutdownExitsZero) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  EXPECT_EQ(client.Result("server.shutdown")["shutting_down"], true);
+  EXPECT_FALSE(client.ReadLine(seconds(10)));
+  EXPECT_EQ(daemon.Wait(seconds(20)), std::optional<int>(0));
+}
+
+}  // namespace

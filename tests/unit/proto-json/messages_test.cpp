@@ -1,0 +1,306 @@
+#include "sigmad/proto/messages.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace sigmad {
+namespace {
+
+using nlohmann::json;
+
+// The invalid-params message of parsing `params`, or "" if it parsed.
+template <typename Parse>
+std::string Failure(Parse parse, const json& params) {
+  try {
+    parse(params);
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), RpcErrorCode::kInvalidParams) << e.what();
+    return e.what();
+  }
+  return "";
+}
+
+json Odom(int i, int j) {
+  return {{"type", "odom"}, {"keys", {i, j}}, {"z", {1.0, 0.0, 0.1}}};
+}
+
+TEST(MessagesTest, SessionUpdate) {
+  const json params = {
+      {"session", "s-1"},
+      {"poses",
+       {{{"key", 4}, {"guess", {1, 2, 0.5}}, {"gt", {1.1, 2, 0.5}}},
+        {{"key", 5}}}},
+      {"factors",
+       {Odom(4, 5),
+        {{"type", "gps_xy"},
+         {"keys", {5}},
+         {"z", {3, 4}},
+         {"sigmas", {2, 3}}}}}};
+  const SessionUpdateParams p = ParseSessionUpdateParams(params);
+  EXPECT_EQ(p.session, "s-1");
+  ASSERT_EQ(p.poses.size(), 2u);
+  EXPECT_EQ(p.poses[0].key, 4u);
+  ASSERT_TRUE(p.poses[0].guess.has_value());
+  EXPECT_DOUBLE_EQ(p.poses[0].guess->y(), 2.0);
+  EXPECT_DOUBLE_EQ(p.poses[0].gt->x(), 1.1);
+  EXPECT_FALSE(p.poses[1].guess.has_value());
+  ASSERT_EQ(p.factors.size(), 2u);
+  EXPECT_EQ(p.factors[0].factor.type, FactorType::kOdom);
+  EXPECT_FALSE(p.factors[0].has_sigmas);
+  EXPECT_EQ(p.factors[0].factor.keys[1], 5u);
+  EXPECT_TRUE(p.factors[1].has_sigmas);
+  EXPECT_EQ(p.factors[1].factor.noise.dim(), 2);
+  EXPECT_DOUBLE_EQ(p.factors[1].factor.noise.sigmas()[1], 3.0);
+  EXPECT_DOUBLE_EQ(p.factors[1].factor.z_xy.x(), 3.0);
+  // The same through nlohmann's get<>.
+  EXPECT_EQ(params.get<SessionUpdateParams>().poses.size(), 2u);
+  // Poses and factors may be left out.
+  EXPECT_TRUE(ParseSessionUpdateParams({{"session", "s"}}).poses.empty());
+}
+
+TEST(MessagesTest, SessionUpdateErrorsNameThePath) {
+  const auto parse = [](const json& j) { ParseSessionUpdateParams(j); };
+  const json pose = {{"key", 0}};
+  const auto poses = [&](json bad) {
+    return json{{"session", "s"},
+                {"poses", {pose, {{"key", 1}}, {{"key", 2}}, std::move(bad)}}};
+  };
+  struct Case {
+    json params;
+    std::string message;
+  };
+  const Case cases[] = {
+      {poses({{"key", 3}, {"guess", {1, 2}}}),
+       "params.poses[3].guess: expected an array of 3 numbers, got 2 "
+       "elements"},
+      {poses({{"key", 3}, {"gt", {1, "a", 2}}}),
+       "params.poses[3].gt[1]: expected a number, got string \"a\""},
+      {poses({{"key", 5}}),
+       "params.poses[3].key: expected key 3 (poses are numbered "
+       "consecutively), got 5"},
+      {poses({{"key", -1}}),
+       "params.poses[3].key: expected a non-negative integer, got number -1"},
+      {poses({{"key", 3}, {"guesss", {1, 2, 3}}}),
+       "params.poses[3].guesss: unknown field (known fields: key, guess, gt)"},
+      {poses(1), "params.poses[3]: expected an object, got number 1"},
+      {{{"poses", json::array()}}, "params: missing field \"session\""},
+      {{{"session", ""}}, "params.session: expected a non-empty string"},
+      {{{"session", 3}}, "params.session: expected a string, got number 3"},
+      {{{"session", "s"}, {"factors", {Odom(0, 1), {{"type", "lidar"}}}}},
+       "params.factors[1].type: unknown factor type \"lidar\"; known types: "
+       "odom between gps gps_xy prior"},
+      {{{"session", "s"},
+        {"factors", {{{"type", "gps"}, {"keys", {0, 1}}, {"z", {0, 0, 0}}}}}},
+       "params.factors[0].keys: a factor of type gps has 1 key, got 2"},
+      {{{"session", "s"},
+        {"factors",
+         {{{"type", "gps"},
+           {"keys", {0}},
+           {"z", {0, 0, 0}},
+           {"sigmas", {1, 0, 1}}}}}},
+       "params.factors[0].sigmas[1]: a sigma must be > 0, got 0"},
+      {{{"session", "s"}, {"poses", 3}},
+       "params.poses: expected an array, got number 3"},
+      {json::array(), "params: expected an object, got an array (empty)"},
+  };
+  for (const Case& c : cases) {
+    EXPECT_EQ(Failure(parse, c.params), c.message) << c.params.dump();
+  }
+}
+
+TEST(MessagesTest, ErrorDataNamesTheField) {
+  try {
+    ParseSessionUpdateParams({{"session", "s"}, {"poses", {{{"key", "0"}}}}});
+    FAIL();
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.data(), json({{"field", "params.poses[0].key"}}));
+  }
+}
+
+TEST(MessagesTest, SessionCreate) {
+  const SessionCreateParams p = ParseSessionCreateParams(
+      {{"name", "run 1"},
+       {"tags", {"train"}},
+       {"model", {{"odom", {0.1, 0.1, 0.01}}, {"gps", {1, 1, 0.1}}}},
+       {"smoother",
+        {{"relinearize_threshold", 0.05},
+         {"relinearize_skip", 1},
+         {"wildfire", 0}}}});
+  EXPECT_EQ(p.name, "run 1");
+  EXPECT_EQ(p.tags, std::vector<std::string>({"train"}));
+  EXPECT_TRUE(p.model.Has(FactorType::kGps));
+  EXPECT_FALSE(p.model.Has(FactorType::kPrior));
+  EXPECT_DOUBLE_EQ(p.model.Get(FactorType::kOdom).sigmas()[2], 0.01);
+  EXPECT_DOUBLE_EQ(p.smoother.relinearize_threshold[1], 0.05);
+  EXPECT_EQ(p.smoother.relinearize_skip, 1);
+  EXPECT_EQ(p.smoother.wildfire_threshold, 0.0);
+  EXPECT_EQ(ModelToJson(p.model),
+            json({{"odom", {0.1, 0.1, 0.01}}, {"gps", {1, 1, 0.1}}}));
+
+  const auto parse = [](const json& j) { ParseSessionCreateParams(j); };
+  EXPECT_EQ(Failure(parse, json::object()), "params: missing field \"model\"");
+  EXPECT_EQ(Failure(parse, {{"model", json::object()}}),
+            "params.model: expected sigmas for at least one factor type");
+  EXPECT_EQ(Failure(parse, {{"model", {{"odom", {1, 1}}}}}),
+            "params.model.odom: expected an array of 3 numbers, got 2 "
+            "elements");
+  EXPECT_EQ(Failure(parse, {{"model", {{"odom", {1, -1, 1}}}}}),
+            "params.model.odom[1]: a sigma must be > 0, got -1");
+  EXPECT_EQ(Failure(parse, {{"model", {{"gps", {1, 1, 1}}}},
+                            {"smoother", {{"relinearize_skip", 0}}}}),
+            "params.smoother.relinearize_skip: expected an integer in [1, "
+            "1000000], got 0");
+  EXPECT_EQ(
+      Failure(parse, {{"model", {{"gps", {1, 1, 1}}}}, {"tags", {"a", 1}}}),
+      "params.tags[1]: expected a string, got number 1");
+}
+
+TEST(MessagesTest, NonFiniteNumbersAreRejected) {
+  // Values built in code can hold them; parsed text cannot.
+  EXPECT_EQ(Failure([](const json& j) { ParsePose(j, "params.z"); },
+                    {1.0, std::nan(""), 0.0}),
+            "params.z[1]: expected a finite number, got NaN");
+}
+
+TEST(MessagesTest, LearnStart) {
+  const LearnStartParams p =
+      ParseLearnStartParams({{"train", {{"tag", "train"}}},
+                             {"test", {{"sessions", {"s-3", "s-4"}}}},
+                             {"method", "fd"},
+                             {"optimizer", "adam"},
+                             {"iterations", 20},
+                             {"lr", 0.1},
+                             {"init", {{"odom", {1, 1, 1}}}}});
+  EXPECT_EQ(p.train.tag, "train");
+  ASSERT_TRUE(p.test.has_value());
+  EXPECT_EQ(p.test->sessions, std::vector<std::string>({"s-3", "s-4"}));
+  EXPECT_EQ(p.method, LearnMethod::kFd);
+  EXPECT_EQ(p.optimizer, Optimizer::kAdam);
+  EXPECT_EQ(p.iterations, 20);
+  EXPECT_EQ(p.lr, 0.1);
+  EXPECT_EQ(p.mle_prior, 10.0);
+  EXPECT_TRUE(p.init.has_value());
+
+  const auto parse = [](const json& j) { ParseLearnStartParams(j); };
+  EXPECT_EQ(Failure(parse, {{"train", {{"tag", "t"}}}, {"method", "sgd"}}),
+            "params.method: unknown value \"sgd\" (one of fd, fd-central, "
+            "ift, leo, mle, oracle)");
+  EXPECT_EQ(
+      Failure(parse, {{"train", {{"tag", "t"}, {"sessions", {"s"}}}},
+                      {"method", "fd"}}),
+      "params.train: give either \"sessions\" (a list of ids) or \"tag\"");
+  EXPECT_EQ(Failure(parse, {{"train", {{"sessions", json::array()}}},
+                            {"method", "fd"}}),
+            "params.train.sessions: expected at least one session id");
+  EXPECT_EQ(Failure(parse, {{"train", {{"tag", "t"}}},
+                            {"method", "fd"},
+                            {"iterations", 2.5}}),
+            "params.iterations: expected an integer in [0, 1000000]");
+  EXPECT_EQ(
+      Failure(parse, {{"train", {{"tag", "t"}}}, {"method", "fd"}, {"lr", 0}}),
+      "params.lr: expected a number > 0, got 0");
+  EXPECT_EQ(Failure(parse, {{"train", {{"tag", "t"}}}, {"method", "oracle"}}),
+            "params: method \"oracle\" needs \"oracle\": the true model");
+}
+
+TEST(MessagesTest, LearnGradient) {
+  const LearnGradientParams p = ParseLearnGradientParams(
+      {{"train", {{"sessions", {"s-1"}}}},
+       {"model", {{"odom", {1, 1, 1}}, {"gps", {1, 1, 1}}}},
+       {"method", "fd-central"},
+       {"loss", "online"},
+       {"lambda", 0.001}});
+  EXPECT_EQ(p.method, GradientMethod::kFdCentral);
+  EXPECT_EQ(p.loss, LossMode::kOnline);
+  EXPECT_EQ(p.lambda, 0.001);
+  EXPECT_EQ(Failure([](const json& j) { ParseLearnGradientParams(j); },
+                    {{"train", {{"sessions", {"s-1"}}}},
+                     {"model", {{"odom", {1, 1, 1}}}},
+                     {"method", "leo"}}),
+            "params.method: unknown value \"leo\" (one of fd, fd-central, "
+            "ift)");
+}
+
+TEST(MessagesTest, JobAndModelAndSmallParams) {
+  const JobParams job = ParseJobParams({{"job", "j-1"}, {"timeout_s", 2.5}});
+  EXPECT_EQ(job.job, "j-1");
+  EXPECT_EQ(job.timeout_s, 2.5);
+  EXPECT_EQ(ParseJobParams({{"job", "j-1"}}).timeout_s, 30.0);
+  EXPECT_EQ(Failure([](const json& j) { ParseJobParams(j); },
+                    {{"job", "j"}, {"timeout_s", -1}}),
+            "params.timeout_s: expected a number >= 0, got -1");
+
+  EXPECT_EQ(ParseModelGetParams({{"job", "j-2"}}).job, "j-2");
+  EXPECT_EQ(ParseModelGetParams({{"session", "s-2"}}).session, "s-2");
+  EXPECT_EQ(Failure([](const json& j) { ParseModelGetParams(j); },
+                    {{"job", "j"}, {"session", "s"}}),
+            "params: give either \"job\" or \"session\"");
+
+  EXPECT_EQ(ParseSessionMarginalParams({{"session", "s"}, {"key", 3}}).key, 3u);
+  EXPECT_EQ(
+      ParseSessionEstimateParams({{"session", "s"}, {"keys", {0, 2}}}).keys,
+      std::vector<Key>({0, 2}));
+  EXPECT_FALSE(ParseSessionEstimateParams({{"session", "s"}}).keys);
+  EXPECT_EQ(ParseSessionListParams(json::object()).tag, std::nullopt);
+  EXPECT_EQ(ParseSessionParams({{"session", "s-7"}}).session, "s-7");
+  EXPECT_TRUE(ParseSessionSetModelParams(
+                  {{"session", "s"}, {"model", {{"gps_xy", {1, 2}}}}})
+                  .model.Has(FactorType::kGpsXy));
+  EXPECT_NO_THROW(ParseEmptyParams(json::object()));
+  EXPECT_EQ(Failure([](const json& j) { ParseEmptyParams(j); }, {{"x", 1}}),
+            "params.x: unknown field (this method takes no params)");
+}
+
+TEST(MessagesTest, HelloIsLenient) {
+  const HelloParams p = ParseHelloParams(
+      {{"protocol", 1}, {"token", "t"}, {"client", "c"}, {"future", true}});
+  EXPECT_EQ(p.protocol, 1);
+  EXPECT_EQ(p.token, "t");
+  EXPECT_EQ(p.client, "c");
+  EXPECT_EQ(Failure([](const json& j) { ParseHelloParams(j); }, json::object()),
+            "params: missing field \"protocol\"");
+}
+
+TEST(MessagesTest, ResultHelpers) {
+  EXPECT_EQ(PoseToJson(SE2(1, 2, 0.5)), json({1.0, 2.0, 0.5}));
+  Eigen::MatrixXd m(2, 2);
+  m << 1, 2, 3, 4;
+  EXPECT_EQ(MatrixToJson(m), json({{1.0, 2.0}, {3.0, 4.0}}));
+  EXPECT_EQ(ErrorsToJson({.rmse_t = 1, .rmse_t_axis = 0.5, .rmse_r = 0.1}),
+            json({{"rmse_t", 1.0}, {"rmse_t_axis", 0.5}, {"rmse_r", 0.1}}));
+  ObservationModel model;
+  model.Set(FactorType::kGpsXy, DiagonalNoise(Eigen::Vector2d(2, 3)));
+  EXPECT_EQ(ModelCovariancesToJson(model),
+            json({{"gps_xy", {{4.0, 0.0}, {0.0, 9.0}}}}));
+  Isam2Options options;
+  EXPECT_EQ(ParseSmootherOptions(SmootherOptionsToJson(options), "s")
+                .relinearize_threshold,
+            options.relinearize_threshold);
+}
+
+TEST(FactorJsonTest, RoundTrip) {
+  ObservationModel model;
+  model.Set(FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(1, 2, 3)));
+  const Factor odom = Factor::Odom(1, 2, SE2(1, 0, 0.25),
+                                   DiagonalNoise(Eigen::Vector3d(1, 2, 3)));
+  const json j = FactorToJson(odom, model);
+  EXPECT_FALSE(j.contains("sigmas"));
+  const FactorFromJsonResult back = FactorFromJson(j, "f", &model);
+  EXPECT_FALSE(back.has_sigmas);
+  EXPECT_EQ(back.factor.noise.sigmas(), odom.noise.sigmas());
+  EXPECT_EQ(FactorToJson(back.factor, model), j);
+  EXPECT_TRUE(FactorToJson(odom, ObservationModel()).contains("sigmas"));
+  try {
+    FactorFromJson({{"type", "gps"}, {"keys", {0}}, {"z", {0, 0, 0}}}, "f",
+                   &model);
+    FAIL();
+  } catch (const JsonFieldError& e) {
+    EXPECT_EQ(e.path(), "f");
+    EXPECT_EQ(std::string(e.what()),
+              "f: no \"sigmas\", and the model has none for gps");
+  }
+}
+
+}  // namespace
+}  // namespace sigmad

@@ -1,0 +1,175 @@
+// Sessions without sockets: the executor runs tasks inline.
+#include "session_registry.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sigmad/data/nav2d.h"
+#include "sigmad/error.h"
+#include "sigmad/solve/trajectory_replay.h"
+
+namespace sigmad::server {
+namespace {
+
+SerialExecutor Inline() {
+  return [](std::function<void()> task) { task(); };
+}
+
+ObservationModel D1() {
+  ObservationModel model;
+  model.Set(FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(0.1, 0.1, 0.1)));
+  model.Set(FactorType::kGps, DiagonalNoise(Eigen::Vector3d(1.0, 1.0, 0.1)));
+  return model;
+}
+
+SessionCreateParams Create(std::vector<std::string> tags = {}) {
+  SessionCreateParams input;
+  input.model = D1();
+  input.tags = std::move(tags);
+  return input;
+}
+
+FactorIn In(const Factor& f, bool with_sigmas = false) {
+  FactorIn in;
+  in.factor = f;
+  in.has_sigmas = with_sigmas;
+  if (!with_sigmas) in.factor.noise = DiagonalNoise();
+  return in;
+}
+
+// Steps [begin, end) of a trajectory as one request.
+SessionUpdateParams Steps(const Trajectory& traj, std::size_t begin,
+                          std::size_t end) {
+  SessionUpdateParams input;
+  for (std::size_t t = begin; t < end; ++t) {
+    input.poses.push_back({t, std::nullopt, traj.ground_truth[t]});
+    for (const Factor& f : traj.StepFactors(t)) input.factors.push_back(In(f));
+  }
+  return input;
+}
+
+Trajectory Nav2d(int steps = 20) {
+  Nav2dOptions options = Nav2dOptions::Preset("d1");
+  options.steps = steps;
+  options.seed = 3;
+  return GenerateNav2d(options).trajectories[0];
+}
+
+TEST(SessionTest, StreamingMatchesReplayingTheTrajectory) {
+  const Trajectory traj = Nav2d();
+  Session session("s-1", Create(), Inline());
+  std::size_t total = 0;
+  for (std::size_t begin = 0; begin < traj.num_steps(); begin += 4) {
+    const std::size_t end = std::min(traj.num_steps(), begin + 4);
+    const UpdateOutcome outcome = session.Apply(Steps(traj, begin, end));
+    EXPECT_EQ(outcome.estimate.size(), end - begin);
+    EXPECT_EQ(outcome.updates, static_cast<int>(end - begin));
+    total = outcome.poses;
+  }
+  EXPECT_EQ(total, traj.num_steps());
+  EXPECT_EQ(session.factors(), traj.num_factors());
+  EXPECT_TRUE(session.has_ground_truth());
+  EXPECT_EQ(session.updates(), traj.num_steps());
+
+  Isam2 reference;
+  ReplayResult replay;
+  ReplayTrajectory(traj, nullptr, &reference, &replay);
+  const std::vector<PoseEstimate> estimate = session.Estimate(nullptr);
+  ASSERT_EQ(estimate.size(), traj.num_steps());
+  for (std::size_t t = 0; t < estimate.size(); ++t) {
+    EXPECT_NEAR(estimate[t].pose.x(), replay.smoothed[t].x(), 1e-9);
+    EXPECT_NEAR(estimate[t].pose.theta(), replay.smoothed[t].theta(), 1e-9);
+  }
+  const Matrix3 cov = session.Marginal(5);
+  EXPECT_GT(cov(0, 0), 0.0);
+  EXPECT_NEAR(cov(0, 1), cov(1, 0), 1e-12);
+  EXPECT_THROW(session.Marginal(99), InvalidArgumentError);
+}
+
+TEST(SessionTest, InvalidRequestsChangeNothing) {
+  const Trajectory traj = Nav2d();
+  Session session("s-1", Create(), Inline());
+  session.Apply(Steps(traj, 0, 3));
+  // Wrong next key.
+  EXPECT_THROW(session.Apply(Steps(traj, 4, 5)), InvalidArgumentError);
+  // A factor to a pose that does not exist yet.
+  SessionUpdateParams ahead = Steps(traj, 3, 4);
+  ahead.factors.push_back(In(traj.StepFactors(5)[0]));
+  EXPECT_THROW(session.Apply(ahead), InvalidArgumentError);
+  // A factor whose newest key is an old pose.
+  SessionUpdateParams old = Steps(traj, 3, 4);
+  old.factors.push_back(In(traj.StepFactors(2)[0]));
+  EXPECT_THROW(session.Apply(old), InvalidArgumentError);
+  // A type the model has no sigmas for and that brings none.
+  SessionUpdateParams no_sigmas = Steps(traj, 3, 4);
+  FactorIn prior;
+  prior.factor = Factor::Prior(3, SE2(), DiagonalNoise());
+  no_sigmas.factors.push_back(prior);
+  EXPECT_THROW(session.Apply(no_sigmas), InvalidArgumentError);
+  EXPECT_EQ(session.poses(), 3u);
+  EXPECT_EQ(session.factors(), traj.StepFactors(0).size() +
+                                   traj.StepFactors(1).size() +
+                                   traj.StepFactors(2).size());
+}
+
+TEST(SessionTest, IndeterminateUpdateLeavesTheSessionAsItWas) {
+  const Trajectory traj = Nav2d();
+  Session session("s-1", Create(), Inline());
+  session.Apply(Steps(traj, 0, 3));
+  const std::vector<PoseEstimate> before = session.Estimate(nullptr);
+  // Pose 3 fine, pose 4 without factors: the whole request is undone.
+  SessionUpdateParams input = Steps(traj, 3, 4);
+  input.poses.push_back({4, std::nullopt, std::nullopt});
+  try {
+    session.Apply(input);
+    FAIL() << "expected IndeterminateSystemError";
+  } catch (const IndeterminateSystemError& e) {
+    EXPECT_EQ(e.key(), 4u);
+  }
+  EXPECT_EQ(session.poses(), 3u);
+  const std::vector<PoseEstimate> after = session.Estimate(nullptr);
+  ASSERT_EQ(after.size(), before.size());
+  for (std::size_t t = 0; t < after.size(); ++t) {
+    EXPECT_EQ(after[t].pose.x(), before[t].pose.x());
+  }
+  // And it goes on from there.
+  EXPECT_EQ(session.Apply(Steps(traj, 3, 6)).poses, 6u);
+  EXPECT_TRUE(session.has_ground_truth());
+}
+
+TEST(SessionTest, SetModelReplaysWithTheNewSigmas) {
+  const Trajectory traj = Nav2d();
+  Session session("s-1", Create(), Inline());
+  session.Apply(Steps(traj, 0, traj.num_steps()));
+  const double error = session.Error();
+  ObservationModel wider = D1();
+  wider.Set(FactorType::kGps, DiagonalNoise(Eigen::Vector3d(2.0, 2.0, 0.2)));
+  session.SetModel(wider);
+  EXPECT_LT(session.Error(), error);
+  EXPECT_EQ(session.poses(), traj.num_steps());
+  EXPECT_TRUE(session.model() == wider);
+  EXPECT_DOUBLE_EQ(session.stream().StepFactors(0)[0].noise.sigmas()[0], 2.0);
+}
+
+TEST(SessionRegistryTest, CreateGetCloseListAndLimit) {
+  SessionRegistry registry(2);
+  auto a = registry.Create(Create({"train"}), Inline());
+  auto b = registry.Create(Create({"test"}), Inline());
+  EXPECT_EQ(a->id(), "s-1");
+  EXPECT_EQ(b->id(), "s-2");
+  EXPECT_EQ(a->name(), "s-1");
+  EXPECT_THROW(registry.Create(Create(), Inline()), LimitError);
+  EXPECT_EQ(registry.Get("s-2"), b);
+  EXPECT_EQ(registry.Get("s-3"), nullptr);
+  EXPECT_EQ(registry.Get("x"), nullptr);
+  ASSERT_EQ(registry.List(std::string("train")).size(), 1u);
+  EXPECT_EQ(registry.List(std::nullopt).size(), 2u);
+  EXPECT_TRUE(registry.Close("s-1"));
+  EXPECT_FALSE(registry.Close("s-1"));
+  EXPECT_EQ(registry.size(), 1u);
+  EXPECT_EQ(registry.Create(Create(), Inline())->id(), "s-3");
+}
+
+}  // namespace
+}  // namespace sigmad::server
