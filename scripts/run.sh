@@ -1,19 +1,36 @@
 #!/usr/bin/env bash
-# The main job, from a fresh machine: install, build, generate d1 training
-# and test trajectories, learn the sigmas with the smoother in the loop,
-# and print them beside the generating ones with the test accuracy.
+# The main job, from a fresh machine: install and build, start the sigmad
+# daemon on a loopback port, stream d1 training and test trajectories into
+# sessions, learn the sigmas through the daemon with the smoother in the
+# loop (progress shown), pull the learned covariances, print them beside the
+# generating ones with the test accuracy, and stop the daemon.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
 out=${SIGMAD_OUT:-out}
 mkdir -p "$out"
-sigmactl=build/bin/sigmactl
-"$sigmactl" generate --preset d1 --trajectories 5 --steps 100 --seed 1 \
+bin=build/bin
+
+"$bin/sigmactl" generate --preset d1 --trajectories 5 --steps 100 --seed 1 \
   --out "$out/d1_train.json"
-"$sigmactl" generate --preset d1 --trajectories 20 --steps 300 --seed 2 \
+"$bin/sigmactl" generate --preset d1 --trajectories 20 --steps 300 --seed 2 \
   --out "$out/d1_test.json"
-"$sigmactl" learn --train "$out/d1_train.json" --test "$out/d1_test.json" \
-  --method fd --out "$out/d1_model.json"
-echo "accuracy of the generating (oracle) sigmas on the same test set:"
-"$sigmactl" eval --data "$out/d1_test.json" --model true
+
+run_dir=$(mktemp -d)
+"$bin/sigmad" --listen 127.0.0.1:0 --port-file "$run_dir/port" \
+  --data-dir "$run_dir/data" --log-level warn 2> "$run_dir/sigmad.log" &
+daemon=$!
+trap 'kill -TERM $daemon 2>/dev/null; wait $daemon 2>/dev/null; rm -rf "$run_dir"' EXIT
+for _ in $(seq 100); do [ -s "$run_dir/port" ] && break; sleep 0.1; done
+export SIGMAD_ADDR="127.0.0.1:$(cat "$run_dir/port")"
+"$bin/sigmactl" ping
+
+"$bin/sigmactl" stream "$out/d1_train.json" --tag train > /dev/null
+"$bin/sigmactl" stream "$out/d1_test.json" --tag test > /dev/null
+"$bin/sigmactl" learn --train-tag train --test-tag test --method fd --follow \
+  | tee "$out/d1_learn.txt"
+job=$(awk '/^job/ {print $2; exit}' "$out/d1_learn.txt")
+"$bin/sigmactl" model --job "$job" --out "$out/d1_model.json"
+echo "generating sigmas: odom (0.1 0.1 0.1)  gps (1 1 0.1); their accuracy on the same test set:"
+"$bin/sigmactl" eval --data "$out/d1_test.json" --model true
