@@ -343,6 +343,8 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
         asio::co_spawn(io, Refuse(std::move(socket)), asio::detached);
         continue;
       }
+      // Replies are small lines: send them at once, not after delayed ACKs.
+      socket.set_option(tcp::no_delay(true), ec);
       auto strand = asio::make_strand(io);
       auto connection = std::make_shared<Connection>(std::move(socket), strand,
                                                      id, options, dispatcher);
@@ -404,6 +406,8 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
             }
           }
           for (auto& c : open) c->Drain(std::chrono::seconds(1));
+          // Nothing to drain: do not wait for the deadline.
+          if (open.empty() && self->deadline) self->deadline->cancel();
         });
     // A peer that does not read its replies does not hold the exit up.
     deadline = std::make_shared<asio::steady_timer>(io);

@@ -167,13 +167,15 @@ void Isam2::EliminateOne(std::uint32_t v) {
   clique.R = L.transpose();
   clique.d = L.triangularView<Eigen::Lower>().solve(r.head<3>());
   clique.S.resize(3, m);
-  clique.S = L.triangularView<Eigen::Lower>().solve(H.topRightCorner(3, m));
   clique.marginal_H.resize(m, m);
-  clique.marginal_H.noalias() = H.bottomRightCorner(m, m);
-  clique.marginal_H.noalias() -= clique.S.transpose() * clique.S;
   clique.marginal_r.resize(m);
-  clique.marginal_r.noalias() = r.tail(m);
-  clique.marginal_r.noalias() -= clique.S.transpose() * clique.d;
+  if (m > 0) {  // a root has no separator and passes nothing on
+    clique.S = L.triangularView<Eigen::Lower>().solve(H.topRightCorner(3, m));
+    clique.marginal_H.noalias() = H.bottomRightCorner(m, m);
+    clique.marginal_H.noalias() -= clique.S.transpose() * clique.S;
+    clique.marginal_r.noalias() = r.tail(m);
+    clique.marginal_r.noalias() -= clique.S.transpose() * clique.d;
+  }
   clique.in_tree = true;
 
   for (std::uint32_t s : sep) front_pos_[s] = -1;
