@@ -12,26 +12,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "run_command.h"
+
 namespace {
 
-struct CommandResult {
-  int status = -1;
-  std::string out;  // stdout and stderr
-};
+using sigmad::testing::CommandResult;
 
 CommandResult Sigmactl(const std::string& args) {
-  const std::string command = std::string(SIGMACTL_PATH) + " " + args + " 2>&1";
-  CommandResult run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return run;
-  std::array<char, 4096> buffer;
-  std::size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    run.out.append(buffer.data(), n);
-  }
-  const int status = pclose(pipe);
-  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+  return sigmad::testing::RunCommand(std::string(SIGMACTL_PATH) + " " + args);
 }
 
 nlohmann::json LastJsonLine(const std::string& out) {

@@ -15,32 +15,19 @@
 #include <string>
 
 #include "cli/daemon_process.h"
+#include "run_command.h"
 
 namespace {
 
 using nlohmann::json;
 
-struct CommandResult {
-  int status = -1;
-  std::string out;  // stdout and stderr
-};
+using sigmad::testing::CommandResult;
 
 // sigmactl with `args`, at most `seconds` long, SIGMAD_ADDR unset.
 CommandResult Sigmactl(const std::string& args, int seconds = 60) {
-  const std::string command = "env -u SIGMAD_ADDR -u SIGMAD_TOKEN timeout " +
-                              std::to_string(seconds) + " " +
-                              std::string(SIGMACTL_PATH) + " " + args + " 2>&1";
-  CommandResult run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return run;
-  std::array<char, 4096> buffer;
-  std::size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    run.out.append(buffer.data(), n);
-  }
-  const int status = pclose(pipe);
-  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+  return sigmad::testing::RunCommand(
+      "env -u SIGMAD_ADDR -u SIGMAD_TOKEN timeout " + std::to_string(seconds) +
+      " " + std::string(SIGMACTL_PATH) + " " + args);
 }
 
 json LastJsonLine(const std::string& out) {
