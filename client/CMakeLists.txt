@@ -24,6 +24,7 @@ add_library(sigmad_cli STATIC
   cli/eval_command.cpp
   cli/svg_plot.cpp
   cli/reproduce_command.cpp
+  cli/plot_command.cpp
   cli/connection.cpp
   cli/online_commands.cpp
   cli/stream_command.cpp

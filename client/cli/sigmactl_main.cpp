@@ -9,6 +9,7 @@
 #include "cli/learn_command.h"
 #include "cli/load_command.h"
 #include "cli/online_commands.h"
+#include "cli/plot_command.h"
 #include "cli/reproduce_command.h"
 #include "cli/solve_command.h"
 #include "cli/stream_command.h"
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   sigmad::cli::AddLearnCommand(app, run);
   sigmad::cli::AddEvalCommand(app, run);
   sigmad::cli::AddReproduceCommand(app, run);
+  sigmad::cli::AddPlotCommand(app, run);
   sigmad::cli::AddOnlineCommands(app, run);
   sigmad::cli::AddStreamCommand(app, run);
   sigmad::cli::AddLoadCommand(app, run);

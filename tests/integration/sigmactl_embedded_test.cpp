@@ -205,6 +205,26 @@ TEST_F(SigmactlEmbedded, LearnEvalAndReproduceEndToEnd) {
        {"table1.csv", "fig2_d1.svg", "fig3_d2.svg", "history_d2_leo.csv"}) {
     EXPECT_TRUE(std::filesystem::exists(dir_ / "repro" / file)) << file;
   }
+  const CommandResult plot =
+      Sigmactl("plot trajectory --data " + Path("test.json") + " --model " +
+               Path("model.json") + " --trajectory 1 --out " + Path("t.svg"));
+  ASSERT_EQ(plot.status, 0) << plot.out;
+  std::ifstream svg(Path("t.svg"));
+  const std::string text((std::istreambuf_iterator<char>(svg)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.rfind("<svg", 0), 0u);
+  EXPECT_NE(text.find("ground truth"), std::string::npos);
+  EXPECT_NE(text.find("smoothed"), std::string::npos);
+  const CommandResult history = Sigmactl(
+      "plot history " + (dir_ / "repro" / "history_d1_fd.csv").string() + " " +
+      (dir_ / "repro" / "history_d1_leo.csv").string() + " --out " +
+      Path("h.svg"));
+  ASSERT_EQ(history.status, 0) << history.out;
+  EXPECT_TRUE(std::filesystem::exists(Path("h.svg")));
+  EXPECT_NE(
+      Sigmactl("plot history " + Path("test.json") + " --out " + Path("x.svg"))
+          .status,
+      0);
   EXPECT_NE(Sigmactl("learn --train " + Path("missing.json")).status, 0);
   EXPECT_NE(
       Sigmactl("learn --train " + Path("train.json") + " --init 1,2,3").status,
