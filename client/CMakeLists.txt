@@ -40,3 +40,5 @@ target_link_libraries(sigmad_cli
 
 add_executable(sigmactl cli/sigmactl_main.cpp)
 target_link_libraries(sigmactl PRIVATE sigmad_cli sigmad_warnings)
+
+install(TARGETS sigmactl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -19,3 +19,5 @@ target_compile_features(sigmad_server PUBLIC cxx_std_20)
 add_executable(sigmad main.cpp)
 target_link_libraries(sigmad PRIVATE sigmad_server CLI11::CLI11
                       sigmad_warnings)
+
+install(TARGETS sigmad RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
