@@ -77,8 +77,7 @@ int RunLearn(const LearnFlags& flags) {
   ProgressBar bar(flags.iterations, !flags.json);
   auto progress = [&](const IterationRecord& r) {
     if (flags.json) {
-      std::cout << IterationToJson(r, parameters).dump() << "\n"
-                << std::flush;
+      std::cout << IterationToJson(r, parameters).dump() << "\n" << std::flush;
     } else {
       std::ostringstream status;
       status << std::setprecision(4) << "loss " << r.loss << "  rmse_t "
@@ -116,15 +115,16 @@ int RunLearn(const LearnFlags& flags) {
             << (options.method == LearnMethod::kMle ||
                         options.method == LearnMethod::kOracle
                     ? std::string()
-                    : " (" + std::string(options.method == LearnMethod::kLeo
-                                             ? "adam, LEO's settings"
-                                             : flags.optimizer) +
+                    : " (" +
+                          std::string(options.method == LearnMethod::kLeo
+                                          ? "adam, LEO's settings"
+                                          : flags.optimizer) +
                           ")")
-            << ", " << s.iterations << " iterations, " << s.termination
-            << ", " << s.median_iteration_s * 1e3 << " ms per iteration\n"
+            << ", " << s.iterations << " iterations, " << s.termination << ", "
+            << s.median_iteration_s * 1e3 << " ms per iteration\n"
             << "learned       " << FormatSigmas(s.learned) << "\n"
-            << "rescaled      " << FormatSigmas(s.rescaled) << "  (x " << s.scale
-            << ", maximum-likelihood scale)\n";
+            << "rescaled      " << FormatSigmas(s.rescaled) << "  (x "
+            << s.scale << ", maximum-likelihood scale)\n";
   if (train.generating_model.Has(FactorType::kOdom) ||
       train.generating_model.Has(FactorType::kGps)) {
     std::cout << "generating    " << FormatSigmas(train.generating_model)
@@ -161,8 +161,8 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
                   "fd (the paper's finite differences), fd-central, ift "
                   "(implicit function theorem), leo, mle, oracle")
       ->capture_default_str()
-      ->check(CLI::IsMember(
-          {"fd", "fd-central", "ift", "leo", "mle", "oracle"}));
+      ->check(
+          CLI::IsMember({"fd", "fd-central", "ift", "leo", "mle", "oracle"}));
   cmd->add_option("--optimizer", flags->optimizer,
                   "lm (Levenberg-Marquardt), gd (gradient descent, the "
                   "paper's), adam")

@@ -162,9 +162,8 @@ int RunReproduce(const ReproduceFlags& flags) {
   const std::vector<std::string> presets = {"d1", "d2"};
   for (std::size_t p = 0; p < presets.size(); ++p) {
     const std::string& preset = presets[p];
-    const Dataset train =
-        Generate(preset, flags.train_trajectories, flags.train_steps,
-                 flags.seed + 2 * p);
+    const Dataset train = Generate(preset, flags.train_trajectories,
+                                   flags.train_steps, flags.seed + 2 * p);
     const Dataset test = Generate(preset, flags.test_trajectories,
                                   flags.test_steps, flags.seed + 2 * p + 1);
     std::vector<Cell> cells;
@@ -172,15 +171,15 @@ int RunReproduce(const ReproduceFlags& flags) {
     for (std::size_t i = 0; i < recipes.size(); ++i) {
       bar.Update(static_cast<int>(i), preset + " " + recipes[i].name);
       Cell cell;
-      cell.run = RunLearning(recipes[i].options, train, &test, pool,
-                             std::nullopt);
+      cell.run =
+          RunLearning(recipes[i].options, train, &test, pool, std::nullopt);
       // Fig. 3: the test accuracy of each iteration's model.
       const ModelParameters params =
           ModelParameters::ForTrajectories(train.trajectories);
       for (const IterationRecord& r : cell.run.summary.history) {
-        const ModelEvaluation e = EvaluateModel(
-            test.trajectories, params.ToModel(r.theta),
-            recipes[i].options.smoother, pool);
+        const ModelEvaluation e =
+            EvaluateModel(test.trajectories, params.ToModel(r.theta),
+                          recipes[i].options.smoother, pool);
         cell.test_rmse_t.push_back(e.smoothed.rmse_t);
         cell.test_rmse_r.push_back(e.smoothed.rmse_r);
       }
@@ -190,10 +189,9 @@ int RunReproduce(const ReproduceFlags& flags) {
                  "test_rmse_t,test_rmse_r\n";
       const auto& h = cell.run.summary.history;
       for (std::size_t k = 0; k < h.size(); ++k) {
-        history << h[k].iteration << "," << h[k].elapsed_s << ","
-                << h[k].loss << "," << h[k].train.rmse_t << ","
-                << h[k].train.rmse_r << "," << cell.test_rmse_t[k] << ","
-                << cell.test_rmse_r[k] << "\n";
+        history << h[k].iteration << "," << h[k].elapsed_s << "," << h[k].loss
+                << "," << h[k].train.rmse_t << "," << h[k].train.rmse_r << ","
+                << cell.test_rmse_t[k] << "," << cell.test_rmse_r[k] << "\n";
       }
       WriteFile(out / ("history_" + preset + "_" + recipes[i].name + ".csv"),
                 history.str());
@@ -204,15 +202,16 @@ int RunReproduce(const ReproduceFlags& flags) {
           << s.median_iteration_s << "," << tr.rmse_t << "," << tr.rmse_t_axis
           << "," << tr.rmse_r << "," << te.rmse_t << "," << te.rmse_t_axis
           << "," << te.rmse_r << "," << s.scale << "\n";
-      json_out.push_back({{"dataset", preset},
-                          {"method", recipes[i].name},
-                          {"recipe", recipes[i].summary},
-                          {"iterations", s.iterations},
-                          {"time_per_iteration_s", s.median_iteration_s},
-                          {"model", ObservationModelToJson(s.learned)},
-                          {"model_rescaled", ObservationModelToJson(s.rescaled)},
-                          {"train", ErrorsToJson(tr)},
-                          {"test", ErrorsToJson(te)}});
+      json_out.push_back(
+          {{"dataset", preset},
+           {"method", recipes[i].name},
+           {"recipe", recipes[i].summary},
+           {"iterations", s.iterations},
+           {"time_per_iteration_s", s.median_iteration_s},
+           {"model", ObservationModelToJson(s.learned)},
+           {"model_rescaled", ObservationModelToJson(s.rescaled)},
+           {"train", ErrorsToJson(tr)},
+           {"test", ErrorsToJson(te)}});
       cells.push_back(std::move(cell));
     }
     bar.Update(static_cast<int>(recipes.size()), preset + " done");
@@ -252,17 +251,25 @@ int RunReproduce(const ReproduceFlags& flags) {
     for (std::size_t i = 0; i < cells.size(); ++i) {
       if (!cells[i].run.summary.history.empty()) continue;
       const double n = static_cast<double>(flags.iterations);
-      fig3_t.series.push_back({recipes[i].name, {0, n},
+      fig3_t.series.push_back({recipes[i].name,
+                               {0, n},
                                {cells[i].run.test->smoothed.rmse_t,
                                 cells[i].run.test->smoothed.rmse_t},
-                               "", false, 1.0});
-      fig3_r.series.push_back({recipes[i].name, {0, n},
+                               "",
+                               false,
+                               1.0});
+      fig3_r.series.push_back({recipes[i].name,
+                               {0, n},
                                {cells[i].run.test->smoothed.rmse_r,
                                 cells[i].run.test->smoothed.rmse_r},
-                               "", false, 1.0});
+                               "",
+                               false,
+                               1.0});
     }
-    WriteFile(out / ("fig2_" + preset + ".svg"), RenderSvgRow({fig2_t, fig2_r}));
-    WriteFile(out / ("fig3_" + preset + ".svg"), RenderSvgRow({fig3_t, fig3_r}));
+    WriteFile(out / ("fig2_" + preset + ".svg"),
+              RenderSvgRow({fig2_t, fig2_r}));
+    WriteFile(out / ("fig3_" + preset + ".svg"),
+              RenderSvgRow({fig3_t, fig3_r}));
     if (!flags.json) PrintTable(preset, flags, recipes, cells);
   }
   WriteFile(out / "table1.csv", csv.str());

@@ -31,14 +31,15 @@ ObservationModel ObservationModelFromJson(const json& j,
     const auto type = ParseFactorType(name);
     if (!type) {
       throw ParseError(source, 0,
-                       name + ": unknown factor type (known: odom, between, "
-                              "gps, gps_xy, prior)");
+                       name +
+                           ": unknown factor type (known: odom, between, "
+                           "gps, gps_xy, prior)");
     }
     if (!value.is_array() ||
         static_cast<int>(value.size()) != FactorDim(*type)) {
-      throw ParseError(source, 0,
-                       name + ": expected " + std::to_string(FactorDim(*type)) +
-                           " sigmas");
+      throw ParseError(
+          source, 0,
+          name + ": expected " + std::to_string(FactorDim(*type)) + " sigmas");
     }
     Eigen::VectorXd sigmas(value.size());
     for (std::size_t i = 0; i < value.size(); ++i) {
@@ -102,10 +103,10 @@ ModelFile ReadModelFile(const std::string& path) {
   ModelFile file;
   file.method = j.value("method", "");
   file.sigmas = ObservationModelFromJson(j["sigmas"], path + " sigmas");
-  file.rescaled = j.contains("rescaled")
-                      ? ObservationModelFromJson(j["rescaled"],
-                                                 path + " rescaled")
-                      : file.sigmas;
+  file.rescaled =
+      j.contains("rescaled")
+          ? ObservationModelFromJson(j["rescaled"], path + " rescaled")
+          : file.sigmas;
   file.scale = j.value("scale", 1.0);
   return file;
 }

@@ -105,7 +105,7 @@ class Isam2 {
     std::vector<std::uint32_t> gathered;  // factors all inside `removed`
     std::vector<std::uint32_t> order;     // `removed` in elimination order
     bool batch = false;
-      // Ordering scratch.
+    // Ordering scratch.
     std::vector<std::int32_t> group, row_ptr, row_vars, permutation;
   };
 
