@@ -39,6 +39,18 @@ std::string Trim(std::string s) {
   return s;
 }
 
+// True when `listen` ("host:port") names a loopback host: 127.0.0.0/8,
+// ::1 or localhost.
+bool IsLoopbackListen(const std::string& listen) {
+  const std::size_t colon = listen.rfind(':');
+  std::string host =
+      colon == std::string::npos ? listen : listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -102,6 +114,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-batch", max_batch, "requests per batch at most")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  bool insecure = false;
+  app.add_flag("--insecure", insecure,
+               "allow listening on a non-loopback address without a token");
   app.add_option("--token-file", token_file,
                  "file holding the access token (else SIGMAD_TOKEN; a token "
                  "makes hello with it required)");
@@ -128,6 +143,15 @@ int main(int argc, char** argv) {
     }
   } else if (const char* env = std::getenv("SIGMAD_TOKEN")) {
     token = Trim(env);
+  }
+
+  if (token.empty() && !insecure && !IsLoopbackListen(tcp.listen)) {
+    spdlog::critical(
+        "refusing to listen on {} without a token: anyone who can reach it "
+        "could drive the daemon. Set SIGMAD_TOKEN or --token-file, listen on "
+        "127.0.0.1, or pass --insecure",
+        tcp.listen);
+    return 2;
   }
 
   std::error_code ec;

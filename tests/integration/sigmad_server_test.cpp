@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "run_command.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/graph/factor_type.h"
 
@@ -579,6 +580,19 @@ TEST_F(SigmadServer, ServerShutdownExitsZero) {
   EXPECT_EQ(client.Result("server.shutdown")["shutting_down"], true);
   EXPECT_FALSE(client.ReadLine(seconds(10)));
   EXPECT_EQ(daemon.Wait(seconds(20)), std::optional<int>(0));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(SigmadFlags, RefusesANonLoopbackAddressWithoutAToken) {
+  // Refused before binding: nothing listens beyond loopback.
+  const sigmad::testing::CommandResult run = sigmad::testing::RunCommand(
+      "env -u SIGMAD_TOKEN timeout 20 " + std::string(SIGMAD_PATH) +
+      " --listen 0.0.0.0:0 --data-dir /tmp/sigmad-refuse-test");
+  EXPECT_EQ(run.status, 2) << run.out;
+  EXPECT_NE(run.out.find("without a token"), std::string::npos) << run.out;
 }
 
 }  // namespace
