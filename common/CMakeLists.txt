@@ -36,6 +36,7 @@ add_library(sigmad_core
   src/data/pose_graph_io.cpp
   src/data/random.cpp
   src/data/nav2d.cpp
+  src/data/generator_common.cpp
   src/data/city.cpp
 )
 add_library(sigmad::core ALIAS sigmad_core)

@@ -18,6 +18,7 @@
 #include "sigmad/graph/noise_model.h"
 #include "sigmad/lie/se2.h"
 #include "sigmad/proto/factor_json.h"
+#include "sigmad/proto/json_limits.h"
 
 namespace sigmad {
 namespace {
@@ -171,34 +172,14 @@ class DatasetReader : public proto_internal::JsonReader {
 // Rejects nesting deeper than kDatasetMaxDepth before the parser sees it
 // (nlohmann's values recurse when copied, dumped and destroyed).
 void CheckDepth(const std::string& text, const std::string& path) {
-  int depth = 0;
-  bool in_string = false;
-  bool escaped = false;
-  int line = 1;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (c == '\n') ++line;
-    if (in_string) {
-      if (escaped) {
-        escaped = false;
-      } else if (c == '\\') {
-        escaped = true;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kDatasetMaxDepth) {
-        throw ParseError(path, line,
-                         "JSON nested deeper than " +
-                             std::to_string(kDatasetMaxDepth) +
-                             " levels at byte " + std::to_string(i));
-      }
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
+  const std::size_t deep = FindExcessNesting(text, kDatasetMaxDepth);
+  if (deep == std::string::npos) return;
+  const int line =
+      1 + static_cast<int>(std::count(text.begin(), text.begin() + deep, '\n'));
+  throw ParseError(path, line,
+                   "JSON nested deeper than " +
+                       std::to_string(kDatasetMaxDepth) + " levels at byte " +
+                       std::to_string(deep));
 }
 
 // "[json.exception.parse_error.101] parse error at line 3, column 4: what"

@@ -72,20 +72,12 @@ std::string ValidateUtf8(std::string_view text) {
   return "";
 }
 
-json ParseFrame(std::string_view frame, int max_depth) {
+std::size_t FindExcessNesting(std::string_view text, int max_depth) {
   int depth = 0;
   bool in_string = false;
   bool escaped = false;
-  for (std::size_t i = 0; i < frame.size();) {
-    const char c = frame[i];
-    if (c == '\0') Reject("NUL byte", i);
-    if (static_cast<unsigned char>(c) >= 0x80) {
-      const std::size_t length = Utf8SequenceLength(frame, i);
-      if (length == 0) Reject("invalid UTF-8", i);
-      escaped = false;
-      i += length;
-      continue;
-    }
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
     if (in_string) {
       if (escaped) {
         escaped = false;
@@ -97,14 +89,26 @@ json ParseFrame(std::string_view frame, int max_depth) {
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
-      if (++depth > max_depth) {
-        Reject("nested deeper than " + std::to_string(max_depth) + " levels",
-               i);
-      }
+      if (++depth > max_depth) return i;
     } else if (c == ']' || c == '}') {
       --depth;
     }
-    ++i;
+  }
+  return std::string_view::npos;
+}
+
+json ParseFrame(std::string_view frame, int max_depth) {
+  if (const std::size_t nul = frame.find('\0'); nul != frame.npos) {
+    Reject("NUL byte", nul);
+  }
+  for (std::size_t i = 0; i < frame.size();) {
+    const std::size_t length = Utf8SequenceLength(frame, i);
+    if (length == 0) Reject("invalid UTF-8", i);
+    i += length;
+  }
+  if (const std::size_t deep = FindExcessNesting(frame, max_depth);
+      deep != frame.npos) {
+    Reject("nested deeper than " + std::to_string(max_depth) + " levels", deep);
   }
   try {
     return json::parse(frame.begin(), frame.end());

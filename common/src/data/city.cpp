@@ -7,6 +7,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "data/generator_common.h"
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
 #include "sigmad/graph/factor.h"
@@ -135,25 +136,6 @@ class VisitIndex {
 
   std::unordered_map<std::uint64_t, std::vector<int>> visits_;
 };
-
-std::string CheckSigmas(const char* field, const Eigen::Vector3d& sigmas) {
-  for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(sigmas[i]) || sigmas[i] <= 0.0) {
-      std::ostringstream out;
-      out << field << "[" << i << "] must be finite and > 0, got " << sigmas[i];
-      return out.str();
-    }
-  }
-  return {};
-}
-
-Eigen::Vector3d ScaledNormal(Rng& rng, const Eigen::Vector3d& sigmas) {
-  // Drawn in the order x, y, θ (sequenced statements, not one expression).
-  const double nx = rng.Normal();
-  const double ny = rng.Normal();
-  const double nt = rng.Normal();
-  return {sigmas.x() * nx, sigmas.y() * ny, sigmas.z() * nt};
-}
 
 std::string TrajectoryName(int k) {
   char name[32];

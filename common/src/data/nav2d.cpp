@@ -8,6 +8,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "data/generator_common.h"
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
 #include "sigmad/graph/factor.h"
@@ -53,17 +54,6 @@ std::string KnownPresets() {
     names += p.name;
   }
   return names;
-}
-
-std::string CheckSigmas(const char* field, const Eigen::Vector3d& sigmas) {
-  for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(sigmas[i]) || sigmas[i] <= 0.0) {
-      std::ostringstream out;
-      out << field << "[" << i << "] must be finite and > 0, got " << sigmas[i];
-      return out.str();
-    }
-  }
-  return {};
 }
 
 // The shortest text that reads back as `value` ("0.1", "nan", "-inf").
@@ -113,14 +103,6 @@ std::vector<SE2> GeneratePath(Rng& rng, int steps) {
                                                           next.rotation().s()));
   }
   return path;
-}
-
-Eigen::Vector3d ScaledNormal(Rng& rng, const Eigen::Vector3d& sigmas) {
-  // Drawn in the order x, y, θ (sequenced statements, not one expression).
-  const double nx = rng.Normal();
-  const double ny = rng.Normal();
-  const double nt = rng.Normal();
-  return {sigmas.x() * nx, sigmas.y() * ny, sigmas.z() * nt};
 }
 
 // Gamma(shape, 1) for shape ≥ 1 by Marsaglia and Tsang, "A simple method
