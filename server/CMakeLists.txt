@@ -3,7 +3,12 @@ find_package(Boost 1.74 REQUIRED)
 # The engine-facing parts and the transport; Asio is in service.cpp and
 # tcp_server.cpp only.
 add_library(sigmad_server
+  crc32.cpp
+  record_log.cpp
+  group_commit.cpp
+  store.cpp
   session_registry.cpp
+  session_snapshot.cpp
   job_runner.cpp
   service.cpp
   tcp_server.cpp

@@ -71,10 +71,28 @@ int main(int argc, char** argv) {
   app.add_option("--port-file", tcp.port_file,
                  "write the bound port (a decimal line) to this file");
   app.add_option("--data-dir", data_dir,
-                 "data directory (created if missing). Durability is not "
-                 "implemented yet: sessions and jobs live in memory and are "
-                 "lost when the daemon stops")
+                 "data directory (created if missing): one append-only log "
+                 "per session and per job; on start, what it holds is "
+                 "replayed")
       ->capture_default_str();
+  std::string fsync = "batch";
+  app.add_option("--fsync", fsync,
+                 "when an acknowledged request is on stable storage: always "
+                 "(fdatasync before each reply), batch (group commit: one "
+                 "fdatasync per log per round, shared by the requests of "
+                 "the round) or none (written to the OS only: survives a "
+                 "crash of the daemon, not of the machine)")
+      ->check(CLI::IsMember({"always", "batch", "none"}))
+      ->capture_default_str();
+  app.add_option("--compact-records", service_options.store.compact_records,
+                 "rewrite a session's log as one snapshot once it holds "
+                 "this many records")
+      ->check(CLI::Range(std::size_t{2}, std::size_t{1} << 40))
+      ->capture_default_str();
+  bool in_memory = false;
+  app.add_flag("--in-memory", in_memory,
+               "store nothing: sessions and jobs are lost when the daemon "
+               "stops");
   app.add_option("--io-threads", tcp.io_threads, "I/O threads")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
@@ -113,6 +131,22 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-batch", max_batch, "requests per batch at most")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--hello-timeout-s", tcp.hello_timeout_s,
+                 "seconds a connection has to send hello with the token, "
+                 "when one is configured, before it is closed (0: no limit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--frame-timeout-s", tcp.frame_timeout_s,
+                 "seconds a request line may take to arrive once its first "
+                 "byte has, before the connection is closed (0: no limit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--idle-timeout-s", tcp.idle_timeout_s,
+                 "seconds a connection may go without a byte either way and "
+                 "without a request outstanding before it is closed (0: "
+                 "never)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   bool insecure = false;
   app.add_flag("--insecure", insecure,
@@ -154,11 +188,9 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  std::error_code ec;
-  std::filesystem::create_directories(data_dir, ec);
-  if (ec) {
-    spdlog::critical("cannot create --data-dir {}: {}", data_dir, ec.message());
-    return 2;
+  if (!in_memory) {
+    service_options.store.dir = data_dir;
+    service_options.store.fsync = *sigmad::server::ParseFsyncPolicy(fsync);
   }
 
   service_options.compute_threads = compute_threads;
@@ -170,6 +202,16 @@ int main(int argc, char** argv) {
 
   try {
     sigmad::server::Service service(service_options);
+    const sigmad::server::RecoverySummary recovered = service.Recover();
+    if (!in_memory) {
+      spdlog::info(
+          "data_dir={} fsync={}: recovered {} sessions ({} poses) and {} "
+          "jobs ({} interrupted) in {:.3f} s; {} torn tails dropped, {} "
+          "logs quarantined",
+          data_dir, fsync, recovered.sessions, recovered.poses, recovered.jobs,
+          recovered.interrupted_jobs, recovered.seconds, recovered.torn_tails,
+          recovered.quarantined.size());
+    }
     sigmad::DispatcherOptions dispatch;
     dispatch.max_depth = max_depth;
     dispatch.max_batch = max_batch;
@@ -180,10 +222,11 @@ int main(int argc, char** argv) {
     server.Start();
     spdlog::info(
         "sigmad {} ready: compute_threads={} job_threads={} io_threads={} "
-        "token={} data_dir={} (not durable yet)",
+        "token={} store={}",
         sigmad::server::kServerVersion, compute_threads,
         service_options.job_threads, tcp.io_threads,
-        token.empty() ? "none" : "required", data_dir);
+        token.empty() ? "none" : "required",
+        in_memory ? std::string("in memory") : data_dir + " fsync=" + fsync);
     server.Run();
     service.Stop();
     spdlog::info("stopped");

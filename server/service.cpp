@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <latch>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -13,6 +14,7 @@
 
 #include "asio.h"  // first: <utility> before Asio
 #include "session_registry.h"
+#include "session_snapshot.h"
 #include "sigmad/error.h"
 #include "sigmad/learn/gradient.h"
 #include "sigmad/learn/model_parameters.h"
@@ -83,6 +85,25 @@ json EstimateToJson(const std::vector<PoseEstimate>& poses) {
   return out;
 }
 
+// A record could not be written: nothing is acknowledged.
+RpcError StorageError(const std::exception& e) {
+  return RpcError(RpcErrorCode::kInternalError,
+                  std::string("the request was applied but could not be "
+                              "stored, so it is not acknowledged: ") +
+                      e.what() +
+                      " (check the data directory's free space and "
+                      "permissions; the session takes no more changes "
+                      "until the daemon restarts)");
+}
+
+std::string Record(const char* op, const json& params) {
+  return json{{"op", op}, {"params", params}}.dump();
+}
+
+std::uint64_t SessionNumber(const std::string& name) {
+  return std::stoull(name.substr(2));
+}
+
 json SessionSummary(const Session& s, std::size_t poses, std::size_t factors) {
   return {{"session", s.id()},
           {"name", s.name()},
@@ -96,12 +117,14 @@ json SessionSummary(const Session& s, std::size_t poses, std::size_t factors) {
 struct Service::Impl {
   explicit Impl(const ServiceOptions& o)
       : options(o),
+        store(o.store),
         compute(static_cast<std::size_t>(std::max(1, o.compute_threads))),
         registry(o.max_sessions),
         jobs(o.job_threads),
         started(Clock::now()) {}
 
   ServiceOptions options;
+  Store store;
   asio::thread_pool compute;
   SessionRegistry registry;
   JobRunner jobs;
@@ -152,6 +175,71 @@ struct Service::Impl {
         Fail(r, std::current_exception());
       }
     });
+  }
+
+  // For a request that changes the session: f(session) applies it and
+  // returns the result, which is sent once `record` is durable.
+  template <typename F>
+  void OnSessionLogged(const std::string& id, Responder r, std::string record,
+                       F f) {
+    std::shared_ptr<Session> session = RequireSession(id);
+    session->Post([this, session, r, record = std::move(record),
+                   f = std::move(f)]() mutable {
+      try {
+        RequireWritable(*session);
+        json result = f(*session);
+        if (!store.enabled()) {
+          r.Result(std::move(result));
+          return;
+        }
+        auto reply = std::make_shared<json>(std::move(result));
+        try {
+          session->log()->Append(
+              record, [this, r, reply](std::exception_ptr e) mutable {
+                if (!e) {
+                  r.Result(std::move(*reply));
+                  return;
+                }
+                try {
+                  std::rethrow_exception(e);
+                } catch (const std::exception& failure) {
+                  Fail(r, std::make_exception_ptr(StorageError(failure)));
+                }
+              });
+        } catch (const std::exception& e) {
+          throw StorageError(e);
+        }
+        MaybeCompact(*session);
+      } catch (...) {
+        Fail(r, std::current_exception());
+      }
+    });
+  }
+
+  void RequireWritable(const Session& s) const {
+    if (store.enabled() && (s.log() == nullptr || s.log()->broken())) {
+      throw RpcError(RpcErrorCode::kInternalError,
+                     "session " + s.id() +
+                         " could not store an earlier change and takes no "
+                         "more (restart the daemon to reload what is stored)",
+                     {{"session", s.id()}});
+    }
+  }
+
+  // Replaces a long log by a snapshot (on the session's strand).
+  void MaybeCompact(Session& s) {
+    if (s.log()->records() <= options.store.compact_records) return;
+    const auto start = Clock::now();
+    try {
+      s.log()->Rewrite(SessionSnapshot(s, s.create_params()).dump());
+    } catch (const std::exception& e) {
+      spdlog::error("session={} compaction failed: {}", s.id(), e.what());
+      return;
+    }
+    spdlog::info("session={} compacted to a snapshot of {} poses in {:.1f} ms",
+                 s.id(), s.poses(),
+                 std::chrono::duration<double, std::milli>(Clock::now() - start)
+                     .count());
   }
 
   std::vector<std::shared_ptr<Session>> Select(const Selection& selection,
@@ -236,13 +324,38 @@ struct Service::Impl {
       throw RpcError(RpcErrorCode::kLimitExceeded, e.what());
     }
     spdlog::info("session={} created name={}", session->id(), session->name());
-    r.Result({{"session", session->id()}, {"name", session->name()}});
+    json result = {{"session", session->id()}, {"name", session->name()}};
+    if (!store.enabled()) {
+      r.Result(std::move(result));
+      return;
+    }
+    // The log is created on the session's strand, before any update.
+    session->Post([this, session, r, params, result]() mutable {
+      try {
+        const json record = {
+            {"op", "create"}, {"id", session->id()}, {"params", params}};
+        session->AttachLog(
+            store.Create(LogKind::kSession, session->id(), record.dump()),
+            params);
+        r.Result(std::move(result));
+      } catch (const std::exception& e) {
+        registry.Close(session->id());
+        Fail(r, std::make_exception_ptr(RpcError(
+                    RpcErrorCode::kInternalError,
+                    std::string("could not create the session's log, so no "
+                                "session was created: ") +
+                        e.what() +
+                        " (check the data directory's free space and "
+                        "permissions)")));
+      }
+    });
   }
 
   void SessionUpdate(const json& params, Responder r) {
     auto input =
         std::make_shared<SessionUpdateParams>(ParseSessionUpdateParams(params));
-    OnSession(input->session, r, [this, input](Session& s) {
+    const std::string record = store.enabled() ? Record("update", params) : "";
+    OnSessionLogged(input->session, r, record, [this, input](Session& s) {
       const auto start = Clock::now();
       UpdateOutcome outcome;
       try {
@@ -333,13 +446,22 @@ struct Service::Impl {
     SessionSetModelParams p = ParseSessionSetModelParams(params);
     auto model = std::make_shared<ObservationModel>(std::move(p.model));
     const std::string id = p.session;
-    OnSession(id, r, [model](Session& s) {
+    OnSession(id, r, [this, model](Session& s) {
+      RequireWritable(s);
       try {
         s.SetModel(*model);
       } catch (const IndeterminateSystemError& e) {
         throw RpcError(RpcErrorCode::kIndeterminate,
                        std::string(e.what()) + " (the session is unchanged)",
                        {{"key", e.key()}, {"session", s.id()}});
+      }
+      // The history before the new model is replaced by a snapshot.
+      if (store.enabled()) {
+        try {
+          s.log()->Rewrite(SessionSnapshot(s, s.create_params()).dump());
+        } catch (const std::exception& e) {
+          throw StorageError(e);
+        }
       }
       spdlog::info("session={} set_model poses={}", s.id(), s.poses());
       return json{{"session", s.id()},
@@ -350,9 +472,30 @@ struct Service::Impl {
 
   void SessionClose(const json& params, Responder r) {
     const std::string id = ParseSessionParams(params).session;
-    if (!registry.Close(id)) RequireSession(id);  // throws unknown session
+    std::shared_ptr<Session> session = RequireSession(id);
+    if (!registry.Close(id)) RequireSession(id);  // closed meanwhile
     spdlog::info("session={} closed", id);
-    r.Result({{"closed", true}});
+    if (!store.enabled()) {
+      r.Result({{"closed", true}});
+      return;
+    }
+    // After the updates queued before it, the log becomes a tombstone.
+    session->Post([this, session, r]() mutable {
+      try {
+        if (session->log() != nullptr) {
+          session->log()->Rewrite(
+              json{{"op", "closed"}, {"id", session->id()}}.dump());
+        }
+        r.Result({{"closed", true}});
+      } catch (const std::exception& e) {
+        Fail(r, std::make_exception_ptr(RpcError(
+                    RpcErrorCode::kInternalError,
+                    "session " + session->id() +
+                        " is closed, but its log could not be marked so and "
+                        "it will come back after a restart: " +
+                        e.what())));
+      }
+    });
   }
 
   void LearnGradient(const json& params, Responder r) {
@@ -554,6 +697,98 @@ struct Service::Impl {
     });
   }
 
+  // Replays one stored session's records on its strand (the update path).
+  static void Replay(Session& s, const std::vector<json>& records) {
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      const json& record = records[i];
+      const std::string op = record.value("op", "");
+      if (op == "create") {
+        if (i != 0) throw IoError("a create record after the first");
+      } else if (op == "snapshot") {
+        if (i != 0) throw IoError("a snapshot record after the first");
+        if (record.contains("update")) {
+          s.Apply(ParseSessionUpdateParams(record.at("update")));
+        }
+      } else if (op == "update") {
+        s.Apply(ParseSessionUpdateParams(record.at("params")));
+      } else {
+        throw IoError("record " + std::to_string(i) + ": unknown op \"" + op +
+                      "\"");
+      }
+    }
+  }
+
+  void RecoverSessions(StoreRecovery& stored, RecoverySummary* summary) {
+    registry.ReserveIds(stored.next_session);
+    std::mutex failed_mutex;
+    std::vector<std::pair<std::string, std::string>> failed;
+    std::vector<std::shared_ptr<Session>> restored;
+    std::latch done(static_cast<std::ptrdiff_t>(stored.sessions.size()));
+    for (RecoveredLog& log : stored.sessions) {
+      const json& first = log.records.front();
+      const bool snapshot = first.value("op", "") == "snapshot";
+      std::shared_ptr<Session> session;
+      try {
+        const json& params = first.at(snapshot ? "create" : "params");
+        session =
+            registry.Restore(SessionNumber(log.name),
+                             ParseSessionCreateParams(params), NewStrand());
+        session->AttachLog(log.log, params);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(failed_mutex);
+        failed.emplace_back(log.name, e.what());
+        done.count_down();
+        continue;
+      }
+      restored.push_back(session);
+      session->Post([session, &log, &done, &failed, &failed_mutex] {
+        try {
+          Replay(*session, log.records);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(failed_mutex);
+          failed.emplace_back(log.name,
+                              std::string("replay failed: ") + e.what());
+        }
+        done.count_down();
+      });
+    }
+    done.wait();
+    for (const auto& [name, reason] : failed) {
+      registry.Close(name);
+      store.Quarantine(LogKind::kSession, name, reason);
+      summary->quarantined.push_back(name + ": " + reason);
+    }
+    for (const std::shared_ptr<Session>& s : restored) {
+      if (registry.Get(s->id()) == s) {
+        ++summary->sessions;
+        summary->poses += s->poses();
+      }
+    }
+  }
+
+  RecoverySummary Recover() {
+    const auto start = Clock::now();
+    RecoverySummary summary;
+    StoreRecovery stored = store.Recover();
+    summary.torn_tails = stored.torn.size();
+    summary.quarantined = stored.quarantined;
+    RecoverSessions(stored, &summary);
+    summary.seconds =
+        std::chrono::duration<double>(Clock::now() - start).count();
+    return summary;
+  }
+
+  json StoreStats() const {
+    if (!store.enabled()) return {{"enabled", false}};
+    const GroupCommitStats commits = store.commit_stats();
+    return {{"enabled", true},
+            {"fsync", FsyncPolicyName(store.options().fsync)},
+            {"quarantined", store.quarantined()},
+            {"commit_rounds", commits.rounds},
+            {"commit_syncs", commits.syncs},
+            {"commit_acks", commits.acks}};
+  }
+
   json Stats() {
     const JobCounts counts = jobs.Counts();
     std::size_t connections = 0;
@@ -572,7 +807,8 @@ struct Service::Impl {
             {"requests", requests.load()},
             {"errors", errors.load()},
             {"updates", updates.load()},
-            {"update_us", latency.Percentiles()}};
+            {"update_us", latency.Percentiles()},
+            {"store", StoreStats()}};
   }
 };
 
@@ -581,6 +817,8 @@ Service::Service(const ServiceOptions& options)
 
 Service::~Service() { Stop(); }
 
+RecoverySummary Service::Recover() { return impl_->Recover(); }
+
 void Service::Stop() {
   if (impl_->stopped.exchange(true)) return;
   impl_->jobs.Shutdown();
@@ -588,6 +826,7 @@ void Service::Stop() {
   // transport is drained by now, so what is left has nobody to answer.
   impl_->compute.stop();
   impl_->compute.join();
+  impl_->store.Stop();
 }
 
 void Service::AttachConnection(std::uint64_t id,

@@ -9,9 +9,11 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "job_runner.h"
 #include "sigmad/proto/dispatcher.h"
+#include "store.h"
 
 namespace sigmad::server {
 
@@ -28,6 +30,19 @@ struct ServiceOptions {
   int max_depth = 64;
   std::size_t max_connections = 256;
   std::size_t max_batch = 1000;
+  // Where sessions and jobs are stored (dir empty: in memory only).
+  StoreOptions store;
+};
+
+// What Service::Recover() brought back.
+struct RecoverySummary {
+  std::size_t sessions = 0;
+  std::size_t poses = 0;
+  std::size_t jobs = 0;
+  std::size_t interrupted_jobs = 0;
+  std::size_t torn_tails = 0;
+  std::vector<std::string> quarantined;  // "name: reason"
+  double seconds = 0.0;
 };
 
 class Service {
@@ -36,6 +51,11 @@ class Service {
   ~Service();
   Service(const Service&) = delete;
   Service& operator=(const Service&) = delete;
+
+  // Loads the stored sessions and jobs (replaying each session's log
+  // through the update path, in parallel on the compute pool). Once,
+  // before serving. Throws IoError when the data directory is unreadable.
+  RecoverySummary Recover();
 
   // Registers every method on `dispatcher`, which must outlive this.
   void Register(Dispatcher& dispatcher);

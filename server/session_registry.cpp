@@ -44,6 +44,22 @@ Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
   return factor;
 }
 
+SE2 Session::Step(Isam2& smoother, std::span<const Factor> factors, Key key,
+                  const std::optional<SE2>& guess, Isam2UpdateResult* result) {
+  SE2 initial;
+  if (guess) {
+    initial = *guess;
+  } else {
+    std::optional<SE2> previous;
+    if (key > 0) previous = smoother.Estimate(key - 1);
+    initial = PredictPose(factors, key, previous ? &*previous : nullptr);
+  }
+  Values values;
+  values.Insert(key, initial);
+  *result = smoother.Update(factors, values);
+  return initial;
+}
+
 UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   const Key first = stream_.num_steps();
   const std::size_t n = input.poses.size();
@@ -94,21 +110,12 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   std::optional<Isam2> backup;
   if (n > 1) backup = smoother_;
   UpdateOutcome outcome;
+  std::vector<SE2> used(n);
   try {
     for (std::size_t t = 0; t < n; ++t) {
       const Key key = first + t;
-      SE2 guess;
-      if (input.poses[t].guess) {
-        guess = *input.poses[t].guess;
-      } else {
-        std::optional<SE2> previous;
-        if (key > 0) previous = smoother_.Estimate(key - 1);
-        guess = PredictPose(steps[t], key, previous ? &*previous : nullptr);
-      }
-      Values values;
-      values.Insert(key, guess);
-      const Isam2UpdateResult r = smoother_.Update(
-          std::span<const Factor>(steps[t].data(), steps[t].size()), values);
+      Isam2UpdateResult r;
+      used[t] = Step(smoother_, steps[t], key, input.poses[t].guess, &r);
       outcome.estimate.push_back({key, smoother_.Estimate(key)});
       outcome.variables_reeliminated += r.variables_reeliminated;
       outcome.cliques_recomputed += r.cliques_recomputed;
@@ -129,6 +136,7 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     explicit_sigmas_.insert(explicit_sigmas_.end(), explicit_steps[t].begin(),
                             explicit_steps[t].end());
   }
+  guesses_.insert(guesses_.end(), used.begin(), used.end());
   if (!ground_truth_missing_ && all_gt) {
     for (const PoseIn& pose : input.poses) {
       stream_.ground_truth.push_back(*pose.gt);
@@ -163,15 +171,17 @@ void Session::SetModel(const ObservationModel& model) {
     }
     replayed.AddStep(step);
   }
+  // The same steps as the stream's first pass, guesses predicted anew.
   Isam2 fresh(smoother_.options());
-  if (replayed.num_steps() > 0) {
-    ReplayResult result;
-    ReplayOptions options;
-    options.record_online = false;
-    ReplayTrajectory(replayed, nullptr, &fresh, &result, options);
+  std::vector<SE2> guesses(replayed.num_steps());
+  for (std::size_t t = 0; t < replayed.num_steps(); ++t) {
+    Isam2UpdateResult r;
+    guesses[t] =
+        Step(fresh, replayed.StepFactors(t), static_cast<Key>(t), {}, &r);
   }
   smoother_ = std::move(fresh);
   stream_ = std::move(replayed);
+  guesses_ = std::move(guesses);
   model_ = model;
 }
 
@@ -219,6 +229,22 @@ std::shared_ptr<Session> SessionRegistry::Create(SessionCreateParams input,
       "s-" + std::to_string(number), std::move(input), std::move(executor));
   sessions_.emplace(number, session);
   return session;
+}
+
+std::shared_ptr<Session> SessionRegistry::Restore(std::uint64_t number,
+                                                  SessionCreateParams input,
+                                                  SerialExecutor executor) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto session = std::make_shared<Session>(
+      "s-" + std::to_string(number), std::move(input), std::move(executor));
+  sessions_[number] = session;
+  next_id_ = std::max(next_id_, number + 1);
+  return session;
+}
+
+void SessionRegistry::ReserveIds(std::uint64_t next) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  next_id_ = std::max(next_id_, next);
 }
 
 namespace {

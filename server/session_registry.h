@@ -11,7 +11,9 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,7 @@
 #include "sigmad/graph/observation_model.h"
 #include "sigmad/proto/messages.h"
 #include "sigmad/solve/isam2.h"
+#include "store.h"
 
 namespace sigmad::server {
 
@@ -49,6 +52,15 @@ class Session {
   const std::string& name() const { return name_; }
   const std::vector<std::string>& tags() const { return tags_; }
   bool HasTag(const std::string& tag) const;
+  // The session's log in the store and the params it was created with
+  // (null when nothing is stored); set once, before it is shared.
+  void AttachLog(std::shared_ptr<DurableLog> log,
+                 nlohmann::json create_params) {
+    log_ = std::move(log);
+    create_params_ = std::move(create_params);
+  }
+  DurableLog* log() const { return log_.get(); }
+  const nlohmann::json& create_params() const { return create_params_; }
   // Posts `task` to the session's executor.
   void Post(std::function<void()> task) const { executor_(std::move(task)); }
 
@@ -74,18 +86,29 @@ class Session {
   const ObservationModel& model() const { return model_; }
   // The stream (with ground truth if every pose has one), for learning.
   const Trajectory& stream() const { return stream_; }
+  // By factor of the stream: whether it came with its own sigmas.
+  const std::vector<bool>& explicit_sigmas() const { return explicit_sigmas_; }
+  // By pose: the initial guess its update used (given or predicted).
+  const std::vector<SE2>& guesses() const { return guesses_; }
 
  private:
   Factor Resolve(const FactorIn& in, const std::string& path) const;
+  // One smoother update adding pose `key` with `factors`; a missing guess
+  // is predicted from them and the previous estimate. Returns the guess.
+  static SE2 Step(Isam2& smoother, std::span<const Factor> factors, Key key,
+                  const std::optional<SE2>& guess, Isam2UpdateResult* result);
 
   const std::string id_;
   const std::string name_;
   const std::vector<std::string> tags_;
   const SerialExecutor executor_;
+  std::shared_ptr<DurableLog> log_;
+  nlohmann::json create_params_;
   ObservationModel model_;
   Isam2 smoother_;
   Trajectory stream_;
   std::vector<bool> explicit_sigmas_;  // by factor of the stream
+  std::vector<SE2> guesses_;           // by pose
   bool ground_truth_missing_ = false;
   std::uint64_t updates_ = 0;
 };
@@ -98,6 +121,13 @@ class SessionRegistry {
   // Throws LimitError when max_sessions are open.
   std::shared_ptr<Session> Create(SessionCreateParams params,
                                   SerialExecutor executor);
+  // A session back from the store under its old id ("s-<number>"); ids
+  // handed out later are above it. No limit applies.
+  std::shared_ptr<Session> Restore(std::uint64_t number,
+                                   SessionCreateParams params,
+                                   SerialExecutor executor);
+  // Ids handed out from now on are at least "s-<next>".
+  void ReserveIds(std::uint64_t next);
   // nullptr when there is no such session.
   std::shared_ptr<Session> Get(const std::string& id) const;
   bool Close(const std::string& id);

@@ -1,7 +1,10 @@
 // The TCP transport: an Asio acceptor, one reader and one writer coroutine
 // per connection (NDJSON frames in, response lines out), run by a few I/O
 // threads that do no solver work. Graceful stop on SIGTERM/SIGINT or
-// Stop(): stop accepting, finish the writes in flight, return from Run().
+// Stop(): stop accepting, finish the writes in flight (frames read from then
+// on are answered -32005 busy), return from Run(). Accepted sockets get
+// TCP_NODELAY and TCP keepalive; hello, per-frame and idle deadlines run as
+// timers on each connection's strand.
 #pragma once
 
 #include <cstddef>
@@ -21,6 +24,15 @@ struct TcpServerOptions {
   std::size_t max_connections = 256;
   std::size_t max_frame_bytes = 1 << 20;
   std::size_t max_output_bytes = 64u << 20;  // queued per connection
+  // Deadlines in seconds, 0 = none. Each ends the connection with an error
+  // line (id null) saying which limit it hit.
+  // A hello with the token, from the connect (only when the dispatcher
+  // requires hello, i.e. a token is configured): -32003.
+  int hello_timeout_s = 10;
+  // A whole request line, from its first byte (slowloris): -32004.
+  int frame_timeout_s = 30;
+  // No byte read, no request outstanding and nothing written: -32004.
+  int idle_timeout_s = 600;
   bool handle_signals = true;
 };
 

@@ -1,0 +1,256 @@
+#include "record_log.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "crc32.h"
+#include "sigmad/error.h"
+
+namespace sigmad::server {
+namespace {
+
+constexpr char kMagic[8] = {'S', 'I', 'G', 'M', 'A', 'D', 'L', 'G'};
+// How far past a bad record the reader looks for a good one before it calls
+// the damage a torn tail (bounded: a torn tail is one write).
+constexpr std::size_t kResyncScanBytes = 1 << 20;
+
+void PutU32(std::string& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>(v >> (8 * i)));
+}
+
+std::uint32_t GetU32(std::string_view bytes, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) {
+    v |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at + i]))
+         << (8 * i);
+  }
+  return v;
+}
+
+std::string Header() {
+  std::string out(kMagic, sizeof kMagic);
+  PutU32(out, kLogFormatVersion);
+  PutU32(out, 0);
+  return out;
+}
+
+std::string ErrnoText(const std::string& what,
+                      const std::filesystem::path& path) {
+  return what + " " + path.string() + ": " + std::strerror(errno);
+}
+
+// Why the record at `at` is not good, or nullptr when it is.
+const char* CheckRecord(std::string_view bytes, std::size_t at) {
+  const std::size_t left = bytes.size() - at;
+  if (left < kRecordHeaderBytes) return "incomplete record header";
+  const std::uint32_t length = GetU32(bytes, at);
+  if (length == 0 || length > kMaxRecordBytes) return "impossible length";
+  if (length > left - kRecordHeaderBytes) return "record runs past the end";
+  const std::string_view payload =
+      bytes.substr(at + kRecordHeaderBytes, length);
+  if (Crc32(payload) != GetU32(bytes, at + 4)) return "checksum mismatch";
+  return nullptr;
+}
+
+bool AllZero(std::string_view bytes) {
+  for (const char c : bytes) {
+    if (c != 0) return false;
+  }
+  return true;
+}
+
+// Is there a good record somewhere after `at` (within the scan bound)?
+bool GoodRecordAfter(std::string_view bytes, std::size_t at) {
+  const std::size_t end = std::min(bytes.size(), at + kResyncScanBytes);
+  for (std::size_t i = at + 1; i + kRecordHeaderBytes < end; ++i) {
+    if (CheckRecord(bytes, i) == nullptr) return true;
+  }
+  return false;
+}
+
+void WriteAll(int fd, std::string_view data,
+              const std::filesystem::path& path) {
+  std::size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw IoError(ErrnoText("cannot write", path));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+void DataSync(int fd, const std::filesystem::path& path) {
+  while (::fdatasync(fd) != 0) {
+    if (errno != EINTR) throw IoError(ErrnoText("cannot fdatasync", path));
+  }
+}
+
+}  // namespace
+
+const char* FsyncPolicyName(FsyncPolicy policy) {
+  switch (policy) {
+    case FsyncPolicy::kAlways:
+      return "always";
+    case FsyncPolicy::kBatch:
+      return "batch";
+    case FsyncPolicy::kNone:
+      return "none";
+  }
+  return "?";
+}
+
+std::optional<FsyncPolicy> ParseFsyncPolicy(std::string_view name) {
+  if (name == "always") return FsyncPolicy::kAlways;
+  if (name == "batch") return FsyncPolicy::kBatch;
+  if (name == "none") return FsyncPolicy::kNone;
+  return std::nullopt;
+}
+
+std::string FrameRecord(std::string_view payload) {
+  std::string out;
+  out.reserve(kRecordHeaderBytes + payload.size());
+  PutU32(out, static_cast<std::uint32_t>(payload.size()));
+  PutU32(out, Crc32(payload));
+  out.append(payload);
+  return out;
+}
+
+LogContents ParseLog(std::string_view bytes, const std::string& source) {
+  if (bytes.size() < kLogHeaderBytes ||
+      std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    throw ParseError(source, 0, "not a sigmad log (bad header)");
+  }
+  const std::uint32_t version = GetU32(bytes, 8);
+  if (version != kLogFormatVersion) {
+    throw ParseError(source, 0,
+                     "log format version " + std::to_string(version) +
+                         ", this sigmad reads version " +
+                         std::to_string(kLogFormatVersion));
+  }
+  LogContents out;
+  out.file_bytes = bytes.size();
+  std::size_t at = kLogHeaderBytes;
+  while (at < bytes.size()) {
+    const char* problem = CheckRecord(bytes, at);
+    if (problem == nullptr) {
+      const std::uint32_t length = GetU32(bytes, at);
+      out.records.emplace_back(bytes.substr(at + kRecordHeaderBytes, length));
+      at += kRecordHeaderBytes + length;
+      continue;
+    }
+    // A bad record: the torn end of the last write, or damage.
+    const std::size_t left = bytes.size() - at;
+    bool at_tail = AllZero(bytes.substr(at));
+    if (!at_tail && left >= kRecordHeaderBytes) {
+      const std::uint64_t length = GetU32(bytes, at);
+      at_tail = length <= kMaxRecordBytes &&
+                kRecordHeaderBytes + length >= static_cast<std::uint64_t>(left);
+    } else if (!at_tail) {
+      at_tail = true;  // a cut-off record header
+    }
+    if (at_tail && !GoodRecordAfter(bytes, at)) {
+      out.torn_tail = true;
+    } else {
+      out.corruption = "offset " + std::to_string(at) + ": " + problem;
+    }
+    break;
+  }
+  out.valid_bytes = at;
+  return out;
+}
+
+LogContents ReadLogFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(ErrnoText("cannot open", path));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw IoError(ErrnoText("cannot read", path));
+  return ParseLog(text.str(), path.string());
+}
+
+std::shared_ptr<LogWriter> LogWriter::Create(
+    const std::filesystem::path& path, std::span<const std::string> records,
+    bool sync) {
+  const int fd =
+      ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (fd < 0) throw IoError(ErrnoText("cannot create", path));
+  std::shared_ptr<LogWriter> writer(new LogWriter(path, fd, 0));
+  std::string data = Header();
+  for (const std::string& record : records) data += FrameRecord(record);
+  WriteAll(fd, data, path);
+  writer->bytes_ = data.size();
+  if (sync) writer->Sync();
+  return writer;
+}
+
+std::shared_ptr<LogWriter> LogWriter::Open(const std::filesystem::path& path,
+                                           std::uint64_t valid_bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) throw IoError(ErrnoText("cannot open", path));
+  std::shared_ptr<LogWriter> writer(new LogWriter(path, fd, valid_bytes));
+  if (::ftruncate(fd, static_cast<off_t>(valid_bytes)) != 0 ||
+      ::lseek(fd, static_cast<off_t>(valid_bytes), SEEK_SET) < 0) {
+    throw IoError(ErrnoText("cannot cut the torn tail of", path));
+  }
+  return writer;
+}
+
+LogWriter::~LogWriter() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void LogWriter::Append(std::string_view payload) {
+  if (payload.empty() || payload.size() > kMaxRecordBytes) {
+    throw IoError("record of " + std::to_string(payload.size()) +
+                  " bytes cannot be stored in " + path_.string());
+  }
+  const std::string frame = FrameRecord(payload);
+  try {
+    WriteAll(fd_, frame, path_);
+  } catch (...) {
+    // Leave no partial record behind for the next append to follow.
+    if (::ftruncate(fd_, static_cast<off_t>(bytes_)) == 0) {
+      ::lseek(fd_, static_cast<off_t>(bytes_), SEEK_SET);
+    }
+    throw;
+  }
+  bytes_ += frame.size();
+}
+
+void LogWriter::Sync() { DataSync(fd_, path_); }
+
+void SyncDirectory(const std::filesystem::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw IoError(ErrnoText("cannot open directory", dir));
+  const int rc = ::fsync(fd);
+  const int saved = errno;
+  ::close(fd);
+  if (rc != 0) {
+    errno = saved;
+    throw IoError(ErrnoText("cannot fsync directory", dir));
+  }
+}
+
+std::shared_ptr<LogWriter> ReplaceLogFile(const std::filesystem::path& path,
+                                          std::span<const std::string> records,
+                                          bool sync) {
+  std::filesystem::path temp = path;
+  temp += ".tmp";
+  std::shared_ptr<LogWriter> writer = LogWriter::Create(temp, records, sync);
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    throw IoError(ErrnoText("cannot rename " + temp.string() + " to", path));
+  }
+  writer->path_ = path;
+  if (sync) SyncDirectory(path.parent_path());
+  return writer;
+}
+
+}  // namespace sigmad::server

@@ -1,0 +1,44 @@
+#include "session_snapshot.h"
+
+#include "sigmad/proto/factor_json.h"
+#include "sigmad/proto/messages.h"
+
+namespace sigmad::server {
+
+using nlohmann::json;
+
+json SessionSnapshot(const Session& session, const json& create_params) {
+  json create = create_params;
+  create["model"] = ModelToJson(session.model());
+
+  const Trajectory& stream = session.stream();
+  const std::vector<SE2>& guesses = session.guesses();
+  json poses = json::array();
+  for (std::size_t t = 0; t < stream.num_steps(); ++t) {
+    json pose = {{"key", t}, {"guess", PoseToJson(guesses[t])}};
+    if (stream.has_ground_truth()) {
+      pose["gt"] = PoseToJson(stream.ground_truth[t]);
+    }
+    poses.push_back(std::move(pose));
+  }
+  // Explicit sigmas are always written; the model's never.
+  const ObservationModel none;
+  const std::vector<bool>& explicit_sigmas = session.explicit_sigmas();
+  json factors = json::array();
+  std::size_t f = 0;
+  for (std::size_t t = 0; t < stream.num_steps(); ++t) {
+    for (const Factor& factor : stream.StepFactors(t)) {
+      factors.push_back(
+          FactorToJson(factor, explicit_sigmas[f++] ? none : session.model()));
+    }
+  }
+  json out = {{"op", "snapshot"}, {"id", session.id()}, {"create", create}};
+  if (stream.num_steps() > 0) {
+    out["update"] = {{"session", session.id()},
+                     {"poses", std::move(poses)},
+                     {"factors", std::move(factors)}};
+  }
+  return out;
+}
+
+}  // namespace sigmad::server
