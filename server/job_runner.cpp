@@ -1,5 +1,8 @@
 #include "job_runner.h"
 
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
 #include <utility>
 
 #include "sigmad/error.h"
@@ -17,6 +20,9 @@ struct JobRunner::Job {
   ModelParameters parameters;
   ObservationModel init;
   std::atomic<bool> cancel{false};
+  std::atomic<bool> user_cancelled{false};  // by job.cancel, not a shutdown
+  std::shared_ptr<DurableLog> log;
+  int offset = 0;  // iterations done before a resume
   // Guarded by the runner's mutex from here on.
   JobState state = JobState::kQueued;
   int iteration = 0;
@@ -64,6 +70,16 @@ std::optional<std::uint64_t> JobNumber(const std::string& id) {
   return number;
 }
 
+// Keeps the history entries of iterations before `from`.
+void DropHistoryFrom(json& history, int from) {
+  json kept = json::array();
+  for (json& entry : history) {
+    if (entry.at("iteration").get<int>() < from)
+      kept.push_back(std::move(entry));
+  }
+  history = std::move(kept);
+}
+
 }  // namespace
 
 const char* JobStateName(JobState state) {
@@ -78,11 +94,35 @@ const char* JobStateName(JobState state) {
       return "failed";
     case JobState::kCancelled:
       return "cancelled";
+    case JobState::kInterrupted:
+      return "interrupted";
   }
   return "unknown";
 }
 
-JobRunner::JobRunner(int threads) {
+static std::optional<JobState> JobStateFromName(const std::string& name) {
+  for (JobState state :
+       {JobState::kQueued, JobState::kRunning, JobState::kSucceeded,
+        JobState::kFailed, JobState::kCancelled, JobState::kInterrupted}) {
+    if (name == JobStateName(state)) return state;
+  }
+  return std::nullopt;
+}
+
+// The model training starts from: the spec's, else all sigmas one.
+static ObservationModel InitialModel(const JobSpec& spec,
+                                     const ModelParameters& parameters) {
+  if (!spec.init) {
+    return parameters.ToModel(Eigen::VectorXd::Ones(parameters.size()));
+  }
+  try {
+    return parameters.ToModel(parameters.ToVector(*spec.init));
+  } catch (const Error& e) {
+    throw InvalidArgumentError(std::string("params.init: ") + e.what());
+  }
+}
+
+JobRunner::JobRunner(int threads, Store* store) : store_(store) {
   for (int i = 0; i < std::max(1, threads); ++i) {
     threads_.emplace_back([this, i] { WorkerLoop(i); });
   }
@@ -128,7 +168,7 @@ void JobRunner::Post(std::function<void(ThreadPool&)> task) {
   wake_.notify_one();
 }
 
-std::string JobRunner::Start(JobSpec spec) {
+std::string JobRunner::Start(JobSpec spec, const json& stored) {
   if (std::string problem = spec.options.Validate(); !problem.empty()) {
     throw InvalidArgumentError("params: " + problem);
   }
@@ -153,24 +193,25 @@ std::string JobRunner::Start(JobSpec spec) {
         "params.oracle: the oracle method needs the generating model");
   }
   ModelParameters parameters = ModelParameters::ForTrajectories(spec.train);
-  ObservationModel init;
-  if (spec.init) {
-    try {
-      init = parameters.ToModel(parameters.ToVector(*spec.init));
-    } catch (const Error& e) {
-      throw InvalidArgumentError(std::string("params.init: ") + e.what());
-    }
-  } else {
-    init = parameters.ToModel(Eigen::VectorXd::Ones(parameters.size()));
-  }
-  std::shared_ptr<Job> job;
+  ObservationModel init = InitialModel(spec, parameters);
+  std::uint64_t number = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stop_) throw CancelledError("the server is shutting down");
-    const std::uint64_t number = next_id_++;
-    job = std::make_shared<Job>("j-" + std::to_string(number), std::move(spec),
-                                std::move(parameters));
-    job->init = std::move(init);
+    number = next_id_++;
+  }
+  auto job = std::make_shared<Job>("j-" + std::to_string(number),
+                                   std::move(spec), std::move(parameters));
+  job->init = std::move(init);
+  if (store_ != nullptr && store_->enabled()) {
+    json record = stored.is_object() ? stored : json::object();
+    record["op"] = "spec";
+    record["id"] = job->id;
+    job->log = store_->Create(LogKind::kJob, job->id, record.dump());
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stop_) throw CancelledError("the server is shutting down");
     jobs_.emplace(number, job);
     tasks_.push_back([this, job](ThreadPool& pool) { Run(job, pool); });
   }
@@ -178,24 +219,140 @@ std::string JobRunner::Start(JobSpec spec) {
   return job->id;
 }
 
+JobState JobRunner::Restore(const std::string& id, JobSpec spec,
+                            const std::vector<json>& records,
+                            std::shared_ptr<DurableLog> log) {
+  const std::optional<std::uint64_t> number = JobNumber(id);
+  if (!number) throw InvalidArgumentError("not a job id: " + id);
+  ModelParameters parameters = ModelParameters::ForTrajectories(spec.train);
+  auto job = std::make_shared<Job>(id, std::move(spec), parameters);
+  job->init = InitialModel(job->spec, parameters);
+  job->log = std::move(log);
+  std::optional<Eigen::VectorXd> theta;
+  bool finished = false;
+  for (std::size_t i = 1; i < records.size(); ++i) {
+    const json& record = records[i];
+    const std::string op = record.value("op", "");
+    if (op == "checkpoint") {
+      job->iteration = record.at("iteration").get<int>();
+      job->loss = record.at("loss").get<double>();
+      job->history.push_back(record.at("entry"));
+      theta = Eigen::VectorXd(static_cast<int>(record.at("theta").size()));
+      for (int k = 0; k < theta->size(); ++k) {
+        (*theta)[k] = record.at("theta")[k].get<double>();
+      }
+    } else if (op == "resume") {
+      const int from = record.at("from").get<int>();
+      DropHistoryFrom(job->history, from);
+    } else if (op == "result") {
+      const std::optional<JobState> state =
+          JobStateFromName(record.at("state").get<std::string>());
+      if (!state) throw InvalidArgumentError("unknown job state in " + id);
+      job->state = *state;
+      job->iteration = record.at("iteration").get<int>();
+      if (record.at("loss").is_number()) {
+        job->loss = record.at("loss").get<double>();
+      }
+      job->error = record.value("error", "");
+      if (record.at("result").is_object()) {
+        const json& result = record.at("result");
+        job->result = result;
+        job->model = JobModel{
+            ParseModel(result.at("model"), "result.model"),
+            ParseModel(result.at("model_rescaled"), "result.model_rescaled"),
+            result.at("scale").get<double>()};
+      }
+      finished = true;
+    } else {
+      throw InvalidArgumentError("record " + std::to_string(i) + " of " + id +
+                                 ": unknown op \"" + op + "\"");
+    }
+  }
+  if (finished) {
+    job->spec.train = {};
+    job->spec.test = {};
+  } else {
+    job->state = JobState::kInterrupted;
+    if (theta) job->init = job->parameters.ToModel(*theta);
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  jobs_[*number] = job;
+  next_id_ = std::max(next_id_, *number + 1);
+  return job->state;
+}
+
+void JobRunner::ReserveIds(std::uint64_t next) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  next_id_ = std::max(next_id_, next);
+}
+
+std::optional<json> JobRunner::Resume(const std::string& id) {
+  std::shared_ptr<Job> job;
+  json out;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job = Find(id);
+    if (!job) return std::nullopt;
+    if (job->state != JobState::kInterrupted) {
+      throw InvalidArgumentError("params.job: " + id + " is " +
+                                 JobStateName(job->state) +
+                                 "; only an interrupted job can be resumed");
+    }
+    if (stop_) throw CancelledError("the server is shutting down");
+    // The last checkpoint's iteration runs again, from its θ.
+    const int from = job->history.empty() ? 0 : job->iteration;
+    DropHistoryFrom(job->history, from);
+    job->offset = from;
+    job->iteration = from;
+    job->cancel = false;
+    job->user_cancelled = false;
+    job->state = JobState::kQueued;
+    tasks_.push_back([this, job](ThreadPool& pool) { Run(job, pool); });
+    out = ToJson(*job, false);
+  }
+  Journal(*job, {{"op", "resume"}, {"from", job->offset}});
+  wake_.notify_one();
+  return out;
+}
+
+void JobRunner::Journal(Job& job, const json& record) {
+  if (!job.log) return;
+  try {
+    job.log->Append(record.dump(), [id = job.id](std::exception_ptr e) {
+      if (!e) return;
+      try {
+        std::rethrow_exception(e);
+      } catch (const std::exception& failure) {
+        spdlog::error("job={} could not sync its log: {}", id, failure.what());
+      }
+    });
+  } catch (const std::exception& e) {
+    spdlog::error("job={} could not write its log: {}", job.id, e.what());
+  }
+}
+
 void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (job->finished()) return;
     if (job->cancel) {
-      job->state = JobState::kCancelled;
+      job->state =
+          job->user_cancelled ? JobState::kCancelled : JobState::kInterrupted;
     } else {
       job->state = JobState::kRunning;
     }
   }
-  if (job->state == JobState::kCancelled) {
+  if (job->state != JobState::kRunning) {
     Finish(job);
     return;
   }
   const JobSpec& spec = job->spec;
+  TrainerOptions options = spec.options;
+  options.iterations = std::max(1, options.iterations - job->offset);
   try {
-    Trainer trainer(spec.options, pool);
+    Trainer trainer(options, pool);
     auto progress = [this, &job](const IterationRecord& record) {
+      const int iteration = job->offset + record.iteration;
       json theta = json::object();
       for (int k = 0; k < job->parameters.size() &&
                       k < static_cast<int>(record.theta.size());
@@ -203,23 +360,32 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
         theta[job->parameters.Name(k)] = record.theta[k];
       }
       json params = {{"job", job->id},
-                     {"iteration", record.iteration},
+                     {"iteration", iteration},
                      {"iterations", job->spec.options.iterations},
                      {"loss", record.loss},
                      {"train", ErrorsToJson(record.train)},
                      {"theta", theta}};
       std::vector<std::weak_ptr<NotificationSink>> sinks;
+      json checkpoint;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        job->iteration = record.iteration;
+        job->iteration = iteration;
         job->loss = record.loss;
         json entry = params;
         entry.erase("job");
         entry.erase("iterations");
         entry["elapsed_s"] = record.elapsed_s;
-        job->history.push_back(std::move(entry));
+        job->history.push_back(entry);
         sinks = job->subscribers;
+        checkpoint = {{"op", "checkpoint"},
+                      {"iteration", iteration},
+                      {"loss", record.loss},
+                      {"theta", std::vector<double>(
+                                    record.theta.data(),
+                                    record.theta.data() + record.theta.size())},
+                      {"entry", std::move(entry)}};
       }
+      Journal(*job, checkpoint);
       SendAll(sinks, NotificationLine("job.progress", std::move(params)));
       return !job->cancel.load();
     };
@@ -242,14 +408,20 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
       result["test"] = ErrorsToJson(test_eval.smoothed);
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    job->iteration = summary.iterations;
-    job->result = std::move(result);
-    job->model = JobModel{summary.learned, summary.rescaled, summary.scale};
-    job->state = summary.cancelled || job->cancel ? JobState::kCancelled
-                                                  : JobState::kSucceeded;
+    job->iteration = job->offset + summary.iterations;
+    if ((summary.cancelled || job->cancel) && !job->user_cancelled) {
+      // Stopped by a shutdown: resumable, like a crash.
+      job->state = JobState::kInterrupted;
+    } else {
+      job->result = std::move(result);
+      job->model = JobModel{summary.learned, summary.rescaled, summary.scale};
+      job->state = summary.cancelled || job->cancel ? JobState::kCancelled
+                                                    : JobState::kSucceeded;
+    }
   } catch (const CancelledError&) {
     std::lock_guard<std::mutex> lock(mutex_);
-    job->state = JobState::kCancelled;
+    job->state =
+        job->user_cancelled ? JobState::kCancelled : JobState::kInterrupted;
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
     job->state = JobState::kFailed;
@@ -262,15 +434,26 @@ void JobRunner::Finish(const std::shared_ptr<Job>& job) {
   std::vector<std::weak_ptr<NotificationSink>> sinks;
   std::vector<std::function<void()>> waiters;
   json done;
+  json result;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     sinks.swap(job->subscribers);
     waiters.swap(job->waiters);
     done = ToJson(*job, false);
-    // The streams are not needed any more.
-    job->spec.train = {};
-    job->spec.test = {};
+    if (job->state != JobState::kInterrupted) {
+      result = {{"op", "result"},
+                {"state", JobStateName(job->state)},
+                {"iteration", job->iteration},
+                {"loss", job->loss ? json(*job->loss) : json(nullptr)},
+                {"error", job->error},
+                {"result", job->result ? *job->result : json(nullptr)}};
+      // The streams are not needed any more (an interrupted job keeps
+      // them for job.resume).
+      job->spec.train = {};
+      job->spec.test = {};
+    }
   }
+  if (!result.is_null()) Journal(*job, result);
   SendAll(sinks, NotificationLine("job.done", std::move(done)));
   for (auto& waiter : waiters) waiter();
 }
@@ -318,6 +501,8 @@ std::optional<json> JobRunner::Cancel(const std::string& id) {
     std::lock_guard<std::mutex> lock(mutex_);
     job = Find(id);
     if (!job) return std::nullopt;
+    if (job->finished()) return ToJson(*job, false);
+    job->user_cancelled = true;
     job->cancel = true;
     if (job->state == JobState::kQueued) {
       job->state = JobState::kCancelled;
@@ -380,6 +565,8 @@ JobCounts JobRunner::Counts() const {
       ++counts.queued;
     } else if (job->state == JobState::kRunning) {
       ++counts.running;
+    } else if (job->state == JobState::kInterrupted) {
+      ++counts.interrupted;
     } else {
       ++counts.finished;
     }

@@ -26,6 +26,7 @@
 #include "sigmad/graph/observation_model.h"
 #include "sigmad/learn/trainer.h"
 #include "sigmad/util/thread_pool.h"
+#include "store.h"
 
 namespace sigmad::server {
 
@@ -46,13 +47,23 @@ struct JobSpec {
   std::optional<ObservationModel> oracle;  // for the "oracle" method
 };
 
-enum class JobState { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
+// kInterrupted: the daemon stopped (or crashed) while the job was queued or
+// running; job.resume continues it from its last checkpoint.
+enum class JobState {
+  kQueued,
+  kRunning,
+  kSucceeded,
+  kFailed,
+  kCancelled,
+  kInterrupted
+};
 const char* JobStateName(JobState state);
 
 struct JobCounts {
   std::size_t queued = 0;
   std::size_t running = 0;
   std::size_t finished = 0;
+  std::size_t interrupted = 0;
 };
 
 struct JobModel {
@@ -63,14 +74,32 @@ struct JobModel {
 
 class JobRunner {
  public:
-  // `threads` job threads (at least 1).
-  explicit JobRunner(int threads);
+  // `threads` job threads (at least 1). With a `store` (not owned, may be
+  // null), each job has a log there: its spec, a checkpoint per iteration,
+  // its result.
+  explicit JobRunner(int threads, Store* store = nullptr);
   ~JobRunner();
   JobRunner(const JobRunner&) = delete;
   JobRunner& operator=(const JobRunner&) = delete;
 
   // Validates the spec (InvalidArgumentError) and queues the job: "j-1", ...
-  std::string Start(JobSpec spec);
+  // `stored` is what the log's first record holds besides "op" and "id"
+  // (what it takes to rebuild the spec). Throws IoError when the log cannot
+  // be created (no job is started then).
+  std::string Start(JobSpec spec, const nlohmann::json& stored = {});
+  // A job back from the store: `records` are its log's (the spec record
+  // first), `spec` rebuilt from it. Finished jobs come back with their
+  // result; the others as interrupted. Returns the state.
+  JobState Restore(const std::string& id, JobSpec spec,
+                   const std::vector<nlohmann::json>& records,
+                   std::shared_ptr<DurableLog> log);
+  // Ids handed out from now on are at least "j-<next>".
+  void ReserveIds(std::uint64_t next);
+  // Queues an interrupted job again, from the θ of its last checkpoint
+  // (the optimizer's own state, e.g. Adam's moments, starts afresh). The Job
+  // after the request; nullopt if unknown; InvalidArgumentError when the job
+  // is not interrupted.
+  std::optional<nlohmann::json> Resume(const std::string& id);
   // Runs other work (learn.gradient) on the job pool; `pool` is the
   // worker's own engine thread pool.
   void Post(std::function<void(ThreadPool& pool)> task);
@@ -98,6 +127,9 @@ class JobRunner {
   void WorkerLoop(int worker);
   void Run(const std::shared_ptr<Job>& job, ThreadPool& pool);
   void Finish(const std::shared_ptr<Job>& job);
+  // Appends to the job's log, if it has one (a failure is logged: the job
+  // goes on).
+  void Journal(Job& job, const nlohmann::json& record);
   std::shared_ptr<Job> Find(const std::string& id) const;
   nlohmann::json ToJson(const Job& job, bool with_history) const;
 
@@ -106,6 +138,7 @@ class JobRunner {
   std::deque<std::function<void(ThreadPool&)>> tasks_;
   std::map<std::uint64_t, std::shared_ptr<Job>> jobs_;
   std::uint64_t next_id_ = 1;
+  Store* store_;
   bool stop_ = false;
   std::vector<std::thread> threads_;
 };

@@ -19,6 +19,7 @@
 #include "sigmad/learn/gradient.h"
 #include "sigmad/learn/model_parameters.h"
 #include "sigmad/learn/tracking_loss.h"
+#include "sigmad/proto/dataset_json.h"
 #include "sigmad/proto/messages.h"
 #include "sigmad/proto/model_json.h"
 
@@ -120,7 +121,7 @@ struct Service::Impl {
         store(o.store),
         compute(static_cast<std::size_t>(std::max(1, o.compute_threads))),
         registry(o.max_sessions),
-        jobs(o.job_threads),
+        jobs(o.job_threads, &store),
         started(Clock::now()) {}
 
   ServiceOptions options;
@@ -557,10 +558,9 @@ struct Service::Impl {
     });
   }
 
-  void LearnStart(const json& params, Responder r) {
-    LearnStartParams p = ParseLearnStartParams(params);
-    const Selection& train = p.train;
-    const std::optional<Selection>& test = p.test;
+  // The job a learn.start asks for, without its streams. Throws
+  // InvalidArgumentError.
+  static std::shared_ptr<JobSpec> JobSpecFromParams(LearnStartParams p) {
     auto spec = std::make_shared<JobSpec>();
     TrainerOptions& o = spec->options;
     o.method = p.method;
@@ -573,26 +573,75 @@ struct Service::Impl {
     if (std::string problem = o.Validate(); !problem.empty()) {
       throw InvalidArgumentError("params: " + problem);
     }
+    return spec;
+  }
+
+  static json TrajectoriesToJson(const std::vector<Trajectory>& runs) {
+    Dataset dataset;
+    dataset.trajectories = runs;
+    return DatasetToJson(dataset);
+  }
+
+  void LearnStart(const json& params, Responder r) {
+    LearnStartParams p = ParseLearnStartParams(params);
+    const Selection train = p.train;
+    const std::optional<Selection> test = p.test;
+    std::shared_ptr<JobSpec> spec = JobSpecFromParams(std::move(p));
     std::vector<std::shared_ptr<Session>> train_sessions =
         Select(train, "params.train");
     std::vector<std::shared_ptr<Session>> test_sessions;
     if (test) test_sessions = Select(*test, "params.test");
-    Gather(
-        std::move(train_sessions),
-        [this, r, spec, test_sessions](std::vector<Trajectory> runs) mutable {
-          spec->train = std::move(runs);
-          Gather(test_sessions,
-                 [this, r, spec](std::vector<Trajectory> tests) mutable {
-                   spec->test = std::move(tests);
-                   try {
-                     const std::string id = jobs.Start(std::move(*spec));
-                     spdlog::info("job={} started", id);
-                     r.Result({{"job", id}});
-                   } catch (...) {
-                     Fail(r, std::current_exception());
-                   }
-                 });
-        });
+    Gather(std::move(train_sessions), [this, r, spec, test_sessions,
+                                       params](std::vector<Trajectory> runs) {
+      spec->train = std::move(runs);
+      Gather(test_sessions,
+             [this, r, spec, params](std::vector<Trajectory> tests) mutable {
+               spec->test = std::move(tests);
+               try {
+                 json stored;
+                 if (store.enabled()) {
+                   stored = {{"params", params},
+                             {"train", TrajectoriesToJson(spec->train)},
+                             {"test", TrajectoriesToJson(spec->test)}};
+                 }
+                 const std::string id = jobs.Start(std::move(*spec), stored);
+                 spdlog::info("job={} started", id);
+                 r.Result({{"job", id}});
+               } catch (...) {
+                 Fail(r, std::current_exception());
+               }
+             });
+    });
+  }
+
+  void RecoverJobs(const StoreRecovery& stored, RecoverySummary* summary) {
+    jobs.ReserveIds(stored.next_job);
+    for (const RecoveredLog& log : stored.jobs) {
+      try {
+        const json& first = log.records.front();
+        if (first.value("op", "") != "spec") {
+          throw IoError("the first record is not the job's spec");
+        }
+        std::shared_ptr<JobSpec> spec =
+            JobSpecFromParams(ParseLearnStartParams(first.at("params")));
+        spec->train = DatasetFromJson(first.at("train"), log.name + ".train")
+                          .trajectories;
+        spec->test =
+            DatasetFromJson(first.at("test"), log.name + ".test").trajectories;
+        const JobState state =
+            jobs.Restore(log.name, std::move(*spec), log.records, log.log);
+        ++summary->jobs;
+        if (state == JobState::kInterrupted) {
+          ++summary->interrupted_jobs;
+          spdlog::warn("job={} was interrupted; job.resume continues it",
+                       log.name);
+        }
+      } catch (const std::exception& e) {
+        const std::string reason = std::string("restore failed: ") + e.what();
+        store.Quarantine(LogKind::kJob, log.name, reason);
+        summary->quarantined.push_back(log.name + ": " + reason);
+      }
+    }
   }
 
   static std::string RequireJobId(const json& params) {
@@ -644,6 +693,14 @@ struct Service::Impl {
         timer->cancel();
       });
     });
+  }
+
+  void JobResume(const json& params, Responder r) {
+    const std::string id = RequireJobId(params);
+    std::optional<json> job = jobs.Resume(id);
+    if (!job) throw UnknownJob(id);
+    spdlog::info("job={} resumed", id);
+    r.Result(std::move(*job));
   }
 
   void JobCancel(const json& params, Responder r) {
@@ -773,6 +830,7 @@ struct Service::Impl {
     summary.torn_tails = stored.torn.size();
     summary.quarantined = stored.quarantined;
     RecoverSessions(stored, &summary);
+    RecoverJobs(stored, &summary);
     summary.seconds =
         std::chrono::duration<double>(Clock::now() - start).count();
     return summary;
@@ -803,6 +861,7 @@ struct Service::Impl {
             {"jobs",
              {{"queued", counts.queued},
               {"running", counts.running},
+              {"interrupted", counts.interrupted},
               {"finished", counts.finished}}},
             {"requests", requests.load()},
             {"errors", errors.load()},
@@ -905,6 +964,9 @@ void Service::Register(Dispatcher& dispatcher) {
   });
   add("job.wait", [impl](const json& p, const Connection&, Responder r) {
     impl->JobWait(p, r);
+  });
+  add("job.resume", [impl](const json& p, const Connection&, Responder r) {
+    impl->JobResume(p, r);
   });
   add("job.cancel", [impl](const json& p, const Connection&, Responder r) {
     impl->JobCancel(p, r);

@@ -114,6 +114,9 @@ json ParseFrame(std::string_view frame, int max_depth) {
     return json::parse(frame.begin(), frame.end());
   } catch (const json::parse_error& e) {
     Reject(Reason(e.what()), e.byte == 0 ? 0 : e.byte - 1);
+  } catch (const json::out_of_range& e) {
+    // A number too large for a double (1e999).
+    Reject(std::string("a number out of range: ") + Reason(e.what()), 0);
   }
 }
 

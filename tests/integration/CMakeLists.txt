@@ -18,6 +18,18 @@ add_dependencies(sigmad_server_test sigmad)
 gtest_discover_tests(sigmad_server_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300)
 
+# Slowloris, missing hello, idle peers, floods, bad input, deaf peers and
+# requests during shutdown against the real daemon.
+add_executable(sigmad_hostile_input_test sigmad_hostile_input_test.cpp)
+target_link_libraries(sigmad_hostile_input_test PRIVATE GTest::gtest_main
+                      sigmad::core nlohmann_json::nlohmann_json
+                      sigmad_warnings)
+target_compile_definitions(sigmad_hostile_input_test PRIVATE
+                           SIGMAD_PATH="$<TARGET_FILE:sigmad>")
+add_dependencies(sigmad_hostile_input_test sigmad)
+gtest_discover_tests(sigmad_hostile_input_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300)
+
 # sigmactl's online commands against the real daemon (when it is built).
 if(TARGET sigmad)
   add_executable(sigmactl_online_test sigmactl_online_test.cpp)

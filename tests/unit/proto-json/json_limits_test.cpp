@@ -98,6 +98,12 @@ TEST(ParseFrameTest, RejectsMalformedJson) {
   }
 }
 
+TEST(ParseFrameTest, RejectsNumbersTooLargeForADouble) {
+  EXPECT_NE(ParseFailure(R"({"a":1e999})").find("out of range"),
+            std::string::npos);
+  EXPECT_NE(ParseFailure("[-1e400]"), "");
+}
+
 TEST(ValidateUtf8Test, NamesTheByte) {
   EXPECT_EQ(ValidateUtf8("ab\xc3\xa9"), "");
   EXPECT_EQ(ValidateUtf8("ab\xc3"), "invalid UTF-8 at byte 2");

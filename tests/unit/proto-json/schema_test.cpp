@@ -210,6 +210,7 @@ const std::map<std::string, std::function<void(const json&)>>& Parsers() {
           {"job.get", [](const json& p) { ParseJobParams(p); }},
           {"job.wait", [](const json& p) { ParseJobParams(p); }},
           {"job.cancel", [](const json& p) { ParseJobParams(p); }},
+          {"job.resume", [](const json& p) { ParseJobParams(p); }},
           {"job.list", [](const json& p) { ParseEmptyParams(p); }},
           {"job.subscribe", [](const json& p) { ParseJobParams(p); }},
           {"model.get", [](const json& p) { ParseModelGetParams(p); }},
