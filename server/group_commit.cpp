@@ -1,11 +1,13 @@
 #include "group_commit.h"
 
+#include <algorithm>
 #include <map>
 #include <utility>
 
 namespace sigmad::server {
 
-GroupCommitter::GroupCommitter() : thread_([this] { Loop(); }) {}
+GroupCommitter::GroupCommitter(int sync_threads)
+    : syncs_(std::max(1, sync_threads) - 1), thread_([this] { Loop(); }) {}
 
 GroupCommitter::~GroupCommitter() { Stop(); }
 
@@ -27,9 +29,13 @@ void GroupCommitter::Enqueue(std::shared_ptr<LogWriter> log, AckCallback ack) {
       return;
     }
   }
-  std::vector<Pending> round;
-  round.push_back({std::move(log), std::move(ack)});
-  Commit(round, nullptr);
+  std::exception_ptr failure;
+  try {
+    log->Sync();
+  } catch (...) {
+    failure = std::current_exception();
+  }
+  ack(failure);
 }
 
 GroupCommitStats GroupCommitter::stats() const {
@@ -57,21 +63,26 @@ void GroupCommitter::Loop() {
 
 void GroupCommitter::Commit(std::vector<Pending>& round,
                             GroupCommitStats* stats) {
-  // One fdatasync per log of the round.
-  std::map<LogWriter*, std::exception_ptr> outcome;
+  // One fdatasync per log of the round, concurrently.
+  std::map<LogWriter*, std::size_t> index;
+  std::vector<LogWriter*> logs;
   for (const Pending& p : round) {
-    auto [it, fresh] = outcome.try_emplace(p.log.get());
-    if (!fresh) continue;
-    try {
-      p.log->Sync();
-    } catch (...) {
-      it->second = std::current_exception();
+    if (index.try_emplace(p.log.get(), logs.size()).second) {
+      logs.push_back(p.log.get());
     }
   }
-  for (Pending& p : round) p.ack(outcome[p.log.get()]);
+  std::vector<std::exception_ptr> outcome(logs.size());
+  syncs_.ParallelFor(logs.size(), [&](std::size_t i, int) {
+    try {
+      logs[i]->Sync();
+    } catch (...) {
+      outcome[i] = std::current_exception();
+    }
+  });
+  for (Pending& p : round) p.ack(outcome[index[p.log.get()]]);
   if (stats != nullptr) {
     stats->rounds = 1;
-    stats->syncs = outcome.size();
+    stats->syncs = logs.size();
     stats->acks = round.size();
   }
 }

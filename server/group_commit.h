@@ -2,9 +2,11 @@
 // OS at once and hand the acknowledgement here; one thread takes everything
 // queued, fdatasyncs each log of the round once, then runs the
 // acknowledgements in queue order. While one round syncs, the next one
-// gathers, so the delay of an acknowledgement is at most about two fsyncs
-// and the cost of one fsync is shared by all requests of a round, across
-// sessions.
+// gathers, so the delay of an acknowledgement is at most about two fsyncs.
+// The syncs of a round's logs run concurrently: the file system joins them
+// into one journal commit (ext4 here: 8 logs synced one after the other
+// took 36 ms, concurrently 3.7 ms, one alone 4.5 ms), so one commit is
+// shared by the requests of a round across sessions.
 #pragma once
 
 #include <condition_variable>
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "record_log.h"
+#include "sigmad/util/thread_pool.h"
 
 namespace sigmad::server {
 
@@ -31,7 +34,8 @@ struct GroupCommitStats {
 
 class GroupCommitter {
  public:
-  GroupCommitter();
+  // Up to `sync_threads` fdatasyncs at once.
+  explicit GroupCommitter(int sync_threads = 8);
   // Commits what is queued, then joins the thread.
   ~GroupCommitter();
   GroupCommitter(const GroupCommitter&) = delete;
@@ -49,13 +53,14 @@ class GroupCommitter {
     AckCallback ack;
   };
   void Loop();
-  static void Commit(std::vector<Pending>& round, GroupCommitStats* stats);
+  void Commit(std::vector<Pending>& round, GroupCommitStats* stats);
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::vector<Pending> queue_;
   GroupCommitStats stats_;
   bool stop_ = false;
+  ThreadPool syncs_;  // used by the commit thread only
   std::thread thread_;
 };
 

@@ -30,6 +30,17 @@ add_dependencies(sigmad_hostile_input_test sigmad)
 gtest_discover_tests(sigmad_hostile_input_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300)
 
+# kill -9 / restart cycles while streaming (SIGMAD_CRASH_CYCLES, default 3).
+add_executable(sigmad_crash_test sigmad_crash_test.cpp)
+target_link_libraries(sigmad_crash_test PRIVATE GTest::gtest_main
+                      sigmad::core nlohmann_json::nlohmann_json
+                      sigmad_warnings)
+target_compile_definitions(sigmad_crash_test PRIVATE
+                           SIGMAD_PATH="$<TARGET_FILE:sigmad>")
+add_dependencies(sigmad_crash_test sigmad)
+gtest_discover_tests(sigmad_crash_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600)
+
 # sigmactl's online commands against the real daemon (when it is built).
 if(TARGET sigmad)
   add_executable(sigmactl_online_test sigmactl_online_test.cpp)

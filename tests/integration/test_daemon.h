@@ -60,6 +60,12 @@ class Daemon {
         port_ = port;
         break;
       }
+      // A daemon that exited (bad flags, say) writes no port: stop waiting.
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        exited_ = true;
+        break;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
