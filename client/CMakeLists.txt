@@ -18,6 +18,8 @@ add_library(sigmad_cli STATIC
   cli/generate_command.cpp
   cli/solve_command.cpp
   cli/progress_bar.cpp
+  cli/terminal.cpp
+  cli/help_text.cpp
   cli/json_output.cpp
   cli/learning_run.cpp
   cli/learn_command.cpp

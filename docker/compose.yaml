@@ -22,16 +22,20 @@ services:
     environment:
       SIGMAD_ADDR: sigmad:7474
       SIGMAD_TOKEN: ${SIGMAD_TOKEN}
-    entrypoint: ["/bin/sh", "-c"]
+    working_dir: /tmp
+    # One sigmactl command a line, run in order by `sh -e` (it stops at the
+    # first failure). Plain words only, no quotes or shell syntax:
+    # tests/integration/sigmactl_online_test.cpp runs these exact lines
+    # against a test daemon, with only the address and /tmp replaced.
+    entrypoint: ["/bin/sh", "-ec"]
     command:
-      - >
-        cd /tmp &&
-        sigmactl generate --preset d1 -n 5 -t 100 --seed 1 --out train.json &&
-        sigmactl generate --preset d1 -n 20 -t 300 --seed 2 --out test.json &&
-        sigmactl stream train.json --tag train &&
-        sigmactl stream test.json --tag test &&
-        sigmactl learn --train-tag train --test-tag test --method fd --follow &&
-        sigmactl model --job j-1
+      - |
+        sigmactl generate --preset d1 -n 5 -t 100 --seed 1 --out train.json
+        sigmactl generate --preset d1 -n 20 -t 300 --seed 2 --out test.json
+        sigmactl stream train.json --tag train
+        sigmactl stream test.json --tag test
+        sigmactl learn --train-tag train --test-tag test --method fd --follow --out model.json
+        sigmactl model --job latest
     restart: "no"
 
 volumes:

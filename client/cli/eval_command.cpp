@@ -5,7 +5,9 @@
 #include <memory>
 #include <thread>
 
+#include "cli/help_text.h"
 #include "cli/json_output.h"
+#include "cli/progress_bar.h"
 #include "sigmad/learn/tracking_loss.h"
 #include "sigmad/proto/dataset_json.h"
 #include "sigmad/proto/model_json.h"
@@ -32,8 +34,12 @@ int RunEval(const EvalFlags& flags) {
                           ? flags.threads
                           : std::max(1u, std::thread::hardware_concurrency());
   ThreadPool pool(threads);
+  // EvaluateModel reports no progress: a spinner for big test sets.
+  ProgressBar bar(0, !flags.json, "eval");
+  bar.SetStatus(std::to_string(dataset.trajectories.size()) + " trajectories");
   const ModelEvaluation e =
       EvaluateModel(dataset.trajectories, model, Isam2Options(), pool);
+  bar.Finish();
   if (flags.json) {
     nlohmann::json out = {{"data", flags.data},
                           {"model", ObservationModelToJson(model)},
@@ -63,10 +69,14 @@ void AddEvalCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<EvalFlags>();
   CLI::App* cmd = app.add_subcommand(
       "eval",
-      "Replay every trajectory of a dataset through the incremental smoother\n"
-      "with a model and report its accuracy against ground truth.\n"
-      "Example: sigmactl eval --data d1_test.json --model learned.json");
-  cmd->add_option("--data", flags->data, "Dataset file with ground truth")
+      "Accuracy of a model: a dataset replayed through the smoother.\n"
+      "Every trajectory through iSAM2 under the model, against ground\n"
+      "truth: smoothed (after the last update) and online (each pose right\n"
+      "after its own update).");
+  AddExamples(cmd, {"sigmactl eval --data test.json --model model.json",
+                    "sigmactl eval test.json --model true --json"});
+  cmd->add_option("data,--data", flags->data,
+                  "Dataset file with ground truth (or as the first argument)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--model", flags->model,

@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "cli/help_text.h"
 #include "cli/parse_vector.h"
+#include "cli/progress_bar.h"
 #include "sigmad/data/city.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
@@ -111,9 +113,13 @@ int RunGenerate(const GenerateFlags& flags) {
                                "'; known presets: " + KnownPresets());
   }
   const bool city = flags.preset == kCityPreset;
+  // The generators report no progress: a spinner for big sets.
+  ProgressBar bar(0, !flags.json, "generate " + flags.preset);
   const Dataset dataset =
       city ? GenerateCityDataset(flags) : GenerateNav2dDataset(flags);
+  bar.SetStatus("writing " + flags.out);
   WriteDatasetFile(dataset, flags.out);
+  bar.Finish();
 
   const std::size_t trajectories = dataset.trajectories.size();
   const std::size_t steps =
@@ -152,19 +158,22 @@ void AddGenerateCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<GenerateFlags>();
   CLI::App* cmd = app.add_subcommand(
       "generate",
-      "Generate synthetic trajectories into a dataset file. Presets:\n"
+      "Generate trajectories with ground truth into a dataset file.\n"
+      "Presets:\n"
       "  d1    nav2d, odometry + gps, odom sigmas 0.1,0.1,0.1, gps 1,1,0.1\n"
       "  d2    nav2d, odometry + gps, odom sigmas 1,2,0.1, gps 2,1,0.1\n"
       "  city  Manhattan-world pose graph (like M3500): 1 m steps on a grid\n"
       "        of streets, a prior on pose 0, odometry, and loop closures\n"
       "        (between) on half the revisits; odom and loop sigmas\n"
-      "        0.05,0.05,0.01\n"
-      "Examples: sigmactl generate --preset d1 --trajectories 5 --steps 100 "
-      "--seed 1 --out train.json\n"
-      "          sigmactl generate --preset d1 --gps-correlation 0.9 "
-      "--gps-outlier-dof 4 --odom-scale-bias 0.05 --out misspecified.json\n"
-      "          sigmactl generate --preset city --steps 3000 --blocks 20 "
-      "--out city.json");
+      "        0.05,0.05,0.01");
+  AddExamples(cmd,
+              {"sigmactl generate --preset d1 --trajectories 5 --steps 100 "
+               "--seed 1 --out train.json",
+               "sigmactl generate --preset d1 --gps-correlation 0.9 "
+               "--gps-outlier-dof 4 --odom-scale-bias 0.05 --out "
+               "misspecified.json",
+               "sigmactl generate --preset city --steps 3000 --blocks 20 "
+               "--out city.json"});
   cmd->add_option("--preset", flags->preset,
                   "Generator and generating sigmas: d1, d2 or city")
       ->capture_default_str();
@@ -209,7 +218,9 @@ void AddGenerateCommand(CLI::App& app, std::function<int()>& run) {
           ->check(CLI::Range(1, 100000));
   cmd->add_option("--out,-o", flags->out, "Dataset file to write (JSON)")
       ->required();
-  cmd->add_flag("--json", flags->json, "Print a JSON summary");
+  cmd->add_flag("--json", flags->json,
+                "Print one JSON object: file, preset, seed, trajectories, "
+                "steps, factors");
   cmd->callback([flags, steps, blocks, &run] {
     flags->steps_given = steps->count() > 0;
     flags->blocks_given = blocks->count() > 0;

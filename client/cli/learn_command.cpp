@@ -6,6 +6,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cli/help_text.h"
 #include "cli/json_output.h"
 #include "cli/learn_online.h"
 #include "cli/learning_run.h"
@@ -74,7 +75,7 @@ int RunLearn(const LearnFlags& flags) {
                           : std::max(1u, std::thread::hardware_concurrency());
   ThreadPool pool(threads);
 
-  ProgressBar bar(flags.iterations, !flags.json);
+  ProgressBar bar(flags.iterations, !flags.json, "learn " + flags.method);
   auto progress = [&](const IterationRecord& r) {
     if (flags.json) {
       std::cout << IterationToJson(r, parameters).dump() << "\n" << std::flush;
@@ -149,10 +150,18 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<LearnFlags>();
   CLI::App* cmd = app.add_subcommand(
       "learn",
-      "Learn the sigmas of a dataset's factor types with the smoother in the\n"
-      "loop, then report accuracy on the training and test sets.\n"
-      "Example: sigmactl learn --train d1_train.json --test d1_test.json "
-      "--method fd --json");
+      "Learn sigmas with the smoother in the loop, here or on sigmad.\n"
+      "Embedded (--train FILE): learns here, then reports accuracy on the\n"
+      "training and test sets. Online (--train-tag / --train-sessions with\n"
+      "--addr or SIGMAD_ADDR): starts a job on the daemon's sessions; with\n"
+      "--follow a progress bar, then the job's result.");
+  AddExamples(cmd,
+              {"sigmactl learn --train train.json --test test.json --method "
+               "fd --out model.json",
+               "sigmactl learn --train train.json --method ift --optimizer "
+               "adam --iterations 200 --json",
+               "sigmactl learn --train-tag train --test-tag test --method ift "
+               "--follow --addr 127.0.0.1:7474"});
   cmd->add_option("--train", flags->train, "Training dataset (ground truth)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--test", flags->test, "Test dataset")
@@ -195,7 +204,8 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
                   "order odom x,y,theta then gps x,y,theta");
   cmd->add_option("--out,-o", flags->out, "Write the learned model (JSON)");
   cmd->add_flag("--json", flags->json,
-                "One JSON line per iteration, then a summary line");
+                "One JSON line per iteration, then a summary line (online "
+                "--follow: the job's progress, then the job)");
   AddOnlineLearnFlags(cmd, flags->online);
   cmd->callback([flags, &run] {
     if (flags->train.empty() && OnlineLearnRequested(flags->online)) {

@@ -80,6 +80,7 @@ void AddOnlineLearnFlags(CLI::App* cmd, OnlineLearnFlags& flags) {
                   "Daemon address for online learning (default SIGMAD_ADDR)");
   cmd->add_option("--timeout", flags.timeout_s,
                   "Online: seconds to wait to connect and for each response")
+      ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--train-tag", flags.train_tag,
                   "Online: train on the daemon's sessions with this tag");
@@ -129,7 +130,7 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
     return 0;
   }
 
-  ProgressBar bar(settings.iterations, !settings.json);
+  ProgressBar bar(settings.iterations, !settings.json, "job " + job);
   bool done = false;
   c.OnNotification([&](const std::string& method, const json& p) {
     if (p.value("job", "") != job) return;

@@ -13,7 +13,9 @@
 
 #include "cli/connection.h"
 #include "cli/daemon_process.h"
+#include "cli/help_text.h"
 #include "cli/load_report.h"
+#include "cli/progress_bar.h"
 #include "lib/wire.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
@@ -274,7 +276,11 @@ int RunLoad(const LoadFlags& flags) {
     });
   }
   LoadReport report;
+  // Requests sent; only with the text report (csv and json are for scripts).
+  ProgressBar bar(static_cast<int>(total),
+                  !flags.json && flags.format == "text", "load");
   while (running.load() > 0) {
+    bar.Update(static_cast<int>(sent.load()), "requests sent");
     if (flags.train_job && report.train_job.empty() &&
         report.train_job_state.empty() && sent.load() * 2 >= total) {
       try {
@@ -287,6 +293,7 @@ int RunLoad(const LoadFlags& flags) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   for (std::thread& t : threads) t.join();
+  bar.Finish();
 
   Clock::time_point end = start;
   std::vector<double> latencies;
@@ -355,13 +362,16 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<LoadFlags>();
   CLI::App* cmd = app.add_subcommand(
       "load",
-      "Load generator: N sessions stream nav2d trajectories (one pose and\n"
-      "its factors per session.update) over M connections, closed loop\n"
-      "(--pipeline K in flight per connection) or open loop (--rate R);\n"
-      "reports throughput and latency percentiles. Without --addr (or\n"
-      "SIGMAD_ADDR) it runs its own sigmad on 127.0.0.1 and stops it after.\n"
-      "Example: sigmactl load --sessions 64 --steps 200 --connections 8 "
-      "--pipeline 4 --format json");
+      "Load generator: throughput and latency of session updates.\n"
+      "N sessions stream nav2d trajectories (one pose and its factors per\n"
+      "session.update) over M connections, closed loop (--pipeline K in\n"
+      "flight per connection) or open loop (--rate R); reports throughput\n"
+      "and latency percentiles. Without --addr (or SIGMAD_ADDR) it runs\n"
+      "its own sigmad on 127.0.0.1 and stops it after.");
+  AddExamples(cmd, {"sigmactl load --sessions 64 --steps 200 --connections 8 "
+                    "--pipeline 4 --format json",
+                    "sigmactl load --addr 127.0.0.1:7474 --rate 3000 "
+                    "--train-job"});
   AddConnectionFlags(cmd, flags->connection);
   cmd->add_option("--sigmad", flags->sigmad,
                   "The daemon to start without --addr (default: sigmad "

@@ -6,6 +6,8 @@
 #include <memory>
 
 #include "cli/connection.h"
+#include "cli/help_text.h"
+#include "cli/progress_bar.h"
 #include "lib/wire.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/model_json.h"
@@ -154,7 +156,9 @@ int RunGradient(const GradientFlags& flags) {
                  {"method", flags.method},
                  {"loss", flags.loss}};
   if (flags.lambda != 0.0) params["lambda"] = flags.lambda;
+  ProgressBar bar(0, !flags.json, "gradient " + flags.method);
   const json result = c.Call("learn.gradient", params);
+  bar.Finish();
   if (flags.json) {
     PrintJson(result);
     return 0;
@@ -198,17 +202,30 @@ void PrintJob(const json& job) {
   std::cout << "\n";
 }
 
+// A job id as given, or for "latest" the newest job on the daemon (job.list
+// lists jobs in the order they were started).
+std::string ResolveJob(client::Client& c, const std::string& job) {
+  if (job != "latest") return job;
+  const json list = c.Call("job.list", json::object());
+  const json jobs = list.value("jobs", json::array());
+  if (jobs.empty()) {
+    throw InvalidArgumentError("job 'latest': the daemon has no jobs");
+  }
+  return jobs.back().at("job").get<std::string>();
+}
+
 int RunJobs(const JobsFlags& flags) {
   client::Client c = OpenClient(flags.connection);
   json result;
   if (!flags.cancel.empty()) {
-    result = c.Call("job.cancel", {{"job", flags.cancel}});
+    result = c.Call("job.cancel", {{"job", ResolveJob(c, flags.cancel)}});
   } else if (!flags.wait.empty()) {
+    const std::string job = ResolveJob(c, flags.wait);
     c.set_timeout(
         c.timeout() +
         std::chrono::milliseconds(static_cast<long long>(flags.wait_s * 1e3)));
-    result =
-        c.Call("job.wait", {{"job", flags.wait}, {"timeout_s", flags.wait_s}});
+    ProgressBar bar(0, !flags.json, "waiting for job " + job);
+    result = c.Call("job.wait", {{"job", job}, {"timeout_s", flags.wait_s}});
   } else {
     result = c.Call("job.list", json::object());
   }
@@ -239,14 +256,16 @@ int RunModel(const ModelFlags& flags) {
     throw InvalidArgumentError("give exactly one of --job ID or --session ID");
   }
   client::Client c = OpenClient(flags.connection);
-  const json params = flags.job.empty() ? json{{"session", flags.session}}
-                                        : json{{"job", flags.job}};
+  const std::string job =
+      flags.job.empty() ? std::string() : ResolveJob(c, flags.job);
+  const json params =
+      job.empty() ? json{{"session", flags.session}} : json{{"job", job}};
   const json result = c.Call("model.get", params);
   if (!flags.out.empty()) {
     ModelFile file;
     file.method = "session";
-    if (!flags.job.empty()) {
-      file.method = c.Call("job.get", {{"job", flags.job}}).value("method", "");
+    if (!job.empty()) {
+      file.method = c.Call("job.get", {{"job", job}}).value("method", "");
     }
     file.sigmas = ObservationModelFromJson(result.at("model"), "model.get");
     file.rescaled =
@@ -314,6 +333,8 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
     auto flags = std::make_shared<PingFlags>();
     CLI::App* cmd = app.add_subcommand(
         "ping", "Say hello to a daemon: its name, version and round trip.");
+    AddExamples(cmd, {"sigmactl ping --addr 127.0.0.1:7474",
+                      "SIGMAD_ADDR=127.0.0.1:7474 sigmactl ping --json"});
     AddConnectionFlags(cmd, flags->connection);
     cmd->add_flag("--json", flags->json, "One JSON object");
     cmd->callback([flags, &run] { run = [flags] { return RunPing(*flags); }; });
@@ -321,7 +342,12 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
   {
     auto flags = std::make_shared<SessionsFlags>();
     CLI::App* cmd =
-        app.add_subcommand("sessions", "List the daemon's sessions.");
+        app.add_subcommand("sessions",
+                           "List the daemon's sessions: id, name, tags, poses "
+                           "and factors.");
+    AddExamples(cmd, {"sigmactl sessions",
+                      "sigmactl sessions --tag train "
+                      "--json"});
     AddConnectionFlags(cmd, flags->connection);
     cmd->add_option("--tag", flags->tag, "Only the sessions with this tag");
     cmd->add_flag("--json", flags->json, "session.list's result");
@@ -332,8 +358,12 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
     auto flags = std::make_shared<GradientFlags>();
     CLI::App* cmd = app.add_subcommand(
         "gradient",
-        "The tracking loss and its gradient over sessions (learn.gradient).\n"
-        "Example: sigmactl gradient --tag train --method ift");
+        "The tracking loss and its gradient over sessions.\n"
+        "One synchronous learn.gradient, at all-ones sigmas or at a model\n"
+        "file's.");
+    AddExamples(cmd, {"sigmactl gradient --tag train --method ift",
+                      "sigmactl gradient --sessions s-1,s-2 --method fd "
+                      "--model model.json --json"});
     AddConnectionFlags(cmd, flags->connection);
     cmd->add_option("--sessions", flags->sessions, "Session ids, a,b,...");
     cmd->add_option("--tag", flags->tag, "Sessions with this tag");
@@ -343,8 +373,9 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
     cmd->add_option("--loss", flags->loss, "smoothed or online")
         ->capture_default_str()
         ->check(CLI::IsMember({"smoothed", "online"}));
-    cmd->add_option("--lambda", flags->lambda, "Weight of lambda*|theta|^2");
-    cmd->add_option("--model-file", flags->model_file,
+    cmd->add_option("--lambda", flags->lambda, "Weight of lambda*|theta|^2")
+        ->capture_default_str();
+    cmd->add_option("--model,--model-file", flags->model_file,
                     "Sigmas from a model file (default: all ones)")
         ->check(CLI::ExistingFile);
     cmd->add_flag("--json", flags->json, "learn.gradient's result");
@@ -355,10 +386,15 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
     auto flags = std::make_shared<JobsFlags>();
     CLI::App* cmd = app.add_subcommand(
         "jobs", "List training jobs, or cancel one, or wait for one.");
+    AddExamples(cmd, {"sigmactl jobs",
+                      "sigmactl jobs --wait j-1 --wait-s 600 "
+                      "--json",
+                      "sigmactl jobs --cancel j-1"});
     AddConnectionFlags(cmd, flags->connection);
-    CLI::Option* cancel =
-        cmd->add_option("--cancel", flags->cancel, "Cancel this job");
-    cmd->add_option("--wait", flags->wait, "Wait for this job to end")
+    CLI::Option* cancel = cmd->add_option(
+        "--cancel", flags->cancel, "Cancel this job ('latest': the newest)");
+    cmd->add_option("--wait", flags->wait,
+                    "Wait for this job to end ('latest': the newest)")
         ->excludes(cancel);
     cmd->add_option("--wait-s", flags->wait_s,
                     "Longest wait of --wait, in seconds")
@@ -372,8 +408,12 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
     CLI::App* cmd = app.add_subcommand(
         "model",
         "A job's learned model or a session's model, with covariances.");
+    AddExamples(cmd, {"sigmactl model --job j-1 --out model.json",
+                      "sigmactl model --job latest",
+                      "sigmactl model --session s-1 --json"});
     AddConnectionFlags(cmd, flags->connection);
-    cmd->add_option("--job", flags->job, "Job id");
+    cmd->add_option("--job", flags->job,
+                    "Job id, or 'latest' for the newest job");
     cmd->add_option("--session", flags->session, "Session id");
     cmd->add_option("--out,-o", flags->out, "Write a model file");
     cmd->add_flag("--json", flags->json, "model.get's result");
@@ -382,7 +422,9 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
   }
   {
     auto flags = std::make_shared<StatsFlags>();
-    CLI::App* cmd = app.add_subcommand("stats", "The daemon's counters.");
+    CLI::App* cmd = app.add_subcommand(
+        "stats", "The daemon's counters: sessions, updates, jobs, uptime.");
+    AddExamples(cmd, {"sigmactl stats", "sigmactl stats --json"});
     AddConnectionFlags(cmd, flags->connection);
     cmd->add_flag("--json", flags->json, "server.stats's result");
     cmd->callback(

@@ -4,8 +4,11 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/help_text.h"
+#include "cli/progress_bar.h"
 #include "cli/svg_plot.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/dataset_json.h"
@@ -23,7 +26,23 @@ struct PlotFlags {
   // history
   std::vector<std::string> histories;
   std::string out;
+  bool json = false;
 };
+
+// What a plot wrote: one JSON object with --json, a line for people else.
+void Report(const PlotFlags& flags, const std::string& kind,
+            const std::vector<Series>& series, nlohmann::json details) {
+  if (!flags.json) {
+    std::cout << "wrote " << flags.out << "\n";
+    return;
+  }
+  nlohmann::json names = nlohmann::json::array();
+  for (const Series& s : series) names.push_back(s.label);
+  details["file"] = flags.out;
+  details["kind"] = kind;
+  details["series"] = names;
+  std::cout << details.dump() << "\n";
+}
 
 void Write(const std::string& path, const std::string& svg) {
   std::ofstream out(path);
@@ -44,6 +63,8 @@ int RunTrajectoryPlot(const PlotFlags& flags) {
   const ObservationModel model = flags.model == "true"
                                      ? dataset.generating_model
                                      : ReadModelFile(flags.model).sigmas;
+  ProgressBar bar(0, !flags.json, "plot trajectory");
+  bar.SetStatus(std::to_string(t.num_steps()) + " poses");
   Isam2 smoother;
   ReplayResult replay;
   ReplayTrajectory(t, &model, &smoother, &replay);
@@ -79,7 +100,13 @@ int RunTrajectoryPlot(const PlotFlags& flags) {
   chart.series.push_back(path("online", replay.online, 1.0));
   chart.series.push_back(path("smoothed", replay.smoothed, 1.5));
   Write(flags.out, RenderSvg(chart, 720, 560));
-  std::cout << "wrote " << flags.out << "\n";
+  bar.Finish();
+  Report(flags, "trajectory", chart.series,
+         {{"data", flags.data},
+          {"trajectory", flags.trajectory},
+          {"name", t.name},
+          {"poses", t.num_steps()},
+          {"model", flags.model}});
   return 0;
 }
 
@@ -151,7 +178,7 @@ int RunHistoryPlot(const PlotFlags& flags) {
     rmse_r.series.push_back({h.label, h.iteration, h.rmse_r, "", false, 1.5});
   }
   Write(flags.out, RenderSvgRow({loss, rmse_t, rmse_r}, 420, 380));
-  std::cout << "wrote " << flags.out << "\n";
+  Report(flags, "history", loss.series, {{"histories", flags.histories}});
   return 0;
 }
 
@@ -162,12 +189,20 @@ void AddPlotCommand(CLI::App& app, std::function<int()>& run) {
   CLI::App* cmd = app.add_subcommand(
       "plot", "Render SVG figures from dataset, model and history files.");
   cmd->require_subcommand(1);
+  AddExamples(cmd, {"sigmactl plot trajectory --data test.json --model "
+                    "model.json --out run.svg",
+                    "sigmactl plot history results/history_d1_*.csv --out "
+                    "d1.svg"});
   CLI::App* trajectory = cmd->add_subcommand(
       "trajectory",
-      "A trajectory's ground truth, gps, and the smoother's online and\n"
-      "smoothed estimates under a model.\n"
-      "Example: sigmactl plot trajectory --data test.json --model model.json "
-      "--out run.svg");
+      "A trajectory and its online and smoothed estimates under a model.\n"
+      "Ground truth, gps, and the smoother's estimates: each pose right\n"
+      "after its own update, and all of them after the last.");
+  AddExamples(trajectory,
+              {"sigmactl plot trajectory --data test.json --model model.json "
+               "--out run.svg",
+               "sigmactl plot trajectory --data test.json --trajectory 3 "
+               "--out true.svg --json"});
   trajectory->add_option("--data", flags->data, "Dataset file")
       ->required()
       ->check(CLI::ExistingFile);
@@ -181,17 +216,24 @@ void AddPlotCommand(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str();
   trajectory->add_option("--out,-o", flags->out, "SVG file to write")
       ->required();
+  trajectory->add_flag("--json", flags->json,
+                       "Print one JSON object: file, data, trajectory, "
+                       "poses, series");
   trajectory->callback(
       [flags, &run] { run = [flags] { return RunTrajectoryPlot(*flags); }; });
   CLI::App* history = cmd->add_subcommand(
       "history",
-      "Convergence of training runs: loss against time, RMSE against\n"
-      "iteration, from `sigmactl reproduce`'s history_*.csv files.\n"
-      "Example: sigmactl plot history results/history_d1_*.csv --out d1.svg");
+      "Convergence of training runs from reproduce's history files.\n"
+      "Loss against time and RMSE against iteration, from the\n"
+      "history_*.csv files `sigmactl reproduce` writes.");
+  AddExamples(history, {"sigmactl plot history results/history_d1_*.csv "
+                        "--out d1.svg"});
   history->add_option("files", flags->histories, "History CSV files")
       ->required()
       ->check(CLI::ExistingFile);
   history->add_option("--out,-o", flags->out, "SVG file to write")->required();
+  history->add_flag("--json", flags->json,
+                    "Print one JSON object: file, histories, series");
   history->callback(
       [flags, &run] { run = [flags] { return RunHistoryPlot(*flags); }; });
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cli/help_text.h"
 #include "cli/json_output.h"
 #include "cli/learning_run.h"
 #include "cli/progress_bar.h"
@@ -160,6 +161,12 @@ int RunReproduce(const ReproduceFlags& flags) {
          "test_rmse_r,scale\n";
   nlohmann::json json_out = nlohmann::json::array();
   const std::vector<std::string> presets = {"d1", "d2"};
+  // One bar for the whole run: a step per table cell, the iteration in the
+  // status.
+  ProgressBar bar(static_cast<int>(presets.size() * recipes.size()),
+                  !flags.json, "reproduce");
+  int cells_done = 0;
+  std::vector<std::vector<Cell>> tables;  // per preset
   for (std::size_t p = 0; p < presets.size(); ++p) {
     const std::string& preset = presets[p];
     const Dataset train = Generate(preset, flags.train_trajectories,
@@ -167,12 +174,17 @@ int RunReproduce(const ReproduceFlags& flags) {
     const Dataset test = Generate(preset, flags.test_trajectories,
                                   flags.test_steps, flags.seed + 2 * p + 1);
     std::vector<Cell> cells;
-    ProgressBar bar(static_cast<int>(recipes.size()), !flags.json);
     for (std::size_t i = 0; i < recipes.size(); ++i) {
-      bar.Update(static_cast<int>(i), preset + " " + recipes[i].name);
+      const std::string what = preset + " " + recipes[i].name;
+      bar.Update(cells_done, what);
+      auto progress = [&](const IterationRecord& r) {
+        bar.SetStatus(what + " iteration " + std::to_string(r.iteration + 1) +
+                      "/" + std::to_string(recipes[i].options.iterations));
+        return true;
+      };
       Cell cell;
-      cell.run =
-          RunLearning(recipes[i].options, train, &test, pool, std::nullopt);
+      cell.run = RunLearning(recipes[i].options, train, &test, pool,
+                             std::nullopt, progress);
       // Fig. 3: the test accuracy of each iteration's model.
       const ModelParameters params =
           ModelParameters::ForTrajectories(train.trajectories);
@@ -213,9 +225,8 @@ int RunReproduce(const ReproduceFlags& flags) {
            {"train", ErrorsToJson(tr)},
            {"test", ErrorsToJson(te)}});
       cells.push_back(std::move(cell));
+      bar.Update(++cells_done, what + " done");
     }
-    bar.Update(static_cast<int>(recipes.size()), preset + " done");
-    bar.Finish();
 
     // Fig. 2: training RMSE against training time; Fig. 3: test RMSE
     // against iteration.
@@ -270,7 +281,14 @@ int RunReproduce(const ReproduceFlags& flags) {
               RenderSvgRow({fig2_t, fig2_r}));
     WriteFile(out / ("fig3_" + preset + ".svg"),
               RenderSvgRow({fig3_t, fig3_r}));
-    if (!flags.json) PrintTable(preset, flags, recipes, cells);
+    tables.push_back(std::move(cells));
+  }
+  // The tables once the bar is gone, so that they do not mix with it.
+  bar.Finish();
+  if (!flags.json) {
+    for (std::size_t p = 0; p < presets.size(); ++p) {
+      PrintTable(presets[p], flags, recipes, tables[p]);
+    }
   }
   WriteFile(out / "table1.csv", csv.str());
   if (flags.json) {
@@ -294,26 +312,32 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<ReproduceFlags>();
   CLI::App* cmd = app.add_subcommand(
       "reproduce",
-      "Run the paper's experiment on d1 and d2 (5 x 100 training steps,\n"
-      "20 x 300 test steps, 100 iterations from all-ones sigmas) for fd (the\n"
-      "paper's method, and sigmad's recipe), ift, LEO, mle and the oracle;\n"
-      "print Table I, write CSV and SVG plots.\n"
-      "Example: sigmactl reproduce --out results");
+      "Run the paper's experiment on d1 and d2 and print Table I.\n"
+      "5 x 100 training steps, 20 x 300 test steps, 100 iterations from\n"
+      "all-ones sigmas, for fd (the paper's method, and sigmad's recipe),\n"
+      "ift, LEO, mle and the oracle. Writes table1.csv, the histories as\n"
+      "CSV and the paper's figures 2 and 3 as SVG into --out.");
+  AddExamples(cmd, {"sigmactl reproduce --out results",
+                    "sigmactl reproduce --iterations 20 --threads 2 --json"});
   cmd->add_option("--out,-o", flags->out, "Output directory")
       ->capture_default_str();
   cmd->add_option("--iterations", flags->iterations, "Training iterations")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--train-trajectories", flags->train_trajectories)
+  cmd->add_option("--train-trajectories", flags->train_trajectories,
+                  "Training trajectories per dataset")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--train-steps", flags->train_steps)
+  cmd->add_option("--train-steps", flags->train_steps,
+                  "Poses per training trajectory")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--test-trajectories", flags->test_trajectories)
+  cmd->add_option("--test-trajectories", flags->test_trajectories,
+                  "Test trajectories per dataset")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--test-steps", flags->test_steps)
+  cmd->add_option("--test-steps", flags->test_steps,
+                  "Poses per test trajectory")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", flags->seed,

@@ -3,9 +3,12 @@
 #include <exception>
 #include <functional>
 #include <iostream>
+#include <memory>
+#include <string>
 
 #include "cli/eval_command.h"
 #include "cli/generate_command.h"
+#include "cli/help_text.h"
 #include "cli/learn_command.h"
 #include "cli/load_command.h"
 #include "cli/online_commands.h"
@@ -13,15 +16,54 @@
 #include "cli/reproduce_command.h"
 #include "cli/solve_command.h"
 #include "cli/stream_command.h"
+#include "cli/terminal.h"
 #include "sigmad/error.h"
+
+namespace {
+
+// True if the command that ran asked for machine output (--json, or
+// --format json).
+bool JsonRequested(const CLI::App& app) {
+  for (const CLI::App* sub : app.get_subcommands()) {
+    const CLI::Option* json = sub->get_option_no_throw("--json");
+    if (json != nullptr && json->count() > 0) return true;
+    const CLI::Option* format = sub->get_option_no_throw("--format");
+    if (format != nullptr && format->count() > 0 &&
+        format->as<std::string>() == "json") {
+      return true;
+    }
+    if (JsonRequested(*sub)) return true;
+  }
+  return false;
+}
+
+int Fail(const CLI::App& app, const char* what) {
+  const bool colour = !JsonRequested(app) && sigmad::cli::ColourAllowed(2);
+  std::cerr << "sigmactl: "
+            << sigmad::cli::Paint("error:", sigmad::cli::Colour::kRed, colour)
+            << " " << what << "\n";
+  return 1;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app(
       "sigmactl: learn the noise covariances of factor-graph estimators.\n"
       "Embedded commands work on files, no daemon needed; online ones talk\n"
       "to sigmad at --addr (or SIGMAD_ADDR, default 127.0.0.1:7474) with the\n"
-      "token in SIGMAD_TOKEN.");
+      "token in SIGMAD_TOKEN. Every command takes --help; results go to\n"
+      "stdout, for people or with --json as JSON; progress bars and colours\n"
+      "appear only on a terminal (NO_COLOR turns colours off).",
+      "sigmactl");
+  // Before the subcommands, which copy it.
+  app.formatter(std::make_shared<sigmad::cli::HelpFormatter>());
   app.require_subcommand(1);
+  sigmad::cli::AddExamples(
+      &app, {"sigmactl generate --preset d1 -n 5 -t 100 --seed 1 --out "
+             "train.json",
+             "sigmactl learn --train train.json --method ift --json",
+             "sigmactl solve --help"});
   app.set_version_flag("--version", "sigmactl 0.1.0");
 
   std::function<int()> run;
@@ -34,6 +76,14 @@ int main(int argc, char** argv) {
   sigmad::cli::AddOnlineCommands(app, run);
   sigmad::cli::AddStreamCommand(app, run);
   sigmad::cli::AddLoadCommand(app, run);
+  for (CLI::App* sub : app.get_subcommands({})) {
+    const std::string& name = sub->get_name();
+    const bool online = name == "ping" || name == "sessions" ||
+                        name == "gradient" || name == "jobs" ||
+                        name == "model" || name == "stats" ||
+                        name == "stream" || name == "load";
+    sub->group(online ? "Commands on a daemon" : "Commands on files");
+  }
 
   try {
     app.parse(argc, argv);
@@ -43,10 +93,8 @@ int main(int argc, char** argv) {
   try {
     return run ? run() : 0;
   } catch (const sigmad::Error& e) {
-    std::cerr << "sigmactl: error: " << e.what() << "\n";
-    return 1;
+    return Fail(app, e.what());
   } catch (const std::exception& e) {
-    std::cerr << "sigmactl: error: " << e.what() << "\n";
-    return 1;
+    return Fail(app, e.what());
   }
 }

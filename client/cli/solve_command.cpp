@@ -1,12 +1,15 @@
 #include "cli/solve_command.h"
 
 #include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "cli/help_text.h"
+#include "cli/progress_bar.h"
 #include "sigmad/data/pose_graph_io.h"
 #include "sigmad/data/trajectory_metrics.h"
 #include "sigmad/error.h"
@@ -77,20 +80,34 @@ Trajectory StreamOf(const PoseGraph& pg) {
   return t;
 }
 
-// Replays the stream through iSAM2 and returns the smoothed estimate.
+// Replays the stream through iSAM2 as a robot would (pose t guessed from
+// the estimate of t - 1 and the odometry, one update per pose), timing each
+// update and counting it on `bar`, and returns the smoothed estimate.
 Values RunIncremental(const Trajectory& t, const Isam2Options& options,
-                      IncrementalStats* stats) {
+                      IncrementalStats* stats, ProgressBar& bar, int* done) {
+  using Clock = std::chrono::steady_clock;
   Isam2 isam(options);
-  ReplayResult replay;
-  ReplayOptions replay_options;
-  replay_options.record_update_times = true;
-  ReplayTrajectory(t, nullptr, &isam, &replay, replay_options);
-  for (double s : replay.update_s) stats->total_s += s;
-  stats->update_s.insert(stats->update_s.end(), replay.update_s.begin(),
-                         replay.update_s.end());
+  isam.Reserve(t.num_steps(), t.num_factors());
+  std::vector<SE2> online;
+  online.reserve(t.num_steps());
+  Values new_values;
+  for (std::size_t k = 0; k < t.num_steps(); ++k) {
+    const std::span<const Factor> step = t.StepFactors(k);
+    new_values.Clear();
+    new_values.Insert(k,
+                      PredictPose(step, k, k > 0 ? &online.back() : nullptr));
+    const Clock::time_point start = Clock::now();
+    isam.Update(step, new_values);
+    const double seconds =
+        std::chrono::duration<double>(Clock::now() - start).count();
+    stats->update_s.push_back(seconds);
+    stats->total_s += seconds;
+    online.push_back(isam.Estimate(k));
+    bar.Update(++*done);
+  }
   stats->final_error += isam.Error();
   if (t.has_ground_truth()) {
-    stats->online.Add(CompareTrajectories(replay.online, t.ground_truth));
+    stats->online.Add(CompareTrajectories(online, t.ground_truth));
   }
   return isam.Estimate();
 }
@@ -122,20 +139,32 @@ struct Solvers {
   Isam2Options isam2;
 };
 
-SolveReport SolveDataset(const std::string& path, const Solvers& solvers) {
+SolveReport SolveDataset(const std::string& path, const Solvers& solvers,
+                         ProgressBar& bar) {
   const Dataset dataset = ReadDatasetFile(path);
   SolveReport report;
   report.kind = "dataset";
   report.trajectories = static_cast<int>(dataset.trajectories.size());
+  // Incremental: a tick per update; batch: per trajectory.
+  std::size_t total = dataset.trajectories.size();
+  if (solvers.incremental) {
+    total = 0;
+    for (const Trajectory& t : dataset.trajectories) total += t.num_steps();
+  }
+  bar.SetTotal(static_cast<int>(total));
+  bar.SetStatus(solvers.incremental ? "updates" : "trajectories");
+  int done = 0;
   TrajectoryErrorsMean mean;
   for (const Trajectory& t : dataset.trajectories) {
     const FactorGraph graph = t.Graph();
     Values values;
     if (solvers.incremental) {
-      values = RunIncremental(t, solvers.isam2, &report.incremental);
+      values =
+          RunIncremental(t, solvers.isam2, &report.incremental, bar, &done);
     } else {
       values = t.AbsoluteGuess();
       Accumulate(SolveBatch(graph, &values, solvers.batch), &report.batch);
+      bar.Update(++done);
     }
     report.poses += values.size();
     report.factors += graph.size();
@@ -155,7 +184,8 @@ bool HasAbsoluteFactor(const FactorGraph& graph) {
   return false;
 }
 
-SolveReport SolvePoseGraph(const std::string& path, const Solvers& solvers) {
+SolveReport SolvePoseGraph(const std::string& path, const Solvers& solvers,
+                           ProgressBar& bar) {
   PoseGraph pg = ReadPoseGraph(path);
   SolveReport report;
   report.kind = "pose_graph";
@@ -171,8 +201,14 @@ SolveReport SolvePoseGraph(const std::string& path, const Solvers& solvers) {
   if (solvers.incremental) {
     // The first pose starts at its vertex; the others are predicted from
     // the estimate of the previous pose, as a robot would.
-    RunIncremental(StreamOf(pg), solvers.isam2, &report.incremental);
+    const Trajectory stream = StreamOf(pg);
+    bar.SetTotal(static_cast<int>(stream.num_steps()));
+    bar.SetStatus("updates");
+    int done = 0;
+    RunIncremental(stream, solvers.isam2, &report.incremental, bar, &done);
   } else {
+    // The batch solver reports no progress: the spinner keeps turning.
+    bar.SetStatus("batch " + std::to_string(pg.initial.size()) + " poses");
     report.batch = SolveBatch(pg.graph, &pg.initial, solvers.batch);
   }
   report.poses = pg.initial.size();
@@ -318,9 +354,12 @@ int RunSolve(const SolveFlags& flags) {
   if (std::string problem = solvers.isam2.Validate(); !problem.empty()) {
     throw InvalidArgumentError(problem);
   }
+  ProgressBar bar(0, !flags.json, "solve");
+  bar.SetStatus("reading " + flags.file);
   const SolveReport report = LooksLikeJson(flags.file)
-                                 ? SolveDataset(flags.file, solvers)
-                                 : SolvePoseGraph(flags.file, solvers);
+                                 ? SolveDataset(flags.file, solvers, bar)
+                                 : SolvePoseGraph(flags.file, solvers, bar);
+  bar.Finish();
   Print(flags, report);
   return 0;
 }
@@ -331,15 +370,17 @@ void AddSolveCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<SolveFlags>();
   CLI::App* cmd = app.add_subcommand(
       "solve",
-      "Optimize a dataset file or a pose-graph file (g2o or TORO) and report\n"
-      "error, accuracy against ground truth and timing.\n"
+      "Optimize a dataset or g2o/TORO pose graph, batch or incremental.\n"
+      "Reports the error, accuracy against ground truth and timing.\n"
       "  --batch: Gauss-Newton / Levenberg-Marquardt over the whole graph,\n"
       "    datasets from each pose's gps, pose graphs from their vertices.\n"
       "  --incremental: iSAM2, one pose per update as a robot would, each\n"
-      "    guess the previous estimate composed with odometry.\n"
-      "Examples: sigmactl solve train.json --batch --json\n"
-      "          sigmactl solve w100.graph --incremental");
-  cmd->add_option("file", flags->file, "Dataset (.json) or pose-graph file")
+      "    guess the previous estimate composed with odometry.");
+  AddExamples(cmd, {"sigmactl solve train.json --batch --json",
+                    "sigmactl solve w100.graph --incremental"});
+  cmd->add_option(
+         "file,--data", flags->file,
+         "Dataset (.json) or pose-graph file (or as the first argument)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_flag("--batch", flags->batch,
@@ -363,7 +404,8 @@ void AddSolveCommand(CLI::App& app, std::function<int()>& run) {
                   "(Gauss-Newton)")
       ->capture_default_str()
       ->check(CLI::IsMember({"lm", "gn"}));
-  cmd->add_option("--max-iterations", flags->max_iterations, "Iteration limit")
+  cmd->add_option("--max-iterations,--iterations", flags->max_iterations,
+                  "Batch: iteration limit")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", flags->json, "Print one JSON object");

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli/connection.h"
+#include "cli/help_text.h"
 #include "cli/progress_bar.h"
 #include "lib/wire.h"
 #include "sigmad/error.h"
@@ -28,13 +29,14 @@ struct StreamFlags {
 
 int RunStream(const StreamFlags& flags) {
   const Dataset dataset = ReadDatasetFile(flags.file);
-  const ObservationModel model = flags.model_file.empty()
-                                     ? dataset.generating_model
-                                     : ReadModelFile(flags.model_file).sigmas;
+  const ObservationModel model =
+      flags.model_file.empty() || flags.model_file == "true"
+          ? dataset.generating_model
+          : ReadModelFile(flags.model_file).sigmas;
   const json model_json = ObservationModelToJson(model);
   if (model_json.empty()) {
     throw InvalidArgumentError(flags.file +
-                               " names no generating model: give --model-file");
+                               " names no generating model: give --model");
   }
   client::Client c = OpenClient(flags.connection);
   const auto start = std::chrono::steady_clock::now();
@@ -49,7 +51,7 @@ int RunStream(const StreamFlags& flags) {
 
   std::size_t total = 0;
   for (const Trajectory& t : dataset.trajectories) total += t.num_steps();
-  ProgressBar bar(static_cast<int>(total), !flags.json);
+  ProgressBar bar(static_cast<int>(total), !flags.json, "stream");
   std::size_t done = 0;
   const std::size_t window = static_cast<std::size_t>(flags.pipeline);
   auto receive_one = [&] {
@@ -108,19 +110,23 @@ void AddStreamCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<StreamFlags>();
   CLI::App* cmd = app.add_subcommand(
       "stream",
-      "Stream a dataset file into daemon sessions: one session per\n"
-      "trajectory (named after it), one pose per update.\n"
-      "Example: sigmactl stream d1_train.json --tag train");
+      "Stream a dataset file into daemon sessions.\n"
+      "One session per trajectory (named after it), one pose per update,\n"
+      "--pipeline updates in flight.");
+  AddExamples(cmd, {"sigmactl stream train.json --tag train",
+                    "sigmactl stream test.json --tag test --model model.json "
+                    "--pipeline 32 --json"});
   AddConnectionFlags(cmd, flags->connection);
-  cmd->add_option("file", flags->file, "Dataset file")
+  cmd->add_option("file,--data", flags->file,
+                  "Dataset file (or as the first argument)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--tag", flags->tags, "Tags of the new sessions")
       ->capture_default_str();
-  cmd->add_option("--model-file", flags->model_file,
+  cmd->add_option("--model,--model-file", flags->model_file,
                   "Sessions' model from a model file (default: the file's "
-                  "generating model)")
-      ->check(CLI::ExistingFile);
+                  "generating model, also 'true')")
+      ->check(CLI::ExistingFile | CLI::IsMember({"true"}));
   cmd->add_option("--pipeline", flags->pipeline, "Updates in flight")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));

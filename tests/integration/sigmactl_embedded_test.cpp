@@ -10,8 +10,11 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
+#include "child_output.h"
 #include "run_command.h"
 
 namespace {
@@ -229,6 +232,211 @@ TEST_F(SigmactlEmbedded, LearnEvalAndReproduceEndToEnd) {
   EXPECT_NE(
       Sigmactl("learn --train " + Path("train.json") + " --init 1,2,3").status,
       0);
+}
+
+}  // namespace
+
+namespace {
+
+using sigmad::testing::ChildOutput;
+
+// sigmactl with `args` under `env` (e.g. "NO_COLOR=1"), SIGMAD_ADDR unset.
+std::string CommandLine(const std::string& args, const std::string& env = "") {
+  return "env -u SIGMAD_ADDR -u SIGMAD_TOKEN " + env + " " +
+         std::string(SIGMACTL_PATH) + " " + args;
+}
+
+// The names listed under a help heading such as "Commands on files:".
+std::vector<std::string> Listed(const std::string& help,
+                                const std::string& heading) {
+  std::vector<std::string> names;
+  std::size_t at = help.find("\n" + heading + "\n");
+  if (at == std::string::npos) return names;
+  at += heading.size() + 2;
+  while (at < help.size() && help.compare(at, 2, "  ") == 0) {
+    const std::size_t end = help.find('\n', at);
+    const std::string line = help.substr(at, end - at);
+    const std::size_t begin = line.find_first_not_of(' ');
+    names.push_back(line.substr(begin, line.find(' ', begin) - begin));
+    EXPECT_LE(line.size(), 80u) << "too wide for the command list: " << line;
+    if (end == std::string::npos) break;
+    at = end + 1;
+  }
+  return names;
+}
+
+bool HasEscape(const std::string& s) {
+  return s.find('\033') != std::string::npos;
+}
+
+TEST(SigmactlHelp, EveryCommandHasHelpWithAnExample) {
+  const ChildOutput top = sigmad::testing::RunSplit(CommandLine("--help"));
+  ASSERT_EQ(top.status, 0) << top.err;
+  std::vector<std::string> commands = Listed(top.out, "Commands on files:");
+  const std::vector<std::string> online =
+      Listed(top.out, "Commands on a daemon:");
+  commands.insert(commands.end(), online.begin(), online.end());
+  // Every command sigmactl has today is listed (new ones are tested too).
+  for (const char* name :
+       {"generate", "solve", "learn", "eval", "reproduce", "plot", "ping",
+        "sessions", "gradient", "jobs", "model", "stats", "stream", "load"}) {
+    EXPECT_NE(std::find(commands.begin(), commands.end(), name), commands.end())
+        << name << " missing from\n"
+        << top.out;
+  }
+  const ChildOutput plot =
+      sigmad::testing::RunSplit(CommandLine("plot --help"));
+  for (const std::string& sub : Listed(plot.out, "Subcommands:")) {
+    commands.push_back("plot " + sub);
+  }
+  EXPECT_NE(std::find(commands.begin(), commands.end(), "plot trajectory"),
+            commands.end());
+  EXPECT_NE(top.out.find("Example"), std::string::npos);
+  for (const std::string& command : commands) {
+    const ChildOutput help =
+        sigmad::testing::RunSplit(CommandLine(command + " --help"));
+    EXPECT_EQ(help.status, 0) << command << ": " << help.err;
+    EXPECT_NE(help.out.find("Usage: sigmactl " + command), std::string::npos)
+        << help.out;
+    const std::size_t example = help.out.find("\nExample");
+    ASSERT_NE(example, std::string::npos) << command << ":\n" << help.out;
+    // The examples are sigmactl command lines of this command.
+    EXPECT_NE(help.out.find("sigmactl " + command, example), std::string::npos)
+        << help.out;
+    EXPECT_FALSE(HasEscape(help.out)) << command;
+    // The machine form, on every command that prints results.
+    const bool prints_results = command != "plot";
+    if (prints_results) {
+      EXPECT_NE(help.out.find("  --json"), std::string::npos) << command;
+    }
+  }
+}
+
+TEST_F(SigmactlEmbedded, JsonOutputIsOneDocumentOnStdout) {
+  // {stdout is one JSON document, stderr carries no escapes}
+  auto json_of = [&](const std::string& args) {
+    const ChildOutput run = sigmad::testing::RunSplit(CommandLine(args));
+    EXPECT_EQ(run.status, 0) << args << ": " << run.err;
+    EXPECT_FALSE(HasEscape(run.out) || HasEscape(run.err)) << args;
+    EXPECT_EQ(run.out.find('\r'), std::string::npos) << args;
+    const nlohmann::json j = nlohmann::json::parse(run.out, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << args << ":\n" << run.out;
+    return j;
+  };
+  const std::string train = Path("train.json"), test = Path("test.json");
+  EXPECT_EQ(json_of("generate -n 2 -t 40 --seed 1 --json --out " +
+                    train)["trajectories"],
+            2);
+  EXPECT_EQ(
+      json_of("generate -n 2 -t 40 --seed 2 --json --out " + test)["steps"],
+      40);
+  EXPECT_EQ(json_of("solve " + train + " --batch --json")["solver"], "batch");
+  EXPECT_EQ(
+      json_of("solve --data " + train + " --incremental --json")["updates"],
+      80);
+  {
+    std::ofstream(Path("tiny.g2o")) << "VERTEX_SE2 0 0 0 0\n"
+                                       "VERTEX_SE2 1 1.1 0 0\n"
+                                       "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n";
+  }
+  EXPECT_EQ(json_of("solve " + Path("tiny.g2o") + " --json")["kind"],
+            "pose_graph");
+  EXPECT_EQ(json_of("eval " + test + " --json")["trajectories"], 2);
+  EXPECT_TRUE(json_of("learn --train " + train + " --method mle --json --out " +
+                      Path("model.json"))
+                  .contains("model_rescaled"));
+  EXPECT_TRUE(json_of("reproduce --iterations 2 --train-trajectories 1 "
+                      "--train-steps 20 --test-trajectories 1 --test-steps 20 "
+                      "--json --out " +
+                      Path("repro"))
+                  .is_array());
+  EXPECT_EQ(
+      json_of("plot trajectory --data " + test + " --model " +
+              Path("model.json") + " --json --out " + Path("t.svg"))["poses"],
+      40);
+  EXPECT_EQ(json_of("plot history " + Path("repro/history_d1_fd.csv") +
+                    " --json --out " + Path("h.svg"))["kind"],
+            "history");
+
+  // learn --json streams: every line one JSON object, the summary last.
+  const ChildOutput learn = sigmad::testing::RunSplit(
+      CommandLine("learn --train " + train + " --test " + test +
+                  " --method fd --iterations 3 --json"));
+  ASSERT_EQ(learn.status, 0) << learn.err;
+  std::istringstream lines(learn.out);
+  std::string line;
+  int count = 0;
+  while (std::getline(lines, line)) {
+    EXPECT_FALSE(nlohmann::json::parse(line, nullptr, false).is_discarded())
+        << line;
+    ++count;
+  }
+  EXPECT_GE(count, 2);
+  EXPECT_TRUE(LastJsonLine(learn.out).contains("test"));
+
+  // Errors: a non-zero exit, nothing on stdout, the message on stderr.
+  { std::ofstream(Path("bad.json")) << "{\"format\": \"sigmad.dataset\","; }
+  const ChildOutput bad = sigmad::testing::RunSplit(
+      CommandLine("solve " + Path("bad.json") + " --json"));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_EQ(bad.out, "");
+  EXPECT_EQ(bad.err.rfind("sigmactl: error: ", 0), 0u) << bad.err;
+}
+
+TEST_F(SigmactlEmbedded, ProgressBarsAndColoursOnlyOnATerminal) {
+  ASSERT_EQ(
+      Sigmactl("generate -n 3 -t 200 --seed 1 --out " + Path("d.json")).status,
+      0);
+  // Long enough to outlast the bar's one-second delay, on a fast machine
+  // too (about 2.5 s on the 2-core build machine): 150 single-threaded
+  // iterations of forward differences over 600 poses.
+  const std::string learn = "learn --train " + Path("d.json") +
+                            " --method fd --optimizer gd --threads 1";
+  const std::string long_learn = learn + " --iterations 150";
+  const ChildOutput tty = sigmad::testing::RunWithTerminalStderr(
+      CommandLine(long_learn, "-u NO_COLOR TERM=xterm"));
+  ASSERT_EQ(tty.status, 0) << tty.err;
+  EXPECT_NE(tty.err.find("150/150 learn fd"), std::string::npos) << tty.err;
+  EXPECT_NE(tty.err.find("\033[32m"), std::string::npos) << tty.err;
+  // Results on stdout stay clean.
+  EXPECT_NE(tty.out.find("method        fd"), std::string::npos) << tty.out;
+  EXPECT_FALSE(HasEscape(tty.out));
+  EXPECT_EQ(tty.out.find('\r'), std::string::npos);
+
+  const ChildOutput no_color = sigmad::testing::RunWithTerminalStderr(
+      CommandLine(long_learn, "NO_COLOR=1 TERM=xterm"));
+  ASSERT_EQ(no_color.status, 0) << no_color.err;
+  EXPECT_NE(no_color.err.find("150/150 learn fd"), std::string::npos);
+  EXPECT_FALSE(HasEscape(no_color.err)) << no_color.err;
+
+  // --json: no bar and no colour even on a terminal.
+  const ChildOutput json = sigmad::testing::RunWithTerminalStderr(
+      CommandLine(long_learn + " --json", "-u NO_COLOR TERM=xterm"));
+  ASSERT_EQ(json.status, 0) << json.err;
+  EXPECT_EQ(json.err, "");
+  EXPECT_TRUE(LastJsonLine(json.out).contains("model"));
+
+  // (Not a terminal: neither, in JsonOutputIsOneDocumentOnStdout and the
+  // unit tests; TERM=dumb in terminal_test.)
+
+  // Errors are red on a terminal, plain with NO_COLOR or --json.
+  { std::ofstream(Path("bad.g2o")) << "EDGE_SE2 0 1 zero\n"; }
+  const std::string bad = "solve " + Path("bad.g2o");
+  const ChildOutput red = sigmad::testing::RunWithTerminalStderr(
+      CommandLine(bad, "-u NO_COLOR TERM=xterm"));
+  EXPECT_EQ(red.status, 1);
+  EXPECT_NE(red.err.find("sigmactl: \033[31merror:\033[0m"), std::string::npos)
+      << red.err;
+  const ChildOutput no_colour = sigmad::testing::RunWithTerminalStderr(
+      CommandLine(bad, "NO_COLOR=1 TERM=xterm"));
+  EXPECT_EQ(no_colour.status, 1);
+  EXPECT_NE(no_colour.err.find("sigmactl: error:"), std::string::npos);
+  EXPECT_FALSE(HasEscape(no_colour.err)) << no_colour.err;
+  const ChildOutput plain = sigmad::testing::RunWithTerminalStderr(
+      CommandLine(bad + " --json", "-u NO_COLOR TERM=xterm"));
+  EXPECT_EQ(plain.status, 1);
+  EXPECT_NE(plain.err.find("sigmactl: error:"), std::string::npos) << plain.err;
+  EXPECT_FALSE(HasEscape(plain.err)) << plain.err;
 }
 
 }  // namespace

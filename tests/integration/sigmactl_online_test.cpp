@@ -5,15 +5,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
+#include <vector>
 
+#include "child_output.h"
 #include "cli/daemon_process.h"
 #include "run_command.h"
 
@@ -259,6 +264,239 @@ TEST_F(SigmactlOnline, LoadStartsAndStopsItsOwnDaemon) {
   ASSERT_EQ(load.status, 0) << load.out;
   EXPECT_NE(load.out.find("requests/s"), std::string::npos) << load.out;
   EXPECT_NE(load.out.find("20 requests"), std::string::npos) << load.out;
+}
+
+}  // namespace
+
+namespace {
+
+using sigmad::testing::ChildOutput;
+
+// An escape sequence or a carriage return (a progress bar's redraw).
+bool HasTerminalControl(const std::string& s) {
+  return s.find('\033') != std::string::npos ||
+         s.find('\r') != std::string::npos;
+}
+
+// The repository's root, from this file's place in it.
+std::filesystem::path SourceDir() {
+  return std::filesystem::path(__FILE__)
+      .parent_path()
+      .parent_path()
+      .parent_path();
+}
+
+std::vector<std::string> ReadLines(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::size_t Indent(const std::string& line) {
+  const std::size_t n = line.find_first_not_of(' ');
+  return n == std::string::npos ? line.size() : n;
+}
+
+// The one-shot job of docker/compose.yaml, parsed as far as our own file's
+// simple, stable layout needs: services at indent 2, keys at 4, the command
+// a one-item list holding a literal block of one sigmactl line each.
+struct ComposeJob {
+  std::string working_dir;
+  std::string entrypoint;
+  std::vector<std::string> environment;  // "KEY: value"
+  std::vector<std::string> commands;
+};
+
+ComposeJob ReadComposeJob(const std::filesystem::path& path,
+                          const std::string& service) {
+  const std::vector<std::string> lines = ReadLines(path);
+  ComposeJob job;
+  std::size_t i = 0;
+  while (i < lines.size() && lines[i] != "  " + service + ":") ++i;
+  EXPECT_LT(i, lines.size()) << "no service " << service << " in " << path;
+  for (++i; i < lines.size(); ++i) {
+    const std::string& line = lines[i];
+    if (line.empty()) continue;
+    if (Indent(line) <= 2) break;  // the next service
+    auto value = [&](const std::string& key) -> std::optional<std::string> {
+      const std::string prefix = "    " + key + ":";
+      if (line.rfind(prefix, 0) != 0) return std::nullopt;
+      const std::size_t begin = line.find_first_not_of(' ', prefix.size());
+      return begin == std::string::npos ? "" : line.substr(begin);
+    };
+    if (auto v = value("working_dir")) job.working_dir = *v;
+    if (auto v = value("entrypoint")) job.entrypoint = *v;
+    if (value("environment")) {
+      while (i + 1 < lines.size() && Indent(lines[i + 1]) == 6) {
+        job.environment.push_back(lines[++i].substr(6));
+      }
+    }
+    if (value("command")) {
+      EXPECT_EQ(i + 1 < lines.size() ? lines[i + 1] : "", "      - |")
+          << "the command is a list of one literal block";
+      for (i += 2;
+           i < lines.size() && Indent(lines[i]) >= 8 && !lines[i].empty();
+           ++i) {
+        job.commands.push_back(lines[i].substr(8));
+      }
+      --i;
+    }
+  }
+  return job;
+}
+
+std::vector<std::string> Words(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+TEST_F(SigmactlOnline, ComposeJobRunsItsExactCommandsAgainstADaemon) {
+  const ComposeJob job =
+      ReadComposeJob(SourceDir() / "docker" / "compose.yaml", "learn");
+  // sh -e: the lines run in order and the first failure stops the job.
+  EXPECT_EQ(job.entrypoint, "[\"/bin/sh\", \"-ec\"]");
+  EXPECT_EQ(job.working_dir, "/tmp");
+  EXPECT_NE(std::find(job.environment.begin(), job.environment.end(),
+                      "SIGMAD_ADDR: sigmad:7474"),
+            job.environment.end());
+  ASSERT_GE(job.commands.size(), 4u);
+  std::string last_out;
+  for (const std::string& line : job.commands) {
+    // Plain words, so that splitting on spaces is exactly what sh does.
+    ASSERT_EQ(line.find_first_of("'\"$`\\|&;<>(){}*?#~"), std::string::npos)
+        << line;
+    std::vector<std::string> words = Words(line);
+    ASSERT_EQ(words.front(), "sigmactl") << line;
+    std::string command =
+        "cd " + dir_.string() +
+        " && env -u SIGMAD_TOKEN SIGMAD_ADDR=" + daemon_->address() +
+        " timeout 300 " + SIGMACTL_PATH;
+    for (std::size_t k = 1; k < words.size(); ++k) {
+      std::string word = words[k];
+      // Container paths under the working directory: the test directory.
+      if (word.rfind(job.working_dir + "/", 0) == 0) {
+        word = (dir_ / word.substr(job.working_dir.size() + 1)).string();
+      }
+      command += " " + word;
+    }
+    const ChildOutput run =
+        sigmad::testing::RunSplit(command, std::chrono::seconds(320));
+    ASSERT_EQ(run.status, 0) << line << "\n" << run.out << run.err;
+    last_out = run.out;
+  }
+  // The job ends with the learned covariances.
+  EXPECT_NE(last_out.find("covariance odom"), std::string::npos) << last_out;
+  EXPECT_NE(last_out.find("covariance gps"), std::string::npos) << last_out;
+}
+
+TEST_F(SigmactlOnline, DockerHealthCheckCommandPings) {
+  const std::vector<std::string> lines =
+      ReadLines(SourceDir() / "docker" / "Dockerfile");
+  json check;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (lines[i].rfind("HEALTHCHECK", 0) != 0) continue;
+    // HEALTHCHECK ... \ then "  CMD [exec form]".
+    for (std::size_t k = i; k < lines.size() && k < i + 3; ++k) {
+      const std::size_t cmd = lines[k].find("CMD [");
+      if (cmd != std::string::npos) {
+        check = json::parse(lines[k].substr(cmd + 4), nullptr, false);
+        break;
+      }
+    }
+  }
+  ASSERT_TRUE(check.is_array() && !check.empty()) << check.dump();
+  ASSERT_EQ(check[0], "sigmactl");
+  std::string command = "env -u SIGMAD_ADDR -u SIGMAD_TOKEN timeout 30 " +
+                        std::string(SIGMACTL_PATH);
+  bool addressed = false;
+  for (std::size_t k = 1; k < check.size(); ++k) {
+    std::string word = check[k];
+    if (k > 1 && check[k - 1] == "--addr") {
+      EXPECT_EQ(word, "127.0.0.1:7474");  // the container's own daemon
+      word = daemon_->address();
+      addressed = true;
+    }
+    command += " " + word;
+  }
+  EXPECT_TRUE(addressed);
+  const ChildOutput run = sigmad::testing::RunSplit(command);
+  EXPECT_EQ(run.status, 0) << run.out << run.err;
+}
+
+TEST_F(SigmactlOnline, JsonOutputIsOneDocumentOnStdout) {
+  const std::string data = Generate(2, 20);
+  auto json_of = [&](const std::string& args) {
+    const ChildOutput run = sigmad::testing::RunSplit(
+        "env -u SIGMAD_ADDR -u SIGMAD_TOKEN timeout 120 " +
+        std::string(SIGMACTL_PATH) + " " + args + addr_);
+    EXPECT_EQ(run.status, 0) << args << ": " << run.err;
+    EXPECT_FALSE(HasTerminalControl(run.out) || HasTerminalControl(run.err))
+        << args;
+    const json j = json::parse(run.out, nullptr, false);
+    EXPECT_FALSE(j.is_discarded()) << args << ":\n" << run.out;
+    return j;
+  };
+  EXPECT_EQ(json_of("ping --json")["server"], "sigmad");
+  EXPECT_EQ(json_of("stream " + data + " --tag train --json")["updates"], 40);
+  EXPECT_EQ(json_of("sessions --json")["sessions"].size(), 2u);
+  EXPECT_EQ(json_of("gradient --tag train --json")["gradient"].size(), 6u);
+  const std::string job =
+      json_of("learn --train-tag train --iterations 2 --json")["job"];
+  EXPECT_EQ(json_of("jobs --wait latest --wait-s 60 --json")["job"], job);
+  EXPECT_EQ(json_of("jobs --json")["jobs"].size(), 1u);
+  const json model = json_of("model --job latest --json");
+  EXPECT_EQ(model, json_of("model --job " + job + " --json"));
+  EXPECT_TRUE(model["covariances"].contains("odom"));
+  EXPECT_TRUE(json_of("stats --json").contains("uptime_s"));
+  EXPECT_EQ(
+      json_of("load --sessions 2 --steps 5 --connections 1 --json")["requests"],
+      10);
+
+  // learn --follow --json streams the job's progress, one object a line,
+  // then the job.
+  const ChildOutput follow = sigmad::testing::RunSplit(
+      "env -u SIGMAD_ADDR timeout 120 " + std::string(SIGMACTL_PATH) +
+      " learn --train-tag train --iterations 2 --follow --json" + addr_);
+  ASSERT_EQ(follow.status, 0) << follow.err;
+  std::istringstream lines(follow.out);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_FALSE(json::parse(line, nullptr, false).is_discarded()) << line;
+  }
+  EXPECT_EQ(LastJsonLine(follow.out)["state"], "succeeded");
+
+  // Errors: non-zero, nothing on stdout, the server's message on stderr.
+  const ChildOutput missing = sigmad::testing::RunSplit(
+      "env -u SIGMAD_ADDR timeout 60 " + std::string(SIGMACTL_PATH) +
+      " model --session s-404 --json" + addr_);
+  EXPECT_NE(missing.status, 0);
+  EXPECT_EQ(missing.out, "");
+  EXPECT_EQ(missing.err.rfind("sigmactl: error: ", 0), 0u) << missing.err;
+  EXPECT_FALSE(HasTerminalControl(missing.err));
+}
+
+TEST_F(SigmactlOnline, PeopleOutputHasNoEscapesWithoutATerminal) {
+  const std::string data = Generate(2, 20);
+  for (const std::string& args :
+       {"stream " + data + " --tag train",
+        std::string("learn --train-tag train --iterations 2 --follow"),
+        std::string("jobs --wait latest"), std::string("sessions")}) {
+    const ChildOutput run = sigmad::testing::RunSplit(
+        "env -u SIGMAD_ADDR -u SIGMAD_TOKEN timeout 120 " +
+        std::string(SIGMACTL_PATH) + " " + args + addr_);
+    EXPECT_EQ(run.status, 0) << args << ": " << run.err;
+    EXPECT_FALSE(HasTerminalControl(run.out)) << args << ":\n" << run.out;
+    EXPECT_EQ(run.err, "") << args;
+  }
+}
+
+TEST_F(SigmactlOnline, LatestJobOnADaemonWithoutJobsIsAnError) {
+  const CommandResult r = Sigmactl("model --job latest" + addr_);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("no jobs"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -40,7 +40,10 @@ sigmad_add_test(svg_plot_test client/svg_plot_test.cpp)
 target_link_libraries(svg_plot_test PRIVATE sigmad_cli)
 sigmad_add_test(client_test
   client/client_lib_test.cpp
-  client/load_report_test.cpp)
+  client/load_report_test.cpp
+  client/terminal_test.cpp
+  client/progress_bar_test.cpp
+  client/help_text_test.cpp)
 target_link_libraries(client_test PRIVATE sigmad_cli)
 sigmad_add_test(server_unit_test
   server/session_registry_test.cpp
