@@ -199,6 +199,9 @@ int main(int argc, char** argv) {
   service_options.max_depth = max_depth;
   service_options.max_connections = tcp.max_connections;
   service_options.max_batch = max_batch;
+  service_options.hello_timeout_s = tcp.hello_timeout_s;
+  service_options.frame_timeout_s = tcp.frame_timeout_s;
+  service_options.idle_timeout_s = tcp.idle_timeout_s;
 
   try {
     sigmad::server::Service service(service_options);

@@ -97,8 +97,10 @@ RpcError StorageError(const std::exception& e) {
                       "until the daemon restarts)");
 }
 
+// {"op": op, "params": params}, without copying params.
 std::string Record(const char* op, const json& params) {
-  return json{{"op", op}, {"params", params}}.dump();
+  return std::string(R"({"op":")") + op + R"(","params":)" + params.dump() +
+         "}";
 }
 
 std::uint64_t SessionNumber(const std::string& name) {
@@ -312,7 +314,10 @@ struct Service::Impl {
               {"max_depth", options.max_depth},
               {"max_sessions", options.max_sessions},
               {"max_connections", options.max_connections},
-              {"max_batch", options.max_batch}}},
+              {"max_batch", options.max_batch},
+              {"hello_timeout_s", options.hello_timeout_s},
+              {"frame_timeout_s", options.frame_timeout_s},
+              {"idle_timeout_s", options.idle_timeout_s}}},
             {"capabilities", {"sessions", "learn", "jobs"}}};
   }
 

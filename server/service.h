@@ -30,6 +30,9 @@ struct ServiceOptions {
   int max_depth = 64;
   std::size_t max_connections = 256;
   std::size_t max_batch = 1000;
+  int hello_timeout_s = 10;
+  int frame_timeout_s = 30;
+  int idle_timeout_s = 600;
   // Where sessions and jobs are stored (dir empty: in memory only).
   StoreOptions store;
 };
