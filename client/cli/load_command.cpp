@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -47,11 +48,14 @@ struct LoadFlags {
   bool json = false;  // --json: the same as --format json
   std::uint64_t seed = 1;
   bool keep_sessions = false;
+  std::string ack_log;
 };
 
 struct Request {
   json params;
   std::size_t factors = 0;
+  std::size_t session = 0;  // index
+  int step = 0;
 };
 
 struct WorkerResult {
@@ -62,6 +66,8 @@ struct WorkerResult {
   bool time_limited = false;
   std::string first_error;
   Clock::time_point last_response{};
+  // Session index → poses acknowledged (its updates are answered in order).
+  std::unordered_map<std::size_t, int> acknowledged;
 };
 
 class Worker {
@@ -99,7 +105,7 @@ class Worker {
     Request& r = requests_[next_++];
     const std::uint64_t id =
         client_.Send("session.update", std::move(r.params));
-    pending_.emplace(id, std::make_pair(intended, r.factors));
+    pending_.emplace(id, InFlight{intended, r.factors, r.session, r.step});
     sent_.fetch_add(1, std::memory_order_relaxed);
   }
 
@@ -116,11 +122,14 @@ class Worker {
     if (r.error) {
       Error(r.error->what());
     } else {
+      const InFlight& sent = it->second;
       ++result_.requests;
-      result_.factors += it->second.second;
+      result_.factors += sent.factors;
       result_.latencies_ms.push_back(
-          std::chrono::duration<double, std::milli>(now - it->second.first)
+          std::chrono::duration<double, std::milli>(now - sent.intended)
               .count());
+      int& acknowledged = result_.acknowledged[sent.session];
+      acknowledged = std::max(acknowledged, sent.step + 1);
     }
     pending_.erase(it);
   }
@@ -189,9 +198,13 @@ class Worker {
   std::atomic<std::uint64_t>& sent_;
   std::size_t next_ = 0;
   Clock::time_point last_progress_{};
-  // id → (intended send time, factors)
-  std::unordered_map<std::uint64_t, std::pair<Clock::time_point, std::size_t>>
-      pending_;
+  struct InFlight {
+    Clock::time_point intended;
+    std::size_t factors = 0;
+    std::size_t session = 0;
+    int step = 0;
+  };
+  std::unordered_map<std::uint64_t, InFlight> pending_;  // by request id
   WorkerResult result_;
 };
 
@@ -250,7 +263,8 @@ int RunLoad(const LoadFlags& flags) {
       const Trajectory& trajectory = dataset.trajectories[k];
       work[k % m].push_back({client::StepUpdateParams(ids[k], trajectory, t,
                                                       dataset.generating_model),
-                             trajectory.StepFactors(t).size()});
+                             trajectory.StepFactors(t).size(),
+                             static_cast<std::size_t>(k), t});
     }
   }
   std::atomic<std::uint64_t> sent{0};
@@ -308,6 +322,22 @@ int RunLoad(const LoadFlags& flags) {
     end = std::max(end, r.last_response);
   }
   report.duration_s = std::chrono::duration<double>(end - start).count();
+  if (!flags.ack_log.empty()) {
+    // Written even when the daemon died: what a restart must still hold.
+    std::vector<int> acknowledged(ids.size(), 0);
+    for (const WorkerResult& r : results) {
+      for (const auto& [k, poses] : r.acknowledged) acknowledged[k] = poses;
+    }
+    std::ofstream out(flags.ack_log);
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      out << ids[k] << ' ' << acknowledged[k] << '\n';
+    }
+    if (!out) {
+      std::cerr << "sigmactl: error: cannot write --ack-log " << flags.ack_log
+                << "\n";
+      return 2;
+    }
+  }
   report.latency_ms = Summarize(std::move(latencies));
   report.mode = flags.rate > 0 ? "open" : "closed";
   report.sessions = flags.sessions;
@@ -410,6 +440,10 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_flag("--json", flags->json, "The same as --format json");
   cmd->add_option("--seed", flags->seed, "Seed of the generated trajectories")
       ->capture_default_str();
+  cmd->add_option("--ack-log", flags->ack_log,
+                  "Write \"<session> <poses acknowledged>\" per session to "
+                  "FILE at the end, also when the daemon died (for crash "
+                  "tests: a restarted daemon must still hold them)");
   cmd->add_flag("--keep-sessions", flags->keep_sessions,
                 "Leave the sessions open at the end");
   cmd->callback([flags, &run] { run = [flags] { return RunLoad(*flags); }; });
