@@ -3,7 +3,8 @@
 # daemon on a loopback port, stream d1 training and test trajectories into
 # sessions, learn the sigmas through the daemon with the smoother in the
 # loop (progress shown), pull the learned covariances, print them beside the
-# generating ones with the test accuracy, and stop the daemon.
+# generating ones with the test accuracy, plot a test trajectory under the
+# learned model, and stop the daemon.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -34,3 +35,6 @@ job=$(awk '/^job/ {print $2; exit}' "$out/d1_learn.txt")
 "$bin/sigmactl" model --job "$job" --out "$out/d1_model.json"
 echo "generating sigmas: odom (0.1 0.1 0.1)  gps (1 1 0.1); their accuracy on the same test set:"
 "$bin/sigmactl" eval --data "$out/d1_test.json" --model true
+"$bin/sigmactl" plot trajectory --data "$out/d1_test.json" \
+  --model "$out/d1_model.json" --out "$out/d1_trajectory.svg"
+echo "plot: $out/d1_trajectory.svg (ground truth, gps, online and smoothed estimates under the learned model)"

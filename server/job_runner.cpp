@@ -23,6 +23,8 @@ struct JobRunner::Job {
   std::atomic<bool> user_cancelled{false};  // by job.cancel, not a shutdown
   std::shared_ptr<DurableLog> log;
   int offset = 0;  // iterations done before a resume
+  // θ at the start of the last recorded iteration: where a resume begins.
+  std::optional<Eigen::VectorXd> checkpoint_theta;
   // Guarded by the runner's mutex from here on.
   JobState state = JobState::kQueued;
   int iteration = 0;
@@ -70,12 +72,13 @@ std::optional<std::uint64_t> JobNumber(const std::string& id) {
   return number;
 }
 
-// Keeps the history entries of iterations before `from`.
+// Keeps the history entries of the first `from` iterations (1-based).
 void DropHistoryFrom(json& history, int from) {
   json kept = json::array();
   for (json& entry : history) {
-    if (entry.at("iteration").get<int>() < from)
+    if (entry.at("iteration").get<int>() <= from) {
       kept.push_back(std::move(entry));
+    }
   }
   history = std::move(kept);
 }
@@ -228,7 +231,6 @@ JobState JobRunner::Restore(const std::string& id, JobSpec spec,
   auto job = std::make_shared<Job>(id, std::move(spec), parameters);
   job->init = InitialModel(job->spec, parameters);
   job->log = std::move(log);
-  std::optional<Eigen::VectorXd> theta;
   bool finished = false;
   for (std::size_t i = 1; i < records.size(); ++i) {
     const json& record = records[i];
@@ -237,10 +239,11 @@ JobState JobRunner::Restore(const std::string& id, JobSpec spec,
       job->iteration = record.at("iteration").get<int>();
       job->loss = record.at("loss").get<double>();
       job->history.push_back(record.at("entry"));
-      theta = Eigen::VectorXd(static_cast<int>(record.at("theta").size()));
-      for (int k = 0; k < theta->size(); ++k) {
-        (*theta)[k] = record.at("theta")[k].get<double>();
+      Eigen::VectorXd theta(static_cast<int>(record.at("theta").size()));
+      for (int k = 0; k < theta.size(); ++k) {
+        theta[k] = record.at("theta")[k].get<double>();
       }
+      job->checkpoint_theta = std::move(theta);
     } else if (op == "resume") {
       const int from = record.at("from").get<int>();
       DropHistoryFrom(job->history, from);
@@ -273,7 +276,6 @@ JobState JobRunner::Restore(const std::string& id, JobSpec spec,
     job->spec.test = {};
   } else {
     job->state = JobState::kInterrupted;
-    if (theta) job->init = job->parameters.ToModel(*theta);
   }
   std::lock_guard<std::mutex> lock(mutex_);
   jobs_[*number] = job;
@@ -299,9 +301,12 @@ std::optional<json> JobRunner::Resume(const std::string& id) {
                                  "; only an interrupted job can be resumed");
     }
     if (stop_) throw CancelledError("the server is shutting down");
-    // The last checkpoint's iteration runs again, from its θ.
-    const int from = job->history.empty() ? 0 : job->iteration;
+    // The last recorded iteration runs again, from its θ.
+    const int from = job->history.empty() ? 0 : job->iteration - 1;
     DropHistoryFrom(job->history, from);
+    if (job->checkpoint_theta) {
+      job->init = job->parameters.ToModel(*job->checkpoint_theta);
+    }
     job->offset = from;
     job->iteration = from;
     job->cancel = false;
@@ -352,7 +357,8 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
   try {
     Trainer trainer(options, pool);
     auto progress = [this, &job](const IterationRecord& record) {
-      const int iteration = job->offset + record.iteration;
+      // 1-based, counting the iterations before a resume.
+      const int iteration = job->offset + record.iteration + 1;
       json theta = json::object();
       for (int k = 0; k < job->parameters.size() &&
                       k < static_cast<int>(record.theta.size());
@@ -371,6 +377,7 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
         std::lock_guard<std::mutex> lock(mutex_);
         job->iteration = iteration;
         job->loss = record.loss;
+        job->checkpoint_theta = record.theta;
         json entry = params;
         entry.erase("job");
         entry.erase("iterations");
@@ -397,7 +404,7 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
     json result = {{"model", ModelToJson(summary.learned)},
                    {"model_rescaled", ModelToJson(summary.rescaled)},
                    {"scale", summary.scale},
-                   {"iterations", summary.iterations},
+                   {"iterations", job->offset + summary.iterations},
                    {"time_per_iteration_s", summary.median_iteration_s},
                    {"total_s", summary.total_s},
                    {"termination", summary.termination},
@@ -408,11 +415,13 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
       result["test"] = ErrorsToJson(test_eval.smoothed);
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    job->iteration = job->offset + summary.iterations;
     if ((summary.cancelled || job->cancel) && !job->user_cancelled) {
-      // Stopped by a shutdown: resumable, like a crash.
+      // Stopped by a shutdown: resumable, like a crash (iteration stays the
+      // last recorded one, as a restart will find it).
       job->state = JobState::kInterrupted;
     } else {
+      job->iteration = job->offset + summary.iterations;
+      if (job->offset > 0) result["resumed_from"] = job->offset;
       job->result = std::move(result);
       job->model = JobModel{summary.learned, summary.rescaled, summary.scale};
       job->state = summary.cancelled || job->cancel ? JobState::kCancelled

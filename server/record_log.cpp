@@ -17,8 +17,8 @@ namespace {
 
 constexpr char kMagic[8] = {'S', 'I', 'G', 'M', 'A', 'D', 'L', 'G'};
 // How far past a bad record the reader looks for a good one before it calls
-// the damage a torn tail (bounded: a torn tail is one write).
-constexpr std::size_t kResyncScanBytes = 1 << 20;
+// the damage a torn tail.
+constexpr std::size_t kResyncScanBytes = 64u << 20;
 
 void PutU32(std::string& out, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>(v >> (8 * i)));
@@ -56,13 +56,6 @@ const char* CheckRecord(std::string_view bytes, std::size_t at) {
       bytes.substr(at + kRecordHeaderBytes, length);
   if (Crc32(payload) != GetU32(bytes, at + 4)) return "checksum mismatch";
   return nullptr;
-}
-
-bool AllZero(std::string_view bytes) {
-  for (const char c : bytes) {
-    if (c != 0) return false;
-  }
-  return true;
 }
 
 // Is there a good record somewhere after `at` (within the scan bound)?
@@ -146,20 +139,12 @@ LogContents ParseLog(std::string_view bytes, const std::string& source) {
       at += kRecordHeaderBytes + length;
       continue;
     }
-    // A bad record: the torn end of the last write, or damage.
-    const std::size_t left = bytes.size() - at;
-    bool at_tail = AllZero(bytes.substr(at));
-    if (!at_tail && left >= kRecordHeaderBytes) {
-      const std::uint64_t length = GetU32(bytes, at);
-      at_tail = length <= kMaxRecordBytes &&
-                kRecordHeaderBytes + length >= static_cast<std::uint64_t>(left);
-    } else if (!at_tail) {
-      at_tail = true;  // a cut-off record header
-    }
-    if (at_tail && !GoodRecordAfter(bytes, at)) {
-      out.torn_tail = true;
-    } else {
+    // A bad record: the torn end of the last writes (nothing good follows),
+    // or damage (a good record follows).
+    if (GoodRecordAfter(bytes, at)) {
       out.corruption = "offset " + std::to_string(at) + ": " + problem;
+    } else {
+      out.torn_tail = true;
     }
     break;
   }
@@ -249,7 +234,10 @@ std::shared_ptr<LogWriter> ReplaceLogFile(const std::filesystem::path& path,
     throw IoError(ErrnoText("cannot rename " + temp.string() + " to", path));
   }
   writer->path_ = path;
-  if (sync) SyncDirectory(path.parent_path());
+  if (sync) {
+    SyncDirectory(path.has_parent_path() ? path.parent_path()
+                                         : std::filesystem::path("."));
+  }
   return writer;
 }
 

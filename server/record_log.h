@@ -4,12 +4,11 @@
 //   header  "SIGMADLG" | version u32 | reserved u32           (16 bytes)
 //   record  length u32 | crc32(payload) u32 | payload bytes   (8 + length)
 //
-// Integers are little-endian. A crash can cut the last write short, so a bad
-// record at the very end of the file (one that claims to run past the end,
-// or fills it exactly but fails its checksum, or trailing zeros) is a torn
-// tail: the records before it are good, the tail is dropped. A bad record
-// with more data after it, or a good record after a bad one, is corruption
-// the crash model does not explain.
+// Integers are little-endian. A crash can cut the last writes short or leave
+// only some of their pages (zeros or old bytes in between), so a bad record
+// after which no good record follows is a torn tail: the records before it
+// are good, the rest is dropped. A good record after a bad one is damage the
+// crash model does not explain: corruption.
 #pragma once
 
 #include <cstddef>

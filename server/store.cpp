@@ -62,7 +62,7 @@ DurableLog::DurableLog(Store& store, std::shared_ptr<LogWriter> writer,
 std::uint64_t DurableLog::bytes() const { return writer_->bytes(); }
 
 void DurableLog::Append(std::string_view record, AckCallback ack) {
-  if (broken_) {
+  if (broken_->load()) {
     throw IoError("the log " + writer_->path().string() +
                   " failed an earlier write; restart the daemon to reload "
                   "what it holds");
@@ -75,13 +75,20 @@ void DurableLog::Append(std::string_view record, AckCallback ack) {
         writer_->Sync();
         break;
       case FsyncPolicy::kBatch:
-        store_.committer_->Enqueue(writer_, std::move(ack));
+        // After a failed fdatasync the kernel may have dropped the pages:
+        // later syncs prove nothing, so the log takes no more.
+        store_.committer_->Enqueue(
+            writer_,
+            [broken = broken_, ack = std::move(ack)](std::exception_ptr e) {
+              if (e) broken->store(true);
+              ack(e);
+            });
         return;
       case FsyncPolicy::kNone:
         break;
     }
   } catch (...) {
-    broken_ = true;
+    broken_->store(true);
     throw;
   }
   ack(nullptr);
@@ -93,7 +100,7 @@ void DurableLog::Rewrite(std::string_view record) {
     writer_ =
         ReplaceLogFile(writer_->path(), std::span(&payload, 1), store_.sync());
   } catch (...) {
-    broken_ = true;
+    broken_->store(true);
     throw;
   }
   records_ = 1;

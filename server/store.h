@@ -14,6 +14,7 @@
 // that replay is bounded by what a session holds, not by its history.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -63,14 +64,17 @@ class DurableLog {
   void Rewrite(std::string_view record);
   // Records in the log (since the last Rewrite, which counts as one).
   std::size_t records() const { return records_; }
-  bool broken() const { return broken_; }
+  bool broken() const { return broken_->load(); }
   std::uint64_t bytes() const;
 
  private:
   Store& store_;
   std::shared_ptr<LogWriter> writer_;
   std::size_t records_;
-  bool broken_ = false;
+  // Shared with the commit thread's acknowledgements, which may outlive
+  // this log.
+  std::shared_ptr<std::atomic<bool>> broken_ =
+      std::make_shared<std::atomic<bool>>(false);
 };
 
 struct RecoveredLog {

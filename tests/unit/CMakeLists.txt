@@ -47,5 +47,8 @@ sigmad_add_test(client_test
 target_link_libraries(client_test PRIVATE sigmad_cli)
 sigmad_add_test(server_unit_test
   server/session_registry_test.cpp
-  server/job_runner_test.cpp)
+  server/job_runner_test.cpp
+  server/record_log_test.cpp
+  server/store_test.cpp
+  server/service_recovery_test.cpp)
 target_link_libraries(server_unit_test PRIVATE sigmad::server)
