@@ -185,6 +185,7 @@ int RunGradient(const GradientFlags& flags) {
 struct JobsFlags {
   ConnectionFlags connection;
   std::string cancel;
+  std::string resume;
   std::string wait;
   double wait_s = 30.0;
   bool json = false;
@@ -219,6 +220,8 @@ int RunJobs(const JobsFlags& flags) {
   json result;
   if (!flags.cancel.empty()) {
     result = c.Call("job.cancel", {{"job", ResolveJob(c, flags.cancel)}});
+  } else if (!flags.resume.empty()) {
+    result = c.Call("job.resume", {{"job", ResolveJob(c, flags.resume)}});
   } else if (!flags.wait.empty()) {
     const std::string job = ResolveJob(c, flags.wait);
     c.set_timeout(
@@ -385,17 +388,26 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
   {
     auto flags = std::make_shared<JobsFlags>();
     CLI::App* cmd = app.add_subcommand(
-        "jobs", "List training jobs, or cancel one, or wait for one.");
-    AddExamples(cmd, {"sigmactl jobs",
-                      "sigmactl jobs --wait j-1 --wait-s 600 "
-                      "--json",
-                      "sigmactl jobs --cancel j-1"});
+        "jobs",
+        "List training jobs, or cancel one, resume an interrupted one (the "
+        "daemon stopped under it), or wait for one.");
+    AddExamples(
+        cmd, {"sigmactl jobs",
+              "sigmactl jobs --wait j-1 --wait-s 600 "
+              "--json",
+              "sigmactl jobs --cancel j-1", "sigmactl jobs --resume latest"});
     AddConnectionFlags(cmd, flags->connection);
     CLI::Option* cancel = cmd->add_option(
         "--cancel", flags->cancel, "Cancel this job ('latest': the newest)");
+    CLI::Option* resume = cmd->add_option(
+        "--resume", flags->resume,
+        "Resume this interrupted job from its last checkpoint ('latest': "
+        "the newest)");
+    resume->excludes(cancel);
     cmd->add_option("--wait", flags->wait,
                     "Wait for this job to end ('latest': the newest)")
-        ->excludes(cancel);
+        ->excludes(cancel)
+        ->excludes(resume);
     cmd->add_option("--wait-s", flags->wait_s,
                     "Longest wait of --wait, in seconds")
         ->capture_default_str()

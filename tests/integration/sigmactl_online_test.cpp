@@ -16,15 +16,18 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "child_output.h"
 #include "cli/daemon_process.h"
 #include "run_command.h"
+#include "test_daemon.h"
 
 namespace {
 
 using nlohmann::json;
+using std::chrono::seconds;
 
 using sigmad::testing::CommandResult;
 
@@ -500,3 +503,75 @@ TEST_F(SigmactlOnline, LatestJobOnADaemonWithoutJobsIsAnError) {
 }
 
 }  // namespace
+
+// A job the daemon was stopped under comes back `interrupted` after a
+// restart on the same data directory, with its sessions, and `sigmactl jobs
+// --resume` continues it.
+TEST(SigmactlDurable, JobsResumeContinuesAJobInterruptedByARestart) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("sigmactl_durable_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string data = (dir / "d1.json").string();
+  ASSERT_EQ(Sigmactl("generate --preset d1 --trajectories 2 --steps 40 "
+                     "--seed 4 --out " +
+                     data)
+                .status,
+            0);
+  std::string job;
+  {
+    sigmad_test::Daemon daemon(dir, {});
+    ASSERT_GT(daemon.port(), 0);
+    const std::string addr =
+        " --addr 127.0.0.1:" + std::to_string(daemon.port());
+    ASSERT_EQ(Sigmactl("stream " + data + " --tag train" + addr).status, 0);
+    // Small gradient steps: far from converged after hundreds of them.
+    const CommandResult learn = Sigmactl(
+        "learn --train-tag train --method fd --optimizer gd --lr "
+        "0.0001 --iterations 5000 --json" +
+        addr);
+    ASSERT_EQ(learn.status, 0) << learn.out;
+    job = LastJsonLine(learn.out)["job"];
+    const auto deadline = std::chrono::steady_clock::now() + seconds(30);
+    int iteration = 0;
+    while (iteration < 3 && std::chrono::steady_clock::now() < deadline) {
+      const CommandResult jobs = Sigmactl("jobs --json" + addr);
+      ASSERT_EQ(jobs.status, 0) << jobs.out;
+      iteration = LastJsonLine(jobs.out)["jobs"][0]["iteration"].get<int>();
+    }
+    ASSERT_GE(iteration, 3);
+    daemon.Signal(SIGTERM);
+    ASSERT_EQ(daemon.Wait(seconds(20)), std::optional<int>(0));
+  }
+  sigmad_test::Daemon daemon(dir, {});
+  ASSERT_GT(daemon.port(), 0);
+  const std::string addr = " --addr 127.0.0.1:" + std::to_string(daemon.port());
+  const CommandResult sessions = Sigmactl("sessions --json" + addr);
+  ASSERT_EQ(sessions.status, 0) << sessions.out;
+  EXPECT_EQ(LastJsonLine(sessions.out)["sessions"].size(), 2u);
+  const CommandResult listed = Sigmactl("jobs --json" + addr);
+  ASSERT_EQ(listed.status, 0) << listed.out;
+  const json interrupted = LastJsonLine(listed.out)["jobs"][0];
+  EXPECT_EQ(interrupted["job"], job);
+  EXPECT_EQ(interrupted["state"], "interrupted");
+  const int kept = interrupted["iteration"].get<int>();
+  EXPECT_GE(kept, 3);
+  // Resumed, then cancelled soon (5000 iterations would take long), it goes
+  // on from where it was.
+  const CommandResult resumed = Sigmactl("jobs --resume latest --json" + addr);
+  ASSERT_EQ(resumed.status, 0) << resumed.out;
+  EXPECT_EQ(LastJsonLine(resumed.out)["state"], "queued");
+  EXPECT_EQ(LastJsonLine(resumed.out)["iteration"].get<int>(), kept - 1);
+  const CommandResult again = Sigmactl("jobs --resume " + job + addr);
+  EXPECT_NE(again.status, 0) << "a queued job was resumed twice";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_EQ(Sigmactl("jobs --cancel " + job + addr).status, 0);
+  const CommandResult waited =
+      Sigmactl("jobs --wait " + job + " --wait-s 30 --json" + addr);
+  ASSERT_EQ(waited.status, 0) << waited.out;
+  const json done = LastJsonLine(waited.out);
+  EXPECT_EQ(done["state"], "cancelled");
+  EXPECT_GE(done["iteration"].get<int>(), kept - 1);
+  std::filesystem::remove_all(dir);
+}
