@@ -28,14 +28,14 @@ using nlohmann::json;
 using sigmad_test::Client;
 using sigmad_test::Clock;
 using sigmad_test::Daemon;
+using sigmad_test::PoseJson;
+using sigmad_test::StepFactorsJson;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 
 constexpr std::size_t kSessions = 8;
 constexpr std::size_t kSteps = 300;
 constexpr std::size_t kChunk = 3;  // poses per session.update
-
-json Pose(const sigmad::SE2& p) { return {p.x(), p.y(), p.theta()}; }
 
 // The session.update params for poses [begin, begin + kChunk) of `traj`.
 json UpdateParams(const std::string& session, const sigmad::Trajectory& traj,
@@ -44,17 +44,11 @@ json UpdateParams(const std::string& session, const sigmad::Trajectory& traj,
   json factors = json::array();
   const std::size_t end = std::min(traj.num_steps(), begin + kChunk);
   for (std::size_t t = begin; t < end; ++t) {
-    json pose = {{"key", t}, {"gt", Pose(traj.ground_truth[t])}};
+    json pose = {{"key", t}, {"gt", PoseJson(traj.ground_truth[t])}};
     // Every other pose comes without a guess: predicted from odometry.
-    if (t % 2 == 1) pose["guess"] = Pose(traj.ground_truth[t]);
+    if (t % 2 == 1) pose["guess"] = PoseJson(traj.ground_truth[t]);
     poses.push_back(std::move(pose));
-    for (const sigmad::Factor& f : traj.StepFactors(t)) {
-      json keys = json::array();
-      for (int k = 0; k < f.arity(); ++k) keys.push_back(f.keys[k]);
-      factors.push_back({{"type", std::string(FactorTypeName(f.type))},
-                         {"keys", keys},
-                         {"z", Pose(f.z)}});
-    }
+    for (json& f : StepFactorsJson(traj, t)) factors.push_back(std::move(f));
   }
   return {{"session", session}, {"poses", poses}, {"factors", factors}};
 }

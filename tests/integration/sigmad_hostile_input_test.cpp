@@ -34,6 +34,8 @@ using nlohmann::json;
 using sigmad_test::Client;
 using sigmad_test::Clock;
 using sigmad_test::Daemon;
+using sigmad_test::PoseJson;
+using sigmad_test::StepFactorsJson;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 
@@ -53,12 +55,7 @@ class Peer {
     send_timeout.tv_sec = 10;
     ::setsockopt(fd_, SOL_SOCKET, SO_SNDTIMEO, &send_timeout,
                  sizeof send_timeout);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<std::uint16_t>(port));
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ =
-        ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+    connected_ = sigmad_test::ConnectToLoopback(fd_, port);
   }
   ~Peer() {
     if (fd_ >= 0) ::close(fd_);
@@ -178,8 +175,6 @@ std::string StringOf(const json& result, const std::string& key) {
 
 json D1Model() { return {{"odom", {0.1, 0.1, 0.1}}, {"gps", {1.0, 1.0, 0.1}}}; }
 
-json Pose(const sigmad::SE2& p) { return {p.x(), p.y(), p.theta()}; }
-
 // A session holding `traj`, tagged `tag`, streamed in one update.
 std::string Stream(Client& client, const sigmad::Trajectory& traj,
                    const std::string& tag) {
@@ -189,14 +184,8 @@ std::string Stream(Client& client, const sigmad::Trajectory& traj,
   json poses = json::array();
   json factors = json::array();
   for (std::size_t t = 0; t < traj.num_steps(); ++t) {
-    poses.push_back({{"key", t}, {"gt", Pose(traj.ground_truth[t])}});
-    for (const sigmad::Factor& f : traj.StepFactors(t)) {
-      json keys = json::array();
-      for (int k = 0; k < f.arity(); ++k) keys.push_back(f.keys[k]);
-      factors.push_back({{"type", std::string(FactorTypeName(f.type))},
-                         {"keys", keys},
-                         {"z", Pose(f.z)}});
-    }
+    poses.push_back({{"key", t}, {"gt", PoseJson(traj.ground_truth[t])}});
+    for (json& f : StepFactorsJson(traj, t)) factors.push_back(std::move(f));
   }
   client.Result("session.update",
                 {{"session", id}, {"poses", poses}, {"factors", factors}});

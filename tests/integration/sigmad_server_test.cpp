@@ -20,11 +20,11 @@ using nlohmann::json;
 using sigmad_test::Client;
 using sigmad_test::Clock;
 using sigmad_test::Daemon;
+using sigmad_test::PoseJson;
+using sigmad_test::StepFactorsJson;
 using std::chrono::seconds;
 
 json D1Model() { return {{"odom", {0.1, 0.1, 0.1}}, {"gps", {1.0, 1.0, 0.1}}}; }
-
-json Pose(const sigmad::SE2& p) { return {p.x(), p.y(), p.theta()}; }
 
 // Streams a nav2d trajectory into a new session, `chunk` poses per update.
 std::string StreamTrajectory(Client& client, const sigmad::Trajectory& traj,
@@ -38,14 +38,8 @@ std::string StreamTrajectory(Client& client, const sigmad::Trajectory& traj,
     json factors = json::array();
     for (std::size_t t = begin; t < std::min(traj.num_steps(), begin + chunk);
          ++t) {
-      poses.push_back({{"key", t}, {"gt", Pose(traj.ground_truth[t])}});
-      for (const sigmad::Factor& f : traj.StepFactors(t)) {
-        json keys = json::array();
-        for (int k = 0; k < f.arity(); ++k) keys.push_back(f.keys[k]);
-        factors.push_back({{"type", std::string(FactorTypeName(f.type))},
-                           {"keys", keys},
-                           {"z", Pose(f.z)}});
-      }
+      poses.push_back({{"key", t}, {"gt", PoseJson(traj.ground_truth[t])}});
+      for (json& f : StepFactorsJson(traj, t)) factors.push_back(std::move(f));
     }
     json result = client.Result(
         "session.update",

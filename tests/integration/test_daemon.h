@@ -22,11 +22,41 @@
 #include <thread>
 #include <vector>
 
+#include "sigmad/data/trajectory.h"
+#include "sigmad/graph/factor_type.h"
+
 namespace sigmad_test {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 using std::chrono::seconds;
+
+// [x, y, θ] as the protocol writes a pose.
+inline json PoseJson(const sigmad::SE2& p) { return {p.x(), p.y(), p.theta()}; }
+
+// The factors of step t of `traj` as session.update takes them (the
+// session's model gives their sigmas).
+inline json StepFactorsJson(const sigmad::Trajectory& traj, std::size_t t) {
+  json factors = json::array();
+  for (const sigmad::Factor& f : traj.StepFactors(t)) {
+    json keys = json::array();
+    for (int k = 0; k < f.arity(); ++k) keys.push_back(f.keys[k]);
+    factors.push_back({{"type", std::string(FactorTypeName(f.type))},
+                       {"keys", keys},
+                       {"z", PoseJson(f.z)}});
+  }
+  return factors;
+}
+
+// Connects the TCP socket `fd` to 127.0.0.1:port; false if that fails.
+inline bool ConnectToLoopback(int fd, int port) {
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  return fd >= 0 &&
+         ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+}
 
 // One sigmad process; SIGKILLed in the destructor if still running.
 class Daemon {
@@ -104,12 +134,7 @@ class Client {
  public:
   explicit Client(int port) {
     fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<std::uint16_t>(port));
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ =
-        ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+    connected_ = ConnectToLoopback(fd_, port);
   }
   ~Client() {
     if (fd_ >= 0) ::close(fd_);
