@@ -388,9 +388,7 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
   {
     auto flags = std::make_shared<JobsFlags>();
     CLI::App* cmd = app.add_subcommand(
-        "jobs",
-        "List training jobs, or cancel one, resume an interrupted one (the "
-        "daemon stopped under it), or wait for one.");
+        "jobs", "List training jobs; cancel, resume or wait for one.");
     AddExamples(
         cmd, {"sigmactl jobs",
               "sigmactl jobs --wait j-1 --wait-s 600 "
