@@ -6,7 +6,9 @@
 // The syncs of a round's logs run concurrently: the file system joins them
 // into one journal commit (ext4 here: 8 logs synced one after the other
 // took 36 ms, concurrently 3.7 ms, one alone 4.5 ms), so one commit is
-// shared by the requests of a round across sessions.
+// shared by the requests of a round across sessions. With 256 sessions and
+// 256 requests in flight, 32 concurrent syncs served about 10,000 updates/s
+// here where 8 served 6,000-8,000.
 #pragma once
 
 #include <condition_variable>
@@ -35,7 +37,7 @@ struct GroupCommitStats {
 class GroupCommitter {
  public:
   // Up to `sync_threads` fdatasyncs at once.
-  explicit GroupCommitter(int sync_threads = 8);
+  explicit GroupCommitter(int sync_threads = 32);
   // Commits what is queued, then joins the thread.
   ~GroupCommitter();
   GroupCommitter(const GroupCommitter&) = delete;
