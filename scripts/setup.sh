@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libsuitesparse-dev
   libboost-dev nlohmann-json3-dev libspdlog-dev libcli11-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -9,3 +9,5 @@ bash scripts/build.sh
 bash scripts/check_install.sh
 ctest --test-dir build --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" \
   --timeout 600
+# A bounded fuzz run of frame -> parse -> dispatch (tests/fuzz/README.md).
+bash scripts/fuzz.sh 60
