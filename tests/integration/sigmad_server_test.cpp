@@ -258,8 +258,8 @@ TEST_F(SigmadServer, LearnJobWithProgressNotificationsAndModel) {
           .Result("learn.start", {{"train", {{"tag", "train"}}},
                                   {"method", "fd"},
                                   {"optimizer", "adam"},
-                                  {"lr", 0.001},
-                                  {"iterations", 100000}})["job"]
+                                  {"lr", 1e-4},
+                                  {"iterations", 1000000}})["job"]
           .get<std::string>();
   EXPECT_EQ(blocker, "j-1");
   const std::string job =
@@ -376,8 +376,8 @@ TEST_F(SigmadServer, SigtermExitsZero) {
           .Result("learn.start", {{"train", {{"tag", "train"}}},
                                   {"method", "fd"},
                                   {"optimizer", "adam"},
-                                  {"lr", 0.001},
-                                  {"iterations", 100000}})["job"]
+                                  {"lr", 1e-4},
+                                  {"iterations", 1000000}})["job"]
           .get<std::string>();
   client.SendLine(json{{"jsonrpc", "2.0"},
                        {"id", 999},

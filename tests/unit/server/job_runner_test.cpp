@@ -98,9 +98,9 @@ TEST(JobRunnerTest, RejectsBadSpecs) {
 
 TEST(JobRunnerTest, CancelStopsARunningJobAndAQueuedOne) {
   JobRunner runner(1);
-  JobSpec spec = Spec(100000);
+  JobSpec spec = Spec(1000000);
   spec.options.optimizer = Optimizer::kAdam;
-  spec.options.learning_rate = 1e-3;
+  spec.options.learning_rate = 1e-4;
   const std::string running = runner.Start(spec);
   const std::string queued = runner.Start(Spec(3));
   // The second waits behind the first on the one job thread.
