@@ -4,6 +4,7 @@ find_package(Boost 1.74 REQUIRED)
 # tcp_server.cpp only.
 add_library(sigmad_server
   crc32.cpp
+  numbered_id.cpp
   record_log.cpp
   group_commit.cpp
   store.cpp

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "numbered_id.h"
 #include "sigmad/error.h"
 #include "sigmad/learn/model_parameters.h"
 #include "sigmad/learn/tracking_loss.h"
@@ -58,18 +59,6 @@ void SendAll(const std::vector<std::weak_ptr<NotificationSink>>& sinks,
   for (const auto& weak : sinks) {
     if (auto sink = weak.lock()) sink->SendLine(line);
   }
-}
-
-std::optional<std::uint64_t> JobNumber(const std::string& id) {
-  if (id.size() < 3 || id.size() > 22 || id[0] != 'j' || id[1] != '-') {
-    return std::nullopt;
-  }
-  std::uint64_t number = 0;
-  for (std::size_t i = 2; i < id.size(); ++i) {
-    if (id[i] < '0' || id[i] > '9') return std::nullopt;
-    number = number * 10 + static_cast<std::uint64_t>(id[i] - '0');
-  }
-  return number;
 }
 
 // Keeps the history entries of the first `from` iterations (1-based).
@@ -225,7 +214,7 @@ std::string JobRunner::Start(JobSpec spec, const json& stored) {
 JobState JobRunner::Restore(const std::string& id, JobSpec spec,
                             const std::vector<json>& records,
                             std::shared_ptr<DurableLog> log) {
-  const std::optional<std::uint64_t> number = JobNumber(id);
+  const std::optional<std::uint64_t> number = ParseNumberedId(id, 'j');
   if (!number) throw InvalidArgumentError("not a job id: " + id);
   ModelParameters parameters = ModelParameters::ForTrajectories(spec.train);
   auto job = std::make_shared<Job>(id, std::move(spec), parameters);
@@ -468,7 +457,7 @@ void JobRunner::Finish(const std::shared_ptr<Job>& job) {
 }
 
 std::shared_ptr<JobRunner::Job> JobRunner::Find(const std::string& id) const {
-  const std::optional<std::uint64_t> number = JobNumber(id);
+  const std::optional<std::uint64_t> number = ParseNumberedId(id, 'j');
   if (!number) return nullptr;
   auto it = jobs_.find(*number);
   return it == jobs_.end() ? nullptr : it->second;

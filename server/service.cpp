@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "asio.h"  // first: <utility> before Asio
+#include "numbered_id.h"
 #include "session_registry.h"
 #include "session_snapshot.h"
 #include "sigmad/error.h"
@@ -101,10 +102,6 @@ RpcError StorageError(const std::exception& e) {
 std::string Record(const char* op, const json& params) {
   return std::string(R"({"op":")") + op + R"(","params":)" + params.dump() +
          "}";
-}
-
-std::uint64_t SessionNumber(const std::string& name) {
-  return std::stoull(name.substr(2));
 }
 
 json SessionSummary(const Session& s, std::size_t poses, std::size_t factors) {
@@ -793,7 +790,7 @@ struct Service::Impl {
       try {
         const json& params = first.at(snapshot ? "create" : "params");
         session =
-            registry.Restore(SessionNumber(log.name),
+            registry.Restore(ParseNumberedId(log.name, 's').value(),
                              ParseSessionCreateParams(params), NewStrand());
         session->AttachLog(log.log, params);
       } catch (const std::exception& e) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "numbered_id.h"
 #include "sigmad/error.h"
 #include "sigmad/graph/noise_model.h"
 #include "sigmad/solve/trajectory_replay.h"
@@ -246,23 +247,6 @@ void SessionRegistry::ReserveIds(std::uint64_t next) {
   std::lock_guard<std::mutex> lock(mutex_);
   next_id_ = std::max(next_id_, next);
 }
-
-namespace {
-
-std::optional<std::uint64_t> ParseNumberedId(const std::string& id,
-                                             char prefix) {
-  if (id.size() < 3 || id[0] != prefix || id[1] != '-' || id.size() > 22) {
-    return std::nullopt;
-  }
-  std::uint64_t number = 0;
-  for (std::size_t i = 2; i < id.size(); ++i) {
-    if (id[i] < '0' || id[i] > '9') return std::nullopt;
-    number = number * 10 + static_cast<std::uint64_t>(id[i] - '0');
-  }
-  return number;
-}
-
-}  // namespace
 
 std::shared_ptr<Session> SessionRegistry::Get(const std::string& id) const {
   const std::optional<std::uint64_t> number = ParseNumberedId(id, 's');

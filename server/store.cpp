@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <optional>
+#include <string_view>
 #include <system_error>
 #include <utility>
 
+#include "numbered_id.h"
 #include "sigmad/error.h"
 
 namespace sigmad::server {
@@ -23,20 +25,10 @@ char Prefix(LogKind kind) { return kind == LogKind::kSession ? 's' : 'j'; }
 std::optional<std::uint64_t> NumberOf(const std::filesystem::path& file,
                                       LogKind kind) {
   const std::string name = file.filename().string();
-  const std::string suffix = kLogSuffix;
-  if (name.size() < 3 + suffix.size() || name[0] != Prefix(kind) ||
-      name[1] != '-' ||
-      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
-    return std::nullopt;
-  }
-  const std::string digits = name.substr(2, name.size() - 2 - suffix.size());
-  if (digits.empty() || digits.size() > 18) return std::nullopt;
-  std::uint64_t number = 0;
-  for (const char c : digits) {
-    if (c < '0' || c > '9') return std::nullopt;
-    number = number * 10 + static_cast<std::uint64_t>(c - '0');
-  }
-  return number;
+  const std::string_view id(name);
+  const std::string_view suffix = kLogSuffix;
+  if (!id.ends_with(suffix)) return std::nullopt;
+  return ParseNumberedId(id.substr(0, id.size() - suffix.size()), Prefix(kind));
 }
 
 void CreateDirectory(const std::filesystem::path& dir) {

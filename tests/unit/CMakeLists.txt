@@ -46,6 +46,7 @@ sigmad_add_test(client_test
   client/help_text_test.cpp)
 target_link_libraries(client_test PRIVATE sigmad_cli)
 sigmad_add_test(server_unit_test
+  server/numbered_id_test.cpp
   server/session_registry_test.cpp
   server/job_runner_test.cpp
   server/record_log_test.cpp
