@@ -1,5 +1,6 @@
 # The daemon plus a one-shot client job that streams d1 training and test
-# data, learns through the daemon and prints the learned covariances.
+# data, learns through the daemon and prints the learned covariances. The
+# sessions live in the volume: a re-run closes the last run's first.
 #   SIGMAD_TOKEN=$(openssl rand -hex 16) docker compose -f docker/compose.yaml up
 services:
   sigmad:
@@ -32,6 +33,8 @@ services:
       - |
         sigmactl generate --preset d1 -n 5 -t 100 --seed 1 --out train.json
         sigmactl generate --preset d1 -n 20 -t 300 --seed 2 --out test.json
+        sigmactl close --tag train
+        sigmactl close --tag test
         sigmactl stream train.json --tag train
         sigmactl stream test.json --tag test
         sigmactl learn --train-tag train --test-tag test --method fd --follow --out model.json

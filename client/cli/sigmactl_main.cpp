@@ -79,8 +79,8 @@ int main(int argc, char** argv) {
   for (CLI::App* sub : app.get_subcommands({})) {
     const std::string& name = sub->get_name();
     const bool online = name == "ping" || name == "sessions" ||
-                        name == "gradient" || name == "jobs" ||
-                        name == "model" || name == "stats" ||
+                        name == "close" || name == "gradient" ||
+                        name == "jobs" || name == "model" || name == "stats" ||
                         name == "stream" || name == "load";
     sub->group(online ? "Commands on a daemon" : "Commands on files");
   }

@@ -38,6 +38,13 @@ CommandResult Sigmactl(const std::string& args, int seconds = 60) {
       " " + std::string(SIGMACTL_PATH) + " " + args);
 }
 
+// sigmactl with `args` fails and its output says `needle`.
+void ExpectFailure(const std::string& args, const std::string& needle) {
+  const CommandResult run = Sigmactl(args);
+  EXPECT_NE(run.status, 0) << args;
+  EXPECT_NE(run.out.find(needle), std::string::npos) << args << "\n" << run.out;
+}
+
 json LastJsonLine(const std::string& out) {
   const std::size_t end = out.find_last_not_of('\n');
   const std::size_t begin =
@@ -195,12 +202,8 @@ TEST_F(SigmactlOnline, LearnWithoutFollowPrintsTheJobAndJobsCancelIt) {
 }
 
 TEST_F(SigmactlOnline, ErrorsExitNonZeroWithTheServersMessage) {
-  const CommandResult model = Sigmactl("model --session s-404" + addr_);
-  EXPECT_NE(model.status, 0);
-  EXPECT_NE(model.out.find("-32001"), std::string::npos) << model.out;
-  const CommandResult job = Sigmactl("jobs --wait j-404" + addr_);
-  EXPECT_NE(job.status, 0);
-  EXPECT_NE(job.out.find("-32002"), std::string::npos) << job.out;
+  ExpectFailure("model --session s-404" + addr_, "-32001");
+  ExpectFailure("jobs --wait j-404" + addr_, "-32002");
   const CommandResult both = Sigmactl("model" + addr_);
   EXPECT_NE(both.status, 0);
   // Online learn needs a daemon address.
@@ -209,6 +212,48 @@ TEST_F(SigmactlOnline, ErrorsExitNonZeroWithTheServersMessage) {
   EXPECT_NE(no_addr.out.find("SIGMAD_ADDR"), std::string::npos) << no_addr.out;
   // The embedded form still wants --train.
   EXPECT_NE(Sigmactl("learn").status, 0);
+}
+
+TEST_F(SigmactlOnline, CloseByIdAndByTag) {
+  const std::string data = Generate(3, 10);
+  ASSERT_EQ(Sigmactl("stream " + data + " --tag train" + addr_).status, 0);
+  ASSERT_EQ(Sigmactl("stream " + data + " --tag test" + addr_).status, 0);
+  const auto ids = [this](const std::string& tag) {
+    const CommandResult list = Sigmactl(
+        "sessions --json" + (tag.empty() ? "" : " --tag " + tag) + addr_);
+    EXPECT_EQ(list.status, 0) << list.out;
+    std::vector<std::string> out;
+    const json listed = LastJsonLine(list.out);
+    for (const json& s : listed.at("sessions")) {
+      out.push_back(s["session"]);
+    }
+    return out;
+  };
+  const std::vector<std::string> train = ids("train");
+  const std::vector<std::string> test = ids("test");
+  ASSERT_EQ(train.size(), 3u);
+  ASSERT_EQ(test.size(), 3u);
+
+  // One by id (named twice: closed once), then the rest of a tag.
+  const CommandResult one =
+      Sigmactl("close " + test[0] + " " + test[0] + " --json" + addr_);
+  ASSERT_EQ(one.status, 0) << one.out;
+  EXPECT_EQ(LastJsonLine(one.out)["closed"], json::array({test[0]}));
+  const CommandResult tagged = Sigmactl("close --tag train" + addr_);
+  ASSERT_EQ(tagged.status, 0) << tagged.out;
+  EXPECT_NE(tagged.out.find("closed 3 sessions"), std::string::npos)
+      << tagged.out;
+  EXPECT_TRUE(ids("train").empty());
+  EXPECT_EQ(ids(""), std::vector<std::string>(test.begin() + 1, test.end()));
+
+  // Nothing left with the tag is not an error; an unknown id is, with the
+  // daemon's code; no selection at all is refused before connecting.
+  const CommandResult none = Sigmactl("close --tag train --json" + addr_);
+  ASSERT_EQ(none.status, 0) << none.out;
+  EXPECT_EQ(LastJsonLine(none.out)["closed"], json::array());
+  ExpectFailure("close s-404" + addr_, "-32001");
+  ExpectFailure("close" + addr_, "--tag");
+  EXPECT_EQ(ids("").size(), 2u);
 }
 
 TEST_F(SigmactlOnline, NothingListeningIsATransportError) {
@@ -367,33 +412,45 @@ TEST_F(SigmactlOnline, ComposeJobRunsItsExactCommandsAgainstADaemon) {
                       "SIGMAD_ADDR: sigmad:7474"),
             job.environment.end());
   ASSERT_GE(job.commands.size(), 4u);
+  // Twice, as `docker compose up` on the same volume would: the second run
+  // replaces the first one's sessions instead of adding to them.
   std::string last_out;
-  for (const std::string& line : job.commands) {
-    // Plain words, so that splitting on spaces is exactly what sh does.
-    ASSERT_EQ(line.find_first_of("'\"$`\\|&;<>(){}*?#~"), std::string::npos)
-        << line;
-    std::vector<std::string> words = Words(line);
-    ASSERT_EQ(words.front(), "sigmactl") << line;
-    std::string command =
-        "cd " + dir_.string() +
-        " && env -u SIGMAD_TOKEN SIGMAD_ADDR=" + daemon_->address() +
-        " timeout 300 " + SIGMACTL_PATH;
-    for (std::size_t k = 1; k < words.size(); ++k) {
-      std::string word = words[k];
-      // Container paths under the working directory: the test directory.
-      if (word.rfind(job.working_dir + "/", 0) == 0) {
-        word = (dir_ / word.substr(job.working_dir.size() + 1)).string();
+  for (int round = 0; round < 2; ++round) {
+    for (const std::string& line : job.commands) {
+      // Plain words, so that splitting on spaces is exactly what sh does.
+      ASSERT_EQ(line.find_first_of("'\"$`\\|&;<>(){}*?#~"), std::string::npos)
+          << line;
+      std::vector<std::string> words = Words(line);
+      ASSERT_EQ(words.front(), "sigmactl") << line;
+      std::string command =
+          "cd " + dir_.string() +
+          " && env -u SIGMAD_TOKEN SIGMAD_ADDR=" + daemon_->address() +
+          " timeout 300 " + SIGMACTL_PATH;
+      for (std::size_t k = 1; k < words.size(); ++k) {
+        std::string word = words[k];
+        // Container paths under the working directory: the test directory.
+        if (word.rfind(job.working_dir + "/", 0) == 0) {
+          word = (dir_ / word.substr(job.working_dir.size() + 1)).string();
+        }
+        command += " " + word;
       }
-      command += " " + word;
+      const ChildOutput run =
+          sigmad::testing::RunSplit(command, std::chrono::seconds(320));
+      ASSERT_EQ(run.status, 0) << line << "\n" << run.out << run.err;
+      last_out = run.out;
     }
-    const ChildOutput run =
-        sigmad::testing::RunSplit(command, std::chrono::seconds(320));
-    ASSERT_EQ(run.status, 0) << line << "\n" << run.out << run.err;
-    last_out = run.out;
   }
   // The job ends with the learned covariances.
   EXPECT_NE(last_out.find("covariance odom"), std::string::npos) << last_out;
   EXPECT_NE(last_out.find("covariance gps"), std::string::npos) << last_out;
+  // Only the second run's sessions are left (5 train and 20 test, as the
+  // generate lines say).
+  for (const auto& [tag, count] :
+       {std::pair<std::string, std::size_t>{"train", 5}, {"test", 20}}) {
+    const CommandResult list = Sigmactl("sessions --json --tag " + tag + addr_);
+    ASSERT_EQ(list.status, 0) << list.out;
+    EXPECT_EQ(LastJsonLine(list.out)["sessions"].size(), count) << tag;
+  }
 }
 
 TEST_F(SigmactlOnline, DockerHealthCheckCommandPings) {
