@@ -29,6 +29,7 @@ add_library(sigmad_cli STATIC
   cli/plot_command.cpp
   cli/connection.cpp
   cli/online_commands.cpp
+  cli/session_commands.cpp
   cli/stream_command.cpp
   cli/learn_online.cpp
   cli/load_report.cpp

@@ -1,12 +1,9 @@
 #include "cli/online_commands.h"
 
-#include <algorithm>
 #include <chrono>
 #include <iomanip>
 #include <iostream>
 #include <memory>
-#include <string>
-#include <vector>
 
 #include "cli/connection.h"
 #include "cli/help_text.h"
@@ -90,45 +87,6 @@ int RunSessions(const SessionsFlags& flags) {
   }
   std::cout << sessions.size() << " session"
             << (sessions.size() == 1 ? "" : "s") << "\n";
-  return 0;
-}
-
-struct CloseFlags {
-  ConnectionFlags connection;
-  std::vector<std::string> sessions;
-  std::string tag;
-  bool json = false;
-};
-
-// Closes the sessions named and those carrying --tag (each once, in the
-// order given, then the tagged ones in the daemon's order). An unknown id is
-// the daemon's error, after the ones before it were closed.
-int RunClose(const CloseFlags& flags) {
-  if (flags.sessions.empty() && flags.tag.empty()) {
-    throw InvalidArgumentError("name the sessions to close or give --tag");
-  }
-  client::Client c = OpenClient(flags.connection);
-  std::vector<std::string> ids = flags.sessions;
-  if (!flags.tag.empty()) {
-    const json list = c.Call("session.list", {{"tag", flags.tag}});
-    for (const json& s : list.at("sessions")) {
-      ids.push_back(s.at("session").get<std::string>());
-    }
-  }
-  json closed = json::array();
-  for (const std::string& id : ids) {
-    if (std::find(closed.begin(), closed.end(), id) != closed.end()) continue;
-    c.Call("session.close", {{"session", id}});
-    closed.push_back(id);
-  }
-  if (flags.json) {
-    PrintJson({{"closed", closed}});
-    return 0;
-  }
-  std::cout << "closed " << closed.size() << " session"
-            << (closed.size() == 1 ? "" : "s");
-  for (const json& id : closed) std::cout << " " << id.get<std::string>();
-  std::cout << "\n";
   return 0;
 }
 
@@ -398,21 +356,6 @@ void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
     cmd->add_flag("--json", flags->json, "session.list's result");
     cmd->callback(
         [flags, &run] { run = [flags] { return RunSessions(*flags); }; });
-  }
-  {
-    auto flags = std::make_shared<CloseFlags>();
-    CLI::App* cmd = app.add_subcommand(
-        "close",
-        "Close sessions: the ids given and those with --tag.\n"
-        "Their logs get a tombstone; the ids are not reused.");
-    AddExamples(
-        cmd, {"sigmactl close s-1 s-2", "sigmactl close --tag train --json"});
-    AddConnectionFlags(cmd, flags->connection);
-    cmd->add_option("sessions", flags->sessions, "Session ids");
-    cmd->add_option("--tag", flags->tag, "Every session with this tag");
-    cmd->add_flag("--json", flags->json, "{\"closed\": [ids]}");
-    cmd->callback(
-        [flags, &run] { run = [flags] { return RunClose(*flags); }; });
   }
   {
     auto flags = std::make_shared<GradientFlags>();

@@ -1,5 +1,5 @@
 // Online subcommands that map to one or a few daemon methods: ping,
-// sessions, close, gradient, jobs, model, stats (DESIGN.md §8).
+// sessions, gradient, jobs, model, stats (DESIGN.md §8).
 #pragma once
 
 #include <CLI/CLI.hpp>

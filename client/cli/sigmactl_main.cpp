@@ -14,6 +14,7 @@
 #include "cli/online_commands.h"
 #include "cli/plot_command.h"
 #include "cli/reproduce_command.h"
+#include "cli/session_commands.h"
 #include "cli/solve_command.h"
 #include "cli/stream_command.h"
 #include "cli/terminal.h"
@@ -74,11 +75,13 @@ int main(int argc, char** argv) {
   sigmad::cli::AddReproduceCommand(app, run);
   sigmad::cli::AddPlotCommand(app, run);
   sigmad::cli::AddOnlineCommands(app, run);
+  sigmad::cli::AddSessionCommands(app, run);
   sigmad::cli::AddStreamCommand(app, run);
   sigmad::cli::AddLoadCommand(app, run);
   for (CLI::App* sub : app.get_subcommands({})) {
     const std::string& name = sub->get_name();
     const bool online = name == "ping" || name == "sessions" ||
+                        name == "estimate" || name == "set-model" ||
                         name == "close" || name == "gradient" ||
                         name == "jobs" || name == "model" || name == "stats" ||
                         name == "stream" || name == "load";

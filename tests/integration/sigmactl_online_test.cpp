@@ -256,6 +256,94 @@ TEST_F(SigmactlOnline, CloseByIdAndByTag) {
   EXPECT_EQ(ids("").size(), 2u);
 }
 
+// estimate and set-model: scaling every sigma of a session by 2 leaves its
+// estimate where it was (the minimum does not move) and multiplies every
+// marginal covariance by 4 (Σ = (JᵀΣ⁻¹J)⁻¹ scales with the sigmas squared).
+TEST_F(SigmactlOnline, EstimateAndSetModelOnASession) {
+  const std::string data = Generate(2, 12);
+  ASSERT_EQ(Sigmactl("stream " + data + " --tag run" + addr_).status, 0);
+  const auto estimate = [this](const std::string& args) {
+    const CommandResult run =
+        Sigmactl("estimate s-1 --json --marginals" + args + addr_);
+    EXPECT_EQ(run.status, 0) << run.out;
+    return LastJsonLine(run.out);
+  };
+  const json before = estimate("");
+  ASSERT_EQ(before["session"], "s-1");
+  ASSERT_EQ(before["poses"].size(), 12u);
+  for (const json& p : before["poses"]) {
+    const json& cov = p["covariance"];
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_GT(cov[i][i].get<double>(), 0.0) << p.dump();
+      for (int j = 0; j < 3; ++j) EXPECT_EQ(cov[i][j], cov[j][i]);
+    }
+  }
+  const json some = estimate(" --keys 3,7");
+  ASSERT_EQ(some["poses"].size(), 2u);
+  EXPECT_EQ(some["poses"][1], before["poses"][7]);
+
+  // The CSV holds the same poses and √diag of the covariances.
+  const CommandResult csv =
+      Sigmactl("estimate s-1 --marginals --out " + Path("s-1.csv") + addr_);
+  ASSERT_EQ(csv.status, 0) << csv.out;
+  std::ifstream in(Path("s-1.csv"));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "key,x,y,theta,sd_x,sd_y,sd_theta");
+  for (const json& p : before["poses"]) {
+    ASSERT_TRUE(std::getline(in, line));
+    std::vector<double> row;
+    std::stringstream fields(line);
+    for (std::string field; std::getline(fields, field, ',');) {
+      row.push_back(std::stod(field));
+    }
+    ASSERT_EQ(row.size(), 7u) << line;
+    EXPECT_EQ(row[0], p["key"].get<double>());
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_DOUBLE_EQ(row[1 + i], p["pose"][i].get<double>());
+      EXPECT_DOUBLE_EQ(row[4 + i],
+                       std::sqrt(p["covariance"][i][i].get<double>()));
+    }
+  }
+
+  // Every sigma of the session's model times 2, through a model file.
+  const CommandResult model = Sigmactl("model --session s-1 --json" + addr_);
+  ASSERT_EQ(model.status, 0) << model.out;
+  json doubled = LastJsonLine(model.out)["model"];
+  for (auto& [type, sigmas] : doubled.items()) {
+    for (json& sigma : sigmas) sigma = 2.0 * sigma.get<double>();
+  }
+  std::ofstream(Path("doubled.json"))
+      << json{{"format", "sigmad.model"}, {"sigmas", doubled}}.dump();
+  const CommandResult set = Sigmactl(
+      "set-model --model " + Path("doubled.json") + " s-1 --json" + addr_);
+  ASSERT_EQ(set.status, 0) << set.out;
+  EXPECT_EQ(LastJsonLine(set.out)["sessions"][0]["session"], "s-1");
+  const CommandResult now = Sigmactl("model --session s-1 --json" + addr_);
+  EXPECT_EQ(LastJsonLine(now.out)["model"], doubled);
+
+  const json after = estimate("");
+  ASSERT_EQ(after["poses"].size(), 12u);
+  for (std::size_t k = 0; k < 12; ++k) {
+    const json& p = before["poses"][k];
+    const json& q = after["poses"][k];
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(q["pose"][i].get<double>(), p["pose"][i].get<double>(), 1e-6);
+      for (int j = 0; j < 3; ++j) {
+        const double c = p["covariance"][i][j].get<double>();
+        EXPECT_NEAR(q["covariance"][i][j].get<double>(), 4.0 * c,
+                    1e-6 * (std::abs(c) + 1e-3));
+      }
+    }
+  }
+  // The other session kept its model; errors name what is wrong.
+  const CommandResult other = Sigmactl("model --session s-2 --json" + addr_);
+  EXPECT_EQ(LastJsonLine(other.out)["model"], LastJsonLine(model.out)["model"]);
+  ExpectFailure("estimate s-9" + addr_, "-32001");
+  ExpectFailure("estimate s-1 --keys 99" + addr_, "no pose 99");
+  ExpectFailure("set-model --model " + Path("doubled.json") + addr_, "--tag");
+}
+
 TEST_F(SigmactlOnline, NothingListeningIsATransportError) {
   const std::string addr = daemon_->address();
   daemon_->Stop(std::chrono::seconds(10));
@@ -586,7 +674,7 @@ TEST(SigmactlDurable, JobsResumeContinuesAJobInterruptedByARestart) {
     // Small gradient steps: far from converged after hundreds of them.
     const CommandResult learn = Sigmactl(
         "learn --train-tag train --method fd --optimizer gd --lr "
-        "0.0001 --iterations 5000 --json" +
+        "0.0001 --iterations 50000 --json" +
         addr);
     ASSERT_EQ(learn.status, 0) << learn.out;
     job = LastJsonLine(learn.out)["job"];
@@ -614,7 +702,7 @@ TEST(SigmactlDurable, JobsResumeContinuesAJobInterruptedByARestart) {
   EXPECT_EQ(interrupted["state"], "interrupted");
   const int kept = interrupted["iteration"].get<int>();
   EXPECT_GE(kept, 3);
-  // Resumed, then cancelled soon (5000 iterations would take long), it goes
+  // Resumed, then cancelled soon (50000 iterations would take long), it goes
   // on from where it was.
   const CommandResult resumed = Sigmactl("jobs --resume latest --json" + addr);
   ASSERT_EQ(resumed.status, 0) << resumed.out;
