@@ -4,7 +4,8 @@
 # sessions, learn the sigmas through the daemon with the smoother in the
 # loop (progress shown), pull the learned covariances, print them beside the
 # generating ones with the test accuracy, plot a test trajectory under the
-# learned model, and stop the daemon.
+# learned model, apply the model to the daemon's test sessions, write one's
+# estimate with its standard deviations, and stop the daemon.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -38,3 +39,8 @@ echo "generating sigmas: odom (0.1 0.1 0.1)  gps (1 1 0.1); their accuracy on th
 "$bin/sigmactl" plot trajectory --data "$out/d1_test.json" \
   --model "$out/d1_model.json" --out "$out/d1_trajectory.svg"
 echo "plot: $out/d1_trajectory.svg (ground truth, gps, online and smoothed estimates under the learned model)"
+# The learned sigmas on the daemon's test sessions, and one session's
+# estimate with its standard deviations.
+"$bin/sigmactl" set-model --model "$out/d1_model.json" --tag test > /dev/null
+session=$("$bin/sigmactl" sessions --tag test | awk 'NR == 2 {print $1}')
+"$bin/sigmactl" estimate "$session" --marginals --out "$out/d1_estimate.csv"
