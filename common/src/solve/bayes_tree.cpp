@@ -1,5 +1,7 @@
 #include "sigmad/solve/bayes_tree.h"
 
+#include <unordered_map>
+
 #include "sigmad/data/random.h"
 
 namespace sigmad {
@@ -40,29 +42,33 @@ void BayesTree::BackSubstitute(std::vector<Vector3>* delta) const {
 
 Matrix3 BayesTree::MarginalCovariance(std::uint32_t slot) const {
   // Forward substitution Rᵀ Y = E_slot: Y is zero but on the path from the
-  // clique to its root. For an ancestor a, Rₐᵀ Yₐ = −Σ S_c[a]ᵀ Y_c over the
-  // path cliques c whose separator holds a.
+  // clique to its root, and Σ = Yᵀ Y. For a path clique a,
+  // Rₐᵀ Yₐ = E_slot[a] − Σ S_c[a]ᵀ Y_c over the path cliques c below a whose
+  // separator holds a. Separators hold ancestors only, so walking up the
+  // path and scattering each Y_c into its separator's right-hand sides
+  // finishes every rhs before its clique is reached: O(path · separator).
   std::vector<std::uint32_t> path;
   for (std::int32_t c = static_cast<std::int32_t>(slot); c != Clique::kNone;
        c = cliques_[c].parent) {
     path.push_back(static_cast<std::uint32_t>(c));
   }
-  std::vector<Matrix3> y(path.size(), Matrix3::Zero());
+  std::unordered_map<std::uint32_t, std::size_t> position;
+  position.reserve(path.size());
+  for (std::size_t i = 0; i < path.size(); ++i) position.emplace(path[i], i);
+
+  std::vector<Matrix3> rhs(path.size(), Matrix3::Zero());
+  rhs[0].setIdentity();
   Matrix3 sigma = Matrix3::Zero();
   for (std::size_t i = 0; i < path.size(); ++i) {
-    Matrix3 rhs = Matrix3::Zero();
-    if (i == 0) rhs.setIdentity();
-    for (std::size_t j = 0; j < i; ++j) {
-      const Clique& c = cliques_[path[j]];
-      for (std::size_t k = 0; k < c.separator.size(); ++k) {
-        if (c.separator[k] == path[i]) {
-          rhs.noalias() -= c.S.middleCols<3>(3 * k).transpose() * y[j];
-        }
-      }
+    const Clique& c = cliques_[path[i]];
+    const Matrix3 y =
+        c.R.transpose().triangularView<Eigen::Lower>().solve(rhs[i]);
+    sigma.noalias() += y.transpose() * y;
+    for (std::size_t k = 0; k < c.separator.size(); ++k) {
+      const auto up = position.find(c.separator[k]);
+      if (up == position.end()) continue;  // not an ancestor: no coupling
+      rhs[up->second].noalias() -= c.S.middleCols<3>(3 * k).transpose() * y;
     }
-    y[i] = cliques_[path[i]].R.transpose().triangularView<Eigen::Lower>().solve(
-        rhs);
-    sigma.noalias() += y[i].transpose() * y[i];
   }
   return sigma;
 }

@@ -54,7 +54,8 @@ class BayesTree {
   void BackSubstitute(std::vector<Vector3>* delta) const;
   // The 3x3 covariance of the tangent vector of pose `slot` under the
   // Gaussian with information RᵀR: Σ = Yᵀ Y with Y = R⁻ᵀ E_slot, one
-  // forward-substitution along the path from the clique to its root.
+  // forward-substitution along the path from the clique to its root,
+  // O(depth · separator size).
   Matrix3 MarginalCovariance(std::uint32_t slot) const;
   // z = R⁻¹ ε with ε ~ N(0, I): a draw from N(0, (RᵀR)⁻¹) per slot.
   void SampleZeroMean(Rng& rng, std::vector<Vector3>* z) const;

@@ -143,7 +143,7 @@ TEST(Isam2, MarginalCovarianceIsABlockOfTheInverseInformation) {
     Isam2 isam;
     FeedIncrementally(p, &isam);
     const Eigen::MatrixXd covariance = DenseInformation(isam).inverse();
-    for (Key key : {Key{0}, Key{7}, Key{15}, Key{29}}) {
+    for (Key key = 0; key < 30; ++key) {
       const std::size_t s = isam.Slot(key);
       const Matrix3 expected = covariance.block<3, 3>(3 * s, 3 * s);
       EXPECT_LT((isam.MarginalCovariance(key) - expected).norm(),
