@@ -12,6 +12,7 @@
 
 #include "cli/connection.h"
 #include "cli/help_text.h"
+#include "cli/progress_bar.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/model_json.h"
 
@@ -122,8 +123,10 @@ struct EstimateFlags {
 };
 
 // session.marginal for every pose, a window of requests in flight.
-void AddMarginals(client::Client& c, const std::string& session, json& poses) {
+void AddMarginals(client::Client& c, const std::string& session, json& poses,
+                  bool progress) {
   constexpr std::size_t kWindow = 64;
+  ProgressBar bar(static_cast<int>(poses.size()), progress, "marginals");
   std::vector<std::uint64_t> ids(poses.size());
   std::size_t sent = 0;
   for (std::size_t received = 0; received < poses.size(); ++received) {
@@ -132,7 +135,9 @@ void AddMarginals(client::Client& c, const std::string& session, json& poses) {
                          {{"session", session}, {"key", poses[sent]["key"]}});
     }
     poses[received]["covariance"] = c.Receive(ids[received]).at("covariance");
+    bar.Update(static_cast<int>(received + 1));
   }
+  bar.Finish();
 }
 
 // key, x, y, θ and, with marginals, the standard deviations √diag(Σ).
@@ -158,7 +163,7 @@ int RunEstimate(const EstimateFlags& flags) {
   if (!flags.keys.empty()) params["keys"] = flags.keys;
   json result = c.Call("session.estimate", params);
   json& poses = result.at("poses");
-  if (flags.marginals) AddMarginals(c, flags.session, poses);
+  if (flags.marginals) AddMarginals(c, flags.session, poses, !flags.json);
   if (!flags.out.empty()) {
     std::ofstream file(flags.out);
     if (!file) throw IoError("cannot write " + flags.out);
