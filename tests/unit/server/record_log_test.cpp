@@ -360,10 +360,11 @@ TEST(LogWriterTest, ReplaceLogFileLeavesOnlyTheNewRecords) {
   EXPECT_EQ(files, std::vector<fs::path>{path});
 }
 
-// BUG: ReplaceLogFile of a path without a directory part ("a.log", in the
-// working directory) renames the file into place, then fsyncs
-// path.parent_path(), which is "", and throws IoError ("cannot open
-// directory : No such file or directory") although the replace succeeded.
+// Once a bug, kept as a regression test: ReplaceLogFile of a path without a
+// directory part ("a.log", in the working directory) renames the file into
+// place, then fsyncs path.parent_path(), which is "", and throws IoError
+// ("cannot open directory : No such file or directory") although the replace
+// succeeded.
 TEST(LogWriterTest, ReplaceLogFileOfARelativePathInTheWorkingDirectory) {
   TempDir dir;
   // In the test's directory until the end of the test.

@@ -608,14 +608,15 @@ class ServiceJobRecoveryTest : public ServiceRecoveryTest {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   }
-  // Starts a long job, stops the service once it ran a few iterations; the
-  // job (with its history) after the stop.
+  // Starts a long job, stops the service once it recorded 3 iterations
+  // (the stop may or may not let a 4th finish); the job (with its history)
+  // after the stop.
   json StartAndInterrupt(int iterations) {
     Daemon daemon(Options());
     CreateTrainingSessions(daemon.client);
     const std::string id = StartLongJob(daemon.client, iterations);
-    const json job = AwaitIteration(daemon.client, id, 2);
-    EXPECT_GE(job["iteration"].get<int>(), 2) << job.dump();
+    const json job = AwaitIteration(daemon.client, id, 3);
+    EXPECT_GE(job["iteration"].get<int>(), 3) << job.dump();
     EXPECT_EQ(job["state"], "running") << job.dump();
     daemon.service->Stop();
     return daemon.client.Call("job.get", {{"job", id}});
@@ -726,11 +727,11 @@ TEST_F(ServiceJobRecoveryTest, InterruptedJobResumesAfterARestart) {
   EXPECT_EQ(daemon.client.Call("job.get", {{"job", "j-1"}}), finished);
 }
 
-// BUG: a job stopped by a shutdown reports "iteration" = the number of
-// iterations run (JobRunner::Run sets offset + summary.iterations), while
-// the same job restored from its log reports the 0-based iteration of its
-// last checkpoint (JobRunner::Restore), one less: the job looks different
-// before and after the restart.
+// Once a bug, kept as a regression test: a job stopped by a shutdown reports
+// "iteration" = the number of iterations run (JobRunner::Run sets offset +
+// summary.iterations), while the same job restored from its log reports the
+// 0-based iteration of its last checkpoint (JobRunner::Restore), one less: the
+// job looks different before and after the restart.
 TEST_F(ServiceJobRecoveryTest,
        InterruptedJobShowsTheSameIterationAfterARestart) {
   const json interrupted = StartAndInterrupt(1000);
@@ -741,10 +742,10 @@ TEST_F(ServiceJobRecoveryTest,
   EXPECT_EQ(restored["iteration"], interrupted["iteration"]);
 }
 
-// BUG: after job.resume, the result's "iterations" (and "total_s",
-// "time_per_iteration_s") describe only the run since the resume
-// (JobRunner::Run copies TrainerSummary::iterations of the resumed
-// Trainer), not the job: a job that ran 0..k-1, was resumed at k and
+// Once a bug, kept as a regression test: after job.resume, the result's
+// "iterations" (and "total_s", "time_per_iteration_s") describe only the run
+// since the resume (JobRunner::Run copies TrainerSummary::iterations of the
+// resumed Trainer), not the job: a job that ran 0..k-1, was resumed at k and
 // converged after m more reports "iterations": m, while its history and its
 // "iteration" count k + m.
 TEST_F(ServiceJobRecoveryTest, ResumedJobResultCountsAllItsIterations) {

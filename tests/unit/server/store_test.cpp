@@ -481,9 +481,10 @@ TEST(DisabledStoreTest, StoresNothing) {
 // takes no more changes, and after a failed fsync Linux may drop the dirty
 // pages, so a later sync that succeeds proves nothing.
 //
-// BUG (kBatch): DurableLog::Append hands the ack to the group committer,
-// and a failed sync only reaches the ack: broken_ stays false, and the log
-// (and the session) go on accepting appends. kAlways sets broken_.
+// Once a bug (kBatch), kept as a regression test: DurableLog::Append hands the
+// ack to the group committer, and a failed sync only reaches the ack: broken_
+// stays false, and the log (and the session) go on accepting appends. kAlways
+// sets broken_.
 class FailedSyncTest : public ::testing::TestWithParam<FsyncPolicy> {};
 
 TEST_P(FailedSyncTest, BreaksTheLog) {
