@@ -398,7 +398,20 @@ struct Service::Impl {
   }
 
   void SessionMarginal(const json& params, Responder r) {
-    const SessionMarginalParams p = ParseSessionMarginalParams(params);
+    SessionMarginalParams p = ParseSessionMarginalParams(params);
+    if (p.keys) {
+      OnSession(p.session, r, [keys = std::move(*p.keys)](Session& s) {
+        const std::vector<Matrix3> covariances = s.Marginals(keys);
+        json marginals = json::array();
+        for (std::size_t i = 0; i < keys.size(); ++i) {
+          marginals.push_back(
+              {{"key", keys[i]},
+               {"covariance", MatrixToJson(Eigen::MatrixXd(covariances[i]))}});
+        }
+        return json{{"marginals", std::move(marginals)}};
+      });
+      return;
+    }
     const Key key = p.key;
     OnSession(p.session, r, [key](Session& s) {
       return json{

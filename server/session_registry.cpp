@@ -217,6 +217,18 @@ Matrix3 Session::Marginal(Key key) const {
   return smoother_.MarginalCovariance(key);
 }
 
+std::vector<Matrix3> Session::Marginals(const std::vector<Key>& keys) const {
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i] >= poses()) {
+      throw InvalidArgumentError("params.keys[" + std::to_string(i) +
+                                 "]: the session has no pose " +
+                                 std::to_string(keys[i]) + " (it has " +
+                                 std::to_string(poses()) + ")");
+    }
+  }
+  return smoother_.MarginalCovariances(keys);
+}
+
 std::shared_ptr<Session> SessionRegistry::Create(SessionCreateParams input,
                                                  SerialExecutor executor) {
   std::lock_guard<std::mutex> lock(mutex_);

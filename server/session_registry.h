@@ -78,6 +78,8 @@ class Session {
   std::vector<PoseEstimate> Estimate(const std::vector<Key>* keys) const;
   // Throws InvalidArgumentError for a key the session does not have.
   Matrix3 Marginal(Key key) const;
+  // Marginal for each of `keys`, in their order; throws as Marginal.
+  std::vector<Matrix3> Marginals(const std::vector<Key>& keys) const;
   double Error() const { return smoother_.Error(); }
   std::size_t poses() const { return stream_.num_steps(); }
   std::size_t factors() const { return stream_.num_factors(); }

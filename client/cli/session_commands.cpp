@@ -12,7 +12,6 @@
 
 #include "cli/connection.h"
 #include "cli/help_text.h"
-#include "cli/progress_bar.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/model_json.h"
 
@@ -122,22 +121,23 @@ struct EstimateFlags {
   bool json = false;
 };
 
-// session.marginal for every pose, a window of requests in flight.
-void AddMarginals(client::Client& c, const std::string& session, json& poses,
-                  bool progress) {
-  constexpr std::size_t kWindow = 64;
-  ProgressBar bar(static_cast<int>(poses.size()), progress, "marginals");
-  std::vector<std::uint64_t> ids(poses.size());
-  std::size_t sent = 0;
-  for (std::size_t received = 0; received < poses.size(); ++received) {
-    for (; sent < poses.size() && sent < received + kWindow; ++sent) {
-      ids[sent] = c.Send("session.marginal",
-                         {{"session", session}, {"key", poses[sent]["key"]}});
-    }
-    poses[received]["covariance"] = c.Receive(ids[received]).at("covariance");
-    bar.Update(static_cast<int>(received + 1));
+// Each pose's marginal covariance, from one session.marginal for all their
+// keys (one pass over the daemon's Bayes tree).
+void AddMarginals(client::Client& c, const std::string& session, json& poses) {
+  json keys = json::array();
+  for (const json& p : poses) keys.push_back(p.at("key"));
+  const json result =
+      c.Call("session.marginal", {{"session", session}, {"keys", keys}});
+  const json& marginals = result.at("marginals");
+  if (marginals.size() != poses.size()) {
+    throw Error(ErrorCode::kInternal,
+                "session.marginal: " + std::to_string(marginals.size()) +
+                    " covariances for " + std::to_string(poses.size()) +
+                    " poses");
   }
-  bar.Finish();
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    poses[i]["covariance"] = marginals[i].at("covariance");
+  }
 }
 
 // key, x, y, θ and, with marginals, the standard deviations √diag(Σ).
@@ -163,7 +163,7 @@ int RunEstimate(const EstimateFlags& flags) {
   if (!flags.keys.empty()) params["keys"] = flags.keys;
   json result = c.Call("session.estimate", params);
   json& poses = result.at("poses");
-  if (flags.marginals) AddMarginals(c, flags.session, poses, !flags.json);
+  if (flags.marginals) AddMarginals(c, flags.session, poses);
   if (!flags.out.empty()) {
     std::ofstream file(flags.out);
     if (!file) throw IoError("cannot write " + flags.out);

@@ -177,6 +177,17 @@ Enum ReadEnum(const json& j, const std::string& path, ParseFn parse,
   return *value;
 }
 
+// An array of pose keys.
+std::vector<Key> ParseKeyList(const json& j, const std::string& path) {
+  kReader.Array(j, path);
+  std::vector<Key> keys;
+  keys.reserve(j.size());
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    keys.push_back(kReader.Unsigned(j[i], kReader.Index(path, i)));
+  }
+  return keys;
+}
+
 std::optional<LossMode> ParseLoss(const std::string& name) {
   for (LossMode mode : {LossMode::kSmoothed, LossMode::kOnline}) {
     if (name == LossModeName(mode)) return mode;
@@ -340,14 +351,7 @@ SessionEstimateParams ParseSessionEstimateParams(const json& params) {
     SessionEstimateParams out;
     out.session = kReader.RequiredId(params, kRoot, "session");
     if (const json* keys = kReader.Optional(params, "keys")) {
-      const std::string keys_path = "params.keys";
-      kReader.Array(*keys, keys_path);
-      out.keys.emplace();
-      out.keys->reserve(keys->size());
-      for (std::size_t i = 0; i < keys->size(); ++i) {
-        out.keys->push_back(
-            kReader.Unsigned((*keys)[i], kReader.Index(keys_path, i)));
-      }
+      out.keys = ParseKeyList(*keys, "params.keys");
     }
     return out;
   });
@@ -355,9 +359,16 @@ SessionEstimateParams ParseSessionEstimateParams(const json& params) {
 
 SessionMarginalParams ParseSessionMarginalParams(const json& params) {
   return Guard([&] {
-    kReader.ExpectObject(params, kRoot, {"session", "key"});
+    kReader.ExpectObject(params, kRoot, {"session", "key", "keys"});
     SessionMarginalParams out;
     out.session = kReader.RequiredId(params, kRoot, "session");
+    if (const json* keys = kReader.Optional(params, "keys")) {
+      if (params.contains("key")) {
+        kReader.Fail(kRoot, "give \"key\" or \"keys\", not both");
+      }
+      out.keys = ParseKeyList(*keys, "params.keys");
+      return out;
+    }
     out.key =
         kReader.Unsigned(kReader.Required(params, kRoot, "key"), "params.key");
     return out;

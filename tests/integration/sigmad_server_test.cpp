@@ -89,6 +89,31 @@ TEST_F(SigmadServer, HelloAndSessionLifecycle) {
   ASSERT_EQ(some["poses"].size(), 2u);
   EXPECT_EQ(some["poses"][1]["key"], 7);
 
+  // Many keys at once (one pass over the tree) give what one key does.
+  const json several = client.Result(
+      "session.marginal", {{"session", id}, {"keys", {29, 10, 0, 10}}});
+  ASSERT_EQ(several["marginals"].size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const json& m = several["marginals"][i];
+    const json one =
+        client.Result("session.marginal", {{"session", id}, {"key", m["key"]}});
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(m["covariance"][r][c].get<double>(),
+                    one["covariance"][r][c].get<double>(), 1e-12)
+            << m.dump();
+      }
+    }
+  }
+  EXPECT_EQ(several["marginals"][0]["key"], 29);
+  EXPECT_EQ(
+      client.Result("session.marginal",
+                    {{"session", id}, {"keys", json::array()}})["marginals"],
+      json::array());
+  EXPECT_EQ(client.ErrorCode("session.marginal",
+                             {{"session", id}, {"keys", {1, 30}}}),
+            -32602);
+
   json marginal =
       client.Result("session.marginal", {{"session", id}, {"key", 10}});
   ASSERT_EQ(marginal["covariance"].size(), 3u);

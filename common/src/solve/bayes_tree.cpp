@@ -3,6 +3,7 @@
 #include <unordered_map>
 
 #include "sigmad/data/random.h"
+#include "sigmad/error.h"
 
 namespace sigmad {
 
@@ -71,6 +72,73 @@ Matrix3 BayesTree::MarginalCovariance(std::uint32_t slot) const {
     }
   }
   return sigma;
+}
+
+std::vector<Matrix3> BayesTree::MarginalCovariances() const {
+  // Top-down covariance recovery (Kaess & Dellaert, "Covariance recovery
+  // from a square root information matrix", 2009, in Bayes-tree form). The
+  // conditional R δf + S δs = d with unit-covariance noise gives
+  //   Σ_fs = −G Σ_ss,   Σ_ff = R⁻¹R⁻ᵀ + G Σ_ss Gᵀ,   G = R⁻¹ S.
+  // In the elimination tree a separator lies within the parent's frontal
+  // and separator, so Σ_ss is read from the parent's joint covariance over
+  // (parent, its separator). Depth first, a joint is dropped once its
+  // children used it.
+  std::vector<Matrix3> out(cliques_.size(), Matrix3::Zero());
+  std::vector<Eigen::MatrixXd> joint(cliques_.size());
+  std::vector<std::size_t> pending(cliques_.size(), 0);
+  // The position of `slot` in (parent, parent's separator), or -1.
+  const auto position_in = [this](std::uint32_t parent, std::uint32_t slot) {
+    if (slot == parent) return 0;
+    const std::vector<std::uint32_t>& sep = cliques_[parent].separator;
+    for (std::size_t k = 0; k < sep.size(); ++k) {
+      if (sep[k] == slot) return static_cast<int>(k) + 1;
+    }
+    return -1;
+  };
+  std::vector<std::uint32_t> stack(roots_.rbegin(), roots_.rend());
+  while (!stack.empty()) {
+    const std::uint32_t v = stack.back();
+    stack.pop_back();
+    const Clique& c = cliques_[v];
+    const Eigen::Index m = static_cast<Eigen::Index>(c.separator.size());
+    const Matrix3 R_inv =
+        c.R.triangularView<Eigen::Upper>().solve(Matrix3::Identity().eval());
+    Eigen::MatrixXd& J = joint[v];
+    J.setZero(3 * (m + 1), 3 * (m + 1));
+    J.topLeftCorner<3, 3>() = R_inv * R_inv.transpose();
+    if (m > 0) {
+      const std::uint32_t p = static_cast<std::uint32_t>(c.parent);
+      const Eigen::MatrixXd& J_p = joint[p];
+      Eigen::MatrixXd sigma_ss(3 * m, 3 * m);
+      for (Eigen::Index a = 0; a < m; ++a) {
+        const int pa = position_in(p, c.separator[a]);
+        for (Eigen::Index b = 0; b < m; ++b) {
+          const int pb = position_in(p, c.separator[b]);
+          if (pa < 0 || pb < 0) {
+            throw Error(ErrorCode::kInternal,
+                        "marginal covariances: a separator outside its "
+                        "parent's clique (not an elimination tree)");
+          }
+          sigma_ss.block<3, 3>(3 * a, 3 * b) = J_p.block<3, 3>(3 * pa, 3 * pb);
+        }
+      }
+      const Eigen::MatrixXd G = R_inv * c.S;  // 3 x 3m
+      const Eigen::MatrixXd sigma_fs = -G * sigma_ss;
+      J.topLeftCorner<3, 3>().noalias() -= sigma_fs * G.transpose();
+      J.topRightCorner(3, 3 * m) = sigma_fs;
+      J.bottomLeftCorner(3 * m, 3) = sigma_fs.transpose();
+      J.bottomRightCorner(3 * m, 3 * m) = sigma_ss;
+      if (--pending[p] == 0) joint[p] = Eigen::MatrixXd();
+    }
+    // Exactly symmetric (the products above round each side differently).
+    const Matrix3 sigma_ff = J.topLeftCorner<3, 3>();
+    J.topLeftCorner<3, 3>() = 0.5 * (sigma_ff + sigma_ff.transpose());
+    out[v] = J.topLeftCorner<3, 3>();
+    pending[v] = c.children.size();
+    if (pending[v] == 0) J = Eigen::MatrixXd();
+    stack.insert(stack.end(), c.children.rbegin(), c.children.rend());
+  }
+  return out;
 }
 
 void BayesTree::SampleZeroMean(Rng& rng, std::vector<Vector3>* z) const {

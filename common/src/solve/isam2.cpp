@@ -222,6 +222,17 @@ Matrix3 Isam2::MarginalCovariance(Key key) const {
   return tree_.MarginalCovariance(static_cast<std::uint32_t>(theta_.Slot(key)));
 }
 
+std::vector<Matrix3> Isam2::MarginalCovariances(
+    const std::vector<Key>& keys) const {
+  if (keys.size() == 1) return {MarginalCovariance(keys.front())};
+  std::vector<Matrix3> out;
+  out.reserve(keys.size());
+  if (keys.empty()) return out;
+  const std::vector<Matrix3> by_slot = tree_.MarginalCovariances();
+  for (Key key : keys) out.push_back(by_slot[theta_.Slot(key)]);
+  return out;
+}
+
 Values Isam2::SamplePosterior(Rng& rng) const {
   std::vector<Vector3> z;
   tree_.SampleZeroMean(rng, &z);

@@ -238,6 +238,16 @@ TEST(MessagesTest, JobAndModelAndSmallParams) {
             "params: give either \"job\" or \"session\"");
 
   EXPECT_EQ(ParseSessionMarginalParams({{"session", "s"}, {"key", 3}}).key, 3u);
+  EXPECT_FALSE(ParseSessionMarginalParams({{"session", "s"}, {"key", 3}}).keys);
+  EXPECT_EQ(
+      ParseSessionMarginalParams({{"session", "s"}, {"keys", {4, 1}}}).keys,
+      std::vector<Key>({4, 1}));
+  EXPECT_EQ(Failure([](const json& j) { ParseSessionMarginalParams(j); },
+                    {{"session", "s"}, {"key", 1}, {"keys", {1}}}),
+            "params: give \"key\" or \"keys\", not both");
+  EXPECT_EQ(Failure([](const json& j) { ParseSessionMarginalParams(j); },
+                    {{"session", "s"}, {"keys", {1, -2}}}),
+            "params.keys[1]: expected a non-negative integer, got number -2");
   EXPECT_EQ(
       ParseSessionEstimateParams({{"session", "s"}, {"keys", {0, 2}}}).keys,
       std::vector<Key>({0, 2}));

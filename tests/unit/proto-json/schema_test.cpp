@@ -276,6 +276,20 @@ TEST(SchemaTest, ValidatorCatchesBadParams) {
   EXPECT_NE(
       validator.Check({{"session", "s"}, {"x", 1}}, schema, file, "params"),
       "");
+  // session.marginal: one key or a list, not both, not neither; the
+  // parser agrees.
+  const std::string marginal = "session.marginal.params.schema.json";
+  for (const json& params :
+       {json{{"session", "s"}},
+        json{{"session", "s"}, {"key", 1}, {"keys", {1}}}}) {
+    EXPECT_NE(validator.Check(params, schemas.at(marginal), marginal, "params"),
+              "")
+        << params.dump();
+    EXPECT_ANY_THROW(ParseSessionMarginalParams(params)) << params.dump();
+  }
+  EXPECT_EQ(validator.Check({{"session", "s"}, {"keys", {0, 2}}},
+                            schemas.at(marginal), marginal, "params"),
+            "");
   const std::string start = "learn.start.params.schema.json";
   EXPECT_NE(validator.Check({{"train", {{"tag", "t"}, {"sessions", {"s"}}}},
                              {"method", "fd"}},

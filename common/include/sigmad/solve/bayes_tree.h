@@ -57,6 +57,9 @@ class BayesTree {
   // forward-substitution along the path from the clique to its root,
   // O(depth · separator size).
   Matrix3 MarginalCovariance(std::uint32_t slot) const;
+  // Every slot's marginal covariance (zero for slots out of the tree) in one
+  // top-down pass, O(Σ separator³) in all: for many poses at once.
+  std::vector<Matrix3> MarginalCovariances() const;
   // z = R⁻¹ ε with ε ~ N(0, I): a draw from N(0, (RᵀR)⁻¹) per slot.
   void SampleZeroMean(Rng& rng, std::vector<Vector3>* z) const;
   // Solves RᵀR x = b in place (b and x by slot): the adjoint solve.

@@ -63,6 +63,9 @@ class Isam2 {
   void EstimatePoses(std::vector<SE2>* poses) const;
   // Covariance of the tangent of `key` at the linearization point.
   Matrix3 MarginalCovariance(Key key) const;
+  // The same for many keys, in their order: one top-down pass over the
+  // whole tree (BayesTree::MarginalCovariances) for more than one key.
+  std::vector<Matrix3> MarginalCovariances(const std::vector<Key>& keys) const;
   // A draw x̂ ⊕ R⁻¹ε (ε ~ N(0, I)) from the Gaussian posterior.
   Values SamplePosterior(Rng& rng) const;
 

@@ -106,9 +106,11 @@ struct SessionEstimateParams {
   std::optional<std::vector<Key>> keys;
 };
 
+// Either one key or a list of keys (exactly one of "key", "keys").
 struct SessionMarginalParams {
   std::string session;
   Key key = 0;
+  std::optional<std::vector<Key>> keys;
 };
 
 struct SessionListParams {

@@ -6,6 +6,7 @@
 
 #include "../testing/data_dir.h"
 #include "../testing/small_graphs.h"
+#include "sigmad/data/city.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/data/pose_graph_io.h"
 #include "sigmad/data/random.h"
@@ -151,6 +152,49 @@ TEST(Isam2, MarginalCovarianceIsABlockOfTheInverseInformation) {
           << key;
     }
   }
+}
+
+// All marginals in one top-down pass equal the per-pose path solves; the
+// widest separator seen.
+std::size_t ExpectAllMarginalsMatch(const Isam2& isam) {
+  const BayesTree& tree = isam.bayes_tree();
+  const std::vector<Matrix3> all = tree.MarginalCovariances();
+  EXPECT_EQ(all.size(), tree.size());
+  std::size_t widest = 0;
+  std::size_t checked = 0;
+  for (std::uint32_t s = 0; s < tree.size() && s < all.size(); ++s) {
+    if (!tree.clique(s).in_tree) {
+      EXPECT_EQ(all[s], Matrix3::Zero()) << s;
+      continue;
+    }
+    ++checked;
+    widest = std::max(widest, tree.clique(s).separator.size());
+    const Matrix3 expected = tree.MarginalCovariance(s);
+    EXPECT_LT((all[s] - expected).norm(), 1e-9 * expected.norm()) << s;
+  }
+  EXPECT_EQ(checked, isam.size());
+  return widest;
+}
+
+TEST(Isam2, AllMarginalCovariancesMatchThePerPoseSolves) {
+  for (const testing::Problem& p :
+       {testing::GpsChain(60, 8), testing::NoisyLoop(40, 9)}) {
+    Isam2 isam;
+    FeedIncrementally(p, &isam);
+    EXPECT_GE(ExpectAllMarginalsMatch(isam), 1u);
+  }
+  // A small city with many loop closures: separators of several poses.
+  CityOptions options;
+  options.steps = 400;
+  options.blocks = 3;
+  options.block_length = 5.0;
+  options.loop_probability = 1.0;
+  options.seed = 4;
+  const Dataset city = GenerateCity(options);
+  Isam2 isam;
+  ReplayResult replay;
+  ReplayTrajectory(city.trajectories[0], nullptr, &isam, &replay);
+  EXPECT_GE(ExpectAllMarginalsMatch(isam), 3u);
 }
 
 TEST(Isam2, SolveInformationMatchesADenseSolve) {
