@@ -360,28 +360,28 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
                      {"loss", record.loss},
                      {"train", ErrorsToJson(record.train)},
                      {"theta", theta}};
+      json entry = params;
+      entry.erase("job");
+      entry.erase("iterations");
+      entry["elapsed_s"] = record.elapsed_s;
+      // Journalled before it is shown: an iteration job.get reports is one
+      // a restart finds.
+      Journal(*job, {{"op", "checkpoint"},
+                     {"iteration", iteration},
+                     {"loss", record.loss},
+                     {"theta", std::vector<double>(
+                                   record.theta.data(),
+                                   record.theta.data() + record.theta.size())},
+                     {"entry", entry}});
       std::vector<std::weak_ptr<NotificationSink>> sinks;
-      json checkpoint;
       {
         std::lock_guard<std::mutex> lock(mutex_);
         job->iteration = iteration;
         job->loss = record.loss;
         job->checkpoint_theta = record.theta;
-        json entry = params;
-        entry.erase("job");
-        entry.erase("iterations");
-        entry["elapsed_s"] = record.elapsed_s;
-        job->history.push_back(entry);
+        job->history.push_back(std::move(entry));
         sinks = job->subscribers;
-        checkpoint = {{"op", "checkpoint"},
-                      {"iteration", iteration},
-                      {"loss", record.loss},
-                      {"theta", std::vector<double>(
-                                    record.theta.data(),
-                                    record.theta.data() + record.theta.size())},
-                      {"entry", std::move(entry)}};
       }
-      Journal(*job, checkpoint);
       SendAll(sinks, NotificationLine("job.progress", std::move(params)));
       return !job->cancel.load();
     };
