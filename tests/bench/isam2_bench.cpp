@@ -1,12 +1,13 @@
-// Update time of the incremental smoother against trajectory length, and the
-// time of one replay of a trajectory (the inner loop of learning). Prints
-// figures; asserts nothing.
+// Update time of the incremental smoother against trajectory length, the
+// time of one replay of a trajectory (the inner loop of learning), and of
+// every pose's marginal covariance. Prints figures; asserts nothing.
 //   build/bin/isam2_bench --benchmark_repetitions=5
 //                         --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <map>
+#include <vector>
 
 #include "sigmad/data/nav2d.h"
 #include "sigmad/solve/trajectory_replay.h"
@@ -62,6 +63,35 @@ void BM_ReplayD1Trajectory100(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ReplayD1Trajectory100)->Unit(benchmark::kMicrosecond);
+
+// Every pose's marginal covariance of a T-step d1 chain: one path solve per
+// pose (arg 1 = 0) against one top-down pass over the tree (arg 1 = 1).
+void BM_AllMarginalsD1Chain(benchmark::State& state) {
+  Isam2 isam;
+  ReplayResult result;
+  ReplayTrajectory(D1Trajectory(static_cast<int>(state.range(0))), nullptr,
+                   &isam, &result);
+  const bool one_pass = state.range(1) == 1;
+  const BayesTree& tree = isam.bayes_tree();
+  for (auto _ : state) {
+    if (one_pass) {
+      const std::vector<Matrix3> all = tree.MarginalCovariances();
+      benchmark::DoNotOptimize(all.data());
+    } else {
+      for (std::uint32_t s = 0; s < isam.size(); ++s) {
+        const Matrix3 sigma = tree.MarginalCovariance(s);
+        benchmark::DoNotOptimize(sigma.data());
+      }
+    }
+  }
+  state.SetLabel(one_pass ? "one pass" : "per pose");
+}
+BENCHMARK(BM_AllMarginalsD1Chain)
+    ->Args({1000, 0})
+    ->Args({1000, 1})
+    ->Args({5000, 0})
+    ->Args({5000, 1})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sigmad
