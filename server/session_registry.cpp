@@ -198,35 +198,30 @@ std::vector<PoseEstimate> Session::Estimate(
   }
   for (std::size_t i = 0; i < keys->size(); ++i) {
     const Key key = (*keys)[i];
-    if (key >= poses()) {
-      throw InvalidArgumentError(
-          "params.keys[" + std::to_string(i) + "]: the session has no pose " +
-          std::to_string(key) + " (it has " + std::to_string(poses()) + ")");
-    }
+    CheckPose(key, "params.keys[" + std::to_string(i) + "]");
     out.push_back({key, smoother_.Estimate(key)});
   }
   return out;
 }
 
 Matrix3 Session::Marginal(Key key) const {
-  if (key >= poses()) {
-    throw InvalidArgumentError("params.key: the session has no pose " +
-                               std::to_string(key) + " (it has " +
-                               std::to_string(poses()) + ")");
-  }
+  CheckPose(key, "params.key");
   return smoother_.MarginalCovariance(key);
 }
 
 std::vector<Matrix3> Session::Marginals(const std::vector<Key>& keys) const {
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (keys[i] >= poses()) {
-      throw InvalidArgumentError("params.keys[" + std::to_string(i) +
-                                 "]: the session has no pose " +
-                                 std::to_string(keys[i]) + " (it has " +
-                                 std::to_string(poses()) + ")");
-    }
+    CheckPose(keys[i], "params.keys[" + std::to_string(i) + "]");
   }
   return smoother_.MarginalCovariances(keys);
+}
+
+void Session::CheckPose(Key key, const std::string& path) const {
+  if (key >= poses()) {
+    throw InvalidArgumentError(path + ": the session has no pose " +
+                               std::to_string(key) + " (it has " +
+                               std::to_string(poses()) + ")");
+  }
 }
 
 std::shared_ptr<Session> SessionRegistry::Create(SessionCreateParams input,

@@ -94,6 +94,9 @@ class Session {
   const std::vector<SE2>& guesses() const { return guesses_; }
 
  private:
+  // Throws InvalidArgumentError naming `path` unless the session has pose
+  // `key`.
+  void CheckPose(Key key, const std::string& path) const;
   Factor Resolve(const FactorIn& in, const std::string& path) const;
   // One smoother update adding pose `key` with `factors`; a missing guess
   // is predicted from them and the previous estimate. Returns the guess.

@@ -140,6 +140,11 @@ void AddMarginals(client::Client& c, const std::string& session, json& poses) {
   }
 }
 
+// Standard deviation i of a pose with its "covariance": √Σ_ii.
+double StandardDeviation(const json& pose, int i) {
+  return std::sqrt(pose.at("covariance").at(i).at(i).get<double>());
+}
+
 // key, x, y, θ and, with marginals, the standard deviations √diag(Σ).
 void WriteCsv(std::ostream& out, const json& poses, bool marginals) {
   out << "key,x,y,theta" << (marginals ? ",sd_x,sd_y,sd_theta" : "") << "\n";
@@ -148,10 +153,7 @@ void WriteCsv(std::ostream& out, const json& poses, bool marginals) {
     out << p.at("key").get<std::int64_t>();
     for (const json& v : p.at("pose")) out << "," << v.get<double>();
     if (marginals) {
-      const json& cov = p.at("covariance");
-      for (int i = 0; i < 3; ++i) {
-        out << "," << std::sqrt(cov.at(i).at(i).get<double>());
-      }
+      for (int i = 0; i < 3; ++i) out << "," << StandardDeviation(p, i);
     }
     out << "\n";
   }
@@ -196,8 +198,7 @@ int RunEstimate(const EstimateFlags& flags) {
     }
     if (flags.marginals) {
       for (int i = 0; i < 3; ++i) {
-        std::cout << std::setw(11)
-                  << std::sqrt(p["covariance"][i][i].get<double>());
+        std::cout << std::setw(11) << StandardDeviation(p, i);
       }
     }
     std::cout << "\n";

@@ -50,21 +50,20 @@ foreach(lib sigmad_core sigmad_proto sigmad_fuzz_server)
   endif()
 endforeach()
 
-add_executable(fuzz_dispatch fuzz_dispatch.cpp)
-target_compile_options(fuzz_dispatch PRIVATE -fsanitize=fuzzer
-                       ${SIGMAD_FUZZ_COMPILE_FLAGS})
-target_link_options(fuzz_dispatch PRIVATE -fsanitize=fuzzer
-                    -fsanitize=${SIGMAD_FUZZ_SANITIZERS})
-target_link_libraries(fuzz_dispatch PRIVATE sigmad_fuzz_server spdlog::spdlog
-                      sigmad_warnings)
+# A libFuzzer executable of fuzz_dispatch.cpp linking the libraries after
+# the name.
+function(sigmad_add_fuzzer name)
+  add_executable(${name} fuzz_dispatch.cpp)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer
+                         ${SIGMAD_FUZZ_COMPILE_FLAGS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer
+                      -fsanitize=${SIGMAD_FUZZ_SANITIZERS})
+  target_link_libraries(${name} PRIVATE ${ARGN} spdlog::spdlog sigmad_warnings)
+endfunction()
+
+sigmad_add_fuzzer(fuzz_dispatch sigmad_fuzz_server)
 
 # fuzz_parse: the same harness with the protocol's parameter parsers as the
 # handlers instead of the service (no threads, no state): many times faster.
-add_executable(fuzz_parse fuzz_dispatch.cpp)
+sigmad_add_fuzzer(fuzz_parse sigmad_proto)
 target_compile_definitions(fuzz_parse PRIVATE SIGMAD_FUZZ_PARSE_ONLY)
-target_compile_options(fuzz_parse PRIVATE -fsanitize=fuzzer
-                       ${SIGMAD_FUZZ_COMPILE_FLAGS})
-target_link_options(fuzz_parse PRIVATE -fsanitize=fuzzer
-                    -fsanitize=${SIGMAD_FUZZ_SANITIZERS})
-target_link_libraries(fuzz_parse PRIVATE sigmad_proto spdlog::spdlog
-                      sigmad_warnings)

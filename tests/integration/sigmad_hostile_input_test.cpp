@@ -192,10 +192,9 @@ std::string Stream(Client& client, const sigmad::Trajectory& traj,
   return id;
 }
 
-// A learning job that runs far longer than any test.
 // A job that outlives the tests that need one busy: tiny Adam steps on the
 // trajectories tagged "train" (a 20-pose one converges after ~7,000
-// iterations, 2.5 s on a fast machine; the 200-pose LongTrajectory() is
+// iterations, 2.5 s on a fast machine; a SigmadHostile::kLongSteps one is
 // ~10x slower per iteration and 10x smaller steps take longer to converge).
 std::string StartLongJob(Client& client) {
   return StringOf(client.Result("learn.start", {{"train", {{"tag", "train"}}},
@@ -216,17 +215,12 @@ class SigmadHostile : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
-  sigmad::Trajectory Trajectory() const {
+  // A d1 trajectory; kLongSteps poses for the long job's training data.
+  static constexpr int kLongSteps = 200;
+  sigmad::Trajectory Trajectory(int steps = 20) const {
     sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
     options.trajectories = 1;
-    options.steps = 20;
-    options.seed = 11;
-    return sigmad::GenerateNav2d(options).trajectories[0];
-  }
-  sigmad::Trajectory LongTrajectory() const {
-    sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
-    options.trajectories = 1;
-    options.steps = 200;
+    options.steps = steps;
     options.seed = 11;
     return sigmad::GenerateNav2d(options).trajectories[0];
   }
@@ -315,7 +309,7 @@ TEST_F(SigmadHostile, IdleConnectionsCloseBusyOnesStay) {
   Daemon daemon(dir_, {"--idle-timeout-s", "1"});
   ASSERT_GT(daemon.port(), 0);
   Client busy(daemon.port());
-  Stream(busy, LongTrajectory(), "train");
+  Stream(busy, Trajectory(kLongSteps), "train");
   const std::string job = StartLongJob(busy);
   ASSERT_FALSE(job.empty());
   Peer idle(daemon.port());
@@ -505,7 +499,7 @@ TEST_F(SigmadHostile, RequestsDuringShutdownGetBusy) {
   Daemon daemon(dir_, {});
   ASSERT_GT(daemon.port(), 0);
   Client admin(daemon.port());
-  const std::string session = Stream(admin, LongTrajectory(), "train");
+  const std::string session = Stream(admin, Trajectory(kLongSteps), "train");
   const std::string job = StartLongJob(admin);
   Peer peer(daemon.port());
   ASSERT_TRUE(peer.SendLine(

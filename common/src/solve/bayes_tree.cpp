@@ -1,5 +1,6 @@
 #include "sigmad/solve/bayes_tree.h"
 
+#include <algorithm>
 #include <unordered_map>
 
 #include "sigmad/data/random.h"
@@ -86,15 +87,19 @@ std::vector<Matrix3> BayesTree::MarginalCovariances() const {
   std::vector<Matrix3> out(cliques_.size(), Matrix3::Zero());
   std::vector<Eigen::MatrixXd> joint(cliques_.size());
   std::vector<std::size_t> pending(cliques_.size(), 0);
-  // The position of `slot` in (parent, parent's separator), or -1.
+  // The position of `slot` in (parent, parent's separator).
   const auto position_in = [this](std::uint32_t parent, std::uint32_t slot) {
-    if (slot == parent) return 0;
+    if (slot == parent) return Eigen::Index{0};
     const std::vector<std::uint32_t>& sep = cliques_[parent].separator;
-    for (std::size_t k = 0; k < sep.size(); ++k) {
-      if (sep[k] == slot) return static_cast<int>(k) + 1;
+    const auto it = std::find(sep.begin(), sep.end(), slot);
+    if (it == sep.end()) {
+      throw Error(ErrorCode::kInternal,
+                  "marginal covariances: a separator outside its parent's "
+                  "clique (not an elimination tree)");
     }
-    return -1;
+    return static_cast<Eigen::Index>(it - sep.begin()) + 1;
   };
+  std::vector<Eigen::Index> at;  // the separator's positions in the parent
   std::vector<std::uint32_t> stack(roots_.rbegin(), roots_.rend());
   while (!stack.empty()) {
     const std::uint32_t v = stack.back();
@@ -109,17 +114,13 @@ std::vector<Matrix3> BayesTree::MarginalCovariances() const {
     if (m > 0) {
       const std::uint32_t p = static_cast<std::uint32_t>(c.parent);
       const Eigen::MatrixXd& J_p = joint[p];
+      at.clear();
+      for (std::uint32_t slot : c.separator) at.push_back(position_in(p, slot));
       Eigen::MatrixXd sigma_ss(3 * m, 3 * m);
       for (Eigen::Index a = 0; a < m; ++a) {
-        const int pa = position_in(p, c.separator[a]);
         for (Eigen::Index b = 0; b < m; ++b) {
-          const int pb = position_in(p, c.separator[b]);
-          if (pa < 0 || pb < 0) {
-            throw Error(ErrorCode::kInternal,
-                        "marginal covariances: a separator outside its "
-                        "parent's clique (not an elimination tree)");
-          }
-          sigma_ss.block<3, 3>(3 * a, 3 * b) = J_p.block<3, 3>(3 * pa, 3 * pb);
+          sigma_ss.block<3, 3>(3 * a, 3 * b) =
+              J_p.block<3, 3>(3 * at[a], 3 * at[b]);
         }
       }
       const Eigen::MatrixXd G = R_inv * c.S;  // 3 x 3m

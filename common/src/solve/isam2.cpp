@@ -224,11 +224,11 @@ Matrix3 Isam2::MarginalCovariance(Key key) const {
 
 std::vector<Matrix3> Isam2::MarginalCovariances(
     const std::vector<Key>& keys) const {
+  if (keys.empty()) return {};
   if (keys.size() == 1) return {MarginalCovariance(keys.front())};
+  const std::vector<Matrix3> by_slot = tree_.MarginalCovariances();
   std::vector<Matrix3> out;
   out.reserve(keys.size());
-  if (keys.empty()) return out;
-  const std::vector<Matrix3> by_slot = tree_.MarginalCovariances();
   for (Key key : keys) out.push_back(by_slot[theta_.Slot(key)]);
   return out;
 }
