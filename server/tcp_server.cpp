@@ -216,12 +216,18 @@ class Connection : public NotificationSink,
     wake_.cancel();
   }
 
-  // A reply to a frame read (not a notification).
+  // The outcome of a frame read: its reply line, or empty when it owes none
+  // (a notification). Either way the frame is no longer outstanding, so a
+  // notification cannot keep the connection from closing.
   void Reply(std::string line) {
-    line.push_back('\n');
+    if (!line.empty()) line.push_back('\n');
     asio::post(strand_,
                [self = shared_from_this(), line = std::move(line)]() mutable {
                  if (self->outstanding_ > 0) --self->outstanding_;
+                 if (line.empty()) {
+                   self->wake_.cancel();  // the drain may be over
+                   return;
+                 }
                  self->Enqueue(std::move(line));
                });
   }

@@ -184,7 +184,10 @@ void Dispatcher::Call(const json& request,
 void Dispatcher::HandleFrame(std::string_view frame,
                              const std::shared_ptr<ConnectionState>& connection,
                              std::function<void(std::string)> send) {
-  if (Blank(frame)) return;
+  if (Blank(frame)) {
+    send(std::string());
+    return;
+  }
   json value;
   try {
     value = ParseFrame(frame, options_.max_depth);
@@ -195,7 +198,7 @@ void Dispatcher::HandleFrame(std::string_view frame,
 
   if (!value.is_array()) {
     Call(value, connection, [send = std::move(send)](json response) {
-      if (!response.is_null()) send(DumpLine(response));
+      send(response.is_null() ? std::string() : DumpLine(response));
     });
     return;
   }
@@ -234,7 +237,7 @@ void Dispatcher::HandleFrame(std::string_view frame,
       for (json& r : batch->responses) {
         if (!r.is_null()) out.push_back(std::move(r));
       }
-      if (!out.empty()) batch->send(DumpLine(out));
+      batch->send(out.empty() ? std::string() : DumpLine(out));
     });
   }
 }

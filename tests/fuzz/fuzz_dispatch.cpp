@@ -277,14 +277,23 @@ class FrameTicket {
     tracker_->Open();
   }
   ~FrameTicket() {
-    if (batch_ || replies_.load() == 0) tracker_->unseen = true;
+    if (replies_.load() == 0) {
+      Die("a frame's callback was dropped without an outcome", "");
+    }
+    if (batch_ || !answered_) tracker_->unseen = true;
     tracker_->Close();
   }
   FrameTicket(const FrameTicket&) = delete;
   FrameTicket& operator=(const FrameTicket&) = delete;
 
+  // Every frame is finished by exactly one call: its reply, or the empty
+  // line of a frame that owes none.
   void OnReply(const std::string& line) {
     if (replies_.fetch_add(1) != 0) Die("a second reply to one frame", line);
+    if (line.empty()) {
+      answered_ = false;
+      return;
+    }
     CheckReplyLine(line, batch_, *tracker_);
   }
 
@@ -292,6 +301,7 @@ class FrameTicket {
   std::shared_ptr<Tracker> tracker_;
   const bool batch_;
   std::atomic<int> replies_{0};
+  bool answered_ = true;  // written by the one outcome, read after it
 };
 
 #ifdef SIGMAD_FUZZ_PARSE_ONLY

@@ -375,6 +375,52 @@ TEST_F(SigmadHostile, ConnectionFloodIsRefusedAndRecovers) {
   for (auto& client : first) ExpectServed(*client);
 }
 
+// Once a security bug: a frame that owes no reply (a notification) stayed
+// outstanding forever, so a connection that had sent one was not released
+// when its peer left; such peers that reconnect locked everyone out of
+// --max-connections. Each peer here sends notifications (alone, in a batch,
+// mixed with a request), leaves, and the next one must get its place.
+TEST_F(SigmadHostile, PeersThatSentNotificationsAreReleased) {
+  Daemon daemon(dir_, {"--max-connections", "2"});
+  ASSERT_GT(daemon.port(), 0);
+  Client admin(daemon.port());
+  ExpectServed(admin);
+  const json note = {{"jsonrpc", "2.0"}, {"method", "server.stats"}};
+  const json unknown = {{"jsonrpc", "2.0"}, {"method", "no.such.method"}};
+  for (int i = 0; i < 6; ++i) {
+    SCOPED_TRACE("peer " + std::to_string(i));
+    // The place the previous peer held comes free once the server saw it
+    // go; a leak keeps it taken for good.
+    std::unique_ptr<Peer> peer;
+    json reply;
+    const auto deadline = Clock::now() + seconds(10);
+    while (Clock::now() < deadline) {
+      peer = std::make_unique<Peer>(daemon.port());
+      ASSERT_TRUE(peer->connected());
+      ASSERT_TRUE(peer->SendLine(Request(1, "session.list")));
+      reply = peer->ReadMessage(seconds(5));
+      if (reply.contains("result")) break;
+      std::this_thread::sleep_for(milliseconds(50));
+    }
+    ASSERT_TRUE(reply.contains("result")) << "refused: " << reply.dump();
+    ASSERT_TRUE(peer->SendLine(note));
+    ASSERT_TRUE(peer->SendLine(json::array({note, unknown})));
+    ASSERT_TRUE(peer->SendLine(json::array({note, Request(2, "session.list")})));
+    const json mixed = peer->ReadMessage();
+    ASSERT_TRUE(mixed.is_array()) << mixed.dump();
+    EXPECT_EQ(mixed.size(), 1u) << "only the request is answered";
+  }
+  // The last peer left too: the server holds the admin's connection alone.
+  std::int64_t open = -1;
+  const auto deadline = Clock::now() + seconds(10);
+  while (Clock::now() < deadline) {
+    open = admin.Result("server.stats")["connections"].get<std::int64_t>();
+    if (open == 1) break;
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  EXPECT_EQ(open, 1);
+}
+
 // Classes of bad input not covered by sigmad_server_test (unknown method,
 // sigma <= 0, non-JSON, a frame over the limit, a factor to a missing pose)
 // nor only by the unit tests: each gets its error, the connection stays

@@ -18,19 +18,25 @@ namespace {
 
 using nlohmann::json;
 
-// Collects the lines a dispatcher sends, from any thread.
+// Collects the lines a dispatcher sends, from any thread, and counts the
+// frames it finished (with a line or with the empty "no response").
 class Sink {
  public:
   std::function<void(std::string)> Send() {
     return [this](std::string line) {
       std::lock_guard lock(mutex_);
-      lines_.push_back(std::move(line));
+      ++outcomes_;
+      if (!line.empty()) lines_.push_back(std::move(line));
       changed_.notify_all();
     };
   }
   std::vector<std::string> Lines() {
     std::lock_guard lock(mutex_);
     return lines_;
+  }
+  int Outcomes() {
+    std::lock_guard lock(mutex_);
+    return outcomes_;
   }
   // Waits (up to 10 s) for n lines.
   std::vector<std::string> WaitFor(std::size_t n) {
@@ -44,6 +50,7 @@ class Sink {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::vector<std::string> lines_;
+  int outcomes_ = 0;
 };
 
 class DispatcherTest : public ::testing::Test {
@@ -85,6 +92,9 @@ class DispatcherTest : public ::testing::Test {
   json Call(std::string_view frame) {
     Sink sink;
     dispatcher_.HandleFrame(frame, connection_, sink.Send());
+    // Every frame is finished exactly once, answered or not: the transport
+    // counts on it to release a connection.
+    EXPECT_EQ(sink.Outcomes(), 1) << frame;
     const std::vector<std::string> lines = sink.Lines();
     EXPECT_LE(lines.size(), 1u);
     return lines.empty() ? json(nullptr) : json::parse(lines[0]);
@@ -128,6 +138,25 @@ TEST_F(DispatcherTest, NotificationsGetNoResponse) {
   EXPECT_TRUE(
       Call(R"({"jsonrpc":"2.0","method":"throw","params":{"kind":"x"}})")
           .is_null());
+}
+
+TEST_F(DispatcherTest, NotificationAnsweredLaterIsFinishedOnlyThen) {
+  std::thread worker;
+  dispatcher_.Register(
+      "later", [&](const json&, const std::shared_ptr<ConnectionState>&,
+                   Responder responder) {
+        worker = std::thread([responder]() mutable {
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          responder.Result(1);
+        });
+      });
+  Sink sink;
+  dispatcher_.HandleFrame(R"({"jsonrpc":"2.0","method":"later"})", connection_,
+                          sink.Send());
+  EXPECT_EQ(sink.Outcomes(), 0) << "still being worked on";
+  worker.join();
+  EXPECT_EQ(sink.Outcomes(), 1);
+  EXPECT_TRUE(sink.Lines().empty()) << "a notification's result is dropped";
 }
 
 TEST_F(DispatcherTest, BlankFramesAreIgnored) {

@@ -75,11 +75,13 @@ class Dispatcher {
   void Register(std::string method, Handler handler,
                 bool public_method = false);
 
-  // One frame (a line without '\n'). Calls send(line) once with the
-  // response line (a batch's responses as one array line, in request order,
-  // once all are in), possibly later and from another thread; never for a
-  // notification, an all-notification batch, or an empty/whitespace-only
-  // frame. Parse errors → one error response with id null. Handlers get
+  // One frame (a line without '\n'). Calls send(line) exactly once, possibly
+  // later and from another thread: with the response line (a batch's
+  // responses as one array line, in request order, once all are in), or
+  // with an empty string once the frame is done and owes no response (a
+  // notification, an all-notification batch, an empty/whitespace-only
+  // frame), so that a transport can count the frames still in flight.
+  // Parse errors → one error response with id null. Handlers get
   // params {} when absent and may answer synchronously or later;
   // exceptions thrown synchronously by a handler become error responses.
   // Unauthenticated calls of non-public methods when require_hello →
