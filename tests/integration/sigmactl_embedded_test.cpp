@@ -127,9 +127,7 @@ TEST_F(SigmactlEmbedded, BadFilesFailWithTheLineAndANonZeroStatus) {
 
 TEST_F(SigmactlEmbedded, PoseGraphsReachTheReferenceMinimum) {
   const char* dir = std::getenv("SIGMAD_DATA_DIR");
-  if (!dir || !std::filesystem::exists(std::string(dir) + "/w100.graph")) {
-    GTEST_SKIP() << "no shared data";
-  }
+  ASSERT_NE(dir, nullptr) << "CTest sets SIGMAD_DATA_DIR to the repo's data/";
   const std::string file = std::string(dir) + "/w100.graph";
   const CommandResult batch = Sigmactl("solve " + file + " --batch --json");
   ASSERT_EQ(batch.status, 0) << batch.out;

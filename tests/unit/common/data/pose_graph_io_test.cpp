@@ -11,20 +11,13 @@
 #include <vector>
 
 #include "sigmad/error.h"
+#include "../testing/data_dir.h"
 
 namespace sigmad {
 namespace {
 
-// The path of a shared data file, or empty when SIGMAD_DATA_DIR is unset.
-std::string DataFile(const std::string& name) {
-  const char* dir = std::getenv("SIGMAD_DATA_DIR");
-  if (dir == nullptr || *dir == '\0') return {};
-  return (std::filesystem::path(dir) / name).string();
-}
-
-#define SIGMAD_DATA_FILE(var, name)       \
-  const std::string var = DataFile(name); \
-  if (var.empty()) GTEST_SKIP() << "SIGMAD_DATA_DIR is unset"
+#define SIGMAD_DATA_FILE(var, name) \
+  const std::string var = testing::DataFile(name)
 
 PoseGraph Parse(const std::string& text) {
   std::istringstream in(text);

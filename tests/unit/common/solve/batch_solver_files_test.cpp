@@ -20,8 +20,6 @@ class BatchSolverReference : public ::testing::TestWithParam<Reference> {};
 
 TEST_P(BatchSolverReference, ReachesTheMinimumFromTheFilesVertices) {
   const std::string path = testing::DataFile(GetParam().file);
-  if (path.empty())
-    GTEST_SKIP() << "SIGMAD_DATA_DIR has no " << GetParam().file;
   PoseGraph pg = ReadPoseGraph(path);
   // Anchor the gauge; the minimum does not depend on it.
   const Key first = pg.initial.keys().front();

@@ -90,7 +90,6 @@ TEST(Isam2, DefaultOptionsStayNearTheBatchOptimumOnNav2d) {
 
 TEST(Isam2, W100WithinATenthOfAPercentOfTheBatchOptimum) {
   const std::string path = testing::DataFile("w100.graph");
-  if (path.empty()) GTEST_SKIP() << "no w100.graph";
   PoseGraph pg = ReadPoseGraph(path);
   pg.graph.Add(
       Factor::Prior(0, pg.initial.At(0), DiagonalNoise::Isotropic(3, 1e-4)));
