@@ -16,6 +16,7 @@ target_link_libraries(sigmad_client
 add_library(sigmad_cli STATIC
   cli/parse_vector.cpp
   cli/generate_command.cpp
+  cli/import_command.cpp
   cli/solve_command.cpp
   cli/progress_bar.cpp
   cli/terminal.cpp

@@ -9,6 +9,10 @@ add_library(sigmad_core
   src/graph/between_factor.cpp
   src/graph/pose_factor.cpp
   src/graph/position_factor.cpp
+  src/graph/range_factor.cpp
+  src/graph/heading_factor.cpp
+  src/graph/robust_kernel.cpp
+  src/graph/factor_linearization.cpp
   src/graph/factor_graph.cpp
   src/graph/observation_model.cpp
   src/linear/sparse_cholesky.cpp
@@ -38,6 +42,7 @@ add_library(sigmad_core
   src/data/nav2d.cpp
   src/data/generator_common.cpp
   src/data/city.cpp
+  src/data/plaza.cpp
 )
 add_library(sigmad::core ALIAS sigmad_core)
 target_include_directories(sigmad_core

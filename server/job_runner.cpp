@@ -101,17 +101,24 @@ static std::optional<JobState> JobStateFromName(const std::string& name) {
   return std::nullopt;
 }
 
-// The model training starts from: the spec's, else all sigmas one.
-static ObservationModel InitialModel(const JobSpec& spec,
-                                     const ModelParameters& parameters) {
-  if (!spec.init) {
-    return parameters.ToModel(Eigen::VectorXd::Ones(parameters.size()));
-  }
+// The model training starts from: the spec's (with the sigmas of every
+// type in the training set, and whatever bias, scale or kernel it
+// declares), else all sigmas one.
+static ObservationModel InitialModel(const JobSpec& spec) {
+  const ModelParameters sigmas = ModelParameters::ForTrajectories(spec.train);
+  if (!spec.init) return sigmas.ToModel(Eigen::VectorXd::Ones(sigmas.size()));
   try {
-    return parameters.ToModel(parameters.ToVector(*spec.init));
+    sigmas.ToVector(*spec.init);
   } catch (const Error& e) {
     throw InvalidArgumentError(std::string("params.init: ") + e.what());
   }
+  return *spec.init;
+}
+
+// θ of a job: the trainer's default over its initial model.
+static ModelParameters JobParameters(const JobSpec& spec,
+                                     const ObservationModel& init) {
+  return ModelParameters::ForTrajectories(spec.train, init);
 }
 
 JobRunner::JobRunner(int threads, Store* store) : store_(store) {
@@ -184,8 +191,8 @@ std::string JobRunner::Start(JobSpec spec, const json& stored) {
     throw InvalidArgumentError(
         "params.oracle: the oracle method needs the generating model");
   }
-  ModelParameters parameters = ModelParameters::ForTrajectories(spec.train);
-  ObservationModel init = InitialModel(spec, parameters);
+  ObservationModel init = InitialModel(spec);
+  ModelParameters parameters = JobParameters(spec, init);
   std::uint64_t number = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -216,9 +223,10 @@ JobState JobRunner::Restore(const std::string& id, JobSpec spec,
                             std::shared_ptr<DurableLog> log) {
   const std::optional<std::uint64_t> number = ParseNumberedId(id, 'j');
   if (!number) throw InvalidArgumentError("not a job id: " + id);
-  ModelParameters parameters = ModelParameters::ForTrajectories(spec.train);
+  ObservationModel init = InitialModel(spec);
+  ModelParameters parameters = JobParameters(spec, init);
   auto job = std::make_shared<Job>(id, std::move(spec), parameters);
-  job->init = InitialModel(job->spec, parameters);
+  job->init = std::move(init);
   job->log = std::move(log);
   bool finished = false;
   for (std::size_t i = 1; i < records.size(); ++i) {

@@ -539,8 +539,8 @@ struct Service::Impl {
                     "every pose)");
               }
             }
-            LearningProblem problem(*shared,
-                                    ModelParameters::ForTrajectories(*shared));
+            LearningProblem problem(
+                *shared, ModelParameters::ForTrajectories(*shared, *model));
             problem.loss = loss;
             problem.lambda = lambda;
             Eigen::VectorXd theta;

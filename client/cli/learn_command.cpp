@@ -32,6 +32,8 @@ struct LearnFlags {
   std::string loss = "smoothed";
   int threads = 0;
   std::string init;
+  std::string init_model;
+  std::vector<std::string> learn;
   std::string out;
   bool json = false;
   OnlineLearnFlags online;
@@ -44,7 +46,13 @@ std::string FormatSigmas(const ObservationModel& model) {
   for (FactorType type : kAllFactorTypes) {
     if (!model.Has(type)) continue;
     out << (first ? "" : "  ") << FactorTypeName(type) << " ("
-        << model.Get(type).SigmasVector().transpose() << ")";
+        << model.Get(type).SigmasVector().transpose();
+    if (const auto bias = model.Bias(type)) out << ", bias " << *bias;
+    if (const auto scale = model.Scale(type)) out << ", scale " << *scale;
+    if (const RobustKernel& k = model.Robust(type); k.enabled()) {
+      out << ", " << RobustKindName(k.kind) << " " << k.c;
+    }
+    out << ")";
     first = false;
   }
   return out.str();
@@ -64,12 +72,22 @@ int RunLearn(const LearnFlags& flags) {
   const Dataset train = ReadDatasetFile(flags.train);
   std::optional<Dataset> test;
   if (!flags.test.empty()) test = ReadDatasetFile(flags.test);
+  options.learn = flags.learn;
   std::optional<Eigen::VectorXd> initial;
-  const ModelParameters parameters =
-      ModelParameters::ForTrajectories(train.trajectories);
   if (!flags.init.empty()) {
-    initial = ParseVector(flags.init, parameters.size(), "--init");
+    initial = ParseVector(
+        flags.init, ModelParameters::ForTrajectories(train.trajectories).size(),
+        "--init");
   }
+  std::optional<ObservationModel> init_model;
+  if (flags.init_model == "data") {
+    init_model = train.generating_model;
+  } else if (!flags.init_model.empty()) {
+    init_model = ReadModelFile(flags.init_model).sigmas;
+  }
+  const ObservationModel start =
+      StartingModel(train, initial, init_model ? &*init_model : nullptr);
+  const ModelParameters parameters = LearnedParameters(options, train, start);
   const int threads = flags.threads > 0
                           ? flags.threads
                           : std::max(1u, std::thread::hardware_concurrency());
@@ -88,7 +106,7 @@ int RunLearn(const LearnFlags& flags) {
     return true;
   };
   const LearningRun run = RunLearning(options, train, test ? &*test : nullptr,
-                                      pool, initial, progress);
+                                      pool, start, progress);
   bar.Finish();
   const TrainerSummary& s = run.summary;
   if (!flags.out.empty()) {
@@ -202,6 +220,16 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--init", flags->init,
                   "Initial sigmas, comma separated (default all 1), in the "
                   "order odom x,y,theta then gps x,y,theta");
+  cmd->add_option("--init-model", flags->init_model,
+                  "Start from a model file's model ('data': the training "
+                  "set's own), which also gives the biases, scales and "
+                  "kernels to keep or learn");
+  cmd->add_option("--learn", flags->learn,
+                  "What to learn, comma separated: odom.sigma, range.sigma, "
+                  "range.bias, odom.scale, range.huber (a kernel's c), "
+                  "odom.x, ... [default: every sigma, plus each bias and "
+                  "scale the initial model declares]")
+      ->delimiter(',');
   cmd->add_option("--out,-o", flags->out, "Write the learned model (JSON)");
   cmd->add_flag("--json", flags->json,
                 "One JSON line per iteration, then a summary line (online "

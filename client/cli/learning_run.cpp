@@ -4,29 +4,42 @@
 
 namespace sigmad::cli {
 
+ObservationModel StartingModel(const Dataset& train,
+                               const std::optional<Eigen::VectorXd>& initial,
+                               const ObservationModel* init_model) {
+  const ModelParameters sigmas =
+      ModelParameters::ForTrajectories(train.trajectories);
+  ObservationModel start =
+      init_model ? *init_model
+                 : sigmas.ToModel(Eigen::VectorXd::Ones(sigmas.size()));
+  if (!initial) return start;
+  if (initial->size() != sigmas.size()) {
+    std::string names;
+    for (int k = 0; k < sigmas.size(); ++k) {
+      if (k > 0) names.append(",");
+      names.append(sigmas.Name(k));
+    }
+    throw InvalidArgumentError("--init needs " + std::to_string(sigmas.size()) +
+                               " sigmas (" + names + ")");
+  }
+  return sigmas.Sigmas(start).ToModel(*initial);
+}
+
+ModelParameters LearnedParameters(const TrainerOptions& options,
+                                  const Dataset& train,
+                                  const ObservationModel& start) {
+  return options.learn.empty()
+             ? ModelParameters::ForTrajectories(train.trajectories, start)
+             : ModelParameters(options.learn, start);
+}
+
 LearningRun RunLearning(const TrainerOptions& options, const Dataset& train,
                         const Dataset* test, ThreadPool& pool,
-                        const std::optional<Eigen::VectorXd>& initial,
+                        const ObservationModel& start,
                         const ProgressCallback& progress) {
-  const ModelParameters parameters =
-      ModelParameters::ForTrajectories(train.trajectories);
-  Eigen::VectorXd theta = Eigen::VectorXd::Ones(parameters.size());
-  if (initial) {
-    if (initial->size() != parameters.size()) {
-      std::string names;
-      for (int k = 0; k < parameters.size(); ++k) {
-        if (k > 0) names.append(",");
-        names.append(parameters.Name(k));
-      }
-      throw InvalidArgumentError("--init needs " +
-                                 std::to_string(parameters.size()) +
-                                 " sigmas (" + names + ")");
-    }
-    theta = *initial;
-  }
   Trainer trainer(options, pool);
   LearningRun run;
-  run.summary = trainer.Train(train.trajectories, parameters.ToModel(theta),
+  run.summary = trainer.Train(train.trajectories, start,
                               &train.generating_model, progress);
   run.train = EvaluateModel(train.trajectories, run.summary.learned,
                             options.smoother, pool);

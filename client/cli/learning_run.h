@@ -17,10 +17,23 @@ struct LearningRun {
   std::optional<ModelEvaluation> test;
 };
 
-// `initial` defaults to every sigma 1 (LEO's start).
+// The model training starts from: `init_model` (a model file's: it also
+// gives the biases, scales and kernels to keep or learn), else every sigma
+// 1 (LEO's start); `initial`, if given, then sets the sigmas of the types
+// in the training set, in ModelParameters::ForTrajectories order. Throws
+// InvalidArgumentError naming the sigmas when `initial` has the wrong size.
+ObservationModel StartingModel(const Dataset& train,
+                               const std::optional<Eigen::VectorXd>& initial,
+                               const ObservationModel* init_model);
+
+// θ as the trainer will see it (for naming the entries of its records).
+ModelParameters LearnedParameters(const TrainerOptions& options,
+                                  const Dataset& train,
+                                  const ObservationModel& start);
+
 LearningRun RunLearning(const TrainerOptions& options, const Dataset& train,
                         const Dataset* test, ThreadPool& pool,
-                        const std::optional<Eigen::VectorXd>& initial,
+                        const ObservationModel& start,
                         const ProgressCallback& progress = {});
 
 }  // namespace sigmad::cli

@@ -183,11 +183,11 @@ int RunReproduce(const ReproduceFlags& flags) {
         return true;
       };
       Cell cell;
-      cell.run = RunLearning(recipes[i].options, train, &test, pool,
-                             std::nullopt, progress);
+      cell.run =
+          RunLearning(recipes[i].options, train, &test, pool,
+                      StartingModel(train, std::nullopt, nullptr), progress);
       // Fig. 3: the test accuracy of each iteration's model.
-      const ModelParameters params =
-          ModelParameters::ForTrajectories(train.trajectories);
+      const ModelParameters& params = cell.run.summary.parameters;
       for (const IterationRecord& r : cell.run.summary.history) {
         const ModelEvaluation e =
             EvaluateModel(test.trajectories, params.ToModel(r.theta),

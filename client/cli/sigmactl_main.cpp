@@ -9,6 +9,7 @@
 #include "cli/eval_command.h"
 #include "cli/generate_command.h"
 #include "cli/help_text.h"
+#include "cli/import_command.h"
 #include "cli/learn_command.h"
 #include "cli/load_command.h"
 #include "cli/online_commands.h"
@@ -69,6 +70,7 @@ int main(int argc, char** argv) {
 
   std::function<int()> run;
   sigmad::cli::AddGenerateCommand(app, run);
+  sigmad::cli::AddImportCommand(app, run);
   sigmad::cli::AddSolveCommand(app, run);
   sigmad::cli::AddLearnCommand(app, run);
   sigmad::cli::AddEvalCommand(app, run);

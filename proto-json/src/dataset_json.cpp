@@ -19,6 +19,7 @@
 #include "sigmad/lie/se2.h"
 #include "sigmad/proto/factor_json.h"
 #include "sigmad/proto/json_limits.h"
+#include "sigmad/proto/model_json.h"
 
 namespace sigmad {
 namespace {
@@ -26,12 +27,6 @@ namespace {
 using nlohmann::json;
 
 // ---------------------------------------------------------------- writing
-
-json SigmasToJson(const DiagonalNoise& noise) {
-  json sigmas = json::array();
-  for (int i = 0; i < noise.dim(); ++i) sigmas.push_back(noise.sigmas()[i]);
-  return sigmas;
-}
 
 // The generator object's fields (json objects write their keys sorted).
 constexpr std::array<std::pair<const char*, double Nav2dMisspecification::*>, 4>
@@ -78,7 +73,8 @@ class DatasetReader : public proto_internal::JsonReader {
   }
 
   Trajectory ReadTrajectory(const json& j, const std::string& path,
-                            const ObservationModel& model) const {
+                            const ObservationModel& model,
+                            const Beacons& beacons) const {
     ExpectObject(j, path, {"name", "ground_truth", "steps"});
     Trajectory trajectory;
     if (const json* name = Optional(j, "name")) {
@@ -104,8 +100,9 @@ class DatasetReader : public proto_internal::JsonReader {
           Array(Required(step, step_path, "factors"), factors_path);
       factors.clear();
       for (std::size_t i = 0; i < factors_json.size(); ++i) {
-        factors.push_back(
-            ReadFactor(factors_json[i], Index(factors_path, i), &model).factor);
+        factors.push_back(ReadFactor(factors_json[i], Index(factors_path, i),
+                                     &model, &beacons)
+                              .factor);
       }
       try {
         trajectory.AddStep(factors);
@@ -132,16 +129,16 @@ class DatasetReader : public proto_internal::JsonReader {
   Dataset ReadDataset(const json& j) const {
     ExpectObject(j, "",
                  {"format", "version", "preset", "seed", "model", "generator",
-                  "trajectories"});
+                  "beacons", "ground_truth_heading", "trajectories"});
     const json& format = Required(j, "", "format");
     if (!format.is_string() || format.get<std::string>() != kDatasetFormat) {
       Fail("format", std::string("expected \"") + kDatasetFormat + "\", got " +
                          Describe(format));
     }
     const json& version = Required(j, "", "version");
-    if (!version.is_number_integer() ||
-        version.get<std::int64_t>() != kDatasetVersion) {
-      Fail("version", "this reader reads version " +
+    if (!version.is_number_integer() || version.get<std::int64_t>() < 1 ||
+        version.get<std::int64_t>() > kDatasetVersion) {
+      Fail("version", "this reader reads versions 1 to " +
                           std::to_string(kDatasetVersion) + ", got " +
                           Describe(version));
     }
@@ -158,12 +155,25 @@ class DatasetReader : public proto_internal::JsonReader {
     if (const json* generator = Optional(j, "generator")) {
       dataset.misspecification = Generator(*generator, "generator");
     }
+    if (const json* beacons = Optional(j, "beacons")) {
+      dataset.beacons = ReadBeacons(*beacons, "beacons");
+    }
+    bool heading = true;
+    if (const json* flag = Optional(j, "ground_truth_heading")) {
+      if (!flag->is_boolean()) {
+        Fail("ground_truth_heading",
+             "expected true or false, got " + Describe(*flag));
+      }
+      heading = flag->get<bool>();
+    }
     const json& trajectories =
         Array(Required(j, "", "trajectories"), "trajectories");
     dataset.trajectories.reserve(trajectories.size());
     for (std::size_t k = 0; k < trajectories.size(); ++k) {
-      dataset.trajectories.push_back(ReadTrajectory(
-          trajectories[k], Index("trajectories", k), dataset.generating_model));
+      dataset.trajectories.push_back(
+          ReadTrajectory(trajectories[k], Index("trajectories", k),
+                         dataset.generating_model, dataset.beacons));
+      dataset.trajectories.back().ground_truth_heading = heading;
     }
     return dataset;
   }
@@ -204,13 +214,7 @@ std::string Dump(const json& j) {
 }  // namespace
 
 json DatasetToJson(const Dataset& dataset) {
-  json model = json::object();
-  for (FactorType type : kAllFactorTypes) {
-    if (dataset.generating_model.Has(type)) {
-      model[std::string(FactorTypeName(type))] =
-          SigmasToJson(dataset.generating_model.Get(type));
-    }
-  }
+  json model = ObservationModelToJson(dataset.generating_model);
   json trajectories = json::array();
   for (const Trajectory& trajectory : dataset.trajectories) {
     json out = json::object();
@@ -240,8 +244,29 @@ json DatasetToJson(const Dataset& dataset) {
     out["steps"] = std::move(steps);
     trajectories.push_back(std::move(out));
   }
+  // Version 2 only when the file needs what version 1 lacks (beacons, a
+  // heading-less ground truth, a model with more than sigmas, a range or
+  // heading factor), so that older files write back byte for byte.
+  const bool heading =
+      std::all_of(dataset.trajectories.begin(), dataset.trajectories.end(),
+                  [](const Trajectory& t) { return t.ground_truth_heading; });
+  const bool any_heading =
+      std::any_of(dataset.trajectories.begin(), dataset.trajectories.end(),
+                  [](const Trajectory& t) { return t.ground_truth_heading; });
+  if (!heading && any_heading) {
+    throw InvalidArgumentError(
+        "cannot write a dataset whose trajectories differ in whether their "
+        "ground truth has a heading");
+  }
+  bool v2 = !dataset.beacons.empty() || !heading;
+  for (const auto& [type, value] : model.items()) v2 = v2 || value.is_object();
+  for (const Trajectory& t : dataset.trajectories) {
+    for (const Factor& f : t.factors()) {
+      v2 = v2 || f.type == FactorType::kRange || f.type == FactorType::kHeading;
+    }
+  }
   json out = {
-      {"format", kDatasetFormat},  {"version", kDatasetVersion},
+      {"format", kDatasetFormat},  {"version", v2 ? kDatasetVersion : 1},
       {"preset", dataset.preset},  {"seed", dataset.seed},
       {"model", std::move(model)}, {"trajectories", std::move(trajectories)}};
   // Only misspecified data has it, so other files read as before.
@@ -249,6 +274,15 @@ json DatasetToJson(const Dataset& dataset) {
       !generator.empty()) {
     out["generator"] = std::move(generator);
   }
+  if (!dataset.beacons.empty()) {
+    json beacons = json::array();
+    for (const auto& [id, position] : dataset.beacons) {
+      beacons.push_back(
+          {{"id", id}, {"position", {position.x(), position.y()}}});
+    }
+    out["beacons"] = std::move(beacons);
+  }
+  if (!heading) out["ground_truth_heading"] = false;
   return out;
 }
 
@@ -271,6 +305,10 @@ void WriteDatasetFile(const Dataset& dataset, const std::string& path) {
            ",\"model\":" + Dump(j["model"]);
     if (j.contains("generator")) {
       text += ",\"generator\":" + Dump(j["generator"]);
+    }
+    if (j.contains("beacons")) text += ",\"beacons\":" + Dump(j["beacons"]);
+    if (j.contains("ground_truth_heading")) {
+      text += ",\"ground_truth_heading\":false";
     }
     text += ",\"trajectories\":[";
     const json& trajectories = j["trajectories"];

@@ -25,10 +25,19 @@ json FactorToJson(const Factor& factor, const ObservationModel& model) {
   json keys = json::array();
   for (int i = 0; i < factor.arity(); ++i) keys.push_back(factor.keys[i]);
   out["keys"] = std::move(keys);
-  if (factor.type == FactorType::kGpsXy) {
-    out["z"] = {factor.z_xy.x(), factor.z_xy.y()};
-  } else {
-    out["z"] = PoseToJson(factor.z);
+  switch (factor.type) {
+    case FactorType::kGpsXy:
+      out["z"] = {factor.z_xy.x(), factor.z_xy.y()};
+      break;
+    case FactorType::kRange:
+      out["beacon"] = factor.beacon;
+      out["z"] = factor.z_scalar;
+      break;
+    case FactorType::kHeading:
+      out["z"] = factor.z_scalar;
+      break;
+    default:
+      out["z"] = PoseToJson(factor.z);
   }
   // A factor carries its own sigmas only where the model does not give them.
   const DiagonalNoise& noise = factor.noise;
@@ -44,8 +53,9 @@ json FactorToJson(const Factor& factor, const ObservationModel& model) {
 }
 
 FactorFromJsonResult FactorFromJson(const json& j, const std::string& path,
-                                    const ObservationModel* model) {
-  return proto_internal::JsonReader().ReadFactor(j, path, model);
+                                    const ObservationModel* model,
+                                    const Beacons* beacons) {
+  return proto_internal::JsonReader().ReadFactor(j, path, model, beacons);
 }
 
 }  // namespace sigmad

@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "sigmad/error.h"
+#include "sigmad/graph/beacons.h"
 #include "sigmad/graph/factor.h"
 #include "sigmad/graph/factor_type.h"
 #include "sigmad/graph/noise_model.h"
@@ -132,6 +133,10 @@ class JsonReader {
     return SE2(Vector2(v[0], v[1]), RotationWithAngle(v[2]));
   }
 
+  // {"odom": [σ...], "range": {"sigma": [σ], "bias": β, "robust":
+  // {"kernel": "huber", "c": 1.3}}, ...}: a type's sigmas alone as an
+  // array (the version-1 form), or an object with its sigmas and, where the
+  // type takes them, "bias", "scale" and "robust".
   ObservationModel Model(const json& j, const std::string& path) const {
     if (!j.is_object()) Fail(path, "expected an object, got " + Describe(j));
     ObservationModel model;
@@ -139,15 +144,83 @@ class JsonReader {
       const std::optional<FactorType> type = ParseFactorType(key);
       const std::string field = Field(path, key);
       if (!type) Fail(field, "unknown factor type; " + KnownTypes());
-      model.Set(*type, Sigmas(value, field, FactorDim(*type)));
+      if (!value.is_object()) {
+        model.Set(*type, Sigmas(value, field, FactorDim(*type)));
+        continue;
+      }
+      TypeModelInto(value, field, *type, model);
     }
     return model;
   }
 
+  void TypeModelInto(const json& j, const std::string& path, FactorType type,
+                     ObservationModel& model) const {
+    ExpectObject(j, path, {"sigma", "bias", "scale", "robust"});
+    model.Set(type, Sigmas(Required(j, path, "sigma"), Field(path, "sigma"),
+                           FactorDim(type)));
+    const std::string name(FactorTypeName(type));
+    if (const json* bias = Optional(j, "bias")) {
+      const std::string at = Field(path, "bias");
+      if (!FactorTakesBias(type)) Fail(at, name + " takes no bias");
+      model.SetBias(type, Number(*bias, at));
+    }
+    if (const json* scale = Optional(j, "scale")) {
+      const std::string at = Field(path, "scale");
+      if (!FactorTakesScale(type)) Fail(at, name + " takes no scale");
+      const double value = Number(*scale, at);
+      if (value <= 0.0) Fail(at, "a scale must be > 0, got " + scale->dump());
+      model.SetScale(type, value);
+    }
+    if (const json* robust = Optional(j, "robust")) {
+      model.SetRobust(type, Robust(*robust, Field(path, "robust")));
+    }
+  }
+
+  // {"kernel": "huber" | "cauchy" | "tukey" | "none", "c": c > 0}.
+  RobustKernel Robust(const json& j, const std::string& path) const {
+    ExpectObject(j, path, {"kernel", "c"});
+    const std::string kernel_path = Field(path, "kernel");
+    const std::string name = String(Required(j, path, "kernel"), kernel_path);
+    const std::optional<RobustKind> kind = ParseRobustKind(name);
+    if (!kind) {
+      Fail(kernel_path, "unknown kernel \"" + name +
+                            "\" (known: none, huber, cauchy, tukey)");
+    }
+    if (*kind == RobustKind::kNone) return RobustKernel::None();
+    const std::string c_path = Field(path, "c");
+    const double c = Number(Required(j, path, "c"), c_path);
+    if (c <= 0.0)
+      Fail(c_path, "a kernel threshold must be > 0, got " + j["c"].dump());
+    return RobustKernel::Make(*kind, c);
+  }
+
+  // [{"id": 0, "position": [x, y]}, ...], ids distinct.
+  Beacons ReadBeacons(const json& j, const std::string& path) const {
+    Beacons beacons;
+    const json& list = Array(j, path);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string at = Index(path, i);
+      ExpectObject(list[i], at, {"id", "position"});
+      const std::string id_path = Field(at, "id");
+      const std::uint64_t id = Unsigned(Required(list[i], at, "id"), id_path);
+      if (id > static_cast<std::uint64_t>(INT32_MAX)) {
+        Fail(id_path, "a beacon id must be at most 2147483647");
+      }
+      const Eigen::VectorXd p =
+          Numbers(Required(list[i], at, "position"), Field(at, "position"), 2);
+      if (!beacons.emplace(static_cast<std::int32_t>(id), Vector2(p[0], p[1]))
+               .second) {
+        Fail(id_path, "beacon " + std::to_string(id) + " is declared twice");
+      }
+    }
+    return beacons;
+  }
+
   // See FactorFromJson (factor_json.h).
   FactorFromJsonResult ReadFactor(const json& j, const std::string& path,
-                                  const ObservationModel* model) const {
-    ExpectObject(j, path, {"type", "keys", "z", "sigmas"});
+                                  const ObservationModel* model,
+                                  const Beacons* beacons = nullptr) const {
+    ExpectObject(j, path, {"type", "keys", "z", "sigmas", "beacon"});
     const std::string type_path = Field(path, "type");
     const std::string name = String(Required(j, path, "type"), type_path);
     const std::optional<FactorType> type = ParseFactorType(name);
@@ -184,34 +257,69 @@ class JsonReader {
       Fail(path, "no \"sigmas\", and the model has none for " + name);
     }
     const bool has_sigmas = sigmas != nullptr;
+    const json* beacon = Optional(j, "beacon");
+    if (beacon != nullptr && *type != FactorType::kRange) {
+      Fail(Field(path, "beacon"), "only a range factor names a beacon");
+    }
 
     try {
-      switch (*type) {
-        case FactorType::kOdom:
-          return {Factor::Odom(keys[0], keys[1], Pose(z_json, z_path), noise),
-                  has_sigmas};
-        case FactorType::kBetween:
-          return {
-              Factor::Between(keys[0], keys[1], Pose(z_json, z_path), noise),
-              has_sigmas};
-        case FactorType::kGps:
-          return {Factor::Gps(keys[0], Pose(z_json, z_path), noise),
-                  has_sigmas};
-        case FactorType::kPrior:
-          return {Factor::Prior(keys[0], Pose(z_json, z_path), noise),
-                  has_sigmas};
-        case FactorType::kGpsXy: {
-          const Eigen::VectorXd z = Numbers(z_json, z_path, 2);
-          return {Factor::GpsXy(keys[0], Vector2(z[0], z[1]), noise),
-                  has_sigmas};
-        }
-      }
+      FactorFromJsonResult out{
+          MakeFactor(*type, keys, z_json, z_path, beacon, path, beacons, noise),
+          has_sigmas};
+      // The model's corrections (bias, scale, kernel) come with its sigmas.
+      if (!has_sigmas && model != nullptr) model->Apply(out.factor);
+      return out;
     } catch (const JsonFieldError&) {
       throw;
     } catch (const InvalidArgumentError& e) {
       Fail(path, e.what());
     }
-    Fail(type_path, "unhandled factor type \"" + name + "\"");
+  }
+
+  Factor MakeFactor(FactorType type, const std::array<Key, 2>& keys,
+                    const json& z_json, const std::string& z_path,
+                    const json* beacon, const std::string& path,
+                    const Beacons* beacons, const DiagonalNoise& noise) const {
+    switch (type) {
+      case FactorType::kOdom:
+        return Factor::Odom(keys[0], keys[1], Pose(z_json, z_path), noise);
+      case FactorType::kBetween:
+        return Factor::Between(keys[0], keys[1], Pose(z_json, z_path), noise);
+      case FactorType::kGps:
+        return Factor::Gps(keys[0], Pose(z_json, z_path), noise);
+      case FactorType::kPrior:
+        return Factor::Prior(keys[0], Pose(z_json, z_path), noise);
+      case FactorType::kGpsXy: {
+        const Eigen::VectorXd z = Numbers(z_json, z_path, 2);
+        return Factor::GpsXy(keys[0], Vector2(z[0], z[1]), noise);
+      }
+      case FactorType::kHeading:
+        return Factor::Heading(keys[0], Number(z_json, z_path), noise);
+      case FactorType::kRange: {
+        // A range's beacon is looked up in `beacons`; with none given the
+        // id is kept and its position left for the caller to resolve.
+        const double range = Number(z_json, z_path);
+        if (range < 0.0) Fail(z_path, "a range must be >= 0");
+        const std::string beacon_path = Field(path, "beacon");
+        if (beacon == nullptr) Fail(path, "missing field \"beacon\"");
+        const std::uint64_t id = Unsigned(*beacon, beacon_path);
+        if (id > static_cast<std::uint64_t>(INT32_MAX)) {
+          Fail(beacon_path, "a beacon id must be at most 2147483647");
+        }
+        // Without a table the caller resolves the id (a session's beacons).
+        if (beacons == nullptr) {
+          return Factor::Range(keys[0], static_cast<std::int32_t>(id),
+                               Vector2::Zero(), range, noise);
+        }
+        const auto it = beacons->find(static_cast<std::int32_t>(id));
+        if (it == beacons->end()) {
+          Fail(beacon_path, "unknown beacon " + std::to_string(id) +
+                                " (declare it in \"beacons\" first)");
+        }
+        return Factor::Range(keys[0], it->first, it->second, range, noise);
+      }
+    }
+    Fail(path, "unhandled factor type");
   }
 
   // A short description of a value for messages: its type, and the value

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "json_reader.h"
 #include "sigmad/error.h"
 
 namespace sigmad {
@@ -15,46 +16,36 @@ json ObservationModelToJson(const ObservationModel& model) {
   for (FactorType type : kAllFactorTypes) {
     if (!model.Has(type)) continue;
     const Eigen::VectorXd sigmas = model.Get(type).SigmasVector();
-    out[std::string(FactorTypeName(type))] =
+    json sigma =
         std::vector<double>(sigmas.data(), sigmas.data() + sigmas.size());
+    const std::optional<double> bias = model.Bias(type);
+    const std::optional<double> scale = model.Scale(type);
+    const RobustKernel& robust = model.Robust(type);
+    const std::string name(FactorTypeName(type));
+    // The sigmas alone keep the version-1 form, an array.
+    if (!bias && !scale && !robust.enabled()) {
+      out[name] = std::move(sigma);
+      continue;
+    }
+    json entry = {{"sigma", std::move(sigma)}};
+    if (bias) entry["bias"] = *bias;
+    if (scale) entry["scale"] = *scale;
+    if (robust.enabled()) {
+      entry["robust"] = {{"kernel", std::string(RobustKindName(robust.kind))},
+                         {"c", robust.c}};
+    }
+    out[name] = std::move(entry);
   }
   return out;
 }
 
 ObservationModel ObservationModelFromJson(const json& j,
                                           const std::string& source) {
-  if (!j.is_object()) {
-    throw ParseError(source, 0, "a model must be an object of sigmas by type");
+  try {
+    return proto_internal::JsonReader().Model(j, "");
+  } catch (const JsonFieldError& e) {
+    throw ParseError(source, 0, e.what());
   }
-  ObservationModel model;
-  for (const auto& [name, value] : j.items()) {
-    const auto type = ParseFactorType(name);
-    if (!type) {
-      throw ParseError(source, 0,
-                       name +
-                           ": unknown factor type (known: odom, between, "
-                           "gps, gps_xy, prior)");
-    }
-    if (!value.is_array() ||
-        static_cast<int>(value.size()) != FactorDim(*type)) {
-      throw ParseError(
-          source, 0,
-          name + ": expected " + std::to_string(FactorDim(*type)) + " sigmas");
-    }
-    Eigen::VectorXd sigmas(value.size());
-    for (std::size_t i = 0; i < value.size(); ++i) {
-      if (!value[i].is_number()) {
-        throw ParseError(source, 0, name + ": sigmas must be numbers");
-      }
-      sigmas[static_cast<Eigen::Index>(i)] = value[i].get<double>();
-    }
-    if (std::string problem = DiagonalNoise::Validate(sigmas);
-        !problem.empty()) {
-      throw ParseError(source, 0, name + ": " + problem);
-    }
-    model.Set(*type, DiagonalNoise(sigmas));
-  }
-  return model;
 }
 
 json CovariancesToJson(const ObservationModel& model) {
@@ -74,10 +65,17 @@ json CovariancesToJson(const ObservationModel& model) {
 }
 
 void WriteModelFile(const ModelFile& file, const std::string& path) {
+  const json sigmas = ObservationModelToJson(file.sigmas);
+  // Version 2 once a type has more than sigmas (an object); readers of
+  // version 1 know only arrays.
+  bool corrections = false;
+  for (const auto& [type, value] : sigmas.items()) {
+    corrections = corrections || value.is_object();
+  }
   const json j = {{"format", kModelFormat},
-                  {"version", 1},
+                  {"version", corrections ? 2 : 1},
                   {"method", file.method},
-                  {"sigmas", ObservationModelToJson(file.sigmas)},
+                  {"sigmas", sigmas},
                   {"rescaled", ObservationModelToJson(file.rescaled)},
                   {"scale", file.scale}};
   std::ofstream out(path);

@@ -6,11 +6,14 @@ sigmad_add_test(graph_test
   common/graph/noise_model_test.cpp
   common/graph/values_test.cpp
   common/graph/factor_test.cpp
+  common/graph/robust_kernel_test.cpp
+  common/graph/factor_linearization_test.cpp
   common/graph/factor_graph_test.cpp)
 sigmad_add_test(data_test
   common/data/random_test.cpp
   common/data/nav2d_test.cpp
-  common/data/city_test.cpp)
+  common/data/city_test.cpp
+  common/data/plaza_test.cpp)
 sigmad_add_test(proto_test proto-json/dataset_json_test.cpp)
 target_link_libraries(proto_test PRIVATE sigmad::proto)
 sigmad_add_test(protocol_test
@@ -35,7 +38,8 @@ sigmad_add_test(solve_test
 sigmad_add_test(learn_test
   common/util/thread_pool_test.cpp
   common/learn/gradient_test.cpp
-  common/learn/trainer_test.cpp)
+  common/learn/trainer_test.cpp
+  common/learn/model_gradient_test.cpp)
 sigmad_add_test(svg_plot_test client/svg_plot_test.cpp)
 target_link_libraries(svg_plot_test PRIVATE sigmad_cli)
 sigmad_add_test(client_test

@@ -10,11 +10,13 @@ namespace sigmad {
 void Trajectory::AddStep(std::span<const Factor> factors) {
   const Key step = num_steps();
   for (const Factor& f : factors) {
-    if (f.NewestKey() != step) {
-      throw InvalidArgumentError("step " + std::to_string(step) + " holds a " +
-                                 std::string(FactorTypeName(f.type)) +
-                                 " factor whose newest pose is " +
-                                 std::to_string(f.NewestKey()));
+    // A late factor (newest pose already added) is fine; one on a pose
+    // still to come is not.
+    if (f.NewestKey() > step) {
+      throw InvalidArgumentError(
+          "step " + std::to_string(step) + " holds a " +
+          std::string(FactorTypeName(f.type)) + " factor on pose " +
+          std::to_string(f.NewestKey()) + ", which comes later");
     }
   }
   factors_.insert(factors_.end(), factors.begin(), factors.end());
@@ -43,6 +45,7 @@ Values Trajectory::AbsoluteGuess() const {
     const Factor* position = nullptr;
     const Factor* odom = nullptr;
     for (const Factor& f : StepFactors(t)) {
+      if (f.NewestKey() != t) continue;  // a late factor says nothing of t
       if (f.type == FactorType::kGps || f.type == FactorType::kPrior) {
         absolute = &f;
       } else if (f.type == FactorType::kGpsXy) {

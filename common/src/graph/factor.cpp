@@ -2,8 +2,10 @@
 
 #include "sigmad/error.h"
 #include "sigmad/graph/between_factor.h"
+#include "sigmad/graph/heading_factor.h"
 #include "sigmad/graph/pose_factor.h"
 #include "sigmad/graph/position_factor.h"
+#include "sigmad/graph/range_factor.h"
 
 namespace sigmad {
 namespace {
@@ -25,6 +27,15 @@ Factor Make(FactorType type, Key i, Key j, const DiagonalNoise& noise) {
   f.keys = {i, FactorArity(type) == 2 ? j : i};
   f.noise = noise;
   return f;
+}
+
+// A 1-D error as the padded 3-vector, its 1×3 Jacobian as the first row.
+Vector3 Scalar(double e, const Eigen::RowVector3d& J, Matrix3* J_e_x0) {
+  if (J_e_x0) {
+    J_e_x0->setZero();
+    J_e_x0->row(0) = J;
+  }
+  return {e, 0.0, 0.0};
 }
 
 }  // namespace
@@ -59,12 +70,44 @@ Factor Factor::Prior(Key i, const SE2& z, const DiagonalNoise& noise) {
   return f;
 }
 
+Factor Factor::Range(Key i, std::int32_t beacon, const Vector2& beacon_xy,
+                     double range, const DiagonalNoise& noise) {
+  Factor f = Make(FactorType::kRange, i, i, noise);
+  f.beacon = beacon;
+  f.beacon_xy = beacon_xy;
+  f.z_scalar = range;
+  return f;
+}
+
+Factor Factor::Heading(Key i, double heading, const DiagonalNoise& noise) {
+  Factor f = Make(FactorType::kHeading, i, i, noise);
+  f.z_scalar = heading;
+  return f;
+}
+
 Vector3 FactorError(const Factor& factor, const SE2& x0, const SE2* x1,
                     Matrix3* J_e_x0, Matrix3* J_e_x1) {
+  Eigen::RowVector3d J = Eigen::RowVector3d::Zero();
   switch (factor.type) {
     case FactorType::kOdom:
     case FactorType::kBetween:
+      if (factor.scale != 1.0) {
+        // The wheel-radius calibration: the translation measured is s·Δ.
+        const SE2 scaled(factor.scale * factor.z.translation(),
+                         factor.z.rotation());
+        return BetweenError(scaled, x0, *x1, J_e_x0, J_e_x1);
+      }
       return BetweenError(factor.z, x0, *x1, J_e_x0, J_e_x1);
+    case FactorType::kRange: {
+      const double e = RangeError(factor.z_scalar, factor.beacon_xy,
+                                  factor.bias, x0, J_e_x0 ? &J : nullptr);
+      return Scalar(e, J, J_e_x0);
+    }
+    case FactorType::kHeading: {
+      const double e =
+          HeadingError(factor.z_scalar, factor.bias, x0, J_e_x0 ? &J : nullptr);
+      return Scalar(e, J, J_e_x0);
+    }
     case FactorType::kGps:
     case FactorType::kPrior:
       return PoseError(factor.z, x0, J_e_x0);

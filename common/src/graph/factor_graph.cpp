@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "sigmad/graph/factor_linearization.h"
+
 namespace sigmad {
 
 double FactorGraph::Error(const Values& values) const {
@@ -9,9 +11,9 @@ double FactorGraph::Error(const Values& values) const {
   for (const Factor& f : factors_) {
     const SE2& x0 = values.At(f.keys[0]);
     const SE2* x1 = f.arity() == 2 ? &values.At(f.keys[1]) : nullptr;
-    total += f.noise.SquaredMahalanobis(FactorError(f, x0, x1));
+    total += FactorCost(f, x0, x1);
   }
-  return 0.5 * total;
+  return total;
 }
 
 std::vector<Key> FactorGraph::Keys() const {

@@ -14,8 +14,18 @@ std::string_view FactorTypeName(FactorType type) {
       return "gps_xy";
     case FactorType::kPrior:
       return "prior";
+    case FactorType::kRange:
+      return "range";
+    case FactorType::kHeading:
+      return "heading";
   }
   return "unknown";
+}
+
+std::string_view FactorComponentName(FactorType type, int d) {
+  if (FactorDim(type) == 1) return "sigma";
+  static constexpr std::string_view kPose[3] = {"x", "y", "theta"};
+  return d >= 0 && d < 3 ? kPose[d] : "?";
 }
 
 std::optional<FactorType> ParseFactorType(std::string_view name) {

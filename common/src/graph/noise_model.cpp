@@ -8,8 +8,8 @@
 namespace sigmad {
 
 std::string DiagonalNoise::Validate(const Eigen::VectorXd& sigmas) {
-  if (sigmas.size() != 2 && sigmas.size() != 3) {
-    return "a noise model needs 2 or 3 sigmas, got " +
+  if (sigmas.size() < 1 || sigmas.size() > 3) {
+    return "a noise model needs 1, 2 or 3 sigmas, got " +
            std::to_string(sigmas.size());
   }
   for (Eigen::Index i = 0; i < sigmas.size(); ++i) {

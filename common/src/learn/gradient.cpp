@@ -50,8 +50,9 @@ TrajectoryOutcome Replay(const LearningProblem& problem,
     for (int i = 0; i < polish_iterations; ++i) isam.RelinearizeAll();
     const Trajectory& t = problem.trajectories[j];
     const Values estimate = isam.Estimate();
-    outcome.residual = TrackingResidual(estimate.poses(), t.ground_truth,
-                                        problem.residual_weights);
+    outcome.residual =
+        TrackingResidual(estimate.poses(), t.ground_truth,
+                         problem.residual_weights, t.ground_truth_heading);
     outcome.smoothed = CompareTrajectories(estimate.poses(), t.ground_truth);
   }
   return outcome;
@@ -99,7 +100,10 @@ GradientResult FiniteDifferences(const LearningProblem& problem,
   const std::size_t n = problem.trajectories.size();
   // Perturbations: 0 is θ itself, then +τₖ (and −τₖ for central).
   const int perturbations = central ? 2 * m + 1 : m + 1;
-  Eigen::VectorXd tau = options.relative_step * theta;
+  Eigen::VectorXd tau(m);
+  for (int k = 0; k < m; ++k) {
+    tau[k] = problem.parameters.Step(k, theta[k], options.relative_step);
+  }
   std::vector<TrajectoryOutcome> runs(n * perturbations);
   pool.ParallelFor(runs.size(), [&](std::size_t index, int worker) {
     const std::size_t j = index / perturbations;

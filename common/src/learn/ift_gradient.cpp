@@ -1,9 +1,28 @@
 #include "learn/ift_gradient.h"
 
 #include "sigmad/error.h"
+#include "sigmad/graph/factor_linearization.h"
+#include "sigmad/learn/tracking_loss.h"
 #include "sigmad/linear/normal_equations.h"
 
 namespace sigmad {
+namespace {
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+// The factor's exact cost gradient [A₀ᵀb; A₁ᵀb] at (x0, x1).
+Vector6 FactorGradient(const Factor& f, const SE2& x0, const SE2* x1) {
+  const WhitenedFactor w = LinearizeFactor(f, x0, x1);
+  Vector6 g = Vector6::Zero();
+  g.head<3>() = w.A0.transpose() * w.b;
+  if (x1) g.tail<3>() = w.A1.transpose() * w.b;
+  return g;
+}
+
+// The relative step of the local differences in θₖ.
+constexpr double kLocalStep = 1e-5;
+
+}  // namespace
 
 IftSensitivity::IftSensitivity(const Trajectory& trajectory,
                                const ObservationModel& model,
@@ -27,41 +46,64 @@ IftSensitivity::IftSensitivity(const Trajectory& trajectory,
   }
 
   const std::size_t T = estimate.size();
+  const Eigen::Vector3d root = residual_weights.cwiseSqrt();
   residual_.resize(3 * static_cast<Eigen::Index>(T));
   J_r_x_.resize(T);
   for (std::size_t t = 0; t < T; ++t) {
-    const Vector3 r =
-        trajectory.ground_truth[t].LocalCoordinates(estimate.pose_at_slot(t));
-    const Eigen::Vector3d root = residual_weights.cwiseSqrt();
+    Matrix3 J;
+    const Vector3 r = PoseTrackingResidual(estimate.pose_at_slot(t),
+                                           trajectory.ground_truth[t],
+                                           trajectory.ground_truth_heading, &J);
     residual_.segment<3>(3 * t) = root.cwiseProduct(r);
-    J_r_x_[t] = root.asDiagonal() * SE2::RightJacobianInverse(r);
+    J_r_x_[t] = root.asDiagonal() * J;
   }
 
-  // Offsets of each learned type's first parameter.
-  std::array<int, kNumFactorTypes> offset;
-  offset.fill(-1);
-  for (int k = 0; k < parameters.size(); ++k) {
-    const int type = static_cast<int>(parameters.TypeOf(k));
-    if (offset[type] < 0) offset[type] = k;
+  // θ ± hₖeₖ as models, for the local differences.
+  const int m = parameters.size();
+  const Eigen::VectorXd theta = parameters.ToVector(model);
+  std::vector<ObservationModel> plus(m), minus(m);
+  Eigen::VectorXd h(m);
+  for (int k = 0; k < m; ++k) {
+    h[k] = parameters.Step(k, theta[k], kLocalStep);
+    Eigen::VectorXd t = theta;
+    t[k] = theta[k] + h[k];
+    plus[k] = parameters.ToModel(t);
+    t[k] = theta[k] - h[k];
+    minus[k] = parameters.ToModel(t);
   }
-  b_ = Eigen::MatrixXd::Zero(residual_.size(), parameters.size());
+
+  b_ = Eigen::MatrixXd::Zero(residual_.size(), m);
   for (const Factor& f : graph) {
-    const int first = offset[static_cast<int>(f.type)];
-    if (first < 0) continue;
     const std::size_t s0 = estimate.Slot(f.keys[0]);
     const bool binary = f.arity() == 2;
     const std::size_t s1 = binary ? estimate.Slot(f.keys[1]) : s0;
+    const SE2& x0 = estimate.pose_at_slot(s0);
+    const SE2* x1 = binary ? &estimate.pose_at_slot(s1) : nullptr;
     Matrix3 J0, J1;
-    const Vector3 e = FactorError(f, estimate.pose_at_slot(s0),
-                                  binary ? &estimate.pose_at_slot(s1) : nullptr,
-                                  &J0, binary ? &J1 : nullptr);
-    const Vector3& sigma = f.noise.sigmas();
-    for (int d = 0; d < f.dim(); ++d) {
-      const double c = 2.0 * e[d] / (sigma[d] * sigma[d] * sigma[d]);
-      b_.col(first + d).segment<3>(3 * s0) += J0.row(d).transpose() * c;
-      if (binary) {
-        b_.col(first + d).segment<3>(3 * s1) += J1.row(d).transpose() * c;
+    Vector3 e = Vector3::Zero();
+    bool linearized = false;
+    for (int k = 0; k < m; ++k) {
+      if (parameters.TypeOf(k) != f.type) continue;
+      Vector6 b = Vector6::Zero();
+      if (parameters.IsSigma(k) && !f.robust.enabled()) {
+        if (!linearized) {
+          e = FactorError(f, x0, x1, &J0, binary ? &J1 : nullptr);
+          linearized = true;
+        }
+        const int d = parameters.ComponentOf(k);
+        const double sigma = f.noise.sigmas()[d];
+        const double c = 2.0 * e[d] / (sigma * sigma * sigma);
+        b.head<3>() = J0.row(d).transpose() * c;
+        if (binary) b.tail<3>() = J1.row(d).transpose() * c;
+      } else {
+        Factor up = f, down = f;
+        plus[k].Apply(up);
+        minus[k].Apply(down);
+        b = -(FactorGradient(up, x0, x1) - FactorGradient(down, x0, x1)) /
+            (2.0 * h[k]);
       }
+      b_.col(k).segment<3>(3 * s0) += b.head<3>();
+      if (binary) b_.col(k).segment<3>(3 * s1) += b.tail<3>();
     }
   }
 }

@@ -1,12 +1,15 @@
-// Sensitivities of the smoothed trajectory to the sigmas by the implicit
-// function theorem (internal to learn/gradient.cpp).
+// Sensitivities of the smoothed trajectory to θ by the implicit function
+// theorem (internal to learn/gradient.cpp).
 //
-// At the optimum x̂(θ), h(x̂, θ) = Σᵢ Jᵢᵀ Wᵢ eᵢ = 0 with Wᵢ = diag(σ⁻²) of
-// factor i's type. For θₖ = σ_d of type τ, ∂Wᵢ/∂θₖ = −2σ_d⁻³ E_dd for the
-// factors of type τ, so
-//   dx̂/dθₖ = −H⁻¹ ∂h/∂θₖ = H⁻¹ bₖ,  bₖ = Σ_{i ∈ τ} Jᵢ[d]ᵀ 2σ_d⁻³ eᵢ[d],
-// with the Gauss-Newton H = JᵀWJ at x̂. The tracking residual of pose t,
-// rₜ = Log(x_gt,t⁻¹ x̂ₜ), moves by Jr⁻¹(rₜ) δₜ.
+// At the optimum x̂(θ), h(x̂, θ) = Σᵢ gᵢ(x̂, θ) = 0, gᵢ the exact gradient
+// of factor i's cost ρ(‖Σ^{-1/2} eᵢ‖) (factor_linearization.h). So
+//   dx̂/dθₖ = −H⁻¹ ∂h/∂θₖ = H⁻¹ bₖ,  bₖ = −Σ_{i of θₖ's type} ∂gᵢ/∂θₖ,
+// with H the exact Hessian ∂h/∂x at x̂ (Gauss-Newton's when that is not
+// positive definite). For a sigma without a kernel ∂gᵢ/∂σ_d is analytic,
+// −2σ_d⁻³ Jᵢ[d]ᵀ eᵢ[d]; for a bias, a scale, a kernel's threshold and a
+// sigma under a kernel it is a central difference of gᵢ in θₖ alone, one
+// factor at a time (DESIGN.md §4a). The tracking residual of pose t moves
+// by J_r_x δₜ (PoseTrackingResidual).
 #pragma once
 
 #include <Eigen/Core>
@@ -33,7 +36,7 @@ class IftSensitivity {
 
  private:
   Eigen::VectorXd residual_;    // r, 3T
-  std::vector<Matrix3> J_r_x_;  // Jr⁻¹(rₜ) per pose
+  std::vector<Matrix3> J_r_x_;  // √w ⊙ ∂rₜ/∂x̂ₜ per pose
   Eigen::MatrixXd b_;           // bₖ as columns, 3T × m
   SparseCholesky cholesky_;
 };

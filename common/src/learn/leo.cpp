@@ -1,22 +1,31 @@
 #include "sigmad/learn/leo.h"
 
 #include "sigmad/data/random.h"
+#include "sigmad/error.h"
 
 namespace sigmad {
 namespace {
 
-// Σᵢ eᵢd(x)² per learned parameter k, over one trajectory's factors.
+// Σᵢ eᵢd(x)² per learned sigma k, over one trajectory's factors, each
+// evaluated with the base model's corrections.
 Eigen::VectorXd SquaredErrors(const Trajectory& t, const Values& x,
-                              const ModelParameters& parameters,
-                              const std::array<int, kNumFactorTypes>& offset) {
+                              const ModelParameters& parameters) {
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(parameters.size());
-  for (const Factor& f : t.factors()) {
-    const int first = offset[static_cast<int>(f.type)];
-    if (first < 0) continue;
+  for (Factor f : t.factors()) {
+    bool learned = false;
+    for (int k = 0; k < parameters.size(); ++k) {
+      learned = learned || parameters.TypeOf(k) == f.type;
+    }
+    if (!learned) continue;
+    parameters.base().Apply(f);
     const SE2& x0 = x.pose_at_slot(f.keys[0]);
     const Vector3 e = FactorError(
         f, x0, f.arity() == 2 ? &x.pose_at_slot(f.keys[1]) : nullptr);
-    for (int d = 0; d < f.dim(); ++d) sum[first + d] += e[d] * e[d];
+    for (int k = 0; k < parameters.size(); ++k) {
+      if (parameters.TypeOf(k) != f.type) continue;
+      const double ed = e[parameters.ComponentOf(k)];
+      sum[k] += ed * ed;
+    }
   }
   return sum;
 }
@@ -31,10 +40,8 @@ LeoGradient ComputeLeoGradient(const LearningProblem& problem,
   const Eigen::VectorXd w = precision.cwiseMax(options.min_precision);
   const Eigen::VectorXd sigma = w.cwiseInverse().cwiseSqrt();
   const ModelParameters& parameters = problem.parameters;
-  std::array<int, kNumFactorTypes> offset;
-  offset.fill(-1);
-  for (int k = parameters.size() - 1; k >= 0; --k) {
-    offset[static_cast<int>(parameters.TypeOf(k))] = k;
+  if (!parameters.SigmasOnly()) {
+    throw InvalidArgumentError("LEO learns precisions: give it sigmas only");
   }
   const std::size_t n = problem.trajectories.size();
   std::vector<Eigen::VectorXd> difference(n);
@@ -43,12 +50,12 @@ LeoGradient ComputeLeoGradient(const LearningProblem& problem,
     const Trajectory& t = problem.trajectories[j];
     outcomes[j] = ReplayWithModel(problem, sigma, j, worker, workspace);
     const Eigen::VectorXd gt =
-        SquaredErrors(t, t.GroundTruthValues(), parameters, offset);
+        SquaredErrors(t, t.GroundTruthValues(), parameters);
     Eigen::VectorXd sampled = Eigen::VectorXd::Zero(parameters.size());
     Rng rng = Rng::ForStream(options.seed, j, 7);
     for (int s = 0; s < options.samples; ++s) {
       const Values x = workspace.smoother(worker).SamplePosterior(rng);
-      sampled += SquaredErrors(t, x, parameters, offset);
+      sampled += SquaredErrors(t, x, parameters);
     }
     difference[j] = 0.5 * (gt - sampled / options.samples);
   });

@@ -1,5 +1,7 @@
 #include "sigmad/learn/tracking_loss.h"
 
+#include <cmath>
+
 #include "sigmad/error.h"
 
 namespace sigmad {
@@ -10,7 +12,7 @@ const char* LossModeName(LossMode mode) {
 
 void LearningProblem::Check() const {
   if (anchor_weight > 0.0 && anchor.size() != parameters.size()) {
-    throw InvalidArgumentError("the anchor needs one sigma per parameter");
+    throw InvalidArgumentError("the anchor needs one value per parameter");
   }
   if (trajectories.empty()) {
     throw InvalidArgumentError("no training trajectories");
@@ -30,12 +32,15 @@ double LearningProblem::Regularization(const Eigen::VectorXd& theta,
   if (gradient) *gradient += 2.0 * lambda * theta;
   if (hessian) hessian->diagonal().array() += 2.0 * lambda;
   if (anchor_weight > 0.0) {
-    const Eigen::VectorXd d = (theta.array() / anchor.array()).log().matrix();
-    value += anchor_weight * d.squaredNorm();
-    if (gradient) *gradient += 2.0 * anchor_weight * d.cwiseQuotient(theta);
-    if (hessian) {
-      hessian->diagonal() +=
-          2.0 * anchor_weight * theta.cwiseAbs2().cwiseInverse();
+    for (int k = 0; k < theta.size(); ++k) {
+      // d = T(θ) − T(a) and dT/dθ.
+      const bool log = parameters.Positive(k);
+      const double d =
+          log ? std::log(theta[k] / anchor[k]) : theta[k] - anchor[k];
+      const double dT = log ? 1.0 / theta[k] : 1.0;
+      value += anchor_weight * d * d;
+      if (gradient) (*gradient)[k] += 2.0 * anchor_weight * d * dT;
+      if (hessian) (*hessian)(k, k) += 2.0 * anchor_weight * dT * dT;
     }
   }
   return value;
@@ -45,14 +50,30 @@ LearningWorkspace::LearningWorkspace(const Isam2Options& options, int workers)
     : smoothers_(std::max(workers, 1), Isam2(options)),
       replays_(std::max(workers, 1)) {}
 
+Vector3 PoseTrackingResidual(const SE2& estimate, const SE2& ground_truth,
+                             bool heading, Matrix3* J_r_x) {
+  if (!heading) {
+    // t(x̂ ∘ Exp(ξ)) ≈ t̂ + R̂ ρ.
+    if (J_r_x) {
+      J_r_x->setZero();
+      J_r_x->topLeftCorner<2, 2>() = estimate.rotation().Matrix();
+    }
+    const Vector2 d = estimate.translation() - ground_truth.translation();
+    return {d.x(), d.y(), 0.0};
+  }
+  const Vector3 r = ground_truth.LocalCoordinates(estimate);
+  if (J_r_x) *J_r_x = SE2::RightJacobianInverse(r);
+  return r;
+}
+
 Eigen::VectorXd TrackingResidual(std::span<const SE2> estimate,
                                  std::span<const SE2> ground_truth,
-                                 const Eigen::Vector3d& weights) {
+                                 const Eigen::Vector3d& weights, bool heading) {
   const Eigen::Vector3d root = weights.cwiseSqrt();
   Eigen::VectorXd r(3 * static_cast<Eigen::Index>(estimate.size()));
   for (std::size_t t = 0; t < estimate.size(); ++t) {
-    r.segment<3>(3 * t) =
-        root.cwiseProduct(ground_truth[t].LocalCoordinates(estimate[t]));
+    r.segment<3>(3 * t) = root.cwiseProduct(
+        PoseTrackingResidual(estimate[t], ground_truth[t], heading));
   }
   return r;
 }
@@ -69,7 +90,7 @@ TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
   outcome.online = CompareTrajectories(replay.online, t.ground_truth);
   outcome.residual = TrackingResidual(
       problem.loss == LossMode::kSmoothed ? replay.smoothed : replay.online,
-      t.ground_truth, problem.residual_weights);
+      t.ground_truth, problem.residual_weights, t.ground_truth_heading);
   return outcome;
 }
 

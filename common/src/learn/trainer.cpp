@@ -112,7 +112,9 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
                               const ProgressCallback& progress,
                               const std::atomic<bool>* cancel) {
   const auto start = Clock::now();
-  const ModelParameters parameters = ModelParameters::ForTrajectories(train);
+  const ModelParameters parameters =
+      options_.learn.empty() ? ModelParameters::ForTrajectories(train, initial)
+                             : ModelParameters(options_.learn, initial);
   LearningProblem problem{train, parameters};
   problem.loss = options_.loss;
   problem.lambda = options_.lambda;
@@ -121,18 +123,23 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
   if (options_.anchor_weight > 0.0) {
     problem.anchor_weight = options_.anchor_weight;
     problem.anchor =
-        parameters.ToVector(MaximumLikelihoodSigmas(train, parameters));
+        parameters.ToVector(MaximumLikelihoodModel(train, parameters));
   }
   problem.Check();
   TrainerSummary summary;
   summary.method = options_.method;
+  summary.parameters = parameters;
   Eigen::VectorXd theta = parameters.ToVector(initial);
 
   auto finish = [&](const std::string& termination) {
     summary.termination = termination;
     summary.learned = parameters.ToModel(theta);
     summary.scale = MaximumLikelihoodScale(train, summary.learned, parameters);
-    summary.rescaled = parameters.ToModel(theta * summary.scale);
+    Eigen::VectorXd rescaled = theta;
+    for (int k = 0; k < parameters.size(); ++k) {
+      if (parameters.IsSigma(k)) rescaled[k] *= summary.scale;
+    }
+    summary.rescaled = parameters.ToModel(rescaled);
     summary.iterations = static_cast<int>(summary.history.size());
     std::vector<double> times;
     for (const IterationRecord& r : summary.history) {
@@ -148,7 +155,7 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
   };
 
   if (options_.method == LearnMethod::kMle) {
-    theta = parameters.ToVector(MaximumLikelihoodSigmas(train, parameters));
+    theta = parameters.ToVector(MaximumLikelihoodModel(train, parameters));
     return finish("closed form");
   }
   if (options_.method == LearnMethod::kOracle) {
@@ -176,24 +183,38 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
   auto cancelled = [&] {
     return cancel && cancel->load(std::memory_order_relaxed);
   };
-  // θ from the optimizer's coordinates and back.
+  // θ from the optimizer's coordinates and back: log θₖ for the positive
+  // entries (kLogSigma), θₖ itself for a bias and when clamping.
   const bool log_space = options_.positivity == Positivity::kLogSigma;
-  auto apply_step = [&](const Eigen::VectorXd& step) {
-    if (log_space) {
-      theta = (theta.array().log() + step.array()).exp().matrix();
-    } else {
-      theta = (theta + step).cwiseMax(options_.min_sigma);
-    }
-    theta = theta.cwiseMax(options_.min_sigma);
+  const auto in_log = [&](int k) {
+    return log_space && parameters.Positive(k);
   };
-  // d/d(optimizer coordinate) = d/dθ ⊙ (σ for log σ, 1 for θ).
+  auto apply_step = [&](const Eigen::VectorXd& step) {
+    for (int k = 0; k < parameters.size(); ++k) {
+      theta[k] = in_log(k) ? theta[k] * std::exp(step[k]) : theta[k] + step[k];
+      if (parameters.Positive(k)) {
+        theta[k] = std::max(theta[k], options_.min_sigma);
+      }
+    }
+  };
+  // d/d(optimizer coordinate) = d/dθ ⊙ (θ for log θ, 1 for θ).
   auto chain = [&]() -> Eigen::VectorXd {
-    return log_space ? theta : Eigen::VectorXd::Ones(theta.size());
+    Eigen::VectorXd d = Eigen::VectorXd::Ones(theta.size());
+    for (int k = 0; k < parameters.size(); ++k) {
+      if (in_log(k)) d[k] = theta[k];
+    }
+    return d;
   };
 
   if (options_.method == LearnMethod::kLeo) {
-    // LEO optimizes precisions with Adam, decaying its learning rate.
-    Eigen::VectorXd w = theta.cwiseAbs2().cwiseInverse();
+    // LEO optimizes the precisions of the sigmas with Adam, decaying its
+    // learning rate; the other entries stay at their initial values.
+    const ModelParameters sigmas = parameters.Sigmas(parameters.ToModel(theta));
+    LearningProblem leo_problem = problem;
+    leo_problem.parameters = sigmas;
+    leo_problem.anchor_weight = 0.0;
+    Eigen::VectorXd sigma = sigmas.ToVector(parameters.ToModel(theta));
+    Eigen::VectorXd w = sigma.cwiseAbs2().cwiseInverse();
     Adam adam(w.size());
     double lr = options_.leo_learning_rate;
     for (int it = 0; it < options_.iterations; ++it) {
@@ -205,11 +226,12 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
       LeoOptions leo = options_.leo;
       leo.seed = options_.leo.seed + static_cast<std::uint64_t>(it);
       const LeoGradient g =
-          ComputeLeoGradient(problem, w, leo, pool_, workspace);
+          ComputeLeoGradient(leo_problem, w, leo, pool_, workspace);
       w = (w + adam.Step(g.gradient, lr)).cwiseMax(leo.min_precision);
       lr *= options_.leo_decay;
       const bool go_on = record(g.loss, g.smoothed, t0, theta);
-      theta = w.cwiseInverse().cwiseSqrt();
+      sigma = w.cwiseInverse().cwiseSqrt();
+      theta = parameters.ToVector(sigmas.ToModel(sigma));
       if (!go_on) return finish("stopped");
     }
     return finish("iterations");
@@ -249,10 +271,13 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
   gradient.want_jacobian = true;
   // Without regularization and with every factor's sigmas learned, scaling
   // all sigmas alike changes nothing: keep off that direction.
+  // A kernel's threshold is in whitened units, so it breaks the invariance.
   bool scale_invariant = problem.lambda == 0.0 && problem.anchor_weight == 0.0;
   for (const Trajectory& t : train) {
     for (const Factor& f : t.factors()) {
-      if (!parameters.Contains(f.type)) scale_invariant = false;
+      if (!parameters.Contains(f.type) || initial.Robust(f.type).enabled()) {
+        scale_invariant = false;
+      }
     }
   }
   double mu = options_.lm_initial_damping;
@@ -271,9 +296,11 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
     const Eigen::MatrixXd A = D.asDiagonal() * jtj * D.asDiagonal();
     const Eigen::VectorXd b = D.cwiseProduct(jtr);
     // The flat direction of the loss without λ: every σ scaled alike (1 in
-    // log σ, θ itself in σ).
-    Eigen::VectorXd flat =
-        log_space ? Eigen::VectorXd::Ones(theta.size()) : theta;
+    // log σ, θ itself in σ); the other entries do not move along it.
+    Eigen::VectorXd flat = Eigen::VectorXd::Zero(theta.size());
+    for (int k = 0; k < parameters.size(); ++k) {
+      if (parameters.IsSigma(k)) flat[k] = log_space ? 1.0 : theta[k];
+    }
     flat.normalize();
     const Eigen::VectorXd saved = theta;
     bool accepted = false;
@@ -283,11 +310,19 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
       damped.diagonal() += mu * A.diagonal().cwiseMax(1e-12);
       Eigen::VectorXd step = damped.ldlt().solve(-b);
       if (scale_invariant) step -= flat * flat.dot(step);
-      // A trust region on top of the damping: at most a factor e per σ (or
-      // half of σ when clamping) per iteration.
-      const double limit = log_space ? 1.0 : 0.5 * theta.minCoeff();
-      const double largest = step.lpNorm<Eigen::Infinity>();
-      if (largest > limit) step *= limit / largest;
+      // A trust region on top of the damping: at most a factor e per
+      // positive entry (or half of it when clamping), 1 unit per bias, per
+      // iteration.
+      double shrink = 1.0;
+      for (int k = 0; k < parameters.size(); ++k) {
+        const double limit = in_log(k)                ? 1.0
+                             : parameters.Positive(k) ? 0.5 * theta[k]
+                                                      : 1.0;
+        if (std::abs(step[k]) > limit) {
+          shrink = std::min(shrink, limit / std::abs(step[k]));
+        }
+      }
+      step *= shrink;
       apply_step(step);
       double trial_loss = std::numeric_limits<double>::infinity();
       try {

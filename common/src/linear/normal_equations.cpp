@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <utility>
 
+#include "sigmad/graph/factor_linearization.h"
+
 namespace sigmad {
 
 NormalEquations::NormalEquations(const FactorGraph& graph,
@@ -98,18 +100,15 @@ double NormalEquations::Assemble(const FactorGraph& graph,
     const FactorSlots& s = factor_slots_[k];
     const SE2& x0 = values.pose_at_slot(s.slot[0]);
     const bool binary = f.arity() == 2;
-    Matrix3 J0, J1;
-    const Vector3 e =
-        FactorError(f, x0, binary ? &values.pose_at_slot(s.slot[1]) : nullptr,
-                    &J0, binary ? &J1 : nullptr);
-    const Vector3& w = f.noise.inv_sigmas();
-    const Vector3 b = w.cwiseProduct(e);
-    error += 0.5 * b.squaredNorm();
-    const Matrix3 A0 = w.asDiagonal() * J0;
+    const WhitenedFactor w = LinearizeFactor(
+        f, x0, binary ? &values.pose_at_slot(s.slot[1]) : nullptr);
+    const Vector3& b = w.b;
+    error += w.cost;
+    const Matrix3& A0 = w.A0;
     gradient_.segment<3>(3 * s.slot[0]) += A0.transpose() * b;
     add_block(s.slot[0], s.block_row[0], A0.transpose() * A0, true);
     if (binary) {
-      const Matrix3 A1 = w.asDiagonal() * J1;
+      const Matrix3& A1 = w.A1;
       gradient_.segment<3>(3 * s.slot[1]) += A1.transpose() * b;
       add_block(s.slot[1], s.block_row[1], A1.transpose() * A1, true);
       if (s.slot[0] < s.slot[1]) {
@@ -157,17 +156,14 @@ double NormalEquations::AssembleExactHessian(const FactorGraph& graph,
     const Factor& f = graph[k];
     const FactorSlots& s = factor_slots_[k];
     const bool binary = f.arity() == 2;
-    const Vector3& w = f.noise.inv_sigmas();
-    // The factor's gradient [A0ᵀb; A1ᵀb] at (x0, x1).
+    // The factor's gradient [A0ᵀb; A1ᵀb] at (x0, x1): exact, robust kernel
+    // included, so its differences give the exact Hessian.
     auto local_gradient = [&](const SE2& x0, const SE2& x1, double* err) {
-      Matrix3 J0, J1;
-      const Vector3 e = FactorError(f, x0, binary ? &x1 : nullptr, &J0,
-                                    binary ? &J1 : nullptr);
-      const Vector3 b = w.cwiseProduct(e);
-      if (err) *err = 0.5 * b.squaredNorm();
+      const WhitenedFactor w = LinearizeFactor(f, x0, binary ? &x1 : nullptr);
+      if (err) *err = w.cost;
       Vector6 g = Vector6::Zero();
-      g.head<3>() = (w.asDiagonal() * J0).transpose() * b;
-      if (binary) g.tail<3>() = (w.asDiagonal() * J1).transpose() * b;
+      g.head<3>() = w.A0.transpose() * w.b;
+      if (binary) g.tail<3>() = w.A1.transpose() * w.b;
       return g;
     };
     const SE2& x0 = values.pose_at_slot(s.slot[0]);

@@ -8,6 +8,7 @@
 
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
+#include "sigmad/graph/factor_linearization.h"
 
 namespace sigmad {
 
@@ -253,13 +254,12 @@ double Isam2::Error() const {
     const SE2 x0 = theta_.pose_at_slot(slots[0]).Retract(delta_[slots[0]]);
     if (factor.arity() == 2) {
       const SE2 x1 = theta_.pose_at_slot(slots[1]).Retract(delta_[slots[1]]);
-      total += factor.noise.SquaredMahalanobis(FactorError(factor, x0, &x1));
+      total += FactorCost(factor, x0, &x1);
     } else {
-      total +=
-          factor.noise.SquaredMahalanobis(FactorError(factor, x0, nullptr));
+      total += FactorCost(factor, x0, nullptr);
     }
   }
-  return 0.5 * total;
+  return total;
 }
 
 }  // namespace sigmad

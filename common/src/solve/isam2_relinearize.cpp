@@ -1,5 +1,6 @@
 // iSAM2 relinearization: fluid relinearization (Alg. 5) and the marking of
 // the cliques an update invalidates.
+#include "sigmad/graph/factor_linearization.h"
 #include "sigmad/solve/isam2.h"
 
 namespace sigmad {
@@ -64,31 +65,25 @@ void Isam2::MarkAffectedCliques(UpdateState& state) {
 }
 
 void Isam2::Linearize(std::uint32_t f) {
-  // Whitened Jacobians Aₖ = Σ^{-1/2} Jₖ and error b = Σ^{-1/2} e at θ; the
-  // information blocks AᵢᵀAⱼ and r = −Aᵀb.
+  // Whitened (and robustly reweighted) Jacobians Aₖ and error b at θ; the
+  // information blocks AᵢᵀAⱼ and r = −Aᵀb. A robust weight is refreshed
+  // here, whenever a pose of the factor relinearizes.
   const Factor& factor = factors_[f];
   const auto& slots = factor_slots_[f];
   LinearFactor& lf = linear_[f];
   const SE2& x0 = theta_.pose_at_slot(slots[0]);
-  const Vector3& w = factor.noise.inv_sigmas();
-  Matrix3 J0, J1;
   if (factor.arity() == 2) {
-    const Vector3 e =
-        FactorError(factor, x0, &theta_.pose_at_slot(slots[1]), &J0, &J1);
-    const Vector3 b = w.cwiseProduct(e);
-    const Matrix3 A0 = w.asDiagonal() * J0;
-    const Matrix3 A1 = w.asDiagonal() * J1;
-    lf.H00.noalias() = A0.transpose() * A0;
-    lf.H01.noalias() = A0.transpose() * A1;
-    lf.H11.noalias() = A1.transpose() * A1;
-    lf.r0.noalias() = -A0.transpose() * b;
-    lf.r1.noalias() = -A1.transpose() * b;
+    const WhitenedFactor w =
+        LinearizeFactor(factor, x0, &theta_.pose_at_slot(slots[1]));
+    lf.H00.noalias() = w.A0.transpose() * w.A0;
+    lf.H01.noalias() = w.A0.transpose() * w.A1;
+    lf.H11.noalias() = w.A1.transpose() * w.A1;
+    lf.r0.noalias() = -w.A0.transpose() * w.b;
+    lf.r1.noalias() = -w.A1.transpose() * w.b;
   } else {
-    const Vector3 e = FactorError(factor, x0, nullptr, &J0, nullptr);
-    const Vector3 b = w.cwiseProduct(e);
-    const Matrix3 A0 = w.asDiagonal() * J0;
-    lf.H00.noalias() = A0.transpose() * A0;
-    lf.r0.noalias() = -A0.transpose() * b;
+    const WhitenedFactor w = LinearizeFactor(factor, x0, nullptr);
+    lf.H00.noalias() = w.A0.transpose() * w.A0;
+    lf.r0.noalias() = -w.A0.transpose() * w.b;
   }
   lf.valid = true;
 }

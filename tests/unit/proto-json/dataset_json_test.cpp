@@ -49,6 +49,7 @@ class DatasetJsonTest : public ::testing::Test {
 void ExpectSameDataset(const Dataset& a, const Dataset& b) {
   EXPECT_EQ(a.preset, b.preset);
   EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.beacons, b.beacons);
   EXPECT_TRUE(a.generating_model == b.generating_model);
   EXPECT_TRUE(a.misspecification == b.misspecification);
   ASSERT_EQ(a.trajectories.size(), b.trajectories.size());
@@ -56,6 +57,7 @@ void ExpectSameDataset(const Dataset& a, const Dataset& b) {
     const Trajectory& ta = a.trajectories[k];
     const Trajectory& tb = b.trajectories[k];
     EXPECT_EQ(ta.name, tb.name);
+    EXPECT_EQ(ta.ground_truth_heading, tb.ground_truth_heading);
     ASSERT_EQ(ta.ground_truth.size(), tb.ground_truth.size());
     for (std::size_t t = 0; t < ta.ground_truth.size(); ++t) {
       ASSERT_EQ(ta.ground_truth[t].Vector(), tb.ground_truth[t].Vector());
@@ -70,8 +72,16 @@ void ExpectSameDataset(const Dataset& a, const Dataset& b) {
         ASSERT_EQ(fa[i].keys, fb[i].keys);
         ASSERT_EQ(fa[i].noise.dim(), fb[i].noise.dim());
         ASSERT_EQ(fa[i].noise.sigmas(), fb[i].noise.sigmas());
+        ASSERT_EQ(fa[i].bias, fb[i].bias);
+        ASSERT_EQ(fa[i].scale, fb[i].scale);
+        ASSERT_EQ(fa[i].robust, fb[i].robust);
         if (fa[i].type == FactorType::kGpsXy) {
           ASSERT_EQ(fa[i].z_xy, fb[i].z_xy);
+        } else if (fa[i].type == FactorType::kRange ||
+                   fa[i].type == FactorType::kHeading) {
+          ASSERT_EQ(fa[i].z_scalar, fb[i].z_scalar);
+          ASSERT_EQ(fa[i].beacon, fb[i].beacon);
+          ASSERT_EQ(fa[i].beacon_xy, fb[i].beacon_xy);
         } else {
           ASSERT_EQ(fa[i].z.Vector(), fb[i].z.Vector());
         }
@@ -294,12 +304,44 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
       {"/format", {}, true, "$: missing field \"format\""},
       {"/format", "sigmad.model", false,
        "format: expected \"sigmad.dataset\", got string \"sigmad.model\""},
-      {"/version", 2, false,
-       "version: this reader reads version 1, got number 2"},
-      {"/version", "1", false, "version: this reader reads version 1"},
+      {"/version", 3, false,
+       "version: this reader reads versions 1 to 2, got number 3"},
+      {"/version", 0, false, "version: this reader reads versions 1 to 2"},
+      {"/version", "1", false, "version: this reader reads versions 1 to 2"},
       {"/extra", true, false,
        "extra: unknown field (known fields: format, version, preset, seed, "
-       "model, generator, trajectories)"},
+       "model, generator, beacons, ground_truth_heading, trajectories)"},
+      {"/ground_truth_heading", 0, false,
+       "ground_truth_heading: expected true or false, got number 0"},
+      {"/beacons", json::object(), false,
+       "beacons: expected an array, got an object"},
+      {"/beacons", json::parse(R"([{"id": 1, "position": [0, 0]},
+                                   {"id": 1, "position": [2, 0]}])"),
+       false, "beacons[1].id: beacon 1 is declared twice"},
+      {"/beacons", json::parse(R"([{"id": 1, "position": [0]}])"), false,
+       "beacons[0].position: expected an array of 2 numbers"},
+      {"/model/odom", json::parse(R"({"sigma": [1, 1, 1], "bias": 0.5})"),
+       false, "model.odom.bias: odom takes no bias"},
+      {"/model/odom", json::parse(R"({"sigma": [1, 1, 1], "scale": 0})"), false,
+       "model.odom.scale: a scale must be > 0, got 0"},
+      {"/model/odom", json::parse(R"({"scale": 1})"), false,
+       "model.odom: missing field \"sigma\""},
+      {"/model/odom",
+       json::parse(R"({"sigma": [1, 1, 1], "robust": {"kernel": "welsch"}})"),
+       false,
+       "model.odom.robust.kernel: unknown kernel \"welsch\" (known: none, "
+       "huber, cauchy, tukey)"},
+      {"/model/odom",
+       json::parse(R"({"sigma": [1, 1, 1], "robust": {"kernel": "huber"}})"),
+       false, "model.odom.robust: missing field \"c\""},
+      {"/model/odom",
+       json::parse(
+           R"({"sigma": [1, 1, 1], "robust": {"kernel": "huber", "c": -1}})"),
+       false, "model.odom.robust.c: a kernel threshold must be > 0, got -1"},
+      {"/model/odom", json::parse(R"({"sigma": [1, 1, 1], "offset": 1})"),
+       false,
+       "model.odom.offset: unknown field (known fields: sigma, bias, scale, "
+       "robust)"},
       {"/preset", 5, false, "preset: expected a string, got number 5"},
       {"/seed", -1, false,
        "seed: expected a non-negative integer, got "
@@ -310,7 +352,7 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
        {1, 1},
        false,
        "model.lidar: unknown factor type; known types: odom between gps "
-       "gps_xy prior"},
+       "gps_xy prior range heading"},
       {"/model/odom",
        {0.1, 0.1},
        false,
@@ -353,12 +395,15 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
        "pose, factors)"},
       {f0 + "/type", "lidar", false,
        p0 + ".type: unknown factor type \"lidar\"; known types: odom between "
-            "gps gps_xy prior"},
+            "gps gps_xy prior range heading"},
       {f0 + "/type", {}, true, p0 + ": missing field \"type\""},
       {f0 + "/sigma",
        {1, 1, 1},
        false,
-       p0 + ".sigma: unknown field (known fields: type, keys, z, sigmas)"},
+       p0 + ".sigma: unknown field (known fields: type, keys, z, sigmas, "
+            "beacon)"},
+      {f0 + "/beacon", 1, false,
+       p0 + ".beacon: only a range factor names a beacon"},
       {f0 + "/keys",
        {1},
        false,
@@ -371,8 +416,8 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
       {f0 + "/keys",
        {0, 2},
        false,
-       "trajectories[0].steps[1]: step 1 holds a odom factor whose newest "
-       "pose is 2"},
+       "trajectories[0].steps[1]: step 1 holds a odom factor on pose 2, "
+       "which comes later"},
       {f0 + "/z", {}, true, p0 + ": missing field \"z\""},
       {f0 + "/z/2", nan, false,
        p0 + ".z[2]: expected a finite number, got NaN"},
@@ -529,7 +574,7 @@ TEST_F(DatasetJsonTest, SemanticErrorsInFilesNameTheFile) {
   } catch (const ParseError& e) {
     EXPECT_EQ(std::string(e.what()),
               Path("v3.json") +
-                  ": version: this reader reads version 1, got number 3");
+                  ": version: this reader reads versions 1 to 2, got number 3");
   }
 }
 
@@ -658,6 +703,90 @@ TEST_F(DatasetJsonTest, WriterRejectsBadGeneratorSettings) {
       std::numeric_limits<double>::infinity();
   EXPECT_THROW(WriteDatasetFile(dataset, Path("bad.json")),
                InvalidArgumentError);
+}
+
+// A range-only run as the Plaza importer writes it: beacons, a model with
+// a range bias and kernel and an odometry scale, late ranges, a compass
+// fix, a ground truth without a trustworthy heading.
+Dataset RangeDataset() {
+  Dataset dataset;
+  dataset.beacons = {{0, Vector2(-66.9, 35.1)}, {5, Vector2(1.5, -2.25)}};
+  const DiagonalNoise one(Eigen::VectorXd::Constant(1, 1.2));
+  const DiagonalNoise odom(Eigen::Vector3d(0.02, 0.005, 0.02));
+  dataset.generating_model.Set(FactorType::kOdom, odom);
+  dataset.generating_model.SetScale(FactorType::kOdom, 1.0125);
+  dataset.generating_model.Set(FactorType::kRange, one);
+  dataset.generating_model.SetBias(FactorType::kRange, 2.8);
+  dataset.generating_model.SetRobust(
+      FactorType::kRange, RobustKernel::Make(RobustKind::kHuber, 2.0));
+  Trajectory t;
+  t.name = "plaza1-000";
+  t.ground_truth_heading = false;
+  const auto model = [&](Factor f) {
+    dataset.generating_model.Apply(f);
+    return f;
+  };
+  t.AddStep(std::vector<Factor>{
+      Factor::Prior(0, SE2(1, 2, 0.5), DiagonalNoise::Isotropic(3, 1e-3))});
+  t.AddStep(std::vector<Factor>{
+      model(Factor::Odom(0, 1, SE2(0.25, 0, 0.01), odom)),
+      model(Factor::Range(1, 5, dataset.beacons[5], 3.25, one))});
+  t.AddStep(std::vector<Factor>{
+      model(Factor::Odom(1, 2, SE2(0.25, 0, -0.02), odom)),
+      model(Factor::Range(0, 0, dataset.beacons[0], 70.5, one)),  // late
+      Factor::Heading(1, 0.52, DiagonalNoise::Isotropic(1, 0.1))});
+  t.ground_truth = {SE2(1, 2, 0), SE2(1.25, 2, 0), SE2(1.5, 2, 0)};
+  dataset.trajectories.push_back(t);
+  return dataset;
+}
+
+TEST_F(DatasetJsonTest, RangeDatasetsRoundTripAsVersion2) {
+  const Dataset original = RangeDataset();
+  WriteDatasetFile(original, Path("a.json"));
+  const Dataset read = ReadDatasetFile(Path("a.json"));
+  ExpectSameDataset(original, read);
+  WriteDatasetFile(read, Path("b.json"));
+  EXPECT_EQ(ReadText("a.json"), ReadText("b.json"));
+  const json j = json::parse(ReadText("a.json"));
+  EXPECT_EQ(j["version"], 2);
+  EXPECT_EQ(j["ground_truth_heading"], false);
+  EXPECT_EQ(j["beacons"][1], json::parse(R"({"id":5,"position":[1.5,-2.25]})"));
+  EXPECT_EQ(j["model"]["range"], json::parse(R"({"sigma":[1.2],"bias":2.8,
+                            "robust":{"kernel":"huber","c":2.0}})"));
+  EXPECT_EQ(j["model"]["odom"]["scale"], 1.0125);
+  // A factor names its beacon; the position comes from the header.
+  const json range = j["trajectories"][0]["steps"][1]["factors"][1];
+  EXPECT_EQ(range, json::parse(R"({"type":"range","keys":[1],"beacon":5,
+                                   "z":3.25})"));
+  // The model's corrections reach the factors that take its sigmas.
+  EXPECT_EQ(read.trajectories[0].StepFactors(1)[1].bias, 2.8);
+  EXPECT_EQ(read.trajectories[0].StepFactors(1)[0].scale, 1.0125);
+  // Version-1 data still writes version 1.
+  EXPECT_EQ(DatasetToJson(MixedDataset())["version"], 1);
+}
+
+TEST_F(DatasetJsonTest, RangeFactorsNeedADeclaredBeacon) {
+  json doc = DatasetToJson(RangeDataset());
+  json& factor = doc["trajectories"][0]["steps"][1]["factors"][1];
+  const std::string at = "doc: trajectories[0].steps[1].factors[1]";
+  const auto message = [&](const json& d) -> std::string {
+    try {
+      DatasetFromJson(d, "doc");
+    } catch (const ParseError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  factor["beacon"] = 6;
+  EXPECT_EQ(message(doc), at + ".beacon: unknown beacon 6 (declare it in "
+                               "\"beacons\" first)");
+  factor.erase("beacon");
+  EXPECT_EQ(message(doc), at + ": missing field \"beacon\"");
+  factor["beacon"] = 5;
+  factor["z"] = -1.0;
+  EXPECT_EQ(message(doc), at + ".z: a range must be >= 0");
+  factor["z"] = json::array({1.0});
+  EXPECT_EQ(message(doc), at + ".z: expected a number, got an array");
 }
 
 }  // namespace

@@ -89,7 +89,7 @@ TEST(MessagesTest, SessionUpdateErrorsNameThePath) {
       {{{"session", 3}}, "params.session: expected a string, got number 3"},
       {{{"session", "s"}, {"factors", {Odom(0, 1), {{"type", "lidar"}}}}},
        "params.factors[1].type: unknown factor type \"lidar\"; known types: "
-       "odom between gps gps_xy prior"},
+       "odom between gps gps_xy prior range heading"},
       {{{"session", "s"},
         {"factors", {{{"type", "gps"}, {"keys", {0, 1}}, {"z", {0, 0, 0}}}}}},
        "params.factors[0].keys: a factor of type gps has 1 key, got 2"},

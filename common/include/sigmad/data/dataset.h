@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sigmad/data/trajectory.h"
+#include "sigmad/graph/beacons.h"
 #include "sigmad/graph/observation_model.h"
 
 namespace sigmad {
@@ -37,6 +38,8 @@ struct Dataset {
   // Noise the generating model does not describe (nav2d only; none for
   // other generators and for recorded data).
   Nav2dMisspecification misspecification;
+  // The beacons range factors name (resolved into each factor on reading).
+  Beacons beacons;
   std::vector<Trajectory> trajectories;
 };
 

@@ -1,7 +1,8 @@
 // A trajectory: the measurement stream of one robot run in arrival order,
-// plus its ground truth. Step t adds pose t and the factors whose newest key
-// is t (DESIGN.md §4); replaying the stream one step per update is what the
-// robot's smoother sees.
+// plus its ground truth. Step t adds pose t and the factors that arrive with
+// it: those whose newest key is t, and late ones on earlier poses (a delayed
+// fix, a loop closure found later; DESIGN.md §2, §4). Replaying the stream
+// one step per update is what the robot's smoother sees.
 #pragma once
 
 #include <cstddef>
@@ -21,9 +22,12 @@ class Trajectory {
   std::string name;
   // ground_truth[t] is pose t; empty when the run has no ground truth.
   std::vector<SE2> ground_truth;
+  // False when the ground truth's heading is not a measurement (Plaza's
+  // RTK GPS): tracking and metrics then use x, y only.
+  bool ground_truth_heading = true;
 
   // Appends the factors of the next step (pose num_steps()). Throws
-  // InvalidArgumentError if a factor's newest key is not that pose.
+  // InvalidArgumentError if a factor's newest key is a later pose.
   void AddStep(std::span<const Factor> factors);
 
   std::size_t num_steps() const { return step_end_.size(); }

@@ -1,42 +1,60 @@
-// A factor: one measurement of one or two poses with its noise. A small value
-// type (no virtual dispatch, no heap) so that graphs of millions copy and
-// stream cheaply; the error functions per kind live in between_factor.h,
-// pose_factor.h and position_factor.h.
+// A factor: one measurement of one or two poses, with the observation model
+// evaluated for it. A small value type (no virtual dispatch, no heap) so that
+// graphs of millions copy and stream cheaply; the error functions per kind
+// live in between_factor.h, pose_factor.h, position_factor.h,
+// range_factor.h and heading_factor.h.
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "sigmad/graph/factor_type.h"
 #include "sigmad/graph/key.h"
 #include "sigmad/graph/noise_model.h"
+#include "sigmad/graph/robust_kernel.h"
 #include "sigmad/lie/se2.h"
 
 namespace sigmad {
 
 struct Factor {
+  // What was measured.
   FactorType type = FactorType::kPrior;
   std::array<Key, 2> keys = {0, 0};  // keys[1] only for binary factors
-  SE2 z;                             // measured pose (all but gps_xy)
-  Vector2 z_xy = Vector2::Zero();    // measured position (gps_xy)
+  SE2 z;                           // measured pose (odom, between, gps, prior)
+  Vector2 z_xy = Vector2::Zero();  // measured position (gps_xy)
+  double z_scalar = 0.0;           // measured range (m) or heading (rad)
+  std::int32_t beacon = -1;        // range: the beacon's id ...
+  Vector2 beacon_xy = Vector2::Zero();  // ... and its surveyed position
+
+  // How it is modelled: the factor type's observation model evaluated for
+  // this factor (ObservationModel::Apply writes them).
   DiagonalNoise noise;
+  double bias = 0.0;   // range, heading: added to the prediction
+  double scale = 1.0;  // odom, between: the translation predicted is s·Δ
+  RobustKernel robust;
 
   static Factor Odom(Key i, Key j, const SE2& z, const DiagonalNoise& noise);
   static Factor Between(Key i, Key j, const SE2& z, const DiagonalNoise& noise);
   static Factor Gps(Key i, const SE2& z, const DiagonalNoise& noise);
   static Factor GpsXy(Key i, const Vector2& z, const DiagonalNoise& noise);
   static Factor Prior(Key i, const SE2& z, const DiagonalNoise& noise);
+  static Factor Range(Key i, std::int32_t beacon, const Vector2& beacon_xy,
+                      double range, const DiagonalNoise& noise);
+  static Factor Heading(Key i, double heading, const DiagonalNoise& noise);
 
   int arity() const { return FactorArity(type); }
   int dim() const { return FactorDim(type); }
-  // The larger key: the step at which the factor arrives in a stream.
+  // The larger key: the step at which the factor arrives in a stream, unless
+  // it arrives late (a delayed fix, a loop closure found later).
   Key NewestKey() const {
     return arity() == 2 && keys[1] > keys[0] ? keys[1] : keys[0];
   }
 };
 
-// Unwhitened error e(x) of a factor (rows past dim() are 0) and, optionally,
-// its Jacobians with respect to right perturbations of x0 (keys[0]) and x1
-// (keys[1], binary factors only); rows past dim() are 0 too.
+// Unwhitened error e(x) of a factor (rows past dim() are 0), with the
+// factor's bias and scale applied, and, optionally, its Jacobians with
+// respect to right perturbations of x0 (keys[0]) and x1 (keys[1], binary
+// factors only); rows past dim() are 0 too.
 Vector3 FactorError(const Factor& factor, const SE2& x0, const SE2* x1,
                     Matrix3* J_e_x0 = nullptr, Matrix3* J_e_x1 = nullptr);
 

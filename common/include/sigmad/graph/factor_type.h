@@ -10,28 +10,53 @@
 namespace sigmad {
 
 enum class FactorType : std::uint8_t {
-  kOdom,  // between consecutive poses: e = Log(z⁻¹ ∘ xᵢ⁻¹ ∘ xⱼ)
+  kOdom,  // between consecutive poses: e = Log((s·z)⁻¹ ∘ xᵢ⁻¹ ∘ xⱼ)
   kBetween,  // the same between any two poses (loop closures)
   kGps,      // full-pose absolute measurement: e = Log(z⁻¹ ∘ xᵢ)
   kGpsXy,    // position-only absolute measurement: e = tᵢ − z
   kPrior,    // full-pose anchor with fixed sigmas, never learned
+  kRange,    // range to a known beacon b: e = ‖tᵢ − b‖ + β − z
+  kHeading,  // compass: e = wrap(φᵢ + β − z)
 };
 
-inline constexpr int kNumFactorTypes = 5;
+inline constexpr int kNumFactorTypes = 7;
 inline constexpr std::array<FactorType, kNumFactorTypes> kAllFactorTypes = {
-    FactorType::kOdom, FactorType::kBetween, FactorType::kGps,
-    FactorType::kGpsXy, FactorType::kPrior};
+    FactorType::kOdom,   FactorType::kBetween, FactorType::kGps,
+    FactorType::kGpsXy,  FactorType::kPrior,   FactorType::kRange,
+    FactorType::kHeading};
 
-// "odom", "between", "gps", "gps_xy", "prior".
+// "odom", "between", "gps", "gps_xy", "prior", "range", "heading".
 std::string_view FactorTypeName(FactorType type);
 std::optional<FactorType> ParseFactorType(std::string_view name);
 
-// Number of keys (1 or 2) and error dimension (2 or 3).
+// Number of keys (1 or 2) and error dimension (1, 2 or 3).
 constexpr int FactorArity(FactorType type) {
   return type == FactorType::kOdom || type == FactorType::kBetween ? 2 : 1;
 }
 constexpr int FactorDim(FactorType type) {
-  return type == FactorType::kGpsXy ? 2 : 3;
+  switch (type) {
+    case FactorType::kGpsXy:
+      return 2;
+    case FactorType::kRange:
+    case FactorType::kHeading:
+      return 1;
+    default:
+      return 3;
+  }
+}
+// The name of error component d: "x", "y", "theta" for poses, "x", "y" for
+// gps_xy, "sigma" for the one component of range and heading (so that the
+// learned sigma reads "range.sigma").
+std::string_view FactorComponentName(FactorType type, int d);
+
+// Which corrections of the measurement a type's model may carry
+// (DESIGN.md §2): a bias β added to a 1-D prediction (range, heading), a
+// scale s of a relative translation (odometry: wheel-radius calibration).
+constexpr bool FactorTakesBias(FactorType type) {
+  return type == FactorType::kRange || type == FactorType::kHeading;
+}
+constexpr bool FactorTakesScale(FactorType type) {
+  return type == FactorType::kOdom || type == FactorType::kBetween;
 }
 
 }  // namespace sigmad

@@ -1,4 +1,4 @@
-// Diagonal Gaussian noise Σ = diag(σ²) of dimension 2 or 3. The sigmas are
+// Diagonal Gaussian noise Σ = diag(σ²) of dimension 1, 2 or 3. The sigmas are
 // the learned parameters θ of a factor type (DESIGN.md §2).
 #pragma once
 
@@ -10,7 +10,7 @@ namespace sigmad {
 class DiagonalNoise {
  public:
   DiagonalNoise() = default;  // 3-dimensional unit noise
-  // Throws InvalidArgumentError unless 2 or 3 sigmas, all finite and > 0.
+  // Throws InvalidArgumentError unless 1 to 3 sigmas, all finite and > 0.
   explicit DiagonalNoise(const Eigen::VectorXd& sigmas);
   static DiagonalNoise Isotropic(int dim, double sigma);
 

@@ -1,7 +1,11 @@
 // Closed-form baselines that need no smoother.
-//   MaximumLikelihoodSigmas: σ per type and component = the RMS of that
-//   component of the factor errors evaluated at the ground truth — the
-//   surrogate-loss estimator (each measurement model fit on its own).
+//   MaximumLikelihoodModel: each measurement model fit on its own to the
+//   factor errors evaluated at the ground truth (the surrogate-loss
+//   estimator): a bias β = the mean of −e with β = 0 (range, heading); an
+//   odometry scale s = Σ z·Δ / Σ |z|² over the measured and true
+//   translations (least squares); then σ per component = the RMS of that
+//   component with those corrections. A kernel's threshold has no closed
+//   form: it keeps the base model's value.
 //   MaximumLikelihoodScale: the common factor c that maximizes the Gaussian
 //   likelihood of the ground-truth errors under the model c·σ,
 //   c² = (1/N) Σᵢ Σ_d eᵢd² / σ_d²: the scale the tracking loss cannot see.
@@ -14,6 +18,9 @@
 
 namespace sigmad {
 
+ObservationModel MaximumLikelihoodModel(std::span<const Trajectory> runs,
+                                        const ModelParameters& parameters);
+// The same (the name of the sigmas-only days).
 ObservationModel MaximumLikelihoodSigmas(std::span<const Trajectory> runs,
                                          const ModelParameters& parameters);
 

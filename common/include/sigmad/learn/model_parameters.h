@@ -1,6 +1,13 @@
-// θ, the learned parameters: the sigmas of the learned factor types stacked
-// in a fixed order (DESIGN.md §4: the paper's "square roots of the
-// diagonal"). Maps θ to and from an ObservationModel.
+// θ, the learned parameters, as named entries over an observation model
+// (DESIGN.md §4a): each entry is one quantity of one factor type — a sigma
+// component (the paper's "square roots of the diagonal"), a bias, a
+// translation scale or a robust kernel's threshold c. Everything the entries
+// do not name (and the kinds of the kernels) comes from a base model, so
+// θ ↔ model is exact both ways.
+//
+// Names: "odom.x", "odom.theta", "gps_xy.y", "range.sigma" (sigma
+// components, as version-1 files and jobs have them), "range.bias",
+// "odom.scale", "range.huber" (a kernel's c, named by the kernel).
 #pragma once
 
 #include <Eigen/Core>
@@ -13,32 +20,73 @@
 
 namespace sigmad {
 
+enum class Quantity : std::uint8_t { kSigma, kBias, kScale, kRobust };
+
+// "sigma", "bias", "scale", "robust".
+const char* QuantityName(Quantity quantity);
+
+struct ParameterEntry {
+  FactorType type = FactorType::kOdom;
+  Quantity quantity = Quantity::kSigma;
+  int component = 0;  // the sigma's component; 0 otherwise
+};
+
 class ModelParameters {
  public:
-  // Throws InvalidArgumentError on an empty list, a repeated type or prior
+  // The sigmas of `types`, in order, all components. Throws
+  // InvalidArgumentError on an empty list, a repeated type or prior
   // (priors keep their sigmas).
   explicit ModelParameters(std::vector<FactorType> types);
-  // The learnable types present in the trajectories, in FactorType order.
+  // The quantities `learn` names over `base` (which must give each named
+  // type's sigmas, and the kernel of each named threshold): "odom.sigma"
+  // (every component of a type's sigmas), "odom.x" (one), "range.bias",
+  // "odom.scale", "range.huber" / "range.robust" (the kernel's c). Throws
+  // InvalidArgumentError naming a bad entry.
+  ModelParameters(const std::vector<std::string>& learn,
+                  const ObservationModel& base);
+  // The sigmas of the learnable types present in the trajectories, in
+  // FactorType order.
   static ModelParameters ForTrajectories(std::span<const Trajectory> runs);
+  // Those sigmas, plus every bias and scale `base` declares for them (the
+  // default `--learn`).
+  static ModelParameters ForTrajectories(std::span<const Trajectory> runs,
+                                         const ObservationModel& base);
 
-  int size() const { return size_; }
-  const std::vector<FactorType>& types() const { return types_; }
-  FactorType TypeOf(int k) const { return type_of_[k]; }
-  int ComponentOf(int k) const { return component_of_[k]; }
-  // "odom.x", "gps.theta", ...
+  int size() const { return static_cast<int>(entries_.size()); }
+  const ParameterEntry& entry(int k) const { return entries_[k]; }
+  FactorType TypeOf(int k) const { return entries_[k].type; }
+  Quantity QuantityOf(int k) const { return entries_[k].quantity; }
+  int ComponentOf(int k) const { return entries_[k].component; }
   std::string Name(int k) const;
+  // Sigmas, scales and thresholds are > 0 (optimized as logs, clamped,
+  // stepped relative to their value); a bias is any real.
+  bool Positive(int k) const { return QuantityOf(k) != Quantity::kBias; }
+  bool IsSigma(int k) const { return QuantityOf(k) == Quantity::kSigma; }
+  // Whether the entries give every sigma of `type`.
   bool Contains(FactorType type) const;
+  // Whether every entry is a sigma (the version-1 θ).
+  bool SigmasOnly() const;
+  // The finite-difference step for entry k at θₖ: relative · |θₖ|, with a
+  // floor of `relative` (in the quantity's units) for a bias near 0.
+  double Step(int k, double theta_k, double relative) const;
 
-  // Throws NotFoundError if the model lacks a type.
+  const ObservationModel& base() const { return base_; }
+  // The sigma entries alone, over `base` (which gives the rest).
+  ModelParameters Sigmas(const ObservationModel& base) const;
+
+  // Throws NotFoundError if the model lacks a named quantity.
   Eigen::VectorXd ToVector(const ObservationModel& model) const;
-  // Throws InvalidArgumentError if a sigma is not finite and > 0.
+  // The base with θ's entries set. Throws InvalidArgumentError if a
+  // positive entry is not finite and > 0, or a bias is not finite.
   ObservationModel ToModel(const Eigen::VectorXd& theta) const;
 
  private:
-  std::vector<FactorType> types_;
-  std::vector<FactorType> type_of_;
-  std::vector<int> component_of_;
-  int size_ = 0;
+  ModelParameters() = default;
+  void AddSigmas(FactorType type);
+  void Add(const ParameterEntry& entry);
+
+  std::vector<ParameterEntry> entries_;
+  ObservationModel base_;
 };
 
 }  // namespace sigmad

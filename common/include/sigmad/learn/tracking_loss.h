@@ -37,8 +37,9 @@ struct LearningProblem {
   // has all ones, which lets metres drown radians.
   Eigen::Vector3d residual_weights = Eigen::Vector3d::Ones();
 
-  // Optional anchor: + κ ‖log θ − log θ_anchor‖², a Gaussian prior on log σ
-  // (e.g. centred at the closed-form mle); empty = none.
+  // Optional anchor: + κ Σₖ (T(θₖ) − T(aₖ))², a Gaussian prior centred at
+  // a (e.g. the closed-form mle), T = log for the positive entries (σ,
+  // scale, kernel thresholds) and the identity for a bias; empty = none.
   double anchor_weight = 0.0;
   Eigen::VectorXd anchor;
 
@@ -65,10 +66,18 @@ class LearningWorkspace {
   std::vector<ReplayResult> replays_;
 };
 
-// vec(√w ⊙ (x̂ ⊖ x_gt)), 3 per pose.
+// One pose's tracking residual: x̂ ⊖ x_gt, or, against a ground truth
+// without a trustworthy heading (Trajectory::ground_truth_heading false),
+// the position error in the world frame (t̂ − t_gt, 0), which no heading
+// enters. J_r_x: its Jacobian with respect to a right perturbation of x̂.
+Vector3 PoseTrackingResidual(const SE2& estimate, const SE2& ground_truth,
+                             bool heading, Matrix3* J_r_x = nullptr);
+
+// vec(√w ⊙ r(x̂ₜ, x_gt,ₜ)), 3 per pose.
 Eigen::VectorXd TrackingResidual(std::span<const SE2> estimate,
                                  std::span<const SE2> ground_truth,
-                                 const Eigen::Vector3d& weights);
+                                 const Eigen::Vector3d& weights,
+                                 bool heading = true);
 
 // One trajectory replayed with a model: its residual under the loss mode
 // and its accuracy.

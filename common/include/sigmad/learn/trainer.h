@@ -8,11 +8,17 @@
 // −(SᵀS + μ diag SᵀS)⁻¹ Sᵀr costs no extra replays). Positivity by clamping
 // θ ≥ min_sigma or by optimizing φ = log σ.
 //
-// Scale: the smoothed estimate is invariant to scaling every σ by one factor,
-// so the tracking loss fixes ratios only. Without regularization and with
-// every factor's sigmas learned, LM keeps the product of the sigmas fixed
-// (its step is projected off that flat direction); the summary reports the
-// learned sigmas and their maximum-likelihood rescale.
+// Scale: the smoothed estimate is invariant to scaling every σ by one factor
+// (without robust kernels, whose thresholds are in whitened units), so the
+// tracking loss fixes ratios only. Without regularization and with every
+// factor's sigmas learned, LM keeps the product of the sigmas fixed (its
+// step is projected off that flat direction); the summary reports the
+// learned sigmas and their maximum-likelihood rescale (sigmas only).
+//
+// θ may hold biases, scales and kernel thresholds too (ModelParameters):
+// the positive entries are optimized as logs (or clamped), a bias as it is.
+// LEO learns the precisions of the sigmas and holds the rest at their
+// initial values (its energy loss is defined on precisions).
 //
 // Small training sets: the tracking loss is flat in some directions of θ,
 // and its minimum over 5 × 100 steps overfits (measured: +7% test RMSE_t on
@@ -67,6 +73,11 @@ struct TrainerOptions {
   double leo_learning_rate = 0.1;
   double leo_decay = 0.95;
   Isam2Options smoother;
+  // What θ is (ModelParameters' names: "odom.sigma", "range.bias",
+  // "odom.scale", "range.huber", ...); empty: every sigma of the types in
+  // the training set, plus each bias and scale the initial model declares.
+  // Quantities not learned keep the initial model's values.
+  std::vector<std::string> learn;
 
   std::string Validate() const;
 };
@@ -75,13 +86,15 @@ struct IterationRecord {
   int iteration = 0;
   double loss = 0.0;
   TrajectoryErrors train;  // smoothed accuracy at θ of this iteration
-  Eigen::VectorXd theta;   // sigmas
+  Eigen::VectorXd theta;   // in the order of TrainerSummary::parameters
   double elapsed_s = 0.0;  // since Train started
   double iteration_s = 0.0;
 };
 
 struct TrainerSummary {
   LearnMethod method = LearnMethod::kFd;
+  // What θ was: its entries' names and kinds.
+  ModelParameters parameters{std::vector<FactorType>{FactorType::kOdom}};
   ObservationModel learned;   // as learned
   ObservationModel rescaled;  // times the maximum-likelihood common factor
   double scale = 1.0;         // that factor

@@ -16,7 +16,8 @@
 namespace sigmad {
 
 inline constexpr const char* kDatasetFormat = "sigmad.dataset";
-inline constexpr int kDatasetVersion = 1;
+// The newest version written and read; version 1 files read as before.
+inline constexpr int kDatasetVersion = 2;
 // Deeper JSON is rejected while reading a file (a dataset needs 7 levels).
 inline constexpr int kDatasetMaxDepth = 64;
 

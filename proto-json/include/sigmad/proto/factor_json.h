@@ -3,12 +3,15 @@
 //   pose   [x, y, theta]
 //   factor {"type": "odom", "keys": [i, j], "z": [x, y, theta],
 //           "sigmas"?: [σ1, σ2, σ3]}   (gps_xy: "z": [x, y], 2 sigmas)
+//          {"type": "range", "keys": [i], "beacon": id, "z": r}  (1 sigma)
+//          {"type": "heading", "keys": [i], "z": θ}             (1 sigma)
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "sigmad/error.h"
+#include "sigmad/graph/beacons.h"
 #include "sigmad/graph/factor.h"
 #include "sigmad/graph/observation_model.h"
 #include "sigmad/lie/se2.h"
@@ -46,12 +49,16 @@ struct FactorFromJsonResult {
 };
 
 // Validates strictly (known fields only, type, key count, finite numbers,
-// positive sigmas, distinct keys). Without "sigmas" the factor takes the
-// model's sigmas for its type; with `model` null it keeps unit sigmas of
-// its dimension (has_sigmas false says so) and with `model` lacking the
-// type it is an error. Throws JsonFieldError naming the bad field.
+// positive sigmas, distinct keys, a range's beacon among `beacons`).
+// Without "sigmas" the factor takes the model's sigmas for its type, with
+// its bias, scale and kernel; with `model` null it keeps unit sigmas of its
+// dimension (has_sigmas false says so) and with `model` lacking the type it
+// is an error. With `beacons` null a range keeps its beacon id and a zero
+// position for the caller to resolve. Throws JsonFieldError naming the bad
+// field.
 FactorFromJsonResult FactorFromJson(const nlohmann::json& j,
                                     const std::string& path,
-                                    const ObservationModel* model);
+                                    const ObservationModel* model,
+                                    const Beacons* beacons = nullptr);
 
 }  // namespace sigmad

@@ -16,10 +16,13 @@ namespace sigmad {
 
 inline constexpr const char* kModelFormat = "sigmad.model";
 
-// {"odom": [σ...], "gps": [σ...]}, types in FactorType order.
+// {"odom": [σ...], "range": {"sigma": [σ], "bias": β, "robust": {"kernel":
+// "huber", "c": c}}}, types in FactorType order: a type with sigmas alone
+// as the array (version 1), else as an object with its corrections.
 nlohmann::json ObservationModelToJson(const ObservationModel& model);
-// Throws ParseError(source, 0, "<path>: ...") on unknown types, wrong
-// lengths, non-finite or non-positive sigmas.
+// Reads either form. Throws ParseError(source, 0, "<path>: ...") on unknown
+// types or fields, wrong lengths, non-finite or non-positive sigmas, a
+// correction the type does not take.
 ObservationModel ObservationModelFromJson(const nlohmann::json& j,
                                           const std::string& source);
 // Covariances Σ = diag(σ²) as matrices, {"odom": [[...],[...],[...]], ...}.

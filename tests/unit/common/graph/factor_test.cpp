@@ -17,6 +17,7 @@ constexpr double kTol = 1e-7;
 
 const DiagonalNoise kNoise3(Eigen::Vector3d(0.1, 0.2, 0.05));
 const DiagonalNoise kNoise2(Eigen::Vector2d(1.0, 2.0));
+const DiagonalNoise kNoise1(Eigen::VectorXd::Constant(1, 0.5));
 
 TEST(Factor, ErrorIsZeroAtTheMeasurement) {
   const SE2 xi(1, 2, 0.3), xj(2, 4, -2.9);
@@ -46,11 +47,50 @@ TEST(Factor, GpsXyErrorIsPositionDifference) {
   EXPECT_DOUBLE_EQ(e.z(), 0.0);
 }
 
+TEST(Factor, RangeErrorIsDistancePlusBiasMinusMeasurement) {
+  const SE2 x(3, 4, 1.0);
+  Factor f = Factor::Range(7, 2, Vector2(0, 0), 4.0, kNoise1);
+  EXPECT_EQ(f.dim(), 1);
+  EXPECT_EQ(f.beacon, 2);
+  EXPECT_DOUBLE_EQ(FactorError(f, x, nullptr).x(), 1.0);
+  f.bias = 2.5;
+  const Vector3 e = FactorError(f, x, nullptr);
+  EXPECT_DOUBLE_EQ(e.x(), 3.5);
+  EXPECT_EQ(e.tail<2>(), Vector2::Zero()) << "rows past dim() are 0";
+  // On the beacon the range has no derivative: J is 0, not NaN.
+  Matrix3 J;
+  FactorError(f, SE2(0, 0, 0.3), nullptr, &J);
+  EXPECT_EQ(J, Matrix3::Zero());
+}
+
+TEST(Factor, HeadingErrorWrapsAndTakesTheBias) {
+  Factor f = Factor::Heading(0, 3.1, kNoise1);
+  EXPECT_NEAR(FactorError(f, SE2(0, 0, -3.1), nullptr).x(), 2.0 * M_PI - 6.2,
+              1e-12);
+  f.bias = 0.2;
+  EXPECT_NEAR(FactorError(f, SE2(0, 0, 3.0), nullptr).x(), 0.1, 1e-12);
+}
+
+TEST(Factor, OdometryScaleMultipliesTheMeasuredTranslation) {
+  const SE2 xi(1, 2, 0.3);
+  const SE2 z(2.0, 0.5, 0.2);
+  Factor f = Factor::Odom(0, 1, z, kNoise3);
+  f.scale = 1.5;
+  // At xⱼ = xᵢ ∘ (1.5 t_z, θ_z) the scaled odometry is exact.
+  const SE2 xj = xi * SE2(3.0, 0.75, 0.2);
+  EXPECT_LT(FactorError(f, xi, &xj).norm(), 1e-14);
+  f.scale = 1.0;
+  EXPECT_GT(FactorError(f, xi, &xj).norm(), 0.1);
+}
+
 TEST(Factor, ConstructorsCheckDimensionAndSelfLoops) {
   EXPECT_THROW(Factor::Gps(0, SE2(), kNoise2), InvalidArgumentError);
   EXPECT_THROW(Factor::GpsXy(0, Vector2::Zero(), kNoise3),
                InvalidArgumentError);
   EXPECT_THROW(Factor::Odom(3, 3, SE2(), kNoise3), InvalidArgumentError);
+  EXPECT_THROW(Factor::Range(0, 1, Vector2::Zero(), 2.0, kNoise2),
+               InvalidArgumentError);
+  EXPECT_THROW(Factor::Heading(0, 0.0, kNoise3), InvalidArgumentError);
 }
 
 TEST(Factor, NewestKey) {
@@ -90,7 +130,19 @@ TEST_P(FactorJacobianTest, MatchesCentralDifferences) {
       case FactorType::kPrior:
         f = Factor::Prior(0, z_abs, kNoise3);
         break;
+      case FactorType::kRange: {
+        const Vector2 beacon = x0.translation() + Vector2(3.0, -2.0);
+        f = Factor::Range(0, 5, beacon,
+                          (x0.translation() - beacon).norm() + 0.1, kNoise1);
+        break;
+      }
+      case FactorType::kHeading:
+        f = Factor::Heading(0, x0.theta() - 0.05, kNoise1);
+        break;
     }
+    // The model's corrections, where the type takes them, are part of e.
+    if (FactorTakesScale(type)) f.scale = 1.07;
+    if (FactorTakesBias(type)) f.bias = -0.3;
     const bool binary = f.arity() == 2;
     Matrix3 J0, J1;
     FactorError(f, x0, binary ? &x1 : nullptr, &J0, binary ? &J1 : nullptr);
@@ -135,6 +187,41 @@ TEST(ObservationModel, AppliesOnlyTheTypesItNames) {
   EXPECT_FALSE(model.Has(FactorType::kGps));
   EXPECT_THROW(model.Get(FactorType::kGps), NotFoundError);
   EXPECT_THROW(model.Set(FactorType::kGpsXy, kNoise3), InvalidArgumentError);
+}
+
+TEST(ObservationModel, EvaluatesBiasScaleAndKernelIntoFactors) {
+  ObservationModel model;
+  model.Set(FactorType::kRange, kNoise1);
+  model.SetBias(FactorType::kRange, 2.8);
+  model.SetRobust(FactorType::kRange,
+                  RobustKernel::Make(RobustKind::kHuber, 1.5));
+  model.Set(FactorType::kOdom, kNoise3);
+  model.SetScale(FactorType::kOdom, 1.02);
+  FactorGraph graph;
+  graph.Add(Factor::Range(0, 1, Vector2::Zero(), 4.0, kNoise1));
+  graph.Add(Factor::Odom(0, 1, SE2(), kNoise3));
+  graph[1].bias = 9.0;  // left from an earlier model: reset
+  model.Apply(graph);
+  EXPECT_EQ(graph[0].bias, 2.8);
+  EXPECT_EQ(graph[0].scale, 1.0);
+  EXPECT_EQ(graph[0].robust, RobustKernel::Make(RobustKind::kHuber, 1.5));
+  EXPECT_EQ(graph[1].scale, 1.02);
+  EXPECT_EQ(graph[1].bias, 0.0);
+  EXPECT_FALSE(graph[1].robust.enabled());
+
+  ObservationModel copy = model;
+  EXPECT_TRUE(copy == model);
+  copy.SetBias(FactorType::kRange, 2.9);
+  EXPECT_FALSE(copy == model);
+
+  // Corrections only where the type takes them, and finite.
+  EXPECT_THROW(model.SetBias(FactorType::kOdom, 1.0), InvalidArgumentError);
+  EXPECT_THROW(model.SetScale(FactorType::kRange, 1.0), InvalidArgumentError);
+  EXPECT_THROW(model.SetScale(FactorType::kOdom, 0.0), InvalidArgumentError);
+  EXPECT_THROW(model.SetBias(FactorType::kRange, NAN), InvalidArgumentError);
+  EXPECT_THROW(model.SetRobust(FactorType::kRange,
+                               RobustKernel{RobustKind::kTukey, -1.0}),
+               InvalidArgumentError);
 }
 
 }  // namespace

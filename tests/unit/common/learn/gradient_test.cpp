@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../testing/exact_smoother.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
 
@@ -22,15 +23,6 @@ Eigen::VectorXd Theta() {
   return theta;
 }
 
-// A smoother that converges: relinearize every update, full back-substitution.
-Isam2Options Exact() {
-  Isam2Options o;
-  o.SetRelinearizeThreshold(0.0);
-  o.relinearize_skip = 1;
-  o.wildfire_threshold = 0.0;
-  return o;
-}
-
 GradientResult Gradient(const LearningProblem& problem, GradientMethod method,
                         int threads, int polish = 0) {
   ThreadPool pool(threads);
@@ -49,7 +41,7 @@ TEST(Gradient, FdAgreesWithACentralDifferenceOfTheLoss) {
   const Dataset d = Train("d1", 2, 40, 3);
   LearningProblem problem(d.trajectories,
                           ModelParameters::ForTrajectories(d.trajectories));
-  problem.smoother = Exact();
+  problem.smoother = testing::ExactSmoother();
   problem.lambda = 0.01;
   const GradientResult fd = Gradient(problem, GradientMethod::kFd, 1, 2);
   // The loss itself, differentiated numerically from outside.

@@ -69,6 +69,88 @@ TEST(Isam2, ForcedFullRelinearizationReachesTheBatchOptimum) {
   }
 }
 
+// A range-only robot: odometry, a prior on pose 0 and ranges to three
+// beacons with a bias and outliers under a kernel; each range arrives two
+// steps after its pose (late), and a heading fix arrives five steps late.
+struct RangeProblem {
+  std::vector<FactorGraph> steps;  // what arrives with pose t
+  std::vector<SE2> dead_reckoning;
+  FactorGraph all;
+};
+
+RangeProblem MakeRangeProblem(RobustKind kernel, int n) {
+  Rng rng(17);
+  const DiagonalNoise odom_noise(Eigen::Vector3d(0.05, 0.02, 0.03));
+  const DiagonalNoise range_noise(Eigen::VectorXd::Constant(1, 0.3));
+  const DiagonalNoise heading_noise(Eigen::VectorXd::Constant(1, 0.05));
+  const std::array<Vector2, 3> beacons = {Vector2(-5, 10), Vector2(15, -2),
+                                          Vector2(6, 20)};
+  std::vector<SE2> truth = {SE2(0, 0, 0.3)};
+  RangeProblem p;
+  p.steps.resize(n);
+  p.dead_reckoning = {truth[0]};
+  p.steps[0].Add(Factor::Prior(0, truth[0], DiagonalNoise::Isotropic(3, 0.01)));
+  for (int t = 1; t < n; ++t) {
+    const SE2 motion(0.5, 0.0, 0.1 * std::sin(0.2 * t));
+    truth.push_back(truth.back() * motion);
+    const SE2 z = motion.Retract(
+        {0.05 * rng.Normal(), 0.02 * rng.Normal(), 0.03 * rng.Normal()});
+    Factor odom = Factor::Odom(t - 1, t, z, odom_noise);
+    odom.scale = 1.01;
+    p.steps[t].Add(odom);
+    p.dead_reckoning.push_back(p.dead_reckoning.back() *
+                               SE2(odom.scale * z.translation(), z.rotation()));
+  }
+  for (int t = 0; t < n; ++t) {
+    for (int b = 0; b < 3; ++b) {
+      const double outlier = (t * 3 + b) % 17 == 0 ? 6.0 : 0.0;
+      Factor range =
+          Factor::Range(t, b, beacons[b],
+                        (truth[t].translation() - beacons[b]).norm() + 0.8 +
+                            outlier + 0.3 * rng.Normal(),
+                        range_noise);
+      range.bias = 0.8;
+      range.robust = RobustKernel::Make(kernel, 2.0);
+      p.steps[std::min(n - 1, t + 2)].Add(range);
+    }
+    if (t % 10 == 5) {
+      p.steps[std::min(n - 1, t + 5)].Add(Factor::Heading(
+          t, truth[t].theta() + 0.05 * rng.Normal(), heading_noise));
+    }
+  }
+  for (const FactorGraph& step : p.steps) {
+    for (const Factor& f : step) p.all.Add(f);
+  }
+  return p;
+}
+
+TEST(Isam2, LateRangeFactorsUnderEveryKernelReachTheBatchOptimum) {
+  for (RobustKind kernel : {RobustKind::kNone, RobustKind::kHuber,
+                            RobustKind::kCauchy, RobustKind::kTukey}) {
+    SCOPED_TRACE(std::string(RobustKindName(kernel)));
+    const RangeProblem p = MakeRangeProblem(kernel, 60);
+    Isam2 isam;
+    Values initial;
+    for (std::size_t t = 0; t < p.steps.size(); ++t) {
+      Values value;
+      value.Insert(t, p.dead_reckoning[t]);
+      initial.Insert(t, p.dead_reckoning[t]);
+      isam.Update(p.steps[t], value);
+    }
+    // Reweighted least squares converges linearly: enough steps for 1e-8.
+    for (int i = 0; i < 40; ++i) isam.RelinearizeAll();
+    // Batch LM minimizes the same robust cost: from dead reckoning where
+    // the cost is convex; from the smoother's estimate under Cauchy and
+    // Tukey, whose costs have several minima (the smoother's must be one).
+    const bool convex =
+        kernel == RobustKind::kNone || kernel == RobustKind::kHuber;
+    const Values optimum =
+        BatchOptimum(p.all, convex ? initial : isam.Estimate());
+    EXPECT_LT(MaxDifference(isam.Estimate(), optimum), 1e-8);
+    EXPECT_NEAR(isam.Error(), p.all.Error(optimum), 1e-9);
+  }
+}
+
 TEST(Isam2, DefaultOptionsStayNearTheBatchOptimumOnNav2d) {
   for (const char* preset : {"d1", "d2"}) {
     Nav2dOptions options = Nav2dOptions::Preset(preset);

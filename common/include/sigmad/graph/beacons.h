@@ -1,0 +1,15 @@
+// Beacons: landmarks at surveyed positions (UWB radios, DESIGN.md §2),
+// declared once per dataset or session and named by id in range factors.
+#pragma once
+
+#include <cstdint>
+#include <map>
+
+#include "sigmad/lie/se2.h"
+
+namespace sigmad {
+
+// Beacon id → its position in the world frame.
+using Beacons = std::map<std::int32_t, Vector2>;
+
+}  // namespace sigmad
