@@ -17,6 +17,7 @@ add_library(sigmad_cli STATIC
   cli/parse_vector.cpp
   cli/generate_command.cpp
   cli/import_command.cpp
+  cli/reproduce_plaza.cpp
   cli/solve_command.cpp
   cli/progress_bar.cpp
   cli/terminal.cpp

@@ -115,10 +115,19 @@ static ObservationModel InitialModel(const JobSpec& spec) {
   return *spec.init;
 }
 
-// θ of a job: the trainer's default over its initial model.
+// θ of a job, as its trainer will see it: the entries it names, else the
+// default over its initial model. Throws InvalidArgumentError naming a bad
+// entry as params.learn.
 static ModelParameters JobParameters(const JobSpec& spec,
                                      const ObservationModel& init) {
-  return ModelParameters::ForTrajectories(spec.train, init);
+  if (spec.options.learn.empty()) {
+    return ModelParameters::ForTrajectories(spec.train, init);
+  }
+  try {
+    return ModelParameters(spec.options.learn, init);
+  } catch (const InvalidArgumentError& e) {
+    throw InvalidArgumentError(std::string("params.") + e.what());
+  }
 }
 
 JobRunner::JobRunner(int threads, Store* store) : store_(store) {

@@ -583,6 +583,7 @@ struct Service::Impl {
     o.iterations = p.iterations;
     if (p.lr) o.learning_rate = *p.lr;
     o.anchor_weight = p.mle_prior;
+    o.learn = std::move(p.learn);
     spec->init = std::move(p.init);
     spec->oracle = std::move(p.oracle);
     if (std::string problem = o.Validate(); !problem.empty()) {

@@ -24,8 +24,10 @@ Session::Session(std::string id, SessionCreateParams input,
       tags_(std::move(input.tags)),
       executor_(std::move(executor)),
       model_(std::move(input.model)),
+      beacons_(std::move(input.beacons)),
       smoother_(input.smoother) {
   stream_.name = name_;
+  stream_.ground_truth_heading = input.ground_truth_heading;
 }
 
 bool Session::HasTag(const std::string& tag) const {
@@ -34,6 +36,23 @@ bool Session::HasTag(const std::string& tag) const {
 
 Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
   Factor factor = in.factor;
+  if (factor.type == FactorType::kRange) {
+    const auto it = beacons_.find(factor.beacon);
+    if (it == beacons_.end()) {
+      std::string declared;
+      for (const auto& [id, position] : beacons_) {
+        declared += (declared.empty() ? "" : ", ") + std::to_string(id);
+      }
+      throw InvalidArgumentError(
+          path + ".beacon: unknown beacon " + std::to_string(factor.beacon) +
+          " (the session declares " +
+          (declared.empty() ? std::string("none; give \"beacons\" to "
+                                          "session.create")
+                            : declared) +
+          ")");
+    }
+    factor.beacon_xy = it->second;
+  }
   if (in.has_sigmas) return factor;
   if (!model_.Has(factor.type)) {
     throw InvalidArgumentError(
@@ -41,7 +60,7 @@ Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
         std::string(FactorTypeName(factor.type)) +
         "\" (give \"sigmas\" or set the model)");
   }
-  factor.noise = model_.Get(factor.type);
+  model_.Apply(factor);  // its sigmas, bias, scale and kernel
   return factor;
 }
 
@@ -76,8 +95,9 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   }
   if (n == 0 && !input.factors.empty()) {
     throw InvalidArgumentError(
-        "params.factors: factors arrive with their newest pose; send them "
-        "with that pose in \"poses\"");
+        "params.factors: factors arrive with a pose; send them with their "
+        "newest pose in \"poses\" (a late factor, whose poses the session "
+        "has, with the next new pose)");
   }
   // Validate and group every factor before anything changes.
   std::vector<std::vector<Factor>> steps(n);
@@ -96,15 +116,12 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
       }
     }
     Factor factor = Resolve(in, path);
+    // A late factor (all its poses in the session already) arrives with
+    // the request's first pose.
     const Key newest = factor.NewestKey();
-    if (newest < first) {
-      throw InvalidArgumentError(
-          path + ".keys: the newest key must be one of this request's poses (" +
-          std::to_string(first) + ".." + std::to_string(last) +
-          "); factors arrive with their newest pose");
-    }
-    steps[newest - first].push_back(factor);
-    explicit_steps[newest - first].push_back(in.has_sigmas);
+    const std::size_t step = newest < first ? 0 : newest - first;
+    steps[step].push_back(factor);
+    explicit_steps[step].push_back(in.has_sigmas);
   }
 
   // A failure in a later step of the request undoes the earlier ones too.
@@ -156,6 +173,7 @@ void Session::SetModel(const ObservationModel& model) {
   Trajectory replayed;
   replayed.name = stream_.name;
   replayed.ground_truth = stream_.ground_truth;
+  replayed.ground_truth_heading = stream_.ground_truth_heading;
   std::size_t f = 0;
   for (std::size_t t = 0; t < stream_.num_steps(); ++t) {
     std::vector<Factor> step(stream_.StepFactors(t).begin(),
@@ -167,7 +185,7 @@ void Session::SetModel(const ObservationModel& model) {
                                      std::string(FactorTypeName(factor.type)) +
                                      "\", which the session's factors use");
         }
-        factor.noise = model.Get(factor.type);
+        model.Apply(factor);
       }
     }
     replayed.AddStep(step);

@@ -86,6 +86,7 @@ class Session {
   std::uint64_t updates() const { return updates_; }
   bool has_ground_truth() const { return stream_.has_ground_truth(); }
   const ObservationModel& model() const { return model_; }
+  const Beacons& beacons() const { return beacons_; }
   // The stream (with ground truth if every pose has one), for learning.
   const Trajectory& stream() const { return stream_; }
   // By factor of the stream: whether it came with its own sigmas.
@@ -110,6 +111,7 @@ class Session {
   std::shared_ptr<DurableLog> log_;
   nlohmann::json create_params_;
   ObservationModel model_;
+  Beacons beacons_;
   Isam2 smoother_;
   Trajectory stream_;
   std::vector<bool> explicit_sigmas_;  // by factor of the stream

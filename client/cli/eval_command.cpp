@@ -3,6 +3,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 #include "cli/help_text.h"
@@ -40,26 +41,34 @@ int RunEval(const EvalFlags& flags) {
   const ModelEvaluation e =
       EvaluateModel(dataset.trajectories, model, Isam2Options(), pool);
   bar.Finish();
+  const bool heading = HeadingsKnown(dataset.trajectories);
   if (flags.json) {
     nlohmann::json out = {{"data", flags.data},
                           {"model", ObservationModelToJson(model)},
                           {"trajectories", e.trajectories},
-                          {"smoothed", ErrorsToJson(e.smoothed)},
-                          {"online", ErrorsToJson(e.online)}};
+                          {"smoothed", ErrorsToJson(e.smoothed, heading)},
+                          {"online", ErrorsToJson(e.online, heading)}};
     // The smoothed figures at top level, as `solve` prints them.
-    out.update(ErrorsToJson(e.smoothed));
+    out.update(ErrorsToJson(e.smoothed, heading));
     std::cout << out.dump() << "\n";
     return 0;
   }
+  const auto line = [&](const TrajectoryErrors& r) {
+    std::ostringstream out;
+    out << std::setprecision(4) << "rmse_t " << r.rmse_t << " m, rmse_t_axis "
+        << r.rmse_t_axis << " m";
+    if (heading) out << ", rmse_r " << r.rmse_r << " rad";
+    return out.str();
+  };
   std::cout << std::setprecision(4) << "data          " << flags.data << " ("
             << e.trajectories << " trajectories)\n"
             << "model         " << flags.model << "\n"
-            << "smoothed      rmse_t " << e.smoothed.rmse_t
-            << " m, rmse_t_axis " << e.smoothed.rmse_t_axis << " m, rmse_r "
-            << e.smoothed.rmse_r << " rad\n"
-            << "online        rmse_t " << e.online.rmse_t << " m, rmse_t_axis "
-            << e.online.rmse_t_axis << " m, rmse_r " << e.online.rmse_r
-            << " rad\n";
+            << "smoothed      " << line(e.smoothed) << "\n"
+            << "online        " << line(e.online) << "\n";
+  if (!heading) {
+    std::cout << "(the ground truth has no heading: poses are judged on x, y "
+                 "only)\n";
+  }
   return 0;
 }
 

@@ -124,8 +124,12 @@ int RunLearn(const LearnFlags& flags) {
         {"model_rescaled", ObservationModelToJson(s.rescaled)},
         {"scale", s.scale},
         {"generating_model", ObservationModelToJson(train.generating_model)},
-        {"train", ErrorsToJson(run.train.smoothed)}};
-    if (run.test) out["test"] = ErrorsToJson(run.test->smoothed);
+        {"train",
+         ErrorsToJson(run.train.smoothed, HeadingsKnown(train.trajectories))}};
+    if (run.test) {
+      out["test"] =
+          ErrorsToJson(run.test->smoothed, HeadingsKnown(test->trajectories));
+    }
     std::cout << out.dump() << "\n";
     return 0;
   }

@@ -12,6 +12,7 @@
 #include "cli/json_output.h"
 #include "cli/learning_run.h"
 #include "cli/progress_bar.h"
+#include "cli/reproduce_plaza.h"
 #include "cli/svg_plot.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
@@ -23,6 +24,7 @@ namespace {
 struct ReproduceFlags {
   std::string out = "reproduce";
   int iterations = 100;
+  bool iterations_given = false;
   int train_trajectories = 5;
   int train_steps = 100;
   int test_trajectories = 20;
@@ -30,6 +32,8 @@ struct ReproduceFlags {
   std::uint64_t seed = 1;
   int threads = 0;
   bool json = false;
+  bool plaza = false;
+  PlazaReproduceFlags plaza_flags;
 };
 
 // A column of the table: a learning recipe.
@@ -321,9 +325,10 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
                     "sigmactl reproduce --iterations 20 --threads 2 --json"});
   cmd->add_option("--out,-o", flags->out, "Output directory")
       ->capture_default_str();
-  cmd->add_option("--iterations", flags->iterations, "Training iterations")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  CLI::Option* iterations =
+      cmd->add_option("--iterations", flags->iterations,
+                      "Training iterations [default: 100, --plaza 20]")
+          ->check(CLI::PositiveNumber);
   cmd->add_option("--train-trajectories", flags->train_trajectories,
                   "Training trajectories per dataset")
       ->capture_default_str()
@@ -346,8 +351,33 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--threads", flags->threads,
                   "Worker threads (default: all cores)");
   cmd->add_flag("--json", flags->json, "Print the results as one JSON array");
-  cmd->callback(
-      [flags, &run] { run = [flags] { return RunReproduce(*flags); }; });
+  cmd->add_flag("--plaza", flags->plaza,
+                "Instead: the real-robot result on the Plaza runs. Train on "
+                "the first 60 % of Plaza1's windows, test on the rest, on "
+                "Plaza2 and on each whole run; rows dead reckoning, GTSAM's "
+                "example settings, mle, fd, ift, LEO; writes plaza.csv and "
+                "plaza_trajectory.svg");
+  cmd->add_option("--plaza-data", flags->plaza_flags.data,
+                  "Folder of the Plaza files (--plaza)")
+      ->capture_default_str();
+  cmd->add_option("--window", flags->plaza_flags.window,
+                  "Poses per Plaza window (--plaza)")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 100000));
+  cmd->callback([flags, iterations, &run] {
+    flags->iterations_given = iterations->count() > 0;
+    run = [flags] {
+      if (!flags->plaza) return RunReproduce(*flags);
+      PlazaReproduceFlags plaza = flags->plaza_flags;
+      plaza.out = flags->out;
+      plaza.threads = flags->threads;
+      plaza.json = flags->json;
+      // The paper's default of 100 is for 6 sigmas; Plaza's 7 entries
+      // converge in far fewer LM iterations.
+      plaza.iterations = flags->iterations_given ? flags->iterations : 20;
+      return RunReproducePlaza(plaza);
+    };
+  });
 }
 
 }  // namespace sigmad::cli

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/help_text.h"
+#include "cli/json_output.h"
 #include "cli/progress_bar.h"
 #include "sigmad/data/pose_graph_io.h"
 #include "sigmad/data/trajectory_metrics.h"
@@ -54,6 +55,7 @@ struct SolveReport {
   BatchSolverSummary batch;  // summed over trajectories (iterations: max)
   IncrementalStats incremental;
   bool has_accuracy = false;
+  bool heading = true;  // the ground truth has one: rmse_r means something
   TrajectoryErrors accuracy;
   std::vector<std::string> notes;
 };
@@ -145,6 +147,7 @@ SolveReport SolveDataset(const std::string& path, const Solvers& solvers,
   SolveReport report;
   report.kind = "dataset";
   report.trajectories = static_cast<int>(dataset.trajectories.size());
+  report.heading = HeadingsKnown(dataset.trajectories);
   // Incremental: a tick per update; batch: per trajectory.
   std::size_t total = dataset.trajectories.size();
   if (solvers.incremental) {
@@ -252,10 +255,12 @@ void PrintIncremental(const SolveFlags& flags, const SolveReport& r) {
     if (r.has_accuracy) {
       out["rmse_t"] = r.accuracy.rmse_t;
       out["rmse_t_axis"] = r.accuracy.rmse_t_axis;
-      out["rmse_r"] = r.accuracy.rmse_r;
+      out["rmse_r"] =
+          r.heading ? nlohmann::json(r.accuracy.rmse_r) : nlohmann::json();
       out["online_rmse_t"] = online.rmse_t;
       out["online_rmse_t_axis"] = online.rmse_t_axis;
-      out["online_rmse_r"] = online.rmse_r;
+      out["online_rmse_r"] =
+          r.heading ? nlohmann::json(online.rmse_r) : nlohmann::json();
     }
     std::cout << out.dump() << "\n";
     return;
@@ -311,7 +316,8 @@ void Print(const SolveFlags& flags, const SolveReport& r) {
     if (r.has_accuracy) {
       out["rmse_t"] = r.accuracy.rmse_t;
       out["rmse_t_axis"] = r.accuracy.rmse_t_axis;
-      out["rmse_r"] = r.accuracy.rmse_r;
+      out["rmse_r"] =
+          r.heading ? nlohmann::json(r.accuracy.rmse_r) : nlohmann::json();
     }
     std::cout << out.dump() << "\n";
     return;

@@ -41,11 +41,21 @@ int RunStream(const StreamFlags& flags) {
   client::Client c = OpenClient(flags.connection);
   const auto start = std::chrono::steady_clock::now();
 
+  // The beacons range factors name, and whether the ground truth's
+  // heading may be judged, go with each session.
+  json beacons = json::array();
+  for (const auto& [id, position] : dataset.beacons) {
+    beacons.push_back({{"id", id}, {"position", {position.x(), position.y()}}});
+  }
   std::vector<std::string> ids;
   for (const Trajectory& trajectory : dataset.trajectories) {
-    const json created = c.Call("session.create", {{"name", trajectory.name},
-                                                   {"tags", flags.tags},
-                                                   {"model", model_json}});
+    json create = {
+        {"name", trajectory.name}, {"tags", flags.tags}, {"model", model_json}};
+    if (!beacons.empty()) create["beacons"] = beacons;
+    if (!trajectory.ground_truth_heading) {
+      create["ground_truth_heading"] = false;
+    }
+    const json created = c.Call("session.create", create);
     ids.push_back(created.at("session").get<std::string>());
   }
 

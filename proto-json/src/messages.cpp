@@ -272,7 +272,9 @@ Selection ParseSelection(const json& j, const std::string& path) {
 
 SessionCreateParams ParseSessionCreateParams(const json& params) {
   return Guard([&] {
-    kReader.ExpectObject(params, kRoot, {"name", "tags", "model", "smoother"});
+    kReader.ExpectObject(params, kRoot,
+                         {"name", "tags", "model", "smoother", "beacons",
+                          "ground_truth_heading"});
     SessionCreateParams out;
     out.name = kReader.OptionalString(params, kRoot, "name");
     if (const json* tags = kReader.Optional(params, "tags")) {
@@ -286,6 +288,16 @@ SessionCreateParams ParseSessionCreateParams(const json& params) {
                                       "params.model");
     if (const json* smoother = kReader.Optional(params, "smoother")) {
       out.smoother = kReader.Smoother(*smoother, "params.smoother");
+    }
+    if (const json* beacons = kReader.Optional(params, "beacons")) {
+      out.beacons = kReader.ReadBeacons(*beacons, "params.beacons");
+    }
+    if (const json* flag = kReader.Optional(params, "ground_truth_heading")) {
+      if (!flag->is_boolean()) {
+        kReader.Fail("params.ground_truth_heading",
+                     "expected true or false, got " + kReader.Describe(*flag));
+      }
+      out.ground_truth_heading = flag->get<bool>();
     }
     return out;
   });
@@ -424,7 +436,7 @@ LearnStartParams ParseLearnStartParams(const json& params) {
   return Guard([&] {
     kReader.ExpectObject(params, kRoot,
                          {"train", "test", "method", "optimizer", "iterations",
-                          "lr", "mle_prior", "init", "oracle"});
+                          "lr", "mle_prior", "init", "oracle", "learn"});
     LearnStartParams out;
     out.train = kReader.ReadSelection(kReader.Required(params, kRoot, "train"),
                                       "params.train");
@@ -457,6 +469,14 @@ LearnStartParams ParseLearnStartParams(const json& params) {
     }
     if (out.method == LearnMethod::kOracle && !out.oracle) {
       kReader.Fail(kRoot, "method \"oracle\" needs \"oracle\": the true model");
+    }
+    if (const json* learn = kReader.Optional(params, "learn")) {
+      kReader.Array(*learn, "params.learn");
+      for (std::size_t i = 0; i < learn->size(); ++i) {
+        out.learn.push_back(
+            kReader.String((*learn)[i], kReader.Index("params.learn", i)));
+      }
+      if (out.learn.empty()) kReader.Fail("params.learn", "name at least one");
     }
     return out;
   });

@@ -11,7 +11,8 @@ gtest_discover_tests(sigmactl_embedded_test
 
 add_executable(sigmad_server_test sigmad_server_test.cpp)
 target_link_libraries(sigmad_server_test PRIVATE GTest::gtest_main sigmad::core
-                      nlohmann_json::nlohmann_json sigmad_warnings)
+                      sigmad::proto nlohmann_json::nlohmann_json
+                      sigmad_warnings)
 target_compile_definitions(sigmad_server_test PRIVATE
                            SIGMAD_PATH="$<TARGET_FILE:sigmad>")
 add_dependencies(sigmad_server_test sigmad)

@@ -438,3 +438,72 @@ TEST_F(SigmactlEmbedded, ProgressBarsAndColoursOnlyOnATerminal) {
 }
 
 }  // namespace
+
+namespace {
+
+std::string PlazaDir() {
+  const char* dir = std::getenv("SIGMAD_DATA_DIR");
+  return std::string(dir ? dir : "data") + "/plaza";
+}
+
+}  // namespace
+
+TEST_F(SigmactlEmbedded, PlazaImportThenLearnTheRangeBias) {
+  const CommandResult imported =
+      Sigmactl("import plaza --dir " + PlazaDir() +
+               " --name plaza2 --window 1000 --json --out " + Path("p2.json"));
+  ASSERT_EQ(imported.status, 0) << imported.out;
+  const nlohmann::json summary = LastJsonLine(imported.out);
+  EXPECT_EQ(summary["windows"], 4);
+  EXPECT_EQ(summary["poses"], 4091);
+  EXPECT_EQ(summary["ranges"], 1816);
+  // From the file's model (GTSAM's example), learn the range sigma and
+  // bias: the ranges read ~2.8 m long (data/plaza/README.md).
+  const CommandResult learned =
+      Sigmactl("learn --train " + Path("p2.json") +
+               " --init-model data --learn range.sigma,range.bias --method fd "
+               "--iterations 4 --mle-prior 0 --threads 2 --json");
+  ASSERT_EQ(learned.status, 0) << learned.out;
+  const nlohmann::json result = LastJsonLine(learned.out);
+  const double bias = result["model"]["range"]["bias"].get<double>();
+  EXPECT_GT(bias, 1.5) << result.dump();
+  EXPECT_LT(bias, 4.5) << result.dump();
+  EXPECT_TRUE(result["train"]["rmse_r"].is_null())
+      << "no heading truth: no rmse_r";
+  // Bad input: an unknown run.
+  const CommandResult missing = Sigmactl("import plaza --dir " + PlazaDir() +
+                                         " --name plaza9 --out " + Path("x"));
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.out.find("plaza9_ground_truth.txt"), std::string::npos)
+      << missing.out;
+}
+
+TEST_F(SigmactlEmbedded,
+       ReproducePlazaPrintsEveryRowAndLearningBeatsTheExample) {
+  const CommandResult r = Sigmactl(
+      "reproduce --plaza --plaza-data " + PlazaDir() +
+      " --window 500 --iterations 3 --threads 2 --json --out " + Path("plaza"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json j = LastJsonLine(r.out);
+  std::vector<std::string> models;
+  for (const nlohmann::json& row : j["rows"]) {
+    models.push_back(row["model"]);
+    for (const char* set :
+         {"plaza1_test", "plaza2", "plaza1_whole", "plaza2_whole"}) {
+      EXPECT_GT(row[set]["rmse_xy"].get<double>(), 0.0) << row.dump();
+      EXPECT_GT(row[set]["online_rmse_xy"].get<double>(), 0.0);
+    }
+  }
+  EXPECT_EQ(models, (std::vector<std::string>{"dead-reckoning", "gtsam-example",
+                                              "mle", "fd", "ift", "leo"}));
+  const auto rmse = [&](int row, const char* set) {
+    return j["rows"][row][set]["rmse_xy"].get<double>();
+  };
+  // fd through the smoother tracks the held-out windows better than the
+  // example settings and than dead reckoning.
+  EXPECT_LT(rmse(3, "plaza1_test"), rmse(1, "plaza1_test"));
+  EXPECT_LT(rmse(3, "plaza1_test"), rmse(0, "plaza1_test"));
+  EXPECT_TRUE(j["rows"][3]["parameters"].contains("range.bias"));
+  EXPECT_TRUE(std::filesystem::exists(Path("plaza/plaza.csv")));
+  EXPECT_TRUE(std::filesystem::exists(Path("plaza/plaza_trajectory.svg")));
+}

@@ -12,6 +12,8 @@
 #include "run_command.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/graph/factor_type.h"
+#include "sigmad/proto/model_json.h"
+#include "sigmad/solve/trajectory_replay.h"
 #include "test_daemon.h"
 
 namespace {
@@ -437,3 +439,140 @@ TEST(SigmadFlags, RefusesANonLoopbackAddressWithoutAToken) {
 }
 
 }  // namespace
+
+namespace {
+
+// A range-only run: odometry, a prior, a range to one of two beacons on
+// every pose; each range is sent late, with the next pose.
+struct RangeRun {
+  sigmad::Trajectory stream;  // as the session receives it
+  json beacons = json::parse(R"([{"id":3,"position":[-5,10]},
+                                 {"id":7,"position":[15,-2]}])");
+  json model = json::parse(R"({"odom":{"sigma":[0.05,0.02,0.03],"scale":1.02},
+      "range":{"sigma":[0.3],"bias":0.5,"robust":{"kernel":"huber","c":2}},
+      "prior":[0.01,0.01,0.01]})");
+};
+
+RangeRun MakeRangeRun(int n) {
+  RangeRun run;
+  const sigmad::DiagonalNoise unit1 = sigmad::DiagonalNoise::Isotropic(1, 1.0);
+  const sigmad::DiagonalNoise unit3 = sigmad::DiagonalNoise::Isotropic(3, 1.0);
+  sigmad::SE2 x(0, 0, 0.3);
+  std::vector<sigmad::SE2> truth = {x};
+  for (int k = 1; k < n; ++k) truth.push_back(x = x * sigmad::SE2(0.5, 0, 0.1));
+  const sigmad::Vector2 b3(-5, 10), b7(15, -2);
+  for (int k = 0; k < n; ++k) {
+    std::vector<sigmad::Factor> step;
+    if (k == 0) {
+      step.push_back(sigmad::Factor::Prior(
+          0, truth[0], sigmad::DiagonalNoise::Isotropic(3, 0.01)));
+    } else {
+      step.push_back(sigmad::Factor::Odom(
+          k - 1, k, truth[k - 1].Between(truth[k]), unit3));
+      const bool even = (k - 1) % 2 == 0;
+      const sigmad::Vector2& b = even ? b3 : b7;
+      step.push_back(sigmad::Factor::Range(
+          k - 1, even ? 3 : 7, b,
+          (truth[k - 1].translation() - b).norm() + 0.5 + 0.1 * std::sin(k),
+          unit1));
+    }
+    run.stream.AddStep(step);
+  }
+  run.stream.ground_truth = truth;
+  run.stream.ground_truth_heading = false;
+  return run;
+}
+
+}  // namespace
+
+TEST_F(SigmadServer, RangeSessionsWithBeaconsLateFactorsAndRestart) {
+  const RangeRun run = MakeRangeRun(40);
+  sigmad::ObservationModel model;
+  std::string id;
+  json before;
+  {
+    Daemon daemon(dir_, {});
+    ASSERT_GT(daemon.port(), 0);
+    Client client(daemon.port());
+    id = client.Result("session.create",
+                       {{"name", "range"},
+                        {"model", run.model},
+                        {"beacons", run.beacons},
+                        {"ground_truth_heading", false}})["session"];
+    for (std::size_t t = 0; t < run.stream.num_steps(); ++t) {
+      json factors = json::array();
+      for (const sigmad::Factor& f : run.stream.StepFactors(t)) {
+        json j = {{"type", std::string(sigmad::FactorTypeName(f.type))},
+                  {"keys", {f.keys[0]}}};
+        if (f.type == sigmad::FactorType::kRange) {
+          j["beacon"] = f.beacon;
+          j["z"] = f.z_scalar;
+        } else {
+          if (f.arity() == 2) j["keys"].push_back(f.keys[1]);
+          j["z"] = PoseJson(f.z);
+        }
+        factors.push_back(j);
+      }
+      client.Result(
+          "session.update",
+          {{"session", id},
+           {"poses",
+            {{{"key", t}, {"gt", PoseJson(run.stream.ground_truth[t])}}}},
+           {"factors", factors}});
+    }
+    // A range to a beacon the session did not declare names the field.
+    const json bad = client.Call(
+        "session.update",
+        {{"session", id},
+         {"poses", {{{"key", 40}}}},
+         {"factors",
+          {{{"type", "odom"}, {"keys", {39, 40}}, {"z", {0.5, 0, 0.1}}},
+           {{"type", "range"}, {"keys", {39}}, {"beacon", 4}, {"z", 3.0}}}}});
+    ASSERT_TRUE(bad.contains("error")) << bad.dump();
+    EXPECT_EQ(bad["error"]["code"], -32602);
+    EXPECT_NE(bad["error"]["message"].get<std::string>().find(
+                  "params.factors[1].beacon: unknown beacon 4 (the session "
+                  "declares 3, 7)"),
+              std::string::npos)
+        << bad.dump();
+    before = client.Result("session.estimate", {{"session", id}});
+    // The session's estimate is the engine's replay of the same stream.
+    const auto parsed = sigmad::ObservationModelFromJson(run.model, "model");
+    model = parsed;
+    sigmad::Isam2 smoother;
+    sigmad::ReplayResult replay;
+    sigmad::ReplayTrajectory(run.stream, &model, &smoother, &replay);
+    for (std::size_t t = 0; t < replay.smoothed.size(); ++t) {
+      const json& pose = before["poses"][t]["pose"];
+      EXPECT_NEAR(pose[0].get<double>(), replay.smoothed[t].x(), 1e-9) << t;
+      EXPECT_NEAR(pose[1].get<double>(), replay.smoothed[t].y(), 1e-9) << t;
+    }
+    // The gradient names every entry the model declares.
+    const json g =
+        client.Result("learn.gradient", {{"train", {{"sessions", {id}}}},
+                                         {"model", run.model},
+                                         {"method", "ift"}});
+    EXPECT_EQ(g["parameters"],
+              json::parse(R"(["odom.x","odom.y","odom.theta","range.sigma",
+                              "odom.scale","range.bias"])"))
+        << g.dump();
+  }
+  // After kill -9 the session comes back with its beacons and model.
+  Daemon again(dir_, {});
+  ASSERT_GT(again.port(), 0);
+  Client client(again.port());
+  EXPECT_EQ(client.Result("session.estimate", {{"session", id}}), before);
+  EXPECT_TRUE(
+      client
+          .Result(
+              "session.update",
+              {{"session", id},
+               {"poses", {{{"key", 40}}}},
+               {"factors",
+                {{{"type", "odom"}, {"keys", {39, 40}}, {"z", {0.5, 0, 0.1}}},
+                 {{"type", "range"},
+                  {"keys", {39}},
+                  {"beacon", 7},
+                  {"z", 3.0}}}}})
+          .contains("estimate"));
+}

@@ -1,5 +1,6 @@
 #include "sigmad/learn/mle.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sigmad/error.h"
@@ -58,10 +59,18 @@ void ForEachGroundTruthFactor(std::span<const Trajectory> runs,
   }
 }
 
+// Whether a type's error at the ground truth needs the truth's heading
+// (all but position fixes and ranges do).
+bool NeedsHeading(FactorType type) {
+  return type != FactorType::kGpsXy && type != FactorType::kRange;
+}
+
 // β = −mean of the bias-free errors; s = Σ z·Δ / Σ |z|² over the measured
-// and true translations.
+// and true translations (Σ |z||Δ| / Σ |z|² without a heading truth, where
+// Δ's frame is unknown).
 void FitCorrections(std::span<const Trajectory> runs,
-                    const ModelParameters& parameters, Eigen::VectorXd* theta) {
+                    const ModelParameters& parameters, bool heading,
+                    Eigen::VectorXd* theta) {
   const int m = parameters.size();
   Eigen::VectorXd num = Eigen::VectorXd::Zero(m);
   Eigen::VectorXd den = Eigen::VectorXd::Zero(m);
@@ -76,7 +85,8 @@ void FitCorrections(std::span<const Trajectory> runs,
             den[k] += 1.0;
           } else if (parameters.QuantityOf(k) == Quantity::kScale) {
             const Vector2 truth = x0.Between(*x1).translation();
-            num[k] += f.z.translation().dot(truth);
+            num[k] += heading ? f.z.translation().dot(truth)
+                              : f.z.translation().norm() * truth.norm();
             den[k] += f.z.translation().squaredNorm();
           }
         }
@@ -95,9 +105,25 @@ void FitCorrections(std::span<const Trajectory> runs,
 }  // namespace
 
 ObservationModel MaximumLikelihoodModel(std::span<const Trajectory> runs,
-                                        const ModelParameters& parameters) {
-  Eigen::VectorXd theta = StartingPoint(parameters);
-  FitCorrections(runs, parameters, &theta);
+                                        const ModelParameters& parameters,
+                                        std::vector<std::string>* kept) {
+  const bool heading =
+      std::all_of(runs.begin(), runs.end(),
+                  [](const Trajectory& t) { return t.ground_truth_heading; });
+  // What has no closed form here keeps its starting value.
+  std::vector<bool> fitted(parameters.size(), true);
+  for (int k = 0; k < parameters.size(); ++k) {
+    fitted[k] = parameters.QuantityOf(k) != Quantity::kRobust &&
+                (heading || parameters.QuantityOf(k) == Quantity::kScale ||
+                 !NeedsHeading(parameters.TypeOf(k)));
+    if (!fitted[k] && kept) kept->push_back(parameters.Name(k));
+  }
+  const Eigen::VectorXd start = StartingPoint(parameters);
+  Eigen::VectorXd theta = start;
+  FitCorrections(runs, parameters, heading, &theta);
+  for (int k = 0; k < parameters.size(); ++k) {
+    if (!fitted[k]) theta[k] = start[k];
+  }
   // The sigmas: the RMS of each component with the fitted corrections.
   const int m = parameters.size();
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(m);
@@ -117,7 +143,7 @@ ObservationModel MaximumLikelihoodModel(std::span<const Trajectory> runs,
         }
       });
   for (int k = 0; k < m; ++k) {
-    if (!parameters.IsSigma(k)) continue;
+    if (!parameters.IsSigma(k) || !fitted[k]) continue;
     if (count[k] == 0.0 || sum[k] == 0.0) {
       throw InvalidArgumentError("no nonzero " + parameters.Name(k) +
                                  " errors to estimate a sigma from");

@@ -253,7 +253,7 @@ TEST(SchemaTest, ProtocolExamplesMatchSchemasAndParsers) {
     EXPECT_NO_THROW(Parsers().at(method)(params)) << method;
   }
   for (const auto& [method, parse] : Parsers()) {
-    EXPECT_EQ(seen[method], 1) << "one example of " << method;
+    EXPECT_GE(seen[method], 1) << "an example of " << method;
   }
   for (const json& response : responses) {
     EXPECT_EQ(response.at("jsonrpc"), "2.0");

@@ -87,6 +87,28 @@ TEST(SessionTest, StreamingMatchesReplayingTheTrajectory) {
   EXPECT_THROW(session.Marginal(99), InvalidArgumentError);
 }
 
+TEST(SessionTest, LateFactorsJoinTheFirstNewPosesUpdate) {
+  const Trajectory traj = Nav2d();
+  Session session("s-1", Create(), Inline());
+  session.Apply(Steps(traj, 0, 3));
+  // Pose 1's gps again, arriving late with poses 3 and 4.
+  SessionUpdateParams late = Steps(traj, 3, 5);
+  late.factors.push_back(In(traj.StepFactors(1).back()));
+  session.Apply(late);
+  EXPECT_EQ(session.poses(), 5u);
+  const std::span<const Factor> step3 = session.stream().StepFactors(3);
+  EXPECT_EQ(step3.size(), traj.StepFactors(3).size() + 1);
+  EXPECT_EQ(step3.back().keys[0], 1u);
+  // Factors without a new pose have no update to go with.
+  SessionUpdateParams alone;
+  alone.session = "s-1";
+  alone.factors.push_back(In(traj.StepFactors(2).back()));
+  EXPECT_THROW(session.Apply(alone), InvalidArgumentError);
+  std::size_t expected = 1;  // the late one
+  for (std::size_t t = 0; t < 5; ++t) expected += traj.StepFactors(t).size();
+  EXPECT_EQ(session.factors(), expected);
+}
+
 TEST(SessionTest, InvalidRequestsChangeNothing) {
   const Trajectory traj = Nav2d();
   Session session("s-1", Create(), Inline());
@@ -97,10 +119,6 @@ TEST(SessionTest, InvalidRequestsChangeNothing) {
   SessionUpdateParams ahead = Steps(traj, 3, 4);
   ahead.factors.push_back(In(traj.StepFactors(5)[0]));
   EXPECT_THROW(session.Apply(ahead), InvalidArgumentError);
-  // A factor whose newest key is an old pose.
-  SessionUpdateParams old = Steps(traj, 3, 4);
-  old.factors.push_back(In(traj.StepFactors(2)[0]));
-  EXPECT_THROW(session.Apply(old), InvalidArgumentError);
   // A type the model has no sigmas for and that brings none.
   SessionUpdateParams no_sigmas = Steps(traj, 3, 4);
   FactorIn prior;

@@ -5,21 +5,27 @@
 //   odometry scale s = Σ z·Δ / Σ |z|² over the measured and true
 //   translations (least squares); then σ per component = the RMS of that
 //   component with those corrections. A kernel's threshold has no closed
-//   form: it keeps the base model's value.
+//   form: it keeps the base model's value. Nor, against a ground truth
+//   without a heading, has any quantity of a type whose error needs one
+//   (all but gps_xy and range; a scale is then fit on distances): those
+//   keep theirs too, and `kept` gets their names.
 //   MaximumLikelihoodScale: the common factor c that maximizes the Gaussian
 //   likelihood of the ground-truth errors under the model c·σ,
 //   c² = (1/N) Σᵢ Σ_d eᵢd² / σ_d²: the scale the tracking loss cannot see.
 #pragma once
 
 #include <span>
+#include <string>
+#include <vector>
 
 #include "sigmad/data/trajectory.h"
 #include "sigmad/learn/model_parameters.h"
 
 namespace sigmad {
 
-ObservationModel MaximumLikelihoodModel(std::span<const Trajectory> runs,
-                                        const ModelParameters& parameters);
+ObservationModel MaximumLikelihoodModel(
+    std::span<const Trajectory> runs, const ModelParameters& parameters,
+    std::vector<std::string>* kept = nullptr);
 // The same (the name of the sigmas-only days).
 ObservationModel MaximumLikelihoodSigmas(std::span<const Trajectory> runs,
                                          const ModelParameters& parameters);

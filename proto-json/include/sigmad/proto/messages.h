@@ -74,6 +74,10 @@ struct SessionCreateParams {
   std::vector<std::string> tags;
   ObservationModel model;
   Isam2Options smoother;
+  Beacons beacons;  // what range factors of the session name
+  // False: the "gt" poses' headings are not measurements (learning and
+  // metrics then use x, y only).
+  bool ground_truth_heading = true;
 };
 
 struct PoseIn {
@@ -140,6 +144,8 @@ struct LearnStartParams {
   double mle_prior = 10.0;
   std::optional<ObservationModel> init;  // all ones when absent
   std::optional<ObservationModel> oracle;
+  // θ by name ("range.bias", ...); empty: the trainer's default.
+  std::vector<std::string> learn;
 };
 
 // job.get, job.wait, job.cancel, job.subscribe.

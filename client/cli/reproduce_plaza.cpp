@@ -1,0 +1,364 @@
+#include "cli/reproduce_plaza.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "cli/learning_run.h"
+#include "cli/progress_bar.h"
+#include "cli/svg_plot.h"
+#include "sigmad/data/plaza.h"
+#include "sigmad/error.h"
+#include "sigmad/learn/mle.h"
+#include "sigmad/proto/model_json.h"
+
+namespace sigmad::cli {
+namespace {
+
+using nlohmann::json;
+
+// The model learning starts from: GTSAM's example odometry sigmas, no
+// scale error, range σ 2 m with no bias under Huber c = 3 (whitened).
+ObservationModel InitialModel() {
+  ObservationModel m;
+  m.Set(FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(0.05, 0.01, 0.1)));
+  m.SetScale(FactorType::kOdom, 1.0);
+  m.Set(FactorType::kRange, DiagonalNoise::Isotropic(1, 2.0));
+  m.SetBias(FactorType::kRange, 0.0);
+  m.SetRobust(FactorType::kRange, RobustKernel::Make(RobustKind::kHuber, 3.0));
+  return m;
+}
+
+const std::vector<std::string> kLearn = {
+    "odom.sigma", "odom.scale", "range.sigma", "range.bias", "range.huber"};
+
+// The median time between poses.
+double MedianStep(const PlazaRun& run) {
+  std::vector<double> dt;
+  for (std::size_t i = 1; i < run.ground_truth.size(); ++i) {
+    dt.push_back(run.ground_truth[i].t - run.ground_truth[i - 1].t);
+  }
+  std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
+  return dt[dt.size() / 2];
+}
+
+// A model learned at one pose rate used at another: odometry noise is a
+// random walk in time, so its per-step sigmas scale with √(Δt'/Δt); range
+// noise is per measurement and stays.
+ObservationModel AtRate(ObservationModel model, double from_dt, double to_dt) {
+  if (model.Has(FactorType::kOdom)) {
+    const Eigen::VectorXd s = model.Get(FactorType::kOdom).SigmasVector();
+    model.Set(FactorType::kOdom, DiagonalNoise(s * std::sqrt(to_dt / from_dt)));
+  }
+  return model;
+}
+
+// The trajectories without their ranges: what dead reckoning has.
+std::vector<Trajectory> WithoutRanges(const std::vector<Trajectory>& runs) {
+  std::vector<Trajectory> out;
+  for (const Trajectory& t : runs) {
+    Trajectory odometry;
+    odometry.name = t.name;
+    odometry.ground_truth = t.ground_truth;
+    odometry.ground_truth_heading = t.ground_truth_heading;
+    for (std::size_t k = 0; k < t.num_steps(); ++k) {
+      std::vector<Factor> step;
+      for (const Factor& f : t.StepFactors(k)) {
+        if (f.type != FactorType::kRange) step.push_back(f);
+      }
+      odometry.AddStep(step);
+    }
+    out.push_back(std::move(odometry));
+  }
+  return out;
+}
+
+struct Row {
+  Row(std::string name, ObservationModel m)
+      : model(std::move(name)), learned(std::move(m)) {}
+
+  std::string model;
+  ObservationModel learned;
+  json parameters = json::object();
+  double time_per_iteration_s = 0.0;
+  int iterations = 0;
+  std::string note;
+  json results = json::object();
+};
+
+struct TestSets {
+  std::vector<Trajectory> plaza1_test, plaza2, plaza1_whole, plaza2_whole;
+  double dt1 = 0.2, dt2 = 0.1;
+};
+
+json Accuracy(const std::vector<Trajectory>& runs, const ObservationModel& m,
+              ThreadPool& pool) {
+  const ModelEvaluation e = EvaluateModel(runs, m, Isam2Options{}, pool);
+  // RMSE_xy: the Euclidean translation RMSE (no heading truth here).
+  return {{"rmse_xy", e.smoothed.rmse_t}, {"online_rmse_xy", e.online.rmse_t}};
+}
+
+void Evaluate(Row& row, const TestSets& sets, bool dead_reckoning,
+              bool per_step, ThreadPool& pool) {
+  // Plaza2 runs at twice Plaza1's rate: the odometry sigmas move with it,
+  // unless the row is a fixed per-step setting (GTSAM's example).
+  const ObservationModel at2 =
+      per_step ? row.learned : AtRate(row.learned, sets.dt1, sets.dt2);
+  const auto eval = [&](const std::vector<Trajectory>& runs,
+                        const ObservationModel& m) {
+    return dead_reckoning ? Accuracy(WithoutRanges(runs), m, pool)
+                          : Accuracy(runs, m, pool);
+  };
+  row.results["plaza1_test"] = eval(sets.plaza1_test, row.learned);
+  row.results["plaza2"] = eval(sets.plaza2, at2);
+  row.results["plaza1_whole"] = eval(sets.plaza1_whole, row.learned);
+  row.results["plaza2_whole"] = eval(sets.plaza2_whole, at2);
+}
+
+json ParametersJson(const ObservationModel& m) {
+  json out = json::object();
+  if (m.Has(FactorType::kOdom)) {
+    const Eigen::VectorXd s = m.Get(FactorType::kOdom).SigmasVector();
+    out["odom.x"] = s[0];
+    out["odom.y"] = s[1];
+    out["odom.theta"] = s[2];
+    out["odom.scale"] = m.Scale(FactorType::kOdom).value_or(1.0);
+  }
+  if (m.Has(FactorType::kRange)) {
+    out["range.sigma"] = m.Get(FactorType::kRange).sigmas()[0];
+    out["range.bias"] = m.Bias(FactorType::kRange).value_or(0.0);
+    const RobustKernel& k = m.Robust(FactorType::kRange);
+    if (k.enabled()) out["range." + std::string(RobustKindName(k.kind))] = k.c;
+  }
+  return out;
+}
+
+Row Learned(const std::string& name, LearnMethod method, int iterations,
+            const std::vector<Trajectory>& train, ThreadPool& pool,
+            ProgressBar& bar) {
+  TrainerOptions options;
+  options.method = method;
+  options.iterations = iterations;
+  options.learn = kLearn;
+  // The paper's loss: 11 windows × 500 poses do not overfit 7 numbers.
+  options.anchor_weight = 0.0;
+  Trainer trainer(options, pool);
+  const TrainerSummary s = trainer.Train(
+      train, InitialModel(), nullptr, [&](const IterationRecord& r) {
+        bar.SetStatus(name + " iteration " + std::to_string(r.iteration + 1) +
+                      "/" + std::to_string(iterations));
+        return true;
+      });
+  Row row(name, s.learned);
+  row.time_per_iteration_s = s.median_iteration_s;
+  row.iterations = s.iterations;
+  row.note = s.termination;
+  if (method == LearnMethod::kLeo) {
+    row.note += "; sigmas only (scale, bias, c held at the start)";
+  }
+  return row;
+}
+
+void WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw IoError("cannot write " + path.string());
+}
+
+// A test window under the best learned model, its ground truth and dead
+// reckoning, with the beacons.
+std::string TrajectorySvg(const Trajectory& t, const ObservationModel& model,
+                          const Beacons& beacons, const std::string& title) {
+  Isam2 smoother;
+  ReplayResult learned, dead;
+  ReplayTrajectory(t, &model, &smoother, &learned);
+  const std::vector<Trajectory> odometry = WithoutRanges({t});
+  ReplayTrajectory(odometry[0], &model, &smoother, &dead);
+  LineChart chart;
+  chart.title = title;
+  chart.x_label = "x (m)";
+  chart.y_label = "y (m)";
+  chart.equal_aspect = true;
+  const auto series = [](const std::string& label,
+                         const std::vector<SE2>& poses, const char* color) {
+    Series s{label, {}, {}, color};
+    for (const SE2& p : poses) {
+      s.x.push_back(p.x());
+      s.y.push_back(p.y());
+    }
+    return s;
+  };
+  chart.series.push_back(series("ground truth (RTK)", t.ground_truth, "#222"));
+  chart.series.push_back(series("dead reckoning", dead.smoothed, "#aaa"));
+  chart.series.push_back(
+      series("learned (fd), smoothed", learned.smoothed, "#1f77b4"));
+  chart.series.push_back(
+      series("learned (fd), online", learned.online, "#ff7f0e"));
+  Series b{"beacons", {}, {}, "#d62728", true, 4.0};
+  for (const auto& [id, p] : beacons) {
+    b.x.push_back(p.x());
+    b.y.push_back(p.y());
+  }
+  chart.series.push_back(b);
+  return RenderSvg(chart, 720, 560);
+}
+
+void PrintTable(const std::vector<Row>& rows) {
+  std::cout << std::fixed << std::setprecision(2)
+            << "RMSE_xy (m), smoothed / online; the ground truth has no "
+               "heading, so poses are judged on x, y\n"
+            << std::left << std::setw(16) << "model" << std::setw(16)
+            << "plaza1 test" << std::setw(16) << "plaza2" << std::setw(16)
+            << "plaza1 whole" << std::setw(16) << "plaza2 whole"
+            << "s/iteration\n";
+  for (const Row& r : rows) {
+    std::cout << std::setw(16) << r.model;
+    for (const char* set :
+         {"plaza1_test", "plaza2", "plaza1_whole", "plaza2_whole"}) {
+      std::ostringstream cell;
+      cell << std::fixed << std::setprecision(2)
+           << r.results[set]["rmse_xy"].get<double>() << " / "
+           << r.results[set]["online_rmse_xy"].get<double>();
+      std::cout << std::setw(16) << cell.str();
+    }
+    if (r.iterations > 0) {
+      std::cout << std::setprecision(3) << r.time_per_iteration_s
+                << std::setprecision(2);
+    }
+    std::cout << "\n";
+  }
+}
+
+}  // namespace
+
+int RunReproducePlaza(const PlazaReproduceFlags& flags) {
+  const int threads = flags.threads > 0
+                          ? flags.threads
+                          : std::max(1u, std::thread::hardware_concurrency());
+  ThreadPool pool(threads);
+  const PlazaRun run1 = ReadPlazaRun(flags.data, "plaza1");
+  const PlazaRun run2 = ReadPlazaRun(flags.data, "plaza2");
+  PlazaOptions windows;
+  windows.window = flags.window;
+  PlazaOptions whole;
+  whole.window = 0;
+  const Dataset p1 = PlazaDataset(run1, windows);
+  const Dataset p2 = PlazaDataset(run2, windows);
+  // The first 60 % of Plaza1's windows train.
+  const std::size_t n_train =
+      std::max<std::size_t>(1, p1.trajectories.size() * 6 / 10);
+  const std::vector<Trajectory> train(p1.trajectories.begin(),
+                                      p1.trajectories.begin() + n_train);
+  TestSets sets;
+  sets.plaza1_test.assign(p1.trajectories.begin() + n_train,
+                          p1.trajectories.end());
+  sets.plaza2 = p2.trajectories;
+  sets.plaza1_whole = PlazaDataset(run1, whole).trajectories;
+  sets.plaza2_whole = PlazaDataset(run2, whole).trajectories;
+  sets.dt1 = MedianStep(run1);
+  sets.dt2 = MedianStep(run2);
+
+  ProgressBar bar(6, !flags.json, "reproduce plaza");
+  std::vector<Row> rows;
+  rows.emplace_back("dead-reckoning", PlazaOptions::DefaultModel());
+  Evaluate(rows.back(), sets, true, true, pool);
+  rows.back().parameters = json::object();
+  bar.Update(1, "gtsam-example");
+  rows.emplace_back("gtsam-example", PlazaOptions::DefaultModel());
+  Evaluate(rows.back(), sets, false, true, pool);
+  bar.Update(2, "mle");
+  {
+    std::vector<std::string> kept;
+    const ObservationModel mle = MaximumLikelihoodModel(
+        train, ModelParameters(kLearn, InitialModel()), &kept);
+    rows.emplace_back("mle", mle);
+    std::string note = "closed form; no closed form (kept at the start):";
+    for (const std::string& k : kept) note += " " + k;
+    rows.back().note = note;
+    Evaluate(rows.back(), sets, false, false, pool);
+  }
+  const std::pair<const char*, LearnMethod> learners[] = {
+      {"fd", LearnMethod::kFd},
+      {"ift", LearnMethod::kIft},
+      {"leo", LearnMethod::kLeo}};
+  int done = 3;
+  for (const auto& [name, method] : learners) {
+    bar.Update(done++, name);
+    rows.push_back(Learned(name, method, flags.iterations, train, pool, bar));
+    Evaluate(rows.back(), sets, false, false, pool);
+  }
+  bar.Finish();
+  for (Row& r : rows) {
+    if (r.model != "dead-reckoning") r.parameters = ParametersJson(r.learned);
+  }
+
+  const std::filesystem::path out(flags.out);
+  std::filesystem::create_directories(out);
+  std::ostringstream csv;
+  csv << std::setprecision(6)
+      << "model,set,rmse_xy,online_rmse_xy,time_per_iteration_s\n";
+  json rows_json = json::array();
+  for (const Row& r : rows) {
+    for (const char* set :
+         {"plaza1_test", "plaza2", "plaza1_whole", "plaza2_whole"}) {
+      csv << r.model << "," << set << ","
+          << r.results[set]["rmse_xy"].get<double>() << ","
+          << r.results[set]["online_rmse_xy"].get<double>() << ","
+          << r.time_per_iteration_s << "\n";
+    }
+    json row = {{"model", r.model},
+                {"parameters", r.parameters},
+                {"time_per_iteration_s", r.time_per_iteration_s},
+                {"iterations", r.iterations},
+                {"note", r.note}};
+    for (const auto& [set, value] : r.results.items()) row[set] = value;
+    rows_json.push_back(std::move(row));
+  }
+  WriteText(out / "plaza.csv", csv.str());
+  const Row& fd = rows[3];
+  WriteText(out / "plaza_trajectory.svg",
+            TrajectorySvg(sets.plaza1_test.front(), fd.learned, p1.beacons,
+                          sets.plaza1_test.front().name +
+                              " (held out): fd model, beacons in red"));
+  if (flags.json) {
+    std::cout << json{{"train",
+                       {{"run", "plaza1"},
+                        {"windows", n_train},
+                        {"window", flags.window}}},
+                      {"attach", "next"},
+                      {"ground_truth_heading", false},
+                      {"plaza2_odometry_sigmas",
+                       "scaled by sqrt(dt2/dt1) = " +
+                           std::to_string(std::sqrt(sets.dt2 / sets.dt1))},
+                      {"rows", rows_json}}
+                     .dump()
+              << "\n";
+    return 0;
+  }
+  std::cout << "train: the first " << n_train << " of "
+            << p1.trajectories.size() << " Plaza1 windows of " << flags.window
+            << " poses; test: the other " << sets.plaza1_test.size() << ", all "
+            << sets.plaza2.size() << " of Plaza2, and each whole run\n"
+            << "ranges attached to the next pose; each window starts at the "
+               "ground truth's position, heading of travel\n"
+            << "Plaza2 (" << sets.dt2 << " s per pose) gets the learned "
+            << "odometry sigmas x sqrt(" << sets.dt2 << "/" << sets.dt1
+            << "), per-second rates\n\n";
+  PrintTable(rows);
+  std::cout << "\n";
+  for (const Row& r : rows) {
+    std::cout << std::left << std::setw(16) << r.model << r.parameters.dump()
+              << (r.note.empty() ? "" : "  (" + r.note + ")") << "\n";
+  }
+  std::cout << "Wrote " << (out / "plaza.csv").string() << " and "
+            << (out / "plaza_trajectory.svg").string() << "\n";
+  return 0;
+}
+
+}  // namespace sigmad::cli
