@@ -10,7 +10,7 @@ add_library(sigmad_client STATIC
 )
 target_include_directories(sigmad_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_client
-  PUBLIC sigmad::core nlohmann_json::nlohmann_json
+  PUBLIC sigmad::core sigmad::proto nlohmann_json::nlohmann_json
   PRIVATE Boost::headers Threads::Threads sigmad_warnings)
 
 add_library(sigmad_cli STATIC

@@ -18,7 +18,9 @@ RUN apt-get update -q \
  && apt-get install -y -q --no-install-recommends \
       libcholmod3 libccolamd2 libspdlog1.10 libfmt9 \
  && rm -rf /var/lib/apt/lists/* \
- && useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin sigmad \
+ && groupadd --gid 10001 sigmad \
+ && useradd --uid 10001 --gid 10001 --no-create-home --home-dir /data \
+      --shell /usr/sbin/nologin sigmad \
  && mkdir -p /data && chown sigmad:sigmad /data
 COPY --from=build /opt/sigmad/bin/ /usr/local/bin/
 USER sigmad
@@ -26,8 +28,11 @@ VOLUME /data
 EXPOSE 7474
 ENV SIGMAD_ADDR=127.0.0.1:7474
 # Inside the container the daemon listens on all interfaces, which sigmad only
-# allows with a token: give it as SIGMAD_TOKEN or a secret file
-# (--token-file /run/secrets/sigmad_token).
+# allows with a token: give it as SIGMAD_TOKEN, or as a secret file named by
+# SIGMAD_TOKEN_FILE (-e SIGMAD_TOKEN_FILE=/run/secrets/sigmad_token), which
+# the daemon and the health check's sigmactl both read.
+# The daemon runs as uid:gid 10001:10001; a bind-mounted /data must be
+# writable by it (chown -R 10001:10001 DIR), a named volume already is.
 HEALTHCHECK --interval=10s --timeout=3s --retries=3 \
   CMD ["sigmactl", "ping", "--addr", "127.0.0.1:7474"]
 ENTRYPOINT ["sigmad", "--listen", "0.0.0.0:7474", "--data-dir", "/data"]

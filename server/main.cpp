@@ -28,15 +28,16 @@ constexpr const char* kDescription =
     "  printf '{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"hello\","
     "\"params\":{\"protocol\":1,\"token\":\"secret\"}}\\n' | nc 127.0.0.1 "
     "7474\n\n"
-    "The token comes from SIGMAD_TOKEN or --token-file, never from the "
+    "The token comes from SIGMAD_TOKEN, --token-file or the file "
+    "SIGMAD_TOKEN_FILE names, never from the "
     "command line. Without one, any local client is served.";
 
 std::string Trim(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' ||
-                        s.back() == ' ' || s.back() == '\t')) {
-    s.pop_back();
-  }
-  return s;
+  // Whitespace around the token is never part of it (sigmactl drops it
+  // the same way when it reads SIGMAD_TOKEN_FILE).
+  const std::size_t begin = s.find_first_not_of(" \t\r\n");
+  if (begin == std::string::npos) return {};
+  return s.substr(begin, s.find_last_not_of(" \t\r\n") - begin + 1);
 }
 
 // True when `listen` ("host:port") names a loopback host: 127.0.0.0/8,
@@ -55,6 +56,8 @@ bool IsLoopbackListen(const std::string& listen) {
 
 int main(int argc, char** argv) {
   CLI::App app(kDescription, "sigmad");
+  app.set_version_flag("--version",
+                       std::string("sigmad ") + sigmad::server::kServerVersion);
   sigmad::server::TcpServerOptions tcp;
   sigmad::server::ServiceOptions service_options;
   std::string data_dir = "./sigmad-data";
@@ -152,8 +155,9 @@ int main(int argc, char** argv) {
   app.add_flag("--insecure", insecure,
                "allow listening on a non-loopback address without a token");
   app.add_option("--token-file", token_file,
-                 "file holding the access token (else SIGMAD_TOKEN; a token "
-                 "makes hello with it required)");
+                 "file holding the access token (else SIGMAD_TOKEN, else "
+                 "the file SIGMAD_TOKEN_FILE names; a token makes hello "
+                 "with it required)");
   CLI11_PARSE(app, argc, argv);
 
   auto logger = spdlog::stderr_color_mt("sigmad");
@@ -162,6 +166,14 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
 
   std::string token;
+  // --token-file, else SIGMAD_TOKEN, else the file SIGMAD_TOKEN_FILE names
+  // (what a container's secret and its health check can both read).
+  const char* token_file_env = std::getenv("SIGMAD_TOKEN_FILE");
+  const char* token_env = std::getenv("SIGMAD_TOKEN");
+  if (token_file.empty() && (token_env == nullptr || *token_env == '\0') &&
+      token_file_env != nullptr && *token_file_env != '\0') {
+    token_file = token_file_env;
+  }
   if (!token_file.empty()) {
     std::ifstream in(token_file);
     if (!in) {

@@ -62,7 +62,10 @@ class LatencyWindow {
       std::lock_guard<std::mutex> lock(mutex_);
       sorted = samples_;
     }
-    if (sorted.empty()) return {{"p50", nullptr}, {"p99", nullptr}};
+    // Before the first update every figure is null (the same members).
+    if (sorted.empty()) {
+      return {{"p50", nullptr}, {"p99", nullptr}, {"max", nullptr}};
+    }
     std::sort(sorted.begin(), sorted.end());
     auto at = [&](double q) {
       const std::size_t i = static_cast<std::size_t>(

@@ -1,6 +1,7 @@
 #include "store.h"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <optional>
@@ -35,8 +36,18 @@ void CreateDirectory(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
+    // A volume the daemon's user may not write (a bind mount owned by
+    // root, for one): say who it runs as, so the fix is one chown away.
+    const std::string who =
+        ec == std::errc::permission_denied
+            ? " (sigmad runs as uid " + std::to_string(::getuid()) + ", gid " +
+                  std::to_string(::getgid()) +
+                  ": give that user the data directory, e.g. chown -R " +
+                  std::to_string(::getuid()) + ":" +
+                  std::to_string(::getgid()) + " on it)"
+            : std::string();
     throw IoError("cannot create directory " + dir.string() + ": " +
-                  ec.message());
+                  ec.message() + who);
   }
 }
 

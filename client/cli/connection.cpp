@@ -2,11 +2,13 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
 
 #include "lib/address.h"
+#include "sigmad/error.h"
 
 namespace sigmad::cli {
 
@@ -34,7 +36,21 @@ bool AddressGiven(const std::string& flag) {
 
 std::string TokenFromEnvironment() {
   const char* env = std::getenv("SIGMAD_TOKEN");
-  return env != nullptr ? env : "";
+  if (env != nullptr && *env != '\0') return env;
+  // The daemon's secret file (a container's /run/secrets/...), as sigmad
+  // reads it: whitespace around the token is dropped.
+  const char* file = std::getenv("SIGMAD_TOKEN_FILE");
+  if (file == nullptr || *file == '\0') return "";
+  std::ifstream in(file);
+  if (!in) {
+    throw IoError(std::string("cannot read SIGMAD_TOKEN_FILE ") + file);
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string token = text.str();
+  const std::size_t begin = token.find_first_not_of(" \t\r\n");
+  const std::size_t end = token.find_last_not_of(" \t\r\n");
+  return begin == std::string::npos ? "" : token.substr(begin, end - begin + 1);
 }
 
 client::Client OpenClient(const ConnectionFlags& flags, nlohmann::json* hello) {

@@ -1,34 +1,20 @@
 #include "lib/wire.h"
 
+#include <optional>
 #include <sstream>
+
+#include "sigmad/proto/factor_json.h"
 
 namespace sigmad::client {
 
 using nlohmann::json;
 
-json PoseToWire(const SE2& pose) { return {pose.x(), pose.y(), pose.theta()}; }
+// The protocol's one codec (proto-json/factor_json.h): what datasets and
+// the daemon read is what the client writes.
+json PoseToWire(const SE2& pose) { return PoseToJson(pose); }
 
 json FactorToWire(const Factor& factor, const ObservationModel& model) {
-  json out = {{"type", std::string(FactorTypeName(factor.type))}};
-  if (factor.arity() == 2) {
-    out["keys"] = {factor.keys[0], factor.keys[1]};
-  } else {
-    out["keys"] = {factor.keys[0]};
-  }
-  if (factor.type == FactorType::kGpsXy) {
-    out["z"] = {factor.z_xy.x(), factor.z_xy.y()};
-  } else {
-    out["z"] = PoseToWire(factor.z);
-  }
-  const bool same =
-      model.Has(factor.type) &&
-      model.Get(factor.type).SigmasVector() == factor.noise.SigmasVector();
-  if (!same) {
-    json sigmas = json::array();
-    for (double s : factor.noise.SigmasVector()) sigmas.push_back(s);
-    out["sigmas"] = std::move(sigmas);
-  }
-  return out;
+  return FactorToJson(factor, model);
 }
 
 json StepUpdateParams(const std::string& session, const Trajectory& trajectory,
@@ -49,7 +35,9 @@ json StepUpdateParams(const std::string& session, const Trajectory& trajectory,
 json OnesModel(const std::vector<std::string>& types) {
   json model = json::object();
   for (const std::string& type : types) {
-    model[type] = type == "gps_xy" ? json({1.0, 1.0}) : json({1.0, 1.0, 1.0});
+    const std::optional<FactorType> parsed = ParseFactorType(type);
+    const int dim = parsed ? FactorDim(*parsed) : 3;
+    model[type] = std::vector<double>(static_cast<std::size_t>(dim), 1.0);
   }
   return model;
 }

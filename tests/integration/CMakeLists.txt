@@ -53,5 +53,6 @@ if(TARGET sigmad)
                              SIGMAD_PATH="$<TARGET_FILE:sigmad>")
   add_dependencies(sigmactl_online_test sigmactl sigmad)
   gtest_discover_tests(sigmactl_online_test DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 300)
+                       PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "SIGMAD_DATA_DIR=${SIGMAD_DATA_DIR}")
 endif()

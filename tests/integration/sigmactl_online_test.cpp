@@ -720,3 +720,84 @@ TEST(SigmactlDurable, JobsResumeContinuesAJobInterruptedByARestart) {
   EXPECT_GE(done["iteration"].get<int>(), kept - 1);
   std::filesystem::remove_all(dir);
 }
+
+// A container's secret: the daemon and the health check's sigmactl both
+// read the file SIGMAD_TOKEN_FILE names (once, a daemon started with
+// --token-file stayed unhealthy forever: sigmactl knew only SIGMAD_TOKEN).
+TEST(SigmactlTokenFile, DaemonAndClientReadTheSameSecretFile) {
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() /
+      ("sigmad_token_" + std::to_string(::getpid()));
+  std::ofstream(file) << "  file-s3cret\n";
+  ::unsetenv("SIGMAD_TOKEN");
+  ::setenv("SIGMAD_TOKEN_FILE", file.c_str(), 1);
+  std::optional<sigmad::cli::DaemonProcess> daemon;
+  daemon.emplace(
+      sigmad::cli::DaemonProcess::Start(SIGMAD_PATH, std::chrono::seconds(20)));
+  ::unsetenv("SIGMAD_TOKEN_FILE");
+  const std::string ping = " timeout 30 " + std::string(SIGMACTL_PATH) +
+                           " ping --addr " + daemon->address();
+  const ChildOutput with_file = sigmad::testing::RunSplit(
+      "env -u SIGMAD_TOKEN SIGMAD_TOKEN_FILE=" + file.string() + ping);
+  EXPECT_EQ(with_file.status, 0) << with_file.out << with_file.err;
+  const ChildOutput without = sigmad::testing::RunSplit(
+      "env -u SIGMAD_TOKEN -u SIGMAD_TOKEN_FILE" + ping);
+  EXPECT_NE(without.status, 0) << "the daemon took the file's token";
+  EXPECT_NE(without.err.find("-32003"), std::string::npos) << without.err;
+  const ChildOutput missing = sigmad::testing::RunSplit(
+      "env -u SIGMAD_TOKEN SIGMAD_TOKEN_FILE=/nonexistent/token" + ping);
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.err.find("SIGMAD_TOKEN_FILE"), std::string::npos)
+      << missing.err;
+  EXPECT_EQ(daemon->Stop(std::chrono::seconds(10)), 0);
+  std::filesystem::remove(file);
+}
+
+// The real robot through the daemon: a Plaza dataset streamed into
+// sessions (beacons, ranges, a heading-less ground truth), learned by a job
+// with the same init and θ as an embedded run, gives that run's model bit
+// for bit.
+TEST_F(SigmactlOnline, PlazaThroughTheDaemonLearnsTheEmbeddedModel) {
+  const char* data_dir = std::getenv("SIGMAD_DATA_DIR");
+  ASSERT_NE(data_dir, nullptr);
+  const std::string data = Path("p2.json");
+  ASSERT_EQ(Sigmactl("import plaza --dir " + std::string(data_dir) +
+                     "/plaza --name plaza2 --window 1000 --out " + data)
+                .status,
+            0);
+  const json init = json::parse(R"({
+      "odom": {"sigma": [0.05, 0.01, 0.1], "scale": 1.0},
+      "range": {"sigma": [2.0], "bias": 0.0,
+                "robust": {"kernel": "huber", "c": 3.0}}})");
+  const json learn = {"odom.sigma", "odom.scale", "range.sigma", "range.bias",
+                      "range.huber"};
+  std::ofstream(Path("init.json")) << json{
+      {"format", "sigmad.model"},
+      {"version", 2},
+      {"sigmas", init}}.dump();
+  const CommandResult stream =
+      Sigmactl("stream " + data + " --tag plaza --json" + addr_);
+  ASSERT_EQ(stream.status, 0) << stream.out;
+  EXPECT_EQ(LastJsonLine(stream.out)["updates"], 4091);
+
+  const std::string address = daemon_->address();
+  sigmad_test::Client client(std::stoi(address.substr(address.rfind(':') + 1)));
+  const std::string job =
+      client.Result("learn.start", {{"train", {{"tag", "plaza"}}},
+                                    {"method", "fd"},
+                                    {"iterations", 2},
+                                    {"mle_prior", 0},
+                                    {"init", init},
+                                    {"learn", learn}})["job"];
+  const json done =
+      client.Result("job.wait", {{"job", job}, {"timeout_s", 300}});
+  ASSERT_EQ(done["state"], "succeeded") << done.dump();
+
+  const CommandResult embedded = Sigmactl(
+      "learn --train " + data + " --init-model " + Path("init.json") +
+      " --learn odom.sigma,odom.scale,range.sigma,range.bias,range.huber "
+      "--method fd --iterations 2 --mle-prior 0 --json");
+  ASSERT_EQ(embedded.status, 0) << embedded.out;
+  EXPECT_EQ(done["result"]["model"], LastJsonLine(embedded.out)["model"]);
+  EXPECT_TRUE(done["result"]["model"]["range"].contains("bias"));
+}

@@ -405,7 +405,8 @@ TEST_F(SigmadHostile, PeersThatSentNotificationsAreReleased) {
     ASSERT_TRUE(reply.contains("result")) << "refused: " << reply.dump();
     ASSERT_TRUE(peer->SendLine(note));
     ASSERT_TRUE(peer->SendLine(json::array({note, unknown})));
-    ASSERT_TRUE(peer->SendLine(json::array({note, Request(2, "session.list")})));
+    ASSERT_TRUE(
+        peer->SendLine(json::array({note, Request(2, "session.list")})));
     const json mixed = peer->ReadMessage();
     ASSERT_TRUE(mixed.is_array()) << mixed.dump();
     EXPECT_EQ(mixed.size(), 1u) << "only the request is answered";

@@ -576,3 +576,18 @@ TEST_F(SigmadServer, RangeSessionsWithBeaconsLateFactorsAndRestart) {
                   {"z", 3.0}}}}})
           .contains("estimate"));
 }
+
+TEST_F(SigmadServer, StatsBeforeAnyUpdateHaveEveryLatencyMemberNull) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  const json stats = client.Result("server.stats");
+  EXPECT_EQ(stats["update_us"],
+            json::parse(R"({"p50":null,"p99":null,"max":null})"));
+  StreamTrajectory(client, data_.trajectories[0], "train");
+  const json after = client.Result("server.stats")["update_us"];
+  for (const char* k : {"p50", "p99", "max"}) {
+    EXPECT_TRUE(after[k].is_number()) << after.dump();
+  }
+  EXPECT_LE(after["p50"].get<double>(), after["max"].get<double>());
+}

@@ -73,6 +73,13 @@ TEST(WireTest, FactorsCarrySigmasOnlyWhenTheyDifferFromTheModel) {
   const Factor xy =
       Factor::GpsXy(4, Vector2(1, 2), DiagonalNoise(Eigen::Vector2d(1, 2)));
   EXPECT_EQ(FactorToWire(xy, model)["z"], json({1.0, 2.0}));
+  // A range names its beacon and carries its scalar reading, as the daemon
+  // reads it (the one codec of proto-json).
+  model.Set(FactorType::kRange, DiagonalNoise::Isotropic(1, 1.2));
+  const Factor range = Factor::Range(7, 5, Vector2(1, 2), 12.5,
+                                     DiagonalNoise::Isotropic(1, 1.2));
+  EXPECT_EQ(FactorToWire(range, model),
+            json::parse(R"({"type":"range","keys":[7],"beacon":5,"z":12.5})"));
 }
 
 TEST(WireTest, SplitListAndOnesModel) {

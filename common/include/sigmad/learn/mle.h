@@ -3,7 +3,8 @@
 //   factor errors evaluated at the ground truth (the surrogate-loss
 //   estimator): a bias β = the mean of −e with β = 0 (range, heading); an
 //   odometry scale s = Σ z·Δ / Σ |z|² over the measured and true
-//   translations (least squares); then σ per component = the RMS of that
+//   translations (least squares; the measurement's own noise attenuates it
+//   by |z|² / (|z|² + σ²)); then σ per component = the RMS of that
 //   component with those corrections. A kernel's threshold has no closed
 //   form: it keeps the base model's value. Nor, against a ground truth
 //   without a heading, has any quantity of a type whose error needs one

@@ -4,6 +4,8 @@
 // smoother, with a ground truth that has a heading and one that has not.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "../testing/exact_smoother.h"
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
@@ -39,6 +41,11 @@ Trajectory RangeRun(std::uint64_t seed, int n, bool heading) {
                            Vector2(0.05 * rng.Normal(), 0.02 * rng.Normal()),
                        SO2(motion.theta() + 0.03 * rng.Normal()));
     std::vector<Factor> step = {Factor::Odom(k - 1, k, measured, unit3)};
+    // A compass on every fifth pose, reading 0.05 rad high.
+    if (k % 5 == 0) {
+      step.push_back(
+          Factor::Heading(k, x.theta() + 0.05 + 0.02 * rng.Normal(), unit1));
+    }
     for (int b = 0; b < 3; ++b) {
       const double outlier = (k * 3 + b) % 13 == 0 ? 4.0 : 0.0;
       step.push_back(Factor::Range(k, b, kBeacons[b],
@@ -57,6 +64,8 @@ ObservationModel Model(RobustKind kernel) {
   m.SetScale(FactorType::kOdom, 1.01);
   m.Set(FactorType::kRange, DiagonalNoise::Isotropic(1, 0.4));
   m.SetBias(FactorType::kRange, 0.5);
+  m.Set(FactorType::kHeading, DiagonalNoise::Isotropic(1, 0.03));
+  m.SetBias(FactorType::kHeading, -0.02);
   if (kernel != RobustKind::kNone) {
     m.SetRobust(FactorType::kRange, RobustKernel::Make(kernel, 2.5));
   }
@@ -82,8 +91,9 @@ TEST(ModelGradient, IftAgreesWithFdCentralForEveryKindOfEntry) {
       const std::vector<Trajectory> runs = {RangeRun(1, 60, heading),
                                             RangeRun(2, 50, heading)};
       const ObservationModel base = Model(kernel);
-      std::vector<std::string> learn = {"odom.sigma", "odom.scale",
-                                        "range.sigma", "range.bias"};
+      std::vector<std::string> learn = {"odom.sigma",    "odom.scale",
+                                        "range.sigma",   "range.bias",
+                                        "heading.sigma", "heading.bias"};
       if (kernel != RobustKind::kNone) learn.push_back("range.robust");
       LearningProblem problem(runs, ModelParameters(learn, base));
       problem.smoother = testing::ExactSmoother();
@@ -108,10 +118,17 @@ TEST(ModelGradient, ClosedFormFindsTheBiasAndTheScale) {
   std::vector<Trajectory> runs;
   for (std::uint64_t s = 1; s <= 6; ++s) runs.push_back(RangeRun(s, 150, true));
   const ModelParameters parameters(
-      {"odom.sigma", "odom.scale", "range.sigma", "range.bias"},
+      {"odom.sigma", "odom.scale", "range.sigma", "range.bias", "heading.bias"},
       Model(RobustKind::kNone));
   const ObservationModel mle = MaximumLikelihoodModel(runs, parameters);
-  EXPECT_NEAR(*mle.Scale(FactorType::kOdom), kTrueScale, 0.01);
+  // The compass reads 0.05 rad high: β = 0.05 makes e = φ + β − z vanish.
+  EXPECT_NEAR(*mle.Bias(FactorType::kHeading), 0.05, 0.01);
+  // Least squares of Δ on the measured z, which carries noise of its own
+  // (σ 0.05 m, 0.02 m on 0.485 m steps), is attenuated by
+  // |z|² / (|z|² + σx² + σy²): errors in variables.
+  const double m2 = std::pow(0.5 / kTrueScale, 2);
+  EXPECT_NEAR(*mle.Scale(FactorType::kOdom),
+              kTrueScale * m2 / (m2 + 0.05 * 0.05 + 0.02 * 0.02), 0.006);
   // The outliers (+4 m on 1 in 13) pull the mean: 0.8 + 4/13.
   EXPECT_NEAR(*mle.Bias(FactorType::kRange), kTrueBias + 4.0 / 13.0, 0.05);
   EXPECT_NEAR(mle.Get(FactorType::kOdom).sigmas()[2], 0.03, 0.004);
@@ -159,7 +176,8 @@ TEST(ModelParameters, NamesKindsAndRoundTrips) {
   // The default over a model with a bias and a scale learns them too.
   const std::vector<Trajectory> runs = {RangeRun(1, 10, true)};
   const ModelParameters d = ModelParameters::ForTrajectories(runs, base);
-  EXPECT_EQ(d.size(), 3 + 1 + 1 + 1);  // odom σ, range σ, scale, bias
+  // odom σ, range σ, heading σ, odom scale, range and heading bias.
+  EXPECT_EQ(d.size(), 3 + 1 + 1 + 1 + 1 + 1);
 }
 
 }  // namespace
