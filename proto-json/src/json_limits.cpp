@@ -61,6 +61,46 @@ std::string Reason(const std::string& what) {
   return std::string(reason);
 }
 
+// Where the number nlohmann names in "number overflow parsing '1e999'"
+// stands in the frame: the first occurrence outside a string that no other
+// number character touches (0 if it cannot be found).
+std::size_t OverflowOffset(std::string_view frame, const std::string& what) {
+  const std::size_t open = what.find('\'');
+  const std::size_t close = what.rfind('\'');
+  if (open == std::string::npos || close <= open) return 0;
+  const std::string literal = what.substr(open + 1, close - open - 1);
+  const auto number_char = [](char c) {
+    return (c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.' ||
+           c == 'e' || c == 'E';
+  };
+  bool in_string = false;
+  bool escaped = false;
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    const char c = frame[i];
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+      continue;
+    }
+    if (frame.substr(i, literal.size()) == literal &&
+        (i == 0 || !number_char(frame[i - 1])) &&
+        (i + literal.size() == frame.size() ||
+         !number_char(frame[i + literal.size()]))) {
+      return i;
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 std::string ValidateUtf8(std::string_view text) {
@@ -115,8 +155,10 @@ json ParseFrame(std::string_view frame, int max_depth) {
   } catch (const json::parse_error& e) {
     Reject(Reason(e.what()), e.byte == 0 ? 0 : e.byte - 1);
   } catch (const json::out_of_range& e) {
-    // A number too large for a double (1e999).
-    Reject(std::string("a number out of range: ") + Reason(e.what()), 0);
+    // A number too large for a double (1e999): JSON has no other way to
+    // write a non-finite number.
+    Reject(std::string("a number out of range: ") + Reason(e.what()),
+           OverflowOffset(frame, e.what()));
   }
 }
 

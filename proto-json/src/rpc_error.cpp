@@ -49,6 +49,22 @@ json RpcError::ToJson() const {
   return out;
 }
 
+namespace {
+
+// The JSON path a params error names first ("params.factors[1].beacon:
+// unknown beacon 4" → "params.factors[1].beacon"); "params" when the
+// message names none, so that every -32602 has data.field (PROTOCOL.md).
+std::string FieldOf(const std::string& message) {
+  const std::size_t colon = message.find(": ");
+  if (message.rfind("params", 0) == 0 && colon != std::string::npos &&
+      message.find(' ') >= colon) {
+    return message.substr(0, colon);
+  }
+  return "params";
+}
+
+}  // namespace
+
 RpcError ToRpcError(const std::exception& e) {
   if (const auto* rpc = dynamic_cast<const RpcError*>(&e)) return *rpc;
   if (const auto* indeterminate =
@@ -61,7 +77,8 @@ RpcError ToRpcError(const std::exception& e) {
       case ErrorCode::kInvalidArgument:
       case ErrorCode::kParse:
       case ErrorCode::kNotFound:
-        return RpcError(RpcErrorCode::kInvalidParams, error->what());
+        return RpcError(RpcErrorCode::kInvalidParams, error->what(),
+                        {{"field", FieldOf(error->what())}});
       case ErrorCode::kCancelled:
         return RpcError(
             RpcErrorCode::kBusy,

@@ -462,21 +462,17 @@ TEST_F(SigmadHostile, BadInputGetsErrorsWhileOthersAreServed) {
   json reply = expect(Request(4, "session.create", {{"model", "odom"}}).dump(),
                       -32602, 4);
   EXPECT_TRUE(reply["error"]["data"].contains("field")) << reply.dump();
-  // A number too large for a double. ParseFrame lets nlohmann's "number
-  // overflow" (out_of_range, not parse_error) through; the transport then
-  // answers -32603 with id null. -32700 once ParseFrame maps it, -32602 if
-  // it reaches the params checks: any of them, and the connection goes on.
+  // A number too large for a double (JSON's only non-finite number): a
+  // parse error with id null that names the number's byte (PROTOCOL.md);
+  // the connection goes on.
   {
     ASSERT_TRUE(
         bad.Send(R"({"jsonrpc":"2.0","id":5,"method":"session.create",)"
                  R"("params":{"model":{"odom":[1e999,1,1],"gps":[1,1,1]}}})"
                  "\n"));
     reply = bad.ReadMessage();
-    ASSERT_TRUE(reply.contains("error")) << reply.dump();
-    const int code = reply["error"]["code"];
-    EXPECT_TRUE(code == -32700 || code == -32602 || code == -32603)
-        << reply.dump();
-    ExpectError(reply, code, code == -32602 ? json(5) : json());
+    ExpectError(reply, -32700);
+    EXPECT_TRUE(Contains(reply, "at byte 77")) << reply.dump();
     ExpectServed(good);
   }
   // A factor type that does not exist, in a model and in an update.

@@ -66,6 +66,11 @@ class DispatcherTest : public ::testing::Test {
                     Responder) {
           const std::string kind = params.value("kind", "");
           if (kind == "invalid") throw InvalidArgumentError("sigma <= 0");
+          if (kind == "path") {
+            throw InvalidArgumentError(
+                "params.poses[3].key: expected 4 (poses are numbered in "
+                "arrival order)");
+          }
           if (kind == "indeterminate") {
             throw IndeterminateSystemError(7, "pose 7 is unconstrained");
           }
@@ -123,6 +128,24 @@ TEST_F(DispatcherTest, EchoesIdsOfEveryAllowedKind) {
     EXPECT_EQ(response.at("id"), json::parse(id)) << id;
     EXPECT_EQ(response.at("result"), json::object()) << "params default {}";
   }
+}
+
+TEST_F(DispatcherTest, IdsComeBackAsPROTOCOLmdSays) {
+  const auto echoed = [&](const std::string& id) {
+    Sink sink;
+    dispatcher_.HandleFrame(
+        R"({"jsonrpc":"2.0","id":)" + id + R"(,"method":"echo"})", connection_,
+        sink.Send());
+    const std::string line = sink.Lines().at(0);
+    const std::size_t at = line.find("\"id\":") + 5;
+    return line.substr(at, line.find(',', at) - at);
+  };
+  EXPECT_EQ(echoed(R"("007")"), R"("007")");
+  EXPECT_EQ(echoed("18446744073709551615"), "18446744073709551615");
+  EXPECT_EQ(echoed("-9223372036854775808"), "-9223372036854775808");
+  EXPECT_EQ(echoed("1e2"), "100.0");
+  EXPECT_EQ(echoed("2.50"), "2.5");
+  EXPECT_EQ(echoed("123456789012345678901234567890"), "1.2345678901234568e+29");
 }
 
 TEST_F(DispatcherTest, ParamsMayBeAnArray) {
@@ -224,6 +247,12 @@ TEST_F(DispatcherTest, SynchronousExceptionsBecomeErrors) {
   };
   EXPECT_EQ(Code(call("invalid")), -32602);
   EXPECT_EQ(call("invalid").at("error").at("message"), "sigma <= 0");
+  // Every -32602 says which field is to blame: the path its message starts
+  // with, else the params as a whole (once, engine errors had no data).
+  EXPECT_EQ(call("invalid").at("error").at("data"),
+            json({{"field", "params"}}));
+  EXPECT_EQ(call("path").at("error").at("data"),
+            json({{"field", "params.poses[3].key"}}));
   const json indeterminate = call("indeterminate");
   EXPECT_EQ(Code(indeterminate), -32010);
   EXPECT_EQ(indeterminate.at("error").at("data"), json({{"key", 7}}));

@@ -98,10 +98,14 @@ TEST(ParseFrameTest, RejectsMalformedJson) {
   }
 }
 
-TEST(ParseFrameTest, RejectsNumbersTooLargeForADouble) {
-  EXPECT_NE(ParseFailure(R"({"a":1e999})").find("out of range"),
-            std::string::npos);
-  EXPECT_NE(ParseFailure("[-1e400]"), "");
+TEST(ParseFrameTest, RejectsNumbersTooLargeForADoubleAtTheirByte) {
+  // Once every overflow was reported "at byte 0".
+  const std::string one = ParseFailure(R"({"a":1e999})");
+  EXPECT_NE(one.find("out of range"), std::string::npos) << one;
+  EXPECT_NE(one.find("at byte 5"), std::string::npos) << one;
+  // The same text inside a string, or as part of a longer number, is not it.
+  const std::string two = ParseFailure(R"({"s":"-1e400","z":[1,-1e400]})");
+  EXPECT_NE(two.find("at byte 21"), std::string::npos) << two;
 }
 
 TEST(ValidateUtf8Test, NamesTheByte) {

@@ -82,7 +82,15 @@ TEST(ToRpcErrorTest, DataOfTheMappedErrors) {
   EXPECT_EQ(io.data().at("detail"), "disk full");
   EXPECT_EQ(io.data().at("kind"), "io");
   EXPECT_EQ(ToRpcError(std::runtime_error("r")).data().at("detail"), "r");
-  EXPECT_TRUE(ToRpcError(InvalidArgumentError("x")).data().is_null());
+  // Every -32602 names a field: the path its message starts with, or the
+  // params as a whole.
+  EXPECT_EQ(ToRpcError(InvalidArgumentError("x")).data(),
+            json({{"field", "params"}}));
+  EXPECT_EQ(ToRpcError(NotFoundError("params.keys[2]: no pose 9")).data(),
+            json({{"field", "params.keys[2]"}}));
+  EXPECT_EQ(ToRpcError(InvalidArgumentError("params x: y")).data(),
+            json({{"field", "params"}}))
+      << "a prefix with a space is not a path";
 }
 
 TEST(ToRpcErrorTest, NullExceptionPtrIsInternal) {
