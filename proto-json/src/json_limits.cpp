@@ -61,6 +61,32 @@ std::string Reason(const std::string& what) {
   return std::string(reason);
 }
 
+// Calls visit(i) for each byte i of `text` outside JSON strings (their
+// quotes are not visited either) until visit returns true; returns that i,
+// or npos.
+template <typename Visit>
+std::size_t FindOutsideStrings(std::string_view text, Visit visit) {
+  bool in_string = false;
+  bool escaped = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (visit(i)) {
+      return i;
+    }
+  }
+  return std::string_view::npos;
+}
+
 // Where the number nlohmann names in "number overflow parsing '1e999'"
 // stands in the frame: the first occurrence outside a string that no other
 // number character touches (0 if it cannot be found).
@@ -73,32 +99,13 @@ std::size_t OverflowOffset(std::string_view frame, const std::string& what) {
     return (c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.' ||
            c == 'e' || c == 'E';
   };
-  bool in_string = false;
-  bool escaped = false;
-  for (std::size_t i = 0; i < frame.size(); ++i) {
-    const char c = frame[i];
-    if (in_string) {
-      if (escaped) {
-        escaped = false;
-      } else if (c == '\\') {
-        escaped = true;
-      } else if (c == '"') {
-        in_string = false;
-      }
-      continue;
-    }
-    if (c == '"') {
-      in_string = true;
-      continue;
-    }
-    if (frame.substr(i, literal.size()) == literal &&
-        (i == 0 || !number_char(frame[i - 1])) &&
-        (i + literal.size() == frame.size() ||
-         !number_char(frame[i + literal.size()]))) {
-      return i;
-    }
-  }
-  return 0;
+  const std::size_t at = FindOutsideStrings(frame, [&](std::size_t i) {
+    return frame.substr(i, literal.size()) == literal &&
+           (i == 0 || !number_char(frame[i - 1])) &&
+           (i + literal.size() == frame.size() ||
+            !number_char(frame[i + literal.size()]));
+  });
+  return at == std::string_view::npos ? 0 : at;
 }
 
 }  // namespace
@@ -114,27 +121,12 @@ std::string ValidateUtf8(std::string_view text) {
 
 std::size_t FindExcessNesting(std::string_view text, int max_depth) {
   int depth = 0;
-  bool in_string = false;
-  bool escaped = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
+  return FindOutsideStrings(text, [&](std::size_t i) {
     const char c = text[i];
-    if (in_string) {
-      if (escaped) {
-        escaped = false;
-      } else if (c == '\\') {
-        escaped = true;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > max_depth) return i;
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return std::string_view::npos;
+    if (c == '[' || c == '{') return ++depth > max_depth;
+    if (c == ']' || c == '}') --depth;
+    return false;
+  });
 }
 
 json ParseFrame(std::string_view frame, int max_depth) {
