@@ -33,6 +33,7 @@ struct LearnFlags {
   int threads = 0;
   std::string init;
   std::string init_model;
+  int polish = 0;
   std::vector<std::string> learn;
   std::string out;
   bool json = false;
@@ -73,6 +74,7 @@ int RunLearn(const LearnFlags& flags) {
   std::optional<Dataset> test;
   if (!flags.test.empty()) test = ReadDatasetFile(flags.test);
   options.learn = flags.learn;
+  options.gradient.polish_iterations = flags.polish;
   std::optional<Eigen::VectorXd> initial;
   if (!flags.init.empty()) {
     initial = ParseVector(
@@ -224,6 +226,12 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--init", flags->init,
                   "Initial sigmas, comma separated (default all 1), in the "
                   "order odom x,y,theta then gps x,y,theta");
+  cmd->add_option("--polish", flags->polish,
+                  "Full relinearizations of the smoother after each replay "
+                  "in training, so that its estimate is the optimum ift "
+                  "assumes (test accuracy uses the plain smoother)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
   cmd->add_option("--init-model", flags->init_model,
                   "Start from a model file's model ('data': the training "
                   "set's own), which also gives the biases, scales and "

@@ -35,6 +35,8 @@ ObservationModel InitialModel() {
   return m;
 }
 
+constexpr int kPolish = 3;
+
 const std::vector<std::string> kLearn = {
     "odom.sigma", "odom.scale", "range.sigma", "range.bias", "range.huber"};
 
@@ -148,6 +150,12 @@ Row Learned(const std::string& name, LearnMethod method, int iterations,
   options.learn = kLearn;
   // The paper's loss: 11 windows × 500 poses do not overfit 7 numbers.
   options.anchor_weight = 0.0;
+  // The smoother in the loop is polished (kPolish full relinearizations
+  // after each replay) so that x̂ is the optimum the implicit-function
+  // gradient assumes; measured here, unpolished fluid relinearization left
+  // ift at 1.03 m and fd at 0.64 m on held-out Plaza1, polished both reach
+  // 0.54 m. Test accuracy is always the plain iSAM2's.
+  options.gradient.polish_iterations = kPolish;
   Trainer trainer(options, pool);
   const TrainerSummary s = trainer.Train(
       train, InitialModel(), nullptr, [&](const IterationRecord& r) {

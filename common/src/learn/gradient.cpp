@@ -37,27 +37,6 @@ std::string GradientOptions::Validate() const {
 
 namespace {
 
-// Replays trajectory j with θ and polishes it; the outcome's residual is at
-// the smoother's final state.
-TrajectoryOutcome Replay(const LearningProblem& problem,
-                         const Eigen::VectorXd& theta, std::size_t j,
-                         int worker, LearningWorkspace& workspace,
-                         int polish_iterations) {
-  TrajectoryOutcome outcome =
-      ReplayWithModel(problem, theta, j, worker, workspace);
-  if (polish_iterations > 0) {
-    Isam2& isam = workspace.smoother(worker);
-    for (int i = 0; i < polish_iterations; ++i) isam.RelinearizeAll();
-    const Trajectory& t = problem.trajectories[j];
-    const Values estimate = isam.Estimate();
-    outcome.residual =
-        TrackingResidual(estimate.poses(), t.ground_truth,
-                         problem.residual_weights, t.ground_truth_heading);
-    outcome.smoothed = CompareTrajectories(estimate.poses(), t.ground_truth);
-  }
-  return outcome;
-}
-
 void Finish(const LearningProblem& problem, const Eigen::VectorXd& theta,
             const std::vector<TrajectoryOutcome>& base,
             const std::vector<Eigen::MatrixXd>& S, bool want_jacobian,
@@ -113,8 +92,8 @@ GradientResult FiniteDifferences(const LearningProblem& problem,
       const int k = (p - 1) % m;
       perturbed[k] += p <= m ? tau[k] : -tau[k];
     }
-    runs[index] = Replay(problem, perturbed, j, worker, workspace,
-                         options.polish_iterations);
+    runs[index] = ReplayWithModel(problem, perturbed, j, worker, workspace,
+                                  options.polish_iterations);
   });
   std::vector<TrajectoryOutcome> base(n);
   std::vector<Eigen::MatrixXd> S(n);
@@ -150,8 +129,8 @@ GradientResult ImplicitFunction(const LearningProblem& problem,
   std::vector<Eigen::MatrixXd> S(options.want_jacobian ? n : 0);
   std::vector<Eigen::VectorXd> str(n);
   pool.ParallelFor(n, [&](std::size_t j, int worker) {
-    base[j] =
-        Replay(problem, theta, j, worker, workspace, options.polish_iterations);
+    base[j] = ReplayWithModel(problem, theta, j, worker, workspace,
+                              options.polish_iterations);
     const Values estimate = workspace.smoother(worker).Estimate();
     IftSensitivity sensitivity(problem.trajectories[j], model,
                                problem.parameters, estimate,

@@ -80,11 +80,17 @@ Eigen::VectorXd TrackingResidual(std::span<const SE2> estimate,
 
 TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
                                   const Eigen::VectorXd& theta, std::size_t j,
-                                  int worker, LearningWorkspace& workspace) {
+                                  int worker, LearningWorkspace& workspace,
+                                  int polish) {
   const Trajectory& t = problem.trajectories[j];
   const ObservationModel model = problem.parameters.ToModel(theta);
   ReplayResult& replay = workspace.replay(worker);
-  ReplayTrajectory(t, &model, &workspace.smoother(worker), &replay);
+  Isam2& smoother = workspace.smoother(worker);
+  ReplayTrajectory(t, &model, &smoother, &replay);
+  if (polish > 0) {
+    for (int i = 0; i < polish; ++i) smoother.RelinearizeAll();
+    smoother.EstimatePoses(&replay.smoothed);
+  }
   TrajectoryOutcome outcome;
   outcome.smoothed = CompareTrajectories(replay.smoothed, t.ground_truth);
   outcome.online = CompareTrajectories(replay.online, t.ground_truth);
@@ -96,12 +102,13 @@ TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
 
 LossSummary EvaluateLoss(const LearningProblem& problem,
                          const Eigen::VectorXd& theta, ThreadPool& pool,
-                         LearningWorkspace& workspace) {
+                         LearningWorkspace& workspace, int polish) {
   LossSummary summary;
   const std::size_t n = problem.trajectories.size();
   summary.outcomes.resize(n);
   pool.ParallelFor(n, [&](std::size_t j, int worker) {
-    summary.outcomes[j] = ReplayWithModel(problem, theta, j, worker, workspace);
+    summary.outcomes[j] =
+        ReplayWithModel(problem, theta, j, worker, workspace, polish);
   });
   TrajectoryErrorsMean smoothed, online;
   double sum = 0.0;

@@ -326,7 +326,11 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
       apply_step(step);
       double trial_loss = std::numeric_limits<double>::infinity();
       try {
-        trial_loss = EvaluateLoss(problem, theta, pool_, workspace).loss;
+        // The same smoother as the gradient's (polished alike), so that
+        // the two losses compare.
+        trial_loss = EvaluateLoss(problem, theta, pool_, workspace,
+                                  gradient.polish_iterations)
+                         .loss;
       } catch (const IndeterminateSystemError&) {
         // Sigmas so uneven that the smoother cannot solve: reject the step.
       }

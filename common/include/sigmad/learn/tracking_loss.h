@@ -88,10 +88,14 @@ struct TrajectoryOutcome {
 };
 
 // Replays trajectory j with θ on `worker`'s smoother; afterwards that
-// smoother holds the final state of the replay.
+// smoother holds the final state of the replay. `polish` > 0 relinearizes
+// the whole graph that many times after the replay (a converged x̂, as the
+// implicit-function gradient assumes) and takes the smoothed residual and
+// accuracy there.
 TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
                                   const Eigen::VectorXd& theta, std::size_t j,
-                                  int worker, LearningWorkspace& workspace);
+                                  int worker, LearningWorkspace& workspace,
+                                  int polish = 0);
 
 struct LossSummary {
   double loss = 0.0;
@@ -100,10 +104,11 @@ struct LossSummary {
   std::vector<TrajectoryOutcome> outcomes;  // by trajectory
 };
 
-// L(θ) and accuracy over all trajectories, in parallel on `pool`.
+// L(θ) and accuracy over all trajectories, in parallel on `pool`, each
+// replay polished as ReplayWithModel says.
 LossSummary EvaluateLoss(const LearningProblem& problem,
                          const Eigen::VectorXd& theta, ThreadPool& pool,
-                         LearningWorkspace& workspace);
+                         LearningWorkspace& workspace, int polish = 0);
 
 // Accuracy of a model on trajectories (a test set): the smoother replayed on
 // each, means of the smoothed and online RMSE. Trajectories need ground
