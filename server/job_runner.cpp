@@ -358,11 +358,12 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
     return;
   }
   const JobSpec& spec = job->spec;
+  const bool heading = GroundTruthHeadingsKnown(spec.train);
   TrainerOptions options = spec.options;
   options.iterations = std::max(1, options.iterations - job->offset);
   try {
     Trainer trainer(options, pool);
-    auto progress = [this, &job](const IterationRecord& record) {
+    auto progress = [this, &job, heading](const IterationRecord& record) {
       // 1-based, counting the iterations before a resume.
       const int iteration = job->offset + record.iteration + 1;
       json theta = json::object();
@@ -375,7 +376,7 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
                      {"iteration", iteration},
                      {"iterations", job->spec.options.iterations},
                      {"loss", record.loss},
-                     {"train", ErrorsToJson(record.train)},
+                     {"train", ErrorsToJson(record.train, heading)},
                      {"theta", theta}};
       json entry = params;
       entry.erase("job");
@@ -414,11 +415,12 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
                    {"time_per_iteration_s", summary.median_iteration_s},
                    {"total_s", summary.total_s},
                    {"termination", summary.termination},
-                   {"train", ErrorsToJson(train_eval.smoothed)}};
+                   {"train", ErrorsToJson(train_eval.smoothed, heading)}};
     if (!spec.test.empty()) {
       const ModelEvaluation test_eval = EvaluateModel(
           spec.test, summary.learned, spec.options.smoother, pool);
-      result["test"] = ErrorsToJson(test_eval.smoothed);
+      result["test"] =
+          ErrorsToJson(test_eval.smoothed, GroundTruthHeadingsKnown(spec.test));
     }
     std::lock_guard<std::mutex> lock(mutex_);
     if ((summary.cancelled || job->cancel) && !job->user_cancelled) {

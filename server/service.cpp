@@ -562,10 +562,12 @@ struct Service::Impl {
               names.push_back(problem.parameters.Name(k));
               gradient.push_back(g.gradient[k]);
             }
-            r.Result({{"loss", g.loss},
-                      {"parameters", std::move(names)},
-                      {"gradient", std::move(gradient)},
-                      {"train", ErrorsToJson(g.smoothed)}});
+            r.Result(
+                {{"loss", g.loss},
+                 {"parameters", std::move(names)},
+                 {"gradient", std::move(gradient)},
+                 {"train", ErrorsToJson(g.smoothed,
+                                        GroundTruthHeadingsKnown(*shared))}});
           } catch (...) {
             Fail(r, std::current_exception());
           }

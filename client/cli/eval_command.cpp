@@ -41,7 +41,7 @@ int RunEval(const EvalFlags& flags) {
   const ModelEvaluation e =
       EvaluateModel(dataset.trajectories, model, Isam2Options(), pool);
   bar.Finish();
-  const bool heading = HeadingsKnown(dataset.trajectories);
+  const bool heading = GroundTruthHeadingsKnown(dataset.trajectories);
   if (flags.json) {
     nlohmann::json out = {{"data", flags.data},
                           {"model", ObservationModelToJson(model)},

@@ -2,19 +2,6 @@
 
 namespace sigmad::cli {
 
-nlohmann::json ErrorsToJson(const TrajectoryErrors& errors, bool heading) {
-  return {{"rmse_t", errors.rmse_t},
-          {"rmse_t_axis", errors.rmse_t_axis},
-          {"rmse_r", heading ? nlohmann::json(errors.rmse_r) : nullptr}};
-}
-
-bool HeadingsKnown(std::span<const Trajectory> runs) {
-  for (const Trajectory& t : runs) {
-    if (!t.ground_truth_heading) return false;
-  }
-  return true;
-}
-
 nlohmann::json IterationToJson(const IterationRecord& record,
                                const ModelParameters& parameters) {
   nlohmann::json theta = nlohmann::json::object();

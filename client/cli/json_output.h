@@ -6,16 +6,11 @@
 
 #include "sigmad/data/trajectory_metrics.h"
 #include "sigmad/learn/trainer.h"
+#include "sigmad/proto/messages.h"
 
 namespace sigmad::cli {
 
-// {"rmse_t", "rmse_t_axis", "rmse_r"}; against a ground truth without a
-// heading (Trajectory::ground_truth_heading false) "rmse_r" is null, since
-// nothing measured it.
-nlohmann::json ErrorsToJson(const TrajectoryErrors& errors,
-                            bool heading = true);
-// Whether every trajectory's ground truth has a heading.
-bool HeadingsKnown(std::span<const Trajectory> runs);
+// The errors' JSON form is proto-json's ErrorsToJson (sigmad/proto/messages.h).
 // One training iteration.
 nlohmann::json IterationToJson(const IterationRecord& record,
                                const ModelParameters& parameters);

@@ -126,11 +126,11 @@ int RunLearn(const LearnFlags& flags) {
         {"model_rescaled", ObservationModelToJson(s.rescaled)},
         {"scale", s.scale},
         {"generating_model", ObservationModelToJson(train.generating_model)},
-        {"train",
-         ErrorsToJson(run.train.smoothed, HeadingsKnown(train.trajectories))}};
+        {"train", ErrorsToJson(run.train.smoothed,
+                               GroundTruthHeadingsKnown(train.trajectories))}};
     if (run.test) {
-      out["test"] =
-          ErrorsToJson(run.test->smoothed, HeadingsKnown(test->trajectories));
+      out["test"] = ErrorsToJson(run.test->smoothed,
+                                 GroundTruthHeadingsKnown(test->trajectories));
     }
     std::cout << out.dump() << "\n";
     return 0;

@@ -147,7 +147,7 @@ SolveReport SolveDataset(const std::string& path, const Solvers& solvers,
   SolveReport report;
   report.kind = "dataset";
   report.trajectories = static_cast<int>(dataset.trajectories.size());
-  report.heading = HeadingsKnown(dataset.trajectories);
+  report.heading = GroundTruthHeadingsKnown(dataset.trajectories);
   // Incremental: a tick per update; batch: per trajectory.
   std::size_t total = dataset.trajectories.size();
   if (solvers.incremental) {

@@ -241,10 +241,10 @@ json SmootherOptionsToJson(const Isam2Options& options) {
           {"wildfire", options.wildfire_threshold}};
 }
 
-json ErrorsToJson(const TrajectoryErrors& errors) {
+json ErrorsToJson(const TrajectoryErrors& errors, bool heading) {
   return {{"rmse_t", errors.rmse_t},
           {"rmse_t_axis", errors.rmse_t_axis},
-          {"rmse_r", errors.rmse_r}};
+          {"rmse_r", heading ? json(errors.rmse_r) : json(nullptr)}};
 }
 
 // ------------------------------------------------------------------ params

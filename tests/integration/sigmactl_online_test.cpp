@@ -800,4 +800,7 @@ TEST_F(SigmactlOnline, PlazaThroughTheDaemonLearnsTheEmbeddedModel) {
   ASSERT_EQ(embedded.status, 0) << embedded.out;
   EXPECT_EQ(done["result"]["model"], LastJsonLine(embedded.out)["model"]);
   EXPECT_TRUE(done["result"]["model"]["range"].contains("bias"));
+  // The sessions' ground truth has no heading: nothing measured rmse_r.
+  EXPECT_TRUE(done["result"]["train"]["rmse_r"].is_null()) << done.dump();
+  EXPECT_GT(done["result"]["train"]["rmse_t"].get<double>(), 0.0);
 }

@@ -23,6 +23,12 @@ void Trajectory::AddStep(std::span<const Factor> factors) {
   step_end_.push_back(factors_.size());
 }
 
+bool GroundTruthHeadingsKnown(std::span<const Trajectory> runs) {
+  return std::all_of(runs.begin(), runs.end(), [](const Trajectory& t) {
+    return t.ground_truth_heading;
+  });
+}
+
 std::span<const Factor> Trajectory::StepFactors(std::size_t t) const {
   const std::size_t begin = t == 0 ? 0 : step_end_[t - 1];
   return {factors_.data() + begin, step_end_[t] - begin};

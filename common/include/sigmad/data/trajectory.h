@@ -51,4 +51,8 @@ class Trajectory {
   std::vector<std::size_t> step_end_;
 };
 
+// Whether every trajectory's ground truth has a trustworthy heading (what
+// an rmse_r needs).
+bool GroundTruthHeadingsKnown(std::span<const Trajectory> runs);
+
 }  // namespace sigmad

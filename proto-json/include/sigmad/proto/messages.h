@@ -52,8 +52,10 @@ nlohmann::json ModelCovariancesToJson(const ObservationModel& model);
 nlohmann::json MatrixToJson(const Eigen::MatrixXd& matrix);
 // {"relinearize_threshold": [3], "relinearize_skip", "wildfire"}
 nlohmann::json SmootherOptionsToJson(const Isam2Options& options);
-// {"rmse_t", "rmse_t_axis", "rmse_r"}
-nlohmann::json ErrorsToJson(const TrajectoryErrors& errors);
+// {"rmse_t", "rmse_t_axis", "rmse_r"}; "rmse_r" null when `heading` is
+// false (a ground truth without a trustworthy heading measured none).
+nlohmann::json ErrorsToJson(const TrajectoryErrors& errors,
+                            bool heading = true);
 
 // ------------------------------------------------------------------ params
 
