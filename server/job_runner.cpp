@@ -138,6 +138,19 @@ JobRunner::JobRunner(int threads, Store* store) : store_(store) {
 
 JobRunner::~JobRunner() { Shutdown(); }
 
+void JobRunner::ReleaseWaiters() {
+  std::vector<std::function<void()>> waiters;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    released_ = true;  // and a wait that comes later is answered at once
+    for (auto& [number, job] : jobs_) {
+      for (auto& waiter : job->waiters) waiters.push_back(std::move(waiter));
+      job->waiters.clear();
+    }
+  }
+  for (auto& waiter : waiters) waiter();
+}
+
 void JobRunner::Shutdown() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -556,7 +569,7 @@ bool JobRunner::WhenDone(const std::string& id, std::function<void()> done) {
     std::lock_guard<std::mutex> lock(mutex_);
     std::shared_ptr<Job> job = Find(id);
     if (!job) return false;
-    if (!job->finished()) {
+    if (!job->finished() && !released_) {
       job->waiters.push_back(std::move(done));
       return true;
     }

@@ -119,6 +119,10 @@ class JobRunner {
   // without a result.
   std::optional<JobModel> Model(const std::string& id, bool* known) const;
   JobCounts Counts() const;
+  // Calls every pending WhenDone callback now, whether or not its job has
+  // ended, and every later one at once (the daemon is shutting down: a
+  // job.wait is answered with the job as it is rather than never).
+  void ReleaseWaiters();
   // Cancels every job and joins the threads.
   void Shutdown();
 
@@ -140,6 +144,7 @@ class JobRunner {
   std::uint64_t next_id_ = 1;
   Store* store_;
   bool stop_ = false;
+  bool released_ = false;  // ReleaseWaiters ran: waits are answered at once
   std::vector<std::thread> threads_;
 };
 

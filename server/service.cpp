@@ -897,6 +897,8 @@ Service::Service(const ServiceOptions& options)
 
 Service::~Service() { Stop(); }
 
+void Service::BeginDrain() { impl_->jobs.ReleaseWaiters(); }
+
 RecoverySummary Service::Recover() { return impl_->Recover(); }
 
 void Service::Stop() {

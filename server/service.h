@@ -68,6 +68,9 @@ class Service {
   void DetachConnection(std::uint64_t id);
   // Called (once, from any thread) after server.shutdown was answered.
   void SetShutdownHandler(std::function<void()> handler);
+  // The transport begins to drain (SIGTERM, server.shutdown): requests that
+  // would wait past it (job.wait) are answered now.
+  void BeginDrain();
 
   // Cancels jobs, waits for the compute and job threads.
   void Stop();

@@ -640,6 +640,9 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
     boost::system::error_code ec;
     acceptor.close(ec);
     signals.cancel(ec);
+    // A job.wait would outlast the drain: answered now, its reply is among
+    // those the connections still write.
+    service.BeginDrain();
     // Let replies in flight arrive, then close every connection after its
     // queue is written.
     auto timer = std::make_shared<asio::steady_timer>(io);

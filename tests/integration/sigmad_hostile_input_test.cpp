@@ -534,10 +534,11 @@ TEST_F(SigmadHostile, PeerThatDoesNotReadIsDropped) {
   ExpectServed(good);
 }
 
-// Requests read once the server drains get -32005 busy with their id, not
-// silence. The drain starts 200 ms after server.shutdown and lasts while a
-// reply is due (here a long job.wait), at most 1 s: requests sent every
-// 50 ms from the shutdown on meet it.
+// Requests sent while the server shuts down get a reply each, in order and
+// without gaps, until the close: a result, or -32005 busy with their id for
+// those read once the drain began (how many of those depends on timing:
+// the drain starts 200 ms after server.shutdown and ends once no reply is
+// due). A job.wait open at the shutdown is answered at its start.
 TEST_F(SigmadHostile, RequestsDuringShutdownGetBusy) {
   Daemon daemon(dir_, {});
   ASSERT_GT(daemon.port(), 0);
@@ -578,7 +579,15 @@ TEST_F(SigmadHostile, RequestsDuringShutdownGetBusy) {
     EXPECT_TRUE(Contains(reply, "shutting down")) << reply.dump();
     ++busy;
   }
-  EXPECT_GE(busy, 1);
+  // The job.wait open at the shutdown is answered with the job as it was
+  // (once it got no reply at all: its timer died with the daemon).
+  ASSERT_TRUE(replies.contains(999)) << "the open job.wait got no reply";
+  const json waited = replies[999];
+  ASSERT_TRUE(waited.contains("result")) << waited.dump();
+  EXPECT_EQ(waited["result"]["job"], job);
+  EXPECT_TRUE(waited["result"]["state"] == "running" ||
+              waited["result"]["state"] == "queued")
+      << waited.dump();
   EXPECT_EQ(daemon.Wait(seconds(20)), std::optional<int>(0));
 }
 

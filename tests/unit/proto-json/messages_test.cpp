@@ -118,6 +118,18 @@ TEST(MessagesTest, ErrorDataNamesTheField) {
   }
 }
 
+TEST(MessagesTest, ParamsAsAnArrayAreRefusedAsPROTOCOLmdSays) {
+  try {
+    ParseSessionCreateParams(json::array());
+    FAIL();
+  } catch (const RpcError& e) {
+    EXPECT_EQ(e.code(), RpcErrorCode::kInvalidParams);
+    EXPECT_EQ(std::string(e.what()),
+              "params: expected an object, got an array (empty)");
+    EXPECT_EQ(e.data(), json({{"field", "params"}}));
+  }
+}
+
 TEST(MessagesTest, SessionCreate) {
   const SessionCreateParams p = ParseSessionCreateParams(
       {{"name", "run 1"},
