@@ -155,14 +155,25 @@ int RunLearn(const LearnFlags& flags) {
     std::cout << "generating    " << FormatSigmas(train.generating_model)
               << "\n";
   }
-  std::cout << "train         rmse_t " << run.train.smoothed.rmse_t
-            << " m, rmse_t_axis " << run.train.smoothed.rmse_t_axis
-            << " m, rmse_r " << run.train.smoothed.rmse_r << " rad\n";
+  // rmse_r only where the ground truth has a heading to compare with.
+  const auto errors = [](const TrajectoryErrors& e, bool heading) {
+    std::ostringstream out;
+    out << std::setprecision(4) << "rmse_t " << e.rmse_t << " m, rmse_t_axis "
+        << e.rmse_t_axis << " m";
+    if (heading) out << ", rmse_r " << e.rmse_r << " rad";
+    return out.str();
+  };
+  const bool heading = GroundTruthHeadingsKnown(train.trajectories);
+  std::cout << "train         " << errors(run.train.smoothed, heading) << "\n";
   if (run.test) {
-    std::cout << "test          rmse_t " << run.test->smoothed.rmse_t
-              << " m, rmse_t_axis " << run.test->smoothed.rmse_t_axis
-              << " m, rmse_r " << run.test->smoothed.rmse_r << " rad ("
-              << run.test->trajectories << " trajectories)\n";
+    std::cout << "test          "
+              << errors(run.test->smoothed,
+                        GroundTruthHeadingsKnown(test->trajectories))
+              << " (" << run.test->trajectories << " trajectories)\n";
+  }
+  if (!heading) {
+    std::cout << "(the ground truth has no heading: poses are judged on x, y "
+                 "only)\n";
   }
   if (!flags.out.empty()) std::cout << "wrote         " << flags.out << "\n";
   return 0;
