@@ -245,52 +245,56 @@ void PrintTable(const std::vector<Row>& rows) {
 
 }  // namespace
 
-int RunReproducePlaza(const PlazaReproduceFlags& flags) {
-  const int threads = flags.threads > 0
-                          ? flags.threads
-                          : std::max(1u, std::thread::hardware_concurrency());
-  ThreadPool pool(threads);
+namespace {
+
+// The experiment's data: training windows, test sets, pose rates.
+struct PlazaData {
+  Dataset plaza1;  // its windows; the first `n_train` train
+  std::size_t n_train = 0;
+  std::vector<Trajectory> train;
+  TestSets sets;
+};
+
+PlazaData LoadPlaza(const PlazaReproduceFlags& flags) {
   const PlazaRun run1 = ReadPlazaRun(flags.data, "plaza1");
   const PlazaRun run2 = ReadPlazaRun(flags.data, "plaza2");
   PlazaOptions windows;
   windows.window = flags.window;
   PlazaOptions whole;
   whole.window = 0;
-  const Dataset p1 = PlazaDataset(run1, windows);
-  const Dataset p2 = PlazaDataset(run2, windows);
+  PlazaData d;
+  d.plaza1 = PlazaDataset(run1, windows);
   // The first 60 % of Plaza1's windows train.
-  const std::size_t n_train =
-      std::max<std::size_t>(1, p1.trajectories.size() * 6 / 10);
-  const std::vector<Trajectory> train(p1.trajectories.begin(),
-                                      p1.trajectories.begin() + n_train);
-  TestSets sets;
-  sets.plaza1_test.assign(p1.trajectories.begin() + n_train,
-                          p1.trajectories.end());
-  sets.plaza2 = p2.trajectories;
-  sets.plaza1_whole = PlazaDataset(run1, whole).trajectories;
-  sets.plaza2_whole = PlazaDataset(run2, whole).trajectories;
-  sets.dt1 = MedianStep(run1);
-  sets.dt2 = MedianStep(run2);
+  const std::vector<Trajectory>& all = d.plaza1.trajectories;
+  d.n_train = std::max<std::size_t>(1, all.size() * 6 / 10);
+  d.train.assign(all.begin(), all.begin() + d.n_train);
+  d.sets.plaza1_test.assign(all.begin() + d.n_train, all.end());
+  d.sets.plaza2 = PlazaDataset(run2, windows).trajectories;
+  d.sets.plaza1_whole = PlazaDataset(run1, whole).trajectories;
+  d.sets.plaza2_whole = PlazaDataset(run2, whole).trajectories;
+  d.sets.dt1 = MedianStep(run1);
+  d.sets.dt2 = MedianStep(run2);
+  return d;
+}
 
-  ProgressBar bar(6, !flags.json, "reproduce plaza");
+// Every row, in the order of the table, evaluated on every set.
+std::vector<Row> ComputeRows(const PlazaData& d, int iterations, bool quiet,
+                             ThreadPool& pool) {
+  ProgressBar bar(6, !quiet, "reproduce plaza");
   std::vector<Row> rows;
   rows.emplace_back("dead-reckoning", PlazaOptions::DefaultModel());
-  Evaluate(rows.back(), sets, true, true, pool);
-  rows.back().parameters = json::object();
+  Evaluate(rows.back(), d.sets, true, true, pool);
   bar.Update(1, "gtsam-example");
   rows.emplace_back("gtsam-example", PlazaOptions::DefaultModel());
-  Evaluate(rows.back(), sets, false, true, pool);
+  Evaluate(rows.back(), d.sets, false, true, pool);
   bar.Update(2, "mle");
-  {
-    std::vector<std::string> kept;
-    const ObservationModel mle = MaximumLikelihoodModel(
-        train, ModelParameters(kLearn, InitialModel()), &kept);
-    rows.emplace_back("mle", mle);
-    std::string note = "closed form; no closed form (kept at the start):";
-    for (const std::string& k : kept) note += " " + k;
-    rows.back().note = note;
-    Evaluate(rows.back(), sets, false, false, pool);
-  }
+  std::vector<std::string> kept;
+  rows.emplace_back(
+      "mle", MaximumLikelihoodModel(
+                 d.train, ModelParameters(kLearn, InitialModel()), &kept));
+  rows.back().note = "closed form; no closed form (kept at the start):";
+  for (const std::string& k : kept) rows.back().note += " " + k;
+  Evaluate(rows.back(), d.sets, false, false, pool);
   const std::pair<const char*, LearnMethod> learners[] = {
       {"fd", LearnMethod::kFd},
       {"ift", LearnMethod::kIft},
@@ -298,16 +302,18 @@ int RunReproducePlaza(const PlazaReproduceFlags& flags) {
   int done = 3;
   for (const auto& [name, method] : learners) {
     bar.Update(done++, name);
-    rows.push_back(Learned(name, method, flags.iterations, train, pool, bar));
-    Evaluate(rows.back(), sets, false, false, pool);
+    rows.push_back(Learned(name, method, iterations, d.train, pool, bar));
+    Evaluate(rows.back(), d.sets, false, false, pool);
   }
   bar.Finish();
   for (Row& r : rows) {
     if (r.model != "dead-reckoning") r.parameters = ParametersJson(r.learned);
   }
+  return rows;
+}
 
-  const std::filesystem::path out(flags.out);
-  std::filesystem::create_directories(out);
+// plaza.csv and the rows as the --json form.
+json WriteRows(const std::vector<Row>& rows, const std::filesystem::path& out) {
   std::ostringstream csv;
   csv << std::setprecision(6)
       << "model,set,rmse_xy,online_rmse_xy,time_per_iteration_s\n";
@@ -329,34 +335,21 @@ int RunReproducePlaza(const PlazaReproduceFlags& flags) {
     rows_json.push_back(std::move(row));
   }
   WriteText(out / "plaza.csv", csv.str());
-  const Row& fd = rows[3];
-  WriteText(out / "plaza_trajectory.svg",
-            TrajectorySvg(sets.plaza1_test.front(), fd.learned, p1.beacons,
-                          sets.plaza1_test.front().name +
-                              " (held out): fd model, beacons in red"));
-  if (flags.json) {
-    std::cout << json{{"train",
-                       {{"run", "plaza1"},
-                        {"windows", n_train},
-                        {"window", flags.window}}},
-                      {"attach", "next"},
-                      {"ground_truth_heading", false},
-                      {"plaza2_odometry_sigmas",
-                       "scaled by sqrt(dt2/dt1) = " +
-                           std::to_string(std::sqrt(sets.dt2 / sets.dt1))},
-                      {"rows", rows_json}}
-                     .dump()
-              << "\n";
-    return 0;
-  }
-  std::cout << "train: the first " << n_train << " of "
-            << p1.trajectories.size() << " Plaza1 windows of " << flags.window
-            << " poses; test: the other " << sets.plaza1_test.size() << ", all "
-            << sets.plaza2.size() << " of Plaza2, and each whole run\n"
+  return rows_json;
+}
+
+void PrintReport(const PlazaReproduceFlags& flags, const PlazaData& d,
+                 const std::vector<Row>& rows,
+                 const std::filesystem::path& out) {
+  std::cout << "train: the first " << d.n_train << " of "
+            << d.plaza1.trajectories.size() << " Plaza1 windows of "
+            << flags.window << " poses; test: the other "
+            << d.sets.plaza1_test.size() << ", all " << d.sets.plaza2.size()
+            << " of Plaza2, and each whole run\n"
             << "ranges attached to the next pose; each window starts at the "
                "ground truth's position, heading of travel\n"
-            << "Plaza2 (" << sets.dt2 << " s per pose) gets the learned "
-            << "odometry sigmas x sqrt(" << sets.dt2 << "/" << sets.dt1
+            << "Plaza2 (" << d.sets.dt2 << " s per pose) gets the learned "
+            << "odometry sigmas x sqrt(" << d.sets.dt2 << "/" << d.sets.dt1
             << "), per-second rates\n\n";
   PrintTable(rows);
   std::cout << "\n";
@@ -366,6 +359,42 @@ int RunReproducePlaza(const PlazaReproduceFlags& flags) {
   }
   std::cout << "Wrote " << (out / "plaza.csv").string() << " and "
             << (out / "plaza_trajectory.svg").string() << "\n";
+}
+
+}  // namespace
+
+int RunReproducePlaza(const PlazaReproduceFlags& flags) {
+  const int threads = flags.threads > 0
+                          ? flags.threads
+                          : std::max(1u, std::thread::hardware_concurrency());
+  ThreadPool pool(threads);
+  const PlazaData d = LoadPlaza(flags);
+  const std::vector<Row> rows =
+      ComputeRows(d, flags.iterations, flags.json, pool);
+  const std::filesystem::path out(flags.out);
+  std::filesystem::create_directories(out);
+  const json rows_json = WriteRows(rows, out);
+  const Trajectory& window = d.sets.plaza1_test.front();
+  WriteText(
+      out / "plaza_trajectory.svg",
+      TrajectorySvg(window, rows[3].learned, d.plaza1.beacons,
+                    window.name + " (held out): fd model, beacons in red"));
+  if (!flags.json) {
+    PrintReport(flags, d, rows, out);
+    return 0;
+  }
+  std::cout << json{{"train",
+                     {{"run", "plaza1"},
+                      {"windows", d.n_train},
+                      {"window", flags.window}}},
+                    {"attach", "next"},
+                    {"ground_truth_heading", false},
+                    {"plaza2_odometry_sigmas",
+                     "scaled by sqrt(dt2/dt1) = " +
+                         std::to_string(std::sqrt(d.sets.dt2 / d.sets.dt1))},
+                    {"rows", rows_json}}
+                   .dump()
+            << "\n";
   return 0;
 }
 
