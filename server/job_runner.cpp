@@ -120,11 +120,8 @@ static ObservationModel InitialModel(const JobSpec& spec) {
 // entry as params.learn.
 static ModelParameters JobParameters(const JobSpec& spec,
                                      const ObservationModel& init) {
-  if (spec.options.learn.empty()) {
-    return ModelParameters::ForTrajectories(spec.train, init);
-  }
   try {
-    return ModelParameters(spec.options.learn, init);
+    return ModelParameters::ForLearning(spec.options.learn, spec.train, init);
   } catch (const InvalidArgumentError& e) {
     throw InvalidArgumentError(std::string("params.") + e.what());
   }

@@ -89,7 +89,8 @@ int RunLearn(const LearnFlags& flags) {
   }
   const ObservationModel start =
       StartingModel(train, initial, init_model ? &*init_model : nullptr);
-  const ModelParameters parameters = LearnedParameters(options, train, start);
+  const ModelParameters parameters =
+      ModelParameters::ForLearning(options.learn, train.trajectories, start);
   const int threads = flags.threads > 0
                           ? flags.threads
                           : std::max(1u, std::thread::hardware_concurrency());

@@ -25,14 +25,6 @@ ObservationModel StartingModel(const Dataset& train,
   return sigmas.Sigmas(start).ToModel(*initial);
 }
 
-ModelParameters LearnedParameters(const TrainerOptions& options,
-                                  const Dataset& train,
-                                  const ObservationModel& start) {
-  return options.learn.empty()
-             ? ModelParameters::ForTrajectories(train.trajectories, start)
-             : ModelParameters(options.learn, start);
-}
-
 LearningRun RunLearning(const TrainerOptions& options, const Dataset& train,
                         const Dataset* test, ThreadPool& pool,
                         const ObservationModel& start,

@@ -26,11 +26,6 @@ ObservationModel StartingModel(const Dataset& train,
                                const std::optional<Eigen::VectorXd>& initial,
                                const ObservationModel* init_model);
 
-// θ as the trainer will see it (for naming the entries of its records).
-ModelParameters LearnedParameters(const TrainerOptions& options,
-                                  const Dataset& train,
-                                  const ObservationModel& start);
-
 LearningRun RunLearning(const TrainerOptions& options, const Dataset& train,
                         const Dataset* test, ThreadPool& pool,
                         const ObservationModel& start,

@@ -247,9 +247,7 @@ json DatasetToJson(const Dataset& dataset) {
   // Version 2 only when the file needs what version 1 lacks (beacons, a
   // heading-less ground truth, a model with more than sigmas, a range or
   // heading factor), so that older files write back byte for byte.
-  const bool heading =
-      std::all_of(dataset.trajectories.begin(), dataset.trajectories.end(),
-                  [](const Trajectory& t) { return t.ground_truth_heading; });
+  const bool heading = GroundTruthHeadingsKnown(dataset.trajectories);
   const bool any_heading =
       std::any_of(dataset.trajectories.begin(), dataset.trajectories.end(),
                   [](const Trajectory& t) { return t.ground_truth_heading; });

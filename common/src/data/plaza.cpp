@@ -72,6 +72,31 @@ std::vector<long> AttachRanges(const PlazaRun& run, RangeAttachment rule) {
   return pose;
 }
 
+// The ranges attached to poses [s, e) of a window into the steps they
+// arrive with: the first pose at or after the range's time.
+void AddRanges(const PlazaRun& run, const std::vector<long>& attached,
+               std::size_t s, std::size_t e, const ObservationModel& model,
+               std::vector<std::vector<Factor>>* steps, PlazaSummary* counts) {
+  for (std::size_t i = 0; i < run.ranges.size(); ++i) {
+    const long k = attached[i];
+    if (k < 0 || static_cast<std::size_t>(k) < s ||
+        static_cast<std::size_t>(k) >= e) {
+      continue;
+    }
+    std::size_t arrival = k;
+    while (arrival < e - 1 && run.ground_truth[arrival].t < run.ranges[i].t) {
+      ++arrival;
+    }
+    const PlazaRun::Range& r = run.ranges[i];
+    Factor f = Factor::Range(k - s, r.beacon, run.beacons.at(r.beacon), r.range,
+                             model.Get(FactorType::kRange));
+    model.Apply(f);
+    (*steps)[arrival - s].push_back(f);
+    ++counts->ranges;
+    if (arrival != static_cast<std::size_t>(k)) ++counts->late_ranges;
+  }
+}
+
 }  // namespace
 
 PlazaRun ReadPlazaRun(const std::string& dir, const std::string& name) {
@@ -203,24 +228,7 @@ Dataset PlazaDataset(const PlazaRun& run, const PlazaOptions& options,
       t.ground_truth.push_back(
           SE2(run.ground_truth[k].x, run.ground_truth[k].y, heading));
     }
-    for (std::size_t i = 0; i < run.ranges.size(); ++i) {
-      const long k = attached[i];
-      if (k < 0 || static_cast<std::size_t>(k) < s ||
-          static_cast<std::size_t>(k) >= e) {
-        continue;
-      }
-      // It arrives with the first pose at or after its time.
-      std::size_t arrival = k;
-      while (arrival < e - 1 && run.ground_truth[arrival].t < run.ranges[i].t) {
-        ++arrival;
-      }
-      const PlazaRun::Range& r = run.ranges[i];
-      steps[arrival - s].push_back(
-          model(Factor::Range(k - s, r.beacon, run.beacons.at(r.beacon),
-                              r.range, options.model.Get(FactorType::kRange))));
-      ++counts.ranges;
-      if (arrival != static_cast<std::size_t>(k)) ++counts.late_ranges;
-    }
+    AddRanges(run, attached, s, e, options.model, &steps, &counts);
     for (const std::vector<Factor>& step : steps) t.AddStep(step);
     counts.poses += static_cast<int>(e - s);
     dataset.trajectories.push_back(std::move(t));

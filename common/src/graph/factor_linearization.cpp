@@ -31,6 +31,17 @@ WhitenedFactor LinearizeFactor(const Factor& factor, const SE2& x0,
   return out;
 }
 
+Eigen::Matrix<double, 6, 1> FactorCostGradient(const Factor& factor,
+                                               const SE2& x0, const SE2* x1,
+                                               double* cost) {
+  const WhitenedFactor w = LinearizeFactor(factor, x0, x1);
+  if (cost) *cost = w.cost;
+  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+  g.head<3>() = w.A0.transpose() * w.b;
+  if (factor.arity() == 2) g.tail<3>() = w.A1.transpose() * w.b;
+  return g;
+}
+
 double FactorCost(const Factor& factor, const SE2& x0, const SE2* x1) {
   const Vector3 e = FactorError(factor, x0, x1);
   return Cost(factor.robust, factor.noise.SquaredMahalanobis(e));

@@ -10,15 +10,6 @@ namespace {
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
-// The factor's exact cost gradient [A₀ᵀb; A₁ᵀb] at (x0, x1).
-Vector6 FactorGradient(const Factor& f, const SE2& x0, const SE2* x1) {
-  const WhitenedFactor w = LinearizeFactor(f, x0, x1);
-  Vector6 g = Vector6::Zero();
-  g.head<3>() = w.A0.transpose() * w.b;
-  if (x1) g.tail<3>() = w.A1.transpose() * w.b;
-  return g;
-}
-
 // The relative step of the local differences in θₖ.
 constexpr double kLocalStep = 1e-5;
 
@@ -99,7 +90,8 @@ IftSensitivity::IftSensitivity(const Trajectory& trajectory,
         Factor up = f, down = f;
         plus[k].Apply(up);
         minus[k].Apply(down);
-        b = -(FactorGradient(up, x0, x1) - FactorGradient(down, x0, x1)) /
+        b = -(FactorCostGradient(up, x0, x1) -
+              FactorCostGradient(down, x0, x1)) /
             (2.0 * h[k]);
       }
       b_.col(k).segment<3>(3 * s0) += b.head<3>();

@@ -153,11 +153,6 @@ ObservationModel MaximumLikelihoodModel(std::span<const Trajectory> runs,
   return parameters.ToModel(theta);
 }
 
-ObservationModel MaximumLikelihoodSigmas(std::span<const Trajectory> runs,
-                                         const ModelParameters& parameters) {
-  return MaximumLikelihoodModel(runs, parameters);
-}
-
 double MaximumLikelihoodScale(std::span<const Trajectory> runs,
                               const ObservationModel& model,
                               const ModelParameters& parameters) {

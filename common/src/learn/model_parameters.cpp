@@ -123,15 +123,21 @@ ModelParameters ModelParameters::ForTrajectories(
 
 ModelParameters ModelParameters::ForTrajectories(
     std::span<const Trajectory> runs, const ObservationModel& base) {
-  ModelParameters sigmas = ForTrajectories(runs);
-  ModelParameters out = sigmas;
+  ModelParameters out = ForTrajectories(runs);
   out.base_ = base;
   for (FactorType type : kAllFactorTypes) {
-    if (!sigmas.Contains(type)) continue;
+    if (!out.Contains(type)) continue;
     if (base.Bias(type)) out.Add({type, Quantity::kBias, 0});
     if (base.Scale(type)) out.Add({type, Quantity::kScale, 0});
   }
   return out;
+}
+
+ModelParameters ModelParameters::ForLearning(
+    const std::vector<std::string>& learn, std::span<const Trajectory> runs,
+    const ObservationModel& base) {
+  return learn.empty() ? ForTrajectories(runs, base)
+                       : ModelParameters(learn, base);
 }
 
 std::string ModelParameters::Name(int k) const {

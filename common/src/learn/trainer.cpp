@@ -113,8 +113,7 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
                               const std::atomic<bool>* cancel) {
   const auto start = Clock::now();
   const ModelParameters parameters =
-      options_.learn.empty() ? ModelParameters::ForTrajectories(train, initial)
-                             : ModelParameters(options_.learn, initial);
+      ModelParameters::ForLearning(options_.learn, train, initial);
   LearningProblem problem{train, parameters};
   problem.loss = options_.loss;
   problem.lambda = options_.lambda;

@@ -159,12 +159,7 @@ double NormalEquations::AssembleExactHessian(const FactorGraph& graph,
     // The factor's gradient [A0ᵀb; A1ᵀb] at (x0, x1): exact, robust kernel
     // included, so its differences give the exact Hessian.
     auto local_gradient = [&](const SE2& x0, const SE2& x1, double* err) {
-      const WhitenedFactor w = LinearizeFactor(f, x0, binary ? &x1 : nullptr);
-      if (err) *err = w.cost;
-      Vector6 g = Vector6::Zero();
-      g.head<3>() = w.A0.transpose() * w.b;
-      if (binary) g.tail<3>() = w.A1.transpose() * w.b;
-      return g;
+      return FactorCostGradient(f, x0, binary ? &x1 : nullptr, err);
     };
     const SE2& x0 = values.pose_at_slot(s.slot[0]);
     const SE2& x1 = binary ? values.pose_at_slot(s.slot[1]) : x0;

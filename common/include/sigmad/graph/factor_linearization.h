@@ -23,6 +23,12 @@ struct WhitenedFactor {
 WhitenedFactor LinearizeFactor(const Factor& factor, const SE2& x0,
                                const SE2* x1);
 
+// The exact gradient of ρ at (x0, x1): [A₀ᵀb; A₁ᵀb] (the second half 0 for
+// a unary factor); `cost`, if given, gets ρ.
+Eigen::Matrix<double, 6, 1> FactorCostGradient(const Factor& factor,
+                                               const SE2& x0, const SE2* x1,
+                                               double* cost = nullptr);
+
 // ρ(‖Σ^{-1/2} e(x0, x1)‖): ½‖e‖²_Σ without a kernel.
 double FactorCost(const Factor& factor, const SE2& x0, const SE2* x1);
 

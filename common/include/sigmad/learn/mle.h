@@ -27,9 +27,6 @@ namespace sigmad {
 ObservationModel MaximumLikelihoodModel(
     std::span<const Trajectory> runs, const ModelParameters& parameters,
     std::vector<std::string>* kept = nullptr);
-// The same (the name of the sigmas-only days).
-ObservationModel MaximumLikelihoodSigmas(std::span<const Trajectory> runs,
-                                         const ModelParameters& parameters);
 
 double MaximumLikelihoodScale(std::span<const Trajectory> runs,
                               const ObservationModel& model,

@@ -51,6 +51,11 @@ class ModelParameters {
   // default `--learn`).
   static ModelParameters ForTrajectories(std::span<const Trajectory> runs,
                                          const ObservationModel& base);
+  // θ of a learning run: the entries `learn` names over `base`, or the
+  // default above when it names none (TrainerOptions::learn).
+  static ModelParameters ForLearning(const std::vector<std::string>& learn,
+                                     std::span<const Trajectory> runs,
+                                     const ObservationModel& base);
 
   int size() const { return static_cast<int>(entries_.size()); }
   const ParameterEntry& entry(int k) const { return entries_[k]; }

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "sigmad/error.h"
 #include "../testing/data_dir.h"
+#include "sigmad/error.h"
 
 namespace sigmad {
 namespace {

@@ -112,7 +112,7 @@ TEST(Trainer, MleRecoversTheGeneratingSigmas) {
   const ModelParameters params =
       ModelParameters::ForTrajectories(d.trajectories);
   const Eigen::VectorXd mle =
-      params.ToVector(MaximumLikelihoodSigmas(d.trajectories, params));
+      params.ToVector(MaximumLikelihoodModel(d.trajectories, params));
   const Eigen::VectorXd truth = params.ToVector(d.generating_model);
   // 3000 samples per component: the RMS is within a few percent.
   for (int k = 0; k < params.size(); ++k) {

@@ -14,8 +14,9 @@ namespace sigmad::testing {
 inline std::string DataFile(const std::string& name) {
   const char* dir = std::getenv("SIGMAD_DATA_DIR");
   const std::filesystem::path root =
-      dir != nullptr && *dir != '\0' ? std::filesystem::path(dir)
-                                      : std::filesystem::path(SIGMAD_SOURCE_DATA_DIR);
+      dir != nullptr && *dir != '\0'
+          ? std::filesystem::path(dir)
+          : std::filesystem::path(SIGMAD_SOURCE_DATA_DIR);
   return (root / name).string();
 }
 
