@@ -59,7 +59,7 @@ std::string FormatSigmas(const ObservationModel& model) {
   return out.str();
 }
 
-int RunLearn(const LearnFlags& flags) {
+TrainerOptions OptionsFromFlags(const LearnFlags& flags) {
   TrainerOptions options;
   options.method = *ParseLearnMethod(flags.method);
   options.optimizer = *ParseOptimizer(flags.optimizer);
@@ -70,11 +70,13 @@ int RunLearn(const LearnFlags& flags) {
   options.residual_weights = Eigen::Vector3d(1, 1, flags.rotation_weight);
   options.loss =
       flags.loss == "online" ? LossMode::kOnline : LossMode::kSmoothed;
-  const Dataset train = ReadDatasetFile(flags.train);
-  std::optional<Dataset> test;
-  if (!flags.test.empty()) test = ReadDatasetFile(flags.test);
   options.learn = flags.learn;
   options.gradient.polish_iterations = flags.polish;
+  return options;
+}
+
+// The model training starts from: --init-model, then --init's sigmas.
+ObservationModel StartFromFlags(const LearnFlags& flags, const Dataset& train) {
   std::optional<Eigen::VectorXd> initial;
   if (!flags.init.empty()) {
     initial = ParseVector(
@@ -87,62 +89,42 @@ int RunLearn(const LearnFlags& flags) {
   } else if (!flags.init_model.empty()) {
     init_model = ReadModelFile(flags.init_model).sigmas;
   }
-  const ObservationModel start =
-      StartingModel(train, initial, init_model ? &*init_model : nullptr);
-  const ModelParameters parameters =
-      ModelParameters::ForLearning(options.learn, train.trajectories, start);
-  const int threads = flags.threads > 0
-                          ? flags.threads
-                          : std::max(1u, std::thread::hardware_concurrency());
-  ThreadPool pool(threads);
+  return StartingModel(train, initial, init_model ? &*init_model : nullptr);
+}
 
-  ProgressBar bar(flags.iterations, !flags.json, "learn " + flags.method);
-  auto progress = [&](const IterationRecord& r) {
-    if (flags.json) {
-      std::cout << IterationToJson(r, parameters).dump() << "\n" << std::flush;
-    } else {
-      std::ostringstream status;
-      status << std::setprecision(4) << "loss " << r.loss << "  rmse_t "
-             << r.train.rmse_t << "  rmse_r " << r.train.rmse_r;
-      bar.Update(r.iteration + 1, status.str());
-    }
-    return true;
-  };
-  const LearningRun run = RunLearning(options, train, test ? &*test : nullptr,
-                                      pool, start, progress);
-  bar.Finish();
+void PrintLearnJson(const LearnFlags& flags, const LearningRun& run,
+                    const Dataset& train, const std::optional<Dataset>& test) {
   const TrainerSummary& s = run.summary;
-  if (!flags.out.empty()) {
-    WriteModelFile({flags.method, s.learned, s.rescaled, s.scale}, flags.out);
+  nlohmann::json out = {
+      {"method", flags.method},
+      {"optimizer", flags.optimizer},
+      {"iterations", s.iterations},
+      {"termination", s.termination},
+      {"time_per_iteration_s", s.median_iteration_s},
+      {"total_s", s.total_s},
+      {"model", ObservationModelToJson(s.learned)},
+      {"model_rescaled", ObservationModelToJson(s.rescaled)},
+      {"scale", s.scale},
+      {"generating_model", ObservationModelToJson(train.generating_model)},
+      {"train", ErrorsToJson(run.train.smoothed,
+                             GroundTruthHeadingsKnown(train.trajectories))}};
+  if (run.test) {
+    out["test"] = ErrorsToJson(run.test->smoothed,
+                               GroundTruthHeadingsKnown(test->trajectories));
   }
-  if (flags.json) {
-    nlohmann::json out = {
-        {"method", flags.method},
-        {"optimizer", flags.optimizer},
-        {"iterations", s.iterations},
-        {"termination", s.termination},
-        {"time_per_iteration_s", s.median_iteration_s},
-        {"total_s", s.total_s},
-        {"model", ObservationModelToJson(s.learned)},
-        {"model_rescaled", ObservationModelToJson(s.rescaled)},
-        {"scale", s.scale},
-        {"generating_model", ObservationModelToJson(train.generating_model)},
-        {"train", ErrorsToJson(run.train.smoothed,
-                               GroundTruthHeadingsKnown(train.trajectories))}};
-    if (run.test) {
-      out["test"] = ErrorsToJson(run.test->smoothed,
-                                 GroundTruthHeadingsKnown(test->trajectories));
-    }
-    std::cout << out.dump() << "\n";
-    return 0;
-  }
+  std::cout << out.dump() << "\n";
+}
+
+void PrintLearnHuman(const LearnFlags& flags, const LearnMethod method,
+                     const LearningRun& run, const Dataset& train,
+                     const std::optional<Dataset>& test) {
+  const TrainerSummary& s = run.summary;
   std::cout << std::setprecision(4);
   std::cout << "method        " << flags.method
-            << (options.method == LearnMethod::kMle ||
-                        options.method == LearnMethod::kOracle
+            << (method == LearnMethod::kMle || method == LearnMethod::kOracle
                     ? std::string()
                     : " (" +
-                          std::string(options.method == LearnMethod::kLeo
+                          std::string(method == LearnMethod::kLeo
                                           ? "adam, LEO's settings"
                                           : flags.optimizer) +
                           ")")
@@ -177,6 +159,45 @@ int RunLearn(const LearnFlags& flags) {
                  "only)\n";
   }
   if (!flags.out.empty()) std::cout << "wrote         " << flags.out << "\n";
+}
+
+int RunLearn(const LearnFlags& flags) {
+  const TrainerOptions options = OptionsFromFlags(flags);
+  const Dataset train = ReadDatasetFile(flags.train);
+  std::optional<Dataset> test;
+  if (!flags.test.empty()) test = ReadDatasetFile(flags.test);
+  const ObservationModel start = StartFromFlags(flags, train);
+  const ModelParameters parameters =
+      ModelParameters::ForLearning(options.learn, train.trajectories, start);
+  const int threads = flags.threads > 0
+                          ? flags.threads
+                          : std::max(1u, std::thread::hardware_concurrency());
+  ThreadPool pool(threads);
+
+  ProgressBar bar(flags.iterations, !flags.json, "learn " + flags.method);
+  auto progress = [&](const IterationRecord& r) {
+    if (flags.json) {
+      std::cout << IterationToJson(r, parameters).dump() << "\n" << std::flush;
+    } else {
+      std::ostringstream status;
+      status << std::setprecision(4) << "loss " << r.loss << "  rmse_t "
+             << r.train.rmse_t << "  rmse_r " << r.train.rmse_r;
+      bar.Update(r.iteration + 1, status.str());
+    }
+    return true;
+  };
+  const LearningRun run = RunLearning(options, train, test ? &*test : nullptr,
+                                      pool, start, progress);
+  bar.Finish();
+  const TrainerSummary& s = run.summary;
+  if (!flags.out.empty()) {
+    WriteModelFile({flags.method, s.learned, s.rescaled, s.scale}, flags.out);
+  }
+  if (flags.json) {
+    PrintLearnJson(flags, run, train, test);
+  } else {
+    PrintLearnHuman(flags, options.method, run, train, test);
+  }
   return 0;
 }
 
