@@ -15,6 +15,8 @@ add_library(sigmad_core
   src/graph/factor_linearization.cpp
   src/graph/factor_graph.cpp
   src/graph/observation_model.cpp
+  src/graph/feature.cpp
+  src/graph/factor_features.cpp
   src/linear/sparse_cholesky.cpp
   src/linear/normal_equations.cpp
   src/linear/constrained_ordering.cpp

@@ -8,7 +8,8 @@ sigmad_add_test(graph_test
   common/graph/factor_test.cpp
   common/graph/robust_kernel_test.cpp
   common/graph/factor_linearization_test.cpp
-  common/graph/factor_graph_test.cpp)
+  common/graph/factor_graph_test.cpp
+  common/graph/feature_test.cpp)
 sigmad_add_test(data_test
   common/data/random_test.cpp
   common/data/nav2d_test.cpp
@@ -39,7 +40,8 @@ sigmad_add_test(learn_test
   common/util/thread_pool_test.cpp
   common/learn/gradient_test.cpp
   common/learn/trainer_test.cpp
-  common/learn/model_gradient_test.cpp)
+  common/learn/model_gradient_test.cpp
+  common/learn/feature_gradient_test.cpp)
 sigmad_add_test(svg_plot_test client/svg_plot_test.cpp)
 target_link_libraries(svg_plot_test PRIVATE sigmad_cli)
 sigmad_add_test(client_test

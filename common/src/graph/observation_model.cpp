@@ -13,6 +13,20 @@ std::string Name(FactorType type) { return std::string(FactorTypeName(type)); }
 
 }  // namespace
 
+const char* QuantityName(Quantity quantity) {
+  switch (quantity) {
+    case Quantity::kSigma:
+      return "sigma";
+    case Quantity::kBias:
+      return "bias";
+    case Quantity::kScale:
+      return "scale";
+    case Quantity::kRobust:
+      return "robust";
+  }
+  return "unknown";
+}
+
 void ObservationModel::Set(FactorType type, const DiagonalNoise& noise) {
   if (noise.dim() != FactorDim(type)) {
     throw InvalidArgumentError(Name(type) + " needs " +
@@ -61,6 +75,72 @@ void ObservationModel::SetRobust(FactorType type, const RobustKernel& kernel) {
   At(type).robust = kernel;
 }
 
+void ObservationModel::SetFeatureWeight(FactorType type, Quantity q,
+                                        int component, const Feature& feature,
+                                        double weight) {
+  const auto need = [&](bool ok, const std::string& why) {
+    if (!ok) {
+      throw InvalidArgumentError(Name(type) + "." + QuantityName(q) + "@" +
+                                 feature.name() + ": " + why);
+    }
+  };
+  need(q == Quantity::kSigma ? component >= 0 && component < FactorDim(type)
+                             : component == 0,
+       "no such component");
+  need(q != Quantity::kBias || FactorTakesBias(type), "the type takes no bias");
+  need(q != Quantity::kScale || FactorTakesScale(type),
+       "the type takes no scale");
+  need(std::isfinite(weight), "the weight must be finite");
+  const std::string problem = feature.CheckType(type);
+  need(problem.empty(), problem);
+  std::vector<FeatureWeight>& terms = At(type).features[Slot(q, component)];
+  for (FeatureWeight& term : terms) {
+    if (term.feature == feature) {
+      term.weight = weight;
+      return;
+    }
+  }
+  terms.push_back({feature, weight});
+}
+
+std::span<const FeatureWeight> ObservationModel::Features(FactorType type,
+                                                          Quantity q,
+                                                          int component) const {
+  return At(type).features[Slot(q, component)];
+}
+
+double ObservationModel::FeatureWeightOf(FactorType type, Quantity q,
+                                         int component,
+                                         const Feature& feature) const {
+  for (const FeatureWeight& term : Features(type, q, component)) {
+    if (term.feature == feature) return term.weight;
+  }
+  return 0.0;
+}
+
+bool ObservationModel::HasFeatures(FactorType type) const {
+  for (const auto& terms : At(type).features) {
+    if (!terms.empty()) return true;
+  }
+  return false;
+}
+
+bool ObservationModel::HasFeatures() const {
+  for (FactorType type : kAllFactorTypes) {
+    if (HasFeatures(type)) return true;
+  }
+  return false;
+}
+
+double ObservationModel::Terms(const std::vector<FeatureWeight>& terms,
+                               const Factor& factor) {
+  double sum = 0.0;
+  for (const FeatureWeight& term : terms) {
+    if (term.weight != 0.0) sum += term.weight * term.feature.Evaluate(factor);
+  }
+  return sum;
+}
+
 void ObservationModel::Apply(Factor& factor) const {
   const TypeModel& m = At(factor.type);
   if (!m.noise) return;
@@ -68,6 +148,20 @@ void ObservationModel::Apply(Factor& factor) const {
   factor.bias = m.bias.value_or(0.0);
   factor.scale = m.scale.value_or(1.0);
   factor.robust = m.robust;
+  if (!HasFeatures(factor.type)) return;
+  // q(z) = q₀ exp(Σ wⱼ fⱼ(z)), β(z) = β₀ + Σ wⱼ fⱼ(z) (DESIGN.md §4b).
+  Eigen::VectorXd sigmas = m.noise->SigmasVector();
+  for (int d = 0; d < sigmas.size(); ++d) {
+    if (!m.features[d].empty())
+      sigmas[d] *= std::exp(Terms(m.features[d], factor));
+  }
+  factor.noise = DiagonalNoise(sigmas);
+  const auto& f = m.features;
+  factor.bias += Terms(f[Slot(Quantity::kBias, 0)], factor);
+  factor.scale *= std::exp(Terms(f[Slot(Quantity::kScale, 0)], factor));
+  if (const auto& r = f[Slot(Quantity::kRobust, 0)]; !r.empty()) {
+    factor.robust.c *= std::exp(Terms(r, factor));
+  }
 }
 
 void ObservationModel::Apply(FactorGraph& graph) const {
@@ -82,6 +176,14 @@ bool ObservationModel::operator==(const ObservationModel& other) const {
     if (a.noise && a.noise->sigmas() != b.noise->sigmas()) return false;
     if (a.bias != b.bias || a.scale != b.scale || !(a.robust == b.robust)) {
       return false;
+    }
+    for (std::size_t q = 0; q < a.features.size(); ++q) {
+      if (a.features[q].size() != b.features[q].size()) return false;
+      for (std::size_t j = 0; j < a.features[q].size(); ++j) {
+        const FeatureWeight& x = a.features[q][j];
+        const FeatureWeight& y = b.features[q][j];
+        if (!(x.feature == y.feature) || x.weight != y.weight) return false;
+      }
     }
   }
   return true;

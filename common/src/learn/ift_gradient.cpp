@@ -1,5 +1,8 @@
 #include "learn/ift_gradient.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "sigmad/error.h"
 #include "sigmad/graph/factor_linearization.h"
 #include "sigmad/learn/tracking_loss.h"
@@ -8,10 +11,44 @@
 namespace sigmad {
 namespace {
 
-using Vector6 = Eigen::Matrix<double, 6, 1>;
-
-// The relative step of the local differences in θₖ.
+// The relative step of the local differences in a factor's quantity.
 constexpr double kLocalStep = 1e-5;
+
+// A factor's quantity (σ_d, β, s or c) by reference, to perturb it.
+double Get(const Factor& f, Quantity q, int d) {
+  switch (q) {
+    case Quantity::kSigma:
+      return f.noise.sigmas()[d];
+    case Quantity::kBias:
+      return f.bias;
+    case Quantity::kScale:
+      return f.scale;
+    case Quantity::kRobust:
+      return f.robust.c;
+  }
+  return 0.0;
+}
+
+Factor With(Factor f, Quantity q, int d, double value) {
+  switch (q) {
+    case Quantity::kSigma: {
+      Eigen::VectorXd sigmas = f.noise.SigmasVector();
+      sigmas[d] = value;
+      f.noise = DiagonalNoise(sigmas);
+      break;
+    }
+    case Quantity::kBias:
+      f.bias = value;
+      break;
+    case Quantity::kScale:
+      f.scale = value;
+      break;
+    case Quantity::kRobust:
+      f.robust.c = value;
+      break;
+  }
+  return f;
+}
 
 }  // namespace
 
@@ -19,9 +56,20 @@ IftSensitivity::IftSensitivity(const Trajectory& trajectory,
                                const ObservationModel& model,
                                const ModelParameters& parameters,
                                const Values& estimate,
-                               const Eigen::Vector3d& residual_weights) {
+                               const Eigen::Vector3d& residual_weights)
+    : m_(parameters.size()) {
   FactorGraph graph = trajectory.Graph();
   model.Apply(graph);
+  FactorHessian(graph, estimate);
+  TrackingResidual(trajectory, estimate, residual_weights);
+  const Eigen::VectorXd theta = parameters.ToVector(model);
+  for (const Factor& f : graph) {
+    AddFactorPieces(f, estimate, parameters, theta);
+  }
+}
+
+void IftSensitivity::FactorHessian(const FactorGraph& graph,
+                                   const Values& estimate) {
   // The exact Hessian ∂h/∂x; Gauss-Newton's JᵀWJ when it is not positive
   // definite (far from an optimum).
   NormalEquations normal(graph, estimate);
@@ -35,7 +83,11 @@ IftSensitivity::IftSensitivity(const Trajectory& trajectory,
         key, "ift: the information matrix is singular at pose " +
                  std::to_string(key));
   }
+}
 
+void IftSensitivity::TrackingResidual(const Trajectory& trajectory,
+                                      const Values& estimate,
+                                      const Eigen::Vector3d& residual_weights) {
   const std::size_t T = estimate.size();
   const Eigen::Vector3d root = residual_weights.cwiseSqrt();
   residual_.resize(3 * static_cast<Eigen::Index>(T));
@@ -48,62 +100,69 @@ IftSensitivity::IftSensitivity(const Trajectory& trajectory,
     residual_.segment<3>(3 * t) = root.cwiseProduct(r);
     J_r_x_[t] = root.asDiagonal() * J;
   }
+}
 
-  // θ ± hₖeₖ as models, for the local differences.
-  const int m = parameters.size();
-  const Eigen::VectorXd theta = parameters.ToVector(model);
-  std::vector<ObservationModel> plus(m), minus(m);
-  Eigen::VectorXd h(m);
-  for (int k = 0; k < m; ++k) {
-    h[k] = parameters.Step(k, theta[k], kLocalStep);
-    Eigen::VectorXd t = theta;
-    t[k] = theta[k] + h[k];
-    plus[k] = parameters.ToModel(t);
-    t[k] = theta[k] - h[k];
-    minus[k] = parameters.ToModel(t);
-  }
-
-  b_ = Eigen::MatrixXd::Zero(residual_.size(), m);
-  for (const Factor& f : graph) {
-    const std::size_t s0 = estimate.Slot(f.keys[0]);
-    const bool binary = f.arity() == 2;
-    const std::size_t s1 = binary ? estimate.Slot(f.keys[1]) : s0;
-    const SE2& x0 = estimate.pose_at_slot(s0);
-    const SE2* x1 = binary ? &estimate.pose_at_slot(s1) : nullptr;
-    Matrix3 J0, J1;
-    Vector3 e = Vector3::Zero();
-    bool linearized = false;
-    for (int k = 0; k < m; ++k) {
-      if (parameters.TypeOf(k) != f.type) continue;
-      Vector6 b = Vector6::Zero();
-      if (parameters.IsSigma(k) && !f.robust.enabled()) {
-        if (!linearized) {
-          e = FactorError(f, x0, x1, &J0, binary ? &J1 : nullptr);
-          linearized = true;
-        }
-        const int d = parameters.ComponentOf(k);
+void IftSensitivity::AddFactorPieces(const Factor& f, const Values& estimate,
+                                     const ModelParameters& parameters,
+                                     const Eigen::VectorXd& theta) {
+  Piece piece;
+  piece.binary = f.arity() == 2;
+  piece.s0 = estimate.Slot(f.keys[0]);
+  piece.s1 = piece.binary ? estimate.Slot(f.keys[1]) : piece.s0;
+  const SE2& x0 = estimate.pose_at_slot(piece.s0);
+  const SE2* x1 = piece.binary ? &estimate.pose_at_slot(piece.s1) : nullptr;
+  // The factor's quantities some entry reaches, each computed once:
+  // slot = component for a sigma, 3 + quantity otherwise.
+  std::array<int, 7> piece_of_slot;
+  piece_of_slot.fill(-1);
+  for (int k = 0; k < m_; ++k) {
+    if (parameters.TypeOf(k) != f.type) continue;
+    const Quantity q = parameters.QuantityOf(k);
+    const int d = parameters.ComponentOf(k);
+    const int slot = q == Quantity::kSigma ? d : 3 + static_cast<int>(q);
+    if (piece_of_slot[slot] < 0) {
+      if (q == Quantity::kSigma && !f.robust.enabled()) {
+        Matrix3 J0, J1;
+        const Vector3 e = FactorError(f, x0, x1, &J0, x1 ? &J1 : nullptr);
         const double sigma = f.noise.sigmas()[d];
         const double c = 2.0 * e[d] / (sigma * sigma * sigma);
-        b.head<3>() = J0.row(d).transpose() * c;
-        if (binary) b.tail<3>() = J1.row(d).transpose() * c;
+        piece.b.head<3>() = J0.row(d).transpose() * c;
+        piece.b.tail<3>() =
+            x1 ? Vector3(J1.row(d).transpose() * c) : Vector3::Zero();
       } else {
-        Factor up = f, down = f;
-        plus[k].Apply(up);
-        minus[k].Apply(down);
-        b = -(FactorCostGradient(up, x0, x1) -
-              FactorCostGradient(down, x0, x1)) /
-            (2.0 * h[k]);
+        const double value = Get(f, q, d);
+        const double h =
+            q == Quantity::kBias
+                ? std::max(kLocalStep * std::abs(value), kLocalStep)
+                : kLocalStep * value;
+        piece.b = -(FactorCostGradient(With(f, q, d, value + h), x0, x1) -
+                    FactorCostGradient(With(f, q, d, value - h), x0, x1)) /
+                  (2.0 * h);
       }
-      b_.col(k).segment<3>(3 * s0) += b.head<3>();
-      if (binary) b_.col(k).segment<3>(3 * s1) += b.tail<3>();
+      piece_of_slot[slot] = static_cast<int>(pieces_.size());
+      pieces_.push_back(piece);
     }
+    const double chain = parameters.Chain(k, f, theta);
+    if (chain != 0.0) terms_.push_back({k, piece_of_slot[slot], chain});
   }
 }
 
+Eigen::MatrixXd IftSensitivity::RightHandSides() const {
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(residual_.size(), m_);
+  for (const Term& term : terms_) {
+    const Piece& p = pieces_[term.piece];
+    b.col(term.k).segment<3>(3 * p.s0) += term.chain * p.b.head<3>();
+    if (p.binary)
+      b.col(term.k).segment<3>(3 * p.s1) += term.chain * p.b.tail<3>();
+  }
+  return b;
+}
+
 Eigen::MatrixXd IftSensitivity::Jacobian() {
-  Eigen::MatrixXd S(b_.rows(), b_.cols());
-  for (Eigen::Index k = 0; k < b_.cols(); ++k) {
-    const Eigen::VectorXd dx = cholesky_.Solve(b_.col(k));
+  const Eigen::MatrixXd b = RightHandSides();
+  Eigen::MatrixXd S(b.rows(), b.cols());
+  for (Eigen::Index k = 0; k < b.cols(); ++k) {
+    const Eigen::VectorXd dx = cholesky_.Solve(b.col(k));
     for (std::size_t t = 0; t < J_r_x_.size(); ++t) {
       S.col(k).segment<3>(3 * t) = J_r_x_[t] * dx.segment<3>(3 * t);
     }
@@ -117,7 +176,17 @@ Eigen::VectorXd IftSensitivity::AdjointGradient() {
     g.segment<3>(3 * t) = J_r_x_[t].transpose() * residual_.segment<3>(3 * t);
   }
   const Eigen::VectorXd v = cholesky_.Solve(g);
-  return b_.transpose() * v;
+  // bₖᵀv = Σ chain · (piece bᵀ v): one 6-vector dot per factor quantity.
+  std::vector<double> piece_dot(pieces_.size());
+  for (std::size_t i = 0; i < pieces_.size(); ++i) {
+    const Piece& p = pieces_[i];
+    piece_dot[i] = p.b.head<3>().dot(v.segment<3>(3 * p.s0));
+    if (p.binary) piece_dot[i] += p.b.tail<3>().dot(v.segment<3>(3 * p.s1));
+  }
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(m_);
+  for (const Term& term : terms_)
+    out[term.k] += term.chain * piece_dot[term.piece];
+  return out;
 }
 
 }  // namespace sigmad

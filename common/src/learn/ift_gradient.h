@@ -5,11 +5,15 @@
 // of factor i's cost ρ(‖Σ^{-1/2} eᵢ‖) (factor_linearization.h). So
 //   dx̂/dθₖ = −H⁻¹ ∂h/∂θₖ = H⁻¹ bₖ,  bₖ = −Σ_{i of θₖ's type} ∂gᵢ/∂θₖ,
 // with H the exact Hessian ∂h/∂x at x̂ (Gauss-Newton's when that is not
-// positive definite). For a sigma without a kernel ∂gᵢ/∂σ_d is analytic,
-// −2σ_d⁻³ Jᵢ[d]ᵀ eᵢ[d]; for a bias, a scale, a kernel's threshold and a
-// sigma under a kernel it is a central difference of gᵢ in θₖ alone, one
-// factor at a time (DESIGN.md §4a). The tracking residual of pose t moves
-// by J_r_x δₜ (PoseTrackingResidual).
+// positive definite). gᵢ depends on θ only through factor i's own
+// quantities qᵢ (its σ, β, s, c as the model evaluates them for it,
+// DESIGN.md §4b), so ∂gᵢ/∂θₖ = (∂gᵢ/∂qᵢ)(∂qᵢ/∂θₖ): the first is computed
+// once per factor and quantity — analytic for a sigma without a kernel,
+// −2σ_d⁻³ Jᵢ[d]ᵀ eᵢ[d]; a central difference of gᵢ in qᵢ alone otherwise —
+// and the second is a scalar (ModelParameters::Chain: qᵢ/q₀ for a plain
+// entry, qᵢ fⱼ(zᵢ) for a feature weight). The cost per factor does not grow
+// with the number of factors that share a weight. The tracking residual of
+// pose t moves by J_r_x δₜ (PoseTrackingResidual).
 #pragma once
 
 #include <Eigen/Core>
@@ -35,9 +39,32 @@ class IftSensitivity {
   Eigen::VectorXd AdjointGradient();
 
  private:
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  // −∂gᵢ/∂qᵢ of one factor and one of its quantities, on poses s0 (and s1).
+  struct Piece {
+    std::size_t s0 = 0, s1 = 0;
+    bool binary = false;
+    Vector6 b;
+  };
+  // θₖ's share of a piece: bₖ += chain · piece.b.
+  struct Term {
+    int k = 0;
+    int piece = 0;
+    double chain = 0.0;
+  };
+  void FactorHessian(const FactorGraph& graph, const Values& estimate);
+  void TrackingResidual(const Trajectory& trajectory, const Values& estimate,
+                        const Eigen::Vector3d& residual_weights);
+  void AddFactorPieces(const Factor& f, const Values& estimate,
+                       const ModelParameters& parameters,
+                       const Eigen::VectorXd& theta);
+  Eigen::MatrixXd RightHandSides() const;
+
+  int m_ = 0;
   Eigen::VectorXd residual_;    // r, 3T
   std::vector<Matrix3> J_r_x_;  // √w ⊙ ∂rₜ/∂x̂ₜ per pose
-  Eigen::MatrixXd b_;           // bₖ as columns, 3T × m
+  std::vector<Piece> pieces_;
+  std::vector<Term> terms_;
   SparseCholesky cholesky_;
 };
 

@@ -8,37 +8,36 @@
 
 namespace sigmad {
 
-const char* QuantityName(Quantity quantity) {
-  switch (quantity) {
-    case Quantity::kSigma:
-      return "sigma";
-    case Quantity::kBias:
-      return "bias";
-    case Quantity::kScale:
-      return "scale";
-    case Quantity::kRobust:
-      return "robust";
-  }
-  return "unknown";
+bool ParameterEntry::SameAs(const ParameterEntry& other) const {
+  return type == other.type && quantity == other.quantity &&
+         component == other.component && feature == other.feature;
 }
 
 void ModelParameters::Add(const ParameterEntry& entry) {
-  const std::string type(FactorTypeName(entry.type));
   if (entry.type == FactorType::kPrior) {
     throw InvalidArgumentError("prior sigmas are fixed, not learned");
   }
-  for (const ParameterEntry& e : entries_) {
-    if (e.type == entry.type && e.quantity == entry.quantity &&
-        e.component == entry.component) {
-      throw InvalidArgumentError(type + "." + QuantityName(entry.quantity) +
-                                 " is listed twice");
+  if (entry.feature) {
+    if (std::string problem = entry.feature->CheckType(entry.type);
+        !problem.empty()) {
+      throw InvalidArgumentError("learn: " + problem);
     }
   }
   entries_.push_back(entry);
+  for (std::size_t i = 0; i + 1 < entries_.size(); ++i) {
+    if (entries_[i].SameAs(entry)) {
+      const std::string name = Name(size() - 1);
+      entries_.pop_back();
+      throw InvalidArgumentError(name + " is listed twice");
+    }
+  }
 }
 
-void ModelParameters::AddSigmas(FactorType type) {
-  for (int d = 0; d < FactorDim(type); ++d) Add({type, Quantity::kSigma, d});
+void ModelParameters::AddSigmas(FactorType type,
+                                const std::optional<Feature>& feature) {
+  for (int d = 0; d < FactorDim(type); ++d) {
+    Add({type, Quantity::kSigma, d, feature});
+  }
 }
 
 ModelParameters::ModelParameters(std::vector<FactorType> types) {
@@ -60,29 +59,33 @@ ModelParameters::ModelParameters(const std::vector<std::string>& learn,
   if (learn.empty()) {
     throw InvalidArgumentError("nothing to learn: no parameter named");
   }
-  for (const std::string& name : learn) {
+  for (const std::string& full : learn) {
+    const std::size_t at = full.find('@');
+    const std::string name = full.substr(0, at);
+    std::optional<Feature> feature;
+    if (at != std::string::npos) feature = Feature::Parse(full.substr(at + 1));
     const std::size_t dot = name.find('.');
     const std::optional<FactorType> type = ParseFactorType(name.substr(0, dot));
     if (dot == std::string::npos || !type) {
       throw InvalidArgumentError(
-          "learn: \"" + name +
-          "\" is not TYPE.QUANTITY (e.g. odom.sigma, range.bias, "
-          "odom.scale, range.huber)");
+          "learn: \"" + full +
+          "\" is not TYPE.QUANTITY[@FEATURE] (e.g. odom.sigma, range.bias, "
+          "odom.scale, range.huber, odom.x@dist)");
     }
     const std::string what = name.substr(dot + 1);
     const std::string type_name(FactorTypeName(*type));
     const auto need = [&](bool ok, const std::string& why) {
-      if (!ok) throw InvalidArgumentError("learn: " + name + ": " + why);
+      if (!ok) throw InvalidArgumentError("learn: " + full + ": " + why);
     };
     if (what == "sigma") {
       need(base.Has(*type), "the model has no " + type_name + " sigmas");
-      AddSigmas(*type);
+      AddSigmas(*type, feature);
     } else if (what == "bias") {
       need(FactorTakesBias(*type), type_name + " takes no bias");
-      Add({*type, Quantity::kBias, 0});
+      Add({*type, Quantity::kBias, 0, feature});
     } else if (what == "scale") {
       need(FactorTakesScale(*type), type_name + " takes no scale");
-      Add({*type, Quantity::kScale, 0});
+      Add({*type, Quantity::kScale, 0, feature});
     } else if (what == "robust" ||
                ParseRobustKind(what).value_or(RobustKind::kNone) !=
                    RobustKind::kNone) {
@@ -92,7 +95,7 @@ ModelParameters::ModelParameters(const std::vector<std::string>& learn,
       need(what == "robust" || what == RobustKindName(kernel.kind),
            "the model's " + type_name + " kernel is " +
                std::string(RobustKindName(kernel.kind)));
-      Add({*type, Quantity::kRobust, 0});
+      Add({*type, Quantity::kRobust, 0, feature});
     } else {
       int component = -1;
       for (int d = 0; d < FactorDim(*type); ++d) {
@@ -102,7 +105,7 @@ ModelParameters::ModelParameters(const std::vector<std::string>& learn,
                                "\" (sigma, a component, bias, scale, or "
                                "the kernel's name)");
       need(base.Has(*type), "the model has no " + type_name + " sigmas");
-      Add({*type, Quantity::kSigma, component});
+      Add({*type, Quantity::kSigma, component, feature});
     }
   }
 }
@@ -127,10 +130,23 @@ ModelParameters ModelParameters::ForTrajectories(
   out.base_ = base;
   for (FactorType type : kAllFactorTypes) {
     if (!out.Contains(type)) continue;
-    if (base.Bias(type)) out.Add({type, Quantity::kBias, 0});
-    if (base.Scale(type)) out.Add({type, Quantity::kScale, 0});
+    if (base.Bias(type)) out.Add({type, Quantity::kBias, 0, std::nullopt});
+    if (base.Scale(type)) out.Add({type, Quantity::kScale, 0, std::nullopt});
+    out.AddFeatureWeights(type, base);
   }
   return out;
+}
+
+void ModelParameters::AddFeatureWeights(FactorType type,
+                                        const ObservationModel& base) {
+  const auto add = [&](Quantity q, int component) {
+    for (const FeatureWeight& term : base.Features(type, q, component)) {
+      Add({type, q, component, term.feature});
+    }
+  };
+  for (int d = 0; d < FactorDim(type); ++d) add(Quantity::kSigma, d);
+  if (base.Bias(type)) add(Quantity::kBias, 0);
+  if (base.Scale(type)) add(Quantity::kScale, 0);
 }
 
 ModelParameters ModelParameters::ForLearning(
@@ -142,23 +158,57 @@ ModelParameters ModelParameters::ForLearning(
 
 std::string ModelParameters::Name(int k) const {
   const ParameterEntry& e = entries_[k];
-  const std::string type(FactorTypeName(e.type));
+  std::string name(FactorTypeName(e.type));
+  name += '.';
   switch (e.quantity) {
     case Quantity::kSigma:
-      return type + "." + std::string(FactorComponentName(e.type, e.component));
+      name += FactorComponentName(e.type, e.component);
+      break;
     case Quantity::kRobust:
-      return type + "." +
-             std::string(RobustKindName(base_.Robust(e.type).kind));
+      name += RobustKindName(base_.Robust(e.type).kind);
+      break;
     default:
-      return type + "." + QuantityName(e.quantity);
+      name += QuantityName(e.quantity);
   }
+  if (e.feature) name += "@" + e.feature->name();
+  return name;
+}
+
+bool ModelParameters::HasWeights() const {
+  return std::any_of(entries_.begin(), entries_.end(),
+                     [](auto& e) { return e.feature.has_value(); });
+}
+
+double ModelParameters::Chain(int k, const Factor& factor,
+                              const Eigen::VectorXd& theta) const {
+  const ParameterEntry& e = entries_[k];
+  if (e.type != factor.type) return 0.0;
+  double q = 0.0;  // q(z), the factor's own value
+  switch (e.quantity) {
+    case Quantity::kSigma:
+      q = factor.noise.sigmas()[e.component];
+      break;
+    case Quantity::kBias:
+      q = factor.bias;
+      break;
+    case Quantity::kScale:
+      q = factor.scale;
+      break;
+    case Quantity::kRobust:
+      q = factor.robust.c;
+      break;
+  }
+  const bool log_linear = LogLinear(e.quantity);
+  if (!e.feature) return log_linear ? q / theta[k] : 1.0;
+  const double f = e.feature->Evaluate(factor);
+  return log_linear ? q * f : f;
 }
 
 ModelParameters ModelParameters::Sigmas(const ObservationModel& base) const {
   ModelParameters out;
   out.base_ = base;
   for (const ParameterEntry& e : entries_) {
-    if (e.quantity == Quantity::kSigma) out.entries_.push_back(e);
+    if (e.quantity == Quantity::kSigma && !e.feature) out.entries_.push_back(e);
   }
   if (out.entries_.empty()) {
     throw InvalidArgumentError("nothing to learn: no sigma among " +
@@ -169,14 +219,15 @@ ModelParameters ModelParameters::Sigmas(const ObservationModel& base) const {
 
 bool ModelParameters::Contains(FactorType type) const {
   const auto n = std::count_if(entries_.begin(), entries_.end(), [&](auto& e) {
-    return e.type == type && e.quantity == Quantity::kSigma;
+    return e.type == type && e.quantity == Quantity::kSigma && !e.feature;
   });
   return n == FactorDim(type);
 }
 
 bool ModelParameters::SigmasOnly() const {
-  return std::all_of(entries_.begin(), entries_.end(),
-                     [](auto& e) { return e.quantity == Quantity::kSigma; });
+  return std::all_of(entries_.begin(), entries_.end(), [](auto& e) {
+    return e.quantity == Quantity::kSigma && !e.feature;
+  });
 }
 
 double ModelParameters::Step(int k, double theta_k, double relative) const {
@@ -188,6 +239,11 @@ Eigen::VectorXd ModelParameters::ToVector(const ObservationModel& model) const {
   Eigen::VectorXd theta(size());
   for (int k = 0; k < size(); ++k) {
     const ParameterEntry& e = entries_[k];
+    if (e.feature) {  // a model without the term has weight 0
+      theta[k] =
+          model.FeatureWeightOf(e.type, e.quantity, e.component, *e.feature);
+      continue;
+    }
     switch (e.quantity) {
       case Quantity::kSigma:
         theta[k] = model.Get(e.type).sigmas()[e.component];
@@ -227,6 +283,11 @@ ObservationModel ModelParameters::ToModel(const Eigen::VectorXd& theta) const {
       out << Name(k) << " must be finite" << (Positive(k) ? " and > 0" : "")
           << ", got " << theta[k];
       throw InvalidArgumentError(out.str());
+    }
+    if (e.feature) {
+      model.SetFeatureWeight(e.type, e.quantity, e.component, *e.feature,
+                             theta[k]);
+      continue;
     }
     switch (e.quantity) {
       case Quantity::kSigma: {

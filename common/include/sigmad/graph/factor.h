@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 
+#include "sigmad/graph/factor_features.h"
 #include "sigmad/graph/factor_type.h"
 #include "sigmad/graph/key.h"
 #include "sigmad/graph/noise_model.h"
@@ -25,6 +26,7 @@ struct Factor {
   double z_scalar = 0.0;           // measured range (m) or heading (rad)
   std::int32_t beacon = -1;        // range: the beacon's id ...
   Vector2 beacon_xy = Vector2::Zero();  // ... and its surveyed position
+  FactorFeatures features;  // what the sensor reported beside z (hdop, dt)
 
   // How it is modelled: the factor type's observation model evaluated for
   // this factor (ObservationModel::Apply writes them).

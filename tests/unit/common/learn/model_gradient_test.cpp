@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "../testing/converged_gradient.h"
 #include "../testing/exact_smoother.h"
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
@@ -72,16 +73,6 @@ ObservationModel Model(RobustKind kernel) {
   return m;
 }
 
-GradientResult Gradient(const LearningProblem& problem,
-                        const Eigen::VectorXd& theta, GradientMethod method) {
-  ThreadPool pool(2);
-  LearningWorkspace workspace(problem.smoother, pool.workers());
-  GradientOptions options;
-  options.method = method;
-  options.polish_iterations = 15;
-  return ComputeGradient(problem, theta, options, pool, workspace);
-}
-
 TEST(ModelGradient, IftAgreesWithFdCentralForEveryKindOfEntry) {
   for (bool heading : {true, false}) {
     for (RobustKind kernel :
@@ -98,9 +89,10 @@ TEST(ModelGradient, IftAgreesWithFdCentralForEveryKindOfEntry) {
       LearningProblem problem(runs, ModelParameters(learn, base));
       problem.smoother = testing::ExactSmoother();
       const Eigen::VectorXd theta = problem.parameters.ToVector(base);
-      const GradientResult central =
-          Gradient(problem, theta, GradientMethod::kFdCentral);
-      const GradientResult ift = Gradient(problem, theta, GradientMethod::kIft);
+      const GradientResult central = testing::ConvergedGradient(
+          problem, theta, GradientMethod::kFdCentral);
+      const GradientResult ift =
+          testing::ConvergedGradient(problem, theta, GradientMethod::kIft);
       EXPECT_LT((ift.gradient - central.gradient).norm(),
                 1e-3 * central.gradient.norm())
           << ift.gradient.transpose() << "\n"

@@ -1,0 +1,44 @@
+// The free features a factor carries with its measurement (DESIGN.md §4b):
+// numbers the sensor reports beside z — a gps fix's HDOP or satellite
+// count, the time since the previous pose — that a feature model may read
+// ("features": {"hdop": 1.3} in dataset files and session.update). Held
+// inline, at most kMaxFactorFeatures of them, so a Factor stays a small
+// value with no heap.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace sigmad {
+
+inline constexpr int kMaxFactorFeatures = 4;
+// Longest feature name, in bytes.
+inline constexpr int kMaxFeatureNameLength = 15;
+
+class FactorFeatures {
+ public:
+  // An empty string if `name` can name a carried feature (1 to 15 of
+  // [a-z0-9_], starting with a letter), else what is wrong.
+  static std::string ValidateName(std::string_view name);
+
+  // Sets (or replaces) a feature. Throws InvalidArgumentError for a bad
+  // name, a non-finite value, or a fifth name.
+  void Set(std::string_view name, double value);
+  std::optional<double> Get(std::string_view name) const;
+
+  int size() const { return size_; }
+  std::string_view name(int i) const { return names_[i].data(); }
+  double value(int i) const { return values_[i]; }
+
+  bool operator==(const FactorFeatures& other) const;
+
+ private:
+  std::array<std::array<char, kMaxFeatureNameLength + 1>, kMaxFactorFeatures>
+      names_{};
+  std::array<double, kMaxFactorFeatures> values_{};
+  int size_ = 0;
+};
+
+}  // namespace sigmad

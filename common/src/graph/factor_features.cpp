@@ -1,0 +1,71 @@
+#include "sigmad/graph/factor_features.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "sigmad/error.h"
+
+namespace sigmad {
+
+std::string FactorFeatures::ValidateName(std::string_view name) {
+  if (name.empty() || name.size() > kMaxFeatureNameLength) {
+    return "a feature name has 1 to " + std::to_string(kMaxFeatureNameLength) +
+           " characters, got \"" + std::string(name) + "\"";
+  }
+  const auto lower = [](char c) { return c >= 'a' && c <= 'z'; };
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  if (!lower(name[0])) {
+    return "feature name \"" + std::string(name) +
+           "\" must start with a letter a-z";
+  }
+  for (char c : name) {
+    if (!lower(c) && !digit(c) && c != '_') {
+      return "feature name \"" + std::string(name) + "\" may hold only a-z, " +
+             "0-9 and _";
+    }
+  }
+  return {};
+}
+
+void FactorFeatures::Set(std::string_view name, double value) {
+  if (std::string problem = ValidateName(name); !problem.empty()) {
+    throw InvalidArgumentError(problem);
+  }
+  if (!std::isfinite(value)) {
+    throw InvalidArgumentError("feature " + std::string(name) +
+                               " must be finite");
+  }
+  for (int i = 0; i < size_; ++i) {
+    if (this->name(i) == name) {
+      values_[i] = value;
+      return;
+    }
+  }
+  if (size_ == kMaxFactorFeatures) {
+    throw InvalidArgumentError(
+        "a factor carries at most " + std::to_string(kMaxFactorFeatures) +
+        " features; " + std::string(name) + " would be one more");
+  }
+  std::memcpy(names_[size_].data(), name.data(), name.size());
+  names_[size_][name.size()] = '\0';
+  values_[size_] = value;
+  ++size_;
+}
+
+std::optional<double> FactorFeatures::Get(std::string_view name) const {
+  for (int i = 0; i < size_; ++i) {
+    if (this->name(i) == name) return values_[i];
+  }
+  return std::nullopt;
+}
+
+bool FactorFeatures::operator==(const FactorFeatures& other) const {
+  if (size_ != other.size_) return false;
+  for (int i = 0; i < size_; ++i) {
+    const std::optional<double> v = other.Get(name(i));
+    if (!v || *v != values_[i]) return false;
+  }
+  return true;
+}
+
+}  // namespace sigmad

@@ -1,0 +1,174 @@
+// Features and feature models (DESIGN.md §4b): what each feature reads from
+// a factor, the carried features' limits, and ObservationModel::Apply's
+// evaluation of log q = log q₀ + Σ wⱼ fⱼ (σ, s, c) and β = β₀ + Σ wⱼ fⱼ.
+#include "sigmad/graph/feature.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sigmad/error.h"
+#include "sigmad/graph/observation_model.h"
+
+namespace sigmad {
+namespace {
+
+const DiagonalNoise kUnit3 = DiagonalNoise::Isotropic(3, 1.0);
+const DiagonalNoise kUnit1 = DiagonalNoise::Isotropic(1, 1.0);
+
+TEST(FactorFeatures, SetGetReplaceAndLimits) {
+  FactorFeatures f;
+  f.Set("hdop", 1.3);
+  f.Set("dt", 0.2);
+  f.Set("hdop", 1.5);  // replaces
+  EXPECT_EQ(f.size(), 2);
+  EXPECT_EQ(f.Get("hdop"), 1.5);
+  EXPECT_EQ(f.Get("dt"), 0.2);
+  EXPECT_FALSE(f.Get("sats").has_value());
+  EXPECT_THROW(f.Set("Hdop", 1.0), InvalidArgumentError);
+  EXPECT_THROW(f.Set("9x", 1.0), InvalidArgumentError);
+  EXPECT_THROW(f.Set("a-b", 1.0), InvalidArgumentError);
+  EXPECT_THROW(f.Set("", 1.0), InvalidArgumentError);
+  EXPECT_THROW(f.Set("abcdefghijklmnop", 1.0), InvalidArgumentError);
+  EXPECT_NO_THROW(f.Set("abcdefghijklmno", 1.0));  // 15 characters
+  EXPECT_THROW(f.Set("x", std::nan("")), InvalidArgumentError);
+  f.Set("sats", 9.0);
+  EXPECT_THROW(f.Set("fifth", 1.0), InvalidArgumentError);
+  EXPECT_EQ(f.size(), 4);
+  // Equality ignores the order features were set in.
+  FactorFeatures g;
+  g.Set("sats", 9.0);
+  g.Set("abcdefghijklmno", 1.0);
+  g.Set("dt", 0.2);
+  g.Set("hdop", 1.5);
+  EXPECT_EQ(f, g);
+  g.Set("dt", 0.3);
+  EXPECT_FALSE(f == g);
+}
+
+TEST(Feature, EachBuiltInReadsItsPartOfTheMeasurement) {
+  Factor odom = Factor::Odom(0, 1, SE2(0.6, -0.8, -0.3), kUnit3);
+  odom.features.Set("dt", 0.25);
+  Factor range = Factor::Range(4, 3, Vector2(1, 2), 12.5, kUnit1);
+  EXPECT_DOUBLE_EQ(Feature::Parse("dist").Evaluate(odom), 1.0);
+  EXPECT_DOUBLE_EQ(Feature::Parse("turn").Evaluate(odom), 0.3);
+  EXPECT_DOUBLE_EQ(Feature::Parse("log_dt").Evaluate(odom), std::log(0.25));
+  EXPECT_DOUBLE_EQ(Feature::Parse("dt").Evaluate(odom), 0.25);
+  EXPECT_EQ(Feature::Parse("range").Evaluate(range), 12.5);
+  EXPECT_EQ(Feature::Parse("beacon:3").Evaluate(range), 1.0);
+  EXPECT_EQ(Feature::Parse("beacon:2").Evaluate(range), 0.0);
+  EXPECT_EQ(Feature::Parse("beacon:03").name(), "beacon:3");
+  EXPECT_EQ(Feature::Parse("dist").kind(), FeatureKind::kDistance);
+  EXPECT_EQ(Feature::Parse("hdop").kind(), FeatureKind::kCarried);
+}
+
+TEST(Feature, BadNamesWrongTypesAndMissingValuesAreErrors) {
+  EXPECT_THROW(Feature::Parse("beacon:"), InvalidArgumentError);
+  EXPECT_THROW(Feature::Parse("beacon:-1"), InvalidArgumentError);
+  EXPECT_THROW(Feature::Parse("beacon:x"), InvalidArgumentError);
+  EXPECT_THROW(Feature::Parse("HDOP"), InvalidArgumentError);
+  EXPECT_NE(Feature::Parse("dist").CheckType(FactorType::kGps), "");
+  EXPECT_NE(Feature::Parse("range").CheckType(FactorType::kOdom), "");
+  EXPECT_EQ(Feature::Parse("turn").CheckType(FactorType::kBetween), "");
+  EXPECT_EQ(Feature::Parse("hdop").CheckType(FactorType::kGpsXy), "");
+  const Factor gps =
+      Factor::GpsXy(7, Vector2(1, 2), DiagonalNoise(Eigen::Vector2d(1, 1)));
+  try {
+    Feature::Parse("hdop").Evaluate(gps);
+    FAIL() << "no hdop carried";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("pose 7"), std::string::npos)
+        << e.what();
+  }
+  Factor odom = Factor::Odom(0, 1, SE2(1, 0, 0), kUnit3);
+  odom.features.Set("dt", 0.0);
+  EXPECT_THROW(Feature::Parse("log_dt").Evaluate(odom), InvalidArgumentError);
+}
+
+TEST(FeatureModel, ApplyEvaluatesTheFormulasPerFactor) {
+  ObservationModel m;
+  m.Set(FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(0.1, 0.2, 0.05)));
+  m.SetScale(FactorType::kOdom, 1.02);
+  m.Set(FactorType::kRange, DiagonalNoise::Isotropic(1, 0.3));
+  m.SetBias(FactorType::kRange, 0.1);
+  m.SetRobust(FactorType::kRange, RobustKernel::Make(RobustKind::kHuber, 2.0));
+  const Feature dist = Feature::Parse("dist");
+  const Feature turn = Feature::Parse("turn");
+  m.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, 0, dist, 0.5);
+  m.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, 0, turn, 2.0);
+  m.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, 2, turn, -1.0);
+  m.SetFeatureWeight(FactorType::kOdom, Quantity::kScale, 0, turn, 0.1);
+  m.SetFeatureWeight(FactorType::kRange, Quantity::kSigma, 0,
+                     Feature::Parse("range"), 0.05);
+  m.SetFeatureWeight(FactorType::kRange, Quantity::kBias, 0,
+                     Feature::Parse("beacon:1"), -0.4);
+  m.SetFeatureWeight(FactorType::kRange, Quantity::kRobust, 0,
+                     Feature::Parse("quality"), 0.3);
+  EXPECT_TRUE(m.HasFeatures(FactorType::kOdom));
+  EXPECT_FALSE(m.HasFeatures(FactorType::kGps));
+
+  Factor odom = Factor::Odom(0, 1, SE2(0.8, 0.6, 0.2), kUnit3);
+  m.Apply(odom);
+  EXPECT_DOUBLE_EQ(odom.noise.sigmas()[0],
+                   0.1 * std::exp(0.5 * 1.0 + 2.0 * 0.2));
+  EXPECT_DOUBLE_EQ(odom.noise.sigmas()[1], 0.2);
+  EXPECT_DOUBLE_EQ(odom.noise.sigmas()[2], 0.05 * std::exp(-0.2));
+  EXPECT_DOUBLE_EQ(odom.scale, 1.02 * std::exp(0.1 * 0.2));
+
+  Factor range = Factor::Range(3, 1, Vector2(0, 0), 10.0, kUnit1);
+  range.features.Set("quality", 2.0);
+  m.Apply(range);
+  EXPECT_DOUBLE_EQ(range.noise.sigmas()[0], 0.3 * std::exp(0.05 * 10.0));
+  EXPECT_DOUBLE_EQ(range.bias, 0.1 - 0.4);
+  EXPECT_DOUBLE_EQ(range.robust.c, 2.0 * std::exp(0.3 * 2.0));
+  Factor other = Factor::Range(3, 2, Vector2(0, 0), 10.0, kUnit1);
+  other.features.Set("quality", 0.0);
+  m.Apply(other);
+  EXPECT_DOUBLE_EQ(other.bias, 0.1);
+  // A factor without the carried feature the model reads is an error.
+  Factor bare = Factor::Range(3, 2, Vector2(0, 0), 10.0, kUnit1);
+  EXPECT_THROW(m.Apply(bare), InvalidArgumentError);
+}
+
+TEST(FeatureModel, ZeroWeightsAreThePlainModelAndWeightsCompare) {
+  ObservationModel plain;
+  plain.Set(FactorType::kGps, DiagonalNoise(Eigen::Vector3d(1.0, 0.5, 0.1)));
+  ObservationModel zero = plain;
+  zero.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, 1,
+                        Feature::Parse("hdop"), 0.0);
+  Factor a = Factor::Gps(2, SE2(1, 2, 3), kUnit3);
+  Factor b = a;
+  plain.Apply(a);
+  zero.Apply(b);  // a zero weight reads nothing: no hdop needed
+  EXPECT_EQ(a.noise.sigmas(), b.noise.sigmas());
+  EXPECT_FALSE(plain == zero) << "the term is part of the model";
+  EXPECT_EQ(zero.FeatureWeightOf(FactorType::kGps, Quantity::kSigma, 1,
+                                 Feature::Parse("hdop")),
+            0.0);
+  ObservationModel other = zero;
+  other.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, 1,
+                         Feature::Parse("hdop"), 0.2);
+  EXPECT_FALSE(other == zero);
+  EXPECT_EQ(other.Features(FactorType::kGps, Quantity::kSigma, 1).size(), 1u);
+}
+
+TEST(FeatureModel, SetFeatureWeightRejectsWhatCannotApply) {
+  ObservationModel m;
+  m.Set(FactorType::kGps, kUnit3);
+  const Feature dist = Feature::Parse("dist");
+  EXPECT_THROW(
+      m.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, 0, dist, 1.0),
+      InvalidArgumentError);
+  EXPECT_THROW(m.SetFeatureWeight(FactorType::kGps, Quantity::kBias, 0,
+                                  Feature::Parse("hdop"), 1.0),
+               InvalidArgumentError);
+  EXPECT_THROW(m.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, 3,
+                                  Feature::Parse("hdop"), 1.0),
+               InvalidArgumentError);
+  EXPECT_THROW(m.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, 0,
+                                  Feature::Parse("hdop"), INFINITY),
+               InvalidArgumentError);
+}
+
+}  // namespace
+}  // namespace sigmad
