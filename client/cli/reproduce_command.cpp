@@ -12,6 +12,7 @@
 #include "cli/json_output.h"
 #include "cli/learning_run.h"
 #include "cli/progress_bar.h"
+#include "cli/reproduce_features.h"
 #include "cli/reproduce_plaza.h"
 #include "cli/svg_plot.h"
 #include "sigmad/data/nav2d.h"
@@ -34,6 +35,7 @@ struct ReproduceFlags {
   bool json = false;
   bool plaza = false;
   PlazaReproduceFlags plaza_flags;
+  bool features = false;
 };
 
 // A column of the table: a learning recipe.
@@ -357,6 +359,12 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
                 "Plaza2 and on each whole run; rows dead reckoning, GTSAM's "
                 "example settings, mle, fd, ift, LEO; writes plaza.csv and "
                 "plaza_trajectory.svg");
+  cmd->add_flag("--features", flags->features,
+                "Instead: the feature-model check on nav2d h1 (noise growing "
+                "with odometry distance and turn, gps noise with a per-fix "
+                "quality): per seed (1, 2, 3), rows oracle, mle-features, "
+                "homoscedastic-fd, features-fd, features-ift; test RMSE and "
+                "the learned phi [default --iterations 30]");
   cmd->add_option("--plaza-data", flags->plaza_flags.data,
                   "Folder of the Plaza files (--plaza)")
       ->capture_default_str();
@@ -367,6 +375,13 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
   cmd->callback([flags, iterations, &run] {
     flags->iterations_given = iterations->count() > 0;
     run = [flags] {
+      if (flags->features) {
+        FeatureReproduceFlags f;
+        f.threads = flags->threads;
+        f.json = flags->json;
+        if (flags->iterations_given) f.iterations = flags->iterations;
+        return RunReproduceFeatures(f);
+      }
       if (!flags->plaza) return RunReproduce(*flags);
       PlazaReproduceFlags plaza = flags->plaza_flags;
       plaza.out = flags->out;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "data/generator_common.h"
@@ -40,11 +41,17 @@ struct PresetSigmas {
   const char* name;
   Eigen::Vector3d odom;
   Eigen::Vector3d gps;
+  // Heteroscedastic presets: w_dist, w_turn, step spread, w_quality.
+  double odom_dist_weight = 0.0;
+  double odom_turn_weight = 0.0;
+  double step_length_spread = 0.0;
+  double gps_quality_weight = 0.0;
 };
 
 std::vector<PresetSigmas> Presets() {
   return {{"d1", {0.1, 0.1, 0.1}, {1.0, 1.0, 0.1}},
-          {"d2", {1.0, 2.0, 0.1}, {2.0, 1.0, 0.1}}};
+          {"d2", {1.0, 2.0, 0.1}, {2.0, 1.0, 0.1}},
+          {"h1", {0.01, 0.01, 0.004}, {0.5, 0.5, 0.05}, 1.0, 3.0, 0.5, 1.5}};
 }
 
 std::string KnownPresets() {
@@ -69,9 +76,11 @@ double DistanceToBorder(const SE2& pose) {
                    pose.y() - kNav2dYMin, kNav2dYMax - pose.y()});
 }
 
-// The ground-truth path: `steps` poses, each 1 m ahead of the previous one
-// and turned by ωₜ.
-std::vector<SE2> GeneratePath(Rng& rng, int steps) {
+// The ground-truth path: `steps` poses, each 1 m (or a length drawn from
+// U[1 − spread, 1 + spread] from `lengths`) ahead of the previous one and
+// turned by ωₜ.
+std::vector<SE2> GeneratePath(Rng& rng, int steps, double spread,
+                              Rng& lengths) {
   std::vector<SE2> path;
   path.reserve(static_cast<std::size_t>(steps));
   const double x0 =
@@ -96,7 +105,11 @@ std::vector<SE2> GeneratePath(Rng& rng, int steps) {
       omega = kTurnRateDecay * omega + kTurnRateNoise * noise;
     }
     omega = std::clamp(omega, -kNav2dMaxTurnRate, kNav2dMaxTurnRate);
-    const SE2 next = pose * SE2(kNav2dStepLength, 0.0, omega);
+    const double length =
+        spread == 0.0
+            ? kNav2dStepLength
+            : kNav2dStepLength * lengths.Uniform(1.0 - spread, 1.0 + spread);
+    const SE2 next = pose * SE2(length, 0.0, omega);
     // Renormalize the rotation so that thousands of compositions do not
     // drift off the unit circle.
     path.emplace_back(next.translation(), SO2::FromCosSin(next.rotation().c(),
@@ -180,10 +193,89 @@ SE2 MeasuredMotion(const SE2& motion, const Nav2dOptions& options) {
              motion.rotation() * SO2(options.odom_heading_drift));
 }
 
+// exp(w_dist · ‖t‖ + w_turn · |θ|) of a relative motion (1 when off).
+double OdomGrowth(const SE2& motion, const Nav2dOptions& options) {
+  if (options.odom_dist_weight == 0.0 && options.odom_turn_weight == 0.0) {
+    return 1.0;
+  }
+  return std::exp(options.odom_dist_weight * motion.translation().norm() +
+                  options.odom_turn_weight * std::abs(motion.theta()));
+}
+
+// The odometry z = m ∘ Exp(g(z) n) whose growth g is that of z itself (the
+// features a model reads from it), by fixed-point iteration from g(m), or
+// nothing where the iteration finds none near g(m) (a draw whose noise would
+// feed on itself: the caller draws again). Bit for bit m ∘ Exp(n) when the
+// weights are off.
+std::optional<SE2> MeasureOdometry(const SE2& m, const Vector3& n,
+                                   const Nav2dOptions& options) {
+  constexpr int kMaxIterations = 60;
+  const double g0 = OdomGrowth(m, options);
+  double g = g0;
+  SE2 z = m * SE2::Exp(g * n);
+  if (g == 1.0) return z;
+  for (int i = 0; i < kMaxIterations; ++i) {
+    const double next = OdomGrowth(z, options);
+    if (std::abs(next - g) <= 1e-13 * g) return z;
+    if (next > 4.0 * g0) return std::nullopt;
+    g = next;
+    z = m * SE2::Exp(g * n);
+  }
+  return std::nullopt;
+}
+
 std::string TrajectoryName(int k) {
   char name[32];
   std::snprintf(name, sizeof(name), "traj-%03d", k);
   return name;
+}
+
+// Trajectory k: its path, then odometry and gps measured along it.
+Trajectory GenerateRun(const Nav2dOptions& options, int k,
+                       const Dataset& dataset) {
+  const auto stream = static_cast<std::uint64_t>(k);
+  Rng path_rng = Rng::ForStream(options.seed, stream, 0);
+  Rng noise_rng = Rng::ForStream(options.seed, stream, 1);
+  Rng length_rng = Rng::ForStream(options.seed, stream, 2);
+  Rng quality_rng = Rng::ForStream(options.seed, stream, 3);
+  GpsNoise gps_draws(options);
+  const DiagonalNoise odom_noise(options.odom_sigmas);
+  const DiagonalNoise gps_noise(options.gps_sigmas);
+
+  Trajectory trajectory;
+  trajectory.name = TrajectoryName(k);
+  trajectory.ground_truth = GeneratePath(
+      path_rng, options.steps, options.step_length_spread, length_rng);
+  const std::vector<SE2>& gt = trajectory.ground_truth;
+  std::vector<Factor> step;
+  for (int t = 0; t < options.steps; ++t) {
+    const auto key = static_cast<Key>(t);
+    step.clear();
+    if (t > 0) {
+      const SE2 motion = MeasuredMotion(gt[t - 1].Between(gt[t]), options);
+      std::optional<SE2> z;
+      while (!z) {
+        z = MeasureOdometry(
+            motion, ScaledNormal(noise_rng, options.odom_sigmas), options);
+      }
+      step.push_back(Factor::Odom(key - 1, key, *z, odom_noise));
+    }
+    double growth = 1.0;
+    Factor gps = Factor::Gps(key, SE2(), gps_noise);
+    if (options.gps_quality_weight != 0.0) {
+      const double quality = quality_rng.Uniform();
+      gps.features.Set("quality", quality);
+      growth = std::exp(options.gps_quality_weight * quality);
+    }
+    gps.z = gt[t] * SE2::Exp(growth * gps_draws.Next(noise_rng));
+    step.push_back(gps);
+    // Each factor's noise: the generating model evaluated for it.
+    if (options.Heteroscedastic()) {
+      for (Factor& f : step) dataset.generating_model.Apply(f);
+    }
+    trajectory.AddStep(step);
+  }
+  return trajectory;
 }
 
 }  // namespace
@@ -209,7 +301,39 @@ std::string Nav2dOptions::Validate() const {
       !problem.empty()) {
     return problem;
   }
+  if (!(step_length_spread >= 0.0 && step_length_spread < 1.0)) {
+    return "step_length_spread must be in [0, 1), got " +
+           Shortest(step_length_spread);
+  }
+  for (double w : {odom_dist_weight, odom_turn_weight, gps_quality_weight}) {
+    if (!std::isfinite(w) || std::abs(w) > 10.0) {
+      return "feature weights must be finite with |w| <= 10, got " +
+             Shortest(w);
+    }
+  }
   return ValidateNav2dMisspecification(Misspecification());
+}
+
+bool Nav2dOptions::Heteroscedastic() const {
+  return odom_dist_weight != 0.0 || odom_turn_weight != 0.0 ||
+         gps_quality_weight != 0.0;
+}
+
+ObservationModel Nav2dOptions::GeneratingModel() const {
+  ObservationModel model;
+  model.Set(FactorType::kOdom, DiagonalNoise(odom_sigmas));
+  model.Set(FactorType::kGps, DiagonalNoise(gps_sigmas));
+  const auto term = [&](FactorType type, const char* feature, double w) {
+    if (w == 0.0) return;
+    for (int d = 0; d < 3; ++d) {
+      model.SetFeatureWeight(type, Quantity::kSigma, d, Feature::Parse(feature),
+                             w);
+    }
+  };
+  term(FactorType::kOdom, "dist", odom_dist_weight);
+  term(FactorType::kOdom, "turn", odom_turn_weight);
+  term(FactorType::kGps, "quality", gps_quality_weight);
+  return model;
 }
 
 Nav2dMisspecification Nav2dOptions::Misspecification() const {
@@ -249,6 +373,10 @@ Nav2dOptions Nav2dOptions::Preset(const std::string& name) {
       options.preset = p.name;
       options.odom_sigmas = p.odom;
       options.gps_sigmas = p.gps;
+      options.odom_dist_weight = p.odom_dist_weight;
+      options.odom_turn_weight = p.odom_turn_weight;
+      options.step_length_spread = p.step_length_spread;
+      options.gps_quality_weight = p.gps_quality_weight;
       return options;
     }
   }
@@ -266,43 +394,14 @@ Dataset GenerateNav2d(const Nav2dOptions& options) {
   if (std::string problem = options.Validate(); !problem.empty()) {
     throw InvalidArgumentError("nav2d: " + problem);
   }
-  const DiagonalNoise odom_noise(options.odom_sigmas);
-  const DiagonalNoise gps_noise(options.gps_sigmas);
-
   Dataset dataset;
   dataset.preset = options.preset;
   dataset.seed = options.seed;
-  dataset.generating_model.Set(FactorType::kOdom, odom_noise);
-  dataset.generating_model.Set(FactorType::kGps, gps_noise);
+  dataset.generating_model = options.GeneratingModel();
   dataset.misspecification = options.Misspecification();
   dataset.trajectories.reserve(static_cast<std::size_t>(options.trajectories));
-
   for (int k = 0; k < options.trajectories; ++k) {
-    const auto stream = static_cast<std::uint64_t>(k);
-    Rng path_rng = Rng::ForStream(options.seed, stream, 0);
-    Rng noise_rng = Rng::ForStream(options.seed, stream, 1);
-    GpsNoise gps_draws(options);
-
-    Trajectory trajectory;
-    trajectory.name = TrajectoryName(k);
-    trajectory.ground_truth = GeneratePath(path_rng, options.steps);
-    const std::vector<SE2>& gt = trajectory.ground_truth;
-
-    std::vector<Factor> step;
-    for (int t = 0; t < options.steps; ++t) {
-      const auto key = static_cast<Key>(t);
-      step.clear();
-      if (t > 0) {
-        const SE2 motion = MeasuredMotion(gt[t - 1].Between(gt[t]), options);
-        const SE2 z =
-            motion * SE2::Exp(ScaledNormal(noise_rng, options.odom_sigmas));
-        step.push_back(Factor::Odom(key - 1, key, z, odom_noise));
-      }
-      const SE2 z = gt[t] * SE2::Exp(gps_draws.Next(noise_rng));
-      step.push_back(Factor::Gps(key, z, gps_noise));
-      trajectory.AddStep(step);
-    }
-    dataset.trajectories.push_back(std::move(trajectory));
+    dataset.trajectories.push_back(GenerateRun(options, k, dataset));
   }
   return dataset;
 }

@@ -1,5 +1,6 @@
 #include "sigmad/learn/mle.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 
@@ -15,6 +16,12 @@ Eigen::VectorXd StartingPoint(const ModelParameters& parameters) {
   const ObservationModel& base = parameters.base();
   for (int k = 0; k < parameters.size(); ++k) {
     const FactorType type = parameters.TypeOf(k);
+    if (parameters.IsWeight(k)) {
+      theta[k] = base.FeatureWeightOf(type, parameters.QuantityOf(k),
+                                      parameters.ComponentOf(k),
+                                      *parameters.entry(k).feature);
+      continue;
+    }
     switch (parameters.QuantityOf(k)) {
       case Quantity::kSigma:
         theta[k] = base.Has(type)
@@ -78,7 +85,9 @@ void FitCorrections(std::span<const Trajectory> runs,
   ForEachGroundTruthFactor(
       runs, parameters, model, [&](Factor f, const SE2& x0, const SE2* x1) {
         for (int k = 0; k < m; ++k) {
-          if (parameters.TypeOf(k) != f.type) continue;
+          if (parameters.TypeOf(k) != f.type || parameters.IsWeight(k)) {
+            continue;
+          }
           if (parameters.QuantityOf(k) == Quantity::kBias) {
             f.bias = 0.0;
             num[k] -= FactorError(f, x0, x1)[0];
@@ -93,12 +102,102 @@ void FitCorrections(std::span<const Trajectory> runs,
       });
   for (int k = 0; k < m; ++k) {
     const Quantity q = parameters.QuantityOf(k);
-    if (q != Quantity::kBias && q != Quantity::kScale) continue;
+    if ((q != Quantity::kBias && q != Quantity::kScale) ||
+        parameters.IsWeight(k)) {
+      continue;
+    }
     if (den[k] == 0.0) {
       throw InvalidArgumentError("no " + parameters.Name(k) +
                                  " measurements to estimate it from");
     }
     (*theta)[k] = num[k] / den[k];
+  }
+}
+
+// The fitted entries of one quantity's feature model (its plain value and
+// its weights) for each quantity with a fitted weight on a sigma or a bias.
+std::vector<std::vector<int>> FeatureGroups(const ModelParameters& parameters,
+                                            const std::vector<bool>& fitted) {
+  std::vector<std::vector<int>> groups;
+  const auto same = [&](int a, int b) {
+    return parameters.TypeOf(a) == parameters.TypeOf(b) &&
+           parameters.QuantityOf(a) == parameters.QuantityOf(b) &&
+           parameters.ComponentOf(a) == parameters.ComponentOf(b);
+  };
+  for (int k = 0; k < parameters.size(); ++k) {
+    const Quantity q = parameters.QuantityOf(k);
+    if (!fitted[k] || !parameters.IsWeight(k) ||
+        (q != Quantity::kSigma && q != Quantity::kBias)) {
+      continue;
+    }
+    const auto known = std::find_if(groups.begin(), groups.end(),
+                                    [&](auto& g) { return same(g[0], k); });
+    if (known != groups.end()) continue;
+    std::vector<int> group;
+    for (int j = 0; j < parameters.size(); ++j) {
+      if (fitted[j] && same(j, k)) group.push_back(j);
+    }
+    groups.push_back(std::move(group));
+  }
+  return groups;
+}
+
+// One Newton (Fisher-scoring) step on one quantity's entries, in the
+// coordinates log σ₀ and w of a sigma's model, β₀ and w of a bias's, with
+// xᵢ = ∂(log σᵢ or βᵢ)/∂coordinates (1 or fⱼ(zᵢ)):
+//   σ: maximize Σᵢ −log σᵢ − eᵢ²/(2σᵢ²): score Σᵢ xᵢ (eᵢ²/σᵢ² − 1),
+//      Fisher information 2 Σᵢ xᵢxᵢᵀ;
+//   β: minimize Σᵢ (eᵢ + xᵢᵀδ)², linear: one step −(Σ xxᵀ)⁻¹ Σ x e is
+//      exact.
+// Returns the largest step.
+double FeatureStep(std::span<const Trajectory> runs,
+                   const ModelParameters& parameters,
+                   const std::vector<int>& group, Eigen::VectorXd* theta) {
+  const int n = static_cast<int>(group.size());
+  const bool bias = parameters.QuantityOf(group[0]) == Quantity::kBias;
+  const int d = parameters.ComponentOf(group[0]);
+  Eigen::VectorXd score = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(n, n);
+  const ObservationModel model = parameters.ToModel(*theta);
+  ForEachGroundTruthFactor(
+      runs, parameters, model,
+      [&](const Factor& f, const SE2& x0, const SE2* x1) {
+        if (f.type != parameters.TypeOf(group[0])) return;
+        const double e = FactorError(f, x0, x1)[d];
+        const double sigma = f.noise.sigmas()[d];
+        Eigen::VectorXd x(n);
+        for (int g = 0; g < n; ++g) {
+          const int k = group[g];
+          x[g] = parameters.IsWeight(k)
+                     ? parameters.entry(k).feature->Evaluate(f)
+                     : 1.0;
+        }
+        score += x * (bias ? -e : e * e / (sigma * sigma) - 1.0);
+        info.noalias() += (bias ? 1.0 : 2.0) * x * x.transpose();
+      });
+  const Eigen::VectorXd step = info.ldlt().solve(score);
+  if (!step.allFinite()) {
+    throw InvalidArgumentError("the features of " + parameters.Name(group[0]) +
+                               " do not vary enough to fit their weights");
+  }
+  for (int g = 0; g < n; ++g) {
+    const int k = group[g];
+    (*theta)[k] = parameters.Positive(k) ? (*theta)[k] * std::exp(step[g])
+                                         : (*theta)[k] + step[g];
+  }
+  return step.lpNorm<Eigen::Infinity>();
+}
+
+// Each feature model's maximum-likelihood fit, after the plain estimates.
+void FitFeatureModels(std::span<const Trajectory> runs,
+                      const ModelParameters& parameters,
+                      const std::vector<bool>& fitted, Eigen::VectorXd* theta) {
+  constexpr int kMaxSteps = 50;
+  constexpr double kConverged = 1e-10;
+  for (const std::vector<int>& group : FeatureGroups(parameters, fitted)) {
+    for (int step = 0; step < kMaxSteps; ++step) {
+      if (FeatureStep(runs, parameters, group, theta) < kConverged) break;
+    }
   }
 }
 
@@ -113,7 +212,9 @@ ObservationModel MaximumLikelihoodModel(std::span<const Trajectory> runs,
   // What has no closed form here keeps its starting value.
   std::vector<bool> fitted(parameters.size(), true);
   for (int k = 0; k < parameters.size(); ++k) {
-    fitted[k] = parameters.QuantityOf(k) != Quantity::kRobust &&
+    const Quantity q = parameters.QuantityOf(k);
+    fitted[k] = q != Quantity::kRobust &&
+                !(parameters.IsWeight(k) && q == Quantity::kScale) &&
                 (heading || parameters.QuantityOf(k) == Quantity::kScale ||
                  !NeedsHeading(parameters.TypeOf(k)));
     if (!fitted[k] && kept) kept->push_back(parameters.Name(k));
@@ -149,6 +250,9 @@ ObservationModel MaximumLikelihoodModel(std::span<const Trajectory> runs,
                                  " errors to estimate a sigma from");
     }
     theta[k] = std::sqrt(sum[k] / count[k]);
+  }
+  if (parameters.HasWeights()) {
+    FitFeatureModels(runs, parameters, fitted, &theta);
   }
   return parameters.ToModel(theta);
 }

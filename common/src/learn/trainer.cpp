@@ -286,8 +286,14 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
       return finish("cancelled");
     }
     const auto t0 = Clock::now();
-    const GradientResult g =
-        ComputeGradient(problem, theta, gradient, pool_, workspace);
+    GradientResult g;
+    try {
+      g = ComputeGradient(problem, theta, gradient, pool_, workspace);
+    } catch (const IndeterminateSystemError& e) {
+      // A perturbation of an accepted θ the smoother cannot solve (sigmas
+      // drifted far apart along a direction the loss hardly sees): keep θ.
+      return finish(std::string("stopped: ") + e.what());
+    }
     const Eigen::VectorXd D = chain();
     Eigen::MatrixXd jtj = g.jtj;
     Eigen::VectorXd jtr = g.jtr;

@@ -69,7 +69,30 @@ struct Nav2dOptions {
   // differs from ν = 0's.
   double gps_outlier_dof = 0.0;
 
-  // The four fields above, as Dataset::misspecification records them.
+  // Heteroscedastic noise from a known feature model (DESIGN.md §4b), off
+  // (0) by default. The generating model then carries the terms and each
+  // factor the sigmas evaluated for it:
+  //   odometry σ_d = σ_d · exp(w_dist · dist + w_turn · turn), all three
+  //   components, with dist and turn those of the measured z itself, as a
+  //   model reads them (z = m ∘ Exp(g(z) n) by fixed-point iteration, so
+  //   the errors whitened by each factor's σ(z) are exactly the normal
+  //   draws; a draw with no such z near m, whose noise would feed on
+  //   itself, is drawn again: 9 of 5004 draws for h1), and step lengths
+  //   drawn from U[1 − spread, 1 + spread] (stream 2 of the trajectory:
+  //   spread 0 keeps the paths);
+  //   gps σ_d = σ_d · exp(w_q · q), all components, with q ~ U[0, 1] drawn
+  //   per measurement (stream 3) and written into the factor as its
+  //   carried feature "quality".
+  double odom_dist_weight = 0.0;
+  double odom_turn_weight = 0.0;
+  double step_length_spread = 0.0;  // in [0, 1)
+  double gps_quality_weight = 0.0;
+  bool Heteroscedastic() const;
+  // The preset's (or caller's) sigmas with the feature terms above.
+  ObservationModel GeneratingModel() const;
+
+  // The four misspecification fields, as Dataset::misspecification records
+  // them.
   Nav2dMisspecification Misspecification() const;
 
   // An empty string if the options are usable, else what to change.
@@ -78,6 +101,9 @@ struct Nav2dOptions {
   // The presets (DESIGN.md §5), LEO's two fixed-covariance sets:
   //   "d1": odom (0.1, 0.1, 0.1), gps (1, 1, 0.1)
   //   "d2": odom (1, 2, 0.1),     gps (2, 1, 0.1)
+  // and one heteroscedastic set (the feature-model check, DESIGN.md §4b):
+  //   "h1": odom σ₀ (0.01, 0.01, 0.004), w_dist 1, w_turn 3, steps of
+  //         0.5-1.5 m; gps σ₀ (0.5, 0.5, 0.05), w_quality 1.5
   // Throws InvalidArgumentError naming the known presets on another name.
   static Nav2dOptions Preset(const std::string& name);
   // "d1", "d2".

@@ -10,6 +10,12 @@
 //   without a heading, has any quantity of a type whose error needs one
 //   (all but gps_xy and range; a scale is then fit on distances): those
 //   keep theirs too, and `kept` gets their names.
+//   Feature models (DESIGN.md §4b) have no closed form: the weights of a
+//   sigma's model and its σ₀ maximize the Gaussian likelihood of the
+//   errors, Σᵢ −log σᵢ − eᵢ²/(2σᵢ²) with log σᵢ = log σ₀ + Σ wⱼ fⱼ(zᵢ), by
+//   Newton's method with the Fisher information (scoring) from the plain
+//   estimate; a bias's, β(z) = β₀ + Σ wⱼ fⱼ(z), are least squares of the
+//   errors (linear, one step). Weights on a scale or a threshold are kept.
 //   MaximumLikelihoodScale: the common factor c that maximizes the Gaussian
 //   likelihood of the ground-truth errors under the model c·σ,
 //   c² = (1/N) Σᵢ Σ_d eᵢd² / σ_d²: the scale the tracking loss cannot see.

@@ -121,7 +121,7 @@ TEST(Nav2dTest, PresetsCarryTheGeneratingSigmas) {
   EXPECT_EQ(defaults.odom_sigmas, d1.odom_sigmas);
   EXPECT_EQ(defaults.gps_sigmas, d1.gps_sigmas);
   EXPECT_EQ(Nav2dOptions::PresetNames(),
-            (std::vector<std::string>{"d1", "d2"}));
+            (std::vector<std::string>{"d1", "d2", "h1"}));
 
   const Dataset dataset = GenerateNav2d(Options("d2", 2, 30, 9));
   EXPECT_EQ(dataset.preset, "d2");
