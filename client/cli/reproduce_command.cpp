@@ -357,8 +357,10 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
                 "Instead: the real-robot result on the Plaza runs. Train on "
                 "the first 60 % of Plaza1's windows, test on the rest, on "
                 "Plaza2 and on each whole run; rows dead reckoning, GTSAM's "
-                "example settings, mle, fd, ift, LEO; writes plaza.csv and "
-                "plaza_trajectory.svg");
+                "example settings, mle, mle-features, fd, ift, LEO, "
+                "features-fd, features-ift (odometry noise per second and "
+                "of turn, range noise and bias of range and beacon); writes "
+                "plaza.csv and plaza_trajectory.svg");
   cmd->add_flag("--features", flags->features,
                 "Instead: the feature-model check on nav2d h1 (noise growing "
                 "with odometry distance and turn, gps noise with a per-fix "

@@ -40,6 +40,30 @@ constexpr int kPolish = 3;
 const std::vector<std::string> kLearn = {
     "odom.sigma", "odom.scale", "range.sigma", "range.bias", "range.huber"};
 
+// The feature model (DESIGN.md §4b): odometry noise per second, σ(z) =
+// σ₁ · dt^0.5 · exp(w · turn) (a random walk in time: the exponent of dt is
+// held, so a model learned at 5 Hz serves 10 Hz); range noise and bias as
+// functions of range and of the beacon (one-hot, beacon 0 the reference).
+const std::vector<std::string> kFeatureLearn = {
+    "odom.sigma",           "odom.sigma@turn",      "odom.scale",
+    "range.sigma",          "range.sigma@range",    "range.sigma@beacon:1",
+    "range.sigma@beacon:5", "range.sigma@beacon:6", "range.bias",
+    "range.bias@range",     "range.bias@beacon:1",  "range.bias@beacon:5",
+    "range.bias@beacon:6",  "range.huber"};
+
+// InitialModel() per second: σ₁ = σ_step / √dt at Plaza1's rate, and the
+// held term 0.5 · log_dt on every odometry sigma.
+ObservationModel FeatureInitialModel(double dt) {
+  ObservationModel m = InitialModel();
+  m.Set(FactorType::kOdom,
+        DiagonalNoise(m.Get(FactorType::kOdom).SigmasVector() / std::sqrt(dt)));
+  for (int d = 0; d < 3; ++d) {
+    m.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, d,
+                       Feature::Parse("log_dt"), 0.5);
+  }
+  return m;
+}
+
 // The median time between poses.
 double MedianStep(const PlazaRun& run) {
   std::vector<double> dt;
@@ -123,31 +147,33 @@ void Evaluate(Row& row, const TestSets& sets, bool dead_reckoning,
   row.results["plaza2_whole"] = eval(sets.plaza2_whole, at2);
 }
 
-json ParametersJson(const ObservationModel& m) {
+// θ by name: the entries of `learn` (a kernel's threshold under the name
+// of the model's kernel), w = 0 where the model has no such term.
+json ParametersJson(const ObservationModel& m,
+                    const std::vector<std::string>& learn) {
+  std::vector<std::string> names = learn;
+  std::replace(names.begin(), names.end(), std::string("range.huber"),
+               std::string("range.robust"));
+  const ModelParameters p(names, m);
+  const Eigen::VectorXd v = p.ToVector(m);
   json out = json::object();
-  if (m.Has(FactorType::kOdom)) {
-    const Eigen::VectorXd s = m.Get(FactorType::kOdom).SigmasVector();
-    out["odom.x"] = s[0];
-    out["odom.y"] = s[1];
-    out["odom.theta"] = s[2];
-    out["odom.scale"] = m.Scale(FactorType::kOdom).value_or(1.0);
-  }
-  if (m.Has(FactorType::kRange)) {
-    out["range.sigma"] = m.Get(FactorType::kRange).sigmas()[0];
-    out["range.bias"] = m.Bias(FactorType::kRange).value_or(0.0);
-    const RobustKernel& k = m.Robust(FactorType::kRange);
-    if (k.enabled()) out["range." + std::string(RobustKindName(k.kind))] = k.c;
-  }
+  for (int k = 0; k < p.size(); ++k) out[p.Name(k)] = v[k];
   return out;
 }
 
+// What a learned row learns, from where.
+struct Recipe {
+  std::vector<std::string> learn;
+  ObservationModel start;
+};
+
 Row Learned(const std::string& name, LearnMethod method, int iterations,
-            const std::vector<Trajectory>& train, ThreadPool& pool,
-            ProgressBar& bar) {
+            const Recipe& recipe, const std::vector<Trajectory>& train,
+            ThreadPool& pool, ProgressBar& bar) {
   TrainerOptions options;
   options.method = method;
   options.iterations = iterations;
-  options.learn = kLearn;
+  options.learn = recipe.learn;
   // The paper's loss: 11 windows × 500 poses do not overfit 7 numbers.
   options.anchor_weight = 0.0;
   // The smoother in the loop is polished (kPolish full relinearizations
@@ -158,7 +184,7 @@ Row Learned(const std::string& name, LearnMethod method, int iterations,
   options.gradient.polish_iterations = kPolish;
   Trainer trainer(options, pool);
   const TrainerSummary s = trainer.Train(
-      train, InitialModel(), nullptr, [&](const IterationRecord& r) {
+      train, recipe.start, nullptr, [&](const IterationRecord& r) {
         bar.SetStatus(name + " iteration " + std::to_string(r.iteration + 1) +
                       "/" + std::to_string(iterations));
         return true;
@@ -280,34 +306,47 @@ PlazaData LoadPlaza(const PlazaReproduceFlags& flags) {
 // Every row, in the order of the table, evaluated on every set.
 std::vector<Row> ComputeRows(const PlazaData& d, int iterations, bool quiet,
                              ThreadPool& pool) {
-  ProgressBar bar(6, !quiet, "reproduce plaza");
+  ProgressBar bar(9, !quiet, "reproduce plaza");
   std::vector<Row> rows;
   rows.emplace_back("dead-reckoning", PlazaOptions::DefaultModel());
   Evaluate(rows.back(), d.sets, true, true, pool);
   bar.Update(1, "gtsam-example");
   rows.emplace_back("gtsam-example", PlazaOptions::DefaultModel());
   Evaluate(rows.back(), d.sets, false, true, pool);
-  bar.Update(2, "mle");
-  std::vector<std::string> kept;
-  rows.emplace_back(
-      "mle", MaximumLikelihoodModel(
-                 d.train, ModelParameters(kLearn, InitialModel()), &kept));
-  rows.back().note = "closed form; no closed form (kept at the start):";
-  for (const std::string& k : kept) rows.back().note += " " + k;
-  Evaluate(rows.back(), d.sets, false, false, pool);
-  const std::pair<const char*, LearnMethod> learners[] = {
-      {"fd", LearnMethod::kFd},
-      {"ift", LearnMethod::kIft},
-      {"leo", LearnMethod::kLeo}};
-  int done = 3;
-  for (const auto& [name, method] : learners) {
+  const Recipe plain{kLearn, InitialModel()};
+  const Recipe features{kFeatureLearn, FeatureInitialModel(d.sets.dt1)};
+  int done = 2;
+  for (const auto& [name, recipe] :
+       {std::pair{"mle", &plain}, std::pair{"mle-features", &features}}) {
     bar.Update(done++, name);
-    rows.push_back(Learned(name, method, iterations, d.train, pool, bar));
-    Evaluate(rows.back(), d.sets, false, false, pool);
+    std::vector<std::string> kept;
+    rows.emplace_back(
+        name,
+        MaximumLikelihoodModel(
+            d.train, ModelParameters(recipe->learn, recipe->start), &kept));
+    rows.back().note = "closed form; no closed form (kept at the start):";
+    for (const std::string& k : kept) rows.back().note += " " + k;
+    // The feature model is per second already.
+    Evaluate(rows.back(), d.sets, false, recipe == &features, pool);
+  }
+  const std::tuple<const char*, LearnMethod, const Recipe*> learners[] = {
+      {"fd", LearnMethod::kFd, &plain},
+      {"ift", LearnMethod::kIft, &plain},
+      {"leo", LearnMethod::kLeo, &plain},
+      {"features-fd", LearnMethod::kFd, &features},
+      {"features-ift", LearnMethod::kIft, &features}};
+  for (const auto& [name, method, recipe] : learners) {
+    bar.Update(done++, name);
+    rows.push_back(
+        Learned(name, method, iterations, *recipe, d.train, pool, bar));
+    Evaluate(rows.back(), d.sets, false, recipe == &features, pool);
   }
   bar.Finish();
   for (Row& r : rows) {
-    if (r.model != "dead-reckoning") r.parameters = ParametersJson(r.learned);
+    if (r.model == "dead-reckoning") continue;
+    const bool feature_row = r.model.find("features") != std::string::npos;
+    r.parameters =
+        ParametersJson(r.learned, feature_row ? kFeatureLearn : kLearn);
   }
   return rows;
 }
@@ -377,7 +416,11 @@ int RunReproducePlaza(const PlazaReproduceFlags& flags) {
   const Trajectory& window = d.sets.plaza1_test.front();
   WriteText(
       out / "plaza_trajectory.svg",
-      TrajectorySvg(window, rows[3].learned, d.plaza1.beacons,
+      TrajectorySvg(window,
+                    std::find_if(rows.begin(), rows.end(),
+                                 [](const Row& r) { return r.model == "fd"; })
+                        ->learned,
+                    d.plaza1.beacons,
                     window.name + " (held out): fd model, beacons in red"));
   if (!flags.json) {
     PrintReport(flags, d, rows, out);

@@ -221,9 +221,13 @@ Dataset PlazaDataset(const PlazaRun& run, const PlazaOptions& options,
     t.ground_truth.push_back(start);
     for (std::size_t k = s + 1; k < e; ++k) {
       const PlazaRun::Odometry& o = run.odometry[k - 1];
-      steps[k - s].push_back(model(
+      Factor odom =
           Factor::Odom(k - 1 - s, k - s, SE2(o.distance, 0.0, o.heading_change),
-                       options.model.Get(FactorType::kOdom))));
+                       options.model.Get(FactorType::kOdom));
+      // The time it spans, for models per second (feature log_dt).
+      odom.features.Set("dt",
+                        run.ground_truth[k].t - run.ground_truth[k - 1].t);
+      steps[k - s].push_back(model(odom));
       heading += o.heading_change;
       t.ground_truth.push_back(
           SE2(run.ground_truth[k].x, run.ground_truth[k].y, heading));

@@ -39,6 +39,31 @@ class Adam {
   int t_ = 0;
 };
 
+// The trust region of each entry's step per LM iteration (in the
+// optimizer's coordinates): a factor e for a positive entry in log space
+// (half its value when clamping), 1 unit for a bias, and for a feature
+// weight the step that moves log q (or β) by 1 at the feature's RMS over
+// the training factors, so that a weight on range (tens of metres) steps
+// as cautiously as one on a one-hot.
+Eigen::VectorXd TrustRegion(const ModelParameters& parameters,
+                            std::span<const Trajectory> train) {
+  Eigen::VectorXd limit = Eigen::VectorXd::Ones(parameters.size());
+  for (int k = 0; k < parameters.size(); ++k) {
+    if (!parameters.IsWeight(k)) continue;
+    double sum = 0.0, n = 0.0;
+    for (const Trajectory& t : train) {
+      for (const Factor& f : t.factors()) {
+        if (f.type != parameters.TypeOf(k)) continue;
+        const double v = parameters.entry(k).feature->Evaluate(f);
+        sum += v * v;
+        n += 1.0;
+      }
+    }
+    if (sum > 0.0) limit[k] = 1.0 / std::sqrt(sum / n);
+  }
+  return limit;
+}
+
 }  // namespace
 
 const char* LearnMethodName(LearnMethod method) {
@@ -280,6 +305,7 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
     }
   }
   double mu = options_.lm_initial_damping;
+  const Eigen::VectorXd trust = TrustRegion(parameters, train);
   for (int it = 0; it < options_.iterations; ++it) {
     if (cancelled()) {
       summary.cancelled = true;
@@ -315,14 +341,12 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
       damped.diagonal() += mu * A.diagonal().cwiseMax(1e-12);
       Eigen::VectorXd step = damped.ldlt().solve(-b);
       if (scale_invariant) step -= flat * flat.dot(step);
-      // A trust region on top of the damping: at most a factor e per
-      // positive entry (or half of it when clamping), 1 unit per bias, per
-      // iteration.
+      // A trust region on top of the damping (TrustRegion).
       double shrink = 1.0;
       for (int k = 0; k < parameters.size(); ++k) {
         const double limit = in_log(k)                ? 1.0
                              : parameters.Positive(k) ? 0.5 * theta[k]
-                                                      : 1.0;
+                                                      : trust[k];
         if (std::abs(step[k]) > limit) {
           shrink = std::min(shrink, limit / std::abs(step[k]));
         }

@@ -17,6 +17,9 @@
 //    start integrated with the odometry's heading changes.
 //  - Windows are consecutive, non-overlapping runs of `window` poses; a
 //    remainder shorter than half a window joins the last one.
+//  - Each odometry factor carries the time it spans, in s, as its feature
+//    "dt" (Plaza1 0.17-0.23 s, Plaza2 0.008-0.35 s), for models per second
+//    (feature log_dt, DESIGN.md §4b).
 #pragma once
 
 #include <string>

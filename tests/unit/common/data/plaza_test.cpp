@@ -52,12 +52,20 @@ TEST(Plaza, WindowsCoverEveryPoseOnce) {
         EXPECT_EQ(f.beacon_xy, run.beacons.at(f.beacon));
         EXPECT_TRUE(f.robust.enabled()) << "the example model's Tukey";
       }
+      if (f.type == FactorType::kOdom) {
+        // The time it spans, for models per second.
+        ASSERT_TRUE(f.features.Get("dt").has_value());
+        EXPECT_GT(*f.features.Get("dt"), 0.17);
+        EXPECT_LT(*f.features.Get("dt"), 0.24);
+      }
     }
   }
   EXPECT_EQ(ranges, static_cast<std::size_t>(summary.ranges));
   // Each window starts at the ground truth's position.
   const Trajectory& second = d.trajectories[1];
   EXPECT_EQ(second.ground_truth[0].x(), run.ground_truth[500].x);
+  EXPECT_EQ(*second.StepFactors(1)[0].features.Get("dt"),
+            run.ground_truth[501].t - run.ground_truth[500].t);
   EXPECT_EQ(second.StepFactors(0)[0].type, FactorType::kPrior);
   EXPECT_EQ(second.StepFactors(0)[0].z.translation(),
             Vector2(run.ground_truth[500].x, run.ground_truth[500].y));
