@@ -1,5 +1,5 @@
 // `sigmactl reproduce --features`: the synthetic check of feature models
-// (issue 12, DESIGN.md §4b). Per seed, nav2d preset h1 (odometry noise
+// (issue 12, DESIGN.md §4a). Per seed, nav2d preset h1 (odometry noise
 // growing with distance and turn, gps noise with a per-fix quality
 // feature) gives 5 × 100 training and 20 × 300 test steps; rows: the
 // oracle (the generating φ), the maximum-likelihood fit of the feature

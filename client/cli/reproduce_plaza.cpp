@@ -40,7 +40,7 @@ constexpr int kPolish = 3;
 const std::vector<std::string> kLearn = {
     "odom.sigma", "odom.scale", "range.sigma", "range.bias", "range.huber"};
 
-// The feature model (DESIGN.md §4b): odometry noise per second, σ(z) =
+// The feature model (DESIGN.md §4a): odometry noise per second, σ(z) =
 // σ₁ · dt^0.5 · exp(w · turn) (a random walk in time: the exponent of dt is
 // held, so a model learned at 5 Hz serves 10 Hz); range noise and bias as
 // functions of range and of the beacon (one-hot, beacon 0 the reference).

@@ -149,7 +149,7 @@ void ObservationModel::Apply(Factor& factor) const {
   factor.scale = m.scale.value_or(1.0);
   factor.robust = m.robust;
   if (!HasFeatures(factor.type)) return;
-  // q(z) = q₀ exp(Σ wⱼ fⱼ(z)), β(z) = β₀ + Σ wⱼ fⱼ(z) (DESIGN.md §4b).
+  // q(z) = q₀ exp(Σ wⱼ fⱼ(z)), β(z) = β₀ + Σ wⱼ fⱼ(z) (DESIGN.md §4a).
   Eigen::VectorXd sigmas = m.noise->SigmasVector();
   for (int d = 0; d < sigmas.size(); ++d) {
     if (!m.features[d].empty())

@@ -7,7 +7,7 @@
 // with H the exact Hessian ∂h/∂x at x̂ (Gauss-Newton's when that is not
 // positive definite). gᵢ depends on θ only through factor i's own
 // quantities qᵢ (its σ, β, s, c as the model evaluates them for it,
-// DESIGN.md §4b), so ∂gᵢ/∂θₖ = (∂gᵢ/∂qᵢ)(∂qᵢ/∂θₖ): the first is computed
+// DESIGN.md §4a), so ∂gᵢ/∂θₖ = (∂gᵢ/∂qᵢ)(∂qᵢ/∂θₖ): the first is computed
 // once per factor and quantity — analytic for a sigma without a kernel,
 // −2σ_d⁻³ Jᵢ[d]ᵀ eᵢ[d]; a central difference of gᵢ in qᵢ alone otherwise —
 // and the second is a scalar (ModelParameters::Chain: qᵢ/q₀ for a plain

@@ -69,7 +69,7 @@ struct Nav2dOptions {
   // differs from ν = 0's.
   double gps_outlier_dof = 0.0;
 
-  // Heteroscedastic noise from a known feature model (DESIGN.md §4b), off
+  // Heteroscedastic noise from a known feature model (DESIGN.md §4a), off
   // (0) by default. The generating model then carries the terms and each
   // factor the sigmas evaluated for it:
   //   odometry σ_d = σ_d · exp(w_dist · dist + w_turn · turn), all three
@@ -101,7 +101,7 @@ struct Nav2dOptions {
   // The presets (DESIGN.md §5), LEO's two fixed-covariance sets:
   //   "d1": odom (0.1, 0.1, 0.1), gps (1, 1, 0.1)
   //   "d2": odom (1, 2, 0.1),     gps (2, 1, 0.1)
-  // and one heteroscedastic set (the feature-model check, DESIGN.md §4b):
+  // and one heteroscedastic set (the feature-model check, DESIGN.md §4a):
   //   "h1": odom σ₀ (0.01, 0.01, 0.004), w_dist 1, w_turn 3, steps of
   //         0.5-1.5 m; gps σ₀ (0.5, 0.5, 0.05), w_quality 1.5
   // Throws InvalidArgumentError naming the known presets on another name.

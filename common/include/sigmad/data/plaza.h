@@ -19,7 +19,7 @@
 //    remainder shorter than half a window joins the last one.
 //  - Each odometry factor carries the time it spans, in s, as its feature
 //    "dt" (Plaza1 0.17-0.23 s, Plaza2 0.008-0.35 s), for models per second
-//    (feature log_dt, DESIGN.md §4b).
+//    (feature log_dt, DESIGN.md §4a).
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-// The free features a factor carries with its measurement (DESIGN.md §4b):
+// The free features a factor carries with its measurement (DESIGN.md §4a):
 // numbers the sensor reports beside z — a gps fix's HDOP or satellite
 // count, the time since the previous pose — that a feature model may read
 // ("features": {"hdop": 1.3} in dataset files and session.update). Held

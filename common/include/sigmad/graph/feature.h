@@ -1,5 +1,5 @@
 // A feature: a number computed from one factor's measurement that a feature
-// model reads (DESIGN.md §4b). Named by a string, as model files, `--learn`
+// model reads (DESIGN.md §4a). Named by a string, as model files, `--learn`
 // and the protocol write it:
 //   "dist"       ‖translation of z‖ in m (odom, between)
 //   "turn"       |rotation of z| in rad (odom, between)

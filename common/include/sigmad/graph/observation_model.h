@@ -5,7 +5,7 @@
 // their own sigmas unless named). A type the model declares no bias, scale
 // or kernel for gets bias 0, scale 1 and no kernel.
 //
-// Feature models (DESIGN.md §4b): any of those quantities q may depend on
+// Feature models (DESIGN.md §4a): any of those quantities q may depend on
 // the measurement through features f(z) (feature.h) with weights w,
 //   log q(z) = log q₀ + Σⱼ wⱼ fⱼ(z)   for a sigma, a scale, a threshold c,
 //       q(z) =     q₀ + Σⱼ wⱼ fⱼ(z)   for a bias (any sign),

@@ -10,7 +10,7 @@
 //   without a heading, has any quantity of a type whose error needs one
 //   (all but gps_xy and range; a scale is then fit on distances): those
 //   keep theirs too, and `kept` gets their names.
-//   Feature models (DESIGN.md §4b) have no closed form: the weights of a
+//   Feature models (DESIGN.md §4a) have no closed form: the weights of a
 //   sigma's model and its σ₀ maximize the Gaussian likelihood of the
 //   errors, Σᵢ −log σᵢ − eᵢ²/(2σᵢ²) with log σᵢ = log σ₀ + Σ wⱼ fⱼ(zᵢ), by
 //   Newton's method with the Fisher information (scoring) from the plain

@@ -8,7 +8,7 @@
 // Names: "odom.x", "odom.theta", "gps_xy.y", "range.sigma" (sigma
 // components, as version-1 files and jobs have them), "range.bias",
 // "odom.scale", "range.huber" (a kernel's c, named by the kernel), and a
-// feature model's weights (DESIGN.md §4b): "odom.x@dist" (the weight of
+// feature model's weights (DESIGN.md §4a): "odom.x@dist" (the weight of
 // feature dist in log σₓ), "gps_xy.y@hdop", "range.bias@range",
 // "range.sigma@beacon:3".
 #pragma once

@@ -1,4 +1,4 @@
-// Features and feature models (DESIGN.md §4b): what each feature reads from
+// Features and feature models (DESIGN.md §4a): what each feature reads from
 // a factor, the carried features' limits, and ObservationModel::Apply's
 // evaluation of log q = log q₀ + Σ wⱼ fⱼ (σ, s, c) and β = β₀ + Σ wⱼ fⱼ.
 #include "sigmad/graph/feature.h"

@@ -1,4 +1,4 @@
-// Gradients for feature models (DESIGN.md §4b): the ift gradient of every
+// Gradients for feature models (DESIGN.md §4a): the ift gradient of every
 // kind of feature weight — on a sigma, a bias, a scale, through a built-in
 // feature, a one-hot and a carried one — against fd-central (numeric
 // differences of the loss through the replayed smoother) at a converged

@@ -1,5 +1,5 @@
 // The heteroscedastic generator (nav2d preset h1: noise from a known
-// feature model, DESIGN.md §4b) and the maximum-likelihood fit of feature
+// feature model, DESIGN.md §4a) and the maximum-likelihood fit of feature
 // models against it.
 #include <gtest/gtest.h>
 
