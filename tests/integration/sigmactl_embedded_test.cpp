@@ -494,16 +494,22 @@ TEST_F(SigmactlEmbedded,
       EXPECT_GT(row[set]["online_rmse_xy"].get<double>(), 0.0);
     }
   }
-  EXPECT_EQ(models, (std::vector<std::string>{"dead-reckoning", "gtsam-example",
-                                              "mle", "fd", "ift", "leo"}));
+  EXPECT_EQ(models,
+            (std::vector<std::string>{"dead-reckoning", "gtsam-example", "mle",
+                                      "mle-features", "fd", "ift", "leo",
+                                      "features-fd", "features-ift"}));
   const auto rmse = [&](int row, const char* set) {
     return j["rows"][row][set]["rmse_xy"].get<double>();
   };
   // fd through the smoother tracks the held-out windows better than the
   // example settings and than dead reckoning.
-  EXPECT_LT(rmse(3, "plaza1_test"), rmse(1, "plaza1_test"));
-  EXPECT_LT(rmse(3, "plaza1_test"), rmse(0, "plaza1_test"));
-  EXPECT_TRUE(j["rows"][3]["parameters"].contains("range.bias"));
+  EXPECT_LT(rmse(4, "plaza1_test"), rmse(1, "plaza1_test"));
+  EXPECT_LT(rmse(4, "plaza1_test"), rmse(0, "plaza1_test"));
+  EXPECT_TRUE(j["rows"][4]["parameters"].contains("range.bias"));
+  // The range bias as a function of the range (a scale error of the UWB)
+  // transfers to Plaza2 better than the constant one.
+  EXPECT_LT(rmse(3, "plaza2"), rmse(2, "plaza2"));
+  EXPECT_GT(j["rows"][3]["parameters"]["range.bias@range"].get<double>(), 0.03);
   EXPECT_TRUE(std::filesystem::exists(Path("plaza/plaza.csv")));
   EXPECT_TRUE(std::filesystem::exists(Path("plaza/plaza_trajectory.svg")));
 }

@@ -35,35 +35,39 @@ void FactorFeatures::Set(std::string_view name, double value) {
     throw InvalidArgumentError("feature " + std::string(name) +
                                " must be finite");
   }
-  for (int i = 0; i < size_; ++i) {
-    if (this->name(i) == name) {
-      values_[i] = value;
+  auto table =
+      table_ ? std::make_shared<Table>(*table_) : std::make_shared<Table>();
+  for (int i = 0; i < table->size; ++i) {
+    if (std::string_view(table->names[i].data()) == name) {
+      table->values[i] = value;
+      table_ = std::move(table);
       return;
     }
   }
-  if (size_ == kMaxFactorFeatures) {
+  if (table->size == kMaxFactorFeatures) {
     throw InvalidArgumentError(
         "a factor carries at most " + std::to_string(kMaxFactorFeatures) +
         " features; " + std::string(name) + " would be one more");
   }
-  std::memcpy(names_[size_].data(), name.data(), name.size());
-  names_[size_][name.size()] = '\0';
-  values_[size_] = value;
-  ++size_;
+  std::memcpy(table->names[table->size].data(), name.data(), name.size());
+  table->names[table->size][name.size()] = '\0';
+  table->values[table->size] = value;
+  ++table->size;
+  table_ = std::move(table);
 }
 
 std::optional<double> FactorFeatures::Get(std::string_view name) const {
-  for (int i = 0; i < size_; ++i) {
-    if (this->name(i) == name) return values_[i];
+  for (int i = 0; i < size(); ++i) {
+    if (this->name(i) == name) return value(i);
   }
   return std::nullopt;
 }
 
 bool FactorFeatures::operator==(const FactorFeatures& other) const {
-  if (size_ != other.size_) return false;
-  for (int i = 0; i < size_; ++i) {
+  if (size() != other.size()) return false;
+  for (int i = 0; i < size(); ++i) {
     const std::optional<double> v = other.Get(name(i));
-    if (!v || *v != values_[i]) return false;
+    if (!v || *v != value(i)) return false;
   }
   return true;
 }

@@ -1,12 +1,14 @@
 // The free features a factor carries with its measurement (DESIGN.md §4a):
 // numbers the sensor reports beside z — a gps fix's HDOP or satellite
 // count, the time since the previous pose — that a feature model may read
-// ("features": {"hdop": 1.3} in dataset files and session.update). Held
-// inline, at most kMaxFactorFeatures of them, so a Factor stays a small
-// value with no heap.
+// ("features": {"hdop": 1.3} in dataset files and session.update), at most
+// kMaxFactorFeatures of them. A value: copies share one immutable table
+// (copy on write), so a factor without features pays one null pointer
+// (16 bytes) and copying one with features costs a reference count.
 #pragma once
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -28,17 +30,20 @@ class FactorFeatures {
   void Set(std::string_view name, double value);
   std::optional<double> Get(std::string_view name) const;
 
-  int size() const { return size_; }
-  std::string_view name(int i) const { return names_[i].data(); }
-  double value(int i) const { return values_[i]; }
+  int size() const { return table_ ? table_->size : 0; }
+  std::string_view name(int i) const { return table_->names[i].data(); }
+  double value(int i) const { return table_->values[i]; }
 
   bool operator==(const FactorFeatures& other) const;
 
  private:
-  std::array<std::array<char, kMaxFeatureNameLength + 1>, kMaxFactorFeatures>
-      names_{};
-  std::array<double, kMaxFactorFeatures> values_{};
-  int size_ = 0;
+  struct Table {
+    std::array<std::array<char, kMaxFeatureNameLength + 1>, kMaxFactorFeatures>
+        names{};
+    std::array<double, kMaxFactorFeatures> values{};
+    int size = 0;
+  };
+  std::shared_ptr<const Table> table_;
 };
 
 }  // namespace sigmad

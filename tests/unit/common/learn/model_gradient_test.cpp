@@ -32,8 +32,8 @@ Trajectory RangeRun(std::uint64_t seed, int n, bool heading) {
   const DiagonalNoise unit1 = DiagonalNoise::Isotropic(1, 1.0);
   SE2 x(0, 0, 0.3);
   t.ground_truth.push_back(x);
-  t.AddStep(std::vector<Factor>{
-      Factor::Prior(0, x, DiagonalNoise::Isotropic(3, 0.01))});
+  const Factor prior = Factor::Prior(0, x, DiagonalNoise::Isotropic(3, 0.01));
+  t.AddStep(std::span<const Factor>(&prior, 1));
   for (int k = 1; k < n; ++k) {
     const SE2 motion(0.5, 0.0, 0.12 * std::sin(0.15 * k + seed));
     x = x * motion;
