@@ -31,6 +31,7 @@ add_library(sigmad_cli STATIC
   cli/reproduce_command.cpp
   cli/plot_command.cpp
   cli/connection.cpp
+  cli/model_text.cpp
   cli/online_commands.cpp
   cli/session_commands.cpp
   cli/stream_command.cpp

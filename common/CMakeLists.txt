@@ -17,6 +17,7 @@ add_library(sigmad_core
   src/graph/observation_model.cpp
   src/graph/feature.cpp
   src/graph/factor_features.cpp
+  src/graph/model_formula.cpp
   src/linear/sparse_cholesky.cpp
   src/linear/normal_equations.cpp
   src/linear/constrained_ordering.cpp
@@ -24,6 +25,7 @@ add_library(sigmad_core
   src/solve/bayes_tree.cpp
   src/solve/isam2_options.cpp
   src/solve/isam2.cpp
+  src/solve/isam2_memory.cpp
   src/solve/isam2_relinearize.cpp
   src/solve/isam2_remove_top.cpp
   src/solve/isam2_eliminate.cpp

@@ -10,6 +10,7 @@ add_library(sigmad_server
   store.cpp
   session_registry.cpp
   session_snapshot.cpp
+  feature_check.cpp
   job_runner.cpp
   service.cpp
   tcp_server.cpp

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <utility>
 
+#include "feature_check.h"
 #include "numbered_id.h"
 #include "sigmad/error.h"
+#include "sigmad/graph/feature.h"
 #include "sigmad/learn/model_parameters.h"
 #include "sigmad/learn/tracking_loss.h"
 #include "sigmad/proto/messages.h"
@@ -120,6 +122,15 @@ static ObservationModel InitialModel(const JobSpec& spec) {
 // entry as params.learn.
 static ModelParameters JobParameters(const JobSpec& spec,
                                      const ObservationModel& init) {
+  for (const std::string& name : spec.options.learn) {
+    const std::size_t at = name.find('@');
+    if (at == std::string::npos) continue;
+    try {
+      Feature::Parse(name.substr(at + 1));
+    } catch (const InvalidArgumentError& e) {
+      throw InvalidArgumentError("params.learn: " + name + ": " + e.what());
+    }
+  }
   try {
     return ModelParameters::ForLearning(spec.options.learn, spec.train, init);
   } catch (const InvalidArgumentError& e) {
@@ -212,6 +223,14 @@ std::string JobRunner::Start(JobSpec spec, const json& stored) {
   }
   ObservationModel init = InitialModel(spec);
   ModelParameters parameters = JobParameters(spec, init);
+  for (const std::vector<Trajectory>* runs : {&spec.train, &spec.test}) {
+    CheckFeaturesCarried(*runs, init, parameters, "params.init",
+                         "params.learn");
+    if (spec.oracle) {
+      CheckFeaturesCarried(*runs, *spec.oracle, parameters, "params.oracle",
+                           "params.learn");
+    }
+  }
   std::uint64_t number = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);

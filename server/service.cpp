@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "asio.h"  // first: <utility> before Asio
+#include "feature_check.h"
 #include "numbered_id.h"
 #include "session_registry.h"
 #include "session_snapshot.h"
@@ -553,6 +554,8 @@ struct Service::Impl {
               throw InvalidArgumentError(std::string("params.model: ") +
                                          e.what());
             }
+            CheckFeaturesCarried(*shared, *model, problem.parameters,
+                                 "params.model", "params.model");
             LearningWorkspace workspace(problem.smoother, pool.workers());
             const GradientResult g =
                 ComputeGradient(problem, theta, options, pool, workspace);

@@ -60,7 +60,11 @@ Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
         std::string(FactorTypeName(factor.type)) +
         "\" (give \"sigmas\" or set the model)");
   }
-  model_.Apply(factor);  // its sigmas, bias, scale and kernel
+  try {
+    model_.Apply(factor);  // its sigmas, bias, scale and kernel
+  } catch (const InvalidArgumentError& e) {  // a feature the model reads
+    throw InvalidArgumentError(path + ".features: " + e.what());
+  }
   return factor;
 }
 
@@ -185,7 +189,11 @@ void Session::SetModel(const ObservationModel& model) {
                                      std::string(FactorTypeName(factor.type)) +
                                      "\", which the session's factors use");
         }
-        model.Apply(factor);
+        try {
+          model.Apply(factor);
+        } catch (const InvalidArgumentError& e) {  // a feature it reads
+          throw InvalidArgumentError(std::string("params.model: ") + e.what());
+        }
       }
     }
     replayed.AddStep(step);

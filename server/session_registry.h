@@ -71,8 +71,9 @@ class Session {
   // (the session is left as it was).
   UpdateOutcome Apply(const SessionUpdateParams& input);
   // Replaces the model and replays the stream with it (factors that came
-  // with their own sigmas keep them). Throws IndeterminateSystemError with
-  // the session unchanged.
+  // with their own sigmas keep them). Throws IndeterminateSystemError, or
+  // InvalidArgumentError for a model lacking a type the factors use or
+  // reading a feature a factor does not carry, with the session unchanged.
   void SetModel(const ObservationModel& model);
 
   std::vector<PoseEstimate> Estimate(const std::vector<Key>* keys) const;

@@ -272,8 +272,10 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--learn", flags->learn,
                   "What to learn, comma separated: odom.sigma, range.sigma, "
                   "range.bias, odom.scale, range.huber (a kernel's c), "
-                  "odom.x, ... [default: every sigma, plus each bias and "
-                  "scale the initial model declares]")
+                  "odom.x, ..., and feature weights: odom.x@dist, "
+                  "gps.sigma@hdop, range.bias@range, ... [default: every "
+                  "sigma, plus each bias and scale the initial model "
+                  "declares and its feature weights]")
       ->delimiter(',');
   cmd->add_option("--out,-o", flags->out, "Write the learned model (JSON)");
   cmd->add_flag("--json", flags->json,
@@ -284,9 +286,10 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
     if (flags->train.empty() && OnlineLearnRequested(flags->online)) {
       run = [flags] {
         return RunLearnOnline(
-            flags->online, {flags->method, flags->optimizer, flags->iterations,
-                            flags->learning_rate, flags->mle_prior, flags->init,
-                            flags->out, flags->json});
+            flags->online,
+            {flags->method, flags->optimizer, flags->iterations,
+             flags->learning_rate, flags->mle_prior, flags->init, flags->out,
+             flags->json, flags->learn, flags->init_model});
       };
       return;
     }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/connection.h"
+#include "cli/model_text.h"
 #include "cli/progress_bar.h"
 #include "lib/wire.h"
 #include "sigmad/error.h"
@@ -62,15 +63,54 @@ std::string ErrorsLine(const json& e) {
          Human(e.value("rmse_r", json())) + " rad";
 }
 
-std::string ModelLine(const json& model) {
-  std::string out;
-  for (const auto& [type, sigmas] : model.items()) {
-    if (!out.empty()) out += "  ";
-    out += type;
-    out += ' ';
-    out += Human(sigmas);
+// learn.start's params for the flags.
+json StartParams(const OnlineLearnFlags& flags,
+                 const OnlineLearnSettings& settings) {
+  json params = {
+      {"train", SelectionOf(flags.train_sessions, flags.train_tag, "train")},
+      {"method", settings.method},
+      {"optimizer", settings.optimizer},
+      {"iterations", settings.iterations},
+      {"lr", settings.learning_rate},
+      {"mle_prior", settings.mle_prior}};
+  if (!flags.test_tag.empty() || !flags.test_sessions.empty()) {
+    params["test"] = SelectionOf(flags.test_sessions, flags.test_tag, "test");
   }
-  return out;
+  if (!settings.init.empty()) params["init"] = InitModel(settings.init);
+  if (settings.init_model == "data") {
+    throw InvalidArgumentError(
+        "--init-model data needs --train FILE (the daemon's sessions carry "
+        "no generating model); give a model file");
+  }
+  if (!settings.init_model.empty()) {
+    params["init"] =
+        ObservationModelToJson(ReadModelFile(settings.init_model).sigmas);
+  }
+  if (!settings.learn.empty()) params["learn"] = settings.learn;
+  return params;
+}
+
+// The finished job's result for people.
+void PrintResult(const std::string& job, const OnlineLearnSettings& settings,
+                 const json& result) {
+  std::cout << "job           " << job << " succeeded, " << settings.method
+            << ", " << Human(result.value("iterations", json()))
+            << " iterations, "
+            << Human(json(result.value("time_per_iteration_s", 0.0) * 1e3))
+            << " ms per iteration\n"
+            << ModelText("learned     ", result.at("model"));
+  if (result.contains("model_rescaled")) {
+    std::string rescaled = ModelText("rescaled    ", result["model_rescaled"]);
+    rescaled.pop_back();  // its "\n", after the scale
+    std::cout << rescaled << "  (x " << Human(result.value("scale", json()))
+              << ", maximum-likelihood scale)\n";
+  }
+  if (result.contains("train")) {
+    std::cout << "train         " << ErrorsLine(result["train"]) << "\n";
+  }
+  if (result.contains("test")) {
+    std::cout << "test          " << ErrorsLine(result["test"]) << "\n";
+  }
 }
 
 }  // namespace
@@ -105,17 +145,7 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
         "--train-tag / --train-sessions learn on a daemon: give --addr or set "
         "SIGMAD_ADDR (or --train FILE to learn here)");
   }
-  json params = {
-      {"train", SelectionOf(flags.train_sessions, flags.train_tag, "train")},
-      {"method", settings.method},
-      {"optimizer", settings.optimizer},
-      {"iterations", settings.iterations},
-      {"lr", settings.learning_rate},
-      {"mle_prior", settings.mle_prior}};
-  if (!flags.test_tag.empty() || !flags.test_sessions.empty()) {
-    params["test"] = SelectionOf(flags.test_sessions, flags.test_tag, "test");
-  }
-  if (!settings.init.empty()) params["init"] = InitModel(settings.init);
+  const json params = StartParams(flags, settings);
 
   ConnectionFlags connection{flags.addr, flags.timeout_s};
   client::Client c = OpenClient(connection);
@@ -190,23 +220,7 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
     PrintJson(final_job);
     return 0;
   }
-  std::cout << "job           " << job << " " << state << ", "
-            << settings.method << ", "
-            << Human(result.value("iterations", json())) << " iterations, "
-            << Human(json(result.value("time_per_iteration_s", 0.0) * 1e3))
-            << " ms per iteration\n"
-            << "learned       " << ModelLine(result.at("model")) << "\n";
-  if (result.contains("model_rescaled")) {
-    std::cout << "rescaled      " << ModelLine(result["model_rescaled"])
-              << "  (x " << Human(result.value("scale", json()))
-              << ", maximum-likelihood scale)\n";
-  }
-  if (result.contains("train")) {
-    std::cout << "train         " << ErrorsLine(result["train"]) << "\n";
-  }
-  if (result.contains("test")) {
-    std::cout << "test          " << ErrorsLine(result["test"]) << "\n";
-  }
+  PrintResult(job, settings, result);
   if (!settings.out.empty())
     std::cout << "wrote         " << settings.out << "\n";
   return 0;

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 namespace sigmad::cli {
 
@@ -28,6 +29,8 @@ struct OnlineLearnSettings {
   std::string init;  // "odom x,y,θ,gps x,y,θ", or empty for all ones
   std::string out;
   bool json = false;
+  std::vector<std::string> learn;  // learn.start's "learn"; empty: default
+  std::string init_model;  // a model file's sigmas as "init" (over `init`)
 };
 
 void AddOnlineLearnFlags(CLI::App* cmd, OnlineLearnFlags& flags);

@@ -7,6 +7,7 @@
 
 #include "cli/connection.h"
 #include "cli/help_text.h"
+#include "cli/model_text.h"
 #include "cli/progress_bar.h"
 #include "lib/wire.h"
 #include "sigmad/error.h"
@@ -137,11 +138,7 @@ json OnesForSelection(client::Client& c, const json& selection) {
 }
 
 void PrintModel(const char* label, const json& model) {
-  std::cout << label;
-  for (const auto& [type, sigmas] : model.items()) {
-    std::cout << "  " << type << " " << Human(sigmas);
-  }
-  std::cout << "\n";
+  std::cout << ModelText(label, model);
 }
 
 int RunGradient(const GradientFlags& flags) {

@@ -246,7 +246,9 @@ json DatasetToJson(const Dataset& dataset) {
   }
   // Version 2 only when the file needs what version 1 lacks (beacons, a
   // heading-less ground truth, a model with more than sigmas, a range or
-  // heading factor), so that older files write back byte for byte.
+  // heading factor), version 3 only for what version 2 lacks (a feature
+  // model, factors carrying features), so that older files write back byte
+  // for byte.
   const bool heading = GroundTruthHeadingsKnown(dataset.trajectories);
   const bool any_heading =
       std::any_of(dataset.trajectories.begin(), dataset.trajectories.end(),
@@ -256,15 +258,17 @@ json DatasetToJson(const Dataset& dataset) {
         "cannot write a dataset whose trajectories differ in whether their "
         "ground truth has a heading");
   }
-  bool v2 = !dataset.beacons.empty() || !heading;
-  for (const auto& [type, value] : model.items()) v2 = v2 || value.is_object();
+  const int model_version = ModelJsonVersion(model);
+  bool v2 = !dataset.beacons.empty() || !heading || model_version >= 2;
+  bool v3 = model_version >= 3;
   for (const Trajectory& t : dataset.trajectories) {
     for (const Factor& f : t.factors()) {
       v2 = v2 || f.type == FactorType::kRange || f.type == FactorType::kHeading;
+      v3 = v3 || f.features.size() > 0;
     }
   }
   json out = {
-      {"format", kDatasetFormat},  {"version", v2 ? kDatasetVersion : 1},
+      {"format", kDatasetFormat},  {"version", v3 ? 3 : v2 ? 2 : 1},
       {"preset", dataset.preset},  {"seed", dataset.seed},
       {"model", std::move(model)}, {"trajectories", std::move(trajectories)}};
   // Only misspecified data has it, so other files read as before.

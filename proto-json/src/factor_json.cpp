@@ -13,6 +13,29 @@ JsonFieldError::JsonFieldError(std::string path, std::string reason)
       path_(std::move(path)),
       reason_(std::move(reason)) {}
 
+namespace {
+
+// Whether the model, evaluated at the factor (its features included),
+// gives the factor's sigmas.
+bool ModelGivesSigmas(const Factor& factor, const ObservationModel& model) {
+  if (!model.Has(factor.type)) return false;
+  const DiagonalNoise& noise = factor.noise;
+  if (!model.HasFeatures(factor.type)) {
+    const DiagonalNoise& plain = model.Get(factor.type);
+    return plain.dim() == noise.dim() && plain.sigmas() == noise.sigmas();
+  }
+  Factor evaluated = factor;
+  try {
+    model.Apply(evaluated);  // throws if the factor lacks a feature it reads
+  } catch (const InvalidArgumentError&) {
+    return false;
+  }
+  return evaluated.noise.dim() == noise.dim() &&
+         evaluated.noise.sigmas() == noise.sigmas();
+}
+
+}  // namespace
+
 json PoseToJson(const SE2& pose) { return {pose.x(), pose.y(), pose.theta()}; }
 
 SE2 PoseFromJson(const json& j, const std::string& path) {
@@ -40,14 +63,18 @@ json FactorToJson(const Factor& factor, const ObservationModel& model) {
       out["z"] = PoseToJson(factor.z);
   }
   // A factor carries its own sigmas only where the model does not give them.
-  const DiagonalNoise& noise = factor.noise;
-  const bool same = model.Has(factor.type) &&
-                    model.Get(factor.type).dim() == noise.dim() &&
-                    model.Get(factor.type).sigmas() == noise.sigmas();
-  if (!same) {
+  if (!ModelGivesSigmas(factor, model)) {
+    const DiagonalNoise& noise = factor.noise;
     json sigmas = json::array();
     for (int i = 0; i < noise.dim(); ++i) sigmas.push_back(noise.sigmas()[i]);
     out["sigmas"] = std::move(sigmas);
+  }
+  if (factor.features.size() > 0) {
+    json features = json::object();
+    for (int i = 0; i < factor.features.size(); ++i) {
+      features[std::string(factor.features.name(i))] = factor.features.value(i);
+    }
+    out["features"] = std::move(features);
   }
   return out;
 }

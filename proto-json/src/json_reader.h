@@ -15,10 +15,13 @@
 #include <string>
 #include <string_view>
 
+#include "model_quantities.h"
 #include "sigmad/error.h"
 #include "sigmad/graph/beacons.h"
 #include "sigmad/graph/factor.h"
+#include "sigmad/graph/factor_features.h"
 #include "sigmad/graph/factor_type.h"
+#include "sigmad/graph/feature.h"
 #include "sigmad/graph/noise_model.h"
 #include "sigmad/graph/observation_model.h"
 #include "sigmad/lie/se2.h"
@@ -136,7 +139,8 @@ class JsonReader {
   // {"odom": [σ...], "range": {"sigma": [σ], "bias": β, "robust":
   // {"kernel": "huber", "c": 1.3}}, ...}: a type's sigmas alone as an
   // array (the version-1 form), or an object with its sigmas and, where the
-  // type takes them, "bias", "scale" and "robust".
+  // type takes them, "bias", "scale", "robust" and "features" (a feature
+  // model's weights; "formulas" beside them is ignored).
   ObservationModel Model(const json& j, const std::string& path) const {
     if (!j.is_object()) Fail(path, "expected an object, got " + Describe(j));
     ObservationModel model;
@@ -155,7 +159,8 @@ class JsonReader {
 
   void TypeModelInto(const json& j, const std::string& path, FactorType type,
                      ObservationModel& model) const {
-    ExpectObject(j, path, {"sigma", "bias", "scale", "robust"});
+    ExpectObject(j, path,
+                 {"sigma", "bias", "scale", "robust", "features", "formulas"});
     model.Set(type, Sigmas(Required(j, path, "sigma"), Field(path, "sigma"),
                            FactorDim(type)));
     const std::string name(FactorTypeName(type));
@@ -173,6 +178,64 @@ class JsonReader {
     }
     if (const json* robust = Optional(j, "robust")) {
       model.SetRobust(type, Robust(*robust, Field(path, "robust")));
+    }
+    // "formulas" is what "features" says, written for people: not read.
+    if (const json* features = Optional(j, "features")) {
+      FeaturesInto(*features, Field(path, "features"), type, model);
+    }
+  }
+
+  // {"x": {"dist": 1.0, "turn": 4.0}, "bias": {"range": 0.01}}: by
+  // quantity (model_quantities.h), each feature's weight.
+  void FeaturesInto(const json& j, const std::string& path, FactorType type,
+                    ObservationModel& model) const {
+    if (!j.is_object()) Fail(path, "expected an object, got " + Describe(j));
+    const std::string name(FactorTypeName(type));
+    for (const auto& [key, terms] : j.items()) {
+      const std::string at = Field(path, key);
+      const std::optional<ModelQuantity> slot = ParseQuantityKey(type, key);
+      if (!slot) {
+        Fail(at, "unknown quantity of " + name +
+                     " (known: " + KnownQuantityKeys(type) + ")");
+      }
+      if (slot->quantity == Quantity::kRobust &&
+          !model.Robust(type).enabled()) {
+        Fail(at, "the " + name + " model has no robust kernel to weight");
+      }
+      if (!terms.is_object()) {
+        Fail(at,
+             "expected an object of feature weights, got " + Describe(terms));
+      }
+      for (const auto& [feature_name, weight] : terms.items()) {
+        TermInto(feature_name, weight, Field(at, feature_name), type, *slot,
+                 model);
+      }
+    }
+  }
+
+  void TermInto(const std::string& feature_name, const json& weight,
+                const std::string& path, FactorType type, ModelQuantity slot,
+                ObservationModel& model) const {
+    std::optional<Feature> feature;
+    try {
+      feature = Feature::Parse(feature_name);
+    } catch (const InvalidArgumentError& e) {
+      Fail(path, e.what());
+    }
+    if (std::string problem = feature->CheckType(type); !problem.empty()) {
+      Fail(path, problem);
+    }
+    for (const FeatureWeight& term :
+         model.Features(type, slot.quantity, slot.component)) {
+      if (term.feature == *feature) {
+        Fail(path, "names feature " + feature->name() + " a second time");
+      }
+    }
+    const double w = Number(weight, path);
+    try {
+      model.SetFeatureWeight(type, slot.quantity, slot.component, *feature, w);
+    } catch (const InvalidArgumentError& e) {
+      Fail(path, e.what());
     }
   }
 
@@ -220,7 +283,8 @@ class JsonReader {
   FactorFromJsonResult ReadFactor(const json& j, const std::string& path,
                                   const ObservationModel* model,
                                   const Beacons* beacons = nullptr) const {
-    ExpectObject(j, path, {"type", "keys", "z", "sigmas", "beacon"});
+    ExpectObject(j, path,
+                 {"type", "keys", "z", "sigmas", "beacon", "features"});
     const std::string type_path = Field(path, "type");
     const std::string name = String(Required(j, path, "type"), type_path);
     const std::optional<FactorType> type = ParseFactorType(name);
@@ -262,18 +326,51 @@ class JsonReader {
       Fail(Field(path, "beacon"), "only a range factor names a beacon");
     }
 
+    FactorFromJsonResult out;
     try {
-      FactorFromJsonResult out{
+      out = {
           MakeFactor(*type, keys, z_json, z_path, beacon, path, beacons, noise),
           has_sigmas};
-      // The model's corrections (bias, scale, kernel) come with its sigmas.
-      if (!has_sigmas && model != nullptr) model->Apply(out.factor);
-      return out;
     } catch (const JsonFieldError&) {
       throw;
     } catch (const InvalidArgumentError& e) {
       Fail(path, e.what());
     }
+    const std::string features_path = Field(path, "features");
+    if (const json* features = Optional(j, "features")) {
+      out.factor.features = Features(*features, features_path);
+    }
+    // The model's corrections (bias, scale, kernel) come with its sigmas,
+    // all evaluated at the factor's features.
+    if (!has_sigmas && model != nullptr) {
+      try {
+        model->Apply(out.factor);
+      } catch (const InvalidArgumentError& e) {
+        Fail(features_path, e.what());
+      }
+    }
+    return out;
+  }
+
+  // {"hdop": 1.3, "dt": 0.2}: at most kMaxFactorFeatures names of
+  // FactorFeatures::ValidateName, each a finite number.
+  FactorFeatures Features(const json& j, const std::string& path) const {
+    if (!j.is_object()) Fail(path, "expected an object, got " + Describe(j));
+    if (j.size() > static_cast<std::size_t>(kMaxFactorFeatures)) {
+      Fail(path, "a factor carries at most " +
+                     std::to_string(kMaxFactorFeatures) + " features, got " +
+                     std::to_string(j.size()));
+    }
+    FactorFeatures out;
+    for (const auto& [name, value] : j.items()) {
+      const std::string at = Field(path, name);
+      if (std::string problem = FactorFeatures::ValidateName(name);
+          !problem.empty()) {
+        Fail(at, problem);
+      }
+      out.Set(name, Number(value, at));
+    }
+    return out;
   }
 
   Factor MakeFactor(FactorType type, const std::array<Key, 2>& keys,

@@ -1,42 +1,94 @@
 #include "sigmad/proto/model_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <span>
 #include <sstream>
 
 #include "json_reader.h"
+#include "model_quantities.h"
 #include "sigmad/error.h"
+#include "sigmad/graph/model_formula.h"
 
 namespace sigmad {
 
 using nlohmann::json;
 
+namespace {
+
+using proto_internal::QuantityKey;
+using proto_internal::QuantitySlots;
+
+// {"x": {"dist": 1, "turn": 4}, "bias": {...}}: the quantities with terms.
+json FeaturesToJson(const ObservationModel& model, FactorType type) {
+  json out = json::object();
+  for (ModelQuantity q : QuantitySlots(type)) {
+    const std::span<const FeatureWeight> terms =
+        model.Features(type, q.quantity, q.component);
+    if (terms.empty()) continue;
+    json weights = json::object();
+    for (const FeatureWeight& term : terms) {
+      weights[term.feature.name()] = term.weight;
+    }
+    out[QuantityKey(type, q)] = std::move(weights);
+  }
+  return out;
+}
+
+// {"x": "σ_x = 0.02 · exp(1 · dist)", "y": "σ_y = 0.02", ...}: every
+// quantity the type's model has (TypeQuantities), for people; not read.
+json FormulasToJson(const ObservationModel& model, FactorType type) {
+  json out = json::object();
+  for (ModelQuantity q : TypeQuantities(model, type)) {
+    out[QuantityKey(type, q)] =
+        QuantityFormula(model, type, q.quantity, q.component);
+  }
+  return out;
+}
+
+json TypeModelToJson(const ObservationModel& model, FactorType type) {
+  const Eigen::VectorXd sigmas = model.Get(type).SigmasVector();
+  json sigma =
+      std::vector<double>(sigmas.data(), sigmas.data() + sigmas.size());
+  const std::optional<double> bias = model.Bias(type);
+  const std::optional<double> scale = model.Scale(type);
+  const RobustKernel& robust = model.Robust(type);
+  const bool features = model.HasFeatures(type);
+  // The sigmas alone keep the version-1 form, an array.
+  if (!bias && !scale && !robust.enabled() && !features) return sigma;
+  json entry = {{"sigma", std::move(sigma)}};
+  if (bias) entry["bias"] = *bias;
+  if (scale) entry["scale"] = *scale;
+  if (robust.enabled()) {
+    entry["robust"] = {{"kernel", std::string(RobustKindName(robust.kind))},
+                       {"c", robust.c}};
+  }
+  if (features) {
+    entry["features"] = FeaturesToJson(model, type);
+    entry["formulas"] = FormulasToJson(model, type);
+  }
+  return entry;
+}
+
+}  // namespace
+
 json ObservationModelToJson(const ObservationModel& model) {
   json out = json::object();
   for (FactorType type : kAllFactorTypes) {
     if (!model.Has(type)) continue;
-    const Eigen::VectorXd sigmas = model.Get(type).SigmasVector();
-    json sigma =
-        std::vector<double>(sigmas.data(), sigmas.data() + sigmas.size());
-    const std::optional<double> bias = model.Bias(type);
-    const std::optional<double> scale = model.Scale(type);
-    const RobustKernel& robust = model.Robust(type);
-    const std::string name(FactorTypeName(type));
-    // The sigmas alone keep the version-1 form, an array.
-    if (!bias && !scale && !robust.enabled()) {
-      out[name] = std::move(sigma);
-      continue;
-    }
-    json entry = {{"sigma", std::move(sigma)}};
-    if (bias) entry["bias"] = *bias;
-    if (scale) entry["scale"] = *scale;
-    if (robust.enabled()) {
-      entry["robust"] = {{"kernel", std::string(RobustKindName(robust.kind))},
-                         {"c", robust.c}};
-    }
-    out[name] = std::move(entry);
+    out[std::string(FactorTypeName(type))] = TypeModelToJson(model, type);
   }
   return out;
+}
+
+int ModelJsonVersion(const json& model) {
+  int version = 1;
+  for (const auto& [type, value] : model.items()) {
+    if (!value.is_object()) continue;
+    version = std::max(version, value.contains("features") ? 3 : 2);
+  }
+  return version;
 }
 
 ObservationModel ObservationModelFromJson(const json& j,
@@ -66,17 +118,15 @@ json CovariancesToJson(const ObservationModel& model) {
 
 void WriteModelFile(const ModelFile& file, const std::string& path) {
   const json sigmas = ObservationModelToJson(file.sigmas);
-  // Version 2 once a type has more than sigmas (an object); readers of
-  // version 1 know only arrays.
-  bool corrections = false;
-  for (const auto& [type, value] : sigmas.items()) {
-    corrections = corrections || value.is_object();
-  }
+  const json rescaled = ObservationModelToJson(file.rescaled);
+  // The oldest version whose readers know every form used (ModelJsonVersion),
+  // so that files of plain models write as before.
   const json j = {{"format", kModelFormat},
-                  {"version", corrections ? 2 : 1},
+                  {"version", std::max(ModelJsonVersion(sigmas),
+                                       ModelJsonVersion(rescaled))},
                   {"method", file.method},
                   {"sigmas", sigmas},
-                  {"rescaled", ObservationModelToJson(file.rescaled)},
+                  {"rescaled", rescaled},
                   {"scale", file.scale}};
   std::ofstream out(path);
   if (!out) throw IoError("cannot write " + path);

@@ -56,3 +56,15 @@ if(TARGET sigmad)
                        PROPERTIES TIMEOUT 300
                        ENVIRONMENT "SIGMAD_DATA_DIR=${SIGMAD_DATA_DIR}")
 endif()
+
+# Feature models over the wire: carried features, weights and formulas,
+# the errors for what factors do not carry, learning a weight.
+add_executable(sigmad_features_test sigmad_features_test.cpp)
+target_link_libraries(sigmad_features_test PRIVATE GTest::gtest_main
+                      sigmad::core sigmad::proto nlohmann_json::nlohmann_json
+                      sigmad_warnings)
+target_compile_definitions(sigmad_features_test PRIVATE
+                           SIGMAD_PATH="$<TARGET_FILE:sigmad>")
+add_dependencies(sigmad_features_test sigmad)
+gtest_discover_tests(sigmad_features_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300)

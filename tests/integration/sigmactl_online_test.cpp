@@ -201,6 +201,35 @@ TEST_F(SigmactlOnline, LearnWithoutFollowPrintsTheJobAndJobsCancelIt) {
   EXPECT_TRUE(state == "cancelled" || state == "succeeded") << state;
 }
 
+TEST_F(SigmactlOnline, FeatureModelsStreamLearnAndPrintAsFormulas) {
+  // h1: gps sigmas over a per-fix quality the factors carry.
+  const std::string data = Path("h1.json");
+  ASSERT_EQ(
+      Sigmactl("generate --preset h1 -n 2 -t 20 --seed 3 --out " + data).status,
+      0);
+  ASSERT_EQ(Sigmactl("stream " + data + " --tag train" + addr_).status, 0);
+  const CommandResult model = Sigmactl("model --session s-1" + addr_);
+  ASSERT_EQ(model.status, 0) << model.out;
+  EXPECT_NE(model.out.find("gps      σ_x = 0.5 · exp(1.5 · quality)\n"),
+            std::string::npos)
+      << model.out;
+  // --learn reaches the daemon: a weight of the carried feature is learned,
+  // one of a feature the sessions lack is refused.
+  const CommandResult learn = Sigmactl(
+      "learn --train-tag train --method fd --iterations 2 --follow --json "
+      "--learn gps.sigma,gps.x@quality --out " +
+      Path("learned.json") + addr_);
+  ASSERT_EQ(learn.status, 0) << learn.out;
+  const json job = LastJsonLine(learn.out);
+  EXPECT_TRUE(
+      job["result"]["model"]["gps"]["features"]["x"].contains("quality"))
+      << job.dump();
+  std::ifstream file(Path("learned.json"));
+  EXPECT_EQ(json::parse(file)["version"], 3);
+  ExpectFailure("learn --train-tag train --learn gps.x@sats" + addr_,
+                "params.learn: gps.x@sats: the model reads feature sats");
+}
+
 TEST_F(SigmactlOnline, ErrorsExitNonZeroWithTheServersMessage) {
   ExpectFailure("model --session s-404" + addr_, "-32001");
   ExpectFailure("jobs --wait j-404" + addr_, "-32002");

@@ -9,13 +9,16 @@ sigmad_add_test(graph_test
   common/graph/robust_kernel_test.cpp
   common/graph/factor_linearization_test.cpp
   common/graph/factor_graph_test.cpp
-  common/graph/feature_test.cpp)
+  common/graph/feature_test.cpp
+  common/graph/model_formula_test.cpp)
 sigmad_add_test(data_test
   common/data/random_test.cpp
   common/data/nav2d_test.cpp
   common/data/city_test.cpp
   common/data/plaza_test.cpp)
-sigmad_add_test(proto_test proto-json/dataset_json_test.cpp)
+sigmad_add_test(proto_test
+  proto-json/dataset_json_test.cpp
+  proto-json/model_json_test.cpp)
 target_link_libraries(proto_test PRIVATE sigmad::proto)
 sigmad_add_test(protocol_test
   proto-json/dispatcher_test.cpp
@@ -35,7 +38,8 @@ sigmad_add_test(linear_test
 sigmad_add_test(solve_test
   common/solve/isam2_test.cpp
   common/solve/batch_solver_test.cpp
-  common/solve/batch_solver_files_test.cpp)
+  common/solve/batch_solver_files_test.cpp
+  common/solve/isam2_memory_test.cpp)
 sigmad_add_test(learn_test
   common/util/thread_pool_test.cpp
   common/learn/gradient_test.cpp
@@ -50,7 +54,8 @@ sigmad_add_test(client_test
   client/load_report_test.cpp
   client/terminal_test.cpp
   client/progress_bar_test.cpp
-  client/help_text_test.cpp)
+  client/help_text_test.cpp
+  client/model_text_test.cpp)
 target_link_libraries(client_test PRIVATE sigmad_cli)
 sigmad_add_test(server_unit_test
   server/numbered_id_test.cpp

@@ -18,6 +18,13 @@ std::string FactorFeatures::ValidateName(std::string_view name) {
     return "feature name \"" + std::string(name) +
            "\" must start with a letter a-z";
   }
+  for (std::string_view builtin : {"dist", "turn", "range", "log_dt"}) {
+    if (name == builtin) {
+      return "\"" + std::string(name) +
+             "\" is a built-in feature, computed from z: a carried feature "
+             "needs another name";
+    }
+  }
   for (char c : name) {
     if (!lower(c) && !digit(c) && c != '_') {
       return "feature name \"" + std::string(name) + "\" may hold only a-z, " +

@@ -1,5 +1,6 @@
 #include "sigmad/graph/observation_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -93,14 +94,21 @@ void ObservationModel::SetFeatureWeight(FactorType type, Quantity q,
   need(std::isfinite(weight), "the weight must be finite");
   const std::string problem = feature.CheckType(type);
   need(problem.empty(), problem);
+  need(q != Quantity::kRobust || At(type).robust.enabled(),
+       "the type has no robust kernel");
+  // Terms in name order, as model files write them: a model read back
+  // compares equal and sums its terms in the same order.
   std::vector<FeatureWeight>& terms = At(type).features[Slot(q, component)];
-  for (FeatureWeight& term : terms) {
-    if (term.feature == feature) {
-      term.weight = weight;
-      return;
-    }
+  const auto at =
+      std::lower_bound(terms.begin(), terms.end(), feature.name(),
+                       [](const FeatureWeight& t, const std::string& n) {
+                         return t.feature.name() < n;
+                       });
+  if (at != terms.end() && at->feature == feature) {
+    at->weight = weight;
+    return;
   }
-  terms.push_back({feature, weight});
+  terms.insert(at, {feature, weight});
 }
 
 std::span<const FeatureWeight> ObservationModel::Features(FactorType type,

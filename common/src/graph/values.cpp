@@ -3,6 +3,7 @@
 #include <string>
 
 #include "sigmad/error.h"
+#include "sigmad/util/memory_bytes.h"
 
 namespace sigmad {
 namespace {
@@ -54,6 +55,10 @@ void Values::Reserve(std::size_t n) {
   keys_.reserve(n);
   poses_.reserve(n);
   slot_.reserve(n);
+}
+
+std::size_t Values::MemoryBytes() const {
+  return HeapBytes(keys_) + HeapBytes(poses_) + HeapBytes(slot_);
 }
 
 }  // namespace sigmad

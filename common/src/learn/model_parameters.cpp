@@ -28,7 +28,7 @@ void ModelParameters::Add(const ParameterEntry& entry) {
     if (entries_[i].SameAs(entry)) {
       const std::string name = Name(size() - 1);
       entries_.pop_back();
-      throw InvalidArgumentError(name + " is listed twice");
+      throw InvalidArgumentError("learn: " + name + " is listed twice");
     }
   }
 }
@@ -63,7 +63,13 @@ ModelParameters::ModelParameters(const std::vector<std::string>& learn,
     const std::size_t at = full.find('@');
     const std::string name = full.substr(0, at);
     std::optional<Feature> feature;
-    if (at != std::string::npos) feature = Feature::Parse(full.substr(at + 1));
+    if (at != std::string::npos) {
+      try {
+        feature = Feature::Parse(full.substr(at + 1));
+      } catch (const InvalidArgumentError& e) {
+        throw InvalidArgumentError("learn: " + full + ": " + e.what());
+      }
+    }
     const std::size_t dot = name.find('.');
     const std::optional<FactorType> type = ParseFactorType(name.substr(0, dot));
     if (dot == std::string::npos || !type) {

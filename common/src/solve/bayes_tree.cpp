@@ -5,6 +5,7 @@
 
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
+#include "sigmad/util/memory_bytes.h"
 
 namespace sigmad {
 
@@ -175,6 +176,15 @@ void BayesTree::SolveInformation(std::vector<Vector3>* b) const {
     }
     v[slot] = c.R.triangularView<Eigen::Upper>().solve(rhs);
   }
+}
+
+std::size_t BayesTree::MemoryBytes() const {
+  std::size_t bytes = HeapBytes(cliques_) + HeapBytes(roots_);
+  for (const Clique& c : cliques_) {
+    bytes += HeapBytes(c.separator) + HeapBytes(c.children) + HeapBytes(c.S) +
+             HeapBytes(c.marginal_H) + HeapBytes(c.marginal_r);
+  }
+  return bytes;
 }
 
 }  // namespace sigmad

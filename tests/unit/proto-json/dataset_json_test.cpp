@@ -14,6 +14,7 @@
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
 #include "sigmad/graph/factor.h"
+#include "sigmad/graph/feature.h"
 
 namespace sigmad {
 namespace {
@@ -75,6 +76,7 @@ void ExpectSameDataset(const Dataset& a, const Dataset& b) {
         ASSERT_EQ(fa[i].bias, fb[i].bias);
         ASSERT_EQ(fa[i].scale, fb[i].scale);
         ASSERT_EQ(fa[i].robust, fb[i].robust);
+        ASSERT_TRUE(fa[i].features == fb[i].features);
         if (fa[i].type == FactorType::kGpsXy) {
           ASSERT_EQ(fa[i].z_xy, fb[i].z_xy);
         } else if (fa[i].type == FactorType::kRange ||
@@ -304,10 +306,10 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
       {"/format", {}, true, "$: missing field \"format\""},
       {"/format", "sigmad.model", false,
        "format: expected \"sigmad.dataset\", got string \"sigmad.model\""},
-      {"/version", 3, false,
-       "version: this reader reads versions 1 to 2, got number 3"},
-      {"/version", 0, false, "version: this reader reads versions 1 to 2"},
-      {"/version", "1", false, "version: this reader reads versions 1 to 2"},
+      {"/version", 4, false,
+       "version: this reader reads versions 1 to 3, got number 4"},
+      {"/version", 0, false, "version: this reader reads versions 1 to 3"},
+      {"/version", "1", false, "version: this reader reads versions 1 to 3"},
       {"/extra", true, false,
        "extra: unknown field (known fields: format, version, preset, seed, "
        "model, generator, beacons, ground_truth_heading, trajectories)"},
@@ -341,7 +343,7 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
       {"/model/odom", json::parse(R"({"sigma": [1, 1, 1], "offset": 1})"),
        false,
        "model.odom.offset: unknown field (known fields: sigma, bias, scale, "
-       "robust)"},
+       "robust, features, formulas)"},
       {"/preset", 5, false, "preset: expected a string, got number 5"},
       {"/seed", -1, false,
        "seed: expected a non-negative integer, got "
@@ -401,7 +403,7 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
        {1, 1, 1},
        false,
        p0 + ".sigma: unknown field (known fields: type, keys, z, sigmas, "
-            "beacon)"},
+            "beacon, features)"},
       {f0 + "/beacon", 1, false,
        p0 + ".beacon: only a range factor names a beacon"},
       {f0 + "/keys",
@@ -439,6 +441,42 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
        {},
        true,
        p0 + ": no \"sigmas\", and the model has none for odom"},
+      {f0 + "/features",
+       {1},
+       false,
+       p0 + ".features: expected an object, got an array"},
+      {f0 + "/features",
+       {{"hdop", nan}},
+       false,
+       p0 + ".features.hdop: expected a finite number, got NaN"},
+      {f0 + "/features",
+       {{"hdop", "1"}},
+       false,
+       p0 + ".features.hdop: expected a number, got string \"1\""},
+      {f0 + "/features",
+       {{"Hdop", 1}},
+       false,
+       p0 + ".features.Hdop: feature name \"Hdop\" must start with a letter "
+            "a-z"},
+      {f0 + "/features",
+       {{"a-b", 1}},
+       false,
+       p0 + ".features.a-b: feature name \"a-b\" may hold only a-z, 0-9 and "
+            "_"},
+      {f0 + "/features",
+       {{"abcdefghijklmnop", 1}},
+       false,
+       p0 + ".features.abcdefghijklmnop: a feature name has 1 to 15 "
+            "characters, got \"abcdefghijklmnop\""},
+      {f0 + "/features",
+       {{"a", 1}, {"b", 2}, {"c", 3}, {"d", 4}, {"e", 5}},
+       false,
+       p0 + ".features: a factor carries at most 4 features, got 5"},
+      {"/model/odom", json::parse(R"({"sigma": [1, 1, 1],
+                       "features": {"x": {"slip": 0.5}}})"),
+       false,
+       p0 + ".features: the model reads feature slip, but the odom factor "
+            "on pose 1 carries no \"slip\""},
   };
   for (const BadCase& c : cases) {
     json doc = ValidDocument();
@@ -566,15 +604,15 @@ TEST_F(DatasetJsonTest, DeepNestingIsRejectedBeforeParsing) {
 
 TEST_F(DatasetJsonTest, SemanticErrorsInFilesNameTheFile) {
   json doc = ValidDocument();
-  doc["version"] = 3;
-  WriteText("v3.json", doc.dump());
+  doc["version"] = 4;
+  WriteText("v4.json", doc.dump());
   try {
-    ReadDatasetFile(Path("v3.json"));
+    ReadDatasetFile(Path("v4.json"));
     FAIL() << "no error";
   } catch (const ParseError& e) {
     EXPECT_EQ(std::string(e.what()),
-              Path("v3.json") +
-                  ": version: this reader reads versions 1 to 2, got number 3");
+              Path("v4.json") +
+                  ": version: this reader reads versions 1 to 3, got number 4");
   }
 }
 
@@ -787,6 +825,108 @@ TEST_F(DatasetJsonTest, RangeFactorsNeedADeclaredBeacon) {
   EXPECT_EQ(message(doc), at + ".z: a range must be >= 0");
   factor["z"] = json::array({1.0});
   EXPECT_EQ(message(doc), at + ".z: expected a number, got an array");
+}
+
+// ------------------------------------------------------------ features
+
+// A feature model (gps σ over the fix's hdop, odom σ over dist and log_dt)
+// and factors carrying what it reads, plus a prior with its own sigmas
+// carrying a feature nothing reads.
+Dataset FeatureDataset() {
+  Dataset dataset;
+  ObservationModel& m = dataset.generating_model;
+  m.Set(FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(0.05, 0.05, 0.02)));
+  m.Set(FactorType::kGps, DiagonalNoise(Eigen::Vector3d(1.0, 1.0, 0.1)));
+  for (int d = 0; d < 2; ++d) {
+    m.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, d,
+                       Feature::Parse("dist"), 0.5);
+    m.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, d,
+                       Feature::Parse("hdop"), 0.7);
+  }
+  m.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, 2,
+                     Feature::Parse("log_dt"), 1.0 / 3.0);
+  const auto carrying =
+      [&](Factor f,
+          const std::vector<std::pair<const char*, double>>& features) {
+        for (const auto& [name, value] : features) f.features.Set(name, value);
+        m.Apply(f);
+        return f;
+      };
+  const DiagonalNoise unit = DiagonalNoise::Isotropic(3, 1.0);
+  Trajectory t;
+  t.name = "hdop-run";
+  Factor prior =
+      Factor::Prior(0, SE2(0, 0, 0), DiagonalNoise::Isotropic(3, 1e-3));
+  prior.features.Set("sats", 7);
+  t.AddStep(std::vector<Factor>{
+      prior,
+      carrying(Factor::Gps(0, SE2(0.1, -0.2, 0.01), unit), {{"hdop", 1.3}})});
+  t.AddStep(std::vector<Factor>{
+      carrying(Factor::Odom(0, 1, SE2(1, 0, 0.1), unit), {{"dt", 0.2}}),
+      carrying(Factor::Gps(1, SE2(1, 0.1, 0.1), unit),
+               {{"hdop", 0.85}, {"sats", 9}})});
+  t.AddStep(std::vector<Factor>{
+      carrying(Factor::Odom(1, 2, SE2(1.1, 0, -0.1), unit), {{"dt", 0.25}}),
+      carrying(Factor::Gps(2, SE2(2.3, 0.4, 0), unit), {{"hdop", 3.5}})});
+  t.ground_truth = {SE2(0, 0, 0), SE2(1, 0, 0.1), SE2(2.1, 0.1, 0)};
+  dataset.trajectories.push_back(t);
+  return dataset;
+}
+
+TEST_F(DatasetJsonTest, FeatureDatasetsRoundTripAsVersion3) {
+  const Dataset original = FeatureDataset();
+  WriteDatasetFile(original, Path("a.json"));
+  const Dataset read = ReadDatasetFile(Path("a.json"));
+  ExpectSameDataset(original, read);
+  WriteDatasetFile(read, Path("b.json"));
+  EXPECT_EQ(ReadText("a.json"), ReadText("b.json"));
+  const json j = json::parse(ReadText("a.json"));
+  EXPECT_EQ(j["version"], 3);
+  EXPECT_EQ(j["model"]["gps"]["features"],
+            json::parse(R"({"x": {"hdop": 0.7}, "y": {"hdop": 0.7}})"));
+  EXPECT_EQ(j["model"]["gps"]["formulas"]["theta"], "σ_θ = 0.1");
+  // The model gives these factors their sigmas: none are written.
+  const json& steps = j["trajectories"][0]["steps"];
+  EXPECT_EQ(steps[1]["factors"][1]["features"],
+            json::parse(R"({"hdop": 0.85, "sats": 9})"));
+  EXPECT_FALSE(steps[1]["factors"][1].contains("sigmas"));
+  EXPECT_EQ(steps[1]["factors"][0]["features"], json::parse(R"({"dt": 0.2})"));
+  EXPECT_FALSE(steps[1]["factors"][0].contains("sigmas"));
+  EXPECT_EQ(steps[0]["factors"][0]["features"], json::parse(R"({"sats": 7})"));
+  EXPECT_TRUE(steps[0]["factors"][0].contains("sigmas"));
+  // Read factors hold the model evaluated at their features.
+  const Factor& gps = read.trajectories[0].StepFactors(2)[1];
+  EXPECT_EQ(gps.noise.sigmas()[0], std::exp(0.7 * 3.5));
+  EXPECT_EQ(gps.noise.sigmas()[2], 0.1);
+  const Factor& odom = read.trajectories[0].StepFactors(2)[0];
+  EXPECT_EQ(odom.noise.sigmas()[2],
+            0.02 * std::exp(1.0 / 3.0 * std::log(0.25)));
+}
+
+TEST_F(DatasetJsonTest, CarriedFeaturesAloneMakeVersion3) {
+  Dataset dataset = FeatureDataset();
+  ObservationModel plain;
+  plain.Set(FactorType::kOdom,
+            DiagonalNoise(Eigen::Vector3d(0.05, 0.05, 0.02)));
+  plain.Set(FactorType::kGps, DiagonalNoise(Eigen::Vector3d(1.0, 1.0, 0.1)));
+  dataset.generating_model = plain;
+  for (Trajectory& t : dataset.trajectories) {
+    Trajectory replaced;
+    replaced.name = t.name;
+    replaced.ground_truth = t.ground_truth;
+    for (std::size_t s = 0; s < t.num_steps(); ++s) {
+      std::vector<Factor> step(t.StepFactors(s).begin(),
+                               t.StepFactors(s).end());
+      for (Factor& f : step) plain.Apply(f);
+      replaced.AddStep(step);
+    }
+    t = replaced;
+  }
+  const json j = DatasetToJson(dataset);
+  EXPECT_EQ(j["version"], 3);
+  EXPECT_EQ(j["model"], json::parse(R"({"odom": [0.05, 0.05, 0.02],
+                                        "gps": [1.0, 1.0, 0.1]})"));
+  ExpectSameDataset(dataset, DatasetFromJson(j, "memory"));
 }
 
 }  // namespace

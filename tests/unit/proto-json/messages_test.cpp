@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
+#include <vector>
+
+#include "sigmad/graph/feature.h"
 
 namespace sigmad {
 namespace {
@@ -299,6 +303,116 @@ TEST(MessagesTest, ResultHelpers) {
   EXPECT_EQ(ParseSmootherOptions(SmootherOptionsToJson(options), "s")
                 .relinearize_threshold,
             options.relinearize_threshold);
+}
+
+// The RpcError of parsing `params` (code and data), or a failure.
+template <typename Parse>
+RpcError ErrorOf(Parse parse, const json& params) {
+  try {
+    parse(params);
+  } catch (const RpcError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no error for " << params.dump();
+  return RpcError(RpcErrorCode::kInternalError, "none");
+}
+
+TEST(MessagesTest, FactorsCarryFeatures) {
+  json gps = {{"type", "gps"},
+              {"keys", {1}},
+              {"z", {1.0, 2.0, 0.1}},
+              {"features", {{"hdop", 1.3}, {"dt", 0.2}}}};
+  const SessionUpdateParams p = ParseSessionUpdateParams(
+      {{"session", "s"}, {"poses", {{{"key", 1}}}}, {"factors", {gps}}});
+  ASSERT_EQ(p.factors.size(), 1u);
+  EXPECT_EQ(p.factors[0].factor.features.size(), 2);
+  EXPECT_EQ(p.factors[0].factor.features.Get("hdop"), 1.3);
+  EXPECT_EQ(p.factors[0].factor.features.Get("dt"), 0.2);
+  // Written back as read, and only when there are some.
+  EXPECT_EQ(FactorToJson(p.factors[0].factor, ObservationModel())["features"],
+            gps["features"]);
+  gps.erase("features");
+  EXPECT_FALSE(FactorToJson(ParseFactor(gps, "f").factor, ObservationModel())
+                   .contains("features"));
+
+  const auto parse = [](const json& j) { ParseSessionUpdateParams(j); };
+  const auto update = [&](json features) {
+    json factor = gps;
+    factor["features"] = std::move(features);
+    return json{{"session", "s"},
+                {"poses", {{{"key", 1}}}},
+                {"factors", {Odom(0, 1), factor}}};
+  };
+  struct Case {
+    json features;
+    std::string field;
+    std::string message;
+  };
+  const Case cases[] = {
+      {{{"HDOP", 1}},
+       "params.factors[1].features.HDOP",
+       "params.factors[1].features.HDOP: feature name \"HDOP\" must start "
+       "with a letter a-z"},
+      {{{"hdop", "x"}},
+       "params.factors[1].features.hdop",
+       "params.factors[1].features.hdop: expected a number, got string "
+       "\"x\""},
+      {{{"hdop", std::numeric_limits<double>::infinity()}},
+       "params.factors[1].features.hdop",
+       "params.factors[1].features.hdop: expected a finite number, got an "
+       "infinity"},
+      {{{"a", 1}, {"b", 1}, {"c", 1}, {"d", 1}, {"e", 1}},
+       "params.factors[1].features",
+       "params.factors[1].features: a factor carries at most 4 features, got "
+       "5"},
+      {json::array({1.3}), "params.factors[1].features",
+       "params.factors[1].features: expected an object, got an array"},
+  };
+  for (const Case& c : cases) {
+    const RpcError e = ErrorOf(parse, update(c.features));
+    EXPECT_EQ(e.code(), RpcErrorCode::kInvalidParams);
+    EXPECT_EQ(std::string(e.what()), c.message);
+    EXPECT_EQ(e.data(), json({{"field", c.field}}));
+  }
+}
+
+TEST(MessagesTest, ModelsWithFeatures) {
+  const json model = json::parse(R"j({
+      "odom": [0.1, 0.1, 0.1],
+      "gps": {"sigma": [1, 1, 0.1],
+              "features": {"x": {"hdop": 0.7}, "y": {"hdop": 0.7}},
+              "formulas": {"x": "σ_x = 1 · exp(0.7 · hdop)"}}})j");
+  const SessionCreateParams p = ParseSessionCreateParams({{"model", model}});
+  EXPECT_EQ(p.model.FeatureWeightOf(FactorType::kGps, Quantity::kSigma, 1,
+                                    Feature::Parse("hdop")),
+            0.7);
+  EXPECT_TRUE(p.model.Features(FactorType::kGps, Quantity::kSigma, 2).empty());
+  EXPECT_EQ(ModelToJson(p.model)["gps"]["formulas"]["x"],
+            "σ_x = 1 · exp(0.7 · hdop)");
+  json bad = model;
+  bad["gps"]["features"]["x"] = {{"dist", 1}};
+  const RpcError e = ErrorOf([](const json& j) { ParseSessionCreateParams(j); },
+                             {{"model", bad}});
+  EXPECT_EQ(std::string(e.what()),
+            "params.model.gps.features.x.dist: feature dist is of relative "
+            "motion (odom, between), not of gps");
+  EXPECT_EQ(e.data(), json({{"field", "params.model.gps.features.x.dist"}}));
+  bad = model;
+  bad["gps"]["features"]["bias"] = {{"hdop", 1}};
+  EXPECT_EQ(
+      std::string(ErrorOf([](const json& j) { ParseSessionSetModelParams(j); },
+                          {{"session", "s"}, {"model", bad}})
+                      .what()),
+      "params.model.gps.features.bias: unknown quantity of gps (known: "
+      "x, y, theta, robust)");
+  // learn names with a feature reach the job as given.
+  const LearnStartParams start =
+      ParseLearnStartParams({{"train", {{"tag", "t"}}},
+                             {"method", "fd"},
+                             {"init", model},
+                             {"learn", {"gps.sigma@hdop", "odom.x@dist"}}});
+  EXPECT_EQ(start.learn,
+            (std::vector<std::string>{"gps.sigma@hdop", "odom.x@dist"}));
 }
 
 TEST(FactorJsonTest, RoundTrip) {

@@ -1,8 +1,8 @@
 // The JSON Schemas under proto-json/schema/ and the examples of PROTOCOL.md:
 // every schema is JSON of draft 2020-12, and every example request's params
 // pass a small structural check against its method's schema (type,
-// required, properties, additionalProperties, items, enum, bounds, oneOf,
-// $ref) and the C++ params parser of the method.
+// required, properties, additionalProperties, propertyNames, items, enum,
+// bounds, pattern, oneOf, $ref) and the C++ params parser of the method.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -93,6 +94,11 @@ class MiniValidator {
         value.get<std::string>().size() < schema["minLength"].get<size_t>()) {
       return path + ": too short";
     }
+    if (value.is_string() && schema.contains("pattern") &&
+        !std::regex_search(value.get<std::string>(),
+                           std::regex(schema["pattern"].get<std::string>()))) {
+      return path + ": does not match " + schema["pattern"].dump();
+    }
     if (value.is_array()) {
       if (schema.contains("minItems") &&
           value.size() < schema["minItems"].get<size_t>()) {
@@ -113,26 +119,8 @@ class MiniValidator {
       }
     }
     if (value.is_object()) {
-      for (const json& key : schema.value("required", json::array())) {
-        if (!value.contains(key.get<std::string>())) {
-          return path + ": missing required " + key.dump();
-        }
-      }
-      if (schema.contains("minProperties") &&
-          value.size() < schema["minProperties"].get<size_t>()) {
-        return path + ": too few properties";
-      }
-      const json properties = schema.value("properties", json::object());
-      for (const auto& [key, item] : value.items()) {
-        if (properties.contains(key)) {
-          if (std::string e =
-                  Check(item, properties[key], file, path + "." + key);
-              !e.empty()) {
-            return e;
-          }
-        } else if (schema.value("additionalProperties", true) == false) {
-          return path + ": property " + key + " not allowed";
-        }
+      if (std::string e = CheckObject(value, schema, file, path); !e.empty()) {
+        return e;
       }
     }
     if (schema.contains("oneOf")) {
@@ -142,6 +130,52 @@ class MiniValidator {
       }
       if (passing != 1) {
         return path + ": " + std::to_string(passing) + " oneOf options pass";
+      }
+    }
+    return "";
+  }
+
+  // The object keywords: required, min/maxProperties, propertyNames,
+  // properties, additionalProperties (false or a schema).
+  std::string CheckObject(const json& value, const json& schema,
+                          const std::string& file,
+                          const std::string& path) const {
+    for (const json& key : schema.value("required", json::array())) {
+      if (!value.contains(key.get<std::string>())) {
+        return path + ": missing required " + key.dump();
+      }
+    }
+    if (schema.contains("minProperties") &&
+        value.size() < schema["minProperties"].get<size_t>()) {
+      return path + ": too few properties";
+    }
+    if (schema.contains("maxProperties") &&
+        value.size() > schema["maxProperties"].get<size_t>()) {
+      return path + ": too many properties";
+    }
+    const json properties = schema.value("properties", json::object());
+    const json additional = schema.value("additionalProperties", json(true));
+    for (const auto& [key, item] : value.items()) {
+      if (schema.contains("propertyNames")) {
+        if (std::string e = Check(json(key), schema["propertyNames"], file,
+                                  path + " name " + key);
+            !e.empty()) {
+          return e;
+        }
+      }
+      if (properties.contains(key)) {
+        if (std::string e =
+                Check(item, properties[key], file, path + "." + key);
+            !e.empty()) {
+          return e;
+        }
+      } else if (additional == false) {
+        return path + ": property " + key + " not allowed";
+      } else if (additional.is_object()) {
+        if (std::string e = Check(item, additional, file, path + "." + key);
+            !e.empty()) {
+          return e;
+        }
       }
     }
     return "";
@@ -257,6 +291,16 @@ TEST(SchemaTest, ProtocolExamplesMatchSchemasAndParsers) {
   }
   for (const json& response : responses) {
     EXPECT_EQ(response.at("jsonrpc"), "2.0");
+    if (response.contains("error")) {  // as the daemon sends one
+      const json& error = response["error"];
+      EXPECT_TRUE(error.at("code").is_number_integer()) << response.dump();
+      const std::string message = error.at("message");
+      if (error["code"] == -32602) {
+        const std::string field = error.at("data").at("field");
+        EXPECT_EQ(message.rfind(field + ": ", 0), 0u) << response.dump();
+      }
+      continue;
+    }
     EXPECT_TRUE(response.contains("result") || response.contains("method"))
         << response.dump();
   }
@@ -290,6 +334,39 @@ TEST(SchemaTest, ValidatorCatchesBadParams) {
   EXPECT_EQ(validator.Check({{"session", "s"}, {"keys", {0, 2}}},
                             schemas.at(marginal), marginal, "params"),
             "");
+  // Factor features: at most 4, named as FactorFeatures names them,
+  // numbers; a feature model's quantities and feature names.
+  const json gps = {{"type", "gps"}, {"keys", {0}}, {"z", {0, 0, 0}}};
+  const auto update = [&](const json& features) {
+    json factor = gps;
+    factor["features"] = features;
+    return json{{"session", "s"}, {"factors", {factor}}};
+  };
+  EXPECT_EQ(validator.Check(update({{"hdop", 1.3}, {"dt", 0.2}}), schema, file,
+                            "params"),
+            "");
+  for (const json& bad :
+       {json{{"HDOP", 1}}, json{{"hdop", "1"}},
+        json{{"a", 1}, {"b", 1}, {"c", 1}, {"d", 1}, {"e", 1}}}) {
+    EXPECT_NE(validator.Check(update(bad), schema, file, "params"), "")
+        << bad.dump();
+  }
+  const std::string create = "session.create.params.schema.json";
+  const auto with = [&](const json& features) {
+    return json{
+        {"model", {{"range", {{"sigma", {0.3}}, {"features", features}}}}}};
+  };
+  EXPECT_EQ(validator.Check(with({{"sigma", {{"beacon:2", 0.4}}},
+                                  {"bias", {{"range", 0.01}}}}),
+                            schemas.at(create), create, "params"),
+            "");
+  for (const json& bad :
+       {json{{"offset", {{"range", 1}}}}, json{{"sigma", {{"Range", 1}}}},
+        json{{"sigma", {{"range", "1"}}}}}) {
+    EXPECT_NE(validator.Check(with(bad), schemas.at(create), create, "params"),
+              "")
+        << bad.dump();
+  }
   const std::string start = "learn.start.params.schema.json";
   EXPECT_NE(validator.Check({{"train", {{"tag", "t"}, {"sessions", {"s"}}}},
                              {"method", "fd"}},

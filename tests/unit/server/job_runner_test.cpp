@@ -10,6 +10,7 @@
 
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
+#include "sigmad/graph/feature.h"
 
 namespace sigmad::server {
 namespace {
@@ -94,6 +95,59 @@ TEST(JobRunnerTest, RejectsBadSpecs) {
   bool known = true;
   EXPECT_FALSE(runner.Model("j-9", &known));
   EXPECT_FALSE(known);
+}
+
+// The message of the InvalidArgumentError runner.Start(spec) throws.
+std::string StartError(JobRunner& runner, JobSpec spec) {
+  try {
+    runner.Start(std::move(spec));
+  } catch (const InvalidArgumentError& e) {
+    return e.what();
+  }
+  return "started";
+}
+
+TEST(JobRunnerTest, RefusesFeaturesTheSessionsDoNotCarry) {
+  JobRunner runner(1);
+  JobSpec weight = Spec(1);
+  weight.options.learn = {"odom.sigma", "gps.sigma", "gps.x@hdop"};
+  EXPECT_EQ(StartError(runner, weight),
+            "params.learn: gps.x@hdop: the model reads feature hdop, but the "
+            "gps factor on pose 0 carries no \"hdop\" (session \"" +
+                weight.train[0].name + "\")");
+  JobSpec init = Spec(1);
+  ObservationModel model;
+  model.Set(FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(1, 1, 1)));
+  model.Set(FactorType::kGps, DiagonalNoise(Eigen::Vector3d(1, 1, 1)));
+  model.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, 2,
+                         Feature::Parse("log_dt"), 0.5);
+  init.init = model;
+  EXPECT_EQ(StartError(runner, init),
+            "params.init: the model reads feature log_dt, but the odom factor "
+            "on pose 1 carries no \"dt\" (session \"" +
+                init.train[0].name + "\")");
+  JobSpec oracle = Spec(1);
+  oracle.options.method = LearnMethod::kOracle;
+  oracle.oracle = model;
+  EXPECT_EQ(StartError(runner, oracle)
+                .rfind("params.oracle: the model reads "
+                       "feature log_dt",
+                       0),
+            0u);
+  JobSpec bad_name = Spec(1);
+  bad_name.options.learn = {"gps.x@HDOP"};
+  EXPECT_EQ(
+      StartError(runner, bad_name)
+          .rfind("params.learn: gps.x@HDOP: feature name \"HDOP\" must start "
+                 "with a letter a-z",
+                 0),
+      0u);
+  JobSpec wrong_type = Spec(1);
+  wrong_type.options.learn = {"gps.x@dist"};
+  EXPECT_EQ(StartError(runner, wrong_type),
+            "params.learn: feature dist is of relative motion (odom, between), "
+            "not of gps");
+  EXPECT_FALSE(runner.Get("j-1", false));
 }
 
 TEST(JobRunnerTest, CancelStopsARunningJobAndAQueuedOne) {

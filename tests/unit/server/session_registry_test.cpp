@@ -5,8 +5,10 @@
 
 #include <cmath>
 
+#include "session_snapshot.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
+#include "sigmad/graph/feature.h"
 #include "sigmad/solve/trajectory_replay.h"
 
 namespace sigmad::server {
@@ -168,6 +170,101 @@ TEST(SessionTest, SetModelReplaysWithTheNewSigmas) {
   EXPECT_EQ(session.poses(), traj.num_steps());
   EXPECT_TRUE(session.model() == wider);
   EXPECT_DOUBLE_EQ(session.stream().StepFactors(0)[0].noise.sigmas()[0], 2.0);
+}
+
+// D1 with gps σₓ, σᵧ growing with the fix's carried hdop.
+ObservationModel HdopModel() {
+  ObservationModel model = D1();
+  for (int d = 0; d < 2; ++d) {
+    model.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, d,
+                           Feature::Parse("hdop"), 0.5);
+  }
+  return model;
+}
+
+// Steps [begin, end) with every gps fix carrying hdop = 1 + t.
+SessionUpdateParams HdopSteps(const Trajectory& traj, std::size_t begin,
+                              std::size_t end) {
+  SessionUpdateParams input = Steps(traj, begin, end);
+  for (FactorIn& in : input.factors) {
+    if (in.factor.type == FactorType::kGps) {
+      in.factor.features.Set("hdop", 1.0 + in.factor.keys[0]);
+    }
+  }
+  return input;
+}
+
+TEST(SessionTest, FactorsTakeTheModelEvaluatedAtTheirFeatures) {
+  const Trajectory traj = Nav2d();
+  SessionCreateParams create = Create();
+  create.model = HdopModel();
+  Session session("s-1", std::move(create), Inline());
+  session.Apply(HdopSteps(traj, 0, 5));
+  for (const Factor& f : session.stream().factors()) {
+    if (f.type != FactorType::kGps) continue;
+    const double expected = std::exp(0.5 * (1.0 + f.keys[0]));
+    EXPECT_EQ(f.noise.sigmas()[0], expected);
+    EXPECT_EQ(f.noise.sigmas()[1], expected);
+    EXPECT_EQ(f.noise.sigmas()[2], 0.1);
+  }
+  // The snapshot keeps the features and leaves the sigmas to the model.
+  const nlohmann::json snapshot =
+      SessionSnapshot(session, nlohmann::json::object());
+  const nlohmann::json& first = snapshot["update"]["factors"][0];
+  ASSERT_EQ(first["type"], "gps");
+  EXPECT_EQ(first["features"], nlohmann::json({{"hdop", 1.0}}));
+  EXPECT_FALSE(first.contains("sigmas"));
+  EXPECT_TRUE(snapshot["create"]["model"]["gps"].contains("features"));
+}
+
+TEST(SessionTest, AMissingCarriedFeatureChangesNothing) {
+  const Trajectory traj = Nav2d();
+  SessionCreateParams create = Create();
+  create.model = HdopModel();
+  Session session("s-1", std::move(create), Inline());
+  session.Apply(HdopSteps(traj, 0, 3));
+  const std::vector<PoseEstimate> before = session.Estimate(nullptr);
+  SessionUpdateParams input = HdopSteps(traj, 3, 6);
+  std::size_t last_gps = 0;
+  for (std::size_t i = 0; i < input.factors.size(); ++i) {
+    if (input.factors[i].factor.type == FactorType::kGps) last_gps = i;
+  }
+  input.factors[last_gps].factor.features = FactorFeatures();
+  try {
+    session.Apply(input);
+    FAIL() << "expected InvalidArgumentError";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "params.factors[" + std::to_string(last_gps) +
+                  "].features: the model reads feature hdop, but the gps "
+                  "factor on pose 5 carries no \"hdop\"");
+  }
+  EXPECT_EQ(session.poses(), 3u);
+  EXPECT_EQ(session.updates(), 3u);
+  const std::vector<PoseEstimate> after = session.Estimate(nullptr);
+  ASSERT_EQ(after.size(), before.size());
+  for (std::size_t t = 0; t < after.size(); ++t) {
+    EXPECT_EQ(after[t].pose.Vector(), before[t].pose.Vector());
+  }
+  // A model reading what the stream lacks is refused; the old one stays.
+  ObservationModel sats = HdopModel();
+  sats.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, 0,
+                        Feature::Parse("sats"), 1.0);
+  EXPECT_THROW(
+      {
+        try {
+          session.SetModel(sats);
+        } catch (const InvalidArgumentError& e) {
+          EXPECT_EQ(std::string(e.what()),
+                    "params.model: the model reads feature sats, but the "
+                    "odom factor on pose 1 carries no \"sats\"");
+          throw;
+        }
+      },
+      InvalidArgumentError);
+  EXPECT_TRUE(session.model() == HdopModel());
+  // And it goes on from there.
+  EXPECT_EQ(session.Apply(HdopSteps(traj, 3, 6)).poses, 6u);
 }
 
 TEST(SessionRegistryTest, CreateGetCloseListAndLimit) {

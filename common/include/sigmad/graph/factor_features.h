@@ -35,6 +35,11 @@ class FactorFeatures {
   double value(int i) const { return table_->values[i]; }
 
   bool operator==(const FactorFeatures& other) const;
+  // The table's heap bytes (with its control block), 0 without features;
+  // copies share it.
+  std::size_t HeapBytes() const {
+    return table_ ? sizeof(Table) + 2 * sizeof(void*) : 0;
+  }
 
  private:
   struct Table {

@@ -68,7 +68,7 @@ class ObservationModel {
   // weight, or a component out of range.
   void SetFeatureWeight(FactorType type, Quantity q, int component,
                         const Feature& feature, double weight);
-  // The terms of a quantity, in the order they were set; empty if plain.
+  // The terms of a quantity, in feature-name order; empty if plain.
   std::span<const FeatureWeight> Features(FactorType type, Quantity q,
                                           int component = 0) const;
   // wⱼ of `feature`, 0 if the quantity has no such term.

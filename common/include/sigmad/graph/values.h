@@ -32,6 +32,8 @@ class Values {
   const SE2& pose_at_slot(std::size_t slot) const { return poses_[slot]; }
   SE2& pose_at_slot(std::size_t slot) { return poses_[slot]; }
   void Reserve(std::size_t n);
+  // Heap bytes held (capacities).
+  std::size_t MemoryBytes() const;
   // Keeps the first n poses (in insertion order); keeps capacity.
   void Truncate(std::size_t n);
   void Clear() { Truncate(0); }

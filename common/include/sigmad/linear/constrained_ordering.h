@@ -20,6 +20,13 @@ class ConstrainedOrdering {
                const std::vector<std::int32_t>& group,
                std::vector<std::int32_t>* order);
 
+  // Heap bytes of its scratch (capacities).
+  std::size_t MemoryBytes() const {
+    return (a_.capacity() + p_.capacity() + cmember_.capacity() +
+            count_.capacity()) *
+           sizeof(int);
+  }
+
  private:
   std::vector<int> a_, p_, cmember_, count_;
 };

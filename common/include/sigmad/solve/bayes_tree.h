@@ -65,6 +65,9 @@ class BayesTree {
   // Solves RᵀR x = b in place (b and x by slot): the adjoint solve.
   void SolveInformation(std::vector<Vector3>* b) const;
 
+  // Heap bytes held by the cliques (capacities).
+  std::size_t MemoryBytes() const;
+
   // Cliques in an order where every parent precedes its children.
   std::vector<std::uint32_t> TopDownOrder() const;
 

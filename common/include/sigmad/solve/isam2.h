@@ -82,6 +82,19 @@ class Isam2 {
   std::size_t size() const { return theta_.size(); }
   const Isam2Options& options() const { return options_; }
 
+  // Heap bytes held, by part (capacities, HeapBytes).
+  struct Memory {
+    std::size_t variables = 0;  // θ, Δ, the key ↔ slot maps
+    std::size_t factors = 0;    // the factors, their slots, slot → factors
+    std::size_t linearization = 0;  // cached linear factors
+    std::size_t bayes_tree = 0;     // cliques: R, S, d, cached marginals
+    std::size_t bookkeeping = 0;    // stamps, ordering, update scratch
+    std::size_t total() const {
+      return variables + factors + linearization + bayes_tree + bookkeeping;
+    }
+  };
+  Memory MemoryUse() const;
+
  private:
   // Cached linearization of one factor in information form: the blocks of
   // AᵀA and of r = −Aᵀb for its one or two slots.

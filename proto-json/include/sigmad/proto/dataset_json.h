@@ -16,8 +16,10 @@
 namespace sigmad {
 
 inline constexpr const char* kDatasetFormat = "sigmad.dataset";
-// The newest version written and read; version 1 files read as before.
-inline constexpr int kDatasetVersion = 2;
+// The newest version written and read; older files read as before. Each
+// file is written in the oldest version that holds it: 1, 2 (beacons,
+// range and heading factors, corrections), 3 (features).
+inline constexpr int kDatasetVersion = 3;
 // Deeper JSON is rejected while reading a file (a dataset needs 7 levels).
 inline constexpr int kDatasetMaxDepth = 64;
 

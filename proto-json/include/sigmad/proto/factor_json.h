@@ -5,6 +5,8 @@
 //           "sigmas"?: [σ1, σ2, σ3]}   (gps_xy: "z": [x, y], 2 sigmas)
 //          {"type": "range", "keys": [i], "beacon": id, "z": r}  (1 sigma)
 //          {"type": "heading", "keys": [i], "z": θ}             (1 sigma)
+//   any of them with "features"?: {"hdop": 1.3, "dt": 0.2}, what the
+//   factor carries for a feature model to read (FactorFeatures).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -38,8 +40,9 @@ nlohmann::json PoseToJson(const SE2& pose);
 // same θ. Throws JsonFieldError naming `path`.
 SE2 PoseFromJson(const nlohmann::json& j, const std::string& path);
 
-// The factor's own "sigmas" are written unless `model` gives the same ones
-// for its type.
+// The factor's own "sigmas" are written unless `model`, evaluated at the
+// factor (its features included), gives the same ones; "features" only
+// when the factor carries some.
 nlohmann::json FactorToJson(const Factor& factor,
                             const ObservationModel& model);
 
@@ -49,13 +52,15 @@ struct FactorFromJsonResult {
 };
 
 // Validates strictly (known fields only, type, key count, finite numbers,
-// positive sigmas, distinct keys, a range's beacon among `beacons`).
+// positive sigmas, distinct keys, a range's beacon among `beacons`, at most
+// kMaxFactorFeatures features with valid names and finite values).
 // Without "sigmas" the factor takes the model's sigmas for its type, with
-// its bias, scale and kernel; with `model` null it keeps unit sigmas of its
-// dimension (has_sigmas false says so) and with `model` lacking the type it
-// is an error. With `beacons` null a range keeps its beacon id and a zero
-// position for the caller to resolve. Throws JsonFieldError naming the bad
-// field.
+// its bias, scale and kernel, evaluated at its features (a feature the
+// model reads and the factor lacks is an error at "<path>.features"); with
+// `model` null it keeps unit sigmas of its dimension (has_sigmas false says
+// so) and with `model` lacking the type it is an error. With `beacons` null
+// a range keeps its beacon id and a zero position for the caller to
+// resolve. Throws JsonFieldError naming the bad field.
 FactorFromJsonResult FactorFromJson(const nlohmann::json& j,
                                     const std::string& path,
                                     const ObservationModel* model,

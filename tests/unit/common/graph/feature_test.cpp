@@ -32,6 +32,9 @@ TEST(FactorFeatures, SetGetReplaceAndLimits) {
   EXPECT_THROW(f.Set("abcdefghijklmnop", 1.0), InvalidArgumentError);
   EXPECT_NO_THROW(f.Set("abcdefghijklmno", 1.0));  // 15 characters
   EXPECT_THROW(f.Set("x", std::nan("")), InvalidArgumentError);
+  // A built-in's name would be a feature no model can read.
+  EXPECT_THROW(f.Set("dist", 1.0), InvalidArgumentError);
+  EXPECT_THROW(f.Set("log_dt", 1.0), InvalidArgumentError);
   f.Set("sats", 9.0);
   EXPECT_THROW(f.Set("fifth", 1.0), InvalidArgumentError);
   EXPECT_EQ(f.size(), 4);
@@ -168,6 +171,30 @@ TEST(FeatureModel, SetFeatureWeightRejectsWhatCannotApply) {
   EXPECT_THROW(m.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, 0,
                                   Feature::Parse("hdop"), INFINITY),
                InvalidArgumentError);
+  EXPECT_THROW(m.SetFeatureWeight(FactorType::kGps, Quantity::kRobust, 0,
+                                  Feature::Parse("hdop"), 1.0),
+               InvalidArgumentError)
+      << "no kernel to scale";
+}
+
+TEST(FeatureModel, TermsAreKeptInNameOrder) {
+  ObservationModel a, b;
+  for (ObservationModel* m : {&a, &b}) {
+    m->Set(FactorType::kGps, kUnit3);
+  }
+  for (const char* f : {"sats", "hdop", "age"}) {
+    a.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, 0, Feature::Parse(f),
+                       0.1);
+  }
+  for (const char* f : {"age", "sats", "hdop"}) {
+    b.SetFeatureWeight(FactorType::kGps, Quantity::kSigma, 0, Feature::Parse(f),
+                       0.1);
+  }
+  EXPECT_EQ(a, b);
+  const auto terms = a.Features(FactorType::kGps, Quantity::kSigma, 0);
+  ASSERT_EQ(terms.size(), 3u);
+  EXPECT_EQ(terms[0].feature.name(), "age");
+  EXPECT_EQ(terms[2].feature.name(), "sats");
 }
 
 }  // namespace

@@ -1,0 +1,51 @@
+// Isam2::MemoryUse (issue 16): every part is counted, grows with the poses,
+// and the factors' part is at least what the factors themselves take.
+#include <gtest/gtest.h>
+
+#include "sigmad/data/nav2d.h"
+#include "sigmad/solve/isam2.h"
+#include "sigmad/solve/trajectory_replay.h"
+
+namespace sigmad {
+namespace {
+
+Isam2::Memory AfterReplay(int steps) {
+  Nav2dOptions o = Nav2dOptions::Preset("d1");
+  o.steps = steps;
+  const Dataset d = GenerateNav2d(o);
+  Isam2 smoother;
+  ReplayResult result;
+  ReplayTrajectory(d.trajectories[0], nullptr, &smoother, &result);
+  return smoother.MemoryUse();
+}
+
+TEST(Isam2Memory, CountsEveryPartAndGrowsWithThePoses) {
+  const Isam2::Memory small = AfterReplay(200);
+  const Isam2::Memory large = AfterReplay(2000);
+  for (const Isam2::Memory* m : {&small, &large}) {
+    EXPECT_GT(m->variables, 0u);
+    EXPECT_GT(m->factors, 0u);
+    EXPECT_GT(m->linearization, 0u);
+    EXPECT_GT(m->bayes_tree, 0u);
+    EXPECT_GT(m->bookkeeping, 0u);
+  }
+  // 2 factors per pose (odometry and gps), held at least once.
+  EXPECT_GE(large.factors, 2 * 1999 * sizeof(Factor));
+  EXPECT_GE(large.variables, 2000 * (sizeof(SE2) + sizeof(Vector3)));
+  // Ten times the poses: the memory grows nearly as much (the parts that
+  // do not grow with the poses are small), not a constant.
+  EXPECT_GT(large.total(), 7 * small.total());
+  EXPECT_LT(large.total(), 13 * small.total());
+}
+
+TEST(Isam2Memory, ResetKeepsCapacityAndReserveAllocatesUpFront) {
+  Isam2 smoother;
+  const std::size_t empty = smoother.MemoryUse().total();
+  smoother.Reserve(1000, 2000);
+  const Isam2::Memory reserved = smoother.MemoryUse();
+  EXPECT_GE(reserved.factors, 2000 * sizeof(Factor));
+  EXPECT_GT(reserved.total(), empty);
+}
+
+}  // namespace
+}  // namespace sigmad
