@@ -2,9 +2,12 @@
 # data, learns through the daemon and prints the learned covariances. The
 # sessions live in the volume: a re-run closes the last run's first.
 #   SIGMAD_TOKEN=$(openssl rand -hex 16) docker compose -f docker/compose.yaml up
+# (or docker-compose, v1). SIGMAD_IMAGE names the image (default
+# sigmad:local, built from this tree if missing) and SIGMAD_PORT the port
+# published on 127.0.0.1 (default 7474); scripts/image_test.sh sets both.
 services:
   sigmad:
-    image: sigmad:local
+    image: ${SIGMAD_IMAGE:-sigmad:local}
     build:
       context: ..
       dockerfile: docker/Dockerfile
@@ -13,10 +16,10 @@ services:
     volumes:
       - sigmad-data:/data
     ports:
-      - "127.0.0.1:7474:7474"
+      - "127.0.0.1:${SIGMAD_PORT:-7474}:7474"
 
   learn:
-    image: sigmad:local
+    image: ${SIGMAD_IMAGE:-sigmad:local}
     depends_on:
       sigmad:
         condition: service_healthy
