@@ -431,6 +431,7 @@ struct Service::Impl {
       out["model"] = ModelToJson(s.model());
       out["error"] = s.poses() > 0 ? s.Error() : 0.0;
       out["updates"] = s.updates();
+      out["memory_bytes"] = s.MemoryBytes();
       return out;
     });
   }

@@ -250,6 +250,18 @@ void Session::CheckPose(Key key, const std::string& path) const {
   }
 }
 
+std::size_t Session::MemoryBytes() const {
+  const std::vector<Factor>& factors = stream_.factors();
+  std::size_t bytes = sizeof(Session) + smoother_.MemoryUse().total() +
+                      factors.capacity() * sizeof(Factor) +
+                      stream_.ground_truth.capacity() * sizeof(SE2) +
+                      stream_.num_steps() * sizeof(std::size_t) +
+                      explicit_sigmas_.capacity() / 8 +
+                      guesses_.capacity() * sizeof(SE2);
+  for (const Factor& f : factors) bytes += f.features.HeapBytes();
+  return bytes;
+}
+
 std::shared_ptr<Session> SessionRegistry::Create(SessionCreateParams input,
                                                  SerialExecutor executor) {
   std::lock_guard<std::mutex> lock(mutex_);

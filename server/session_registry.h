@@ -85,6 +85,9 @@ class Session {
   std::size_t poses() const { return stream_.num_steps(); }
   std::size_t factors() const { return stream_.num_factors(); }
   std::uint64_t updates() const { return updates_; }
+  // Heap bytes the session holds: its smoother (Isam2::MemoryUse), its
+  // copy of the stream and ground truth, and the guesses.
+  std::size_t MemoryBytes() const;
   bool has_ground_truth() const { return stream_.has_ground_truth(); }
   const ObservationModel& model() const { return model_; }
   const Beacons& beacons() const { return beacons_; }

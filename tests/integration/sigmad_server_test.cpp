@@ -133,6 +133,10 @@ TEST_F(SigmadServer, HelloAndSessionLifecycle) {
   EXPECT_EQ(info["ground_truth"], true);
   EXPECT_EQ(info["tags"], json({"a"}));
   EXPECT_GT(info["error"].get<double>(), 0.0);
+  // The factors are held twice (the stream and the smoother), at ~200
+  // bytes each; all of it far below a megabyte for 30 poses.
+  EXPECT_GT(info["memory_bytes"].get<std::size_t>(), 2u * 59u * 200u);
+  EXPECT_LT(info["memory_bytes"].get<std::size_t>(), 1000000u);
 
   StreamTrajectory(client, data_.trajectories[1], "b");
   json listed = client.Result("session.list", {{"tag", "a"}});
