@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon_test_fixture.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/graph/factor_type.h"
 #include "sigmad/proto/model_json.h"
@@ -118,23 +119,9 @@ double XDistance(const json& a, const json& b, std::size_t t) {
                   b["poses"][t]["pose"][0].get<double>());
 }
 
-class SigmadFeatures : public ::testing::Test {
+class SigmadFeatures : public sigmad::testing::DaemonTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("sigmad_features_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-    sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
-    options.trajectories = 3;
-    options.steps = 30;
-    options.seed = 7;
-    data_ = sigmad::GenerateNav2d(options);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::filesystem::path dir_;
-  sigmad::Dataset data_;
+  SigmadFeatures() : DaemonTest("sigmad_features_test_") {}
 };
 
 TEST_F(SigmadFeatures, ASessionWeighsEachFixByTheHdopItCarries) {

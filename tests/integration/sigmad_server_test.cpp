@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon_test_fixture.h"
 #include "run_command.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/graph/factor_type.h"
@@ -51,23 +52,9 @@ std::string StreamTrajectory(Client& client, const sigmad::Trajectory& traj,
   return id;
 }
 
-class SigmadServer : public ::testing::Test {
+class SigmadServer : public sigmad::testing::DaemonTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("sigmad_server_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-    sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
-    options.trajectories = 3;
-    options.steps = 30;
-    options.seed = 7;
-    data_ = sigmad::GenerateNav2d(options);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::filesystem::path dir_;
-  sigmad::Dataset data_;
+  SigmadServer() : DaemonTest("sigmad_server_test_") {}
 };
 
 TEST_F(SigmadServer, HelloAndSessionLifecycle) {
