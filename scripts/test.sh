@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite from a fresh machine: install the Debian packages,
 # build, check the installed package with an outside consumer, run every
-# test with CTest, fuzz for a while, and (SIGMAD_IMAGE_TEST=1) build and run
-# the container image.
+# test with CTest, fuzz for a while, then build and run the container image
+# (SIGMAD_IMAGE_TEST=0 leaves that out).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -16,10 +16,10 @@ bash scripts/fuzz.sh 60
 SIGMAD_FUZZ_TARGET=fuzz_parse SIGMAD_FUZZ_MAX_LEN=512 bash scripts/fuzz.sh 30
 # The container image: built from git archive HEAD and from this built tree,
 # then run the ways the README says (scripts/image_test.sh; root or sudo,
-# its own dockerd if none runs; ~12 min on 2 idle cores). Opt-in for now:
-# SIGMAD_IMAGE_TEST=1 runs it.
-if [ "${SIGMAD_IMAGE_TEST:-0}" = 1 ]; then
-  bash scripts/image_test.sh
+# its own dockerd if none runs; ~12 min on 2 idle cores). SIGMAD_IMAGE_TEST=0
+# leaves it out (a machine without root or without Debian's mirror).
+if [ "${SIGMAD_IMAGE_TEST:-1}" = 0 ]; then
+  echo "test: image test left out (SIGMAD_IMAGE_TEST=0)"
 else
-  echo "test: image test not run (SIGMAD_IMAGE_TEST=1 runs scripts/image_test.sh)"
+  bash scripts/image_test.sh
 fi
