@@ -8,6 +8,8 @@ add_library(sigmad_server
   record_log.cpp
   group_commit.cpp
   store.cpp
+  memory_ledger.cpp
+  process_memory.cpp
   session_registry.cpp
   session_snapshot.cpp
   feature_check.cpp

@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "process_memory.h"
 #include "service.h"
 #include "sigmad/proto/dispatcher.h"
 #include "tcp_server.h"
@@ -116,6 +117,20 @@ int main(int argc, char** argv) {
   app.add_option("--max-sessions", service_options.max_sessions,
                  "open sessions at most")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  // Half the machine's memory: the sessions' own count leaves out the
+  // allocator's overhead and the jobs, so the process stays well below it.
+  service_options.memory.max_total_bytes =
+      sigmad::server::PhysicalMemoryBytes() / 2;
+  app.add_option("--max-memory-bytes", service_options.memory.max_total_bytes,
+                 "bytes all sessions may hold together (their memory_bytes "
+                 "summed); growth past it is refused with -32004 (default: "
+                 "half the machine's memory; 0: no limit)")
+      ->capture_default_str();
+  app.add_option("--max-session-bytes",
+                 service_options.memory.max_session_bytes,
+                 "bytes one session may hold (its memory_bytes); growth past "
+                 "it is refused with -32004 (0: no limit)")
       ->capture_default_str();
   app.add_option("--max-connections", tcp.max_connections,
                  "open connections at most")

@@ -15,6 +15,7 @@
 #include "asio.h"  // first: <utility> before Asio
 #include "feature_check.h"
 #include "numbered_id.h"
+#include "process_memory.h"
 #include "session_registry.h"
 #include "session_snapshot.h"
 #include "sigmad/error.h"
@@ -123,7 +124,7 @@ struct Service::Impl {
       : options(o),
         store(o.store),
         compute(static_cast<std::size_t>(std::max(1, o.compute_threads))),
-        registry(o.max_sessions),
+        registry(o.max_sessions, o.memory),
         jobs(o.job_threads, &store),
         started(Clock::now()) {}
 
@@ -316,6 +317,8 @@ struct Service::Impl {
               {"max_sessions", options.max_sessions},
               {"max_connections", options.max_connections},
               {"max_batch", options.max_batch},
+              {"max_session_bytes", options.memory.max_session_bytes},
+              {"max_memory_bytes", options.memory.max_total_bytes},
               {"hello_timeout_s", options.hello_timeout_s},
               {"frame_timeout_s", options.frame_timeout_s},
               {"idle_timeout_s", options.idle_timeout_s}}},
@@ -328,7 +331,7 @@ struct Service::Impl {
     try {
       session = registry.Create(std::move(input), NewStrand());
     } catch (const LimitError& e) {
-      throw RpcError(RpcErrorCode::kLimitExceeded, e.what());
+      throw RpcError(RpcErrorCode::kLimitExceeded, e.what(), e.data());
     }
     spdlog::info("session={} created name={}", session->id(), session->name());
     json result = {{"session", session->id()}, {"name", session->name()}};
@@ -366,7 +369,10 @@ struct Service::Impl {
       const auto start = Clock::now();
       UpdateOutcome outcome;
       try {
+        s.CheckGrowth(input->poses.size());
         outcome = s.Apply(*input);
+      } catch (const LimitError& e) {
+        throw RpcError(RpcErrorCode::kLimitExceeded, e.what(), e.data());
       } catch (const IndeterminateSystemError& e) {
         throw RpcError(RpcErrorCode::kIndeterminate,
                        std::string(e.what()) +
@@ -431,7 +437,7 @@ struct Service::Impl {
       out["model"] = ModelToJson(s.model());
       out["error"] = s.poses() > 0 ? s.Error() : 0.0;
       out["updates"] = s.updates();
-      out["memory_bytes"] = s.MemoryBytes();
+      out["memory_bytes"] = s.MeasureMemory();
       return out;
     });
   }
@@ -892,6 +898,8 @@ struct Service::Impl {
             {"errors", errors.load()},
             {"updates", updates.load()},
             {"update_us", latency.Percentiles()},
+            {"memory_bytes", registry.memory().total()},
+            {"rss_bytes", ResidentBytes()},
             {"store", StoreStats()}};
   }
 };

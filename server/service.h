@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "job_runner.h"
+#include "memory_ledger.h"
 #include "sigmad/proto/dispatcher.h"
 #include "store.h"
 
@@ -23,6 +24,9 @@ struct ServiceOptions {
   int compute_threads = 2;
   int job_threads = 1;
   std::size_t max_sessions = 10000;
+  // What the sessions may hold (session.update and session.create refuse
+  // growth past it with -32004; 0: no limit).
+  MemoryLimits memory;
   // Empty: no token, hello is optional.
   std::string token;
   // Reported by hello.

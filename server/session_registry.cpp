@@ -18,16 +18,22 @@ std::string FactorPath(std::size_t i) {
 }  // namespace
 
 Session::Session(std::string id, SessionCreateParams input,
-                 SerialExecutor executor)
+                 SerialExecutor executor, std::shared_ptr<MemoryLedger> ledger)
     : id_(std::move(id)),
       name_(input.name && !input.name->empty() ? std::move(*input.name) : id_),
       tags_(std::move(input.tags)),
       executor_(std::move(executor)),
       model_(std::move(input.model)),
       beacons_(std::move(input.beacons)),
-      smoother_(input.smoother) {
+      smoother_(input.smoother),
+      ledger_(std::move(ledger)) {
   stream_.name = name_;
   stream_.ground_truth_heading = input.ground_truth_heading;
+  Account(true);
+}
+
+Session::~Session() {
+  if (ledger_) ledger_->Change(memory_bytes_, 0);
 }
 
 bool Session::HasTag(const std::string& tag) const {
@@ -168,6 +174,7 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     stream_.ground_truth.clear();
   }
   updates_ += outcome.updates;
+  Account(false);
   outcome.poses = stream_.num_steps();
   outcome.factors = stream_.num_factors();
   return outcome;
@@ -210,6 +217,7 @@ void Session::SetModel(const ObservationModel& model) {
   stream_ = std::move(replayed);
   guesses_ = std::move(guesses);
   model_ = model;
+  Account(true);
 }
 
 std::vector<PoseEstimate> Session::Estimate(
@@ -262,6 +270,48 @@ std::size_t Session::MemoryBytes() const {
   return bytes;
 }
 
+std::size_t Session::MeasureMemory() {
+  Account(true);
+  return memory_bytes_;
+}
+
+std::size_t Session::bytes_per_pose() const {
+  constexpr std::size_t kMeasuredPoses = 16;
+  return measured_poses_ < kMeasuredPoses ? kBytesPerPoseGuess
+                                          : measured_bytes_ / measured_poses_;
+}
+
+void Session::CheckGrowth(std::size_t new_poses) {
+  if (!ledger_) return;
+  // Near a limit the estimate is not good enough: count first.
+  const MemoryLimits& limits = ledger_->limits();
+  const std::size_t more = new_poses * bytes_per_pose();
+  const auto near = [](std::size_t bytes, std::size_t max) {
+    return max != 0 && bytes > max - max / 8;
+  };
+  if (near(memory_bytes_ + more, limits.max_session_bytes) ||
+      near(ledger_->total() + more, limits.max_total_bytes)) {
+    Account(true);
+  }
+  ledger_->CheckGrowth(id_, memory_bytes_, new_poses * bytes_per_pose());
+}
+
+void Session::Account(bool exact) {
+  const std::size_t poses = this->poses();
+  const std::size_t due =
+      measured_poses_ + std::max<std::size_t>(16, measured_poses_ / 8);
+  std::size_t bytes = 0;
+  if (exact || poses >= due) {
+    measured_bytes_ = MemoryBytes();
+    measured_poses_ = poses;
+    bytes = measured_bytes_;
+  } else {
+    bytes = measured_bytes_ + (poses - measured_poses_) * bytes_per_pose();
+  }
+  if (ledger_) ledger_->Change(memory_bytes_, bytes);
+  memory_bytes_ = bytes;
+}
+
 std::shared_ptr<Session> SessionRegistry::Create(SessionCreateParams input,
                                                  SerialExecutor executor) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -270,9 +320,11 @@ std::shared_ptr<Session> SessionRegistry::Create(SessionCreateParams input,
                      std::to_string(max_sessions_) +
                      "); close some with session.close");
   }
+  ledger_->CheckGrowth("", 0, kNewSessionBytesGuess);
   const std::uint64_t number = next_id_++;
-  auto session = std::make_shared<Session>(
-      "s-" + std::to_string(number), std::move(input), std::move(executor));
+  auto session =
+      std::make_shared<Session>("s-" + std::to_string(number), std::move(input),
+                                std::move(executor), ledger_);
   sessions_.emplace(number, session);
   return session;
 }
@@ -281,8 +333,9 @@ std::shared_ptr<Session> SessionRegistry::Restore(std::uint64_t number,
                                                   SessionCreateParams input,
                                                   SerialExecutor executor) {
   std::lock_guard<std::mutex> lock(mutex_);
-  auto session = std::make_shared<Session>(
-      "s-" + std::to_string(number), std::move(input), std::move(executor));
+  auto session =
+      std::make_shared<Session>("s-" + std::to_string(number), std::move(input),
+                                std::move(executor), ledger_);
   sessions_[number] = session;
   next_id_ = std::max(next_id_, number + 1);
   return session;

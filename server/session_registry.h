@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "limit_error.h"
+#include "memory_ledger.h"
 #include "sigmad/data/trajectory.h"
 #include "sigmad/graph/observation_model.h"
 #include "sigmad/proto/messages.h"
@@ -46,7 +48,12 @@ struct UpdateOutcome {
 
 class Session {
  public:
-  Session(std::string id, SessionCreateParams params, SerialExecutor executor);
+  // `ledger` (may be null) is told of every change of memory_bytes().
+  Session(std::string id, SessionCreateParams params, SerialExecutor executor,
+          std::shared_ptr<MemoryLedger> ledger = nullptr);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
 
   const std::string& id() const { return id_; }
   const std::string& name() const { return name_; }
@@ -86,8 +93,19 @@ class Session {
   std::size_t factors() const { return stream_.num_factors(); }
   std::uint64_t updates() const { return updates_; }
   // Heap bytes the session holds: its smoother (Isam2::MemoryUse), its
-  // copy of the stream and ground truth, and the guesses.
-  std::size_t MemoryBytes() const;
+  // copy of the stream and ground truth, and the guesses. Counted anew
+  // (time linear in the session's size); the ledger is told.
+  std::size_t MeasureMemory();
+  // The figure the ledger holds: measured when the session was created and
+  // whenever its poses grew by an eighth (at least 16) since the last
+  // measure, plus bytes_per_pose() for each pose added in between.
+  std::size_t memory_bytes() const { return memory_bytes_; }
+  // The last measure over its poses (kBytesPerPoseGuess below 16 poses).
+  std::size_t bytes_per_pose() const;
+  // Throws LimitError unless the ledger's limits allow `new_poses` more,
+  // at bytes_per_pose() each; within an eighth of a limit it measures
+  // first. The session's contents do not change.
+  void CheckGrowth(std::size_t new_poses);
   bool has_ground_truth() const { return stream_.has_ground_truth(); }
   const ObservationModel& model() const { return model_; }
   const Beacons& beacons() const { return beacons_; }
@@ -105,6 +123,10 @@ class Session {
   Factor Resolve(const FactorIn& in, const std::string& path) const;
   // One smoother update adding pose `key` with `factors`; a missing guess
   // is predicted from them and the previous estimate. Returns the guess.
+  std::size_t MemoryBytes() const;
+  // Updates memory_bytes() after a change: measured when `exact` or when
+  // due (see memory_bytes), else estimated.
+  void Account(bool exact);
   static SE2 Step(Isam2& smoother, std::span<const Factor> factors, Key key,
                   const std::optional<SE2>& guess, Isam2UpdateResult* result);
 
@@ -122,14 +144,25 @@ class Session {
   std::vector<SE2> guesses_;           // by pose
   bool ground_truth_missing_ = false;
   std::uint64_t updates_ = 0;
+  std::shared_ptr<MemoryLedger> ledger_;
+  std::size_t memory_bytes_ = 0;    // what the ledger holds for us
+  std::size_t measured_bytes_ = 0;  // the last measure, and its poses
+  std::size_t measured_poses_ = 0;
 };
+
+// The per-pose figure a session is charged before it has 16 poses measured.
+inline constexpr std::size_t kBytesPerPoseGuess = 2048;
+// What session.create checks against --max-memory-bytes.
+inline constexpr std::size_t kNewSessionBytesGuess = 4096;
 
 class SessionRegistry {
  public:
-  explicit SessionRegistry(std::size_t max_sessions)
-      : max_sessions_(max_sessions) {}
+  explicit SessionRegistry(std::size_t max_sessions, MemoryLimits memory = {})
+      : max_sessions_(max_sessions),
+        ledger_(std::make_shared<MemoryLedger>(memory)) {}
 
-  // Throws LimitError when max_sessions are open.
+  // Throws LimitError when max_sessions are open, or when the sessions'
+  // memory plus kNewSessionBytesGuess would pass max_total_bytes.
   std::shared_ptr<Session> Create(SessionCreateParams params,
                                   SerialExecutor executor);
   // A session back from the store under its old id ("s-<number>"); ids
@@ -147,18 +180,14 @@ class SessionRegistry {
       const std::optional<std::string>& tag) const;
   std::size_t size() const;
   std::size_t max_sessions() const { return max_sessions_; }
+  const MemoryLedger& memory() const { return *ledger_; }
 
  private:
   const std::size_t max_sessions_;
+  const std::shared_ptr<MemoryLedger> ledger_;
   mutable std::mutex mutex_;
   std::map<std::uint64_t, std::shared_ptr<Session>> sessions_;  // by number
   std::uint64_t next_id_ = 1;
-};
-
-// Too many sessions (or another configured limit).
-class LimitError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 }  // namespace sigmad::server

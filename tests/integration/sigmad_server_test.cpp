@@ -568,6 +568,79 @@ TEST_F(SigmadServer, RangeSessionsWithBeaconsLateFactorsAndRestart) {
           .contains("estimate"));
 }
 
+// Streams `traj` one pose per update into session `id` until the daemon
+// refuses one; returns that error object (null if every pose went in).
+json StreamUntilRefused(Client& client, const std::string& id,
+                        const sigmad::Trajectory& traj) {
+  for (std::size_t t = 0; t < traj.num_steps(); ++t) {
+    const json reply = client.Call(
+        "session.update",
+        {{"session", id},
+         {"poses", {{{"key", t}, {"gt", PoseJson(traj.ground_truth[t])}}}},
+         {"factors", StepFactorsJson(traj, t)}});
+    if (reply.contains("error")) return reply["error"];
+  }
+  return nullptr;
+}
+
+TEST_F(SigmadServer, MemoryLimitsRefuseGrowthAndClosingFreesRoom) {
+  Daemon daemon(
+      dir_, {"--max-session-bytes", "40000", "--max-memory-bytes", "70000"});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  const json limits = client.Result("hello", {{"protocol", 1}})["limits"];
+  EXPECT_EQ(limits["max_session_bytes"], 40000);
+  EXPECT_EQ(limits["max_memory_bytes"], 70000);
+  sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
+  options.steps = 200;
+  const sigmad::Trajectory traj =
+      sigmad::GenerateNav2d(options).trajectories[0];
+
+  const auto create = [&client] {
+    return client.Result("session.create", {{"model", D1Model()}})["session"]
+        .get<std::string>();
+  };
+  // One session runs into its own limit; it keeps what it had.
+  const std::string a = create();
+  const json own = StreamUntilRefused(client, a, traj);
+  ASSERT_TRUE(own.is_object());
+  EXPECT_EQ(own["code"], -32004);
+  EXPECT_EQ(own["data"]["limit"], "max_session_bytes");
+  EXPECT_EQ(own["data"]["max"], 40000);
+  EXPECT_GT(own["data"]["bytes"].get<std::size_t>(), 40000u);
+  const json info = client.Result("session.info", {{"session", a}});
+  EXPECT_GT(info["poses"].get<std::size_t>(), 5u);
+  EXPECT_LT(info["poses"].get<std::size_t>(), 200u);
+  EXPECT_EQ(client.Result("session.estimate", {{"session", a}})["poses"].size(),
+            info["poses"]);
+  const json stats = client.Result("server.stats");
+  EXPECT_GE(stats["memory_bytes"].get<std::size_t>(),
+            info["memory_bytes"].get<std::size_t>() * 9 / 10);
+  EXPECT_GT(stats["rss_bytes"].get<std::size_t>(),
+            stats["memory_bytes"].get<std::size_t>());
+
+  // A second one runs into the daemon's total, and closing the first makes
+  // room for it.
+  const std::string b = create();
+  const json all = StreamUntilRefused(client, b, traj);
+  ASSERT_TRUE(all.is_object());
+  EXPECT_EQ(all["code"], -32004);
+  EXPECT_EQ(all["data"]["limit"], "max_memory_bytes");
+  const std::size_t b_poses =
+      client.Result("session.info", {{"session", b}})["poses"];
+  client.Result("session.close", {{"session", a}});
+  EXPECT_LT(client.Result("server.stats")["memory_bytes"].get<std::size_t>(),
+            stats["memory_bytes"].get<std::size_t>());
+  EXPECT_TRUE(client
+                  .Result("session.update",
+                          {{"session", b},
+                           {"poses",
+                            {{{"key", b_poses},
+                              {"gt", PoseJson(traj.ground_truth[b_poses])}}}},
+                           {"factors", StepFactorsJson(traj, b_poses)}})
+                  .contains("poses"));
+}
+
 TEST_F(SigmadServer, StatsBeforeAnyUpdateHaveEveryLatencyMemberNull) {
   Daemon daemon(dir_, {});
   ASSERT_GT(daemon.port(), 0);

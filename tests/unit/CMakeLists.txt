@@ -60,6 +60,7 @@ target_link_libraries(client_test PRIVATE sigmad_cli)
 sigmad_add_test(server_unit_test
   server/numbered_id_test.cpp
   server/session_registry_test.cpp
+  server/memory_ledger_test.cpp
   server/job_runner_test.cpp
   server/record_log_test.cpp
   server/store_test.cpp
