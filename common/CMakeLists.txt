@@ -23,6 +23,7 @@ add_library(sigmad_core
   src/linear/constrained_ordering.cpp
   src/solve/batch_solver.cpp
   src/solve/bayes_tree.cpp
+  src/solve/fixed_lag_smoother.cpp
   src/solve/isam2_options.cpp
   src/solve/isam2.cpp
   src/solve/isam2_memory.cpp

@@ -232,7 +232,10 @@ struct Service::Impl {
   }
 
   // Replaces a long log by a snapshot (on the session's strand).
+  // Not a fixed-lag session's: a snapshot holds the whole stream, and it
+  // keeps only its window (its log is replayed whole at a restart).
   void MaybeCompact(Session& s) {
+    if (s.lag() != 0) return;
     if (s.log()->records() <= options.store.compact_records) return;
     const auto start = Clock::now();
     try {
@@ -259,6 +262,16 @@ struct Service::Impl {
     } else {
       for (const std::string& id : selection.sessions) {
         out.push_back(RequireSession(id));
+      }
+    }
+    for (const std::shared_ptr<Session>& s : out) {
+      if (s->lag() != 0) {
+        throw InvalidArgumentError(
+            path + ": session " + s->id() + " is fixed-lag (lag " +
+            std::to_string(s->lag()) +
+            "): it drops its old poses, and learning replays whole "
+            "trajectories; learn from full-history sessions or from the "
+            "dataset");
       }
     }
     return out;
@@ -438,6 +451,11 @@ struct Service::Impl {
       out["error"] = s.poses() > 0 ? s.Error() : 0.0;
       out["updates"] = s.updates();
       out["memory_bytes"] = s.MeasureMemory();
+      const FixedLagSmoother& smoother = s.smoother();
+      out["lag"] = s.lag();
+      out["first_kept"] = smoother.first_kept();
+      out["marginalized_poses"] = smoother.marginalized_poses();
+      out["marginalized_factors"] = smoother.marginalized_factors();
       return out;
     });
   }

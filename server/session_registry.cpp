@@ -23,9 +23,10 @@ Session::Session(std::string id, SessionCreateParams input,
       name_(input.name && !input.name->empty() ? std::move(*input.name) : id_),
       tags_(std::move(input.tags)),
       executor_(std::move(executor)),
+      lag_(input.lag.lag),
       model_(std::move(input.model)),
       beacons_(std::move(input.beacons)),
-      smoother_(input.smoother),
+      smoother_(input.smoother, input.lag),
       ledger_(std::move(ledger)) {
   stream_.name = name_;
   stream_.ground_truth_heading = input.ground_truth_heading;
@@ -74,14 +75,15 @@ Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
   return factor;
 }
 
-SE2 Session::Step(Isam2& smoother, std::span<const Factor> factors, Key key,
-                  const std::optional<SE2>& guess, Isam2UpdateResult* result) {
+SE2 Session::Step(FixedLagSmoother& smoother, std::span<const Factor> factors,
+                  Key key, const std::optional<SE2>& guess,
+                  Isam2UpdateResult* result) {
   SE2 initial;
   if (guess) {
     initial = *guess;
   } else {
     std::optional<SE2> previous;
-    if (key > 0) previous = smoother.Estimate(key - 1);
+    if (key > 0) previous = smoother.window().Estimate(key - 1);
     initial = PredictPose(factors, key, previous ? &*previous : nullptr);
   }
   Values values;
@@ -91,7 +93,7 @@ SE2 Session::Step(Isam2& smoother, std::span<const Factor> factors, Key key,
 }
 
 UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
-  const Key first = stream_.num_steps();
+  const Key first = poses();
   const std::size_t n = input.poses.size();
   for (std::size_t i = 0; i < n; ++i) {
     if (input.poses[i].key != first + i) {
@@ -124,6 +126,9 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
             " does not exist (newest pose after this request: " +
             std::to_string(last) + ")");
       }
+      if (in.factor.keys[k] < smoother_.first_kept()) {
+        CheckPose(in.factor.keys[k], path + ".keys");  // marginalized
+      }
     }
     Factor factor = Resolve(in, path);
     // A late factor (all its poses in the session already) arrives with
@@ -135,7 +140,7 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   }
 
   // A failure in a later step of the request undoes the earlier ones too.
-  std::optional<Isam2> backup;
+  std::optional<FixedLagSmoother> backup;
   if (n > 1) backup = smoother_;
   UpdateOutcome outcome;
   std::vector<SE2> used(n);
@@ -144,7 +149,7 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
       const Key key = first + t;
       Isam2UpdateResult r;
       used[t] = Step(smoother_, steps[t], key, input.poses[t].guess, &r);
-      outcome.estimate.push_back({key, smoother_.Estimate(key)});
+      outcome.estimate.push_back({key, smoother_.window().Estimate(key)});
       outcome.variables_reeliminated += r.variables_reeliminated;
       outcome.cliques_recomputed += r.cliques_recomputed;
       outcome.variables_relinearized += r.variables_relinearized;
@@ -156,9 +161,19 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     throw;
   }
 
-  // Commit the stream.
+  // Commit the stream (a fixed-lag session keeps only its smoother).
   bool all_gt = true;
   for (const PoseIn& pose : input.poses) all_gt = all_gt && pose.gt;
+  poses_ += n;
+  factors_ += input.factors.size();
+  updates_ += outcome.updates;
+  if (lag_ != 0) {
+    ground_truth_missing_ = ground_truth_missing_ || !all_gt;
+    Account(false);
+    outcome.poses = poses();
+    outcome.factors = factors();
+    return outcome;
+  }
   for (std::size_t t = 0; t < n; ++t) {
     stream_.AddStep(steps[t]);
     explicit_sigmas_.insert(explicit_sigmas_.end(), explicit_steps[t].begin(),
@@ -173,14 +188,18 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     ground_truth_missing_ = true;
     stream_.ground_truth.clear();
   }
-  updates_ += outcome.updates;
   Account(false);
-  outcome.poses = stream_.num_steps();
-  outcome.factors = stream_.num_factors();
+  outcome.poses = poses();
+  outcome.factors = factors();
   return outcome;
 }
 
 void Session::SetModel(const ObservationModel& model) {
+  if (lag_ != 0) {
+    throw InvalidArgumentError(
+        "params.session: a fixed-lag session keeps no stream to replay with "
+        "a new model (only its window); create a session with the model");
+  }
   Trajectory replayed;
   replayed.name = stream_.name;
   replayed.ground_truth = stream_.ground_truth;
@@ -206,7 +225,7 @@ void Session::SetModel(const ObservationModel& model) {
     replayed.AddStep(step);
   }
   // The same steps as the stream's first pass, guesses predicted anew.
-  Isam2 fresh(smoother_.options());
+  FixedLagSmoother fresh(smoother_.window().options(), smoother_.lag_options());
   std::vector<SE2> guesses(replayed.num_steps());
   for (std::size_t t = 0; t < replayed.num_steps(); ++t) {
     Isam2UpdateResult r;
@@ -224,7 +243,7 @@ std::vector<PoseEstimate> Session::Estimate(
     const std::vector<Key>* keys) const {
   std::vector<PoseEstimate> out;
   if (keys == nullptr) {
-    const Values values = smoother_.Estimate();
+    const Values values = smoother_.window().Estimate();
     for (std::size_t i = 0; i < values.size(); ++i) {
       out.push_back({values.keys()[i], values.poses()[i]});
     }
@@ -233,21 +252,21 @@ std::vector<PoseEstimate> Session::Estimate(
   for (std::size_t i = 0; i < keys->size(); ++i) {
     const Key key = (*keys)[i];
     CheckPose(key, "params.keys[" + std::to_string(i) + "]");
-    out.push_back({key, smoother_.Estimate(key)});
+    out.push_back({key, smoother_.window().Estimate(key)});
   }
   return out;
 }
 
 Matrix3 Session::Marginal(Key key) const {
   CheckPose(key, "params.key");
-  return smoother_.MarginalCovariance(key);
+  return smoother_.window().MarginalCovariance(key);
 }
 
 std::vector<Matrix3> Session::Marginals(const std::vector<Key>& keys) const {
   for (std::size_t i = 0; i < keys.size(); ++i) {
     CheckPose(keys[i], "params.keys[" + std::to_string(i) + "]");
   }
-  return smoother_.MarginalCovariances(keys);
+  return smoother_.window().MarginalCovariances(keys);
 }
 
 void Session::CheckPose(Key key, const std::string& path) const {
@@ -256,11 +275,18 @@ void Session::CheckPose(Key key, const std::string& path) const {
                                std::to_string(key) + " (it has " +
                                std::to_string(poses()) + ")");
   }
+  if (key < smoother_.first_kept()) {
+    throw InvalidArgumentError(
+        path + ": pose " + std::to_string(key) +
+        " was marginalized (this fixed-lag session keeps its newest " +
+        std::to_string(smoother_.lag_options().lag) + " poses or more, from " +
+        std::to_string(smoother_.first_kept()) + " on)");
+  }
 }
 
 std::size_t Session::MemoryBytes() const {
   const std::vector<Factor>& factors = stream_.factors();
-  std::size_t bytes = sizeof(Session) + smoother_.MemoryUse().total() +
+  std::size_t bytes = sizeof(Session) + smoother_.window().MemoryUse().total() +
                       factors.capacity() * sizeof(Factor) +
                       stream_.ground_truth.capacity() * sizeof(SE2) +
                       stream_.num_steps() * sizeof(std::size_t) +

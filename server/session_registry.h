@@ -22,6 +22,7 @@
 #include "sigmad/data/trajectory.h"
 #include "sigmad/graph/observation_model.h"
 #include "sigmad/proto/messages.h"
+#include "sigmad/solve/fixed_lag_smoother.h"
 #include "sigmad/solve/isam2.h"
 #include "store.h"
 
@@ -56,6 +57,8 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   const std::string& id() const { return id_; }
+  // Fixed-lag sessions keep this many poses at least (0: all); any thread.
+  std::size_t lag() const { return lag_; }
   const std::string& name() const { return name_; }
   const std::vector<std::string>& tags() const { return tags_; }
   bool HasTag(const std::string& tag) const;
@@ -88,9 +91,12 @@ class Session {
   Matrix3 Marginal(Key key) const;
   // Marginal for each of `keys`, in their order; throws as Marginal.
   std::vector<Matrix3> Marginals(const std::vector<Key>& keys) const;
-  double Error() const { return smoother_.Error(); }
-  std::size_t poses() const { return stream_.num_steps(); }
-  std::size_t factors() const { return stream_.num_factors(); }
+  double Error() const { return smoother_.window().Error(); }
+  // Poses and factors received (those a fixed-lag session dropped too).
+  std::size_t poses() const { return poses_; }
+  std::size_t factors() const { return factors_; }
+  // The smoother, and what a fixed-lag one dropped (lag 0: nothing).
+  const FixedLagSmoother& smoother() const { return smoother_; }
   std::uint64_t updates() const { return updates_; }
   // Heap bytes the session holds: its smoother (Isam2::MemoryUse), its
   // copy of the stream and ground truth, and the guesses. Counted anew
@@ -106,10 +112,12 @@ class Session {
   // at bytes_per_pose() each; within an eighth of a limit it measures
   // first. The session's contents do not change.
   void CheckGrowth(std::size_t new_poses);
-  bool has_ground_truth() const { return stream_.has_ground_truth(); }
+  bool has_ground_truth() const { return !ground_truth_missing_ && poses_ > 0; }
   const ObservationModel& model() const { return model_; }
   const Beacons& beacons() const { return beacons_; }
-  // The stream (with ground truth if every pose has one), for learning.
+  // The stream (with ground truth if every pose has one), for learning;
+  // empty for a fixed-lag session, which keeps only its smoother's window
+  // (its stream is in the store's log).
   const Trajectory& stream() const { return stream_; }
   // By factor of the stream: whether it came with its own sigmas.
   const std::vector<bool>& explicit_sigmas() const { return explicit_sigmas_; }
@@ -127,19 +135,23 @@ class Session {
   // Updates memory_bytes() after a change: measured when `exact` or when
   // due (see memory_bytes), else estimated.
   void Account(bool exact);
-  static SE2 Step(Isam2& smoother, std::span<const Factor> factors, Key key,
-                  const std::optional<SE2>& guess, Isam2UpdateResult* result);
+  static SE2 Step(FixedLagSmoother& smoother, std::span<const Factor> factors,
+                  Key key, const std::optional<SE2>& guess,
+                  Isam2UpdateResult* result);
 
   const std::string id_;
   const std::string name_;
   const std::vector<std::string> tags_;
   const SerialExecutor executor_;
+  const std::size_t lag_;
   std::shared_ptr<DurableLog> log_;
   nlohmann::json create_params_;
   ObservationModel model_;
   Beacons beacons_;
-  Isam2 smoother_;
-  Trajectory stream_;
+  FixedLagSmoother smoother_;
+  Trajectory stream_;  // (a full-history session's only)
+  std::size_t poses_ = 0;
+  std::size_t factors_ = 0;
   std::vector<bool> explicit_sigmas_;  // by factor of the stream
   std::vector<SE2> guesses_;           // by pose
   bool ground_truth_missing_ = false;

@@ -132,9 +132,28 @@ class ParamsReader : public proto_internal::JsonReader {
     return out;
   }
 
-  Isam2Options Smoother(const json& j, const std::string& path) const {
-    ExpectObject(j, path,
-                 {"relinearize_threshold", "relinearize_skip", "wildfire"});
+  // With `lag`, "lag" and "lag_batch" (a session's) are read into it too.
+  Isam2Options Smoother(const json& j, const std::string& path,
+                        FixedLagOptions* lag = nullptr) const {
+    if (lag) {
+      ExpectObject(j, path,
+                   {"relinearize_threshold", "relinearize_skip", "wildfire",
+                    "lag", "lag_batch"});
+      if (const json* poses = Optional(j, "lag")) {
+        lag->lag = static_cast<std::size_t>(
+            Integer(*poses, Field(path, "lag"), 0, 100000000));
+        if (lag->lag == 1) {
+          Fail(Field(path, "lag"), "0 (keep every pose) or at least 2 poses");
+        }
+      }
+      if (const json* batch = Optional(j, "lag_batch")) {
+        lag->batch = static_cast<std::size_t>(
+            Integer(*batch, Field(path, "lag_batch"), 1, 100000000));
+      }
+    } else {
+      ExpectObject(j, path,
+                   {"relinearize_threshold", "relinearize_skip", "wildfire"});
+    }
     Isam2Options options;
     if (const json* threshold = Optional(j, "relinearize_threshold")) {
       const std::string threshold_path = Field(path, "relinearize_threshold");
@@ -287,7 +306,7 @@ SessionCreateParams ParseSessionCreateParams(const json& params) {
     out.model = kReader.NonEmptyModel(kReader.Required(params, kRoot, "model"),
                                       "params.model");
     if (const json* smoother = kReader.Optional(params, "smoother")) {
-      out.smoother = kReader.Smoother(*smoother, "params.smoother");
+      out.smoother = kReader.Smoother(*smoother, "params.smoother", &out.lag);
     }
     if (const json* beacons = kReader.Optional(params, "beacons")) {
       out.beacons = kReader.ReadBeacons(*beacons, "params.beacons");

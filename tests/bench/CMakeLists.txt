@@ -9,3 +9,6 @@ endfunction()
 sigmad_add_benchmark(isam2_bench isam2_bench.cpp)
 sigmad_add_benchmark(city_bench city_bench.cpp)
 sigmad_add_benchmark(learn_bench learn_bench.cpp)
+# A plain program (its figures are a table, not google-benchmark's).
+add_executable(fixed_lag_bench fixed_lag_bench.cpp)
+target_link_libraries(fixed_lag_bench PRIVATE sigmad::server sigmad_warnings)

@@ -641,6 +641,72 @@ TEST_F(SigmadServer, MemoryLimitsRefuseGrowthAndClosingFreesRoom) {
                   .contains("poses"));
 }
 
+TEST_F(SigmadServer, FixedLagSessionsKeepTheirWindowAndComeBackTheSame) {
+  sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
+  options.steps = 120;
+  const sigmad::Trajectory traj =
+      sigmad::GenerateNav2d(options).trajectories[0];
+  std::string id;
+  json info;
+  json estimate;
+  {
+    Daemon daemon(dir_, {});
+    ASSERT_GT(daemon.port(), 0);
+    Client client(daemon.port());
+    EXPECT_EQ(client.ErrorCode("session.create", {{"model", D1Model()},
+                                                  {"smoother", {{"lag", 1}}}}),
+              -32602);
+    id = client
+             .Result("session.create", {{"model", D1Model()},
+                                        {"smoother", {{"lag", 30}}}})["session"]
+             .get<std::string>();
+    const json refused = StreamUntilRefused(client, id, traj);
+    EXPECT_TRUE(refused.is_null()) << refused.dump();
+    info = client.Result("session.info", {{"session", id}});
+    EXPECT_EQ(info["poses"], 120);
+    EXPECT_EQ(info["lag"], 30);
+    const std::size_t first = info["first_kept"];
+    EXPECT_GE(120 - first, 30u);
+    EXPECT_LE(120 - first, 30u + 7u);  // lag + lag / 4 at most
+    EXPECT_EQ(info["marginalized_poses"], first);
+    EXPECT_GT(info["marginalized_factors"].get<std::size_t>(), first);
+    estimate = client.Result("session.estimate", {{"session", id}})["poses"];
+    ASSERT_EQ(estimate.size(), 120 - first);
+    EXPECT_EQ(estimate[0]["key"], first);
+    // A marginalized pose is named as such, in reads and in factors.
+    const json old = client.Call("session.estimate",
+                                 {{"session", id}, {"keys", {first - 1}}});
+    EXPECT_EQ(old["error"]["code"], -32602);
+    EXPECT_EQ(old["error"]["data"]["field"], "params.keys[0]");
+    EXPECT_NE(old["error"]["message"].get<std::string>().find("marginalized"),
+              std::string::npos);
+    const json late = client.Call(
+        "session.update",
+        {{"session", id},
+         {"poses", {{{"key", 120}}}},
+         {"factors",
+          {{{"type", "odom"}, {"keys", {119, 120}}, {"z", {1.0, 0.0, 0.0}}},
+           {{"type", "between"},
+            {"keys", {first - 1, 120}},
+            {"z", {1.0, 0.0, 0.0}}}}}});
+    EXPECT_EQ(late["error"]["code"], -32602);
+    EXPECT_EQ(late["error"]["data"]["field"], "params.factors[1].keys");
+    // Learning needs whole trajectories.
+    EXPECT_EQ(
+        client.ErrorCode("learn.gradient", {{"train", {{"sessions", {id}}}}}),
+        -32602);
+  }
+  // A restart replays the log through the same path: the same window.
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  json again = client.Result("session.info", {{"session", id}});
+  EXPECT_EQ(again["first_kept"], info["first_kept"]);
+  EXPECT_EQ(again["marginalized_factors"], info["marginalized_factors"]);
+  EXPECT_EQ(client.Result("session.estimate", {{"session", id}})["poses"],
+            estimate);
+}
+
 TEST_F(SigmadServer, StatsBeforeAnyUpdateHaveEveryLatencyMemberNull) {
   Daemon daemon(dir_, {});
   ASSERT_GT(daemon.port(), 0);

@@ -1,5 +1,8 @@
 #include "sigmad/graph/factor.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
 #include "sigmad/error.h"
 #include "sigmad/graph/between_factor.h"
 #include "sigmad/graph/heading_factor.h"
@@ -70,6 +73,32 @@ Factor Factor::Prior(Key i, const SE2& z, const DiagonalNoise& noise) {
   return f;
 }
 
+Factor Factor::Prior(Key i, const SE2& z, const Matrix3& covariance) {
+  const Matrix3 symmetric = 0.5 * (covariance + covariance.transpose());
+  const Eigen::LLT<Matrix3> llt(symmetric.inverse());
+  if (!covariance.allFinite() || llt.info() != Eigen::Success ||
+      (symmetric - covariance).cwiseAbs().maxCoeff() >
+          1e-9 * covariance.cwiseAbs().maxCoeff()) {
+    throw InvalidArgumentError(
+        "prior: the covariance is not symmetric positive definite");
+  }
+  const Matrix3 R = llt.matrixU();  // Σ⁻¹ = RᵀR
+  const Vector3 d = R.diagonal();
+  Factor f = Make(FactorType::kPrior, i, i, DiagonalNoise(d.cwiseInverse()));
+  f.z = z;
+  f.z_xy = Vector2(R(0, 1) / d(0), R(0, 2) / d(0));
+  f.z_scalar = R(1, 2) / d(1);
+  return f;
+}
+
+Matrix3 Factor::PriorShear() const {
+  Matrix3 U = Matrix3::Identity();
+  U(0, 1) = z_xy.x();
+  U(0, 2) = z_xy.y();
+  U(1, 2) = z_scalar;
+  return U;
+}
+
 Factor Factor::Range(Key i, std::int32_t beacon, const Vector2& beacon_xy,
                      double range, const DiagonalNoise& noise) {
   Factor f = Make(FactorType::kRange, i, i, noise);
@@ -109,8 +138,14 @@ Vector3 FactorError(const Factor& factor, const SE2& x0, const SE2* x1,
       return Scalar(e, J, J_e_x0);
     }
     case FactorType::kGps:
-    case FactorType::kPrior:
       return PoseError(factor.z, x0, J_e_x0);
+    case FactorType::kPrior: {
+      const Vector3 e = PoseError(factor.z, x0, J_e_x0);
+      if (factor.z_xy.isZero() && factor.z_scalar == 0.0) return e;
+      const Matrix3 U = factor.PriorShear();  // a full covariance
+      if (J_e_x0) *J_e_x0 = U * *J_e_x0;
+      return U * e;
+    }
     case FactorType::kGpsXy: {
       Matrix23 J;
       const Vector2 e = PositionError(factor.z_xy, x0, J_e_x0 ? &J : nullptr);

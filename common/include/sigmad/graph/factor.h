@@ -24,7 +24,11 @@ struct Factor {
   SE2 z;                           // measured pose (odom, between, gps, prior)
   Vector2 z_xy = Vector2::Zero();  // measured position (gps_xy)
   double z_scalar = 0.0;           // measured range (m) or heading (rad)
-  std::int32_t beacon = -1;        // range: the beacon's id ...
+  // A prior reads neither z_xy nor z_scalar as a measurement: there they
+  // hold (u01, u02) and u12 of the unit upper-triangular U in its
+  // square-root information diag(1/σ)·U, so that a prior can carry a full
+  // covariance (a marginal, Prior below); all 0 for a diagonal prior.
+  std::int32_t beacon = -1;             // range: the beacon's id ...
   Vector2 beacon_xy = Vector2::Zero();  // ... and its surveyed position
   FactorFeatures features;  // what the sensor reported beside z (hdop, dt)
 
@@ -40,6 +44,13 @@ struct Factor {
   static Factor Gps(Key i, const SE2& z, const DiagonalNoise& noise);
   static Factor GpsXy(Key i, const Vector2& z, const DiagonalNoise& noise);
   static Factor Prior(Key i, const SE2& z, const DiagonalNoise& noise);
+  // A prior with a full covariance Σ of the tangent at z (e = U·Log(z⁻¹x),
+  // whitened by diag(1/σ), where diag(1/σ)·U is the Cholesky factor of
+  // Σ⁻¹). Throws InvalidArgumentError unless Σ is symmetric positive
+  // definite.
+  static Factor Prior(Key i, const SE2& z, const Matrix3& covariance);
+  // U of a prior (the identity for a diagonal one).
+  Matrix3 PriorShear() const;
   static Factor Range(Key i, std::int32_t beacon, const Vector2& beacon_xy,
                       double range, const DiagonalNoise& noise);
   static Factor Heading(Key i, double heading, const DiagonalNoise& noise);

@@ -23,6 +23,7 @@
 #include "sigmad/lie/se2.h"
 #include "sigmad/proto/factor_json.h"
 #include "sigmad/proto/rpc_error.h"
+#include "sigmad/solve/fixed_lag_smoother.h"
 #include "sigmad/solve/isam2_options.h"
 
 namespace sigmad {
@@ -76,7 +77,8 @@ struct SessionCreateParams {
   std::vector<std::string> tags;
   ObservationModel model;
   Isam2Options smoother;
-  Beacons beacons;  // what range factors of the session name
+  FixedLagOptions lag;  // "smoother": {"lag", "lag_batch"}; lag 0: all poses
+  Beacons beacons;      // what range factors of the session name
   // False: the "gt" poses' headings are not measurements (learning and
   // metrics then use x, y only).
   bool ground_truth_heading = true;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include "../testing/numerical_derivative.h"
 #include "../testing/random_poses.h"
 #include "sigmad/error.h"
@@ -166,6 +168,41 @@ INSTANTIATE_TEST_SUITE_P(AllTypes, FactorJacobianTest,
                          [](const auto& info) {
                            return std::string(FactorTypeName(info.param));
                          });
+
+// A prior with a full covariance: its whitened cost is the Mahalanobis
+// distance of Log(z⁻¹x) under Σ, and its Jacobian (through U) matches
+// central differences.
+TEST(Factor, FullCovariancePriorWhitensByTheCholeskyFactor) {
+  Matrix3 A;
+  A << 0.3, 0.1, -0.2, 0.0, 0.2, 0.05, 0.1, -0.1, 0.15;
+  const Matrix3 covariance = A * A.transpose() + 0.01 * Matrix3::Identity();
+  const SE2 z(1.0, -2.0, 0.4);
+  const Factor f = Factor::Prior(3, z, covariance);
+  EXPECT_FALSE(f.PriorShear().isIdentity());
+  for (const SE2& x : RandomPoses(10, 4)) {
+    const SE2 y = z.Retract(0.3 * z.LocalCoordinates(x).normalized());
+    const Vector3 e = z.LocalCoordinates(y);
+    const double expected = e.dot(covariance.inverse() * e);
+    EXPECT_NEAR(f.noise.SquaredMahalanobis(FactorError(f, y, nullptr)),
+                expected, 1e-9 * std::max(1.0, expected));
+    Matrix3 J;
+    FactorError(f, y, nullptr, &J);
+    const Matrix3 numeric = NumericJacobian<3>(
+        [&](const SE2& p) { return FactorError(f, p, nullptr); }, y);
+    EXPECT_TRUE(J.isApprox(numeric, kTol)) << J << "\n" << numeric;
+  }
+  // A diagonal covariance gives the plain prior.
+  const Factor diagonal = Factor::Prior(
+      0, z, Vector3(0.04, 0.09, 0.01).asDiagonal().toDenseMatrix());
+  EXPECT_TRUE(diagonal.PriorShear().isIdentity());
+  EXPECT_TRUE(diagonal.noise.sigmas().isApprox(Vector3(0.2, 0.3, 0.1)));
+  Matrix3 bad = covariance;
+  bad(0, 0) = -1.0;
+  EXPECT_THROW(Factor::Prior(0, z, bad), InvalidArgumentError);
+  bad = covariance;
+  bad(0, 1) += 0.1;
+  EXPECT_THROW(Factor::Prior(0, z, bad), InvalidArgumentError);
+}
 
 TEST(FactorType, NamesRoundTrip) {
   for (FactorType t : kAllFactorTypes) {
