@@ -24,6 +24,7 @@ struct StreamFlags {
   std::vector<std::string> tags = {"train"};
   std::string model_file;
   int pipeline = 16;
+  std::size_t lag = 0;
   bool json = false;
 };
 
@@ -52,6 +53,7 @@ int RunStream(const StreamFlags& flags) {
     json create = {
         {"name", trajectory.name}, {"tags", flags.tags}, {"model", model_json}};
     if (!beacons.empty()) create["beacons"] = beacons;
+    if (flags.lag != 0) create["smoother"] = {{"lag", flags.lag}};
     if (!trajectory.ground_truth_heading) {
       create["ground_truth_heading"] = false;
     }
@@ -125,7 +127,8 @@ void AddStreamCommand(CLI::App& app, std::function<int()>& run) {
       "--pipeline updates in flight.");
   AddExamples(cmd, {"sigmactl stream train.json --tag train",
                     "sigmactl stream test.json --tag test --model model.json "
-                    "--pipeline 32 --json"});
+                    "--pipeline 32 --json",
+                    "sigmactl stream robot.json --tag live --lag 500"});
   AddConnectionFlags(cmd, flags->connection);
   cmd->add_option("file,--data", flags->file,
                   "Dataset file (or as the first argument)")
@@ -140,6 +143,13 @@ void AddStreamCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--pipeline", flags->pipeline, "Updates in flight")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
+  cmd->add_option("--lag", flags->lag,
+                  "Fixed-lag sessions keeping the newest N poses (older ones "
+                  "are marginalized; memory stays bounded; such sessions "
+                  "take no set-model and no learning). 0: every pose")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{0}, std::size_t{100000000}) &
+              !CLI::IsMember({"1"}));
   cmd->add_flag("--json", flags->json, "One JSON object");
   cmd->callback([flags, &run] { run = [flags] { return RunStream(*flags); }; });
 }

@@ -285,6 +285,25 @@ TEST_F(SigmactlOnline, CloseByIdAndByTag) {
   EXPECT_EQ(ids("").size(), 2u);
 }
 
+// stream --lag: fixed-lag sessions keep their window only, and learning
+// from them is refused with a message that says why.
+TEST_F(SigmactlOnline, StreamWithALagMakesFixedLagSessions) {
+  const std::string data = Generate(1, 40);
+  ASSERT_EQ(Sigmactl("stream " + data + " --tag live --lag 10" + addr_).status,
+            0);
+  const CommandResult run = Sigmactl("estimate s-1 --json" + addr_);
+  ASSERT_EQ(run.status, 0) << run.out;
+  const json poses = LastJsonLine(run.out)["poses"];
+  EXPECT_GE(poses.size(), 10u);
+  EXPECT_LE(poses.size(), 12u);  // lag + lag / 4
+  EXPECT_EQ(poses.back()["key"], 39);
+  const CommandResult gradient =
+      Sigmactl("gradient --tag live --method fd --json" + addr_);
+  EXPECT_NE(gradient.status, 0);
+  EXPECT_NE(gradient.out.find("fixed-lag"), std::string::npos) << gradient.out;
+  EXPECT_NE(Sigmactl("stream " + data + " --lag 1" + addr_).status, 0);
+}
+
 // estimate and set-model: scaling every sigma of a session by 2 leaves its
 // estimate where it was (the minimum does not move) and multiplies every
 // marginal covariance by 4 (Σ = (JᵀΣ⁻¹J)⁻¹ scales with the sigmas squared).
