@@ -7,6 +7,7 @@
 #include "sigmad/error.h"
 #include "sigmad/graph/noise_model.h"
 #include "sigmad/solve/trajectory_replay.h"
+#include "sigmad/util/memory_bytes.h"
 
 namespace sigmad::server {
 namespace {
@@ -24,12 +25,11 @@ Session::Session(std::string id, SessionCreateParams input,
       tags_(std::move(input.tags)),
       executor_(std::move(executor)),
       lag_(input.lag.lag),
+      ground_truth_heading_(input.ground_truth_heading),
       model_(std::move(input.model)),
       beacons_(std::move(input.beacons)),
       smoother_(input.smoother, input.lag),
       ledger_(std::move(ledger)) {
-  stream_.name = name_;
-  stream_.ground_truth_heading = input.ground_truth_heading;
   Account(true);
 }
 
@@ -144,11 +144,13 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   if (n > 1) backup = smoother_;
   UpdateOutcome outcome;
   std::vector<SE2> used(n);
+  std::vector<std::uint32_t> ends(n);  // the smoother's factors after each
   try {
     for (std::size_t t = 0; t < n; ++t) {
       const Key key = first + t;
       Isam2UpdateResult r;
       used[t] = Step(smoother_, steps[t], key, input.poses[t].guess, &r);
+      ends[t] = static_cast<std::uint32_t>(smoother_.window().factors().size());
       outcome.estimate.push_back({key, smoother_.window().Estimate(key)});
       outcome.variables_reeliminated += r.variables_reeliminated;
       outcome.cliques_recomputed += r.cliques_recomputed;
@@ -174,19 +176,20 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     outcome.factors = factors();
     return outcome;
   }
+  step_ends_.insert(step_ends_.end(), ends.begin(), ends.end());
   for (std::size_t t = 0; t < n; ++t) {
-    stream_.AddStep(steps[t]);
     explicit_sigmas_.insert(explicit_sigmas_.end(), explicit_steps[t].begin(),
                             explicit_steps[t].end());
   }
   guesses_.insert(guesses_.end(), used.begin(), used.end());
   if (!ground_truth_missing_ && all_gt) {
     for (const PoseIn& pose : input.poses) {
-      stream_.ground_truth.push_back(*pose.gt);
+      ground_truth_.push_back(*pose.gt);
     }
   } else if (n > 0) {
     ground_truth_missing_ = true;
-    stream_.ground_truth.clear();
+    ground_truth_.clear();
+    ground_truth_.shrink_to_fit();
   }
   Account(false);
   outcome.poses = poses();
@@ -200,14 +203,12 @@ void Session::SetModel(const ObservationModel& model) {
         "params.session: a fixed-lag session keeps no stream to replay with "
         "a new model (only its window); create a session with the model");
   }
+  const Trajectory current = stream();
   Trajectory replayed;
-  replayed.name = stream_.name;
-  replayed.ground_truth = stream_.ground_truth;
-  replayed.ground_truth_heading = stream_.ground_truth_heading;
   std::size_t f = 0;
-  for (std::size_t t = 0; t < stream_.num_steps(); ++t) {
-    std::vector<Factor> step(stream_.StepFactors(t).begin(),
-                             stream_.StepFactors(t).end());
+  for (std::size_t t = 0; t < current.num_steps(); ++t) {
+    std::vector<Factor> step(current.StepFactors(t).begin(),
+                             current.StepFactors(t).end());
     for (Factor& factor : step) {
       if (!explicit_sigmas_[f++]) {
         if (!model.Has(factor.type)) {
@@ -232,8 +233,7 @@ void Session::SetModel(const ObservationModel& model) {
     guesses[t] =
         Step(fresh, replayed.StepFactors(t), static_cast<Key>(t), {}, &r);
   }
-  smoother_ = std::move(fresh);
-  stream_ = std::move(replayed);
+  smoother_ = std::move(fresh);  // the same steps: step_ends_ hold
   guesses_ = std::move(guesses);
   model_ = model;
   Account(true);
@@ -285,15 +285,23 @@ void Session::CheckPose(Key key, const std::string& path) const {
 }
 
 std::size_t Session::MemoryBytes() const {
-  const std::vector<Factor>& factors = stream_.factors();
-  std::size_t bytes = sizeof(Session) + smoother_.window().MemoryUse().total() +
-                      factors.capacity() * sizeof(Factor) +
-                      stream_.ground_truth.capacity() * sizeof(SE2) +
-                      stream_.num_steps() * sizeof(std::size_t) +
-                      explicit_sigmas_.capacity() / 8 +
-                      guesses_.capacity() * sizeof(SE2);
-  for (const Factor& f : factors) bytes += f.features.HeapBytes();
-  return bytes;
+  return sizeof(Session) + smoother_.window().MemoryUse().total() +
+         HeapBytes(step_ends_) + HeapBytes(ground_truth_) +
+         explicit_sigmas_.capacity() / 8 + HeapBytes(guesses_);
+}
+
+Trajectory Session::stream() const {
+  Trajectory out;
+  out.name = name_;
+  out.ground_truth_heading = ground_truth_heading_;
+  out.ground_truth = ground_truth_;
+  const std::vector<Factor>& factors = smoother_.window().factors();
+  std::uint32_t begin = 0;
+  for (const std::uint32_t end : step_ends_) {
+    out.AddStep(std::span(factors).subspan(begin, end - begin));
+    begin = end;
+  }
+  return out;
 }
 
 std::size_t Session::MeasureMemory() {

@@ -115,10 +115,11 @@ class Session {
   bool has_ground_truth() const { return !ground_truth_missing_ && poses_ > 0; }
   const ObservationModel& model() const { return model_; }
   const Beacons& beacons() const { return beacons_; }
-  // The stream (with ground truth if every pose has one), for learning;
-  // empty for a fixed-lag session, which keeps only its smoother's window
-  // (its stream is in the store's log).
-  const Trajectory& stream() const { return stream_; }
+  // The stream (with ground truth if every pose has one), for learning:
+  // built from the smoother's own factors, which are the stream's, in its
+  // order (it is stored once). Empty for a fixed-lag session, which keeps
+  // only its smoother's window (its stream is in the store's log).
+  Trajectory stream() const;
   // By factor of the stream: whether it came with its own sigmas.
   const std::vector<bool>& explicit_sigmas() const { return explicit_sigmas_; }
   // By pose: the initial guess its update used (given or predicted).
@@ -144,12 +145,16 @@ class Session {
   const std::vector<std::string> tags_;
   const SerialExecutor executor_;
   const std::size_t lag_;
+  const bool ground_truth_heading_;
   std::shared_ptr<DurableLog> log_;
   nlohmann::json create_params_;
   ObservationModel model_;
   Beacons beacons_;
   FixedLagSmoother smoother_;
-  Trajectory stream_;  // (a full-history session's only)
+  // A full-history session's stream: the smoother's factors, and where
+  // each step's end among them.
+  std::vector<std::uint32_t> step_ends_;
+  std::vector<SE2> ground_truth_;  // by pose, while every pose had one
   std::size_t poses_ = 0;
   std::size_t factors_ = 0;
   std::vector<bool> explicit_sigmas_;  // by factor of the stream

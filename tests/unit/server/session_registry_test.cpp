@@ -98,7 +98,8 @@ TEST(SessionTest, LateFactorsJoinTheFirstNewPosesUpdate) {
   late.factors.push_back(In(traj.StepFactors(1).back()));
   session.Apply(late);
   EXPECT_EQ(session.poses(), 5u);
-  const std::span<const Factor> step3 = session.stream().StepFactors(3);
+  const Trajectory stream = session.stream();
+  const std::span<const Factor> step3 = stream.StepFactors(3);
   EXPECT_EQ(step3.size(), traj.StepFactors(3).size() + 1);
   EXPECT_EQ(step3.back().keys[0], 1u);
   // Factors without a new pose have no update to go with.
@@ -200,7 +201,8 @@ TEST(SessionTest, FactorsTakeTheModelEvaluatedAtTheirFeatures) {
   create.model = HdopModel();
   Session session("s-1", std::move(create), Inline());
   session.Apply(HdopSteps(traj, 0, 5));
-  for (const Factor& f : session.stream().factors()) {
+  const Trajectory stream = session.stream();
+  for (const Factor& f : stream.factors()) {
     if (f.type != FactorType::kGps) continue;
     const double expected = std::exp(0.5 * (1.0 + f.keys[0]));
     EXPECT_EQ(f.noise.sigmas()[0], expected);
