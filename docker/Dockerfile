@@ -13,7 +13,8 @@ COPY scripts/setup.sh scripts/setup.sh
 # dpkg without an fsync per file (this stage is thrown away): a minute less
 # to unpack Boost's headers, more on a slow disk.
 RUN echo force-unsafe-io >/etc/dpkg/dpkg.cfg.d/unsafe-io \
- && bash scripts/setup.sh && apt-get clean && rm -rf /var/lib/apt/lists/*
+ && bash scripts/setup.sh --build-only && apt-get clean \
+ && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DSIGMAD_BUILD_TESTS=OFF -DSIGMAD_BUILD_BENCHMARKS=OFF \

@@ -4,13 +4,19 @@
 # through sudo. Nothing is downloaded outside Debian's package registry.
 set -euo pipefail
 
+# --build-only: what building sigmad and sigmactl needs and no more (the
+# container's build stage: no test, benchmark or fuzzing toolchain).
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libsuitesparse-dev
   libboost-dev nlohmann-json3-dev libspdlog-dev libcli11-dev
-  googletest libgtest-dev libgmock-dev libbenchmark-dev
-  clang libclang-rt-14-dev
 )
+case "${1:-}" in
+  --build-only) ;;
+  "") packages+=(googletest libgtest-dev libgmock-dev libbenchmark-dev
+                 clang libclang-rt-14-dev) ;;
+  *) echo "usage: setup.sh [--build-only]" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
