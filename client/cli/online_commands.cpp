@@ -326,117 +326,126 @@ int RunStats(const StatsFlags& flags) {
   return 0;
 }
 
+void AddPingCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<PingFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "ping", "Say hello to a daemon: its name, version and round trip.");
+  AddExamples(cmd, {"sigmactl ping --addr 127.0.0.1:7474",
+                    "SIGMAD_ADDR=127.0.0.1:7474 sigmactl ping --json"});
+  AddConnectionFlags(cmd, flags->connection);
+  cmd->add_flag("--json", flags->json, "One JSON object");
+  cmd->callback([flags, &run] { run = [flags] { return RunPing(*flags); }; });
+}
+
+void AddSessionsCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<SessionsFlags>();
+  CLI::App* cmd =
+      app.add_subcommand("sessions",
+                         "List the daemon's sessions: id, name, tags, poses "
+                         "and factors.");
+  AddExamples(cmd, {"sigmactl sessions",
+                    "sigmactl sessions --tag train "
+                    "--json"});
+  AddConnectionFlags(cmd, flags->connection);
+  cmd->add_option("--tag", flags->tag, "Only the sessions with this tag");
+  cmd->add_flag("--json", flags->json, "session.list's result");
+  cmd->callback(
+      [flags, &run] { run = [flags] { return RunSessions(*flags); }; });
+}
+
+void AddGradientCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<GradientFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "gradient",
+      "The tracking loss and its gradient over sessions.\n"
+      "One synchronous learn.gradient, at all-ones sigmas or at a model\n"
+      "file's.");
+  AddExamples(cmd, {"sigmactl gradient --tag train --method ift",
+                    "sigmactl gradient --sessions s-1,s-2 --method fd "
+                    "--model model.json --json"});
+  AddConnectionFlags(cmd, flags->connection);
+  cmd->add_option("--sessions", flags->sessions, "Session ids, a,b,...");
+  cmd->add_option("--tag", flags->tag, "Sessions with this tag");
+  cmd->add_option("--method", flags->method, "fd, fd-central or ift")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fd", "fd-central", "ift"}));
+  cmd->add_option("--loss", flags->loss, "smoothed or online")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"smoothed", "online"}));
+  cmd->add_option("--lambda", flags->lambda, "Weight of lambda*|theta|^2")
+      ->capture_default_str();
+  cmd->add_option("--model,--model-file", flags->model_file,
+                  "Sigmas from a model file (default: all ones)")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--json", flags->json, "learn.gradient's result");
+  cmd->callback(
+      [flags, &run] { run = [flags] { return RunGradient(*flags); }; });
+}
+
+void AddJobsCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<JobsFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "jobs", "List training jobs; cancel, resume or wait for one.");
+  AddExamples(cmd,
+              {"sigmactl jobs",
+               "sigmactl jobs --wait j-1 --wait-s 600 "
+               "--json",
+               "sigmactl jobs --cancel j-1", "sigmactl jobs --resume latest"});
+  AddConnectionFlags(cmd, flags->connection);
+  CLI::Option* cancel = cmd->add_option(
+      "--cancel", flags->cancel, "Cancel this job ('latest': the newest)");
+  CLI::Option* resume = cmd->add_option(
+      "--resume", flags->resume,
+      "Resume this interrupted job from its last checkpoint ('latest': "
+      "the newest)");
+  resume->excludes(cancel);
+  cmd->add_option("--wait", flags->wait,
+                  "Wait for this job to end ('latest': the newest)")
+      ->excludes(cancel)
+      ->excludes(resume);
+  cmd->add_option("--wait-s", flags->wait_s,
+                  "Longest wait of --wait, in seconds")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", flags->json, "The method's result");
+  cmd->callback([flags, &run] { run = [flags] { return RunJobs(*flags); }; });
+}
+
+void AddModelCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<ModelFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "model", "A job's learned model or a session's model, with covariances.");
+  AddExamples(cmd, {"sigmactl model --job j-1 --out model.json",
+                    "sigmactl model --job latest",
+                    "sigmactl model --session s-1 --json"});
+  AddConnectionFlags(cmd, flags->connection);
+  cmd->add_option("--job", flags->job,
+                  "Job id, or 'latest' for the newest job");
+  cmd->add_option("--session", flags->session, "Session id");
+  cmd->add_option("--out,-o", flags->out, "Write a model file");
+  cmd->add_flag("--json", flags->json, "model.get's result");
+  cmd->callback([flags, &run] { run = [flags] { return RunModel(*flags); }; });
+}
+
+void AddStatsCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<StatsFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "stats", "The daemon's counters: sessions, updates, jobs, uptime.");
+  AddExamples(cmd, {"sigmactl stats", "sigmactl stats --json"});
+  AddConnectionFlags(cmd, flags->connection);
+  cmd->add_flag("--json", flags->json, "server.stats's result");
+  cmd->callback([flags, &run] { run = [flags] { return RunStats(*flags); }; });
+}
+
 }  // namespace
 
 void AddOnlineCommands(CLI::App& app, std::function<int()>& run) {
-  {
-    auto flags = std::make_shared<PingFlags>();
-    CLI::App* cmd = app.add_subcommand(
-        "ping", "Say hello to a daemon: its name, version and round trip.");
-    AddExamples(cmd, {"sigmactl ping --addr 127.0.0.1:7474",
-                      "SIGMAD_ADDR=127.0.0.1:7474 sigmactl ping --json"});
-    AddConnectionFlags(cmd, flags->connection);
-    cmd->add_flag("--json", flags->json, "One JSON object");
-    cmd->callback([flags, &run] { run = [flags] { return RunPing(*flags); }; });
-  }
-  {
-    auto flags = std::make_shared<SessionsFlags>();
-    CLI::App* cmd =
-        app.add_subcommand("sessions",
-                           "List the daemon's sessions: id, name, tags, poses "
-                           "and factors.");
-    AddExamples(cmd, {"sigmactl sessions",
-                      "sigmactl sessions --tag train "
-                      "--json"});
-    AddConnectionFlags(cmd, flags->connection);
-    cmd->add_option("--tag", flags->tag, "Only the sessions with this tag");
-    cmd->add_flag("--json", flags->json, "session.list's result");
-    cmd->callback(
-        [flags, &run] { run = [flags] { return RunSessions(*flags); }; });
-  }
-  {
-    auto flags = std::make_shared<GradientFlags>();
-    CLI::App* cmd = app.add_subcommand(
-        "gradient",
-        "The tracking loss and its gradient over sessions.\n"
-        "One synchronous learn.gradient, at all-ones sigmas or at a model\n"
-        "file's.");
-    AddExamples(cmd, {"sigmactl gradient --tag train --method ift",
-                      "sigmactl gradient --sessions s-1,s-2 --method fd "
-                      "--model model.json --json"});
-    AddConnectionFlags(cmd, flags->connection);
-    cmd->add_option("--sessions", flags->sessions, "Session ids, a,b,...");
-    cmd->add_option("--tag", flags->tag, "Sessions with this tag");
-    cmd->add_option("--method", flags->method, "fd, fd-central or ift")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"fd", "fd-central", "ift"}));
-    cmd->add_option("--loss", flags->loss, "smoothed or online")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"smoothed", "online"}));
-    cmd->add_option("--lambda", flags->lambda, "Weight of lambda*|theta|^2")
-        ->capture_default_str();
-    cmd->add_option("--model,--model-file", flags->model_file,
-                    "Sigmas from a model file (default: all ones)")
-        ->check(CLI::ExistingFile);
-    cmd->add_flag("--json", flags->json, "learn.gradient's result");
-    cmd->callback(
-        [flags, &run] { run = [flags] { return RunGradient(*flags); }; });
-  }
-  {
-    auto flags = std::make_shared<JobsFlags>();
-    CLI::App* cmd = app.add_subcommand(
-        "jobs", "List training jobs; cancel, resume or wait for one.");
-    AddExamples(
-        cmd, {"sigmactl jobs",
-              "sigmactl jobs --wait j-1 --wait-s 600 "
-              "--json",
-              "sigmactl jobs --cancel j-1", "sigmactl jobs --resume latest"});
-    AddConnectionFlags(cmd, flags->connection);
-    CLI::Option* cancel = cmd->add_option(
-        "--cancel", flags->cancel, "Cancel this job ('latest': the newest)");
-    CLI::Option* resume = cmd->add_option(
-        "--resume", flags->resume,
-        "Resume this interrupted job from its last checkpoint ('latest': "
-        "the newest)");
-    resume->excludes(cancel);
-    cmd->add_option("--wait", flags->wait,
-                    "Wait for this job to end ('latest': the newest)")
-        ->excludes(cancel)
-        ->excludes(resume);
-    cmd->add_option("--wait-s", flags->wait_s,
-                    "Longest wait of --wait, in seconds")
-        ->capture_default_str()
-        ->check(CLI::PositiveNumber);
-    cmd->add_flag("--json", flags->json, "The method's result");
-    cmd->callback([flags, &run] { run = [flags] { return RunJobs(*flags); }; });
-  }
-  {
-    auto flags = std::make_shared<ModelFlags>();
-    CLI::App* cmd = app.add_subcommand(
-        "model",
-        "A job's learned model or a session's model, with covariances.");
-    AddExamples(cmd, {"sigmactl model --job j-1 --out model.json",
-                      "sigmactl model --job latest",
-                      "sigmactl model --session s-1 --json"});
-    AddConnectionFlags(cmd, flags->connection);
-    cmd->add_option("--job", flags->job,
-                    "Job id, or 'latest' for the newest job");
-    cmd->add_option("--session", flags->session, "Session id");
-    cmd->add_option("--out,-o", flags->out, "Write a model file");
-    cmd->add_flag("--json", flags->json, "model.get's result");
-    cmd->callback(
-        [flags, &run] { run = [flags] { return RunModel(*flags); }; });
-  }
-  {
-    auto flags = std::make_shared<StatsFlags>();
-    CLI::App* cmd = app.add_subcommand(
-        "stats", "The daemon's counters: sessions, updates, jobs, uptime.");
-    AddExamples(cmd, {"sigmactl stats", "sigmactl stats --json"});
-    AddConnectionFlags(cmd, flags->connection);
-    cmd->add_flag("--json", flags->json, "server.stats's result");
-    cmd->callback(
-        [flags, &run] { run = [flags] { return RunStats(*flags); }; });
-  }
+  AddPingCommand(app, run);
+  AddSessionsCommand(app, run);
+  AddGradientCommand(app, run);
+  AddJobsCommand(app, run);
+  AddModelCommand(app, run);
+  AddStatsCommand(app, run);
 }
 
 }  // namespace sigmad::cli
