@@ -265,25 +265,29 @@ struct Service::Impl {
       }
     }
     for (const std::shared_ptr<Session>& s : out) {
-      if (s->lag() != 0) {
+      if (s->lag() != 0 && !store.enabled()) {
         throw InvalidArgumentError(
             path + ": session " + s->id() + " is fixed-lag (lag " +
             std::to_string(s->lag()) +
-            "): it drops its old poses, and learning replays whole "
-            "trajectories; learn from full-history sessions or from the "
-            "dataset");
+            ") and this --in-memory daemon keeps no log of the poses it "
+            "dropped, while learning replays whole trajectories; learn "
+            "from full-history sessions or from the dataset");
       }
     }
     return out;
   }
 
-  // Copies the sessions' streams, each on its strand, then calls done with
-  // them in selection order (on the last strand to finish).
-  void Gather(std::vector<std::shared_ptr<Session>> sessions,
+  // Copies the sessions' streams, each on its strand (a fixed-lag
+  // session's from its log), then calls done with them in selection order
+  // on the last strand to finish; or, when one cannot be had, answers r
+  // with that error instead.
+  void Gather(std::vector<std::shared_ptr<Session>> sessions, Responder r,
               std::function<void(std::vector<Trajectory>)> done) {
     struct State {
       std::vector<Trajectory> out;
       std::atomic<std::size_t> remaining;
+      std::mutex mutex;
+      std::exception_ptr error;  // the first failure
       std::function<void(std::vector<Trajectory>)> done;
     };
     auto state = std::make_shared<State>();
@@ -296,12 +300,48 @@ struct Service::Impl {
     }
     for (std::size_t i = 0; i < sessions.size(); ++i) {
       std::shared_ptr<Session> session = sessions[i];
-      session->Post([state, session, i] {
-        state->out[i] = session->stream();
-        state->out[i].name = session->id();
-        if (--state->remaining == 0) state->done(std::move(state->out));
+      session->Post([this, state, session, i, r]() mutable {
+        try {
+          state->out[i] =
+              session->lag() != 0 ? StoredStream(*session) : session->stream();
+          state->out[i].name = session->id();
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(state->mutex);
+          if (!state->error) state->error = std::current_exception();
+        }
+        if (--state->remaining != 0) return;
+        if (state->error) {
+          Fail(r, state->error);
+        } else {
+          state->done(std::move(state->out));
+        }
       });
     }
+  }
+
+  // A fixed-lag session's whole stream, from its log: the records replayed
+  // into a full-history session made with the same params but no lag.
+  Trajectory StoredStream(const Session& s) const {
+    std::vector<json> records;
+    for (const std::string& text :
+         store.ReadRecords(LogKind::kSession, s.id())) {
+      records.push_back(json::parse(text));
+    }
+    if (records.empty() || records.front().value("op", "") != "create") {
+      throw IoError("the log of fixed-lag session " + s.id() +
+                    " does not begin with its create record");
+    }
+    json params = records.front().at("params");
+    if (json* smoother =
+            params.contains("smoother") ? &params["smoother"] : nullptr;
+        smoother != nullptr && smoother->is_object()) {
+      smoother->erase("lag");
+      smoother->erase("lag_batch");
+    }
+    Session whole(s.id(), ParseSessionCreateParams(params),
+                  [](std::function<void()> task) { task(); });
+    Replay(whole, records);
+    return whole.stream();
   }
 
   // ---------------------------------------------------------------- methods
@@ -553,57 +593,60 @@ struct Service::Impl {
     const double lambda = p.lambda;
     std::vector<std::shared_ptr<Session>> sessions =
         Select(train, "params.train");
-    Gather(std::move(sessions), [this, r, model, options, loss,
-                                 lambda](std::vector<Trajectory> runs) mutable {
-      auto shared = std::make_shared<std::vector<Trajectory>>(std::move(runs));
-      try {
-        jobs.Post([this, r, model, options, loss, lambda,
-                   shared](ThreadPool& pool) mutable {
+    Gather(
+        std::move(sessions), r,
+        [this, r, model, options, loss,
+         lambda](std::vector<Trajectory> runs) mutable {
+          auto shared =
+              std::make_shared<std::vector<Trajectory>>(std::move(runs));
           try {
-            for (const Trajectory& t : *shared) {
-              if (!t.has_ground_truth()) {
-                throw InvalidArgumentError(
-                    "params.train: session " + t.name +
-                    " lacks ground truth for some pose (send \"gt\" with "
-                    "every pose)");
-              }
-            }
-            LearningProblem problem(
-                *shared, ModelParameters::ForTrajectories(*shared, *model));
-            problem.loss = loss;
-            problem.lambda = lambda;
-            Eigen::VectorXd theta;
-            try {
-              theta = problem.parameters.ToVector(*model);
-            } catch (const Error& e) {
-              throw InvalidArgumentError(std::string("params.model: ") +
-                                         e.what());
-            }
-            CheckFeaturesCarried(*shared, *model, problem.parameters,
-                                 "params.model", "params.model");
-            LearningWorkspace workspace(problem.smoother, pool.workers());
-            const GradientResult g =
-                ComputeGradient(problem, theta, options, pool, workspace);
-            json names = json::array();
-            json gradient = json::array();
-            for (int k = 0; k < problem.parameters.size(); ++k) {
-              names.push_back(problem.parameters.Name(k));
-              gradient.push_back(g.gradient[k]);
-            }
-            r.Result(
-                {{"loss", g.loss},
-                 {"parameters", std::move(names)},
-                 {"gradient", std::move(gradient)},
-                 {"train", ErrorsToJson(g.smoothed,
+            jobs.Post([this, r, model, options, loss, lambda,
+                       shared](ThreadPool& pool) mutable {
+              try {
+                for (const Trajectory& t : *shared) {
+                  if (!t.has_ground_truth()) {
+                    throw InvalidArgumentError(
+                        "params.train: session " + t.name +
+                        " lacks ground truth for some pose (send \"gt\" with "
+                        "every pose)");
+                  }
+                }
+                LearningProblem problem(
+                    *shared, ModelParameters::ForTrajectories(*shared, *model));
+                problem.loss = loss;
+                problem.lambda = lambda;
+                Eigen::VectorXd theta;
+                try {
+                  theta = problem.parameters.ToVector(*model);
+                } catch (const Error& e) {
+                  throw InvalidArgumentError(std::string("params.model: ") +
+                                             e.what());
+                }
+                CheckFeaturesCarried(*shared, *model, problem.parameters,
+                                     "params.model", "params.model");
+                LearningWorkspace workspace(problem.smoother, pool.workers());
+                const GradientResult g =
+                    ComputeGradient(problem, theta, options, pool, workspace);
+                json names = json::array();
+                json gradient = json::array();
+                for (int k = 0; k < problem.parameters.size(); ++k) {
+                  names.push_back(problem.parameters.Name(k));
+                  gradient.push_back(g.gradient[k]);
+                }
+                r.Result({{"loss", g.loss},
+                          {"parameters", std::move(names)},
+                          {"gradient", std::move(gradient)},
+                          {"train",
+                           ErrorsToJson(g.smoothed,
                                         GroundTruthHeadingsKnown(*shared))}});
+              } catch (...) {
+                Fail(r, std::current_exception());
+              }
+            });
           } catch (...) {
             Fail(r, std::current_exception());
           }
         });
-      } catch (...) {
-        Fail(r, std::current_exception());
-      }
-    });
   }
 
   // The job a learn.start asks for, without its streams. Throws
@@ -640,27 +683,29 @@ struct Service::Impl {
         Select(train, "params.train");
     std::vector<std::shared_ptr<Session>> test_sessions;
     if (test) test_sessions = Select(*test, "params.test");
-    Gather(std::move(train_sessions), [this, r, spec, test_sessions,
-                                       params](std::vector<Trajectory> runs) {
-      spec->train = std::move(runs);
-      Gather(test_sessions,
-             [this, r, spec, params](std::vector<Trajectory> tests) mutable {
-               spec->test = std::move(tests);
-               try {
-                 json stored;
-                 if (store.enabled()) {
-                   stored = {{"params", params},
-                             {"train", TrajectoriesToJson(spec->train)},
-                             {"test", TrajectoriesToJson(spec->test)}};
-                 }
-                 const std::string id = jobs.Start(std::move(*spec), stored);
-                 spdlog::info("job={} started", id);
-                 r.Result({{"job", id}});
-               } catch (...) {
-                 Fail(r, std::current_exception());
-               }
-             });
-    });
+    Gather(
+        std::move(train_sessions), r,
+        [this, r, spec, test_sessions, params](std::vector<Trajectory> runs) {
+          spec->train = std::move(runs);
+          Gather(
+              test_sessions, r,
+              [this, r, spec, params](std::vector<Trajectory> tests) mutable {
+                spec->test = std::move(tests);
+                try {
+                  json stored;
+                  if (store.enabled()) {
+                    stored = {{"params", params},
+                              {"train", TrajectoriesToJson(spec->train)},
+                              {"test", TrajectoriesToJson(spec->test)}};
+                  }
+                  const std::string id = jobs.Start(std::move(*spec), stored);
+                  spdlog::info("job={} started", id);
+                  r.Result({{"job", id}});
+                } catch (...) {
+                  Fail(r, std::current_exception());
+                }
+              });
+        });
   }
 
   void RecoverJobs(const StoreRecovery& stored, RecoverySummary* summary) {

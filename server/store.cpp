@@ -139,6 +139,15 @@ std::filesystem::path Store::PathOf(LogKind kind,
   return Directory(kind) / (name + kLogSuffix);
 }
 
+std::vector<std::string> Store::ReadRecords(LogKind kind,
+                                            const std::string& name) const {
+  LogContents contents = ReadLogFile(PathOf(kind, name));
+  if (contents.corruption) {
+    throw IoError("log " + name + " is damaged at " + *contents.corruption);
+  }
+  return std::move(contents.records);
+}
+
 std::shared_ptr<DurableLog> Store::Create(LogKind kind, const std::string& name,
                                           std::string_view first) {
   const std::string payload(first);

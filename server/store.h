@@ -116,6 +116,10 @@ class Store {
   // Commits what is pending.
   void Stop();
   GroupCommitStats commit_stats() const;
+  // The records of a live log as they are on disk now (a torn tail, the
+  // record being written, left out). Throws IoError.
+  std::vector<std::string> ReadRecords(LogKind kind,
+                                       const std::string& name) const;
 
  private:
   friend class DurableLog;

@@ -285,8 +285,8 @@ TEST_F(SigmactlOnline, CloseByIdAndByTag) {
   EXPECT_EQ(ids("").size(), 2u);
 }
 
-// stream --lag: fixed-lag sessions keep their window only, and learning
-// from them is refused with a message that says why.
+// stream --lag: fixed-lag sessions keep their window only, and learn from
+// their logs.
 TEST_F(SigmactlOnline, StreamWithALagMakesFixedLagSessions) {
   const std::string data = Generate(1, 40);
   ASSERT_EQ(Sigmactl("stream " + data + " --tag live --lag 10" + addr_).status,
@@ -297,10 +297,17 @@ TEST_F(SigmactlOnline, StreamWithALagMakesFixedLagSessions) {
   EXPECT_GE(poses.size(), 10u);
   EXPECT_LE(poses.size(), 12u);  // lag + lag / 4
   EXPECT_EQ(poses.back()["key"], 39);
-  const CommandResult gradient =
-      Sigmactl("gradient --tag live --method fd --json" + addr_);
-  EXPECT_NE(gradient.status, 0);
-  EXPECT_NE(gradient.out.find("fixed-lag"), std::string::npos) << gradient.out;
+  // Learning from it replays its stream from the daemon's log: the same
+  // gradient as from a full-history session of the same data.
+  ASSERT_EQ(Sigmactl("stream " + data + " --tag whole" + addr_).status, 0);
+  const auto gradient = [this](const std::string& tag) {
+    const CommandResult run =
+        Sigmactl("gradient --tag " + tag + " --method fd --json" + addr_);
+    EXPECT_EQ(run.status, 0) << run.out;
+    return LastJsonLine(run.out);
+  };
+  const json live = gradient("live");
+  EXPECT_EQ(live["gradient"], gradient("whole")["gradient"]);
   EXPECT_NE(Sigmactl("stream " + data + " --lag 1" + addr_).status, 0);
 }
 

@@ -691,10 +691,20 @@ TEST_F(SigmadServer, FixedLagSessionsKeepTheirWindowAndComeBackTheSame) {
             {"z", {1.0, 0.0, 0.0}}}}}});
     EXPECT_EQ(late["error"]["code"], -32602);
     EXPECT_EQ(late["error"]["data"]["field"], "params.factors[1].keys");
-    // Learning needs whole trajectories.
-    EXPECT_EQ(
-        client.ErrorCode("learn.gradient", {{"train", {{"sessions", {id}}}}}),
-        -32602);
+    // Learning replays the whole stream, which the log holds: the same
+    // gradient as from a full-history session of the same stream.
+    const std::string whole =
+        client.Result("session.create", {{"model", D1Model()}})["session"];
+    EXPECT_TRUE(StreamUntilRefused(client, whole, traj).is_null());
+    const auto gradient = [&client](const std::string& session) {
+      return client.Result("learn.gradient",
+                           {{"train", {{"sessions", {session}}}},
+                            {"model", D1Model()},
+                            {"method", "fd"}});
+    };
+    const json from_log = gradient(id);
+    EXPECT_EQ(from_log["loss"], gradient(whole)["loss"]);
+    EXPECT_EQ(from_log["gradient"], gradient(whole)["gradient"]);
   }
   // A restart replays the log through the same path: the same window.
   Daemon daemon(dir_, {});
