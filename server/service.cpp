@@ -560,14 +560,12 @@ struct Service::Impl {
     std::shared_ptr<Session> session = RequireSession(id);
     if (!registry.Close(id)) RequireSession(id);  // closed meanwhile
     spdlog::info("session={} closed", id);
-    if (!store.enabled()) {
-      r.Result({{"closed", true}});
-      return;
-    }
-    // After the updates queued before it, the log becomes a tombstone.
+    // After the updates queued before it, the session gives its memory
+    // back and its log becomes a tombstone.
     session->Post([this, session, r]() mutable {
+      session->ReleaseMemory();
       try {
-        if (session->log() != nullptr) {
+        if (store.enabled() && session->log() != nullptr) {
           session->log()->Rewrite(
               json{{"op", "closed"}, {"id", session->id()}}.dump());
         }

@@ -309,6 +309,11 @@ std::size_t Session::MeasureMemory() {
   return memory_bytes_;
 }
 
+void Session::ReleaseMemory() {
+  if (ledger_) ledger_->Change(memory_bytes_, 0);
+  ledger_ = nullptr;
+}
+
 std::size_t Session::bytes_per_pose() const {
   constexpr std::size_t kMeasuredPoses = 16;
   return measured_poses_ < kMeasuredPoses ? kBytesPerPoseGuess

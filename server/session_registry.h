@@ -106,6 +106,9 @@ class Session {
   // whenever its poses grew by an eighth (at least 16) since the last
   // measure, plus bytes_per_pose() for each pose added in between.
   std::size_t memory_bytes() const { return memory_bytes_; }
+  // A closed session's bytes leave the ledger now, not when the last task
+  // holding it ends; it is not accounted from then on.
+  void ReleaseMemory();
   // The last measure over its poses (kBytesPerPoseGuess below 16 poses).
   std::size_t bytes_per_pose() const;
   // Throws LimitError unless the ledger's limits allow `new_poses` more,
