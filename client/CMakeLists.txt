@@ -7,6 +7,7 @@ add_library(sigmad_client STATIC
   lib/address.cpp
   lib/client.cpp
   lib/wire.cpp
+  lib/reply_scan.cpp
 )
 target_include_directories(sigmad_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_client
@@ -37,6 +38,7 @@ add_library(sigmad_cli STATIC
   cli/stream_command.cpp
   cli/learn_online.cpp
   cli/load_report.cpp
+  cli/load_worker.cpp
   cli/load_command.cpp
   cli/daemon_process.cpp
 )

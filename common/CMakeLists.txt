@@ -32,6 +32,7 @@ add_library(sigmad_core
   src/solve/isam2_eliminate.cpp
   src/solve/isam2_back_substitution.cpp
   src/solve/trajectory_replay.cpp
+  src/util/process_cpu.cpp
   src/util/thread_pool.cpp
   src/learn/model_parameters.cpp
   src/learn/tracking_loss.cpp

@@ -25,6 +25,7 @@
 #include "sigmad/proto/dataset_json.h"
 #include "sigmad/proto/messages.h"
 #include "sigmad/proto/model_json.h"
+#include "sigmad/util/process_cpu.h"
 
 namespace sigmad::server {
 
@@ -941,6 +942,7 @@ struct Service::Impl {
 
   json Stats() {
     const JobCounts counts = jobs.Counts();
+    const ProcessCpu cpu = ProcessCpuTime();
     std::size_t connections = 0;
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -961,6 +963,7 @@ struct Service::Impl {
             {"update_us", latency.Percentiles()},
             {"memory_bytes", registry.memory().total()},
             {"rss_bytes", ResidentBytes()},
+            {"cpu_s", {{"user", cpu.user_s}, {"system", cpu.system_s}}},
             {"store", StoreStats()}};
   }
 };

@@ -3,7 +3,8 @@
 // factors per session.update, over M connections, closed loop (K requests
 // in flight per connection) or open loop (R requests/s in all, latency from
 // the intended send time), optionally beside a training job; it reports
-// throughput and latency percentiles as text, CSV or JSON.
+// throughput, latency percentiles and the CPU time per request of the
+// daemon (server.stats' cpu_s) and of itself, as text, CSV or JSON.
 #pragma once
 
 #include <CLI/CLI.hpp>

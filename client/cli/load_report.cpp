@@ -29,23 +29,28 @@ LatencySummary Summarize(std::vector<double> latencies_ms) {
 }
 
 nlohmann::json LoadReportToJson(const LoadReport& r) {
-  nlohmann::json j = {{"requests_per_s", r.requests_per_s()},
-                      {"factors_per_s", r.factors_per_s()},
-                      {"latency_ms",
-                       {{"p50", r.latency_ms.p50},
-                        {"p95", r.latency_ms.p95},
-                        {"p99", r.latency_ms.p99},
-                        {"p999", r.latency_ms.p999},
-                        {"max", r.latency_ms.max}}},
-                      {"errors", r.errors},
-                      {"requests", r.requests},
-                      {"factors", r.factors},
-                      {"duration_s", r.duration_s},
-                      {"time_limited", r.time_limited},
-                      {"mode", r.mode},
-                      {"sessions", r.sessions},
-                      {"steps", r.steps},
-                      {"connections", r.connections}};
+  const std::optional<double> server_cpu = r.server_cpu_us_per_request();
+  nlohmann::json j = {
+      {"requests_per_s", r.requests_per_s()},
+      {"factors_per_s", r.factors_per_s()},
+      {"latency_ms",
+       {{"p50", r.latency_ms.p50},
+        {"p95", r.latency_ms.p95},
+        {"p99", r.latency_ms.p99},
+        {"p999", r.latency_ms.p999},
+        {"max", r.latency_ms.max}}},
+      {"server_cpu_us_per_request",
+       server_cpu ? nlohmann::json(*server_cpu) : nullptr},
+      {"client_cpu_us_per_request", r.client_cpu_us_per_request()},
+      {"errors", r.errors},
+      {"requests", r.requests},
+      {"factors", r.factors},
+      {"duration_s", r.duration_s},
+      {"time_limited", r.time_limited},
+      {"mode", r.mode},
+      {"sessions", r.sessions},
+      {"steps", r.steps},
+      {"connections", r.connections}};
   if (r.mode == "open") {
     j["rate"] = r.rate;
   } else {
@@ -62,14 +67,18 @@ std::string LoadReportToCsv(const LoadReport& r) {
   std::ostringstream out;
   out << "mode,sessions,steps,connections,pipeline,rate,requests,factors,"
          "errors,duration_s,requests_per_s,factors_per_s,p50_ms,p95_ms,"
-         "p99_ms,p999_ms,max_ms\n";
+         "p99_ms,p999_ms,max_ms,server_cpu_us_per_request,"
+         "client_cpu_us_per_request\n";
   out << std::setprecision(6) << r.mode << "," << r.sessions << "," << r.steps
       << "," << r.connections << "," << r.pipeline << "," << r.rate << ","
       << r.requests << "," << r.factors << "," << r.errors << ","
       << r.duration_s << "," << r.requests_per_s() << "," << r.factors_per_s()
       << "," << r.latency_ms.p50 << "," << r.latency_ms.p95 << ","
       << r.latency_ms.p99 << "," << r.latency_ms.p999 << "," << r.latency_ms.max
-      << "\n";
+      << ",";
+  // Unknown is an empty field.
+  if (const auto server = r.server_cpu_us_per_request()) out << *server;
+  out << "," << r.client_cpu_us_per_request() << "\n";
   return out.str();
 }
 
@@ -94,8 +103,14 @@ std::string LoadReportToText(const LoadReport& r) {
       << " requests/s, " << r.factors_per_s() << " factors/s\n"
       << std::setprecision(3) << "  latency (ms): p50 " << r.latency_ms.p50
       << "  p95 " << r.latency_ms.p95 << "  p99 " << r.latency_ms.p99
-      << "  p99.9 " << r.latency_ms.p999 << "  max " << r.latency_ms.max
-      << "\n";
+      << "  p99.9 " << r.latency_ms.p999 << "  max " << r.latency_ms.max << "\n"
+      << std::setprecision(1) << "  cpu per request (us): server ";
+  if (const auto server = r.server_cpu_us_per_request()) {
+    out << *server;
+  } else {
+    out << "unknown";
+  }
+  out << "  client " << r.client_cpu_us_per_request() << "\n";
   if (!r.train_job.empty()) {
     out << "  training job " << r.train_job << ": " << r.train_job_state
         << "\n";

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ struct LoadReport {
   std::string train_job;        // id, or empty
   std::string train_job_state;  // at the end
   std::string first_error;      // message of the first error, if any
+  // CPU seconds (user + system) spent while the requests ran: the daemon's,
+  // from server.stats' cpu_s before and after (empty if either read failed),
+  // and this process's own, so a reader sees which side costs more.
+  std::optional<double> server_cpu_s;
+  double client_cpu_s = 0.0;
 
   double requests_per_s() const {
     return duration_s > 0 ? static_cast<double>(requests) / duration_s : 0.0;
@@ -42,10 +48,25 @@ struct LoadReport {
   double factors_per_s() const {
     return duration_s > 0 ? static_cast<double>(factors) / duration_s : 0.0;
   }
+  // CPU microseconds per request answered without an error (`requests`;
+  // 0 when there are none). Failed requests cost too, so with errors these
+  // overstate the cost of a good one.
+  std::optional<double> server_cpu_us_per_request() const {
+    if (!server_cpu_s) return std::nullopt;
+    return PerRequestUs(*server_cpu_s);
+  }
+  double client_cpu_us_per_request() const {
+    return PerRequestUs(client_cpu_s);
+  }
+  double PerRequestUs(double cpu_s) const {
+    return requests > 0 ? cpu_s * 1e6 / static_cast<double>(requests) : 0.0;
+  }
 };
 
 // {"requests_per_s", "factors_per_s", "latency_ms": {"p50", "p95", "p99",
-// "p999", "max"}, "errors", "requests", "duration_s", ...settings}.
+// "p999", "max"}, "server_cpu_us_per_request" (null if unknown),
+// "client_cpu_us_per_request", "errors", "requests", "duration_s",
+// ...settings}.
 nlohmann::json LoadReportToJson(const LoadReport& report);
 // A header line and one line of values.
 std::string LoadReportToCsv(const LoadReport& report);

@@ -2,12 +2,14 @@
 #include "lib/client.h"
 
 #include <array>
+#include <charconv>
 #include <deque>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "lib/address.h"
 #include "lib/asio.h"
+#include "lib/reply_scan.h"
 #include "sigmad/error.h"
 
 namespace sigmad::client {
@@ -56,6 +58,12 @@ struct Client::Impl {
   std::deque<std::uint64_t> ready_order;
   NotificationHandler handler;
   std::optional<std::pair<std::string, std::string>> hello;
+  bool skip_results = false;
+  // The request being written, reused so that sending allocates nothing
+  // once it has grown; and the last method, with its quotes and escapes.
+  std::string outgoing;
+  std::string method;
+  std::string quoted_method;
 
   Impl(std::string text, std::chrono::milliseconds t)
       : address_text(std::move(text)),
@@ -127,14 +135,27 @@ struct Client::Impl {
       Fail("cannot connect: " + error.message() + " (is sigmad running?)");
     }
     socket.set_option(tcp::no_delay(true), error);
+    // Synchronous writes return rather than block (see Write).
+    socket.non_blocking(true, error);
     open = true;
   }
 
   void Write(const std::string& frame) {
     if (!open) Fail("not connected (call Reconnect)");
-    bool done = false;
+    // A frame usually fits in the socket's buffer: one send, without a
+    // round of the io_context (which would poll the reactor as well).
     boost::system::error_code error;
-    asio::async_write(socket, asio::buffer(frame),
+    std::size_t written = socket.write_some(asio::buffer(frame), error);
+    if (error == asio::error::would_block) {
+      written = 0;
+    } else if (error) {
+      Fail("write failed: " + error.message());
+    }
+    if (written == frame.size()) return;
+    // The rest waits for room, up to the deadline.
+    bool done = false;
+    error.clear();
+    asio::async_write(socket, asio::buffer(frame) + written,
                       [&](const boost::system::error_code& ec, std::size_t) {
                         done = true;
                         error = ec;
@@ -181,6 +202,7 @@ struct Client::Impl {
       const std::string_view line(input.data() + begin, end - begin);
       begin = end + 1;
       if (line.find_first_not_of(" \t\r") == std::string_view::npos) continue;
+      if (skip_results && KeepWithoutResult(line)) continue;
       json message = json::parse(line, nullptr, false);
       if (message.is_discarded()) {
         Fail("the server sent a line that is not JSON");
@@ -231,17 +253,58 @@ struct Client::Impl {
       throw error;
     }
     if (!id->is_number_unsigned()) return;  // not ours
-    const std::uint64_t key = id->get<std::uint64_t>();
-    if (pending.erase(key) == 0) return;
     Response response;
-    response.id = key;
+    response.id = id->get<std::uint64_t>();
+    if (!pending.contains(response.id)) return;
     if (m.contains("error")) {
       response.error = ErrorOf(m["error"]);
     } else {
       response.result = std::move(m["result"]);
     }
-    ready.emplace(key, std::move(response));
+    Keep(std::move(response));
+  }
+
+  // With skip_results: takes a line that is plainly a result of ours (or of
+  // no request of ours) from its id alone. False when it needs the parser.
+  bool KeepWithoutResult(std::string_view line) {
+    const std::optional<ReplyShape> shape = ScanReply(line);
+    if (!shape || !shape->id || !shape->has_result || shape->has_error ||
+        shape->has_method) {
+      return false;
+    }
+    Response response;
+    response.id = *shape->id;
+    if (pending.contains(response.id)) Keep(std::move(response));
+    return true;
+  }
+
+  // A response to request `r.id`, in flight until now.
+  void Keep(Response r) {
+    const std::uint64_t key = r.id;
+    pending.erase(key);
+    ready.emplace(key, std::move(r));
     ready_order.push_back(key);
+  }
+
+  // {"jsonrpc":"2.0","id":id,"method":method,"params":params_json}\n into
+  // `outgoing`.
+  void BuildFrame(std::uint64_t id, const std::string& method_name,
+                  std::string_view params_json) {
+    if (method_name != method || quoted_method.empty()) {
+      method = method_name;
+      quoted_method = json(method_name).dump();
+    }
+    std::array<char, 24> digits{};
+    char* end =
+        std::to_chars(digits.data(), digits.data() + digits.size(), id).ptr;
+    outgoing.clear();
+    outgoing.append(R"({"jsonrpc":"2.0","id":)");
+    outgoing.append(digits.data(), end);
+    outgoing.append(R"(,"method":)");
+    outgoing.append(quoted_method);
+    outgoing.append(R"(,"params":)");
+    outgoing.append(params_json);
+    outgoing.append("}\n");
   }
 
   std::optional<Response> TakeAny() {
@@ -285,12 +348,14 @@ nlohmann::json Client::Call(const std::string& method, nlohmann::json params) {
 }
 
 std::uint64_t Client::Send(const std::string& method, nlohmann::json params) {
+  return SendSerialized(method, params.dump());
+}
+
+std::uint64_t Client::SendSerialized(const std::string& method,
+                                     std::string_view params_json) {
   const std::uint64_t id = impl_->next_id++;
-  json request = {{"jsonrpc", "2.0"},
-                  {"id", id},
-                  {"method", method},
-                  {"params", std::move(params)}};
-  impl_->Write(request.dump() + "\n");
+  impl_->BuildFrame(id, method, params_json);
+  impl_->Write(impl_->outgoing);
   impl_->pending.insert(id);
   return id;
 }
@@ -344,6 +409,8 @@ int Client::Poll(std::chrono::milliseconds wait) {
 void Client::OnNotification(NotificationHandler handler) {
   impl_->handler = std::move(handler);
 }
+
+void Client::set_skip_results(bool skip) { impl_->skip_results = skip; }
 
 void Client::Reconnect() {
   impl_->ready.clear();

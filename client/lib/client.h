@@ -24,6 +24,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace sigmad::client {
 
@@ -83,6 +84,10 @@ class Client {
 
   // Writes one request and returns its id.
   std::uint64_t Send(const std::string& method, nlohmann::json params);
+  // The same with the params already serialized: `params_json` must be one
+  // JSON value (an object, for the protocol's methods). No DOM is built.
+  std::uint64_t SendSerialized(const std::string& method,
+                               std::string_view params_json);
   // The result of request `id`; throws ClientError on its error response,
   // and (transport) if nothing arrives before the deadline.
   nlohmann::json Receive(std::uint64_t id);
@@ -99,6 +104,14 @@ class Client {
   int Poll(std::chrono::milliseconds wait);
 
   void OnNotification(NotificationHandler handler);
+
+  // With `skip` true, a response with a result is read only as far as its
+  // id (lib/reply_scan.h): its result stays null (Response::result, and
+  // what Receive and Call return), and is not checked beyond its brackets
+  // balancing. Error responses, notifications and any line the scan cannot
+  // vouch for are parsed in full as always. For load generators, which
+  // count answers and do not read them. Off by default.
+  void set_skip_results(bool skip);
 
   // Closes the connection (requests in flight are lost), connects to the
   // same address again and repeats Hello if it was sent before.

@@ -430,6 +430,9 @@ TEST_F(SigmactlOnline, LoadClosedLoopAgainstARunningDaemon) {
   EXPECT_LE(l["p99"].get<double>(), l["p999"].get<double>());
   EXPECT_LE(l["p999"].get<double>(), l["max"].get<double>());
   EXPECT_GT(j["duration_s"].get<double>(), 0.0);
+  // Both sides' CPU per request (no threshold: the machine may be busy).
+  EXPECT_GT(j["server_cpu_us_per_request"].get<double>(), 0.0);
+  EXPECT_GT(j["client_cpu_us_per_request"].get<double>(), 0.0);
   // The load's sessions were closed at the end.
   const CommandResult sessions = Sigmactl("sessions --tag load --json" + addr_);
   ASSERT_EQ(sessions.status, 0) << sessions.out;
@@ -445,6 +448,31 @@ TEST_F(SigmactlOnline, LoadOpenLoopWithATrainingJobAndCsv) {
   ASSERT_EQ(load.status, 0) << load.out;
   EXPECT_NE(load.out.find("mode,sessions"), std::string::npos) << load.out;
   EXPECT_NE(load.out.find("\nopen,4,20,2,"), std::string::npos) << load.out;
+  // The last two columns: the server's and the client's CPU per request.
+  std::istringstream csv(load.out.substr(load.out.find("mode,sessions")));
+  std::string header, row;
+  ASSERT_TRUE(std::getline(csv, header) && std::getline(csv, row));
+  EXPECT_NE(header.find(",server_cpu_us_per_request,client_cpu_us_per_request"),
+            std::string::npos)
+      << header;
+  const std::size_t last = row.rfind(',');
+  const std::size_t before = row.rfind(',', last - 1);
+  EXPECT_GT(std::stod(row.substr(before + 1, last - before - 1)), 0.0) << row;
+  EXPECT_GT(std::stod(row.substr(last + 1)), 0.0) << row;
+}
+
+TEST_F(SigmactlOnline, LoadOpenLoopJsonHasBothSidesCpu) {
+  const CommandResult load = Sigmactl(
+      "load --sessions 2 --steps 20 --connections 2 --rate 400 "
+      "--duration-limit 20 --json" +
+          addr_,
+      60);
+  ASSERT_EQ(load.status, 0) << load.out;
+  const json j = LastJsonLine(load.out);
+  EXPECT_EQ(j["mode"], "open");
+  EXPECT_EQ(j["requests"], 40);
+  EXPECT_GT(j["server_cpu_us_per_request"].get<double>(), 0.0);
+  EXPECT_GT(j["client_cpu_us_per_request"].get<double>(), 0.0);
 }
 
 TEST_F(SigmactlOnline, LoadStartsAndStopsItsOwnDaemon) {
@@ -455,6 +483,8 @@ TEST_F(SigmactlOnline, LoadStartsAndStopsItsOwnDaemon) {
   ASSERT_EQ(load.status, 0) << load.out;
   EXPECT_NE(load.out.find("requests/s"), std::string::npos) << load.out;
   EXPECT_NE(load.out.find("20 requests"), std::string::npos) << load.out;
+  EXPECT_NE(load.out.find("cpu per request (us): server "), std::string::npos)
+      << load.out;
 }
 
 }  // namespace

@@ -731,3 +731,23 @@ TEST_F(SigmadServer, StatsBeforeAnyUpdateHaveEveryLatencyMemberNull) {
   }
   EXPECT_LE(after["p50"].get<double>(), after["max"].get<double>());
 }
+
+TEST_F(SigmadServer, StatsCountTheDaemonsCpuTime) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  // user + system seconds, each checked to be a number of its own.
+  const auto cpu_s = [&client] {
+    const json cpu = client.Result("server.stats")["cpu_s"];
+    EXPECT_GE(cpu["user"].get<double>(), 0.0) << cpu.dump();
+    EXPECT_GE(cpu["system"].get<double>(), 0.0) << cpu.dump();
+    return cpu["user"].get<double>() + cpu["system"].get<double>();
+  };
+  // Starting up and answering took some already; updates take more.
+  const double before = cpu_s();
+  EXPECT_GT(before, 0.0);
+  for (const sigmad::Trajectory& t : data_.trajectories) {
+    StreamTrajectory(client, t, "cpu");
+  }
+  EXPECT_GT(cpu_s(), before);
+}

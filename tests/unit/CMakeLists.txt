@@ -52,6 +52,7 @@ sigmad_add_test(svg_plot_test client/svg_plot_test.cpp)
 target_link_libraries(svg_plot_test PRIVATE sigmad_cli)
 sigmad_add_test(client_test
   client/client_lib_test.cpp
+  client/reply_scan_test.cpp
   client/load_report_test.cpp
   client/terminal_test.cpp
   client/progress_bar_test.cpp

@@ -206,6 +206,53 @@ TEST(ClientTest, PipelinedResponsesInAnyOrderAndNotifications) {
   EXPECT_THROW(c.Receive(a), InvalidArgumentError);
 }
 
+TEST(ClientTest, SerializedParamsAndSkippedResults) {
+  Peer peer([](Peer& p) {
+    const json a = p.ReadRequest();
+    EXPECT_EQ(a["jsonrpc"], "2.0");
+    EXPECT_EQ(a["method"], "session.update");
+    EXPECT_EQ(a["params"],
+              json({{"session", "s-1"}, {"poses", json::array()}}));
+    const json b = p.ReadRequest();
+    EXPECT_EQ(b["method"], "odd \"name\"");
+    const json c = p.ReadRequest();
+    // A result, a notification, an error and a batch.
+    p.Write(Peer::Result(b, {{"estimate", {1, 2}}}));
+    p.Write({{"jsonrpc", "2.0"},
+             {"method", "job.progress"},
+             {"params", {{"job", "j-1"}}}});
+    p.Write({{"jsonrpc", "2.0"},
+             {"id", a["id"]},
+             {"error", {{"code", -32001}, {"message", "no session"}}}});
+    p.Write(json::array({Peer::Result(c, "c")}));
+    const json d = p.ReadRequest();
+    p.Write(Peer::Result(d, 5));
+  });
+  Client c = Client::Connect(peer.address(), 5s);
+  int notes = 0;
+  c.OnNotification([&](const std::string&, const json&) { ++notes; });
+  c.set_skip_results(true);
+  const std::uint64_t a =
+      c.SendSerialized("session.update", R"({"session":"s-1","poses":[]})");
+  const std::uint64_t b = c.SendSerialized("odd \"name\"", "{}");
+  const std::uint64_t d = c.Send("m", {{"n", 1}});
+  const Response first = c.ReceiveAny();
+  EXPECT_EQ(first.id, b);
+  EXPECT_TRUE(first.result.is_null());  // skipped
+  EXPECT_FALSE(first.error);
+  const Response second = c.ReceiveAny();
+  EXPECT_EQ(second.id, a);
+  ASSERT_TRUE(second.error);  // errors are parsed in full
+  EXPECT_EQ(second.error->code(), -32001);
+  EXPECT_EQ(second.error->message(), "no session");
+  const Response third = c.ReceiveAny();
+  EXPECT_EQ(third.id, d);
+  EXPECT_EQ(third.result, "c");  // and batches
+  EXPECT_EQ(notes, 1);
+  c.set_skip_results(false);
+  EXPECT_EQ(c.Call("m", json::object()), 5);
+}
+
 TEST(ClientTest, ErrorResponsesThrowTheServersCodeAndMessage) {
   Peer peer([](Peer& p) {
     const json r = p.ReadRequest();

@@ -52,6 +52,8 @@ LoadReport Example() {
   r.errors = 0;
   r.duration_s = 2.0;
   r.latency_ms = {1, 2, 3, 4, 5};
+  r.server_cpu_s = 0.008;
+  r.client_cpu_s = 0.002;
   return r;
 }
 
@@ -68,6 +70,8 @@ TEST(LoadReportTest, JsonHasTheDocumentedFields) {
   EXPECT_EQ(j["errors"], 0);
   EXPECT_EQ(j["requests"], 80);
   EXPECT_DOUBLE_EQ(j["duration_s"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(j["server_cpu_us_per_request"].get<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(j["client_cpu_us_per_request"].get<double>(), 25.0);
   EXPECT_EQ(j["pipeline"], 3);
   EXPECT_FALSE(j.contains("rate"));
   EXPECT_FALSE(j.contains("train_job"));
@@ -85,6 +89,27 @@ TEST(LoadReportTest, CsvIsAHeaderAndOneRowOfTheSameWidth) {
   EXPECT_EQ(count(header), count(row));
   EXPECT_EQ(header.rfind("mode,", 0), 0u);
   EXPECT_EQ(row.rfind("closed,4,20,2,3,", 0), 0u);
+  const std::string cpu =
+      ",server_cpu_us_per_request,client_cpu_us_per_request";
+  EXPECT_EQ(header.substr(header.size() - cpu.size()), cpu);
+  EXPECT_EQ(row.substr(row.size() - 7), ",100,25");
+}
+
+TEST(LoadReportTest, AServerCpuNotReadIsNullEmptyOrUnknown) {
+  LoadReport r = Example();
+  r.server_cpu_s.reset();
+  EXPECT_TRUE(LoadReportToJson(r)["server_cpu_us_per_request"].is_null());
+  EXPECT_DOUBLE_EQ(
+      LoadReportToJson(r)["client_cpu_us_per_request"].get<double>(), 25.0);
+  const std::string csv = LoadReportToCsv(r);
+  EXPECT_NE(csv.find(",5,,25\n"), std::string::npos) << csv;
+  EXPECT_NE(LoadReportToText(r).find("server unknown  client 25.0"),
+            std::string::npos);
+  // No request answered: nothing to divide by.
+  r.requests = 0;
+  r.server_cpu_s = 0.5;
+  EXPECT_EQ(r.server_cpu_us_per_request(), 0.0);
+  EXPECT_EQ(r.client_cpu_us_per_request(), 0.0);
 }
 
 TEST(LoadReportTest, TextNamesThroughputAndPercentiles) {
@@ -95,7 +120,8 @@ TEST(LoadReportTest, TextNamesThroughputAndPercentiles) {
   r.train_job_state = "succeeded";
   const std::string text = FormatLoadReport(r, "text");
   for (const char* part : {"40.0 requests/s", "78.0 factors/s", "p99.9 4.000",
-                           "open loop at 500", "j-1: succeeded", "errors: 0"}) {
+                           "open loop at 500", "j-1: succeeded", "errors: 0",
+                           "cpu per request (us): server 100.0  client 25.0"}) {
     EXPECT_NE(text.find(part), std::string::npos) << part << "\n" << text;
   }
   EXPECT_THROW(FormatLoadReport(r, "xml"), InvalidArgumentError);
