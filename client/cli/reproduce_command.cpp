@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -153,6 +154,128 @@ LineChart Chart(const std::string& title, const std::string& x,
   return c;
 }
 
+// One table cell: the recipe learned on `train`, and the test accuracy of
+// each of its iterations' models (Fig. 3).
+Cell RunCell(const Recipe& recipe, const Dataset& train, const Dataset& test,
+             ThreadPool& pool,
+             const std::function<bool(const IterationRecord&)>& progress) {
+  Cell cell;
+  cell.run = RunLearning(recipe.options, train, &test, pool,
+                         StartingModel(train, std::nullopt, nullptr), progress);
+  const ModelParameters& params = cell.run.summary.parameters;
+  for (const IterationRecord& r : cell.run.summary.history) {
+    const ModelEvaluation e =
+        EvaluateModel(test.trajectories, params.ToModel(r.theta),
+                      recipe.options.smoother, pool);
+    cell.test_rmse_t.push_back(e.smoothed.rmse_t);
+    cell.test_rmse_r.push_back(e.smoothed.rmse_r);
+  }
+  return cell;
+}
+
+// The cell's history as CSV (Fig. 2's data).
+void WriteHistory(const std::filesystem::path& out, const std::string& preset,
+                  const Recipe& recipe, const Cell& cell) {
+  std::ostringstream history;
+  history << "iteration,elapsed_s,loss,train_rmse_t,train_rmse_r,"
+             "test_rmse_t,test_rmse_r\n";
+  const auto& h = cell.run.summary.history;
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    history << h[k].iteration << "," << h[k].elapsed_s << "," << h[k].loss
+            << "," << h[k].train.rmse_t << "," << h[k].train.rmse_r << ","
+            << cell.test_rmse_t[k] << "," << cell.test_rmse_r[k] << "\n";
+  }
+  WriteFile(out / ("history_" + preset + "_" + recipe.name + ".csv"),
+            history.str());
+}
+
+// The cell's row of table1.csv and of the --json output.
+void AppendRow(const std::string& preset, const Recipe& recipe,
+               const Cell& cell, std::ostringstream& csv,
+               nlohmann::json& json_out) {
+  const auto& s = cell.run.summary;
+  const auto& tr = cell.run.train.smoothed;
+  const auto& te = cell.run.test->smoothed;
+  csv << preset << "," << recipe.name << "," << s.iterations << ","
+      << s.median_iteration_s << "," << tr.rmse_t << "," << tr.rmse_t_axis
+      << "," << tr.rmse_r << "," << te.rmse_t << "," << te.rmse_t_axis << ","
+      << te.rmse_r << "," << s.scale << "\n";
+  json_out.push_back({{"dataset", preset},
+                      {"method", recipe.name},
+                      {"recipe", recipe.summary},
+                      {"iterations", s.iterations},
+                      {"time_per_iteration_s", s.median_iteration_s},
+                      {"model", ObservationModelToJson(s.learned)},
+                      {"model_rescaled", ObservationModelToJson(s.rescaled)},
+                      {"train", ErrorsToJson(tr)},
+                      {"test", ErrorsToJson(te)}});
+}
+
+// Fig. 2: training RMSE against training time; Fig. 3: test RMSE against
+// iteration, with flat lines for the closed-form models.
+void WriteFigures(const std::filesystem::path& out, const std::string& preset,
+                  const std::vector<Recipe>& recipes,
+                  const std::vector<Cell>& cells, int iterations) {
+  LineChart fig2_t = Chart(preset + ": training RMSE translation",
+                           "training time (s)", "RMSE_t (m)", true);
+  LineChart fig2_r = Chart(preset + ": training RMSE rotation",
+                           "training time (s)", "RMSE_r (rad)", true);
+  LineChart fig3_t = Chart(preset + ": test RMSE translation", "iteration",
+                           "RMSE_t (m)", false);
+  LineChart fig3_r = Chart(preset + ": test RMSE rotation", "iteration",
+                           "RMSE_r (rad)", false);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const auto& h = cells[i].run.summary.history;
+    const auto& test = cells[i].run.test->smoothed;
+    if (h.empty()) {
+      const double n = static_cast<double>(iterations);
+      fig3_t.series.push_back({recipes[i].name,
+                               {0, n},
+                               {test.rmse_t, test.rmse_t},
+                               "",
+                               false,
+                               1.0});
+      fig3_r.series.push_back({recipes[i].name,
+                               {0, n},
+                               {test.rmse_r, test.rmse_r},
+                               "",
+                               false,
+                               1.0});
+      continue;
+    }
+    Series t{recipes[i].name, {}, {}, "", false, 1.5};
+    Series r = t, tt = t, tr = t;
+    for (std::size_t k = 0; k < h.size(); ++k) {
+      t.x.push_back(h[k].elapsed_s);
+      t.y.push_back(h[k].train.rmse_t);
+      r.x.push_back(h[k].elapsed_s);
+      r.y.push_back(h[k].train.rmse_r);
+      tt.x.push_back(static_cast<double>(k));
+      tt.y.push_back(cells[i].test_rmse_t[k]);
+      tr.x.push_back(static_cast<double>(k));
+      tr.y.push_back(cells[i].test_rmse_r[k]);
+    }
+    fig2_t.series.push_back(t);
+    fig2_r.series.push_back(r);
+    fig3_t.series.push_back(tt);
+    fig3_r.series.push_back(tr);
+  }
+  WriteFile(out / ("fig2_" + preset + ".svg"), RenderSvgRow({fig2_t, fig2_r}));
+  WriteFile(out / ("fig3_" + preset + ".svg"), RenderSvgRow({fig3_t, fig3_r}));
+}
+
+void PrintColumns(const std::vector<Recipe>& recipes,
+                  const std::filesystem::path& out) {
+  std::cout << "\nColumns:\n";
+  for (const Recipe& r : recipes) {
+    std::cout << "  " << std::left << std::setw(9) << r.name << r.summary
+              << "\n";
+  }
+  std::cout << "Wrote " << (out / "table1.csv").string()
+            << ", history_*.csv, fig2_*.svg (training RMSE against time), "
+               "fig3_*.svg (test RMSE against iteration)\n";
+}
+
 int RunReproduce(const ReproduceFlags& flags) {
   const std::filesystem::path out = flags.out;
   std::filesystem::create_directories(out);
@@ -180,113 +303,20 @@ int RunReproduce(const ReproduceFlags& flags) {
     const Dataset test = Generate(preset, flags.test_trajectories,
                                   flags.test_steps, flags.seed + 2 * p + 1);
     std::vector<Cell> cells;
-    for (std::size_t i = 0; i < recipes.size(); ++i) {
-      const std::string what = preset + " " + recipes[i].name;
+    for (const Recipe& recipe : recipes) {
+      const std::string what = preset + " " + recipe.name;
       bar.Update(cells_done, what);
       auto progress = [&](const IterationRecord& r) {
         bar.SetStatus(what + " iteration " + std::to_string(r.iteration + 1) +
-                      "/" + std::to_string(recipes[i].options.iterations));
+                      "/" + std::to_string(recipe.options.iterations));
         return true;
       };
-      Cell cell;
-      cell.run =
-          RunLearning(recipes[i].options, train, &test, pool,
-                      StartingModel(train, std::nullopt, nullptr), progress);
-      // Fig. 3: the test accuracy of each iteration's model.
-      const ModelParameters& params = cell.run.summary.parameters;
-      for (const IterationRecord& r : cell.run.summary.history) {
-        const ModelEvaluation e =
-            EvaluateModel(test.trajectories, params.ToModel(r.theta),
-                          recipes[i].options.smoother, pool);
-        cell.test_rmse_t.push_back(e.smoothed.rmse_t);
-        cell.test_rmse_r.push_back(e.smoothed.rmse_r);
-      }
-      // The history as CSV (Fig. 2's data).
-      std::ostringstream history;
-      history << "iteration,elapsed_s,loss,train_rmse_t,train_rmse_r,"
-                 "test_rmse_t,test_rmse_r\n";
-      const auto& h = cell.run.summary.history;
-      for (std::size_t k = 0; k < h.size(); ++k) {
-        history << h[k].iteration << "," << h[k].elapsed_s << "," << h[k].loss
-                << "," << h[k].train.rmse_t << "," << h[k].train.rmse_r << ","
-                << cell.test_rmse_t[k] << "," << cell.test_rmse_r[k] << "\n";
-      }
-      WriteFile(out / ("history_" + preset + "_" + recipes[i].name + ".csv"),
-                history.str());
-      const auto& s = cell.run.summary;
-      const auto& tr = cell.run.train.smoothed;
-      const auto& te = cell.run.test->smoothed;
-      csv << preset << "," << recipes[i].name << "," << s.iterations << ","
-          << s.median_iteration_s << "," << tr.rmse_t << "," << tr.rmse_t_axis
-          << "," << tr.rmse_r << "," << te.rmse_t << "," << te.rmse_t_axis
-          << "," << te.rmse_r << "," << s.scale << "\n";
-      json_out.push_back(
-          {{"dataset", preset},
-           {"method", recipes[i].name},
-           {"recipe", recipes[i].summary},
-           {"iterations", s.iterations},
-           {"time_per_iteration_s", s.median_iteration_s},
-           {"model", ObservationModelToJson(s.learned)},
-           {"model_rescaled", ObservationModelToJson(s.rescaled)},
-           {"train", ErrorsToJson(tr)},
-           {"test", ErrorsToJson(te)}});
-      cells.push_back(std::move(cell));
+      cells.push_back(RunCell(recipe, train, test, pool, progress));
+      WriteHistory(out, preset, recipe, cells.back());
+      AppendRow(preset, recipe, cells.back(), csv, json_out);
       bar.Update(++cells_done, what + " done");
     }
-
-    // Fig. 2: training RMSE against training time; Fig. 3: test RMSE
-    // against iteration.
-    LineChart fig2_t = Chart(preset + ": training RMSE translation",
-                             "training time (s)", "RMSE_t (m)", true);
-    LineChart fig2_r = Chart(preset + ": training RMSE rotation",
-                             "training time (s)", "RMSE_r (rad)", true);
-    LineChart fig3_t = Chart(preset + ": test RMSE translation", "iteration",
-                             "RMSE_t (m)", false);
-    LineChart fig3_r = Chart(preset + ": test RMSE rotation", "iteration",
-                             "RMSE_r (rad)", false);
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      const auto& h = cells[i].run.summary.history;
-      if (h.empty()) continue;
-      Series t{recipes[i].name, {}, {}, "", false, 1.5};
-      Series r = t, tt = t, tr = t;
-      for (std::size_t k = 0; k < h.size(); ++k) {
-        t.x.push_back(h[k].elapsed_s);
-        t.y.push_back(h[k].train.rmse_t);
-        r.x.push_back(h[k].elapsed_s);
-        r.y.push_back(h[k].train.rmse_r);
-        tt.x.push_back(static_cast<double>(k));
-        tt.y.push_back(cells[i].test_rmse_t[k]);
-        tr.x.push_back(static_cast<double>(k));
-        tr.y.push_back(cells[i].test_rmse_r[k]);
-      }
-      fig2_t.series.push_back(t);
-      fig2_r.series.push_back(r);
-      fig3_t.series.push_back(tt);
-      fig3_r.series.push_back(tr);
-    }
-    // Flat lines for the closed-form models.
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      if (!cells[i].run.summary.history.empty()) continue;
-      const double n = static_cast<double>(flags.iterations);
-      fig3_t.series.push_back({recipes[i].name,
-                               {0, n},
-                               {cells[i].run.test->smoothed.rmse_t,
-                                cells[i].run.test->smoothed.rmse_t},
-                               "",
-                               false,
-                               1.0});
-      fig3_r.series.push_back({recipes[i].name,
-                               {0, n},
-                               {cells[i].run.test->smoothed.rmse_r,
-                                cells[i].run.test->smoothed.rmse_r},
-                               "",
-                               false,
-                               1.0});
-    }
-    WriteFile(out / ("fig2_" + preset + ".svg"),
-              RenderSvgRow({fig2_t, fig2_r}));
-    WriteFile(out / ("fig3_" + preset + ".svg"),
-              RenderSvgRow({fig3_t, fig3_r}));
+    WriteFigures(out, preset, recipes, cells, flags.iterations);
     tables.push_back(std::move(cells));
   }
   // The tables once the bar is gone, so that they do not mix with it.
@@ -300,16 +330,51 @@ int RunReproduce(const ReproduceFlags& flags) {
   if (flags.json) {
     std::cout << json_out.dump() << "\n";
   } else {
-    std::cout << "\nColumns:\n";
-    for (const Recipe& r : recipes) {
-      std::cout << "  " << std::left << std::setw(9) << r.name << r.summary
-                << "\n";
-    }
-    std::cout << "Wrote " << (out / "table1.csv").string()
-              << ", history_*.csv, fig2_*.svg (training RMSE against time), "
-                 "fig3_*.svg (test RMSE against iteration)\n";
+    PrintColumns(recipes, out);
   }
   return 0;
+}
+
+// The sizes of the synthetic experiment (Table I).
+void AddSizeFlags(CLI::App* cmd, ReproduceFlags& flags) {
+  cmd->add_option("--train-trajectories", flags.train_trajectories,
+                  "Training trajectories per dataset")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--train-steps", flags.train_steps,
+                  "Poses per training trajectory")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--test-trajectories", flags.test_trajectories,
+                  "Test trajectories per dataset")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--test-steps", flags.test_steps, "Poses per test trajectory")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", flags.seed,
+                  "Seed of d1's training set; the others follow it")
+      ->capture_default_str();
+}
+
+// --features, --plaza or the paper's Table I.
+int RunChosen(const ReproduceFlags& flags) {
+  if (flags.features) {
+    FeatureReproduceFlags f;
+    f.threads = flags.threads;
+    f.json = flags.json;
+    if (flags.iterations_given) f.iterations = flags.iterations;
+    return RunReproduceFeatures(f);
+  }
+  if (!flags.plaza) return RunReproduce(flags);
+  PlazaReproduceFlags plaza = flags.plaza_flags;
+  plaza.out = flags.out;
+  plaza.threads = flags.threads;
+  plaza.json = flags.json;
+  // The paper's default of 100 is for 6 sigmas; Plaza's 7 entries converge
+  // in far fewer LM iterations.
+  plaza.iterations = flags.iterations_given ? flags.iterations : 20;
+  return RunReproducePlaza(plaza);
 }
 
 }  // namespace
@@ -331,25 +396,7 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
       cmd->add_option("--iterations", flags->iterations,
                       "Training iterations [default: 100, --plaza 20]")
           ->check(CLI::PositiveNumber);
-  cmd->add_option("--train-trajectories", flags->train_trajectories,
-                  "Training trajectories per dataset")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--train-steps", flags->train_steps,
-                  "Poses per training trajectory")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--test-trajectories", flags->test_trajectories,
-                  "Test trajectories per dataset")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--test-steps", flags->test_steps,
-                  "Poses per test trajectory")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", flags->seed,
-                  "Seed of d1's training set; the others follow it")
-      ->capture_default_str();
+  AddSizeFlags(cmd, *flags);
   cmd->add_option("--threads", flags->threads,
                   "Worker threads (default: all cores)");
   cmd->add_flag("--json", flags->json, "Print the results as one JSON array");
@@ -376,24 +423,7 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
       ->check(CLI::Range(2, 100000));
   cmd->callback([flags, iterations, &run] {
     flags->iterations_given = iterations->count() > 0;
-    run = [flags] {
-      if (flags->features) {
-        FeatureReproduceFlags f;
-        f.threads = flags->threads;
-        f.json = flags->json;
-        if (flags->iterations_given) f.iterations = flags->iterations;
-        return RunReproduceFeatures(f);
-      }
-      if (!flags->plaza) return RunReproduce(*flags);
-      PlazaReproduceFlags plaza = flags->plaza_flags;
-      plaza.out = flags->out;
-      plaza.threads = flags->threads;
-      plaza.json = flags->json;
-      // The paper's default of 100 is for 6 sigmas; Plaza's 7 entries
-      // converge in far fewer LM iterations.
-      plaza.iterations = flags->iterations_given ? flags->iterations : 20;
-      return RunReproducePlaza(plaza);
-    };
+    run = [flags] { return RunChosen(*flags); };
   });
 }
 
