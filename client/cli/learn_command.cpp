@@ -201,6 +201,52 @@ int RunLearn(const LearnFlags& flags) {
   return 0;
 }
 
+// How to learn: method, optimizer and the loss's weights.
+void AddMethodFlags(CLI::App* cmd, LearnFlags& flags) {
+  cmd->add_option("--method", flags.method,
+                  "fd (the paper's finite differences), fd-central, ift "
+                  "(implicit function theorem), leo, mle, oracle")
+      ->capture_default_str()
+      ->check(
+          CLI::IsMember({"fd", "fd-central", "ift", "leo", "mle", "oracle"}));
+  cmd->add_option("--optimizer", flags.optimizer,
+                  "lm (Levenberg-Marquardt), gd (gradient descent, the "
+                  "paper's), adam")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"lm", "gd", "adam"}));
+  cmd->add_option("--lr", flags.learning_rate,
+                  "Step size of gd and adam (on log sigma)")
+      ->capture_default_str();
+  cmd->add_option("--iterations", flags.iterations, "Iteration limit")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--lambda", flags.lambda, "Weight of lambda*|theta|^2")
+      ->capture_default_str();
+  cmd->add_option("--mle-prior", flags.mle_prior,
+                  "Weight k of k*|log sigma - log sigma_mle|^2 (0 = the "
+                  "paper's plain tracking loss)")
+      ->capture_default_str();
+  cmd->add_option("--rotation-weight", flags.rotation_weight,
+                  "Weight of heading residuals in the tracking loss")
+      ->capture_default_str();
+  cmd->add_option("--loss", flags.loss,
+                  "smoothed (after the last update) or online (each pose "
+                  "after its own update)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"smoothed", "online"}));
+}
+
+// On the daemon (--train-tag / --train-sessions without --train), or here.
+int RunChosen(const LearnFlags& flags) {
+  if (flags.train.empty()) {
+    return RunLearnOnline(
+        flags.online, {flags.method, flags.optimizer, flags.iterations,
+                       flags.learning_rate, flags.mle_prior, flags.init,
+                       flags.out, flags.json, flags.learn, flags.init_model});
+  }
+  return RunLearn(flags);
+}
+
 }  // namespace
 
 void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
@@ -223,37 +269,7 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--test", flags->test, "Test dataset")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--method", flags->method,
-                  "fd (the paper's finite differences), fd-central, ift "
-                  "(implicit function theorem), leo, mle, oracle")
-      ->capture_default_str()
-      ->check(
-          CLI::IsMember({"fd", "fd-central", "ift", "leo", "mle", "oracle"}));
-  cmd->add_option("--optimizer", flags->optimizer,
-                  "lm (Levenberg-Marquardt), gd (gradient descent, the "
-                  "paper's), adam")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"lm", "gd", "adam"}));
-  cmd->add_option("--lr", flags->learning_rate,
-                  "Step size of gd and adam (on log sigma)")
-      ->capture_default_str();
-  cmd->add_option("--iterations", flags->iterations, "Iteration limit")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--lambda", flags->lambda, "Weight of lambda*|theta|^2")
-      ->capture_default_str();
-  cmd->add_option("--mle-prior", flags->mle_prior,
-                  "Weight k of k*|log sigma - log sigma_mle|^2 (0 = the "
-                  "paper's plain tracking loss)")
-      ->capture_default_str();
-  cmd->add_option("--rotation-weight", flags->rotation_weight,
-                  "Weight of heading residuals in the tracking loss")
-      ->capture_default_str();
-  cmd->add_option("--loss", flags->loss,
-                  "smoothed (after the last update) or online (each pose "
-                  "after its own update)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"smoothed", "online"}));
+  AddMethodFlags(cmd, *flags);
   cmd->add_option("--threads", flags->threads,
                   "Worker threads (default: all cores)");
   cmd->add_option("--init", flags->init,
@@ -283,18 +299,10 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
                 "--follow: the job's progress, then the job)");
   AddOnlineLearnFlags(cmd, flags->online);
   cmd->callback([flags, &run] {
-    if (flags->train.empty() && OnlineLearnRequested(flags->online)) {
-      run = [flags] {
-        return RunLearnOnline(
-            flags->online,
-            {flags->method, flags->optimizer, flags->iterations,
-             flags->learning_rate, flags->mle_prior, flags->init, flags->out,
-             flags->json, flags->learn, flags->init_model});
-      };
-      return;
+    if (flags->train.empty() && !OnlineLearnRequested(flags->online)) {
+      throw CLI::RequiredError("--train");
     }
-    if (flags->train.empty()) throw CLI::RequiredError("--train");
-    run = [flags] { return RunLearn(*flags); };
+    run = [flags] { return RunChosen(*flags); };
   });
 }
 
