@@ -113,6 +113,65 @@ void PrintResult(const std::string& job, const OnlineLearnSettings& settings,
   }
 }
 
+// Subscribes to the job and shows its progress until it ends; returns its
+// final job.get. Notifications drive the bar; polling job.get is the
+// source of truth.
+json FollowJob(client::Client& c, const std::string& job,
+               const OnlineLearnSettings& settings) {
+  ProgressBar bar(settings.iterations, !settings.json, "job " + job);
+  bool done = false;
+  c.OnNotification([&](const std::string& method, const json& p) {
+    if (p.value("job", "") != job) return;
+    if (method == "job.progress") {
+      if (settings.json) {
+        PrintJson(p);
+        std::cout << std::flush;
+        return;
+      }
+      const int iterations = p.value("iterations", settings.iterations);
+      const int iteration = std::min(p.value("iteration", 0) + 1, iterations);
+      std::ostringstream status;
+      status << "loss " << Human(p.value("loss", json()));
+      if (p.contains("train")) {
+        status << "  rmse_t " << Human(p["train"].value("rmse_t", json()))
+               << "  rmse_r " << Human(p["train"].value("rmse_r", json()));
+      }
+      bar.Update(iteration, status.str());
+    } else if (method == "job.done") {
+      done = true;
+    }
+  });
+  c.Call("job.subscribe", {{"job", job}});
+  json final_job;
+  auto last_poll = std::chrono::steady_clock::now();
+  for (;;) {
+    if (!done) c.Poll(std::chrono::milliseconds(250));
+    const auto now = std::chrono::steady_clock::now();
+    if (done || now - last_poll > std::chrono::seconds(2)) {
+      last_poll = now;
+      final_job = c.Call("job.get", {{"job", job}});
+      if (Finished(final_job.value("state", ""))) break;
+      done = false;
+    }
+  }
+  bar.Finish();
+  return final_job;
+}
+
+// The job's learned model as a model file (--out).
+void WriteJobModel(const std::string& job, const OnlineLearnSettings& settings,
+                   const json& result) {
+  ModelFile file;
+  file.method = settings.method;
+  file.sigmas = ObservationModelFromJson(result.at("model"), "job " + job);
+  file.rescaled =
+      result.contains("model_rescaled")
+          ? ObservationModelFromJson(result["model_rescaled"], "job " + job)
+          : file.sigmas;
+  file.scale = result.value("scale", 1.0);
+  WriteModelFile(file, settings.out);
+}
+
 }  // namespace
 
 void AddOnlineLearnFlags(CLI::App* cmd, OnlineLearnFlags& flags) {
@@ -160,44 +219,7 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
     return 0;
   }
 
-  ProgressBar bar(settings.iterations, !settings.json, "job " + job);
-  bool done = false;
-  c.OnNotification([&](const std::string& method, const json& p) {
-    if (p.value("job", "") != job) return;
-    if (method == "job.progress") {
-      if (settings.json) {
-        PrintJson(p);
-        std::cout << std::flush;
-        return;
-      }
-      const int iterations = p.value("iterations", settings.iterations);
-      const int iteration = std::min(p.value("iteration", 0) + 1, iterations);
-      std::ostringstream status;
-      status << "loss " << Human(p.value("loss", json()));
-      if (p.contains("train")) {
-        status << "  rmse_t " << Human(p["train"].value("rmse_t", json()))
-               << "  rmse_r " << Human(p["train"].value("rmse_r", json()));
-      }
-      bar.Update(iteration, status.str());
-    } else if (method == "job.done") {
-      done = true;
-    }
-  });
-  c.Call("job.subscribe", {{"job", job}});
-  // Notifications drive the bar; polling job.get is the source of truth.
-  json final_job;
-  auto last_poll = std::chrono::steady_clock::now();
-  for (;;) {
-    if (!done) c.Poll(std::chrono::milliseconds(250));
-    const auto now = std::chrono::steady_clock::now();
-    if (done || now - last_poll > std::chrono::seconds(2)) {
-      last_poll = now;
-      final_job = c.Call("job.get", {{"job", job}});
-      if (Finished(final_job.value("state", ""))) break;
-      done = false;
-    }
-  }
-  bar.Finish();
+  const json final_job = FollowJob(c, job, settings);
   const std::string state = final_job.value("state", "");
   if (state != "succeeded") {
     throw InvalidArgumentError(
@@ -205,17 +227,7 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
         (final_job.contains("error") ? ": " + Human(final_job["error"]) : ""));
   }
   const json& result = final_job.at("result");
-  if (!settings.out.empty()) {
-    ModelFile file;
-    file.method = settings.method;
-    file.sigmas = ObservationModelFromJson(result.at("model"), "job " + job);
-    file.rescaled =
-        result.contains("model_rescaled")
-            ? ObservationModelFromJson(result["model_rescaled"], "job " + job)
-            : file.sigmas;
-    file.scale = result.value("scale", 1.0);
-    WriteModelFile(file, settings.out);
-  }
+  if (!settings.out.empty()) WriteJobModel(job, settings, result);
   if (settings.json) {
     PrintJson(final_job);
     return 0;
