@@ -15,6 +15,7 @@ add_library(sigmad_core
   src/graph/factor_linearization.cpp
   src/graph/factor_graph.cpp
   src/graph/observation_model.cpp
+  src/graph/factor_quantity.cpp
   src/graph/feature.cpp
   src/graph/factor_features.cpp
   src/graph/model_formula.cpp

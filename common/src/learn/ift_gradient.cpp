@@ -5,6 +5,7 @@
 
 #include "sigmad/error.h"
 #include "sigmad/graph/factor_linearization.h"
+#include "sigmad/graph/factor_quantity.h"
 #include "sigmad/learn/tracking_loss.h"
 #include "sigmad/linear/normal_equations.h"
 
@@ -13,21 +14,6 @@ namespace {
 
 // The relative step of the local differences in a factor's quantity.
 constexpr double kLocalStep = 1e-5;
-
-// A factor's quantity (σ_d, β, s or c) by reference, to perturb it.
-double Get(const Factor& f, Quantity q, int d) {
-  switch (q) {
-    case Quantity::kSigma:
-      return f.noise.sigmas()[d];
-    case Quantity::kBias:
-      return f.bias;
-    case Quantity::kScale:
-      return f.scale;
-    case Quantity::kRobust:
-      return f.robust.c;
-  }
-  return 0.0;
-}
 
 Factor With(Factor f, Quantity q, int d, double value) {
   switch (q) {
@@ -130,7 +116,7 @@ void IftSensitivity::AddFactorPieces(const Factor& f, const Values& estimate,
         piece.b.tail<3>() =
             x1 ? Vector3(J1.row(d).transpose() * c) : Vector3::Zero();
       } else {
-        const double value = Get(f, q, d);
+        const double value = FactorQuantity(f, q, d);
         const double h =
             q == Quantity::kBias
                 ? std::max(kLocalStep * std::abs(value), kLocalStep)

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "sigmad/error.h"
+#include "sigmad/graph/factor_quantity.h"
 
 namespace sigmad {
 
@@ -189,21 +190,7 @@ double ModelParameters::Chain(int k, const Factor& factor,
                               const Eigen::VectorXd& theta) const {
   const ParameterEntry& e = entries_[k];
   if (e.type != factor.type) return 0.0;
-  double q = 0.0;  // q(z), the factor's own value
-  switch (e.quantity) {
-    case Quantity::kSigma:
-      q = factor.noise.sigmas()[e.component];
-      break;
-    case Quantity::kBias:
-      q = factor.bias;
-      break;
-    case Quantity::kScale:
-      q = factor.scale;
-      break;
-    case Quantity::kRobust:
-      q = factor.robust.c;
-      break;
-  }
+  const double q = FactorQuantity(factor, e.quantity, e.component);  // q(z)
   const bool log_linear = LogLinear(e.quantity);
   if (!e.feature) return log_linear ? q / theta[k] : 1.0;
   const double f = e.feature->Evaluate(factor);
