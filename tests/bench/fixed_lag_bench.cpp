@@ -1,7 +1,9 @@
 // Fixed-lag sessions: memory and update time over a long stream, and how
 // far the kept window is from a full smoother's. Prints figures; asserts
 // nothing.
-//   build/bin/fixed_lag_bench [poses (100000)] [lag (500)]
+//   build/bin/fixed_lag_bench [poses (100000)] [lag (500)] [lag-only]
+// (lag-only: no full-history session beside it, so that the RSS column is
+// the fixed-lag session's and the pre-generated stream's alone)
 //
 // 1. One d1 session (odometry + gps, the daemon's Session, executor
 //    inline) streamed one pose per update, fixed-lag and full-history side
@@ -18,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "process_memory.h"
@@ -58,7 +61,7 @@ Session MakeSession(const ObservationModel& model, std::size_t lag) {
   return Session("s-1", params, [](std::function<void()> task) { task(); });
 }
 
-void LongStream(std::size_t poses, std::size_t lag) {
+void LongStream(std::size_t poses, std::size_t lag, bool lag_only) {
   Nav2dOptions options = Nav2dOptions::Preset("d1");
   options.steps = static_cast<int>(poses);
   options.seed = 1;
@@ -79,7 +82,7 @@ void LongStream(std::size_t poses, std::size_t lag) {
     auto start = std::chrono::steady_clock::now();
     lagged.Apply(request);
     auto mid = std::chrono::steady_clock::now();
-    full.Apply(request);
+    if (!lag_only) full.Apply(request);
     auto end = std::chrono::steady_clock::now();
     lag_us.push_back(
         std::chrono::duration<double, std::micro>(mid - start).count());
@@ -152,7 +155,9 @@ int main(int argc, char** argv) {
   const std::size_t poses =
       argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 100000;
   const std::size_t lag = argc > 2 ? std::strtoul(argv[2], nullptr, 10) : 500;
-  sigmad::LongStream(poses, lag);
+  const bool lag_only = argc > 3 && std::string(argv[3]) == "lag-only";
+  sigmad::LongStream(poses, lag, lag_only);
+  if (lag_only) return 0;
   sigmad::Nav2dOptions d1 = sigmad::Nav2dOptions::Preset("d1");
   d1.steps = 3000;
   d1.seed = 2;
