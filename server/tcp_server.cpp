@@ -31,6 +31,11 @@ using asio::ip::tcp;
 using Strand = asio::strand<asio::io_context::executor_type>;
 
 constexpr std::size_t kReadChunk = 64 * 1024;
+// The writer sends every line queued when it looks, in one gathered write
+// (one writev for a pipelining peer's replies, not one send each), up to
+// this many lines or bytes.
+constexpr std::size_t kWriteBatchLines = 64;
+constexpr std::size_t kWriteBatchBytes = 256 * 1024;
 // What a closing connection reads and drops at most, and for how long after
 // its last line.
 constexpr std::size_t kMaxDroppedBytes = 4u << 20;
@@ -460,6 +465,25 @@ class Connection : public NotificationSink,
     self->Ended();
   }
 
+  // Moves the front of the queue (kWriteBatchLines, kWriteBatchBytes at
+  // most, one line at least) into batch_ and its buffers; returns its bytes.
+  std::size_t TakeWriteBatch() {
+    batch_.clear();
+    batch_buffers_.clear();
+    std::size_t bytes = 0;
+    while (
+        !queue_.empty() && batch_.size() < kWriteBatchLines &&
+        (batch_.empty() || bytes + queue_.front().size() <= kWriteBatchBytes)) {
+      bytes += queue_.front().size();
+      batch_.push_back(std::move(queue_.front()));
+      queue_.pop_front();
+    }
+    for (const std::string& line : batch_) {
+      batch_buffers_.push_back(asio::buffer(line));
+    }
+    return bytes;
+  }
+
   static asio::awaitable<void> Writer(std::shared_ptr<Connection> self) {
     for (;;) {
       if (self->queue_.empty()) {
@@ -469,14 +493,13 @@ class Connection : public NotificationSink,
             asio::redirect_error(asio::use_awaitable, ec));
         continue;
       }
-      std::string line = std::move(self->queue_.front());
-      self->queue_.pop_front();
+      const std::size_t bytes = self->TakeWriteBatch();
       boost::system::error_code ec;
       self->writing_ = true;
-      co_await asio::async_write(self->socket_, asio::buffer(line),
+      co_await asio::async_write(self->socket_, self->batch_buffers_,
                                  asio::redirect_error(asio::use_awaitable, ec));
       self->writing_ = false;
-      self->queued_bytes_ -= std::min(self->queued_bytes_, line.size());
+      self->queued_bytes_ -= std::min(self->queued_bytes_, bytes);
       if (ec) {
         self->CloseNow();
         break;
@@ -528,7 +551,9 @@ class Connection : public NotificationSink,
   std::shared_ptr<ConnectionState> state_;
   std::deque<std::string> queue_;
   std::size_t queued_bytes_ = 0;
-  bool writing_ = false;         // a line is being written
+  std::vector<std::string> batch_;  // the lines being written
+  std::vector<asio::const_buffer> batch_buffers_;
+  bool writing_ = false;         // lines are being written
   bool closing_ = false;         // close once the queue is written
   bool draining_ = false;        // close once the replies due are written
   std::size_t outstanding_ = 0;  // frames read and not answered yet

@@ -717,6 +717,33 @@ TEST_F(SigmadServer, FixedLagSessionsKeepTheirWindowAndComeBackTheSame) {
             estimate);
 }
 
+// Pipelined requests: the replies, written several to a gathered write,
+// all arrive, whole, in order.
+TEST_F(SigmadServer, PipelinedRepliesArriveWholeAndInOrder) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  const std::string id =
+      StreamTrajectory(client, data_.trajectories[0], "train");
+  std::string lines;
+  for (int i = 0; i < 300; ++i) {
+    lines += json{{"jsonrpc", "2.0"},
+                  {"id", 1000 + i},
+                  {"method", "session.estimate"},
+                  {"params", {{"session", id}, {"keys", {i % 30}}}}}
+                 .dump() +
+             "\n";
+  }
+  client.SendLine(lines.substr(0, lines.size() - 1));
+  for (int i = 0; i < 300; ++i) {
+    const std::optional<std::string> line = client.ReadLine();
+    ASSERT_TRUE(line.has_value()) << i;
+    const json reply = json::parse(*line);
+    EXPECT_EQ(reply["id"], 1000 + i);
+    EXPECT_EQ(reply["result"]["poses"][0]["key"], i % 30);
+  }
+}
+
 TEST_F(SigmadServer, StatsBeforeAnyUpdateHaveEveryLatencyMemberNull) {
   Daemon daemon(dir_, {});
   ASSERT_GT(daemon.port(), 0);
