@@ -16,7 +16,7 @@ bash scripts/fuzz.sh 60
 SIGMAD_FUZZ_TARGET=fuzz_parse SIGMAD_FUZZ_MAX_LEN=512 bash scripts/fuzz.sh 30
 # The container image: built from git archive HEAD and from this built tree,
 # then run the ways the README says (scripts/image_test.sh; root or sudo,
-# its own dockerd if none runs; ~12 min on 2 idle cores). SIGMAD_IMAGE_TEST=0
+# its own dockerd if none runs; 6-18 min here). SIGMAD_IMAGE_TEST=0
 # leaves it out (a machine without root or without Debian's mirror).
 if [ "${SIGMAD_IMAGE_TEST:-1}" = 0 ]; then
   echo "test: image test left out (SIGMAD_IMAGE_TEST=0)"
