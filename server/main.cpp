@@ -118,14 +118,16 @@ int main(int argc, char** argv) {
                  "open sessions at most")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  // Half the machine's memory: the sessions' own count leaves out the
-  // allocator's overhead and the jobs, so the process stays well below it.
+  // Half the memory we may use (the machine's, or the cgroup's limit): the
+  // sessions' own count leaves out the allocator's overhead and the jobs,
+  // so the process stays well below it.
   service_options.memory.max_total_bytes =
       sigmad::server::PhysicalMemoryBytes() / 2;
   app.add_option("--max-memory-bytes", service_options.memory.max_total_bytes,
                  "bytes all sessions may hold together (their memory_bytes "
                  "summed); growth past it is refused with -32004 (default: "
-                 "half the machine's memory; 0: no limit)")
+                 "half the machine's memory, or of the container's cgroup "
+                 "limit when lower; 0: no limit)")
       ->capture_default_str();
   app.add_option("--max-session-bytes",
                  service_options.memory.max_session_bytes,

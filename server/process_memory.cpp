@@ -2,7 +2,10 @@
 
 #include <unistd.h>
 
+#include <cctype>
+#include <exception>
 #include <fstream>
+#include <string>
 
 namespace sigmad::server {
 namespace {
@@ -23,9 +26,33 @@ std::size_t ResidentBytes() {
   return resident * PageBytes();
 }
 
+std::size_t ParseCgroupMemoryLimit(const std::string& text) {
+  std::size_t end = 0;
+  unsigned long long bytes = 0;
+  try {
+    bytes = std::stoull(text, &end);
+  } catch (const std::exception&) {
+    return 0;  // "max", or nothing readable
+  }
+  for (std::size_t i = end; i < text.size(); ++i) {
+    if (!std::isspace(static_cast<unsigned char>(text[i]))) return 0;
+  }
+  return static_cast<std::size_t>(bytes);
+}
+
 std::size_t PhysicalMemoryBytes() {
   const long pages = sysconf(_SC_PHYS_PAGES);
-  return pages > 0 ? static_cast<std::size_t>(pages) * PageBytes() : 0;
+  std::size_t bytes =
+      pages > 0 ? static_cast<std::size_t>(pages) * PageBytes() : 0;
+  for (const char* path : {"/sys/fs/cgroup/memory.max",
+                           "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    std::ifstream file(path);
+    std::string text;
+    if (!std::getline(file, text)) continue;
+    const std::size_t limit = ParseCgroupMemoryLimit(text);
+    if (limit != 0 && (bytes == 0 || limit < bytes)) bytes = limit;
+  }
+  return bytes;
 }
 
 }  // namespace sigmad::server

@@ -2,8 +2,10 @@
 #include "memory_ledger.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "limit_error.h"
+#include "process_memory.h"
 #include "session_registry.h"
 #include "sigmad/data/nav2d.h"
 
@@ -133,6 +135,20 @@ TEST(MemoryLedgerTest, ANewSessionIsRefusedWhenTheTotalIsFull) {
   registry.Close(open.back()->id());
   open.pop_back();
   EXPECT_NO_THROW(open.push_back(registry.Create(D1Create(), Inline())));
+}
+
+TEST(ProcessMemoryTest, ReadsCgroupLimitsAndTheMachinesMemory) {
+  EXPECT_EQ(ParseCgroupMemoryLimit("536870912\n"), 536870912u);
+  EXPECT_EQ(ParseCgroupMemoryLimit("max\n"), 0u);
+  EXPECT_EQ(ParseCgroupMemoryLimit(""), 0u);
+  EXPECT_EQ(ParseCgroupMemoryLimit("12ab"), 0u);
+  // What the daemon defaults its limit from: some memory, no more than
+  // the machine has.
+  const std::size_t bytes = PhysicalMemoryBytes();
+  EXPECT_GT(bytes, 0u);
+  EXPECT_LE(bytes, static_cast<std::size_t>(sysconf(_SC_PHYS_PAGES)) *
+                       static_cast<std::size_t>(sysconf(_SC_PAGESIZE)));
+  EXPECT_GT(ResidentBytes(), 0u);
 }
 
 }  // namespace
