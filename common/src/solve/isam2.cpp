@@ -23,7 +23,7 @@ void Isam2::Reset() {
   delta_.clear();
   factors_.clear();
   factor_slots_.clear();
-  linear_.clear();
+  linear_.Clear();
   factor_stamp_.clear();
   for (auto& list : slot_factors_) list.clear();
   tree_.Clear();
@@ -36,7 +36,7 @@ void Isam2::Reserve(std::size_t poses, std::size_t factors) {
   delta_.reserve(poses);
   factors_.reserve(factors);
   factor_slots_.reserve(factors);
-  linear_.reserve(factors);
+  linear_.Reserve(factors);
   factor_stamp_.reserve(factors);
   if (slot_factors_.size() < poses) slot_factors_.resize(poses);
   if (tree_.size() < poses) tree_.Resize(poses);
@@ -134,7 +134,7 @@ void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
                    : slots[0];
     factors_.push_back(f);
     factor_slots_.push_back(slots);
-    linear_.push_back(LinearFactor{});
+    linear_.Add(f.arity() == 2);
     factor_stamp_.push_back(0);
     slot_factors_[slots[0]].push_back(index);
     if (f.arity() == 2) slot_factors_[slots[1]].push_back(index);
@@ -151,7 +151,7 @@ void Isam2::RollBack(UpdateState& state) {
   }
   factors_.resize(state.old_num_factors);
   factor_slots_.resize(state.old_num_factors);
-  linear_.resize(state.old_num_factors);
+  linear_.Truncate(state.old_num_factors);
   factor_stamp_.resize(state.old_num_factors);
   theta_.Truncate(state.old_num_slots);
   delta_.resize(state.old_num_slots);
@@ -163,7 +163,7 @@ void Isam2::RollBack(UpdateState& state) {
     const std::uint32_t s = state.relinearized[i];
     theta_.pose_at_slot(s) = state.relinearized_theta[i];
     delta_[s] = state.relinearized_delta[i];
-    for (std::uint32_t f : slot_factors_[s]) linear_[f].valid = false;
+    for (std::uint32_t f : slot_factors_[s]) linear_.Invalidate(f);
   }
   state.relinearized.clear();
   state.new_factors.clear();

@@ -120,17 +120,22 @@ void Isam2::EliminateOne(std::uint32_t v) {
   r.setZero();
   for (std::int32_t item : pending_[v]) {
     if (item >= 0) {
-      const LinearFactor& lf = linear_[item];
-      const auto& slots = factor_slots_[item];
+      const auto f = static_cast<std::uint32_t>(item);
+      const auto& slots = factor_slots_[f];
       const int p0 = front_pos_[slots[0]];
-      H.block<3, 3>(p0, p0) += lf.H00;
-      r.segment<3>(p0) += lf.r0;
-      if (factors_[item].arity() == 2) {
+      if (factors_[f].arity() == 2) {
+        const LinearCache::Binary& lf = linear_.binary(f);
         const int p1 = front_pos_[slots[1]];
+        H.block<3, 3>(p0, p0) += lf.H00;
+        r.segment<3>(p0) += lf.r0;
         H.block<3, 3>(p1, p1) += lf.H11;
         H.block<3, 3>(p0, p1) += lf.H01;
         H.block<3, 3>(p1, p0) += lf.H01.transpose();
         r.segment<3>(p1) += lf.r1;
+      } else {
+        const LinearCache::Unary& lf = linear_.unary(f);
+        H.block<3, 3>(p0, p0) += lf.H00;
+        r.segment<3>(p0) += lf.r0;
       }
     } else {
       const Clique& orphan = tree_.clique(-item - 1);

@@ -4,6 +4,11 @@
 
 namespace sigmad {
 
+std::size_t Isam2::LinearCache::MemoryBytes() const {
+  return HeapBytes(index_) + HeapBytes(valid_) + binary_flag_.capacity() / 8 +
+         HeapBytes(unary_) + HeapBytes(binary_);
+}
+
 Isam2::Memory Isam2::MemoryUse() const {
   Memory m;
   m.variables = theta_.MemoryBytes() + HeapBytes(delta_);
@@ -11,7 +16,7 @@ Isam2::Memory Isam2::MemoryUse() const {
       HeapBytes(factors_) + HeapBytes(factor_slots_) + HeapBytes(slot_factors_);
   for (const Factor& f : factors_) m.factors += f.features.HeapBytes();
   for (const auto& list : slot_factors_) m.factors += HeapBytes(list);
-  m.linearization = HeapBytes(linear_);
+  m.linearization = linear_.MemoryBytes();
   m.bayes_tree = tree_.MemoryBytes();
   const UpdateState& s = state_;
   m.bookkeeping =

@@ -11,7 +11,7 @@ void Isam2::RelinearizeSlot(std::uint32_t slot, UpdateState& state) {
   state.relinearized_delta.push_back(delta_[slot]);
   theta_.pose_at_slot(slot) = theta_.pose_at_slot(slot).Retract(delta_[slot]);
   delta_[slot].setZero();
-  for (std::uint32_t f : slot_factors_[slot]) linear_[f].valid = false;
+  for (std::uint32_t f : slot_factors_[slot]) linear_.Invalidate(f);
 }
 
 void Isam2::RelinearizeFluid(UpdateState& state) {
@@ -70,11 +70,11 @@ void Isam2::Linearize(std::uint32_t f) {
   // here, whenever a pose of the factor relinearizes.
   const Factor& factor = factors_[f];
   const auto& slots = factor_slots_[f];
-  LinearFactor& lf = linear_[f];
   const SE2& x0 = theta_.pose_at_slot(slots[0]);
   if (factor.arity() == 2) {
     const WhitenedFactor w =
         LinearizeFactor(factor, x0, &theta_.pose_at_slot(slots[1]));
+    LinearCache::Binary& lf = linear_.binary(f);
     lf.H00.noalias() = w.A0.transpose() * w.A0;
     lf.H01.noalias() = w.A0.transpose() * w.A1;
     lf.H11.noalias() = w.A1.transpose() * w.A1;
@@ -82,10 +82,11 @@ void Isam2::Linearize(std::uint32_t f) {
     lf.r1.noalias() = -w.A1.transpose() * w.b;
   } else {
     const WhitenedFactor w = LinearizeFactor(factor, x0, nullptr);
+    LinearCache::Unary& lf = linear_.unary(f);
     lf.H00.noalias() = w.A0.transpose() * w.A0;
     lf.r0.noalias() = -w.A0.transpose() * w.b;
   }
-  lf.valid = true;
+  linear_.Validate(f);
 }
 
 }  // namespace sigmad

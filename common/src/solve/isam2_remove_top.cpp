@@ -67,7 +67,7 @@ void Isam2::GatherFactors(UpdateState& state) {
       }
       factor_stamp_[f] = stamp_;
       state.gathered.push_back(f);
-      if (!linear_[f].valid) Linearize(f);
+      if (!linear_.valid(f)) Linearize(f);
     }
   }
 }

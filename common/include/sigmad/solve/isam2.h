@@ -96,15 +96,70 @@ class Isam2 {
   Memory MemoryUse() const;
 
  private:
-  // Cached linearization of one factor in information form: the blocks of
-  // AᵀA and of r = −Aᵀb for its one or two slots.
-  struct LinearFactor {
-    Matrix3 H00 = Matrix3::Zero();
-    Matrix3 H01 = Matrix3::Zero();
-    Matrix3 H11 = Matrix3::Zero();
-    Vector3 r0 = Vector3::Zero();
-    Vector3 r1 = Vector3::Zero();
-    bool valid = false;
+  // Cached linearization of each factor in information form: the blocks of
+  // AᵀA and of r = −Aᵀb for its one or two slots. Unary factors (gps,
+  // range, heading: most of a stream's) keep only their one block, so the
+  // two kinds live in arrays of their own.
+  class LinearCache {
+   public:
+    struct Unary {
+      Matrix3 H00 = Matrix3::Zero();
+      Vector3 r0 = Vector3::Zero();
+    };
+    struct Binary {
+      Matrix3 H00 = Matrix3::Zero();
+      Matrix3 H01 = Matrix3::Zero();
+      Matrix3 H11 = Matrix3::Zero();
+      Vector3 r0 = Vector3::Zero();
+      Vector3 r1 = Vector3::Zero();
+    };
+    // The next factor's entry, invalid until set.
+    void Add(bool binary) {
+      index_.push_back(
+          static_cast<std::uint32_t>(binary ? binary_.size() : unary_.size()));
+      valid_.push_back(0);
+      binary_flag_.push_back(binary);
+      if (binary) {
+        binary_.emplace_back();
+      } else {
+        unary_.emplace_back();
+      }
+    }
+    // Keeps the first n factors' entries.
+    void Truncate(std::size_t n) {
+      while (index_.size() > n) {
+        if (binary_flag_.back()) {
+          binary_.pop_back();
+        } else {
+          unary_.pop_back();
+        }
+        index_.pop_back();
+        valid_.pop_back();
+        binary_flag_.pop_back();
+      }
+    }
+    void Clear() { Truncate(0); }
+    void Reserve(std::size_t factors) {
+      index_.reserve(factors);
+      valid_.reserve(factors);
+      binary_flag_.reserve(factors);
+    }
+    bool valid(std::uint32_t f) const { return valid_[f] != 0; }
+    void Invalidate(std::uint32_t f) { valid_[f] = 0; }
+    // The entry to write (it is valid from then on) or to read.
+    Unary& unary(std::uint32_t f) { return unary_[index_[f]]; }
+    Binary& binary(std::uint32_t f) { return binary_[index_[f]]; }
+    const Unary& unary(std::uint32_t f) const { return unary_[index_[f]]; }
+    const Binary& binary(std::uint32_t f) const { return binary_[index_[f]]; }
+    void Validate(std::uint32_t f) { valid_[f] = 1; }
+    std::size_t MemoryBytes() const;
+
+   private:
+    std::vector<std::uint32_t> index_;  // by factor: into unary_ or binary_
+    std::vector<std::uint8_t> valid_;   // by factor
+    std::vector<bool> binary_flag_;     // by factor
+    std::vector<Unary> unary_;
+    std::vector<Binary> binary_;
   };
   // Work that one Update() shares between its steps; kept between updates
   // so that its buffers keep their capacity.
@@ -150,7 +205,7 @@ class Isam2 {
   std::vector<Vector3> delta_;
   std::vector<Factor> factors_;
   std::vector<std::array<std::uint32_t, 2>> factor_slots_;
-  std::vector<LinearFactor> linear_;
+  LinearCache linear_;
   std::vector<std::vector<std::uint32_t>> slot_factors_;
   BayesTree tree_;
   int update_count_ = 0;
