@@ -149,9 +149,9 @@ void Isam2::RollBack(UpdateState& state) {
     slot_factors_[slots[0]].pop_back();
     if (factors_[f].arity() == 2) slot_factors_[slots[1]].pop_back();
   }
+  linear_.Truncate(state.old_num_factors, factors_);
   factors_.resize(state.old_num_factors);
   factor_slots_.resize(state.old_num_factors);
-  linear_.Truncate(state.old_num_factors);
   factor_stamp_.resize(state.old_num_factors);
   theta_.Truncate(state.old_num_slots);
   delta_.resize(state.old_num_slots);

@@ -5,8 +5,8 @@
 namespace sigmad {
 
 std::size_t Isam2::LinearCache::MemoryBytes() const {
-  return HeapBytes(index_) + HeapBytes(valid_) + binary_flag_.capacity() / 8 +
-         HeapBytes(unary_) + HeapBytes(binary_);
+  return HeapBytes(index_) + HeapBytes(valid_) + HeapBytes(unary_) +
+         HeapBytes(binary_);
 }
 
 Isam2::Memory Isam2::MemoryUse() const {

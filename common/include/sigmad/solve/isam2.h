@@ -118,31 +118,34 @@ class Isam2 {
       index_.push_back(
           static_cast<std::uint32_t>(binary ? binary_.size() : unary_.size()));
       valid_.push_back(0);
-      binary_flag_.push_back(binary);
       if (binary) {
         binary_.emplace_back();
       } else {
         unary_.emplace_back();
       }
     }
-    // Keeps the first n factors' entries.
-    void Truncate(std::size_t n) {
+    // Keeps the entries of the first n of `factors` (the smoother's, still
+    // holding those to drop).
+    void Truncate(std::size_t n, const std::vector<Factor>& factors) {
       while (index_.size() > n) {
-        if (binary_flag_.back()) {
+        if (factors[index_.size() - 1].arity() == 2) {
           binary_.pop_back();
         } else {
           unary_.pop_back();
         }
         index_.pop_back();
         valid_.pop_back();
-        binary_flag_.pop_back();
       }
     }
-    void Clear() { Truncate(0); }
+    void Clear() {
+      index_.clear();
+      valid_.clear();
+      unary_.clear();
+      binary_.clear();
+    }
     void Reserve(std::size_t factors) {
       index_.reserve(factors);
       valid_.reserve(factors);
-      binary_flag_.reserve(factors);
     }
     bool valid(std::uint32_t f) const { return valid_[f] != 0; }
     void Invalidate(std::uint32_t f) { valid_[f] = 0; }
@@ -157,7 +160,6 @@ class Isam2 {
    private:
     std::vector<std::uint32_t> index_;  // by factor: into unary_ or binary_
     std::vector<std::uint8_t> valid_;   // by factor
-    std::vector<bool> binary_flag_;     // by factor
     std::vector<Unary> unary_;
     std::vector<Binary> binary_;
   };
