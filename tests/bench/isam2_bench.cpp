@@ -1,6 +1,7 @@
 // Update time of the incremental smoother against trajectory length, the
 // time of one replay of a trajectory (the inner loop of learning), and of
-// every pose's marginal covariance. Prints figures; asserts nothing.
+// every pose's marginal covariance; and the smoother's heap bytes per pose.
+// Prints figures; asserts nothing.
 //   build/bin/isam2_bench --benchmark_repetitions=5
 //                         --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -28,7 +29,9 @@ const Trajectory& D1Trajectory(int steps) {
 }
 
 // Mean time per update over a whole T-step d1 chain (gps on every pose),
-// one pose per update; the counter per_update is that mean.
+// one pose per update; the counter per_update is that mean. The others are
+// the smoother's heap bytes per pose at the end, by part
+// (Isam2::MemoryUse).
 void BM_Isam2UpdateD1Chain(benchmark::State& state) {
   const Trajectory& trajectory = D1Trajectory(static_cast<int>(state.range(0)));
   Isam2 isam;
@@ -43,6 +46,14 @@ void BM_Isam2UpdateD1Chain(benchmark::State& state) {
   state.counters["per_update"] = benchmark::Counter(
       static_cast<double>(state.iterations() * trajectory.num_steps()),
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  const Isam2::Memory m = isam.MemoryUse();
+  const double n = static_cast<double>(trajectory.num_steps());
+  state.counters["B_variables"] = static_cast<double>(m.variables) / n;
+  state.counters["B_factors"] = static_cast<double>(m.factors) / n;
+  state.counters["B_linearization"] = static_cast<double>(m.linearization) / n;
+  state.counters["B_tree"] = static_cast<double>(m.bayes_tree) / n;
+  state.counters["B_bookkeeping"] = static_cast<double>(m.bookkeeping) / n;
+  state.counters["B_total"] = static_cast<double>(m.total()) / n;
 }
 BENCHMARK(BM_Isam2UpdateD1Chain)
     ->Arg(100)

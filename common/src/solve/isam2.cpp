@@ -36,7 +36,6 @@ void Isam2::Reserve(std::size_t poses, std::size_t factors) {
   delta_.reserve(poses);
   factors_.reserve(factors);
   factor_slots_.reserve(factors);
-  linear_.Reserve(factors);
   factor_stamp_.reserve(factors);
   if (slot_factors_.size() < poses) slot_factors_.resize(poses);
   if (tree_.size() < poses) tree_.Resize(poses);
@@ -134,7 +133,6 @@ void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
                    : slots[0];
     factors_.push_back(f);
     factor_slots_.push_back(slots);
-    linear_.Add(f.arity() == 2);
     factor_stamp_.push_back(0);
     slot_factors_[slots[0]].push_back(index);
     if (f.arity() == 2) slot_factors_[slots[1]].push_back(index);
@@ -149,7 +147,7 @@ void Isam2::RollBack(UpdateState& state) {
     slot_factors_[slots[0]].pop_back();
     if (factors_[f].arity() == 2) slot_factors_[slots[1]].pop_back();
   }
-  linear_.Truncate(state.old_num_factors, factors_);
+  linear_.Truncate(static_cast<std::uint32_t>(state.old_num_factors));
   factors_.resize(state.old_num_factors);
   factor_slots_.resize(state.old_num_factors);
   factor_stamp_.resize(state.old_num_factors);

@@ -120,23 +120,7 @@ void Isam2::EliminateOne(std::uint32_t v) {
   r.setZero();
   for (std::int32_t item : pending_[v]) {
     if (item >= 0) {
-      const auto f = static_cast<std::uint32_t>(item);
-      const auto& slots = factor_slots_[f];
-      const int p0 = front_pos_[slots[0]];
-      if (factors_[f].arity() == 2) {
-        const LinearCache::Binary& lf = linear_.binary(f);
-        const int p1 = front_pos_[slots[1]];
-        H.block<3, 3>(p0, p0) += lf.H00;
-        r.segment<3>(p0) += lf.r0;
-        H.block<3, 3>(p1, p1) += lf.H11;
-        H.block<3, 3>(p0, p1) += lf.H01;
-        H.block<3, 3>(p1, p0) += lf.H01.transpose();
-        r.segment<3>(p1) += lf.r1;
-      } else {
-        const LinearCache::Unary& lf = linear_.unary(f);
-        H.block<3, 3>(p0, p0) += lf.H00;
-        r.segment<3>(p0) += lf.r0;
-      }
+      AddLinearizedFactor(static_cast<std::uint32_t>(item));
     } else {
       const Clique& orphan = tree_.clique(-item - 1);
       const auto& osep = orphan.separator;

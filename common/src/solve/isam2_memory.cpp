@@ -4,11 +4,6 @@
 
 namespace sigmad {
 
-std::size_t Isam2::LinearCache::MemoryBytes() const {
-  return HeapBytes(index_) + HeapBytes(valid_) + HeapBytes(unary_) +
-         HeapBytes(binary_);
-}
-
 Isam2::Memory Isam2::MemoryUse() const {
   Memory m;
   m.variables = theta_.MemoryBytes() + HeapBytes(delta_);

@@ -64,17 +64,18 @@ void Isam2::MarkAffectedCliques(UpdateState& state) {
   }
 }
 
-void Isam2::Linearize(std::uint32_t f) {
+const LinearizedBlocks& Isam2::Linearized(std::uint32_t f) {
+  if (const LinearizedBlocks* cached = linear_.Find(f)) return *cached;
   // Whitened (and robustly reweighted) Jacobians Aₖ and error b at θ; the
   // information blocks AᵢᵀAⱼ and r = −Aᵀb. A robust weight is refreshed
   // here, whenever a pose of the factor relinearizes.
   const Factor& factor = factors_[f];
   const auto& slots = factor_slots_[f];
   const SE2& x0 = theta_.pose_at_slot(slots[0]);
+  LinearizedBlocks& lf = linear_.Store(f);
   if (factor.arity() == 2) {
     const WhitenedFactor w =
         LinearizeFactor(factor, x0, &theta_.pose_at_slot(slots[1]));
-    LinearCache::Binary& lf = linear_.binary(f);
     lf.H00.noalias() = w.A0.transpose() * w.A0;
     lf.H01.noalias() = w.A0.transpose() * w.A1;
     lf.H11.noalias() = w.A1.transpose() * w.A1;
@@ -82,11 +83,25 @@ void Isam2::Linearize(std::uint32_t f) {
     lf.r1.noalias() = -w.A1.transpose() * w.b;
   } else {
     const WhitenedFactor w = LinearizeFactor(factor, x0, nullptr);
-    LinearCache::Unary& lf = linear_.unary(f);
     lf.H00.noalias() = w.A0.transpose() * w.A0;
     lf.r0.noalias() = -w.A0.transpose() * w.b;
   }
-  linear_.Validate(f);
+  return lf;
+}
+
+void Isam2::AddLinearizedFactor(std::uint32_t f) {
+  const LinearizedBlocks& lf = Linearized(f);
+  const auto& slots = factor_slots_[f];
+  const int p0 = front_pos_[slots[0]];
+  front_H_.block<3, 3>(p0, p0) += lf.H00;
+  front_r_.segment<3>(p0) += lf.r0;
+  if (factors_[f].arity() == 2) {
+    const int p1 = front_pos_[slots[1]];
+    front_H_.block<3, 3>(p1, p1) += lf.H11;
+    front_H_.block<3, 3>(p0, p1) += lf.H01;
+    front_H_.block<3, 3>(p1, p0) += lf.H01.transpose();
+    front_r_.segment<3>(p1) += lf.r1;
+  }
 }
 
 }  // namespace sigmad

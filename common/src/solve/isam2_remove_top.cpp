@@ -55,7 +55,7 @@ void Isam2::RemoveTop(UpdateState& state) {
 void Isam2::GatherFactors(UpdateState& state) {
   // The factors whose keys all lie in the removed top; a factor with a key
   // outside lives on in an orphan's subtree and reaches the top through the
-  // orphan's cached marginal. Stale linearizations are refreshed here.
+  // orphan's cached marginal.
   state.gathered.clear();
   for (std::uint32_t v : state.removed) {
     for (std::uint32_t f : slot_factors_[v]) {
@@ -67,7 +67,6 @@ void Isam2::GatherFactors(UpdateState& state) {
       }
       factor_stamp_[f] = stamp_;
       state.gathered.push_back(f);
-      if (!linear_.valid(f)) Linearize(f);
     }
   }
 }

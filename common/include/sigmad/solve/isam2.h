@@ -17,6 +17,7 @@
 #include "sigmad/linear/constrained_ordering.h"
 #include "sigmad/solve/bayes_tree.h"
 #include "sigmad/solve/isam2_options.h"
+#include "sigmad/solve/recent_linearizations.h"
 
 namespace sigmad {
 
@@ -86,7 +87,7 @@ class Isam2 {
   struct Memory {
     std::size_t variables = 0;  // θ, Δ, the key ↔ slot maps
     std::size_t factors = 0;    // the factors, their slots, slot → factors
-    std::size_t linearization = 0;  // cached linear factors
+    std::size_t linearization = 0;  // cached linear factors (newest only)
     std::size_t bayes_tree = 0;     // cliques: R, S, d, cached marginals
     std::size_t bookkeeping = 0;    // stamps, ordering, update scratch
     std::size_t total() const {
@@ -96,73 +97,6 @@ class Isam2 {
   Memory MemoryUse() const;
 
  private:
-  // Cached linearization of each factor in information form: the blocks of
-  // AᵀA and of r = −Aᵀb for its one or two slots. Unary factors (gps,
-  // range, heading: most of a stream's) keep only their one block, so the
-  // two kinds live in arrays of their own.
-  class LinearCache {
-   public:
-    struct Unary {
-      Matrix3 H00 = Matrix3::Zero();
-      Vector3 r0 = Vector3::Zero();
-    };
-    struct Binary {
-      Matrix3 H00 = Matrix3::Zero();
-      Matrix3 H01 = Matrix3::Zero();
-      Matrix3 H11 = Matrix3::Zero();
-      Vector3 r0 = Vector3::Zero();
-      Vector3 r1 = Vector3::Zero();
-    };
-    // The next factor's entry, invalid until set.
-    void Add(bool binary) {
-      index_.push_back(
-          static_cast<std::uint32_t>(binary ? binary_.size() : unary_.size()));
-      valid_.push_back(0);
-      if (binary) {
-        binary_.emplace_back();
-      } else {
-        unary_.emplace_back();
-      }
-    }
-    // Keeps the entries of the first n of `factors` (the smoother's, still
-    // holding those to drop).
-    void Truncate(std::size_t n, const std::vector<Factor>& factors) {
-      while (index_.size() > n) {
-        if (factors[index_.size() - 1].arity() == 2) {
-          binary_.pop_back();
-        } else {
-          unary_.pop_back();
-        }
-        index_.pop_back();
-        valid_.pop_back();
-      }
-    }
-    void Clear() {
-      index_.clear();
-      valid_.clear();
-      unary_.clear();
-      binary_.clear();
-    }
-    void Reserve(std::size_t factors) {
-      index_.reserve(factors);
-      valid_.reserve(factors);
-    }
-    bool valid(std::uint32_t f) const { return valid_[f] != 0; }
-    void Invalidate(std::uint32_t f) { valid_[f] = 0; }
-    // The entry to write (it is valid from then on) or to read.
-    Unary& unary(std::uint32_t f) { return unary_[index_[f]]; }
-    Binary& binary(std::uint32_t f) { return binary_[index_[f]]; }
-    const Unary& unary(std::uint32_t f) const { return unary_[index_[f]]; }
-    const Binary& binary(std::uint32_t f) const { return binary_[index_[f]]; }
-    void Validate(std::uint32_t f) { valid_[f] = 1; }
-    std::size_t MemoryBytes() const;
-
-   private:
-    std::vector<std::uint32_t> index_;  // by factor: into unary_ or binary_
-    std::vector<std::uint8_t> valid_;   // by factor
-    std::vector<Unary> unary_;
-    std::vector<Binary> binary_;
-  };
   // Work that one Update() shares between its steps; kept between updates
   // so that its buffers keep their capacity.
   struct UpdateState {
@@ -199,7 +133,10 @@ class Isam2 {
                               const Values& new_values, bool relinearize_all);
   void RollBack(UpdateState& state);
 
-  void Linearize(std::uint32_t f);
+  // Factor f linearized at θ (from the cache when there).
+  const LinearizedBlocks& Linearized(std::uint32_t f);
+  // Adds factor f's blocks to the front being eliminated.
+  void AddLinearizedFactor(std::uint32_t f);
   void EliminateOne(std::uint32_t slot);
 
   Isam2Options options_;
@@ -207,7 +144,7 @@ class Isam2 {
   std::vector<Vector3> delta_;
   std::vector<Factor> factors_;
   std::vector<std::array<std::uint32_t, 2>> factor_slots_;
-  LinearCache linear_;
+  RecentLinearizations linear_;
   std::vector<std::vector<std::uint32_t>> slot_factors_;
   BayesTree tree_;
   int update_count_ = 0;
