@@ -9,10 +9,41 @@
 
 namespace sigmad {
 
+Clique::Clique(const Clique& other)
+    : parent(other.parent),
+      first_child(other.first_child),
+      next_sibling(other.next_sibling),
+      in_tree(other.in_tree),
+      R(other.R),
+      d(other.d),
+      separator_size_(other.separator_size_) {
+  const std::size_t n = BlockBytes(separator_size_);
+  if (n > 0) {
+    block_ = std::make_unique_for_overwrite<std::byte[]>(n);
+    std::copy_n(other.block_.get(), n, block_.get());
+  }
+}
+
+Clique& Clique::operator=(const Clique& other) {
+  if (this != &other) *this = Clique(other);
+  return *this;
+}
+
+void Clique::SetSeparator(std::span<const std::uint32_t> slots) {
+  if (slots.size() != separator_size_) {
+    const std::size_t n = BlockBytes(slots.size());
+    block_ = n > 0 ? std::make_unique_for_overwrite<std::byte[]>(n) : nullptr;
+    separator_size_ = slots.size();
+  }
+  std::copy(slots.begin(), slots.end(), SeparatorData());
+}
+
 Vector3 Clique::Solve(const std::vector<Vector3>& delta) const {
   Vector3 rhs = d;
-  for (std::size_t k = 0; k < separator.size(); ++k) {
-    rhs.noalias() -= S.middleCols<3>(3 * k) * delta[separator[k]];
+  const std::span<const std::uint32_t> sep = separator();
+  const auto s = S();
+  for (std::size_t k = 0; k < sep.size(); ++k) {
+    rhs.noalias() -= s.middleCols<3>(3 * k) * delta[sep[k]];
   }
   return R.triangularView<Eigen::Upper>().solve(rhs);
 }
@@ -21,8 +52,9 @@ void BayesTree::Clear() {
   for (Clique& c : cliques_) {
     c.in_tree = false;
     c.parent = Clique::kNone;
-    c.children.clear();
-    c.separator.clear();
+    c.first_child = Clique::kNone;
+    c.next_sibling = Clique::kNone;
+    c.SetSeparator({});
   }
   roots_.clear();
 }
@@ -31,8 +63,7 @@ std::vector<std::uint32_t> BayesTree::TopDownOrder() const {
   std::vector<std::uint32_t> order(roots_.begin(), roots_.end());
   order.reserve(cliques_.size());
   for (std::size_t i = 0; i < order.size(); ++i) {
-    const Clique& c = cliques_[order[i]];
-    order.insert(order.end(), c.children.begin(), c.children.end());
+    ForEachChild(order[i], [&](std::uint32_t c) { order.push_back(c); });
   }
   return order;
 }
@@ -67,10 +98,11 @@ Matrix3 BayesTree::MarginalCovariance(std::uint32_t slot) const {
     const Matrix3 y =
         c.R.transpose().triangularView<Eigen::Lower>().solve(rhs[i]);
     sigma.noalias() += y.transpose() * y;
-    for (std::size_t k = 0; k < c.separator.size(); ++k) {
-      const auto up = position.find(c.separator[k]);
+    const std::span<const std::uint32_t> sep = c.separator();
+    for (std::size_t k = 0; k < sep.size(); ++k) {
+      const auto up = position.find(sep[k]);
       if (up == position.end()) continue;  // not an ancestor: no coupling
-      rhs[up->second].noalias() -= c.S.middleCols<3>(3 * k).transpose() * y;
+      rhs[up->second].noalias() -= c.S().middleCols<3>(3 * k).transpose() * y;
     }
   }
   return sigma;
@@ -91,7 +123,7 @@ std::vector<Matrix3> BayesTree::MarginalCovariances() const {
   // The position of `slot` in (parent, parent's separator).
   const auto position_in = [this](std::uint32_t parent, std::uint32_t slot) {
     if (slot == parent) return Eigen::Index{0};
-    const std::vector<std::uint32_t>& sep = cliques_[parent].separator;
+    const std::span<const std::uint32_t> sep = cliques_[parent].separator();
     const auto it = std::find(sep.begin(), sep.end(), slot);
     if (it == sep.end()) {
       throw Error(ErrorCode::kInternal,
@@ -106,7 +138,7 @@ std::vector<Matrix3> BayesTree::MarginalCovariances() const {
     const std::uint32_t v = stack.back();
     stack.pop_back();
     const Clique& c = cliques_[v];
-    const Eigen::Index m = static_cast<Eigen::Index>(c.separator.size());
+    const Eigen::Index m = static_cast<Eigen::Index>(c.separator().size());
     const Matrix3 R_inv =
         c.R.triangularView<Eigen::Upper>().solve(Matrix3::Identity().eval());
     Eigen::MatrixXd& J = joint[v];
@@ -116,7 +148,9 @@ std::vector<Matrix3> BayesTree::MarginalCovariances() const {
       const std::uint32_t p = static_cast<std::uint32_t>(c.parent);
       const Eigen::MatrixXd& J_p = joint[p];
       at.clear();
-      for (std::uint32_t slot : c.separator) at.push_back(position_in(p, slot));
+      for (std::uint32_t slot : c.separator()) {
+        at.push_back(position_in(p, slot));
+      }
       Eigen::MatrixXd sigma_ss(3 * m, 3 * m);
       for (Eigen::Index a = 0; a < m; ++a) {
         for (Eigen::Index b = 0; b < m; ++b) {
@@ -124,7 +158,7 @@ std::vector<Matrix3> BayesTree::MarginalCovariances() const {
               J_p.block<3, 3>(3 * at[a], 3 * at[b]);
         }
       }
-      const Eigen::MatrixXd G = R_inv * c.S;  // 3 x 3m
+      const Eigen::MatrixXd G = R_inv * c.S();  // 3 x 3m
       const Eigen::MatrixXd sigma_fs = -G * sigma_ss;
       J.topLeftCorner<3, 3>().noalias() -= sigma_fs * G.transpose();
       J.topRightCorner(3, 3 * m) = sigma_fs;
@@ -136,9 +170,11 @@ std::vector<Matrix3> BayesTree::MarginalCovariances() const {
     const Matrix3 sigma_ff = J.topLeftCorner<3, 3>();
     J.topLeftCorner<3, 3>() = 0.5 * (sigma_ff + sigma_ff.transpose());
     out[v] = J.topLeftCorner<3, 3>();
-    pending[v] = c.children.size();
+    ForEachChild(v, [&](std::uint32_t child) {
+      ++pending[v];
+      stack.push_back(child);
+    });
     if (pending[v] == 0) J = Eigen::MatrixXd();
-    stack.insert(stack.end(), c.children.rbegin(), c.children.rend());
   }
   return out;
 }
@@ -148,8 +184,9 @@ void BayesTree::SampleZeroMean(Rng& rng, std::vector<Vector3>* z) const {
   for (std::uint32_t slot : TopDownOrder()) {
     const Clique& c = cliques_[slot];
     Vector3 rhs(rng.Normal(), rng.Normal(), rng.Normal());
-    for (std::size_t k = 0; k < c.separator.size(); ++k) {
-      rhs.noalias() -= c.S.middleCols<3>(3 * k) * (*z)[c.separator[k]];
+    const std::span<const std::uint32_t> sep = c.separator();
+    for (std::size_t k = 0; k < sep.size(); ++k) {
+      rhs.noalias() -= c.S().middleCols<3>(3 * k) * (*z)[sep[k]];
     }
     (*z)[slot] = c.R.triangularView<Eigen::Upper>().solve(rhs);
   }
@@ -163,16 +200,17 @@ void BayesTree::SolveInformation(std::vector<Vector3>* b) const {
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     const Clique& c = cliques_[*it];
     v[*it] = c.R.transpose().triangularView<Eigen::Lower>().solve(v[*it]);
-    for (std::size_t k = 0; k < c.separator.size(); ++k) {
-      v[c.separator[k]].noalias() -=
-          c.S.middleCols<3>(3 * k).transpose() * v[*it];
+    const std::span<const std::uint32_t> sep = c.separator();
+    for (std::size_t k = 0; k < sep.size(); ++k) {
+      v[sep[k]].noalias() -= c.S().middleCols<3>(3 * k).transpose() * v[*it];
     }
   }
   for (std::uint32_t slot : order) {
     const Clique& c = cliques_[slot];
     Vector3 rhs = v[slot];
-    for (std::size_t k = 0; k < c.separator.size(); ++k) {
-      rhs.noalias() -= c.S.middleCols<3>(3 * k) * v[c.separator[k]];
+    const std::span<const std::uint32_t> sep = c.separator();
+    for (std::size_t k = 0; k < sep.size(); ++k) {
+      rhs.noalias() -= c.S().middleCols<3>(3 * k) * v[sep[k]];
     }
     v[slot] = c.R.triangularView<Eigen::Upper>().solve(rhs);
   }
@@ -181,8 +219,7 @@ void BayesTree::SolveInformation(std::vector<Vector3>* b) const {
 std::size_t BayesTree::MemoryBytes() const {
   std::size_t bytes = HeapBytes(cliques_) + HeapBytes(roots_);
   for (const Clique& c : cliques_) {
-    bytes += HeapBytes(c.separator) + HeapBytes(c.children) + HeapBytes(c.S) +
-             HeapBytes(c.marginal_H) + HeapBytes(c.marginal_r);
+    bytes += c.HeapBytes();
   }
   return bytes;
 }

@@ -171,7 +171,7 @@ void Isam2::RollBack(UpdateState& state) {
     Clique& c = tree_.clique(static_cast<std::uint32_t>(s));
     c.in_tree = false;
     c.parent = Clique::kNone;
-    c.children.clear();
+    c.first_child = Clique::kNone;
   }
   ++stamp_;
   for (std::uint32_t s : state.removed) {
@@ -179,7 +179,7 @@ void Isam2::RollBack(UpdateState& state) {
     Clique& c = tree_.clique(s);
     c.in_tree = false;
     c.parent = Clique::kNone;
-    c.children.clear();
+    c.first_child = Clique::kNone;
   }
   std::erase_if(tree_.mutable_roots(), [&](std::uint32_t r) {
     return r >= state.old_num_slots || removed_stamp_[r] == stamp_;

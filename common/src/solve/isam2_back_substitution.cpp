@@ -15,8 +15,9 @@ int Isam2::BackSubstituteWildfire() {
     stack.pop_back();
     const Clique& clique = tree_.clique(c);
     bool needed = removed_stamp_[c] == stamp_;
-    for (std::size_t k = 0; !needed && k < clique.separator.size(); ++k) {
-      needed = replaced_stamp_[clique.separator[k]] == stamp_;
+    for (std::uint32_t s : clique.separator()) {
+      if (needed) break;
+      needed = replaced_stamp_[s] == stamp_;
     }
     if (!needed) continue;
     const Vector3 solved = clique.Solve(delta_);
@@ -25,7 +26,7 @@ int Isam2::BackSubstituteWildfire() {
     if (change > 0.0) delta_touched_.push_back(c);
     delta_[c] = solved;
     ++recomputed;
-    stack.insert(stack.end(), clique.children.begin(), clique.children.end());
+    tree_.ForEachChild(c, [&](std::uint32_t child) { stack.push_back(child); });
   }
   return recomputed;
 }

@@ -46,7 +46,7 @@ void Isam2::OrderRemoved(UpdateState& state) {
       state.row_ptr.push_back(static_cast<std::int32_t>(state.row_vars.size()));
     }
     for (std::uint32_t o : state.orphans) {
-      for (std::uint32_t s : tree_.clique(o).separator) {
+      for (std::uint32_t s : tree_.clique(o).separator()) {
         state.row_vars.push_back(elim_pos_[s]);
       }
       state.row_ptr.push_back(static_cast<std::int32_t>(state.row_vars.size()));
@@ -71,7 +71,7 @@ void Isam2::EliminateRemoved(UpdateState& state) {
     pending_[first].push_back(static_cast<std::int32_t>(f));
   }
   for (std::uint32_t o : state.orphans) {
-    const auto& sep = tree_.clique(o).separator;
+    const std::span<const std::uint32_t> sep = tree_.clique(o).separator();
     std::uint32_t first = sep.front();
     for (std::uint32_t s : sep) {
       if (elim_pos_[s] < elim_pos_[first]) first = s;
@@ -83,7 +83,7 @@ void Isam2::EliminateRemoved(UpdateState& state) {
 
 void Isam2::EliminateOne(std::uint32_t v) {
   Clique& clique = tree_.clique(v);
-  std::vector<std::uint32_t>& sep = clique.separator;
+  std::vector<std::uint32_t>& sep = separator_;
   sep.clear();
   // The front: v, then every other key of its pending factors.
   front_pos_[v] = 0;
@@ -98,7 +98,7 @@ void Isam2::EliminateOne(std::uint32_t v) {
       add_key(factor_slots_[item][0]);
       add_key(factor_slots_[item][1]);
     } else {
-      for (std::uint32_t s : tree_.clique(-item - 1).separator) add_key(s);
+      for (std::uint32_t s : tree_.clique(-item - 1).separator()) add_key(s);
     }
   }
   std::sort(sep.begin(), sep.end(), [&](std::uint32_t a, std::uint32_t b) {
@@ -123,13 +123,15 @@ void Isam2::EliminateOne(std::uint32_t v) {
       AddLinearizedFactor(static_cast<std::uint32_t>(item));
     } else {
       const Clique& orphan = tree_.clique(-item - 1);
-      const auto& osep = orphan.separator;
+      const std::span<const std::uint32_t> osep = orphan.separator();
+      const auto orphan_H = orphan.marginal_H();
+      const auto orphan_r = orphan.marginal_r();
       for (std::size_t j = 0; j < osep.size(); ++j) {
         const int pj = front_pos_[osep[j]];
-        r.segment<3>(pj) += orphan.marginal_r.segment<3>(3 * j);
+        r.segment<3>(pj) += orphan_r.segment<3>(3 * j);
         for (std::size_t i = 0; i < osep.size(); ++i) {
           H.block<3, 3>(front_pos_[osep[i]], pj) +=
-              orphan.marginal_H.block<3, 3>(3 * i, 3 * j);
+              orphan_H.block<3, 3>(3 * i, 3 * j);
         }
       }
     }
@@ -155,15 +157,16 @@ void Isam2::EliminateOne(std::uint32_t v) {
   const Eigen::Index m = dim - 3;
   clique.R = L.transpose();
   clique.d = L.triangularView<Eigen::Lower>().solve(r.head<3>());
-  clique.S.resize(3, m);
-  clique.marginal_H.resize(m, m);
-  clique.marginal_r.resize(m);
+  clique.SetSeparator(sep);
   if (m > 0) {  // a root has no separator and passes nothing on
-    clique.S = L.triangularView<Eigen::Lower>().solve(H.topRightCorner(3, m));
-    clique.marginal_H.noalias() = H.bottomRightCorner(m, m);
-    clique.marginal_H.noalias() -= clique.S.transpose() * clique.S;
-    clique.marginal_r.noalias() = r.tail(m);
-    clique.marginal_r.noalias() -= clique.S.transpose() * clique.d;
+    auto S = clique.S();
+    auto marginal_H = clique.marginal_H();
+    auto marginal_r = clique.marginal_r();
+    S = L.triangularView<Eigen::Lower>().solve(H.topRightCorner(3, m));
+    marginal_H.noalias() = H.bottomRightCorner(m, m);
+    marginal_H.noalias() -= S.transpose() * S;
+    marginal_r.noalias() = r.tail(m);
+    marginal_r.noalias() -= S.transpose() * clique.d;
   }
   clique.in_tree = true;
 
@@ -174,7 +177,7 @@ void Isam2::EliminateOne(std::uint32_t v) {
     tree_.mutable_roots().push_back(v);
   } else {
     clique.parent = static_cast<std::int32_t>(sep.front());
-    tree_.clique(sep.front()).children.push_back(v);
+    tree_.AddChild(sep.front(), v);
     pending_[sep.front()].push_back(-static_cast<std::int32_t>(v) - 1);
   }
 }

@@ -18,13 +18,13 @@ Isam2::Memory Isam2::MemoryUse() const {
       HeapBytes(delta_touched_) + HeapBytes(removed_stamp_) +
       HeapBytes(touched_stamp_) + HeapBytes(replaced_stamp_) +
       HeapBytes(factor_stamp_) + HeapBytes(elim_pos_) + HeapBytes(front_pos_) +
-      HeapBytes(pending_) + HeapBytes(stack_) + HeapBytes(front_H_) +
-      HeapBytes(front_r_) + ordering_.MemoryBytes() + HeapBytes(s.new_factors) +
-      HeapBytes(s.relinearized) + HeapBytes(s.relinearized_theta) +
-      HeapBytes(s.relinearized_delta) + HeapBytes(s.marked) +
-      HeapBytes(s.removed) + HeapBytes(s.orphans) + HeapBytes(s.gathered) +
-      HeapBytes(s.order) + HeapBytes(s.group) + HeapBytes(s.row_ptr) +
-      HeapBytes(s.row_vars) + HeapBytes(s.permutation);
+      HeapBytes(pending_) + HeapBytes(stack_) + HeapBytes(separator_) +
+      HeapBytes(front_H_) + HeapBytes(front_r_) + ordering_.MemoryBytes() +
+      HeapBytes(s.new_factors) + HeapBytes(s.relinearized) +
+      HeapBytes(s.relinearized_theta) + HeapBytes(s.relinearized_delta) +
+      HeapBytes(s.marked) + HeapBytes(s.removed) + HeapBytes(s.orphans) +
+      HeapBytes(s.gathered) + HeapBytes(s.order) + HeapBytes(s.group) +
+      HeapBytes(s.row_ptr) + HeapBytes(s.row_vars) + HeapBytes(s.permutation);
   for (const auto& p : pending_) m.bookkeeping += HeapBytes(p);
   return m;
 }

@@ -33,15 +33,15 @@ void Isam2::RemoveTop(UpdateState& state) {
     }
   }
   for (std::uint32_t c : state.removed) {
-    for (std::uint32_t child : tree_.clique(c).children) {
+    tree_.ForEachChild(c, [&](std::uint32_t child) {
       if (removed_stamp_[child] != stamp_) state.orphans.push_back(child);
-    }
+    });
   }
   for (std::uint32_t c : state.removed) {
     Clique& clique = tree_.clique(c);
     clique.in_tree = false;
     clique.parent = Clique::kNone;
-    clique.children.clear();
+    clique.first_child = Clique::kNone;
   }
   std::erase_if(tree_.mutable_roots(),
                 [&](std::uint32_t r) { return removed_stamp_[r] == stamp_; });
@@ -76,12 +76,13 @@ void Isam2::AttachOrphans(UpdateState& state) {
   // eliminated first: that clique is its new parent.
   for (std::uint32_t o : state.orphans) {
     Clique& orphan = tree_.clique(o);
-    std::uint32_t parent = orphan.separator.front();
-    for (std::uint32_t s : orphan.separator) {
+    const std::span<const std::uint32_t> sep = orphan.separator();
+    std::uint32_t parent = sep.front();
+    for (std::uint32_t s : sep) {
       if (elim_pos_[s] < elim_pos_[parent]) parent = s;
     }
     orphan.parent = static_cast<std::int32_t>(parent);
-    tree_.clique(parent).children.push_back(o);
+    tree_.AddChild(parent, o);
   }
 }
 

@@ -12,7 +12,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <vector>
 
 #include "sigmad/lie/se2.h"
@@ -21,21 +24,85 @@ namespace sigmad {
 
 class Rng;
 
-struct Clique {
+// One clique: a few scalars inline and one heap block for what grows with
+// the separator (S, the cached marginal and the separator's slots), so that
+// a chain's clique costs one allocation, not five (issue 16: the tree was
+// ~390 bytes per pose in five allocations, now ~300 in one). Children form
+// a list through the tree's cliques (first_child, next_sibling; see
+// BayesTree::AddChild).
+class Clique {
+ public:
   static constexpr std::int32_t kNone = -1;
+  using SMatrix = Eigen::Matrix<double, 3, Eigen::Dynamic>;
+
+  Clique() = default;
+  Clique(const Clique& other);
+  Clique& operator=(const Clique& other);
+  Clique(Clique&&) noexcept = default;
+  Clique& operator=(Clique&&) noexcept = default;
 
   std::int32_t parent = kNone;
-  std::vector<std::uint32_t> separator;  // slots, ancestors first-to-last
-  std::vector<std::uint32_t> children;
-  Matrix3 R = Matrix3::Identity();
-  Eigen::Matrix<double, 3, Eigen::Dynamic> S;  // 3 x 3|separator|
-  Vector3 d = Vector3::Zero();
-  Eigen::MatrixXd marginal_H;  // 3|separator| square
-  Eigen::VectorXd marginal_r;
+  std::int32_t first_child = kNone;
+  std::int32_t next_sibling = kNone;
   bool in_tree = false;
+  Matrix3 R = Matrix3::Identity();
+  Vector3 d = Vector3::Zero();
+
+  // The separator's slots, ancestors first to last.
+  std::span<const std::uint32_t> separator() const {
+    return {SeparatorData(), separator_size_};
+  }
+  // Sets the separator; S and the marginal take its size (their values are
+  // unset). The block is kept when the size does not change.
+  void SetSeparator(std::span<const std::uint32_t> slots);
+  // S: 3 x 3|separator|; the marginal H (3|separator| square) and r.
+  Eigen::Map<SMatrix> S() { return {Doubles(), 3, Dim()}; }
+  Eigen::Map<const SMatrix> S() const { return {Doubles(), 3, Dim()}; }
+  Eigen::Map<Eigen::MatrixXd> marginal_H() {
+    return {Doubles() + 3 * Dim(), Dim(), Dim()};
+  }
+  Eigen::Map<const Eigen::MatrixXd> marginal_H() const {
+    return {Doubles() + 3 * Dim(), Dim(), Dim()};
+  }
+  Eigen::Map<Eigen::VectorXd> marginal_r() {
+    return {Doubles() + (3 + Dim()) * Dim(), Dim()};
+  }
+  Eigen::Map<const Eigen::VectorXd> marginal_r() const {
+    return {Doubles() + (3 + Dim()) * Dim(), Dim()};
+  }
 
   // δf = R⁻¹ (d − S δs), with δs gathered from `delta` by slot.
   Vector3 Solve(const std::vector<Vector3>& delta) const;
+  std::size_t HeapBytes() const { return BlockBytes(separator_size_); }
+
+ private:
+  Eigen::Index Dim() const {
+    return 3 * static_cast<Eigen::Index>(separator_size_);
+  }
+  // The block: S, H and r (doubles), then the slots. Bytes from new[]
+  // hold objects of any type created in them (C++20 implicit object
+  // creation), aligned for doubles.
+  static std::size_t DoublesBytes(std::size_t k) {
+    return sizeof(double) * (9 * k + 9 * k * k + 3 * k);
+  }
+  static std::size_t BlockBytes(std::size_t k) {
+    return DoublesBytes(k) + sizeof(std::uint32_t) * k;
+  }
+  double* Doubles() { return reinterpret_cast<double*>(block_.get()); }
+  const double* Doubles() const {
+    return reinterpret_cast<const double*>(block_.get());
+  }
+  std::uint32_t* SeparatorData() {
+    return reinterpret_cast<std::uint32_t*>(block_.get() +
+                                            DoublesBytes(separator_size_));
+  }
+  const std::uint32_t* SeparatorData() const {
+    return reinterpret_cast<const std::uint32_t*>(
+        block_.get() + DoublesBytes(separator_size_));
+  }
+
+  std::unique_ptr<std::byte[]> block_;
+  std::size_t separator_size_ = 0;
 };
 
 class BayesTree {
@@ -49,6 +116,20 @@ class BayesTree {
   const Clique& clique(std::uint32_t slot) const { return cliques_[slot]; }
   const std::vector<std::uint32_t>& roots() const { return roots_; }
   std::vector<std::uint32_t>& mutable_roots() { return roots_; }
+  // Puts `child` first in the children of `parent` (its next_sibling is
+  // overwritten).
+  void AddChild(std::uint32_t parent, std::uint32_t child) {
+    cliques_[child].next_sibling = cliques_[parent].first_child;
+    cliques_[parent].first_child = static_cast<std::int32_t>(child);
+  }
+  // Calls f(child) for every child of `slot`.
+  template <typename F>
+  void ForEachChild(std::uint32_t slot, F&& f) const {
+    for (std::int32_t c = cliques_[slot].first_child; c != Clique::kNone;
+         c = cliques_[c].next_sibling) {
+      f(static_cast<std::uint32_t>(c));
+    }
+  }
 
   // Full back-substitution δ = R⁻¹ d from the roots down.
   void BackSubstitute(std::vector<Vector3>* delta) const;

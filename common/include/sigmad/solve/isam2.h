@@ -163,6 +163,7 @@ class Isam2 {
   std::vector<std::int32_t> front_pos_;
   std::vector<std::vector<std::int32_t>> pending_;
   std::vector<std::uint32_t> stack_;
+  std::vector<std::uint32_t> separator_;  // of the clique being eliminated
   Eigen::MatrixXd front_H_;
   Eigen::VectorXd front_r_;
 };

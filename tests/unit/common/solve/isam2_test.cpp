@@ -249,7 +249,7 @@ std::size_t ExpectAllMarginalsMatch(const Isam2& isam) {
       continue;
     }
     ++checked;
-    widest = std::max(widest, tree.clique(s).separator.size());
+    widest = std::max(widest, tree.clique(s).separator().size());
     const Matrix3 expected = tree.MarginalCovariance(s);
     EXPECT_LT((all[s] - expected).norm(), 1e-9 * expected.norm()) << s;
   }
