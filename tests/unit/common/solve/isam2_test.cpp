@@ -333,6 +333,52 @@ TEST(Isam2, ResultsAreIdenticalRunToRun) {
   for (Key k : ea.keys()) EXPECT_EQ(ea.At(k).Vector(), ea2.At(k).Vector());
 }
 
+// A smoother is a value: a copy taken mid-stream (its Bayes tree and
+// linearization cache deep-copied) goes on exactly as the original, and the
+// original is unaffected by what the copy is fed.
+TEST(Isam2, ACopyContinuesExactlyAsTheOriginal) {
+  const testing::Problem p = testing::NoisyLoop(90, 4);
+  testing::Problem first;
+  for (const Factor& f : p.graph) {
+    if (f.NewestKey() < 45) first.graph.Add(f);
+  }
+  for (Key k = 0; k < 45; ++k) first.initial.Insert(k, p.initial.At(k));
+  Isam2 original;
+  FeedIncrementally(first, &original);
+  Isam2 copy = original;
+  const Values before = original.Estimate();
+  Isam2 assigned;
+  assigned = original;
+  // Poses 45.. by hand (FeedIncrementally starts from the first key).
+  const auto feed_rest = [&](Isam2* isam) {
+    SE2 previous = isam->Estimate(44);
+    for (Key key = 45; key < 90; ++key) {
+      FactorGraph step;
+      for (const Factor& f : p.graph) {
+        if (f.NewestKey() == key) step.Add(f);
+      }
+      Values value;
+      value.Insert(key, PredictPose(step.factors(), key, &previous));
+      isam->Update(step, value);
+      previous = isam->Estimate(key);
+    }
+  };
+  feed_rest(&copy);
+  const Values untouched = original.Estimate();
+  ASSERT_EQ(untouched.size(), before.size());
+  for (Key k : before.keys()) {
+    EXPECT_EQ(before.At(k).Vector(), untouched.At(k).Vector());
+  }
+  feed_rest(&original);
+  feed_rest(&assigned);
+  const Values eo = original.Estimate();
+  for (const Isam2* other : {&copy, &assigned}) {
+    const Values e = other->Estimate();
+    ASSERT_EQ(e.size(), eo.size());
+    for (Key k : eo.keys()) EXPECT_EQ(eo.At(k).Vector(), e.At(k).Vector());
+  }
+}
+
 TEST(Isam2, AnUnderconstrainedPoseRaisesAndChangesNothing) {
   const testing::Problem p = testing::GpsChain(10, 10);
   Isam2 isam;
