@@ -28,9 +28,7 @@ DiagonalNoise::DiagonalNoise(const Eigen::VectorXd& sigmas) {
   }
   dim_ = static_cast<int>(sigmas.size());
   sigmas_.setOnes();
-  inv_sigmas_.setZero();
   sigmas_.head(dim_) = sigmas;
-  inv_sigmas_.head(dim_) = sigmas.cwiseInverse();
 }
 
 DiagonalNoise DiagonalNoise::Isotropic(int dim, double sigma) {

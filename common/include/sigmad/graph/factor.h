@@ -20,6 +20,7 @@ namespace sigmad {
 struct Factor {
   // What was measured.
   FactorType type = FactorType::kPrior;
+  std::int32_t beacon = -1;          // range: the beacon's id
   std::array<Key, 2> keys = {0, 0};  // keys[1] only for binary factors
   SE2 z;                           // measured pose (odom, between, gps, prior)
   Vector2 z_xy = Vector2::Zero();  // measured position (gps_xy)
@@ -28,8 +29,7 @@ struct Factor {
   // hold (u01, u02) and u12 of the unit upper-triangular U in its
   // square-root information diag(1/σ)·U, so that a prior can carry a full
   // covariance (a marginal, Prior below); all 0 for a diagonal prior.
-  std::int32_t beacon = -1;             // range: the beacon's id ...
-  Vector2 beacon_xy = Vector2::Zero();  // ... and its surveyed position
+  Vector2 beacon_xy = Vector2::Zero();  // range: the beacon's surveyed position
   FactorFeatures features;  // what the sensor reported beside z (hdop, dt)
 
   // How it is modelled: the factor type's observation model evaluated for

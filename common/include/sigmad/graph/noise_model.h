@@ -22,11 +22,16 @@ class DiagonalNoise {
   const Eigen::Vector3d& sigmas() const { return sigmas_; }
   Eigen::VectorXd SigmasVector() const { return sigmas_.head(dim_); }
   // 1/σ, padded with 0 past dim(), so whitened padding rows vanish.
-  const Eigen::Vector3d& inv_sigmas() const { return inv_sigmas_; }
+  // Computed when asked (not stored: a factor is kept per measurement and
+  // three divisions cost less than the 24 bytes each would hold).
+  Eigen::Vector3d inv_sigmas() const {
+    return {1.0 / sigmas_[0], dim_ > 1 ? 1.0 / sigmas_[1] : 0.0,
+            dim_ > 2 ? 1.0 / sigmas_[2] : 0.0};
+  }
 
   // Σ^{-1/2} e.
   Eigen::Vector3d Whiten(const Eigen::Vector3d& e) const {
-    return inv_sigmas_.cwiseProduct(e);
+    return inv_sigmas().cwiseProduct(e);
   }
   // eᵀ Σ⁻¹ e.
   double SquaredMahalanobis(const Eigen::Vector3d& e) const {
@@ -36,7 +41,6 @@ class DiagonalNoise {
  private:
   int dim_ = 3;
   Eigen::Vector3d sigmas_ = Eigen::Vector3d::Ones();
-  Eigen::Vector3d inv_sigmas_ = Eigen::Vector3d::Ones();
 };
 
 }  // namespace sigmad
