@@ -1,6 +1,9 @@
 // Values: an assignment of SE(2) poses to keys. Insertion-ordered and dense,
 // so that a pose's slot (its index) is stable and cheap to use as a column
-// block index.
+// block index. While the keys are consecutive in insertion order (k₀, k₀+1,
+// ...: a stream's poses) a key's slot is k − k₀ and no map is kept; the
+// first key out of that sequence builds the key → slot map (issue 16: the
+// map was ~45 bytes per pose).
 #pragma once
 
 #include <cstddef>
@@ -18,7 +21,7 @@ class Values {
   void Insert(Key key, const SE2& pose);
   // Inserts or overwrites.
   void InsertOrAssign(Key key, const SE2& pose);
-  bool Contains(Key key) const { return slot_.contains(key); }
+  bool Contains(Key key) const { return Find(key) != kAbsent; }
   // Throws NotFoundError naming the key if it is absent.
   const SE2& At(Key key) const;
   SE2& At(Key key);
@@ -39,8 +42,14 @@ class Values {
   void Clear() { Truncate(0); }
 
  private:
+  static constexpr std::size_t kAbsent = static_cast<std::size_t>(-1);
+  // The slot of `key`, or kAbsent.
+  std::size_t Find(Key key) const;
+  bool consecutive() const { return slot_.empty(); }
+
   std::vector<Key> keys_;
   std::vector<SE2> poses_;
+  // Empty while the keys are consecutive.
   std::unordered_map<Key, std::size_t> slot_;
 };
 

@@ -33,9 +33,17 @@ TEST(Isam2Memory, CountsEveryPartAndGrowsWithThePoses) {
   EXPECT_GE(large.factors, 2 * 1999 * sizeof(Factor));
   EXPECT_GE(large.variables, 2000 * (sizeof(SE2) + sizeof(Vector3)));
   // Ten times the poses: the memory grows nearly as much (the parts that
-  // do not grow with the poses are small), not a constant.
-  EXPECT_GT(large.total(), 7 * small.total());
-  EXPECT_LT(large.total(), 13 * small.total());
+  // do not grow with the poses are small), not a constant ...
+  const auto growing = [](const Isam2::Memory& m) {
+    return m.total() - m.linearization;
+  };
+  EXPECT_GT(growing(large), 7 * growing(small));
+  EXPECT_LT(growing(large), 13 * growing(small));
+  // ... but for the linearization cache: the newest factors' only, the
+  // same for 400 factors as for 4000.
+  EXPECT_EQ(large.linearization, small.linearization);
+  EXPECT_LE(large.linearization,
+            2 * RecentLinearizations::kCapacity * sizeof(LinearizedBlocks));
 }
 
 TEST(Isam2Memory, ResetKeepsCapacityAndReserveAllocatesUpFront) {
