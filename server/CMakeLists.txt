@@ -5,9 +5,17 @@ find_package(Boost 1.74 REQUIRED)
 add_library(sigmad_server
   crc32.cpp
   numbered_id.cpp
+  fsync_policy.cpp
   record_log.cpp
+  background_loop.cpp
+  file_log.cpp
   group_commit.cpp
+  session_file.cpp
+  wal.cpp
+  wal_record.cpp
+  wal_session_log.cpp
   store.cpp
+  store_recovery.cpp
   memory_ledger.cpp
   process_memory.cpp
   session_registry.cpp

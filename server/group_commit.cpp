@@ -1,13 +1,13 @@
 #include "group_commit.h"
 
 #include <algorithm>
-#include <map>
+#include <exception>
 #include <utility>
 
 namespace sigmad::server {
 
-GroupCommitter::GroupCommitter(int sync_threads)
-    : syncs_(std::max(1, sync_threads) - 1), thread_([this] { Loop(); }) {}
+GroupCommitter::GroupCommitter(std::function<bool(std::uint64_t)> sync)
+    : sync_(std::move(sync)), thread_([this] { Loop(); }) {}
 
 GroupCommitter::~GroupCommitter() { Stop(); }
 
@@ -20,22 +20,18 @@ void GroupCommitter::Stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-void GroupCommitter::Enqueue(std::shared_ptr<LogWriter> log, AckCallback ack) {
+void GroupCommitter::Enqueue(std::uint64_t lsn, AckCallback ack) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!stop_) {
-      queue_.push_back({std::move(log), std::move(ack)});
+      queue_.push_back({lsn, std::move(ack)});
       wake_.notify_one();
       return;
     }
   }
-  std::exception_ptr failure;
-  try {
-    log->Sync();
-  } catch (...) {
-    failure = std::current_exception();
-  }
-  ack(failure);
+  std::vector<Pending> alone;
+  alone.push_back({lsn, std::move(ack)});
+  Commit(alone);
 }
 
 GroupCommitStats GroupCommitter::stats() const {
@@ -52,39 +48,27 @@ void GroupCommitter::Loop() {
       if (queue_.empty()) return;  // stopping, nothing left
       round.swap(queue_);
     }
-    GroupCommitStats counted;
-    Commit(round, &counted);
+    const std::size_t acks = round.size();
+    const bool synced = Commit(round);
     std::lock_guard<std::mutex> lock(mutex_);
-    stats_.rounds += counted.rounds;
-    stats_.syncs += counted.syncs;
-    stats_.acks += counted.acks;
+    ++stats_.rounds;
+    stats_.syncs += synced ? 1 : 0;
+    stats_.acks += acks;
   }
 }
 
-void GroupCommitter::Commit(std::vector<Pending>& round,
-                            GroupCommitStats* stats) {
-  // One fdatasync per log of the round, concurrently.
-  std::map<LogWriter*, std::size_t> index;
-  std::vector<LogWriter*> logs;
-  for (const Pending& p : round) {
-    if (index.try_emplace(p.log.get(), logs.size()).second) {
-      logs.push_back(p.log.get());
-    }
+bool GroupCommitter::Commit(std::vector<Pending>& round) {
+  std::uint64_t last = 0;
+  for (const Pending& p : round) last = std::max(last, p.lsn);
+  std::exception_ptr failure;
+  bool synced = false;
+  try {
+    synced = sync_(last);
+  } catch (...) {
+    failure = std::current_exception();
   }
-  std::vector<std::exception_ptr> outcome(logs.size());
-  syncs_.ParallelFor(logs.size(), [&](std::size_t i, int) {
-    try {
-      logs[i]->Sync();
-    } catch (...) {
-      outcome[i] = std::current_exception();
-    }
-  });
-  for (Pending& p : round) p.ack(outcome[index[p.log.get()]]);
-  if (stats != nullptr) {
-    stats->rounds = 1;
-    stats->syncs = logs.size();
-    stats->acks = round.size();
-  }
+  for (Pending& p : round) p.ack(failure);
+  return synced;
 }
 
 }  // namespace sigmad::server

@@ -244,7 +244,7 @@ std::string JobRunner::Start(JobSpec spec, const json& stored) {
     json record = stored.is_object() ? stored : json::object();
     record["op"] = "spec";
     record["id"] = job->id;
-    job->log = store_->Create(LogKind::kJob, job->id, record.dump());
+    job->log = store_->CreateJobLog(job->id, record.dump());
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -75,22 +75,38 @@ int main(int argc, char** argv) {
   app.add_option("--port-file", tcp.port_file,
                  "write the bound port (a decimal line) to this file");
   app.add_option("--data-dir", data_dir,
-                 "data directory (created if missing): one append-only log "
-                 "per session and per job; on start, what it holds is "
-                 "replayed")
+                 "data directory (created if missing): one write-ahead log "
+                 "of every session's records (wal/), a file per session "
+                 "for its snapshot and the records folded out of old WAL "
+                 "segments (sessions/), a log per job (jobs/); on start, "
+                 "what it holds is replayed")
       ->capture_default_str();
   std::string fsync = "batch";
   app.add_option("--fsync", fsync,
                  "when an acknowledged request is on stable storage: always "
-                 "(fdatasync before each reply), batch (group commit: one "
-                 "fdatasync per log per round, shared by the requests of "
-                 "the round) or none (written to the OS only: survives a "
-                 "crash of the daemon, not of the machine)")
-      ->check(CLI::IsMember({"always", "batch", "none"}))
+                 "(fdatasync of the WAL before each reply), batch (group "
+                 "commit: one fdatasync of the WAL per round, shared by "
+                 "every request of the round), interval (reply once written "
+                 "to the OS; the WAL is fdatasynced every "
+                 "--fsync-interval-ms: a machine crash loses up to that "
+                 "much) or none (written to the OS only: survives a crash "
+                 "of the daemon, not of the machine)")
+      ->check(CLI::IsMember({"always", "batch", "interval", "none"}))
+      ->capture_default_str();
+  app.add_option("--fsync-interval-ms", service_options.store.fsync_interval_ms,
+                 "with --fsync interval: milliseconds between fdatasyncs of "
+                 "the WAL")
+      ->check(CLI::Range(1, 60000))
+      ->capture_default_str();
+  app.add_option("--wal-segment-bytes", service_options.store.segment_bytes,
+                 "roll the WAL to a new segment before a record would take "
+                 "it past this many bytes; a rolled segment is folded into "
+                 "the session files and deleted")
+      ->check(CLI::Range(std::uint64_t{4096}, std::uint64_t{1} << 40))
       ->capture_default_str();
   app.add_option("--compact-records", service_options.store.compact_records,
-                 "rewrite a session's log as one snapshot once it holds "
-                 "this many records")
+                 "rewrite a session's stored records as one snapshot once "
+                 "it holds this many")
       ->check(CLI::Range(std::size_t{2}, std::size_t{1} << 40))
       ->capture_default_str();
   bool in_memory = false;
@@ -239,10 +255,10 @@ int main(int argc, char** argv) {
       spdlog::info(
           "data_dir={} fsync={}: recovered {} sessions ({} poses) and {} "
           "jobs ({} interrupted) in {:.3f} s; {} torn tails dropped, {} "
-          "logs quarantined",
+          "quarantined, {} session logs migrated to the WAL format",
           data_dir, fsync, recovered.sessions, recovered.poses, recovered.jobs,
           recovered.interrupted_jobs, recovered.seconds, recovered.torn_tails,
-          recovered.quarantined.size());
+          recovered.quarantined.size(), recovered.migrated);
     }
     sigmad::DispatcherOptions dispatch;
     dispatch.max_depth = max_depth;

@@ -4,11 +4,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
+#include "byte_order.h"
 #include "crc32.h"
 #include "sigmad/error.h"
 
@@ -20,22 +20,15 @@ constexpr char kMagic[8] = {'S', 'I', 'G', 'M', 'A', 'D', 'L', 'G'};
 // the damage a torn tail.
 constexpr std::size_t kResyncScanBytes = 64u << 20;
 
-void PutU32(std::string& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>(v >> (8 * i)));
-}
+void PutU32(std::string& out, std::uint32_t v) { PutLittleEndian(out, v); }
 
 std::uint32_t GetU32(std::string_view bytes, std::size_t at) {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) {
-    v |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at + i]))
-         << (8 * i);
-  }
-  return v;
+  return GetLittleEndian<std::uint32_t>(bytes, at);
 }
 
-std::string Header() {
+std::string Header(std::uint32_t version) {
   std::string out(kMagic, sizeof kMagic);
-  PutU32(out, kLogFormatVersion);
+  PutU32(out, version);
   PutU32(out, 0);
   return out;
 }
@@ -56,15 +49,6 @@ const char* CheckRecord(std::string_view bytes, std::size_t at) {
       bytes.substr(at + kRecordHeaderBytes, length);
   if (Crc32(payload) != GetU32(bytes, at + 4)) return "checksum mismatch";
   return nullptr;
-}
-
-// Is there a good record somewhere after `at` (within the scan bound)?
-bool GoodRecordAfter(std::string_view bytes, std::size_t at) {
-  const std::size_t end = std::min(bytes.size(), at + kResyncScanBytes);
-  for (std::size_t i = at + 1; i + kRecordHeaderBytes < end; ++i) {
-    if (CheckRecord(bytes, i) == nullptr) return true;
-  }
-  return false;
 }
 
 void WriteAll(int fd, std::string_view data,
@@ -88,25 +72,6 @@ void DataSync(int fd, const std::filesystem::path& path) {
 
 }  // namespace
 
-const char* FsyncPolicyName(FsyncPolicy policy) {
-  switch (policy) {
-    case FsyncPolicy::kAlways:
-      return "always";
-    case FsyncPolicy::kBatch:
-      return "batch";
-    case FsyncPolicy::kNone:
-      return "none";
-  }
-  return "?";
-}
-
-std::optional<FsyncPolicy> ParseFsyncPolicy(std::string_view name) {
-  if (name == "always") return FsyncPolicy::kAlways;
-  if (name == "batch") return FsyncPolicy::kBatch;
-  if (name == "none") return FsyncPolicy::kNone;
-  return std::nullopt;
-}
-
 std::string FrameRecord(std::string_view payload) {
   std::string out;
   out.reserve(kRecordHeaderBytes + payload.size());
@@ -116,21 +81,34 @@ std::string FrameRecord(std::string_view payload) {
   return out;
 }
 
-LogContents ParseLog(std::string_view bytes, const std::string& source) {
+std::optional<std::size_t> NextGoodRecord(std::string_view bytes,
+                                          std::size_t at) {
+  const std::size_t end = std::min(bytes.size(), at + kResyncScanBytes);
+  for (std::size_t i = at + 1; i + kRecordHeaderBytes < end; ++i) {
+    if (CheckRecord(bytes, i) == nullptr) return i;
+  }
+  return std::nullopt;
+}
+
+LogContents ParseLog(std::string_view bytes, const std::string& source,
+                     std::uint32_t expected) {
   if (bytes.size() < kLogHeaderBytes ||
       std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     throw ParseError(source, 0, "not a sigmad log (bad header)");
   }
   const std::uint32_t version = GetU32(bytes, 8);
-  if (version != kLogFormatVersion) {
+  if (version != expected) {
     throw ParseError(source, 0,
                      "log format version " + std::to_string(version) +
-                         ", this sigmad reads version " +
-                         std::to_string(kLogFormatVersion));
+                         ", expected version " + std::to_string(expected) +
+                         " here");
   }
+  return ParseRecords(bytes, kLogHeaderBytes);
+}
+
+LogContents ParseRecords(std::string_view bytes, std::size_t at) {
   LogContents out;
   out.file_bytes = bytes.size();
-  std::size_t at = kLogHeaderBytes;
   while (at < bytes.size()) {
     const char* problem = CheckRecord(bytes, at);
     if (problem == nullptr) {
@@ -141,8 +119,9 @@ LogContents ParseLog(std::string_view bytes, const std::string& source) {
     }
     // A bad record: the torn end of the last writes (nothing good follows),
     // or damage (a good record follows).
-    if (GoodRecordAfter(bytes, at)) {
+    if (NextGoodRecord(bytes, at)) {
       out.corruption = "offset " + std::to_string(at) + ": " + problem;
+      out.corruption_offset = at;
     } else {
       out.torn_tail = true;
     }
@@ -152,23 +131,44 @@ LogContents ParseLog(std::string_view bytes, const std::string& source) {
   return out;
 }
 
-LogContents ReadLogFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(ErrnoText("cannot open", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw IoError(ErrnoText("cannot read", path));
-  return ParseLog(text.str(), path.string());
+std::string ReadFileBytes(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw IoError(ErrnoText("cannot open", path));
+  std::string out;
+  struct stat info {};
+  if (::fstat(fd, &info) == 0 && info.st_size > 0) {
+    out.reserve(static_cast<std::size_t>(info.st_size));
+  }
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int saved = errno;
+      ::close(fd);
+      errno = saved;
+      throw IoError(ErrnoText("cannot read", path));
+    }
+    out.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return out;
+}
+
+LogContents ReadLogFile(const std::filesystem::path& path,
+                        std::uint32_t version) {
+  return ParseLog(ReadFileBytes(path), path.string(), version);
 }
 
 std::shared_ptr<LogWriter> LogWriter::Create(
     const std::filesystem::path& path, std::span<const std::string> records,
-    bool sync) {
+    bool sync, std::uint32_t version) {
   const int fd =
       ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (fd < 0) throw IoError(ErrnoText("cannot create", path));
   std::shared_ptr<LogWriter> writer(new LogWriter(path, fd, 0));
-  std::string data = Header();
+  std::string data = Header(version);
   for (const std::string& record : records) data += FrameRecord(record);
   WriteAll(fd, data, path);
   writer->bytes_ = data.size();
@@ -226,15 +226,17 @@ void SyncDirectory(const std::filesystem::path& dir) {
 
 std::shared_ptr<LogWriter> ReplaceLogFile(const std::filesystem::path& path,
                                           std::span<const std::string> records,
-                                          bool sync) {
+                                          bool sync, std::uint32_t version,
+                                          bool sync_directory) {
   std::filesystem::path temp = path;
   temp += ".tmp";
-  std::shared_ptr<LogWriter> writer = LogWriter::Create(temp, records, sync);
+  std::shared_ptr<LogWriter> writer =
+      LogWriter::Create(temp, records, sync, version);
   if (::rename(temp.c_str(), path.c_str()) != 0) {
     throw IoError(ErrnoText("cannot rename " + temp.string() + " to", path));
   }
   writer->path_ = path;
-  if (sync) {
+  if (sync && sync_directory) {
     SyncDirectory(path.has_parent_path() ? path.parent_path()
                                          : std::filesystem::path("."));
   }

@@ -4,6 +4,11 @@
 //   header  "SIGMADLG" | version u32 | reserved u32           (16 bytes)
 //   record  length u32 | crc32(payload) u32 | payload bytes   (8 + length)
 //
+// The version says what a payload holds (the framing is the same):
+//   1  one JSON document: a job's log, and a session's log before the WAL
+//   2  lsn u64 | JSON: a session file (session_file.h)
+//   3  lsn u64 | session u64 | JSON: a segment of the WAL (wal.h)
+//
 // Integers are little-endian. A crash can cut the last writes short or leave
 // only some of their pages (zeros or old bytes in between), so a bad record
 // after which no good record follows is a torn tail: the records before it
@@ -21,23 +26,17 @@
 #include <string_view>
 #include <vector>
 
+#include "fsync_policy.h"
+
 namespace sigmad::server {
 
 inline constexpr std::uint32_t kLogFormatVersion = 1;
+inline constexpr std::uint32_t kSessionFileVersion = 2;
+inline constexpr std::uint32_t kWalSegmentVersion = 3;
 inline constexpr std::size_t kLogHeaderBytes = 16;
 inline constexpr std::size_t kRecordHeaderBytes = 8;
 // A record longer than this is damage, not data.
 inline constexpr std::uint32_t kMaxRecordBytes = 1u << 30;
-
-// When an acknowledged record must be on stable storage.
-enum class FsyncPolicy {
-  kAlways,  // fdatasync before each acknowledgement
-  kBatch,   // group commit: one fdatasync per log per round, then the acks
-  kNone,    // written to the OS only (survives a crash of the daemon, not
-            // of the machine)
-};
-const char* FsyncPolicyName(FsyncPolicy policy);
-std::optional<FsyncPolicy> ParseFsyncPolicy(std::string_view name);
 
 struct LogContents {
   std::vector<std::string> records;  // the good prefix
@@ -47,14 +46,25 @@ struct LogContents {
   // Set for mid-file damage: where and what ("offset 4096: checksum
   // mismatch"); records then holds what came before it.
   std::optional<std::string> corruption;
+  std::uint64_t corruption_offset = 0;  // where, when corruption is set
 };
 
 // Reads a whole log. Throws IoError when the file cannot be read and
-// ParseError when it is not a log of this version (bad header).
-LogContents ReadLogFile(const std::filesystem::path& path);
+// ParseError when it is not a log of `version` (bad header).
+LogContents ReadLogFile(const std::filesystem::path& path,
+                        std::uint32_t version = kLogFormatVersion);
 
 // Parses the bytes of a log file (exposed for tests).
-LogContents ParseLog(std::string_view bytes, const std::string& source);
+LogContents ParseLog(std::string_view bytes, const std::string& source,
+                     std::uint32_t version = kLogFormatVersion);
+// Parses the records from offset `at` on (no header there); valid_bytes is
+// where the good ones end.
+LogContents ParseRecords(std::string_view bytes, std::size_t at);
+// The offset of the first good record after `at` (within the scan bound).
+std::optional<std::size_t> NextGoodRecord(std::string_view bytes,
+                                          std::size_t at);
+// The bytes of a file. Throws IoError.
+std::string ReadFileBytes(const std::filesystem::path& path);
 
 // length | crc | payload.
 std::string FrameRecord(std::string_view payload);
@@ -65,9 +75,9 @@ class LogWriter {
  public:
   // Creates `path` (replacing any file there) with the header and
   // `records`; fdatasyncs it if `sync`. Throws IoError.
-  static std::shared_ptr<LogWriter> Create(const std::filesystem::path& path,
-                                           std::span<const std::string> records,
-                                           bool sync);
+  static std::shared_ptr<LogWriter> Create(
+      const std::filesystem::path& path, std::span<const std::string> records,
+      bool sync, std::uint32_t version = kLogFormatVersion);
   // Opens an existing log to append after its first `valid_bytes` (what
   // follows, a torn tail, is cut off). Throws IoError.
   static std::shared_ptr<LogWriter> Open(const std::filesystem::path& path,
@@ -87,7 +97,7 @@ class LogWriter {
  private:
   friend std::shared_ptr<LogWriter> ReplaceLogFile(
       const std::filesystem::path& path, std::span<const std::string> records,
-      bool sync);
+      bool sync, std::uint32_t version, bool sync_directory);
   LogWriter(std::filesystem::path path, int fd, std::uint64_t bytes)
       : path_(std::move(path)), fd_(fd), bytes_(bytes) {}
 
@@ -102,9 +112,12 @@ void SyncDirectory(const std::filesystem::path& dir);
 
 // Atomically replaces `path` with a log of `records`: writes path + ".tmp",
 // fdatasyncs it, renames it over `path`, fsyncs the directory (the syncs
-// only if `sync`). Returns a writer appending to the new file.
-std::shared_ptr<LogWriter> ReplaceLogFile(const std::filesystem::path& path,
-                                          std::span<const std::string> records,
-                                          bool sync);
+// only if `sync`; the directory's only if `sync_directory` too, for a
+// caller that syncs it once after many). Returns a writer appending to the
+// new file.
+std::shared_ptr<LogWriter> ReplaceLogFile(
+    const std::filesystem::path& path, std::span<const std::string> records,
+    bool sync, std::uint32_t version = kLogFormatVersion,
+    bool sync_directory = true);
 
 }  // namespace sigmad::server

@@ -398,21 +398,36 @@ struct Service::Impl {
       try {
         const json record = {
             {"op", "create"}, {"id", session->id()}, {"params", params}};
-        session->AttachLog(
-            store.Create(LogKind::kSession, session->id(), record.dump()),
-            params);
-        r.Result(std::move(result));
+        std::shared_ptr<DurableLog> log = store.OpenSession(session->id());
+        session->AttachLog(log, params);
+        log->Append(record.dump(),
+                    [this, session, r, result](std::exception_ptr e) mutable {
+                      if (!e) {
+                        r.Result(std::move(result));
+                        return;
+                      }
+                      try {
+                        std::rethrow_exception(e);
+                      } catch (const std::exception& failure) {
+                        FailCreate(*session, r, failure);
+                      }
+                    });
       } catch (const std::exception& e) {
-        registry.Close(session->id());
-        Fail(r, std::make_exception_ptr(RpcError(
-                    RpcErrorCode::kInternalError,
-                    std::string("could not create the session's log, so no "
-                                "session was created: ") +
-                        e.what() +
-                        " (check the data directory's free space and "
-                        "permissions)")));
+        FailCreate(*session, r, e);
       }
     });
+  }
+
+  void FailCreate(const Session& session, Responder& r,
+                  const std::exception& e) {
+    registry.Close(session.id());
+    Fail(r, std::make_exception_ptr(RpcError(
+                RpcErrorCode::kInternalError,
+                std::string("could not store the session's create record, so "
+                            "no session was created: ") +
+                    e.what() +
+                    " (check the data directory's free space and "
+                    "permissions)")));
   }
 
   void SessionUpdate(const json& params, Responder r) {
@@ -921,6 +936,7 @@ struct Service::Impl {
     RecoverySummary summary;
     StoreRecovery stored = store.Recover();
     summary.torn_tails = stored.torn.size();
+    summary.migrated = stored.migrated;
     summary.quarantined = stored.quarantined;
     RecoverSessions(stored, &summary);
     RecoverJobs(stored, &summary);
@@ -931,13 +947,22 @@ struct Service::Impl {
 
   json StoreStats() const {
     if (!store.enabled()) return {{"enabled", false}};
-    const GroupCommitStats commits = store.commit_stats();
-    return {{"enabled", true},
-            {"fsync", FsyncPolicyName(store.options().fsync)},
-            {"quarantined", store.quarantined()},
-            {"commit_rounds", commits.rounds},
-            {"commit_syncs", commits.syncs},
-            {"commit_acks", commits.acks}};
+    const auto stats = store.stats();
+    json out = {{"enabled", true},
+                {"fsync", FsyncPolicyName(store.options().fsync)},
+                {"quarantined", store.quarantined()},
+                {"commit_rounds", stats.commit_rounds},
+                {"commit_syncs", stats.commit_syncs},
+                {"commit_acks", stats.commit_acks},
+                {"wal_segments", stats.wal.segments},
+                {"wal_bytes", stats.wal.bytes},
+                {"wal_lsn", stats.wal.written_lsn},
+                {"wal_synced_lsn", stats.wal.synced_lsn},
+                {"folded_segments", stats.folded_segments}};
+    if (store.options().fsync == FsyncPolicy::kInterval) {
+      out["fsync_interval_ms"] = store.options().fsync_interval_ms;
+    }
+    return out;
   }
 
   json Stats() {

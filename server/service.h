@@ -48,6 +48,7 @@ struct RecoverySummary {
   std::size_t jobs = 0;
   std::size_t interrupted_jobs = 0;
   std::size_t torn_tails = 0;
+  std::size_t migrated = 0;  // session logs of the format before the WAL
   std::vector<std::string> quarantined;  // "name: reason"
   double seconds = 0.0;
 };

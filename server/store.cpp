@@ -5,32 +5,19 @@
 
 #include <algorithm>
 #include <optional>
-#include <string_view>
+#include <span>
 #include <system_error>
 #include <utility>
 
+#include "file_log.h"
 #include "numbered_id.h"
 #include "sigmad/error.h"
+#include "wal_record.h"
+#include "wal_session_log.h"
 
 namespace sigmad::server {
 
-using nlohmann::json;
-
 namespace {
-
-constexpr const char* kLogSuffix = ".log";
-
-char Prefix(LogKind kind) { return kind == LogKind::kSession ? 's' : 'j'; }
-
-// "s-12.log" → 12 for kind kSession; nullopt for anything else.
-std::optional<std::uint64_t> NumberOf(const std::filesystem::path& file,
-                                      LogKind kind) {
-  const std::string name = file.filename().string();
-  const std::string_view id(name);
-  const std::string_view suffix = kLogSuffix;
-  if (!id.ends_with(suffix)) return std::nullopt;
-  return ParseNumberedId(id.substr(0, id.size() - suffix.size()), Prefix(kind));
-}
 
 void CreateDirectory(const std::filesystem::path& dir) {
   std::error_code ec;
@@ -51,135 +38,198 @@ void CreateDirectory(const std::filesystem::path& dir) {
   }
 }
 
+std::uint64_t NumberOrThrow(const std::string& name, char prefix) {
+  const std::optional<std::uint64_t> number = ParseNumberedId(name, prefix);
+  if (!number) throw IoError("not a stored name: " + name);
+  return *number;
+}
+
 }  // namespace
 
 std::string StoreOptions::Validate() const {
   if (compact_records < 2) return "compact_records must be at least 2";
+  if (fsync_interval_ms < 1 || fsync_interval_ms > 60000) {
+    return "fsync_interval_ms must be within 1 to 60000";
+  }
+  if (segment_bytes < 4096) return "segment_bytes must be at least 4096";
   return "";
-}
-
-DurableLog::DurableLog(Store& store, std::shared_ptr<LogWriter> writer,
-                       std::size_t records)
-    : store_(store), writer_(std::move(writer)), records_(records) {}
-
-std::uint64_t DurableLog::bytes() const { return writer_->bytes(); }
-
-void DurableLog::Append(std::string_view record, AckCallback ack) {
-  if (broken_->load()) {
-    throw IoError("the log " + writer_->path().string() +
-                  " failed an earlier write; restart the daemon to reload "
-                  "what it holds");
-  }
-  try {
-    writer_->Append(record);
-    ++records_;
-    switch (store_.options_.fsync) {
-      case FsyncPolicy::kAlways:
-        writer_->Sync();
-        break;
-      case FsyncPolicy::kBatch:
-        // After a failed fdatasync the kernel may have dropped the pages:
-        // later syncs prove nothing, so the log takes no more.
-        store_.committer_->Enqueue(
-            writer_,
-            [broken = broken_, ack = std::move(ack)](std::exception_ptr e) {
-              if (e) broken->store(true);
-              ack(e);
-            });
-        return;
-      case FsyncPolicy::kNone:
-        break;
-    }
-  } catch (...) {
-    broken_->store(true);
-    throw;
-  }
-  ack(nullptr);
-}
-
-void DurableLog::Rewrite(std::string_view record) {
-  const std::string payload(record);
-  try {
-    writer_ =
-        ReplaceLogFile(writer_->path(), std::span(&payload, 1), store_.sync());
-  } catch (...) {
-    broken_->store(true);
-    throw;
-  }
-  records_ = 1;
 }
 
 Store::Store(StoreOptions options) : options_(std::move(options)) {
   if (!enabled()) return;
-  CreateDirectory(Directory(LogKind::kSession));
-  CreateDirectory(Directory(LogKind::kJob));
-  CreateDirectory(std::filesystem::path(options_.dir) / "quarantine");
-  if (options_.fsync == FsyncPolicy::kBatch) {
-    committer_ = std::make_unique<GroupCommitter>();
+  if (const std::string problem = options_.Validate(); !problem.empty()) {
+    throw InvalidArgumentError("store options: " + problem);
   }
+  CreateDirectory(Directory("wal"));
+  CreateDirectory(Directory("sessions"));
+  CreateDirectory(Directory("jobs"));
+  CreateDirectory(Directory("quarantine"));
 }
 
 Store::~Store() { Stop(); }
 
 void Store::Stop() {
+  if (syncer_) syncer_->Stop();
   if (committer_) committer_->Stop();
-}
-
-GroupCommitStats Store::commit_stats() const {
-  return committer_ ? committer_->stats() : GroupCommitStats{};
-}
-
-std::filesystem::path Store::Directory(LogKind kind) const {
-  return std::filesystem::path(options_.dir) /
-         (kind == LogKind::kSession ? "sessions" : "jobs");
-}
-
-std::filesystem::path Store::PathOf(LogKind kind,
-                                    const std::string& name) const {
-  return Directory(kind) / (name + kLogSuffix);
-}
-
-std::vector<std::string> Store::ReadRecords(LogKind kind,
-                                            const std::string& name) const {
-  LogContents contents = ReadLogFile(PathOf(kind, name));
-  if (contents.corruption) {
-    throw IoError("log " + name + " is damaged at " + *contents.corruption);
+  if (folder_) folder_->Stop();
+  if (wal_ && options_.fsync == FsyncPolicy::kInterval && !wal_->broken()) {
+    try {
+      wal_->SyncThrough(wal_->written());
+    } catch (const std::exception& e) {
+      spdlog::error("the last fdatasync of the WAL failed: {}", e.what());
+    }
   }
-  return std::move(contents.records);
 }
 
-std::shared_ptr<DurableLog> Store::Create(LogKind kind, const std::string& name,
-                                          std::string_view first) {
+StoreStats Store::stats() const {
+  StoreStats out;
+  if (!wal_) return out;
+  out.wal = wal_->stats();
+  out.commit_syncs = out.wal.syncs;
+  out.commit_rounds = committer_ ? committer_->stats().rounds : rounds_.load();
+  out.commit_acks = acks_.load();
+  out.folded_segments = folded_.load();
+  return out;
+}
+
+std::filesystem::path Store::Directory(const char* name) const {
+  return std::filesystem::path(options_.dir) / name;
+}
+
+std::filesystem::path Store::SessionPath(std::uint64_t number) const {
+  return Directory("sessions") / ("s-" + std::to_string(number) + ".snap");
+}
+
+std::shared_ptr<SessionFile> Store::FileOf(std::uint64_t number) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::shared_ptr<SessionFile>& file = files_[number];
+  if (!file) {
+    file = std::make_shared<SessionFile>(SessionPath(number), sync(),
+                                         std::nullopt, 0);
+  }
+  return file;
+}
+
+std::shared_ptr<DurableLog> Store::OpenSession(const std::string& name) {
+  if (!wal_) throw IoError("the store was not recovered before use");
+  const std::uint64_t number = NumberOrThrow(name, 's');
+  return std::make_shared<WalSessionLog>(*this, number, FileOf(number), 0);
+}
+
+void Store::AppendSession(std::uint64_t session, std::string_view record,
+                          AckCallback ack) {
+  const std::uint64_t lsn = wal_->Append(session, record);
+  switch (options_.fsync) {
+    case FsyncPolicy::kAlways:
+      if (wal_->SyncThrough(lsn)) ++rounds_;
+      break;
+    case FsyncPolicy::kBatch:
+      committer_->Enqueue(lsn,
+                          [this, ack = std::move(ack)](std::exception_ptr e) {
+                            ++acks_;
+                            ack(e);
+                          });
+      return;
+    case FsyncPolicy::kInterval:
+    case FsyncPolicy::kNone:
+      break;
+  }
+  ++acks_;
+  ack(nullptr);
+}
+
+void Store::IntervalSync() {
+  if (wal_->broken()) return;
+  try {
+    if (wal_->SyncThrough(wal_->written())) ++rounds_;
+  } catch (const std::exception& e) {
+    spdlog::error(
+        "fdatasync of the WAL failed: {}; the sessions take no more changes "
+        "until the daemon restarts",
+        e.what());
+  }
+}
+
+std::shared_ptr<DurableLog> Store::CreateJobLog(const std::string& name,
+                                                std::string_view first) {
   const std::string payload(first);
+  const std::filesystem::path path = Directory("jobs") / (name + ".log");
   std::shared_ptr<LogWriter> writer =
-      LogWriter::Create(PathOf(kind, name), std::span(&payload, 1), sync());
-  if (sync()) SyncDirectory(Directory(kind));
-  return std::make_shared<DurableLog>(*this, std::move(writer), 1);
+      LogWriter::Create(path, std::span(&payload, 1), sync());
+  if (sync()) SyncDirectory(Directory("jobs"));
+  return std::make_shared<FileLog>(std::move(writer), 1, sync());
+}
+
+std::filesystem::path Store::QuarantinePath(const std::string& file) const {
+  const std::filesystem::path dir = Directory("quarantine");
+  std::filesystem::path target = dir / file;
+  for (int i = 1; std::filesystem::exists(target); ++i) {
+    target = dir / (file + "." + std::to_string(i));
+  }
+  return target;
 }
 
 void Store::MoveAside(const std::filesystem::path& path,
-                      const std::string& name, const std::string& reason) {
-  const std::filesystem::path dir =
-      std::filesystem::path(options_.dir) / "quarantine";
-  std::filesystem::path target = dir / path.filename();
-  for (int i = 1; std::filesystem::exists(target); ++i) {
-    target = dir / (path.filename().string() + "." + std::to_string(i));
-  }
+                      const std::string& as) {
+  const std::filesystem::path target =
+      QuarantinePath(as.empty() ? path.filename().string() : as);
   std::error_code ec;
   std::filesystem::rename(path, target, ec);
   if (ec) {
     spdlog::error("cannot move {} to {}: {}", path.string(), target.string(),
                   ec.message());
+    return;
   }
-  spdlog::error("{} quarantined ({}): moved to {}; the other logs load", name,
-                reason, target.string());
+  spdlog::error("moved {} to {}", path.string(), target.string());
+}
+
+void Store::Report(const std::string& name, const std::string& reason,
+                   StoreRecovery* report) {
+  spdlog::error("{} quarantined ({}); the others load", name, reason);
   std::lock_guard<std::mutex> lock(mutex_);
   quarantined_.push_back(name + ": " + reason);
+  if (report != nullptr) report->quarantined.push_back(name + ": " + reason);
+}
+
+void Store::QuarantineSession(std::uint64_t number, const std::string& reason,
+                              const std::vector<LsnRecord>& wal_records,
+                              std::uint64_t covering_lsn) {
+  const std::string name = "s-" + std::to_string(number);
+  std::shared_ptr<SessionFile> file = FileOf(number);
+  if (std::filesystem::exists(file->path())) MoveAside(file->path());
+  file->Detach();
+  if (!wal_records.empty()) {
+    std::vector<std::string> payloads;
+    for (const LsnRecord& record : wal_records) {
+      payloads.push_back(EncodeLsnPayload(record));
+    }
+    LogWriter::Create(QuarantinePath(name + ".wal-records"), payloads, sync(),
+                      kSessionFileVersion);
+  }
+  // The tombstone keeps the number taken and covers its WAL records.
+  file->Replace(
+      nlohmann::json{{"op", "quarantined"}, {"id", name}, {"reason", reason}}
+          .dump(),
+      covering_lsn);
 }
 
 void Store::Quarantine(LogKind kind, const std::string& name,
                        const std::string& reason) {
-  MoveAside(PathOf(kind, name), name, reason);
+  try {
+    if (kind == LogKind::kJob) {
+      MoveAside(Directory("jobs") / (name + ".log"));
+    } else {
+      const std::uint64_t number = NumberOrThrow(name, 's');
+      // No fold may move its records while they are set aside.
+      std::lock_guard<std::mutex> lock(fold_mutex_);
+      const std::uint64_t after = FileOf(number)->covered();
+      QuarantineSession(number, reason, WalRecordsOf(number, after),
+                        wal_ ? wal_->written() : after);
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("cannot quarantine {}: {}", name, e.what());
+  }
+  Report(name, reason, nullptr);
 }
 
 std::vector<std::string> Store::quarantined() const {
@@ -187,91 +237,91 @@ std::vector<std::string> Store::quarantined() const {
   return quarantined_;
 }
 
-void Store::RecoverKind(LogKind kind, std::vector<RecoveredLog>* out,
-                        std::uint64_t* next, StoreRecovery* report) {
-  std::vector<std::pair<std::uint64_t, std::filesystem::path>> files;
-  for (const auto& entry :
-       std::filesystem::directory_iterator(Directory(kind))) {
-    const std::filesystem::path& path = entry.path();
-    if (path.extension() == ".tmp") {
-      // A rewrite that did not reach its rename: the log itself is intact.
-      std::filesystem::remove(path);
-      continue;
-    }
-    if (const std::optional<std::uint64_t> n = NumberOf(path, kind)) {
-      files.emplace_back(*n, path);
-    }
-  }
-  // Quarantined numbers stay taken.
-  for (const auto& entry : std::filesystem::directory_iterator(
-           std::filesystem::path(options_.dir) / "quarantine")) {
-    if (const std::optional<std::uint64_t> n = NumberOf(
-            entry.path().stem().extension() == ".log" ? entry.path().stem()
-                                                      : entry.path(),
-            kind)) {
-      *next = std::max(*next, *n + 1);
-    }
-  }
-  std::sort(files.begin(), files.end());
-  for (const auto& [number, path] : files) {
-    *next = std::max(*next, number + 1);
-    const std::string name =
-        std::string(1, Prefix(kind)) + "-" + std::to_string(number);
-    LogContents contents;
-    try {
-      contents = ReadLogFile(path);
-    } catch (const std::exception& e) {
-      MoveAside(path, name, e.what());
-      report->quarantined.push_back(name + ": " + e.what());
-      continue;
-    }
-    if (contents.corruption) {
-      const std::string reason = "damaged at " + *contents.corruption;
-      MoveAside(path, name, reason);
-      report->quarantined.push_back(name + ": " + reason);
-      continue;
-    }
-    RecoveredLog log;
-    log.name = name;
-    try {
-      for (const std::string& record : contents.records) {
-        log.records.push_back(json::parse(record));
+std::vector<LsnRecord> Store::WalRecordsOf(std::uint64_t number,
+                                           std::uint64_t after) const {
+  std::vector<LsnRecord> out;
+  if (!wal_) return out;
+  for (const std::filesystem::path& segment : wal_->Segments()) {
+    const LogContents contents = ReadLogFile(segment, kWalSegmentVersion);
+    for (const std::string& payload : contents.records) {
+      std::optional<WalRecord> record = DecodeWalPayload(payload);
+      if (record && record->session == number && record->lsn > after) {
+        out.push_back({record->lsn, std::move(record->json)});
       }
-    } catch (const json::exception& e) {
-      const std::string reason =
-          std::string("a record is not JSON: ") + e.what();
-      MoveAside(path, name, reason);
-      report->quarantined.push_back(name + ": " + reason);
-      continue;
     }
-    if (contents.torn_tail) {
-      spdlog::warn("{}: dropped a torn tail of {} bytes (a write cut short)",
-                   name, contents.file_bytes - contents.valid_bytes);
-      report->torn.push_back(name);
-    }
-    if (log.records.empty()) {
-      // Created but never acknowledged.
-      std::filesystem::remove(path);
-      continue;
-    }
-    if (log.records.front().value("op", "") == "closed") continue;
-    log.log = std::make_shared<DurableLog>(
-        *this, LogWriter::Open(path, contents.valid_bytes), log.records.size());
-    out->push_back(std::move(log));
   }
+  return out;
 }
 
-StoreRecovery Store::Recover() {
-  StoreRecovery report;
-  if (!enabled()) return report;
-  try {
-    RecoverKind(LogKind::kSession, &report.sessions, &report.next_session,
-                &report);
-    RecoverKind(LogKind::kJob, &report.jobs, &report.next_job, &report);
-  } catch (const std::filesystem::filesystem_error& e) {
-    throw IoError(std::string("cannot read the data directory: ") + e.what());
+std::vector<std::string> Store::ReadRecords(LogKind kind,
+                                            const std::string& name) const {
+  if (kind == LogKind::kJob) {
+    LogContents contents = ReadLogFile(Directory("jobs") / (name + ".log"));
+    if (contents.corruption) {
+      throw IoError("log " + name + " is damaged at " + *contents.corruption);
+    }
+    return std::move(contents.records);
   }
-  return report;
+  const std::uint64_t number = NumberOrThrow(name, 's');
+  std::shared_ptr<SessionFile> file;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = files_.find(number);
+    if (it == files_.end()) throw IoError("no stored session " + name);
+    file = it->second;
+  }
+  // No fold may move records from the WAL into the file in between.
+  std::lock_guard<std::mutex> lock(fold_mutex_);
+  std::vector<LsnRecord> records = file->Read();
+  const std::uint64_t covered = records.empty() ? 0 : records.back().lsn;
+  for (LsnRecord& record : WalRecordsOf(number, covered)) {
+    records.push_back(std::move(record));
+  }
+  std::vector<std::string> out;
+  out.reserve(records.size());
+  for (LsnRecord& record : records) out.push_back(std::move(record.json));
+  return out;
+}
+
+void Store::FoldClosedSegments() {
+  std::lock_guard<std::mutex> lock(fold_mutex_);
+  for (const std::filesystem::path& segment : wal_->Closed()) {
+    try {
+      const LogContents contents = ReadLogFile(segment, kWalSegmentVersion);
+      if (contents.corruption) {
+        throw IoError("damaged at " + *contents.corruption +
+                      " (a restart quarantines it)");
+      }
+      std::map<std::uint64_t, std::vector<LsnRecord>> by_session;
+      for (const std::string& payload : contents.records) {
+        std::optional<WalRecord> record = DecodeWalPayload(payload);
+        if (!record) throw IoError("a record too short to name its session");
+        by_session[record->session].push_back(
+            {record->lsn, std::move(record->json)});
+      }
+      std::vector<std::pair<std::shared_ptr<SessionFile>,
+                            const std::vector<LsnRecord>*>>
+          work;
+      for (const auto& [number, records] : by_session) {
+        work.emplace_back(FileOf(number), &records);
+      }
+      std::atomic<bool> created{false};
+      fold_pool_->ParallelFor(work.size(), [&](std::size_t i, int) {
+        bool made = false;
+        work[i].first->Fold(*work[i].second, &made);
+        if (made) created.store(true);
+      });
+      if (created.load() && sync()) SyncDirectory(Directory("sessions"));
+      wal_->Remove(segment);
+      ++folded_;
+      spdlog::debug("folded WAL segment {} into {} session files",
+                    segment.filename().string(), work.size());
+    } catch (const std::exception& e) {
+      spdlog::error("cannot fold WAL segment {}: {}; it stays",
+                    segment.string(), e.what());
+      return;
+    }
+  }
 }
 
 }  // namespace sigmad::server

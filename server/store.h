@@ -1,23 +1,31 @@
-// Durability (DESIGN.md §7): one append-only log per session and per job
-// under the data directory,
+// Durability (DESIGN.md §7): under the data directory,
 //
-//   <dir>/sessions/s-<n>.log   create | snapshot, then update, set_model ...
+//   <dir>/wal/<lsn>.wal        every session's records, one shared log
+//                              (wal.h), segmented
+//   <dir>/sessions/s-<n>.snap  a session's file: its create, snapshot or
+//                              tombstone, and the records folded into it
+//                              from retired segments (session_file.h)
 //   <dir>/jobs/j-<n>.log       spec, then checkpoint ..., result
-//   <dir>/quarantine/          logs damaged mid-file, moved aside
+//   <dir>/quarantine/          what was found damaged, moved aside
 //
-// each record one JSON document in the framing of record_log.h. A request is
-// acknowledged only after its record is written under the fsync policy. On
-// start Recover() reads every log back: a torn tail is cut off with a
-// warning, a log damaged in the middle is quarantined (the others load), and
-// the records go back through the service's own update path. Rewrite()
-// replaces a log by one record (a snapshot or a tombstone) atomically, so
-// that replay is bounded by what a session holds, not by its history.
+// A session request is acknowledged only after its record is in the WAL
+// under the fsync policy: one fdatasync of the WAL makes every session's
+// records durable at once. When a segment is rolled, the folding thread
+// appends each session's records of it to the session's file (skipping what
+// a snapshot there already covers), fdatasyncs those files and deletes the
+// segment. A snapshot (Rewrite) replaces the session file atomically by one
+// record covering the WAL up to then. On start Recover() reads the session
+// files, then the WAL, and hands each session its records in order: the
+// file's, then its WAL records after the file's last lsn. A session log of
+// the format before the WAL (<dir>/sessions/s-<n>.log) is turned into a
+// session file first. What recovery does with damage is in Recover().
 #pragma once
 
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -25,8 +33,13 @@
 #include <string_view>
 #include <vector>
 
+#include "background_loop.h"
+#include "durable_log.h"
+#include "fsync_policy.h"
 #include "group_commit.h"
-#include "record_log.h"
+#include "session_file.h"
+#include "sigmad/util/thread_pool.h"
+#include "wal.h"
 
 namespace sigmad::server {
 
@@ -34,7 +47,11 @@ struct StoreOptions {
   // Empty: nothing is stored (sessions and jobs live in memory).
   std::string dir;
   FsyncPolicy fsync = FsyncPolicy::kBatch;
-  // A session log is compacted to a snapshot once this many records follow
+  // kInterval: the WAL is fdatasynced at most this often.
+  int fsync_interval_ms = 1000;
+  // A WAL segment is rolled before a record would take it past this.
+  std::uint64_t segment_bytes = std::uint64_t{64} << 20;
+  // A session is compacted to a snapshot once this many records follow
   // its first one.
   std::size_t compact_records = 10000;
 
@@ -42,40 +59,6 @@ struct StoreOptions {
 };
 
 enum class LogKind { kSession, kJob };
-
-class Store;
-
-// One durable log; appended to by one thread at a time (a session's strand,
-// a job's thread).
-class DurableLog {
- public:
-  DurableLog(Store& store, std::shared_ptr<LogWriter> writer,
-             std::size_t records);
-
-  // Writes `record`; `ack` runs once it is durable under the policy (at
-  // once for always and none, on the commit thread for batch), with the
-  // failure if the sync failed. Throws IoError when the record could not be
-  // written (then `ack` is never called, and the log refuses further
-  // appends: what is in memory is ahead of the disk).
-  void Append(std::string_view record, AckCallback ack);
-  // The log becomes this one record (temp file, fsync, rename, fsync dir).
-  // Throws IoError; the log then refuses appends (on disk is either the old
-  // log or the new one, both whole).
-  void Rewrite(std::string_view record);
-  // Records in the log (since the last Rewrite, which counts as one).
-  std::size_t records() const { return records_; }
-  bool broken() const { return broken_->load(); }
-  std::uint64_t bytes() const;
-
- private:
-  Store& store_;
-  std::shared_ptr<LogWriter> writer_;
-  std::size_t records_;
-  // Shared with the commit thread's acknowledgements, which may outlive
-  // this log.
-  std::shared_ptr<std::atomic<bool>> broken_ =
-      std::make_shared<std::atomic<bool>>(false);
-};
 
 struct RecoveredLog {
   std::string name;  // "s-3", "j-2"
@@ -90,6 +73,15 @@ struct StoreRecovery {
   std::uint64_t next_job = 1;
   std::vector<std::string> torn;         // names whose torn tail was cut
   std::vector<std::string> quarantined;  // "name: reason"
+  std::size_t migrated = 0;  // session logs of the format before the WAL
+};
+
+struct StoreStats {
+  std::uint64_t commit_rounds = 0;
+  std::uint64_t commit_syncs = 0;
+  std::uint64_t commit_acks = 0;
+  WalStats wal;
+  std::uint64_t folded_segments = 0;
 };
 
 class Store {
@@ -103,37 +95,101 @@ class Store {
   bool enabled() const { return !options_.dir.empty(); }
   const StoreOptions& options() const { return options_; }
 
-  // Reads every log back (once, before serving).
+  // Reads everything back and opens the WAL (once, before serving; before
+  // OpenSession). Damage:
+  //  - a torn tail (a bad record with no good one after it in the file) of
+  //    the newest WAL segment or of a session file is cut off (reported in
+  //    torn);
+  //  - a session file damaged in the middle, or unreadable: the session is
+  //    quarantined;
+  //  - a WAL segment damaged in the middle (or an older segment with a torn
+  //    tail, or one that is unreadable): that segment and every later one
+  //    are moved to quarantine/, and every session with a record in any of
+  //    them is quarantined; the other sessions load;
+  //  - a quarantined session's file is moved to quarantine/, its records
+  //    found only in the WAL are written to quarantine/s-<n>.wal-records (a
+  //    version 2 log), and a tombstone keeps its number taken.
+  // Throws IoError when the data directory cannot be read.
   StoreRecovery Recover();
-  // A new log holding `first` (durable under the policy on return).
+  // The log of a new session (its first record: the create). Throws
+  // IoError.
+  std::shared_ptr<DurableLog> OpenSession(const std::string& name);
+  // A new job log holding `first` (synced unless the policy is none).
   // Throws IoError.
-  std::shared_ptr<DurableLog> Create(LogKind kind, const std::string& name,
-                                     std::string_view first);
-  // Moves a log aside into quarantine/ (its replay failed).
+  std::shared_ptr<DurableLog> CreateJobLog(const std::string& name,
+                                           std::string_view first);
+  // Sets a session or job aside into quarantine/ (its replay failed).
   void Quarantine(LogKind kind, const std::string& name,
                   const std::string& reason);
   std::vector<std::string> quarantined() const;
-  // Commits what is pending.
+  // Commits what is pending (with interval: one last fdatasync), stops the
+  // background threads.
   void Stop();
-  GroupCommitStats commit_stats() const;
-  // The records of a live log as they are on disk now (a torn tail, the
-  // record being written, left out). Throws IoError.
+  StoreStats stats() const;
+  // The records of a live session or job as they are on disk now (a torn
+  // tail, the record being written, left out). Throws IoError.
   std::vector<std::string> ReadRecords(LogKind kind,
                                        const std::string& name) const;
+  // Folds every closed WAL segment into the session files and deletes it
+  // (the folding thread does this after each roll). A failure is logged
+  // and leaves the segment for the next try.
+  void FoldClosedSegments();
 
  private:
-  friend class DurableLog;
-  std::filesystem::path Directory(LogKind kind) const;
-  std::filesystem::path PathOf(LogKind kind, const std::string& name) const;
+  friend class WalSessionLog;
+  struct Recovering;
+
+  // For WalSessionLog: writes the record to the WAL and acknowledges it
+  // under the policy. Throws IoError.
+  void AppendSession(std::uint64_t session, std::string_view record,
+                     AckCallback ack);
+  std::uint64_t wal_position() const { return wal_->written(); }
+  bool wal_broken() const { return wal_ && wal_->broken(); }
+
+  std::filesystem::path Directory(const char* name) const;
+  std::filesystem::path SessionPath(std::uint64_t number) const;
   bool sync() const { return options_.fsync != FsyncPolicy::kNone; }
-  void RecoverKind(LogKind kind, std::vector<RecoveredLog>* out,
-                   std::uint64_t* next, StoreRecovery* report);
-  void MoveAside(const std::filesystem::path& path, const std::string& name,
-                 const std::string& reason);
+  std::shared_ptr<SessionFile> FileOf(std::uint64_t number);
+  // quarantine/<file>, or with ".1", ".2" ... when that is taken.
+  std::filesystem::path QuarantinePath(const std::string& file) const;
+  // A file into quarantine/ (as its own name, or `as`).
+  void MoveAside(const std::filesystem::path& path, const std::string& as = "");
+  void Report(const std::string& name, const std::string& reason,
+              StoreRecovery* report);
+  void QuarantineSession(std::uint64_t number, const std::string& reason,
+                         const std::vector<LsnRecord>& wal_records,
+                         std::uint64_t covering_lsn);
+  std::vector<LsnRecord> WalRecordsOf(std::uint64_t number,
+                                      std::uint64_t after) const;
+
+  // Recovery steps (store_recovery.cpp).
+  void MigrateLegacyLogs(StoreRecovery* report);
+  void ReadSessionFiles(Recovering* state, StoreRecovery* report);
+  void ReadWal(Recovering* state, StoreRecovery* report);
+  void QuarantineWalFrom(
+      const std::vector<std::pair<std::uint64_t, std::filesystem::path>>&
+          segments,
+      std::size_t damaged, const std::string& problem,
+      const std::string& damaged_bytes, Recovering* state,
+      StoreRecovery* report);
+  void LoadSessions(Recovering* state, StoreRecovery* report);
+  void RecoverJobs(StoreRecovery* report);
+  void OpenWal(Recovering* state);
+
+  void IntervalSync();
 
   const StoreOptions options_;
+  std::unique_ptr<ThreadPool> fold_pool_;
+  std::unique_ptr<BackgroundLoop> folder_;
+  std::unique_ptr<Wal> wal_;
   std::unique_ptr<GroupCommitter> committer_;  // kBatch only
-  mutable std::mutex mutex_;
+  std::unique_ptr<BackgroundLoop> syncer_;     // kInterval only
+  std::atomic<std::uint64_t> rounds_{0};       // of always and interval
+  std::atomic<std::uint64_t> acks_{0};
+  std::atomic<std::uint64_t> folded_{0};
+  mutable std::mutex fold_mutex_;  // a fold, or a read of the WAL
+  mutable std::mutex mutex_;       // files_, quarantined_
+  std::map<std::uint64_t, std::shared_ptr<SessionFile>> files_;
   std::vector<std::string> quarantined_;
 };
 

@@ -215,7 +215,8 @@ TEST_P(SigmadCrash, KillNineLosesNoAcknowledgedUpdate) {
 }
 
 INSTANTIATE_TEST_SUITE_P(FsyncPolicies, SigmadCrash,
-                         ::testing::Values("always", "batch", "none"),
+                         ::testing::Values("always", "batch", "interval",
+                                           "none"),
                          [](const auto& info) {
                            return std::string(info.param);
                          });

@@ -65,6 +65,10 @@ sigmad_add_test(server_unit_test
   server/memory_ledger_test.cpp
   server/job_runner_test.cpp
   server/record_log_test.cpp
+  server/fsync_policy_test.cpp
+  server/group_commit_test.cpp
+  server/wal_test.cpp
+  server/session_file_test.cpp
   server/store_test.cpp
   server/service_recovery_test.cpp)
 target_link_libraries(server_unit_test PRIVATE sigmad::server)

@@ -257,13 +257,26 @@ TEST(ParseLogTest, BadHeaderIsAParseError) {
   }
 }
 
-TEST(FsyncPolicyTest, NamesRoundTrip) {
-  for (FsyncPolicy p :
-       {FsyncPolicy::kAlways, FsyncPolicy::kBatch, FsyncPolicy::kNone}) {
-    EXPECT_EQ(ParseFsyncPolicy(FsyncPolicyName(p)), p);
-  }
-  EXPECT_FALSE(ParseFsyncPolicy("sometimes"));
-  EXPECT_FALSE(ParseFsyncPolicy(""));
+TEST(ParseLogTest, EachVersionIsReadAsItselfOnly) {
+  std::string v2 = Header(kSessionFileVersion);
+  v2 += FrameRecord("payload");
+  EXPECT_EQ(ParseLog(v2, "v2", kSessionFileVersion).records,
+            std::vector<std::string>{"payload"});
+  EXPECT_THROW(ParseLog(v2, "v2"), ParseError);
+  EXPECT_THROW(ParseLog(v2, "v2", kWalSegmentVersion), ParseError);
+}
+
+TEST(ParseLogTest, NextGoodRecordFindsWhereReadingCanGoOn) {
+  const Built built = Build(kThree);
+  std::string bytes = built.bytes;
+  bytes[built.starts[1] + kRecordHeaderBytes] ^= 0x20;
+  const LogContents damaged = ParseLog(bytes, "damaged");
+  ASSERT_TRUE(damaged.corruption);
+  EXPECT_EQ(damaged.corruption_offset, built.starts[1]);
+  EXPECT_EQ(NextGoodRecord(bytes, damaged.valid_bytes), built.starts[2]);
+  const LogContents rest = ParseRecords(bytes, built.starts[2]);
+  EXPECT_EQ(rest.records, std::vector<std::string>{"3rd"});
+  EXPECT_FALSE(NextGoodRecord(bytes, built.starts[2]));
 }
 
 // --------------------------------------------------------------- LogWriter

@@ -15,6 +15,8 @@
 #include <memory>
 #include <mutex>
 #include <random>
+#include <set>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -26,6 +28,7 @@
 #include "sigmad/proto/factor_json.h"
 #include "sigmad/proto/messages.h"
 #include "temp_dir.h"
+#include "wal_record.h"
 
 namespace sigmad::server {
 namespace {
@@ -243,6 +246,7 @@ class ServiceRecoveryTest : public ::testing::Test {
     options.store.dir = dir.string();
     options.store.fsync = fsync;
     options.store.compact_records = compact_records_;
+    options.store.segment_bytes = segment_bytes_;
     return options;
   }
   // What a crash would leave: the data directory as it is now (the records
@@ -250,8 +254,39 @@ class ServiceRecoveryTest : public ::testing::Test {
   void CrashCopy(const fs::path& to) const {
     fs::copy(DataDir(), to, fs::copy_options::recursive);
   }
-  fs::path SessionLog(const std::string& id) const {
-    return DataDir() / "sessions" / (id + ".log");
+  // A session's own file (its snapshot or tombstone and what was folded
+  // into it), with the lsns left out.
+  fs::path SessionFilePath(const std::string& id) const {
+    return DataDir() / "sessions" / (id + ".snap");
+  }
+  std::vector<json> SessionFileRecords(const std::string& id) const {
+    std::vector<json> out;
+    const LogContents log =
+        ReadLogFile(SessionFilePath(id), kSessionFileVersion);
+    for (const std::string& payload : log.records) {
+      out.push_back(json::parse(DecodeLsnPayload(payload)->json));
+    }
+    return out;
+  }
+  // The WAL's segments, oldest first.
+  std::vector<fs::path> Segments() const {
+    std::vector<fs::path> out;
+    for (const auto& entry : fs::directory_iterator(DataDir() / "wal")) {
+      out.push_back(entry.path());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  // The records of every session in the WAL now.
+  std::vector<WalRecord> WalContents() const {
+    std::vector<WalRecord> out;
+    for (const fs::path& segment : Segments()) {
+      for (const std::string& payload :
+           ReadLogFile(segment, kWalSegmentVersion).records) {
+        out.push_back(*DecodeWalPayload(payload));
+      }
+    }
+    return out;
   }
 
   // Creates the three sessions and streams each trajectory into its
@@ -287,10 +322,18 @@ class ServiceRecoveryTest : public ::testing::Test {
     return ids;
   }
 
+  // A daemon that streams the three sessions and stops; what it held.
+  Snapshot StreamAndStop() {
+    Daemon daemon(Options());
+    CreateAndStream(daemon.client);
+    return Capture(daemon.client);
+  }
+
   TempDir dir_;
   Dataset data_;
   json model_;
   std::size_t compact_records_ = 10000;
+  std::uint64_t segment_bytes_ = std::uint64_t{64} << 20;
 };
 
 // (a) Stop, start again: the same sessions, bit for bit.
@@ -329,20 +372,87 @@ TEST_F(ServiceRecoveryTest, RestartBringsBackEverySessionBitForBit) {
   EXPECT_EQ(update["poses"], 61);
 }
 
+// Segments rolled and folded into the session files while streaming: a
+// restart brings every session back bit for bit, and the old segments go.
+TEST_F(ServiceRecoveryTest, RolledAndFoldedSegmentsComeBackBitForBit) {
+  segment_bytes_ = 8192;
+  const Snapshot before = StreamAndStop();
+  Daemon daemon(Options());
+  EXPECT_EQ(daemon.recovered.sessions, 3u);
+  EXPECT_TRUE(daemon.recovered.quarantined.empty());
+  ExpectSameSessions(before, Capture(daemon.client), 0.0);
+  // After the restart every older segment is folded away.
+  const auto deadline = Clock::now() + kDeadline;
+  json store;
+  do {
+    store = daemon.client.Call("server.stats", json::object())["store"];
+    if (store["wal_segments"] == 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  } while (Clock::now() < deadline);
+  EXPECT_EQ(store["wal_segments"], 1) << store.dump();
+  EXPECT_GE(store["folded_segments"].get<int>(), 1) << store.dump();
+  EXPECT_EQ(Segments().size(), 1u);
+  daemon.service->Stop();
+  Daemon again(Options());
+  ExpectSameSessions(before, Capture(again.client), 0.0);
+}
+
+// A data directory of the format before the WAL (one log per session)
+// loads the same sessions as a daemon that got the requests, and its logs
+// become session files.
+TEST_F(ServiceRecoveryTest, SessionLogsOfTheFormatBeforeTheWalAreMigrated) {
+  const json create = {{"name", "old"}, {"tags", {"x"}}, {"model", model_}};
+  std::mt19937 rng(4);
+  const std::vector<json> updates =
+      Updates("s-1", data_.trajectories[0], data_.generating_model, rng);
+  Snapshot reference;
+  {
+    Daemon in_memory(OptionsAt(fs::path()));
+    in_memory.client.Call("session.create", create);
+    for (const json& update : updates) {
+      in_memory.client.Call("session.update", update);
+    }
+    reference = Capture(in_memory.client);
+  }
+  fs::create_directories(DataDir() / "sessions");
+  std::vector<std::string> records = {
+      json{{"op", "create"}, {"id", "s-1"}, {"params", create}}.dump()};
+  for (const json& update : updates) {
+    records.push_back(json{{"op", "update"}, {"params", update}}.dump());
+  }
+  LogWriter::Create(DataDir() / "sessions" / "s-1.log", records, false);
+  const std::string closed = json{{"op", "closed"}, {"id", "s-2"}}.dump();
+  LogWriter::Create(DataDir() / "sessions" / "s-2.log", std::span(&closed, 1),
+                    false);
+  {
+    Daemon daemon(Options());
+    EXPECT_EQ(daemon.recovered.migrated, 2u);
+    EXPECT_EQ(daemon.recovered.sessions, 1u);
+    EXPECT_TRUE(daemon.recovered.quarantined.empty());
+    ExpectSameSessions(reference, Capture(daemon.client), 0.0);
+    EXPECT_FALSE(fs::exists(DataDir() / "sessions" / "s-1.log"));
+    EXPECT_EQ(SessionFileRecords("s-1").size(), records.size());
+    EXPECT_EQ(SessionFileRecords("s-2")[0]["op"], "closed");
+    EXPECT_EQ(
+        daemon.client.Call("session.create", {{"model", model_}})["session"],
+        "s-3");
+  }
+  Daemon daemon(Options());
+  EXPECT_EQ(daemon.recovered.migrated, 0u);
+  EXPECT_EQ(daemon.recovered.sessions, 2u);
+  const Snapshot after = Capture(daemon.client);
+  EXPECT_EQ(reference.info["s-1"], after.info.at("s-1"));
+  EXPECT_EQ(reference.estimate["s-1"], after.estimate.at("s-1"));
+}
+
 // (b) With compaction, logs stay short and hold snapshots.
 TEST_F(ServiceRecoveryTest, CompactedLogsComeBackWithinRounding) {
   compact_records_ = 5;
-  Snapshot before;
-  {
-    Daemon daemon(Options());
-    CreateAndStream(daemon.client);
-    before = Capture(daemon.client);
-  }
+  const Snapshot before = StreamAndStop();
   for (const char* id : {"s-1", "s-2", "s-3"}) {
-    const LogContents log = ReadLogFile(SessionLog(id));
-    EXPECT_LE(log.records.size(), compact_records_ + 1) << id;
-    ASSERT_FALSE(log.records.empty());
-    EXPECT_EQ(json::parse(log.records[0])["op"], "snapshot") << id;
+    const std::vector<json> file = SessionFileRecords(id);
+    ASSERT_EQ(file.size(), 1u) << id;
+    EXPECT_EQ(file[0]["op"], "snapshot") << id;
   }
   Daemon daemon(Options());
   EXPECT_EQ(daemon.recovered.sessions, 3u);
@@ -372,9 +482,9 @@ TEST_F(ServiceRecoveryTest, SetModelSurvivesARestart) {
             "session.set_model", {{"session", "s-1"}, {"model", new_model}});
         EXPECT_EQ(set["session"], "s-1");
         // The history before it is one snapshot now.
-        const LogContents log = ReadLogFile(SessionLog("s-1"));
-        ASSERT_EQ(log.records.size(), 1u);
-        EXPECT_EQ(json::parse(log.records[0])["op"], "snapshot");
+        const std::vector<json> file = SessionFileRecords("s-1");
+        ASSERT_EQ(file.size(), 1u);
+        EXPECT_EQ(file[0]["op"], "snapshot");
       }
       daemon.client.Call("session.update", first[i]);
     }
@@ -398,9 +508,9 @@ TEST_F(ServiceRecoveryTest, ClosedSessionsStayClosedAndIdsAreNotReused) {
               json({{"closed", true}}));
     EXPECT_EQ(daemon.client.Call("session.close", {{"session", "s-1"}}),
               json({{"closed", true}}));
-    const LogContents tombstone = ReadLogFile(SessionLog("s-3"));
-    ASSERT_EQ(tombstone.records.size(), 1u);
-    EXPECT_EQ(json::parse(tombstone.records[0])["op"], "closed");
+    const std::vector<json> tombstone = SessionFileRecords("s-3");
+    ASSERT_EQ(tombstone.size(), 1u);
+    EXPECT_EQ(tombstone[0]["op"], "closed");
   }
   {
     Daemon daemon(Options());
@@ -426,48 +536,56 @@ TEST_F(ServiceRecoveryTest, ClosedSessionsStayClosedAndIdsAreNotReused) {
       "s-5");
 }
 
-// (e) A log damaged in the middle: that session is quarantined, the others
-// load, and its id stays taken.
-TEST_F(ServiceRecoveryTest, DamagedLogIsQuarantinedAndTheOthersLoad) {
+// (e) The WAL damaged in the middle: the segment is moved aside, the
+// sessions that need a record of it are quarantined, the others (whose
+// snapshots cover it) load, and the ids stay taken.
+TEST_F(ServiceRecoveryTest, DamagedWalQuarantinesTheSessionsThatNeedIt) {
   Snapshot before;
   {
     Daemon daemon(Options());
     CreateAndStream(daemon.client);
+    for (const char* id : {"s-1", "s-2"}) {
+      daemon.client.Call("session.set_model",
+                         {{"session", id}, {"model", model_}});
+    }
     before = Capture(daemon.client);
   }
-  const fs::path damaged = SessionLog("s-3");
+  const std::vector<fs::path> segments = Segments();
+  ASSERT_EQ(segments.size(), 1u);
   {
     std::string bytes;
     {
-      std::ifstream in(damaged, std::ios::binary);
+      std::ifstream in(segments[0], std::ios::binary);
       bytes.assign(std::istreambuf_iterator<char>(in), {});
     }
     bytes[bytes.size() / 2] ^= 0x01;
-    std::ofstream(damaged, std::ios::binary | std::ios::trunc) << bytes;
-    ASSERT_TRUE(ParseLog(bytes, damaged.string()).corruption);
+    std::ofstream(segments[0], std::ios::binary | std::ios::trunc) << bytes;
+    ASSERT_TRUE(
+        ParseLog(bytes, segments[0].string(), kWalSegmentVersion).corruption);
   }
   Daemon daemon(Options());
   EXPECT_EQ(daemon.recovered.sessions, 2u);
-  ASSERT_EQ(daemon.recovered.quarantined.size(), 1u);
-  EXPECT_EQ(daemon.recovered.quarantined[0].rfind("s-3: ", 0), 0u)
+  ASSERT_EQ(daemon.recovered.quarantined.size(), 2u);
+  EXPECT_EQ(daemon.recovered.quarantined[0].rfind("wal/", 0), 0u)
       << daemon.recovered.quarantined[0];
-  EXPECT_FALSE(fs::exists(damaged));
-  EXPECT_TRUE(fs::exists(DataDir() / "quarantine" / "s-3.log"));
+  EXPECT_EQ(daemon.recovered.quarantined[1].rfind("s-3: ", 0), 0u)
+      << daemon.recovered.quarantined[1];
+  EXPECT_FALSE(fs::exists(segments[0]));
+  EXPECT_TRUE(fs::exists(DataDir() / "quarantine" /
+                         ("wal-" + segments[0].filename().string())));
+  EXPECT_EQ(SessionFileRecords("s-3")[0]["op"], "quarantined");
 
   const json stats = daemon.client.Call("server.stats", json::object());
   EXPECT_EQ(stats["sessions"], 2);
   EXPECT_EQ(stats["store"]["enabled"], true);
-  ASSERT_EQ(stats["store"]["quarantined"].size(), 1u);
-  EXPECT_EQ(
-      stats["store"]["quarantined"][0].get<std::string>().rfind("s-3: ", 0),
-      0u);
+  EXPECT_EQ(stats["store"]["quarantined"].size(), 2u);
   EXPECT_EQ(
       daemon.client.CallError("session.info", {{"session", "s-3"}})["code"],
       static_cast<int>(RpcErrorCode::kUnknownSession));
   const Snapshot after = Capture(daemon.client);
   for (const char* id : {"s-1", "s-2"}) {
-    EXPECT_EQ(before.info[id], after.info.at(id)) << id;
-    EXPECT_EQ(before.estimate[id], after.estimate.at(id)) << id;
+    EXPECT_EQ(before.info[id]["poses"], after.info.at(id)["poses"]) << id;
+    ExpectPosesNear(before.estimate[id], after.estimate.at(id), 1e-9);
   }
   EXPECT_EQ(
       daemon.client.Call("session.create", {{"model", model_}})["session"],
@@ -500,9 +618,10 @@ TEST_F(ServiceRecoveryTest, TornTailIsDroppedAndStreamingGoesOn) {
     CreateAndStream(daemon.client);
     before = Capture(daemon.client);
   }
-  const std::string frame = FrameRecord(
-      json{{"op", "update"}, {"params", {{"session", "s-2"}}}}.dump());
-  std::ofstream(SessionLog("s-2"), std::ios::binary | std::ios::app)
+  const std::string frame = FrameRecord(EncodeWalPayload(
+      WalContents().back().lsn + 1, 2,
+      json{{"op", "update"}, {"params", {{"session", "s-2"}}}}.dump()));
+  std::ofstream(Segments().back(), std::ios::binary | std::ios::app)
       << frame.substr(0, frame.size() / 2);
   {
     Daemon daemon(Options());
@@ -534,23 +653,32 @@ TEST_F(ServiceRecoveryTest, LogThatFailsToReplayIsQuarantined) {
     CreateAndStream(daemon.client);
     before = Capture(daemon.client);
   }
-  const auto append = [&](const std::string& id, const json& record) {
-    const LogContents log = ReadLogFile(SessionLog(id));
-    LogWriter::Open(SessionLog(id), log.valid_bytes)->Append(record.dump());
+  const auto append = [&](std::uint64_t session, const json& record) {
+    const fs::path segment = Segments().back();
+    const LogContents log = ReadLogFile(segment, kWalSegmentVersion);
+    LogWriter::Open(segment, log.valid_bytes)
+        ->Append(EncodeWalPayload(WalContents().back().lsn + 1, session,
+                                  record.dump()));
   };
   // A pose out of order, and an operation this version does not know.
-  append("s-2", {{"op", "update"},
-                 {"params", {{"session", "s-2"}, {"poses", {{{"key", 0}}}}}}});
-  append("s-3", {{"op", "rename"}, {"params", {{"session", "s-3"}}}});
+  append(2, {{"op", "update"},
+             {"params", {{"session", "s-2"}, {"poses", {{{"key", 0}}}}}}});
+  append(3, {{"op", "rename"}, {"params", {{"session", "s-3"}}}});
   Daemon daemon(Options());
   EXPECT_EQ(daemon.recovered.sessions, 1u);
   ASSERT_EQ(daemon.recovered.quarantined.size(), 2u);
   for (const std::string& q : daemon.recovered.quarantined) {
     EXPECT_NE(q.find("replay failed"), std::string::npos) << q;
   }
-  EXPECT_TRUE(fs::exists(DataDir() / "quarantine" / "s-2.log"));
-  EXPECT_TRUE(fs::exists(DataDir() / "quarantine" / "s-3.log"));
-  EXPECT_FALSE(fs::exists(SessionLog("s-2")));
+  // Their records are set aside (as WAL records, or in their session files
+  // if the segment was folded already), tombstones keep the ids.
+  std::set<std::string> aside;
+  for (const auto& entry : fs::directory_iterator(DataDir() / "quarantine")) {
+    const std::string file = entry.path().filename().string();
+    aside.insert(file.substr(0, file.find('.')));
+  }
+  EXPECT_EQ(aside, (std::set<std::string>{"s-2", "s-3"}));
+  EXPECT_EQ(SessionFileRecords("s-2")[0]["op"], "quarantined");
   const json stats = daemon.client.Call("server.stats", json::object());
   EXPECT_EQ(stats["store"]["quarantined"].size(), 2u);
   const json list = daemon.client.Call("session.list", json::object());
@@ -851,7 +979,7 @@ TEST_F(ServiceJobRecoveryTest, CancelledAndQueuedJobsAfterARestart) {
   EXPECT_EQ(WaitJob(daemon.client, "j-2")["state"], "cancelled");
 }
 
-// (g) A stored request is answered only once its record is in the log.
+// (g) A stored request is answered only once its record is in the WAL.
 class AcknowledgementTest : public ServiceRecoveryTest,
                             public ::testing::WithParamInterface<FsyncPolicy> {
 };
@@ -861,7 +989,8 @@ TEST_P(AcknowledgementTest, EveryReplyFollowsItsRecord) {
   Client& client = daemon.client;
   EXPECT_EQ(client.Call("session.create", {{"model", model_}})["session"],
             "s-1");
-  EXPECT_EQ(ReadLogFile(SessionLog("s-1")).records.size(), 1u);
+  const auto stored = [&] { return WalContents().size(); };
+  EXPECT_EQ(stored(), 1u);
   std::mt19937 rng(1);
   const std::vector<json> updates =
       Updates("s-1", data_.trajectories[0], data_.generating_model, rng);
@@ -870,7 +999,7 @@ TEST_P(AcknowledgementTest, EveryReplyFollowsItsRecord) {
   const std::size_t one_by_one = updates.size() / 2;
   for (std::size_t i = 0; i < one_by_one; ++i) {
     client.Call("session.update", updates[i]);
-    EXPECT_EQ(ReadLogFile(SessionLog("s-1")).records.size(), 2 + i) << i;
+    EXPECT_EQ(stored(), 2 + i) << i;
   }
   // All at once: when a reply is delivered, its record is in the file
   // (with perhaps some of the later ones).
@@ -880,7 +1009,7 @@ TEST_P(AcknowledgementTest, EveryReplyFollowsItsRecord) {
   for (std::size_t i = one_by_one; i < updates.size(); ++i) {
     ids.push_back(
         client.Send("session.update", updates[i], [&, i](const json&) {
-          const std::size_t n = ReadLogFile(SessionLog("s-1")).records.size();
+          const std::size_t n = stored();
           std::lock_guard<std::mutex> lock(mutex);
           seen[i] = n;
         }));
@@ -890,21 +1019,20 @@ TEST_P(AcknowledgementTest, EveryReplyFollowsItsRecord) {
   for (std::size_t i = one_by_one; i < updates.size(); ++i) {
     EXPECT_GE(seen[i], 2 + i) << i;
   }
-  EXPECT_EQ(ReadLogFile(SessionLog("s-1")).records.size(), 1 + updates.size());
+  EXPECT_EQ(stored(), 1 + updates.size());
   // A rejected update is not stored.
   EXPECT_EQ(
       client.CallError("session.update",
                        {{"session", "s-1"}, {"poses", {{{"key", 0}}}}})["code"],
       static_cast<int>(RpcErrorCode::kInvalidParams));
-  EXPECT_EQ(ReadLogFile(SessionLog("s-1")).records.size(), 1 + updates.size());
+  EXPECT_EQ(stored(), 1 + updates.size());
 }
 
-INSTANTIATE_TEST_SUITE_P(Policies, AcknowledgementTest,
-                         ::testing::Values(FsyncPolicy::kAlways,
-                                           FsyncPolicy::kBatch),
-                         [](const auto& info) {
-                           return std::string(FsyncPolicyName(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Policies, AcknowledgementTest,
+    ::testing::Values(FsyncPolicy::kAlways, FsyncPolicy::kBatch,
+                      FsyncPolicy::kInterval, FsyncPolicy::kNone),
+    [](const auto& info) { return std::string(FsyncPolicyName(info.param)); });
 
 }  // namespace
 }  // namespace sigmad::server

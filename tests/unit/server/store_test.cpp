@@ -1,6 +1,7 @@
-// The durable store: logs per session and job, acknowledgement under each
-// fsync policy, recovery (torn tails, quarantine, tombstones, ids), and the
-// group committer.
+// The durable store: the WAL of session records and the session files,
+// acknowledgement under each fsync policy, segment folding, recovery (torn
+// tails, damage and quarantine, tombstones, ids), the migration of session
+// logs from before the WAL, and job logs.
 #include "store.h"
 
 #include <fcntl.h>
@@ -8,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -18,10 +20,10 @@
 #include <thread>
 #include <vector>
 
-#include "group_commit.h"
 #include "record_log.h"
 #include "sigmad/error.h"
 #include "temp_dir.h"
+#include "wal_record.h"
 
 namespace sigmad::server {
 namespace {
@@ -35,12 +37,6 @@ constexpr auto kDeadline = std::chrono::seconds(20);
 
 std::string Rec(const std::string& op, int i) {
   return json{{"op", op}, {"i", i}}.dump();
-}
-
-std::vector<json> Parsed(const std::vector<std::string>& records) {
-  std::vector<json> out;
-  for (const std::string& r : records) out.push_back(json::parse(r));
-  return out;
 }
 
 std::string ReadBytes(const fs::path& path) {
@@ -110,424 +106,6 @@ class Acks {
   std::vector<int> order_;
 };
 
-class StoreTest : public ::testing::TestWithParam<FsyncPolicy> {
- protected:
-  StoreOptions Options() const {
-    StoreOptions options;
-    options.dir = dir_.path().string();
-    options.fsync = GetParam();
-    return options;
-  }
-  fs::path SessionPath(const std::string& name) const {
-    return dir_.path() / "sessions" / (name + ".log");
-  }
-  fs::path QuarantinePath(const std::string& file) const {
-    return dir_.path() / "quarantine" / file;
-  }
-  // A session log with a create record and `updates` update records.
-  void WriteSession(Store& store, const std::string& name, int updates) {
-    std::shared_ptr<DurableLog> log =
-        store.Create(LogKind::kSession, name, Rec("create", 0));
-    Acks acks;
-    for (int i = 1; i <= updates; ++i)
-      log->Append(Rec("update", i), acks.Make(i));
-    ASSERT_TRUE(acks.AwaitTotal(static_cast<std::size_t>(updates)));
-  }
-  // Flips a byte inside the payload of the log's second record (of three
-  // or more): damage in the middle of the file.
-  void DamageMiddle(const fs::path& path) {
-    std::string bytes = ReadBytes(path);
-    const LogContents log = ParseLog(bytes, path.string());
-    ASSERT_GE(log.records.size(), 3u);
-    const std::size_t second = kLogHeaderBytes + kRecordHeaderBytes +
-                               log.records[0].size() + kRecordHeaderBytes + 2;
-    bytes[second] ^= 0x20;
-    WriteBytes(path, bytes);
-    ASSERT_TRUE(ParseLog(bytes, path.string()).corruption);
-  }
-
-  TempDir dir_;
-};
-
-TEST_P(StoreTest, CreatesItsDirectories) {
-  Store store(Options());
-  EXPECT_TRUE(store.enabled());
-  EXPECT_TRUE(fs::is_directory(dir_.path() / "sessions"));
-  EXPECT_TRUE(fs::is_directory(dir_.path() / "jobs"));
-  EXPECT_TRUE(fs::is_directory(dir_.path() / "quarantine"));
-  const StoreRecovery empty = store.Recover();
-  EXPECT_TRUE(empty.sessions.empty());
-  EXPECT_TRUE(empty.jobs.empty());
-  EXPECT_EQ(empty.next_session, 1u);
-  EXPECT_EQ(empty.next_job, 1u);
-}
-
-TEST_P(StoreTest, AcknowledgesEachAppendOnceThenRecoversInOrder) {
-  constexpr int kAppends = 40;
-  {
-    Store store(Options());
-    std::shared_ptr<DurableLog> log =
-        store.Create(LogKind::kSession, "s-1", Rec("create", 0));
-    EXPECT_EQ(log->records(), 1u);
-    // Durable at once: the file holds the first record.
-    EXPECT_EQ(ReadLogFile(SessionPath("s-1")).records.size(), 1u);
-    Acks acks;
-    for (int i = 1; i <= kAppends; ++i) {
-      log->Append(Rec("update", i), acks.Make(i));
-      if (GetParam() != FsyncPolicy::kBatch) {
-        // Synchronous: acknowledged before Append returns.
-        EXPECT_EQ(acks.count(i), 1) << i;
-      }
-    }
-    EXPECT_EQ(log->records(), 1u + kAppends);
-    ASSERT_TRUE(acks.AwaitTotal(kAppends));
-    store.Stop();  // nothing more can come after this
-    for (int i = 1; i <= kAppends; ++i) {
-      EXPECT_EQ(acks.count(i), 1) << i;
-      EXPECT_FALSE(acks.failed(i)) << i;
-      if (GetParam() == FsyncPolicy::kBatch) {
-        EXPECT_NE(acks.thread(i), std::this_thread::get_id())
-            << "batch acknowledgements run on the commit thread";
-      } else {
-        EXPECT_EQ(acks.thread(i), std::this_thread::get_id());
-      }
-    }
-    std::vector<int> expected_order;
-    for (int i = 1; i <= kAppends; ++i) expected_order.push_back(i);
-    EXPECT_EQ(acks.order(), expected_order);
-    if (GetParam() == FsyncPolicy::kBatch) {
-      const GroupCommitStats stats = store.commit_stats();
-      EXPECT_EQ(stats.acks, static_cast<std::uint64_t>(kAppends));
-      EXPECT_GE(stats.rounds, 1u);
-      EXPECT_EQ(stats.syncs, stats.rounds);  // one log: one sync per round
-    } else {
-      EXPECT_EQ(store.commit_stats().acks, 0u);
-    }
-    EXPECT_EQ(log->bytes(), fs::file_size(SessionPath("s-1")));
-  }
-  std::vector<json> expected = {json::parse(Rec("create", 0))};
-  for (int i = 1; i <= kAppends; ++i) {
-    expected.push_back(json::parse(Rec("update", i)));
-  }
-  {
-    Store store(Options());
-    StoreRecovery recovered = store.Recover();
-    ASSERT_EQ(recovered.sessions.size(), 1u);
-    EXPECT_EQ(recovered.sessions[0].name, "s-1");
-    EXPECT_EQ(recovered.sessions[0].records, expected);
-    EXPECT_EQ(recovered.next_session, 2u);
-    EXPECT_TRUE(recovered.torn.empty());
-    EXPECT_TRUE(recovered.quarantined.empty());
-    // Appends continue the recovered log.
-    std::shared_ptr<DurableLog> log = recovered.sessions[0].log;
-    ASSERT_NE(log, nullptr);
-    EXPECT_EQ(log->records(), expected.size());
-    Acks acks;
-    log->Append(Rec("update", 99), acks.Make(0));
-    ASSERT_TRUE(acks.AwaitTotal(1));
-    expected.push_back(json::parse(Rec("update", 99)));
-  }
-  Store store(Options());
-  StoreRecovery recovered = store.Recover();
-  ASSERT_EQ(recovered.sessions.size(), 1u);
-  EXPECT_EQ(recovered.sessions[0].records, expected);
-}
-
-TEST_P(StoreTest, RecoversSessionsAndJobsByNumber) {
-  {
-    Store store(Options());
-    for (const char* name : {"s-10", "s-2", "s-1"}) {
-      WriteSession(store, name, 2);
-    }
-    store.Create(LogKind::kJob, "j-4", Rec("spec", 0));
-    store.Create(LogKind::kJob, "j-12", Rec("spec", 0));
-    // Not logs of the store: ignored.
-    WriteBytes(dir_.path() / "sessions" / "notes.txt", "hello");
-    WriteBytes(dir_.path() / "sessions" / "s-x.log", "hello");
-    WriteBytes(dir_.path() / "sessions" / "j-99.log", "hello");
-  }
-  Store store(Options());
-  const StoreRecovery recovered = store.Recover();
-  std::vector<std::string> sessions;
-  for (const RecoveredLog& log : recovered.sessions) {
-    sessions.push_back(log.name);
-  }
-  EXPECT_EQ(sessions, (std::vector<std::string>{"s-1", "s-2", "s-10"}));
-  ASSERT_EQ(recovered.jobs.size(), 2u);
-  EXPECT_EQ(recovered.jobs[0].name, "j-4");
-  EXPECT_EQ(recovered.jobs[1].name, "j-12");
-  EXPECT_EQ(recovered.next_session, 11u);
-  EXPECT_EQ(recovered.next_job, 13u);
-  EXPECT_TRUE(recovered.quarantined.empty());
-}
-
-TEST_P(StoreTest, TornTailIsCutAndReported) {
-  {
-    Store store(Options());
-    WriteSession(store, "s-1", 3);
-    WriteSession(store, "s-2", 3);
-  }
-  const std::uint64_t good = fs::file_size(SessionPath("s-1"));
-  // A record cut short by a crash, and zeros a file system may leave.
-  AppendBytes(SessionPath("s-1"), FrameRecord(Rec("update", 4)).substr(0, 13));
-  AppendBytes(SessionPath("s-2"), std::string(64, '\0'));
-  {
-    Store store(Options());
-    StoreRecovery recovered = store.Recover();
-    EXPECT_EQ(recovered.torn, (std::vector<std::string>{"s-1", "s-2"}));
-    EXPECT_TRUE(recovered.quarantined.empty());
-    ASSERT_EQ(recovered.sessions.size(), 2u);
-    EXPECT_EQ(recovered.sessions[0].records.size(), 4u);
-    EXPECT_EQ(recovered.sessions[1].records.size(), 4u);
-    // The tail is gone from the file; appends follow the good records.
-    EXPECT_EQ(fs::file_size(SessionPath("s-1")), good);
-    Acks acks;
-    recovered.sessions[0].log->Append(Rec("update", 5), acks.Make(0));
-    ASSERT_TRUE(acks.AwaitTotal(1));
-  }
-  Store store(Options());
-  const StoreRecovery recovered = store.Recover();
-  EXPECT_TRUE(recovered.torn.empty());
-  ASSERT_EQ(recovered.sessions.size(), 2u);
-  ASSERT_EQ(recovered.sessions[0].records.size(), 5u);
-  EXPECT_EQ(recovered.sessions[0].records[4], json::parse(Rec("update", 5)));
-}
-
-TEST_P(StoreTest, MidFileCorruptionQuarantinesThatLogOnly) {
-  {
-    Store store(Options());
-    WriteSession(store, "s-1", 3);
-    WriteSession(store, "s-3", 3);
-    WriteSession(store, "s-5", 3);  // the highest number is the damaged one
-  }
-  DamageMiddle(SessionPath("s-5"));
-  {
-    Store store(Options());
-    const StoreRecovery recovered = store.Recover();
-    ASSERT_EQ(recovered.sessions.size(), 2u);
-    EXPECT_EQ(recovered.sessions[0].name, "s-1");
-    EXPECT_EQ(recovered.sessions[1].name, "s-3");
-    EXPECT_EQ(recovered.sessions[1].records.size(), 4u);
-    ASSERT_EQ(recovered.quarantined.size(), 1u);
-    EXPECT_EQ(recovered.quarantined[0].rfind("s-5: ", 0), 0u)
-        << recovered.quarantined[0];
-    EXPECT_EQ(store.quarantined(), recovered.quarantined);
-    EXPECT_TRUE(recovered.torn.empty());
-    EXPECT_FALSE(fs::exists(SessionPath("s-5")));
-    EXPECT_TRUE(fs::exists(QuarantinePath("s-5.log")));
-    EXPECT_EQ(recovered.next_session, 6u);
-  }
-  // Quarantined numbers stay taken after the file left sessions/; a second
-  // damaged log of the same name does not overwrite the first one.
-  {
-    Store store(Options());
-    WriteSession(store, "s-5", 3);
-  }
-  DamageMiddle(SessionPath("s-5"));
-  {
-    Store store(Options());
-    const StoreRecovery recovered = store.Recover();
-    EXPECT_EQ(recovered.sessions.size(), 2u);
-    EXPECT_EQ(recovered.quarantined.size(), 1u);
-    EXPECT_TRUE(fs::exists(QuarantinePath("s-5.log")));
-    EXPECT_TRUE(fs::exists(QuarantinePath("s-5.log.1")));
-    EXPECT_EQ(recovered.next_session, 6u);
-  }
-  Store store(Options());
-  const StoreRecovery recovered = store.Recover();
-  EXPECT_EQ(recovered.sessions.size(), 2u);
-  EXPECT_TRUE(recovered.quarantined.empty());
-  EXPECT_TRUE(store.quarantined().empty());
-  EXPECT_EQ(recovered.next_session, 6u);
-}
-
-TEST_P(StoreTest, UnreadableLogsAreQuarantined) {
-  {
-    Store store(Options());
-    WriteSession(store, "s-1", 1);
-    WriteSession(store, "s-2", 1);
-    WriteSession(store, "s-3", 1);
-    store.Create(LogKind::kJob, "j-1", "this is not JSON");
-  }
-  std::string bytes = ReadBytes(SessionPath("s-2"));
-  bytes[0] = 'X';  // bad magic
-  WriteBytes(SessionPath("s-2"), bytes);
-  Store store(Options());
-  const StoreRecovery recovered = store.Recover();
-  ASSERT_EQ(recovered.sessions.size(), 2u);
-  EXPECT_EQ(recovered.sessions[0].name, "s-1");
-  EXPECT_EQ(recovered.sessions[1].name, "s-3");
-  EXPECT_TRUE(recovered.jobs.empty());
-  ASSERT_EQ(recovered.quarantined.size(), 2u);
-  EXPECT_EQ(recovered.quarantined[0].rfind("s-2: ", 0), 0u);
-  EXPECT_EQ(recovered.quarantined[1].rfind("j-1: ", 0), 0u);
-  EXPECT_TRUE(fs::exists(QuarantinePath("s-2.log")));
-  EXPECT_TRUE(fs::exists(QuarantinePath("j-1.log")));
-  EXPECT_EQ(recovered.next_session, 4u);
-  EXPECT_EQ(recovered.next_job, 2u);
-}
-
-TEST_P(StoreTest, RewriteReplacesTheLogByOneRecord) {
-  {
-    Store store(Options());
-    std::shared_ptr<DurableLog> log =
-        store.Create(LogKind::kSession, "s-1", Rec("create", 0));
-    Acks acks;
-    for (int i = 1; i <= 10; ++i) log->Append(Rec("update", i), acks.Make(i));
-    ASSERT_TRUE(acks.AwaitTotal(10));
-    EXPECT_EQ(log->records(), 11u);
-    log->Rewrite(Rec("snapshot", 10));
-    EXPECT_EQ(log->records(), 1u);
-    EXPECT_FALSE(log->broken());
-    EXPECT_EQ(ReadLogFile(SessionPath("s-1")).records,
-              std::vector<std::string>{Rec("snapshot", 10)});
-    EXPECT_FALSE(fs::exists(SessionPath("s-1").string() + ".tmp"));
-    log->Append(Rec("update", 11), acks.Make(11));
-    ASSERT_TRUE(acks.AwaitTotal(11));
-    EXPECT_EQ(log->records(), 2u);
-    EXPECT_EQ(log->bytes(), fs::file_size(SessionPath("s-1")));
-  }
-  Store store(Options());
-  const StoreRecovery recovered = store.Recover();
-  ASSERT_EQ(recovered.sessions.size(), 1u);
-  EXPECT_EQ(recovered.sessions[0].records,
-            Parsed({Rec("snapshot", 10), Rec("update", 11)}));
-  EXPECT_EQ(recovered.sessions[0].log->records(), 2u);
-}
-
-TEST_P(StoreTest, TombstonesAreNotRecoveredButKeepTheirNumber) {
-  {
-    Store store(Options());
-    WriteSession(store, "s-1", 2);
-    std::shared_ptr<DurableLog> closed =
-        store.Create(LogKind::kSession, "s-7", Rec("create", 0));
-    closed->Rewrite(json{{"op", "closed"}, {"id", "s-7"}}.dump());
-  }
-  for (int restart = 0; restart < 2; ++restart) {
-    Store store(Options());
-    const StoreRecovery recovered = store.Recover();
-    ASSERT_EQ(recovered.sessions.size(), 1u);
-    EXPECT_EQ(recovered.sessions[0].name, "s-1");
-    EXPECT_EQ(recovered.next_session, 8u);
-    EXPECT_TRUE(recovered.quarantined.empty());
-    EXPECT_TRUE(fs::exists(SessionPath("s-7")));
-  }
-}
-
-TEST_P(StoreTest, LeftoversOfInterruptedWritesAreRemoved) {
-  {
-    Store store(Options());
-    WriteSession(store, "s-1", 2);
-  }
-  // A rewrite that never reached its rename, and a log created whose first
-  // record never made it (header only: never acknowledged).
-  WriteBytes(SessionPath("s-1").string() + ".tmp", "half a snapshot");
-  LogWriter::Create(SessionPath("s-4"), {}, false);
-  {
-    Store store(Options());
-    const StoreRecovery recovered = store.Recover();
-    ASSERT_EQ(recovered.sessions.size(), 1u);
-    EXPECT_EQ(recovered.sessions[0].records.size(), 3u);
-    EXPECT_TRUE(recovered.quarantined.empty());
-    EXPECT_FALSE(fs::exists(SessionPath("s-1").string() + ".tmp"));
-    EXPECT_FALSE(fs::exists(SessionPath("s-4")));
-    EXPECT_EQ(recovered.next_session, 5u);
-  }
-  std::vector<fs::path> left;
-  for (const auto& entry : fs::directory_iterator(dir_.path() / "sessions")) {
-    left.push_back(entry.path());
-  }
-  EXPECT_EQ(left, std::vector<fs::path>{SessionPath("s-1")});
-}
-
-TEST_P(StoreTest, ExplicitQuarantineMovesTheLogAside) {
-  Store store(Options());
-  WriteSession(store, "s-1", 1);
-  store.Quarantine(LogKind::kSession, "s-1", "replay failed: test");
-  EXPECT_FALSE(fs::exists(SessionPath("s-1")));
-  EXPECT_TRUE(fs::exists(QuarantinePath("s-1.log")));
-  EXPECT_EQ(store.quarantined(),
-            std::vector<std::string>{"s-1: replay failed: test"});
-  Store again(Options());
-  EXPECT_EQ(again.Recover().next_session, 2u);
-}
-
-INSTANTIATE_TEST_SUITE_P(Policies, StoreTest,
-                         ::testing::Values(FsyncPolicy::kAlways,
-                                           FsyncPolicy::kBatch,
-                                           FsyncPolicy::kNone),
-                         [](const auto& info) {
-                           return std::string(FsyncPolicyName(info.param));
-                         });
-
-TEST(StoreOptionsTest, Validate) {
-  StoreOptions options;
-  EXPECT_EQ(options.Validate(), "");
-  options.compact_records = 1;
-  EXPECT_NE(options.Validate(), "");
-}
-
-TEST(DisabledStoreTest, StoresNothing) {
-  Store store(StoreOptions{});
-  EXPECT_FALSE(store.enabled());
-  const StoreRecovery recovered = store.Recover();
-  EXPECT_TRUE(recovered.sessions.empty());
-  EXPECT_EQ(recovered.next_session, 1u);
-  store.Stop();
-}
-
-// A record written but not made durable (its fdatasync failed) must stop
-// the log like a failed write does: PROTOCOL.md says the session then
-// takes no more changes, and after a failed fsync Linux may drop the dirty
-// pages, so a later sync that succeeds proves nothing.
-//
-// Once a bug (kBatch), kept as a regression test: DurableLog::Append hands the
-// ack to the group committer, and a failed sync only reaches the ack: broken_
-// stays false, and the log (and the session) go on accepting appends. kAlways
-// sets broken_.
-class FailedSyncTest : public ::testing::TestWithParam<FsyncPolicy> {};
-
-TEST_P(FailedSyncTest, BreaksTheLog) {
-  TempDir dir;
-  StoreOptions options;
-  options.dir = (dir.path() / "data").string();
-  options.fsync = GetParam();
-  Store store(options);
-  // A log whose writes succeed and whose fdatasync fails (EINVAL): a FIFO
-  // with a reader.
-  const fs::path fifo = dir.path() / "fifo.log";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
-  ASSERT_GE(reader, 0);
-  std::shared_ptr<LogWriter> writer = LogWriter::Create(fifo, {}, false);
-  ASSERT_THROW(writer->Sync(), IoError);
-  DurableLog log(store, writer, 0);
-  Acks acks;
-  bool thrown = false;
-  try {
-    log.Append(Rec("update", 1), acks.Make(0));
-  } catch (const IoError&) {
-    thrown = true;  // kAlways: the sync fails inside Append
-  }
-  if (!thrown) {
-    ASSERT_TRUE(acks.AwaitTotal(1));
-    EXPECT_TRUE(acks.failed(0));
-  }
-  store.Stop();
-  EXPECT_TRUE(log.broken());
-  EXPECT_THROW(log.Append(Rec("update", 2), acks.Make(1)), IoError);
-  ::close(reader);
-}
-
-INSTANTIATE_TEST_SUITE_P(Policies, FailedSyncTest,
-                         ::testing::Values(FsyncPolicy::kAlways,
-                                           FsyncPolicy::kBatch),
-                         [](const auto& info) {
-                           return std::string(FsyncPolicyName(info.param));
-                         });
-
-// ---------------------------------------------------------- GroupCommitter
-
 // Polls `done` until it holds or the deadline passes.
 template <typename F>
 bool Eventually(F done) {
@@ -539,86 +117,450 @@ bool Eventually(F done) {
   return true;
 }
 
-TEST(GroupCommitterTest, AcksInOrderWithOneSyncPerLogPerRound) {
-  TempDir dir;
-  std::shared_ptr<LogWriter> a =
-      LogWriter::Create(dir.path() / "a.log", {}, false);
-  std::shared_ptr<LogWriter> b =
-      LogWriter::Create(dir.path() / "b.log", {}, false);
-  GroupCommitter committer;
-  Acks acks;
-  // The first acknowledgement holds the commit thread until the rest is
-  // queued, so that those form one round.
-  std::mutex mutex;
-  std::condition_variable cv;
-  bool release = false;
-  bool holding = false;
-  AckCallback first = acks.Make(0);
-  committer.Enqueue(a, [&, first](std::exception_ptr e) {
-    std::unique_lock<std::mutex> lock(mutex);
-    holding = true;
-    cv.notify_all();
-    cv.wait_for(lock, kDeadline, [&] { return release; });
-    first(e);
-  });
-  {
-    std::unique_lock<std::mutex> lock(mutex);
-    ASSERT_TRUE(cv.wait_for(lock, kDeadline, [&] { return holding; }));
+std::vector<std::string> Ops(const RecoveredLog& log) {
+  std::vector<std::string> out;
+  for (const json& r : log.records) {
+    out.push_back(r["op"].get<std::string>() + std::to_string(r.value("i", 0)));
   }
-  constexpr int kQueued = 20;
-  for (int i = 1; i <= kQueued; ++i) {
-    a->Append("record " + std::to_string(i));
-    committer.Enqueue(i % 2 == 0 ? a : b, acks.Make(i));
-  }
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    release = true;
-  }
-  cv.notify_all();
-  ASSERT_TRUE(acks.AwaitTotal(kQueued + 1));
-  ASSERT_TRUE(Eventually([&] {
-    return committer.stats().acks == static_cast<std::uint64_t>(kQueued + 1);
-  }));
-  std::vector<int> expected;
-  for (int i = 0; i <= kQueued; ++i) expected.push_back(i);
-  EXPECT_EQ(acks.order(), expected);
-  const GroupCommitStats stats = committer.stats();
-  EXPECT_EQ(stats.rounds, 2u);
-  EXPECT_EQ(stats.syncs, 3u);  // a; then a and b once each
-  for (int i = 0; i <= kQueued; ++i) {
-    EXPECT_EQ(acks.count(i), 1);
-    EXPECT_FALSE(acks.failed(i));
-    EXPECT_NE(acks.thread(i), std::this_thread::get_id());
-  }
+  return out;
 }
 
-TEST(GroupCommitterTest, StopCommitsWhatIsQueued) {
-  TempDir dir;
-  std::shared_ptr<LogWriter> a =
-      LogWriter::Create(dir.path() / "a.log", {}, false);
-  Acks acks;
-  {
-    GroupCommitter committer;
-    for (int i = 0; i < 50; ++i) committer.Enqueue(a, acks.Make(i));
-    committer.Stop();
-    for (int i = 0; i < 50; ++i) EXPECT_EQ(acks.count(i), 1) << i;
-    EXPECT_EQ(committer.stats().acks, 50u);
+class StoreTest : public ::testing::TestWithParam<FsyncPolicy> {
+ protected:
+  StoreOptions Options() const {
+    StoreOptions options;
+    options.dir = (dir_.path() / "data").string();
+    options.fsync = GetParam();
+    options.fsync_interval_ms = 5;
+    options.segment_bytes = segment_bytes_;
+    return options;
   }
-  EXPECT_EQ(acks.order().size(), 50u);
+  fs::path Data() const { return dir_.path() / "data"; }
+  fs::path SessionFilePath(int n) const {
+    return Data() / "sessions" / ("s-" + std::to_string(n) + ".snap");
+  }
+  std::vector<fs::path> Segments() const {
+    std::vector<fs::path> out;
+    for (const auto& e : fs::directory_iterator(Data() / "wal")) {
+      out.push_back(e.path());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  // A session "s-<n>" with a create and `updates` updates, acknowledged.
+  std::shared_ptr<DurableLog> WriteSession(Store& store, int n, int updates) {
+    std::shared_ptr<DurableLog> log =
+        store.OpenSession("s-" + std::to_string(n));
+    Acks acks;
+    log->Append(Rec("create", 0), acks.Make(0));
+    for (int i = 1; i <= updates; ++i) {
+      log->Append(Rec("update", i), acks.Make(i));
+    }
+    EXPECT_TRUE(acks.AwaitTotal(updates + 1));
+    return log;
+  }
+
+  TempDir dir_;
+  std::uint64_t segment_bytes_ = 1 << 20;
+};
+
+TEST_P(StoreTest, CreatesItsDirectories) {
+  Store store(Options());
+  for (const char* d : {"wal", "sessions", "jobs", "quarantine"}) {
+    EXPECT_TRUE(fs::is_directory(Data() / d)) << d;
+  }
+  const StoreRecovery empty = store.Recover();
+  EXPECT_TRUE(empty.sessions.empty());
+  EXPECT_EQ(empty.next_session, 1u);
+  EXPECT_EQ(Segments().size(), 1u);  // the new segment
 }
 
-TEST(GroupCommitterTest, EnqueueAfterStopSyncsInline) {
-  TempDir dir;
-  std::shared_ptr<LogWriter> a =
-      LogWriter::Create(dir.path() / "a.log", {}, false);
-  GroupCommitter committer;
-  committer.Stop();
-  committer.Stop();  // twice is fine
+TEST_P(StoreTest, AcknowledgesEachAppendOnceThenRecoversInOrder) {
+  {
+    Store store(Options());
+    store.Recover();
+    std::shared_ptr<DurableLog> a = store.OpenSession("s-1");
+    std::shared_ptr<DurableLog> b = store.OpenSession("s-2");
+    Acks acks;
+    a->Append(Rec("create", 0), acks.Make(0));
+    b->Append(Rec("create", 0), acks.Make(1));
+    for (int i = 1; i <= 20; ++i) {
+      (i % 2 == 0 ? a : b)->Append(Rec("update", i), acks.Make(i + 1));
+    }
+    ASSERT_TRUE(acks.AwaitTotal(22));
+    for (int i = 0; i < 22; ++i) {
+      EXPECT_EQ(acks.count(i), 1) << i;
+      EXPECT_FALSE(acks.failed(i)) << i;
+      // Batch acknowledges on the commit thread, the others at once.
+      EXPECT_EQ(acks.thread(i) == std::this_thread::get_id(),
+                GetParam() != FsyncPolicy::kBatch)
+          << i;
+    }
+    EXPECT_EQ(a->records(), 11u);
+    EXPECT_EQ(store.stats().commit_acks, 22u);
+    EXPECT_EQ(store.stats().wal.written_lsn, 22u);
+    store.Stop();
+  }
+  Store store(Options());
+  StoreRecovery recovered = store.Recover();
+  ASSERT_EQ(recovered.sessions.size(), 2u);
+  EXPECT_EQ(recovered.next_session, 3u);
+  EXPECT_EQ(recovered.sessions[0].name, "s-1");
+  std::vector<std::string> expected = {"create0"};
+  for (int i = 2; i <= 20; i += 2)
+    expected.push_back("update" + std::to_string(i));
+  EXPECT_EQ(Ops(recovered.sessions[0]), expected);
+  EXPECT_EQ(recovered.sessions[0].log->records(), 11u);
+  EXPECT_EQ(recovered.sessions[1].records.size(), 11u);
+  // Appends continue after the restart, with lsns above the old ones.
   Acks acks;
-  committer.Enqueue(a, acks.Make(0));
-  EXPECT_EQ(acks.count(0), 1);
-  EXPECT_FALSE(acks.failed(0));
+  recovered.sessions[1].log->Append(Rec("update", 99), acks.Make(0));
+  ASSERT_TRUE(acks.AwaitTotal(1));
+  EXPECT_EQ(store.stats().wal.written_lsn, 23u);
+}
+
+TEST_P(StoreTest, ASnapshotCoversTheSessionsRecordsBeforeIt) {
+  {
+    Store store(Options());
+    store.Recover();
+    std::shared_ptr<DurableLog> a = WriteSession(store, 1, 5);
+    WriteSession(store, 2, 3);
+    a->Rewrite(Rec("snapshot", 5));
+    EXPECT_EQ(a->records(), 1u);
+    Acks acks;
+    a->Append(Rec("update", 6), acks.Make(0));
+    ASSERT_TRUE(acks.AwaitTotal(1));
+    EXPECT_EQ(a->records(), 2u);
+  }
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  ASSERT_EQ(recovered.sessions.size(), 2u);
+  EXPECT_EQ(Ops(recovered.sessions[0]),
+            (std::vector<std::string>{"snapshot5", "update6"}));
+  EXPECT_EQ(recovered.sessions[1].records.size(), 4u);
+}
+
+TEST_P(StoreTest, TombstonesAreNotRecoveredButKeepTheirNumber) {
+  {
+    Store store(Options());
+    store.Recover();
+    WriteSession(store, 1, 2);
+    WriteSession(store, 7, 2)->Rewrite(json{{"op", "closed"}}.dump());
+  }
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  ASSERT_EQ(recovered.sessions.size(), 1u);
+  EXPECT_EQ(recovered.sessions[0].name, "s-1");
+  EXPECT_EQ(recovered.next_session, 8u);
+}
+
+// Rolled segments are folded into the session files and deleted; what a
+// restart reads is the same.
+TEST_P(StoreTest, FoldingRetiresOldSegmentsAndKeepsEveryRecord) {
+  segment_bytes_ = 4096;
+  {
+    Store store(Options());
+    store.Recover();
+    std::vector<std::shared_ptr<DurableLog>> logs;
+    for (int n = 1; n <= 3; ++n) logs.push_back(WriteSession(store, n, 0));
+    Acks acks;
+    for (int i = 1; i <= 120; ++i) {
+      logs[i % 3]->Append(Rec("update", i), acks.Make(i - 1));
+    }
+    ASSERT_TRUE(acks.AwaitTotal(120));
+    logs[0]->Rewrite(Rec("snapshot", 120));
+    store.FoldClosedSegments();
+    EXPECT_EQ(store.stats().wal.segments, 1u);
+    EXPECT_GE(store.stats().folded_segments, 1u);
+    EXPECT_EQ(Segments().size(), 1u);
+    for (int n = 1; n <= 3; ++n) EXPECT_TRUE(fs::exists(SessionFilePath(n)));
+    // The session file and the WAL together: every record of s-2.
+    const std::vector<std::string> s2 =
+        store.ReadRecords(LogKind::kSession, "s-2");
+    EXPECT_EQ(s2.size(), 41u);
+  }
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  ASSERT_EQ(recovered.sessions.size(), 3u);
+  EXPECT_EQ(Ops(recovered.sessions[0]),
+            (std::vector<std::string>{"snapshot120"}));
+  std::vector<std::string> expected = {"create0"};
+  for (int i = 1; i <= 120; i += 3)
+    expected.push_back("update" + std::to_string(i));
+  EXPECT_EQ(Ops(recovered.sessions[1]), expected);
+  EXPECT_EQ(recovered.sessions[2].records.size(), 41u);
+}
+
+TEST_P(StoreTest, TornTailOfTheNewestSegmentIsCutAndReported) {
+  {
+    Store store(Options());
+    store.Recover();
+    WriteSession(store, 1, 4);
+  }
+  const std::string frame =
+      FrameRecord(EncodeWalPayload(6, 1, Rec("update", 5)));
+  AppendBytes(Segments().back(), frame.substr(0, frame.size() - 3));
+  {
+    Store store(Options());
+    StoreRecovery recovered = store.Recover();
+    ASSERT_EQ(recovered.torn.size(), 1u);
+    EXPECT_EQ(recovered.torn[0].rfind("wal/", 0), 0u) << recovered.torn[0];
+    ASSERT_EQ(recovered.sessions.size(), 1u);
+    EXPECT_EQ(recovered.sessions[0].records.size(), 5u);
+    Acks acks;
+    recovered.sessions[0].log->Append(Rec("update", 5), acks.Make(0));
+    ASSERT_TRUE(acks.AwaitTotal(1));
+  }
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  EXPECT_TRUE(recovered.torn.empty());
+  EXPECT_TRUE(recovered.quarantined.empty());
+  EXPECT_EQ(recovered.sessions[0].records.size(), 6u);
+}
+
+// Segments written by hand: lsn 1-4 | 5-8 (damaged) | 9.
+TEST_P(StoreTest, MidSegmentDamageQuarantinesTheSessionsThatNeedItOrLater) {
+  fs::create_directories(Data() / "wal");
+  const auto segment =
+      [&](std::uint64_t first,
+          std::vector<std::pair<std::uint64_t, std::string>> records) {
+        std::vector<std::string> payloads;
+        std::uint64_t lsn = first;
+        for (const auto& [session, op] : records) {
+          payloads.push_back(EncodeWalPayload(lsn++, session, Rec(op, 0)));
+        }
+        LogWriter::Create(Data() / "wal" / Wal::SegmentName(first), payloads,
+                          false, kWalSegmentVersion);
+      };
+  segment(1, {{1, "create"}, {2, "create"}, {1, "update"}, {2, "update"}});
+  segment(5, {{3, "create"}, {1, "update"}, {3, "update"}, {3, "update"}});
+  segment(9, {{4, "create"}});
+  {
+    const fs::path damaged = Data() / "wal" / Wal::SegmentName(5);
+    std::string bytes = ReadBytes(damaged);
+    const LogContents good = ParseLog(bytes, "x", kWalSegmentVersion);
+    ASSERT_EQ(good.records.size(), 4u);
+    // Into record lsn 7 (s-3's), which is followed by a good one.
+    bytes[kLogHeaderBytes + 2 * kRecordHeaderBytes + good.records[0].size() +
+          good.records[1].size() + kRecordHeaderBytes + 3] ^= 0x40;
+    WriteBytes(damaged, bytes);
+  }
+  {
+    Store store(Options());
+    const StoreRecovery recovered = store.Recover();
+    ASSERT_EQ(recovered.sessions.size(), 1u);
+    EXPECT_EQ(recovered.sessions[0].name, "s-2");
+    EXPECT_EQ(recovered.sessions[0].records.size(), 2u);
+    std::vector<std::string> names;
+    for (const std::string& q : recovered.quarantined) {
+      names.push_back(q.substr(0, q.find(':')));
+    }
+    EXPECT_EQ(names, (std::vector<std::string>{"wal/" + Wal::SegmentName(5),
+                                               "s-1", "s-3", "s-4"}));
+    EXPECT_EQ(store.quarantined().size(), 4u);
+    EXPECT_EQ(recovered.next_session, 5u);
+    const fs::path q = Data() / "quarantine";
+    EXPECT_TRUE(fs::exists(q / ("wal-" + Wal::SegmentName(5))));
+    EXPECT_TRUE(fs::exists(q / ("wal-" + Wal::SegmentName(9))));
+    // s-1's records from before the damaged segment are kept aside.
+    EXPECT_EQ(
+        ReadLogFile(q / "s-1.wal-records", kSessionFileVersion).records.size(),
+        2u);
+    EXPECT_EQ(Segments().size(), 2u);  // segment 1 and the new one
+    store.FoldClosedSegments();
+    EXPECT_EQ(Segments().size(), 1u);
+  }
+  // Once set aside, they are not reported again; the ids stay taken.
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  EXPECT_TRUE(recovered.quarantined.empty());
+  ASSERT_EQ(recovered.sessions.size(), 1u);
+  EXPECT_EQ(recovered.sessions[0].records.size(), 2u);
+  EXPECT_EQ(recovered.next_session, 5u);
+}
+
+TEST_P(StoreTest, DamagedSessionFileQuarantinesThatSessionOnly) {
+  segment_bytes_ = 4096;
+  {
+    Store store(Options());
+    store.Recover();
+    WriteSession(store, 1, 100);
+    WriteSession(store, 2, 100);
+    store.FoldClosedSegments();
+  }
+  ASSERT_TRUE(fs::exists(SessionFilePath(1)));
+  std::string bytes = ReadBytes(SessionFilePath(1));
+  bytes[kLogHeaderBytes + 12] ^= 0x01;  // the first record
+  WriteBytes(SessionFilePath(1), bytes);
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  ASSERT_EQ(recovered.sessions.size(), 1u);
+  EXPECT_EQ(recovered.sessions[0].name, "s-2");
+  EXPECT_EQ(recovered.sessions[0].records.size(), 101u);
+  ASSERT_EQ(recovered.quarantined.size(), 1u);
+  EXPECT_EQ(recovered.quarantined[0].rfind("s-1: damaged at", 0), 0u)
+      << recovered.quarantined[0];
+  EXPECT_TRUE(fs::exists(Data() / "quarantine" / "s-1.snap"));
+  EXPECT_EQ(recovered.next_session, 3u);
+}
+
+// Session logs of the format before the WAL become session files; damaged
+// ones are quarantined as before.
+TEST_P(StoreTest, MigratesSessionLogsFromBeforeTheWal) {
+  fs::create_directories(Data() / "sessions");
+  const std::vector<std::string> s1 = {Rec("create", 0), Rec("update", 1),
+                                       Rec("update", 2)};
+  LogWriter::Create(Data() / "sessions" / "s-1.log", s1, false);
+  const std::vector<std::string> s4 = {json{{"op", "closed"}}.dump()};
+  LogWriter::Create(Data() / "sessions" / "s-4.log", s4, false);
+  LogWriter::Create(Data() / "sessions" / "s-5.log", s1, false);
+  std::string damaged = ReadBytes(Data() / "sessions" / "s-5.log");
+  damaged[kLogHeaderBytes + kRecordHeaderBytes + 2] ^= 0x01;
+  WriteBytes(Data() / "sessions" / "s-5.log", damaged);
+  {
+    Store store(Options());
+    StoreRecovery recovered = store.Recover();
+    EXPECT_EQ(recovered.migrated, 2u);
+    ASSERT_EQ(recovered.sessions.size(), 1u);
+    EXPECT_EQ(Ops(recovered.sessions[0]),
+              (std::vector<std::string>{"create0", "update1", "update2"}));
+    ASSERT_EQ(recovered.quarantined.size(), 1u);
+    EXPECT_EQ(recovered.quarantined[0].rfind("s-5: ", 0), 0u);
+    EXPECT_EQ(recovered.next_session, 6u);
+    EXPECT_FALSE(fs::exists(Data() / "sessions" / "s-1.log"));
+    EXPECT_FALSE(fs::exists(Data() / "sessions" / "s-4.log"));
+    EXPECT_TRUE(fs::exists(SessionFilePath(1)));
+    EXPECT_TRUE(fs::exists(Data() / "quarantine" / "s-5.log"));
+    Acks acks;
+    recovered.sessions[0].log->Append(Rec("update", 3), acks.Make(0));
+    ASSERT_TRUE(acks.AwaitTotal(1));
+  }
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  EXPECT_EQ(recovered.migrated, 0u);
+  ASSERT_EQ(recovered.sessions.size(), 1u);
+  EXPECT_EQ(
+      Ops(recovered.sessions[0]),
+      (std::vector<std::string>{"create0", "update1", "update2", "update3"}));
+  EXPECT_EQ(recovered.next_session, 6u);
+}
+
+TEST_P(StoreTest, LeftoversOfInterruptedWritesAreRemoved) {
+  {
+    Store store(Options());
+    store.Recover();
+    WriteSession(store, 1, 1)->Rewrite(Rec("snapshot", 1));
+  }
+  WriteBytes(Data() / "sessions" / "s-1.snap.tmp", "half a snapshot");
+  WriteBytes(Data() / "jobs" / "j-1.log.tmp", "half");
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  ASSERT_EQ(recovered.sessions.size(), 1u);
+  EXPECT_EQ(Ops(recovered.sessions[0]),
+            (std::vector<std::string>{"snapshot1"}));
+  EXPECT_FALSE(fs::exists(Data() / "sessions" / "s-1.snap.tmp"));
+  EXPECT_FALSE(fs::exists(Data() / "jobs" / "j-1.log.tmp"));
+}
+
+TEST_P(StoreTest, JobLogsStayFilesOfTheirOwn) {
+  {
+    Store store(Options());
+    store.Recover();
+    std::shared_ptr<DurableLog> job = store.CreateJobLog("j-2", Rec("spec", 0));
+    Acks acks;
+    job->Append(Rec("checkpoint", 1), acks.Make(0));
+    ASSERT_TRUE(acks.AwaitTotal(1));
+    EXPECT_EQ(acks.thread(0), std::this_thread::get_id());
+    EXPECT_EQ(store.ReadRecords(LogKind::kJob, "j-2").size(), 2u);
+    store.Quarantine(LogKind::kJob, "j-2", "test");
+    EXPECT_TRUE(fs::exists(Data() / "quarantine" / "j-2.log"));
+  }
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  EXPECT_TRUE(recovered.jobs.empty());
+  EXPECT_EQ(recovered.next_job, 3u);
+}
+
+TEST_P(StoreTest, QuarantineSetsASessionsRecordsAside) {
+  {
+    Store store(Options());
+    store.Recover();
+    WriteSession(store, 1, 3);
+    WriteSession(store, 2, 3);
+  }
+  {
+    Store store(Options());
+    ASSERT_EQ(store.Recover().sessions.size(), 2u);
+    store.Quarantine(LogKind::kSession, "s-1", "replay failed: test");
+    EXPECT_EQ(store.quarantined(),
+              std::vector<std::string>{"s-1: replay failed: test"});
+    // In its session file or in the WAL, depending on whether the old
+    // segment was folded already: 4 records in all are set aside.
+    std::size_t aside = 0;
+    for (const char* file : {"s-1.snap", "s-1.wal-records"}) {
+      const fs::path path = Data() / "quarantine" / file;
+      if (fs::exists(path)) {
+        aside += ReadLogFile(path, kSessionFileVersion).records.size();
+      }
+    }
+    EXPECT_EQ(aside, 4u);
+  }
+  Store store(Options());
+  const StoreRecovery recovered = store.Recover();
+  ASSERT_EQ(recovered.sessions.size(), 1u);
+  EXPECT_EQ(recovered.sessions[0].name, "s-2");
+  EXPECT_TRUE(recovered.quarantined.empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Policies, StoreTest,
+    ::testing::Values(FsyncPolicy::kAlways, FsyncPolicy::kBatch,
+                      FsyncPolicy::kInterval, FsyncPolicy::kNone),
+    [](const auto& info) { return std::string(FsyncPolicyName(info.param)); });
+
+// With interval the reply does not wait for a sync: the background thread
+// makes the WAL durable soon after, and Stop syncs what is left.
+TEST(IntervalStoreTest, AcknowledgesAtOnceAndSyncsInTheBackground) {
+  TempDir dir;
+  StoreOptions options;
+  options.dir = (dir.path() / "data").string();
+  options.fsync = FsyncPolicy::kInterval;
+  options.fsync_interval_ms = 1;
+  Store store(options);
+  store.Recover();
+  std::shared_ptr<DurableLog> log = store.OpenSession("s-1");
+  Acks acks;
+  log->Append(Rec("create", 0), acks.Make(0));
+  EXPECT_EQ(acks.count(0), 1);  // before Append returned
   EXPECT_EQ(acks.thread(0), std::this_thread::get_id());
+  ASSERT_TRUE(Eventually([&] { return store.stats().wal.synced_lsn >= 1; }));
+  EXPECT_GE(store.stats().commit_rounds, 1u);
+  for (int i = 1; i <= 5; ++i) log->Append(Rec("update", i), acks.Make(i));
+  store.Stop();
+  EXPECT_EQ(store.stats().wal.synced_lsn, 6u);
+}
+
+TEST(StoreOptionsTest, Validate) {
+  StoreOptions options;
+  EXPECT_EQ(options.Validate(), "");
+  EXPECT_EQ(options.fsync_interval_ms, 1000);
+  options.compact_records = 1;
+  EXPECT_NE(options.Validate(), "");
+  options = StoreOptions{};
+  options.fsync_interval_ms = 0;
+  EXPECT_NE(options.Validate(), "");
+  options = StoreOptions{};
+  options.segment_bytes = 100;
+  EXPECT_NE(options.Validate(), "");
+}
+
+TEST(DisabledStoreTest, StoresNothing) {
+  Store store(StoreOptions{});
+  EXPECT_FALSE(store.enabled());
+  const StoreRecovery recovered = store.Recover();
+  EXPECT_TRUE(recovered.sessions.empty());
+  EXPECT_EQ(recovered.next_session, 1u);
+  store.Stop();
 }
 
 }  // namespace

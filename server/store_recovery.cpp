@@ -1,0 +1,445 @@
+// Store::Recover(): session logs of the format before the WAL, the session
+// files, the WAL, then the jobs (see store.h for what each damage does).
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <optional>
+#include <span>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+#include "file_log.h"
+#include "numbered_id.h"
+#include "sigmad/error.h"
+#include "store.h"
+#include "wal_record.h"
+#include "wal_session_log.h"
+
+namespace sigmad::server {
+
+using nlohmann::json;
+
+struct Store::Recovering {
+  struct Session {
+    std::vector<LsnRecord> records;  // the file's
+    std::vector<LsnRecord> wal;      // the WAL's after them
+    std::uint64_t covered = 0;
+    std::optional<std::string> quarantine;  // the reason
+  };
+  std::map<std::uint64_t, Session> sessions;
+  std::uint64_t max_lsn = 0;
+  std::uint64_t next_session = 1;
+  std::vector<std::filesystem::path> live_segments;  // oldest first
+};
+
+namespace {
+
+// "s-12.snap", "s-12.log.1" → 12 for prefix 's'; nullopt if the name does
+// not begin with the prefix, a dash and digits followed by a dot.
+std::optional<std::uint64_t> LeadingNumber(const std::filesystem::path& file,
+                                           char prefix) {
+  const std::string name = file.filename().string();
+  const std::size_t dot = name.find('.');
+  if (dot == std::string::npos) return std::nullopt;
+  return ParseNumberedId(std::string_view(name).substr(0, dot), prefix);
+}
+
+// The number of `file` if it is "<prefix>-<n><suffix>".
+std::optional<std::uint64_t> NumberOf(const std::filesystem::path& file,
+                                      char prefix, std::string_view suffix) {
+  const std::string name = file.filename().string();
+  if (!std::string_view(name).ends_with(suffix)) return std::nullopt;
+  return ParseNumberedId(
+      std::string_view(name).substr(0, name.size() - suffix.size()), prefix);
+}
+
+std::vector<std::filesystem::path> Entries(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> out;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    out.push_back(entry.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Whatever records can still be read in a damaged segment.
+std::vector<WalRecord> SalvageWalRecords(std::string_view bytes) {
+  std::vector<WalRecord> out;
+  std::size_t at = std::min(bytes.size(), kLogHeaderBytes);
+  for (;;) {
+    const LogContents part = ParseRecords(bytes, at);
+    for (const std::string& payload : part.records) {
+      if (std::optional<WalRecord> record = DecodeWalPayload(payload)) {
+        out.push_back(std::move(*record));
+      }
+    }
+    if (!part.corruption) return out;
+    const std::optional<std::size_t> next =
+        NextGoodRecord(bytes, part.valid_bytes);
+    if (!next) return out;
+    at = *next;
+  }
+}
+
+}  // namespace
+
+StoreRecovery Store::Recover() {
+  StoreRecovery report;
+  if (!enabled() || wal_) return report;
+  fold_pool_ = std::make_unique<ThreadPool>(16);
+  Recovering state;
+  try {
+    MigrateLegacyLogs(&report);
+    ReadSessionFiles(&state, &report);
+    ReadWal(&state, &report);
+    LoadSessions(&state, &report);
+    RecoverJobs(&report);
+    for (const std::filesystem::path& path : Entries(Directory("quarantine"))) {
+      if (const std::optional<std::uint64_t> n = LeadingNumber(path, 's')) {
+        state.next_session = std::max(state.next_session, *n + 1);
+      }
+    }
+  } catch (const std::filesystem::filesystem_error& e) {
+    throw IoError(std::string("cannot read the data directory: ") + e.what());
+  }
+  report.next_session = state.next_session;
+  OpenWal(&state);
+  return report;
+}
+
+void Store::MigrateLegacyLogs(StoreRecovery* report) {
+  std::vector<std::filesystem::path> converted;
+  for (const std::filesystem::path& path : Entries(Directory("sessions"))) {
+    const std::optional<std::uint64_t> number = NumberOf(path, 's', ".log");
+    if (!number) continue;
+    const std::string name = "s-" + std::to_string(*number);
+    if (std::filesystem::exists(SessionPath(*number))) {
+      converted.push_back(path);  // migrated before, not removed yet
+      continue;
+    }
+    LogContents contents;
+    try {
+      contents = ReadLogFile(path, kLogFormatVersion);
+    } catch (const std::exception& e) {
+      MoveAside(path);
+      Report(name, e.what(), report);
+      continue;
+    }
+    if (contents.corruption) {
+      MoveAside(path);
+      Report(name, "damaged at " + *contents.corruption, report);
+      continue;
+    }
+    if (contents.torn_tail) {
+      spdlog::warn("{}: dropped a torn tail of {} bytes (a write cut short)",
+                   name, contents.file_bytes - contents.valid_bytes);
+      report->torn.push_back(name);
+    }
+    if (!contents.records.empty()) {
+      // lsn 0: before every WAL record.
+      std::vector<std::string> payloads;
+      for (std::string& record : contents.records) {
+        payloads.push_back(EncodeLsnPayload({0, std::move(record)}));
+      }
+      ReplaceLogFile(SessionPath(*number), payloads, sync(),
+                     kSessionFileVersion, /*sync_directory=*/false);
+      ++report->migrated;
+    }
+    converted.push_back(path);
+  }
+  if (converted.empty()) return;
+  // The new files are durable before the old ones go.
+  if (sync()) SyncDirectory(Directory("sessions"));
+  for (const std::filesystem::path& path : converted) {
+    std::filesystem::remove(path);
+  }
+  spdlog::info("migrated {} session logs of the format before the WAL",
+               report->migrated);
+}
+
+void Store::ReadSessionFiles(Recovering* state, StoreRecovery* report) {
+  for (const std::filesystem::path& path : Entries(Directory("sessions"))) {
+    if (path.extension() == ".tmp") {
+      // A rewrite that did not reach its rename: the file itself is intact.
+      std::filesystem::remove(path);
+      continue;
+    }
+    const std::optional<std::uint64_t> number = NumberOf(path, 's', ".snap");
+    if (!number) continue;
+    state->next_session = std::max(state->next_session, *number + 1);
+    const std::string name = "s-" + std::to_string(*number);
+    Recovering::Session& session = state->sessions[*number];
+    LogContents contents;
+    try {
+      contents = ReadLogFile(path, kSessionFileVersion);
+    } catch (const std::exception& e) {
+      session.quarantine = e.what();
+      continue;
+    }
+    std::optional<std::vector<LsnRecord>> records =
+        DecodeLsnPayloads(contents.records);
+    if (contents.corruption || !records) {
+      session.quarantine = contents.corruption
+                               ? "damaged at " + *contents.corruption
+                               : std::string("a record is too short");
+      continue;
+    }
+    if (contents.torn_tail) {
+      spdlog::warn("{}: dropped a torn tail of {} bytes (a write cut short)",
+                   name, contents.file_bytes - contents.valid_bytes);
+      report->torn.push_back(name);
+    }
+    if (records->empty()) {
+      std::filesystem::remove(path);
+      continue;
+    }
+    session.covered = records->back().lsn;
+    session.records = std::move(*records);
+    state->max_lsn = std::max(state->max_lsn, session.covered);
+    std::lock_guard<std::mutex> lock(mutex_);
+    files_[*number] = std::make_shared<SessionFile>(
+        path, sync(), contents.valid_bytes, session.covered);
+  }
+}
+
+void Store::ReadWal(Recovering* state, StoreRecovery* report) {
+  std::vector<std::pair<std::uint64_t, std::filesystem::path>> segments;
+  for (const std::filesystem::path& path : Entries(Directory("wal"))) {
+    if (const std::optional<std::uint64_t> lsn = Wal::SegmentLsn(path)) {
+      segments.emplace_back(*lsn, path);
+    }
+  }
+  std::sort(segments.begin(), segments.end());
+  std::uint64_t last_lsn = 0;
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const auto& [first_lsn, path] = segments[i];
+    const bool newest = i + 1 == segments.size();
+    state->max_lsn = std::max(state->max_lsn, first_lsn - 1);
+    std::string bytes;
+    LogContents contents;
+    std::string problem;
+    try {
+      bytes = ReadFileBytes(path);
+      if (newest && bytes.size() < kLogHeaderBytes) {
+        std::filesystem::remove(path);  // created, never written
+        continue;
+      }
+      contents = ParseLog(bytes, path.string(), kWalSegmentVersion);
+    } catch (const std::exception& e) {
+      problem = e.what();
+    }
+    if (problem.empty() && contents.corruption) {
+      problem = "damaged at " + *contents.corruption;
+    } else if (problem.empty() && contents.torn_tail && !newest) {
+      problem = "a torn tail at offset " +
+                std::to_string(contents.valid_bytes) +
+                " in a segment older than the newest";
+    }
+    std::vector<WalRecord> records;
+    for (std::size_t k = 0; problem.empty() && k < contents.records.size();
+         ++k) {
+      std::optional<WalRecord> record = DecodeWalPayload(contents.records[k]);
+      if (!record || record->lsn <= last_lsn || record->lsn < first_lsn) {
+        problem = "record " + std::to_string(k) +
+                  (record ? " is out of order" : " is too short");
+      } else {
+        last_lsn = record->lsn;
+        records.push_back(std::move(*record));
+      }
+    }
+    if (!problem.empty()) {
+      QuarantineWalFrom(segments, i, problem, bytes, state, report);
+      return;
+    }
+    if (contents.torn_tail) {
+      LogWriter::Open(path, contents.valid_bytes);  // cuts it
+      spdlog::warn(
+          "wal/{}: dropped a torn tail of {} bytes (a write cut "
+          "short)",
+          path.filename().string(), contents.file_bytes - contents.valid_bytes);
+      report->torn.push_back("wal/" + path.filename().string());
+    }
+    if (newest && records.empty()) {
+      std::filesystem::remove(path);  // the new segment starts here again
+      continue;
+    }
+    for (WalRecord& record : records) {
+      state->max_lsn = std::max(state->max_lsn, record.lsn);
+      state->next_session = std::max(state->next_session, record.session + 1);
+      Recovering::Session& session = state->sessions[record.session];
+      if (record.lsn > session.covered) {
+        session.wal.push_back({record.lsn, std::move(record.json)});
+      }
+    }
+    state->live_segments.push_back(path);
+  }
+}
+
+void Store::QuarantineWalFrom(
+    const std::vector<std::pair<std::uint64_t, std::filesystem::path>>&
+        segments,
+    std::size_t damaged, const std::string& problem,
+    const std::string& damaged_bytes, Recovering* state,
+    StoreRecovery* report) {
+  const std::string segment = segments[damaged].second.filename().string();
+  const std::string reason = "it needs records of the damaged WAL segment " +
+                             segment + " or of a later one";
+  for (std::size_t i = damaged; i < segments.size(); ++i) {
+    std::string bytes;
+    if (i == damaged) {
+      bytes = damaged_bytes;
+    } else {
+      try {
+        bytes = ReadFileBytes(segments[i].second);
+      } catch (const std::exception&) {
+      }
+    }
+    for (const WalRecord& record : SalvageWalRecords(bytes)) {
+      state->max_lsn = std::max(state->max_lsn, record.lsn);
+      state->next_session = std::max(state->next_session, record.session + 1);
+      Recovering::Session& session = state->sessions[record.session];
+      // A snapshot past the record covers it: the session needs none of it.
+      if (!session.quarantine && record.lsn > session.covered) {
+        session.quarantine = reason;
+      }
+    }
+    MoveAside(segments[i].second,
+              "wal-" + segments[i].second.filename().string());
+  }
+  Report("wal/" + segment,
+         problem +
+             " (it and the later segments moved to "
+             "quarantine/)",
+         report);
+}
+
+void Store::LoadSessions(Recovering* state, StoreRecovery* report) {
+  struct Parsed {
+    std::uint64_t number;
+    Recovering::Session* session;
+    std::vector<json> records;
+    std::string error;
+  };
+  std::vector<Parsed> parsed;
+  for (auto& [number, session] : state->sessions) {
+    parsed.push_back({number, &session, {}, {}});
+  }
+  fold_pool_->ParallelFor(parsed.size(), [&](std::size_t i, int) {
+    Parsed& p = parsed[i];
+    if (p.session->quarantine) return;
+    try {
+      for (const auto* part : {&p.session->records, &p.session->wal}) {
+        for (const LsnRecord& record : *part) {
+          p.records.push_back(json::parse(record.json));
+        }
+      }
+    } catch (const json::exception& e) {
+      p.error = std::string("a record is not JSON: ") + e.what();
+    }
+  });
+  for (Parsed& p : parsed) {
+    const std::string name = "s-" + std::to_string(p.number);
+    std::optional<std::string> reason = p.session->quarantine;
+    if (!reason && !p.error.empty()) reason = p.error;
+    const std::string op =
+        p.records.empty() ? "" : p.records.front().value("op", "");
+    if (!reason && !p.records.empty() && op != "create" && op != "snapshot" &&
+        op != "closed" && op != "quarantined") {
+      reason =
+          "its first record is not a create or a snapshot (op \"" + op + "\")";
+    }
+    if (reason) {
+      QuarantineSession(p.number, *reason, p.session->wal, state->max_lsn);
+      Report(name, *reason, report);
+      continue;
+    }
+    if (p.records.empty() || op == "closed" || op == "quarantined") continue;
+    RecoveredLog log;
+    log.name = name;
+    log.log = std::make_shared<WalSessionLog>(*this, p.number, FileOf(p.number),
+                                              p.records.size());
+    log.records = std::move(p.records);
+    report->sessions.push_back(std::move(log));
+  }
+}
+
+void Store::RecoverJobs(StoreRecovery* report) {
+  for (const std::filesystem::path& path : Entries(Directory("quarantine"))) {
+    if (const std::optional<std::uint64_t> n = LeadingNumber(path, 'j')) {
+      report->next_job = std::max(report->next_job, *n + 1);
+    }
+  }
+  std::vector<std::pair<std::uint64_t, std::filesystem::path>> files;
+  for (const std::filesystem::path& path : Entries(Directory("jobs"))) {
+    if (path.extension() == ".tmp") {
+      std::filesystem::remove(path);
+    } else if (const std::optional<std::uint64_t> n =
+                   NumberOf(path, 'j', ".log")) {
+      files.emplace_back(*n, path);
+    }
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& [number, path] : files) {
+    report->next_job = std::max(report->next_job, number + 1);
+    const std::string name = "j-" + std::to_string(number);
+    LogContents contents;
+    std::string problem;
+    try {
+      contents = ReadLogFile(path);
+    } catch (const std::exception& e) {
+      problem = e.what();
+    }
+    if (problem.empty() && contents.corruption) {
+      problem = "damaged at " + *contents.corruption;
+    }
+    RecoveredLog log;
+    log.name = name;
+    try {
+      for (const std::string& record : contents.records) {
+        log.records.push_back(json::parse(record));
+      }
+    } catch (const json::exception& e) {
+      if (problem.empty())
+        problem = std::string("a record is not JSON: ") + e.what();
+    }
+    if (!problem.empty()) {
+      MoveAside(path);
+      Report(name, problem, report);
+      continue;
+    }
+    if (contents.torn_tail) {
+      spdlog::warn("{}: dropped a torn tail of {} bytes (a write cut short)",
+                   name, contents.file_bytes - contents.valid_bytes);
+      report->torn.push_back(name);
+    }
+    if (log.records.empty()) {
+      std::filesystem::remove(path);  // created but never acknowledged
+      continue;
+    }
+    log.log =
+        std::make_shared<FileLog>(LogWriter::Open(path, contents.valid_bytes),
+                                  log.records.size(), sync());
+    report->jobs.push_back(std::move(log));
+  }
+}
+
+void Store::OpenWal(Recovering* state) {
+  folder_ = std::make_unique<BackgroundLoop>([this] { FoldClosedSegments(); },
+                                             std::nullopt);
+  wal_ = std::make_unique<Wal>(
+      Directory("wal"), options_.segment_bytes, sync(), state->max_lsn + 1,
+      std::move(state->live_segments), [this] { folder_->Wake(); });
+  if (options_.fsync == FsyncPolicy::kBatch) {
+    committer_ = std::make_unique<GroupCommitter>(
+        [this](std::uint64_t lsn) { return wal_->SyncThrough(lsn); });
+  }
+  if (options_.fsync == FsyncPolicy::kInterval) {
+    syncer_ = std::make_unique<BackgroundLoop>(
+        [this] { IntervalSync(); },
+        std::chrono::milliseconds(options_.fsync_interval_ms));
+  }
+  if (!wal_->Closed().empty()) folder_->Wake();
+}
+
+}  // namespace sigmad::server

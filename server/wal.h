@@ -1,0 +1,93 @@
+// The daemon's one write-ahead log of session records (DESIGN.md §7):
+// segments <dir>/wal/<first lsn, 20 digits>.wal in format version 3 of
+// record_log.h, each record naming its lsn and its session. Appends from
+// every session's strand go to the newest segment under one mutex, in lsn
+// order; one fdatasync makes everything written so far durable, whatever
+// the session. A segment is rolled once the next record would take it past
+// segment_bytes: it is fdatasynced (unless nothing is ever synced), a new
+// one is created and the directory synced, so only the newest segment can
+// end in a torn write. Closed segments wait for the store to fold their
+// records into the session files (segment folding, store.h) and remove them.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "record_log.h"
+
+namespace sigmad::server {
+
+struct WalStats {
+  std::uint64_t segments = 0;  // live segments, the newest one included
+  std::uint64_t bytes = 0;     // their bytes
+  std::uint64_t syncs = 0;     // fdatasync calls on segments
+  std::uint64_t written_lsn = 0;
+  std::uint64_t synced_lsn = 0;
+};
+
+class Wal {
+ public:
+  // The segment file name of a segment whose first record is `lsn`, and
+  // back (nullopt for a name that is not a segment's).
+  static std::string SegmentName(std::uint64_t first_lsn);
+  static std::optional<std::uint64_t> SegmentLsn(
+      const std::filesystem::path& file);
+
+  // Creates a new segment in `dir` (which exists) for records from
+  // `next_lsn` on; `closed` are the older segments still in the directory,
+  // oldest first. `on_roll` (may be empty) runs after each roll, outside
+  // the lock. Throws IoError.
+  Wal(std::filesystem::path dir, std::uint64_t segment_bytes, bool sync,
+      std::uint64_t next_lsn, std::vector<std::filesystem::path> closed,
+      std::function<void()> on_roll);
+  Wal(const Wal&) = delete;
+  Wal& operator=(const Wal&) = delete;
+
+  // Writes one record of session `session` to the OS and returns its lsn.
+  // Throws IoError; the WAL is then broken (takes no more records).
+  std::uint64_t Append(std::uint64_t session, std::string_view json);
+  // Makes every record through `lsn` durable; returns whether it had to
+  // call fdatasync. Throws IoError; the WAL is then broken (after a failed
+  // fdatasync the kernel may have dropped the pages: later syncs prove
+  // nothing).
+  bool SyncThrough(std::uint64_t lsn);
+  // The lsn of the last record written (0 before the first ever).
+  std::uint64_t written() const;
+  bool broken() const { return broken_.load(); }
+  // Closed segments not removed yet, oldest first.
+  std::vector<std::filesystem::path> Closed() const;
+  // Every live segment, the newest last.
+  std::vector<std::filesystem::path> Segments() const;
+  // Deletes a closed segment. Throws IoError.
+  void Remove(const std::filesystem::path& segment);
+  WalStats stats() const;
+
+ private:
+  // With mutex_ held.
+  void Roll();
+  void Open(std::uint64_t first_lsn);
+
+  const std::filesystem::path dir_;
+  const std::uint64_t segment_bytes_;
+  const bool sync_;
+  const std::function<void()> on_roll_;
+  mutable std::mutex mutex_;
+  std::shared_ptr<LogWriter> current_;
+  std::uint64_t current_records_ = 0;
+  std::vector<std::filesystem::path> closed_;
+  std::uint64_t closed_bytes_ = 0;
+  std::uint64_t next_lsn_;
+  std::uint64_t synced_lsn_;
+  std::uint64_t syncs_ = 0;
+  std::atomic<bool> broken_{false};
+};
+
+}  // namespace sigmad::server
