@@ -6,7 +6,7 @@
 # the daemon with SIGKILL in the middle of it. Prints the throughput of each
 # load and the totals; exits 1 if an acknowledged pose was ever missing.
 #
-#   scripts/crash_cycles.sh [--fsync always|batch|none] [--cycles 20]
+#   scripts/crash_cycles.sh [--fsync always|batch|interval|none] [--cycles 20]
 #                           [--sessions 32] [--steps 400] [--build build]
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -74,7 +74,7 @@ void Store::Stop() {
   if (folder_) folder_->Stop();
   if (wal_ && options_.fsync == FsyncPolicy::kInterval && !wal_->broken()) {
     try {
-      wal_->SyncThrough(wal_->written());
+      if (wal_->SyncThrough(wal_->written())) ++rounds_;
     } catch (const std::exception& e) {
       spdlog::error("the last fdatasync of the WAL failed: {}", e.what());
     }

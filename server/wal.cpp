@@ -68,7 +68,7 @@ void Wal::Open(std::uint64_t first_lsn) {
   current_records_ = 0;
   if (sync_) {
     SyncDirectory(dir_);
-    ++syncs_;
+    syncs_ += 2;  // the new segment's header and the directory
   }
 }
 

@@ -28,7 +28,8 @@ namespace sigmad::server {
 struct WalStats {
   std::uint64_t segments = 0;  // live segments, the newest one included
   std::uint64_t bytes = 0;     // their bytes
-  std::uint64_t syncs = 0;     // fdatasync calls on segments
+  // fdatasyncs of segments, and fsyncs of the directory for a new one
+  std::uint64_t syncs = 0;
   std::uint64_t written_lsn = 0;
   std::uint64_t synced_lsn = 0;
 };

@@ -759,6 +759,46 @@ TEST_F(SigmadServer, StatsBeforeAnyUpdateHaveEveryLatencyMemberNull) {
   EXPECT_LE(after["p50"].get<double>(), after["max"].get<double>());
 }
 
+// --fsync interval: the policy and its period reach server.stats, updates
+// are acknowledged at once and the background thread syncs what they wrote;
+// a restart holds them.
+TEST_F(SigmadServer, FsyncIntervalSyncsTheWalInTheBackground) {
+  {
+    Daemon daemon(dir_, {"--fsync", "interval", "--fsync-interval-ms", "20"});
+    ASSERT_GT(daemon.port(), 0);
+    Client client(daemon.port());
+    StreamTrajectory(client, data_.trajectories[0], "interval");
+    json store;
+    const auto deadline = Clock::now() + seconds(20);
+    do {
+      store = client.Result("server.stats")["store"];
+      if (store["wal_synced_lsn"] == store["wal_lsn"]) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    } while (Clock::now() < deadline);
+    EXPECT_EQ(store["fsync"], "interval");
+    EXPECT_EQ(store["fsync_interval_ms"], 20);
+    EXPECT_EQ(store["wal_synced_lsn"], store["wal_lsn"]) << store.dump();
+    EXPECT_GE(store["commit_rounds"].get<int>(), 1) << store.dump();
+    EXPECT_EQ(store["commit_acks"], store["wal_lsn"]) << store.dump();
+    EXPECT_EQ(store["wal_segments"], 1);
+    daemon.Signal(SIGTERM);
+    EXPECT_EQ(daemon.Wait(seconds(20)), 0);
+  }
+  Daemon restarted(dir_, {"--fsync", "interval"});
+  ASSERT_GT(restarted.port(), 0);
+  Client client(restarted.port());
+  EXPECT_EQ(client.Result("session.info", {{"session", "s-1"}})["poses"],
+            data_.trajectories[0].num_steps());
+}
+
+TEST(SigmadFlags, RefusesAnFsyncIntervalOutOfRange) {
+  const sigmad::testing::CommandResult run = sigmad::testing::RunCommand(
+      "timeout 20 " + std::string(SIGMAD_PATH) +
+      " --in-memory --fsync interval --fsync-interval-ms 0");
+  EXPECT_NE(run.status, 0) << run.out;
+  EXPECT_NE(run.out.find("--fsync-interval-ms"), std::string::npos) << run.out;
+}
+
 TEST_F(SigmadServer, StatsCountTheDaemonsCpuTime) {
   Daemon daemon(dir_, {});
   ASSERT_GT(daemon.port(), 0);
