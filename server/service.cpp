@@ -935,6 +935,8 @@ struct Service::Impl {
     const auto start = Clock::now();
     RecoverySummary summary;
     StoreRecovery stored = store.Recover();
+    spdlog::info("read the data directory in {:.3f} s; replaying",
+                 std::chrono::duration<double>(Clock::now() - start).count());
     summary.torn_tails = stored.torn.size();
     summary.migrated = stored.migrated;
     summary.quarantined = stored.quarantined;

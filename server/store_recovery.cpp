@@ -253,7 +253,11 @@ void Store::ReadWal(Recovering* state, StoreRecovery* report) {
       return;
     }
     if (contents.torn_tail) {
-      LogWriter::Open(path, contents.valid_bytes);  // cuts it
+      // Cut for good: were the cut undone by a machine crash, this segment
+      // would be an older one with a torn tail (damage) at the next start.
+      std::shared_ptr<LogWriter> cut =
+          LogWriter::Open(path, contents.valid_bytes);
+      if (sync()) cut->Sync();
       spdlog::warn(
           "wal/{}: dropped a torn tail of {} bytes (a write cut "
           "short)",
