@@ -72,13 +72,8 @@ void Store::Stop() {
   if (syncer_) syncer_->Stop();
   if (committer_) committer_->Stop();
   if (folder_) folder_->Stop();
-  if (wal_ && options_.fsync == FsyncPolicy::kInterval && !wal_->broken()) {
-    try {
-      if (wal_->SyncThrough(wal_->written())) ++rounds_;
-    } catch (const std::exception& e) {
-      spdlog::error("the last fdatasync of the WAL failed: {}", e.what());
-    }
-  }
+  // What the last interval left unsynced.
+  if (wal_ && options_.fsync == FsyncPolicy::kInterval) IntervalSync();
 }
 
 StoreStats Store::stats() const {

@@ -50,9 +50,7 @@ Vector3 Clique::Solve(const std::vector<Vector3>& delta) const {
 
 void BayesTree::Clear() {
   for (Clique& c : cliques_) {
-    c.in_tree = false;
-    c.parent = Clique::kNone;
-    c.first_child = Clique::kNone;
+    c.Unlink();
     c.next_sibling = Clique::kNone;
     c.SetSeparator({});
   }

@@ -168,18 +168,12 @@ void Isam2::RollBack(UpdateState& state) {
   std::erase_if(state.removed,
                 [&](std::uint32_t s) { return s >= state.old_num_slots; });
   for (std::size_t s = state.old_num_slots; s < tree_.size(); ++s) {
-    Clique& c = tree_.clique(static_cast<std::uint32_t>(s));
-    c.in_tree = false;
-    c.parent = Clique::kNone;
-    c.first_child = Clique::kNone;
+    tree_.clique(static_cast<std::uint32_t>(s)).Unlink();
   }
   ++stamp_;
   for (std::uint32_t s : state.removed) {
     removed_stamp_[s] = stamp_;
-    Clique& c = tree_.clique(s);
-    c.in_tree = false;
-    c.parent = Clique::kNone;
-    c.first_child = Clique::kNone;
+    tree_.clique(s).Unlink();
   }
   std::erase_if(tree_.mutable_roots(), [&](std::uint32_t r) {
     return r >= state.old_num_slots || removed_stamp_[r] == stamp_;

@@ -81,6 +81,21 @@ void Isam2::EliminateRemoved(UpdateState& state) {
   for (std::uint32_t s : state.order) EliminateOne(s);
 }
 
+void Isam2::AddCachedMarginal(std::uint32_t child) {
+  const Clique& c = tree_.clique(child);
+  const std::span<const std::uint32_t> sep = c.separator();
+  const auto marginal_H = c.marginal_H();
+  const auto marginal_r = c.marginal_r();
+  for (std::size_t j = 0; j < sep.size(); ++j) {
+    const int pj = front_pos_[sep[j]];
+    front_r_.segment<3>(pj) += marginal_r.segment<3>(3 * j);
+    for (std::size_t i = 0; i < sep.size(); ++i) {
+      front_H_.block<3, 3>(front_pos_[sep[i]], pj) +=
+          marginal_H.block<3, 3>(3 * i, 3 * j);
+    }
+  }
+}
+
 void Isam2::EliminateOne(std::uint32_t v) {
   Clique& clique = tree_.clique(v);
   std::vector<std::uint32_t>& sep = separator_;
@@ -122,18 +137,7 @@ void Isam2::EliminateOne(std::uint32_t v) {
     if (item >= 0) {
       AddLinearizedFactor(static_cast<std::uint32_t>(item));
     } else {
-      const Clique& orphan = tree_.clique(-item - 1);
-      const std::span<const std::uint32_t> osep = orphan.separator();
-      const auto orphan_H = orphan.marginal_H();
-      const auto orphan_r = orphan.marginal_r();
-      for (std::size_t j = 0; j < osep.size(); ++j) {
-        const int pj = front_pos_[osep[j]];
-        r.segment<3>(pj) += orphan_r.segment<3>(3 * j);
-        for (std::size_t i = 0; i < osep.size(); ++i) {
-          H.block<3, 3>(front_pos_[osep[i]], pj) +=
-              orphan_H.block<3, 3>(3 * i, 3 * j);
-        }
-      }
+      AddCachedMarginal(static_cast<std::uint32_t>(-item - 1));
     }
   }
 

@@ -37,12 +37,7 @@ void Isam2::RemoveTop(UpdateState& state) {
       if (removed_stamp_[child] != stamp_) state.orphans.push_back(child);
     });
   }
-  for (std::uint32_t c : state.removed) {
-    Clique& clique = tree_.clique(c);
-    clique.in_tree = false;
-    clique.parent = Clique::kNone;
-    clique.first_child = Clique::kNone;
-  }
+  for (std::uint32_t c : state.removed) tree_.clique(c).Unlink();
   std::erase_if(tree_.mutable_roots(),
                 [&](std::uint32_t r) { return removed_stamp_[r] == stamp_; });
   for (std::uint32_t s = static_cast<std::uint32_t>(state.old_num_slots); s < n;

@@ -48,6 +48,14 @@ class Clique {
   Matrix3 R = Matrix3::Identity();
   Vector3 d = Vector3::Zero();
 
+  // Out of the tree, with no parent and no children (its conditional and
+  // separator stay until it is eliminated again).
+  void Unlink() {
+    in_tree = false;
+    parent = kNone;
+    first_child = kNone;
+  }
+
   // The separator's slots, ancestors first to last.
   std::span<const std::uint32_t> separator() const {
     return {SeparatorData(), separator_size_};

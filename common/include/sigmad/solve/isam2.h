@@ -135,8 +135,11 @@ class Isam2 {
 
   // Factor f linearized at θ (from the cache when there).
   const LinearizedBlocks& Linearized(std::uint32_t f);
-  // Adds factor f's blocks to the front being eliminated.
+  // Add to the front being eliminated (front_H_, front_r_ at front_pos_)
+  // factor f's blocks, or the marginal a child clique (eliminated before,
+  // or an orphan) passed on.
   void AddLinearizedFactor(std::uint32_t f);
+  void AddCachedMarginal(std::uint32_t child);
   void EliminateOne(std::uint32_t slot);
 
   Isam2Options options_;
