@@ -366,7 +366,11 @@ TEST_P(StoreTest, MidSegmentDamageQuarantinesTheSessionsThatNeedItOrLater) {
     EXPECT_EQ(
         ReadLogFile(q / "s-1.wal-records", kSessionFileVersion).records.size(),
         2u);
-    EXPECT_EQ(Segments().size(), 2u);  // segment 1 and the new one
+    // Left in wal/: segment 1 (closed; the background fold Recover wakes
+    // may already have folded it) and the new one.
+    EXPECT_FALSE(fs::exists(Data() / "wal" / Wal::SegmentName(5)));
+    EXPECT_FALSE(fs::exists(Data() / "wal" / Wal::SegmentName(9)));
+    EXPECT_LE(Segments().size(), 2u);
     store.FoldClosedSegments();
     EXPECT_EQ(Segments().size(), 1u);
   }
