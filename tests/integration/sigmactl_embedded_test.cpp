@@ -482,7 +482,7 @@ TEST_F(SigmactlEmbedded,
        ReproducePlazaPrintsEveryRowAndLearningBeatsTheExample) {
   const CommandResult r = Sigmactl(
       "reproduce --plaza --plaza-data " + PlazaDir() +
-      " --window 500 --iterations 3 --threads 2 --json --out " + Path("plaza"));
+      " --window 500 --iterations 5 --threads 2 --json --out " + Path("plaza"));
   ASSERT_EQ(r.status, 0) << r.out;
   const nlohmann::json j = LastJsonLine(r.out);
   std::vector<std::string> models;
@@ -502,7 +502,9 @@ TEST_F(SigmactlEmbedded,
     return j["rows"][row][set]["rmse_xy"].get<double>();
   };
   // fd through the smoother tracks the held-out windows better than the
-  // example settings and than dead reckoning.
+  // example settings and than dead reckoning. (After 3 iterations it did on
+  // one machine and not on another, 1.87 m vs the example's 1.71: the
+  // first steps hang on last bits of libm; after 5 it is 0.79 m.)
   EXPECT_LT(rmse(4, "plaza1_test"), rmse(1, "plaza1_test"));
   EXPECT_LT(rmse(4, "plaza1_test"), rmse(0, "plaza1_test"));
   EXPECT_TRUE(j["rows"][4]["parameters"].contains("range.bias"));
