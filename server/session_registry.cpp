@@ -58,7 +58,7 @@ Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
                             : declared) +
           ")");
     }
-    factor.beacon_xy = it->second;
+    factor.beacon_xy() = it->second;
   }
   if (in.has_sigmas) return factor;
   if (!model_.Has(factor.type)) {

@@ -103,7 +103,7 @@ Factor Factor::Range(Key i, std::int32_t beacon, const Vector2& beacon_xy,
                      double range, const DiagonalNoise& noise) {
   Factor f = Make(FactorType::kRange, i, i, noise);
   f.beacon = beacon;
-  f.beacon_xy = beacon_xy;
+  f.beacon_xy() = beacon_xy;
   f.z_scalar = range;
   return f;
 }
@@ -128,7 +128,7 @@ Vector3 FactorError(const Factor& factor, const SE2& x0, const SE2* x1,
       }
       return BetweenError(factor.z, x0, *x1, J_e_x0, J_e_x1);
     case FactorType::kRange: {
-      const double e = RangeError(factor.z_scalar, factor.beacon_xy,
+      const double e = RangeError(factor.z_scalar, factor.beacon_xy(),
                                   factor.bias, x0, J_e_x0 ? &J : nullptr);
       return Scalar(e, J, J_e_x0);
     }

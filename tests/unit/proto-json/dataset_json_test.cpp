@@ -83,7 +83,7 @@ void ExpectSameDataset(const Dataset& a, const Dataset& b) {
                    fa[i].type == FactorType::kHeading) {
           ASSERT_EQ(fa[i].z_scalar, fb[i].z_scalar);
           ASSERT_EQ(fa[i].beacon, fb[i].beacon);
-          ASSERT_EQ(fa[i].beacon_xy, fb[i].beacon_xy);
+          ASSERT_EQ(fa[i].beacon_xy(), fb[i].beacon_xy());
         } else {
           ASSERT_EQ(fa[i].z.Vector(), fb[i].z.Vector());
         }

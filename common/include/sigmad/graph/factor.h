@@ -22,14 +22,15 @@ struct Factor {
   FactorType type = FactorType::kPrior;
   std::int32_t beacon = -1;          // range: the beacon's id
   std::array<Key, 2> keys = {0, 0};  // keys[1] only for binary factors
-  SE2 z;                           // measured pose (odom, between, gps, prior)
-  Vector2 z_xy = Vector2::Zero();  // measured position (gps_xy)
+  // (z_scalar here, not beside z_xy: the 16-byte alignment of the Eigen
+  // members below would pad it to 16 bytes there; see also beacon_xy.)
   double z_scalar = 0.0;           // measured range (m) or heading (rad)
+  SE2 z;                           // measured pose (odom, between, gps, prior)
+  Vector2 z_xy = Vector2::Zero();  // measured position (gps_xy); see beacon_xy
   // A prior reads neither z_xy nor z_scalar as a measurement: there they
   // hold (u01, u02) and u12 of the unit upper-triangular U in its
   // square-root information diag(1/σ)·U, so that a prior can carry a full
   // covariance (a marginal, Prior below); all 0 for a diagonal prior.
-  Vector2 beacon_xy = Vector2::Zero();  // range: the beacon's surveyed position
   FactorFeatures features;  // what the sensor reported beside z (hdop, dt)
 
   // How it is modelled: the factor type's observation model evaluated for
@@ -54,6 +55,11 @@ struct Factor {
   static Factor Range(Key i, std::int32_t beacon, const Vector2& beacon_xy,
                       double range, const DiagonalNoise& noise);
   static Factor Heading(Key i, double heading, const DiagonalNoise& noise);
+
+  // range: the beacon's surveyed position, kept in z_xy (a range factor
+  // measures no position; one field less makes a factor 160 bytes).
+  Vector2& beacon_xy() { return z_xy; }
+  const Vector2& beacon_xy() const { return z_xy; }
 
   int arity() const { return FactorArity(type); }
   int dim() const { return FactorDim(type); }

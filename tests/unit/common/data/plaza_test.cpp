@@ -49,7 +49,7 @@ TEST(Plaza, WindowsCoverEveryPoseOnce) {
     for (const Factor& f : t.factors()) {
       ranges += f.type == FactorType::kRange ? 1 : 0;
       if (f.type == FactorType::kRange) {
-        EXPECT_EQ(f.beacon_xy, run.beacons.at(f.beacon));
+        EXPECT_EQ(f.beacon_xy(), run.beacons.at(f.beacon));
         EXPECT_TRUE(f.robust.enabled()) << "the example model's Tukey";
       }
       if (f.type == FactorType::kOdom) {
