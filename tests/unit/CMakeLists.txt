@@ -41,6 +41,7 @@ sigmad_add_test(solve_test
   common/solve/batch_solver_files_test.cpp
   common/solve/isam2_memory_test.cpp
   common/solve/recent_linearizations_test.cpp
+  common/solve/list_pool_test.cpp
   common/solve/fixed_lag_smoother_test.cpp)
 sigmad_add_test(learn_test
   common/util/thread_pool_test.cpp

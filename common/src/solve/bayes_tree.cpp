@@ -13,10 +13,10 @@ Clique::Clique(const Clique& other)
     : parent(other.parent),
       first_child(other.first_child),
       next_sibling(other.next_sibling),
+      separator_size_(other.separator_size_),
       in_tree(other.in_tree),
       R(other.R),
-      d(other.d),
-      separator_size_(other.separator_size_) {
+      d(other.d) {
   const std::size_t n = BlockBytes(separator_size_);
   if (n > 0) {
     block_ = std::make_unique_for_overwrite<std::byte[]>(n);
@@ -30,10 +30,16 @@ Clique& Clique::operator=(const Clique& other) {
 }
 
 void Clique::SetSeparator(std::span<const std::uint32_t> slots) {
+  if (slots.size() > kMaxSeparator) {
+    throw Error(ErrorCode::kInternal,
+                "a clique's separator of " + std::to_string(slots.size()) +
+                    " poses is past the smoother's limit of " +
+                    std::to_string(kMaxSeparator));
+  }
   if (slots.size() != separator_size_) {
     const std::size_t n = BlockBytes(slots.size());
     block_ = n > 0 ? std::make_unique_for_overwrite<std::byte[]>(n) : nullptr;
-    separator_size_ = slots.size();
+    separator_size_ = static_cast<std::uint16_t>(slots.size());
   }
   std::copy(slots.begin(), slots.end(), SeparatorData());
 }

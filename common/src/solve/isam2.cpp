@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
@@ -25,7 +26,7 @@ void Isam2::Reset() {
   factor_slots_.clear();
   linear_.Clear();
   factor_stamp_.clear();
-  for (auto& list : slot_factors_) list.clear();
+  slot_factors_.Clear();
   tree_.Clear();
   update_count_ = 0;
   delta_touched_.clear();
@@ -37,7 +38,7 @@ void Isam2::Reserve(std::size_t poses, std::size_t factors) {
   factors_.reserve(factors);
   factor_slots_.reserve(factors);
   factor_stamp_.reserve(factors);
-  if (slot_factors_.size() < poses) slot_factors_.resize(poses);
+  slot_factors_.Resize(poses);
   if (tree_.size() < poses) tree_.Resize(poses);
   if (removed_stamp_.size() < poses) {
     removed_stamp_.resize(poses, 0);
@@ -45,7 +46,6 @@ void Isam2::Reserve(std::size_t poses, std::size_t factors) {
     replaced_stamp_.resize(poses, 0);
     elim_pos_.resize(poses, -1);
     front_pos_.resize(poses, -1);
-    pending_.resize(poses);
   }
 }
 
@@ -61,7 +61,7 @@ Isam2UpdateResult Isam2::RunUpdate(std::span<const Factor> new_factors,
                                    bool relinearize_all) {
   const auto start = std::chrono::steady_clock::now();
   UpdateState& state = state_;
-  ++stamp_;
+  AdvanceStamp();
   AddFactorsAndValues(new_factors, new_values, state);  // Alg. 1, line 1
   ++update_count_;
   Isam2UpdateResult result;
@@ -118,9 +118,9 @@ void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
     delta_.push_back(Vector3::Zero());
   }
   const std::size_t n = theta_.size();
-  if (slot_factors_.size() < n || removed_stamp_.size() < n) {
+  if (slot_factors_.num_lists() < n || removed_stamp_.size() < n) {
     // Grow the per-slot arrays geometrically, all at once.
-    Reserve(std::max(n, 2 * slot_factors_.size()), factors_.size());
+    Reserve(std::max(n, 2 * slot_factors_.num_lists()), factors_.size());
   }
 
   state.new_factors.clear();
@@ -134,18 +134,30 @@ void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
     factors_.push_back(f);
     factor_slots_.push_back(slots);
     factor_stamp_.push_back(0);
-    slot_factors_[slots[0]].push_back(index);
-    if (f.arity() == 2) slot_factors_[slots[1]].push_back(index);
+    slot_factors_.PushBack(slots[0], index);
+    if (f.arity() == 2) slot_factors_.PushBack(slots[1], index);
     state.new_factors.push_back(index);
   }
+}
+
+void Isam2::AdvanceStamp() {
+  if (stamp_ == std::numeric_limits<std::uint32_t>::max()) {
+    // Every 2³² steps: no array may hold a stamp the counter will reach.
+    for (auto* stamps :
+         {&removed_stamp_, &touched_stamp_, &replaced_stamp_, &factor_stamp_}) {
+      std::fill(stamps->begin(), stamps->end(), 0u);
+    }
+    stamp_ = 0;
+  }
+  ++stamp_;
 }
 
 void Isam2::RollBack(UpdateState& state) {
   // Forget the new factors and poses.
   for (std::size_t f = factors_.size(); f-- > state.old_num_factors;) {
     const auto& slots = factor_slots_[f];
-    slot_factors_[slots[0]].pop_back();
-    if (factors_[f].arity() == 2) slot_factors_[slots[1]].pop_back();
+    if (factors_[f].arity() == 2) slot_factors_.PopNewest(slots[1]);
+    slot_factors_.PopNewest(slots[0]);
   }
   linear_.Truncate(static_cast<std::uint32_t>(state.old_num_factors));
   factors_.resize(state.old_num_factors);
@@ -161,7 +173,7 @@ void Isam2::RollBack(UpdateState& state) {
     const std::uint32_t s = state.relinearized[i];
     theta_.pose_at_slot(s) = state.relinearized_theta[i];
     delta_[s] = state.relinearized_delta[i];
-    for (std::uint32_t f : slot_factors_[s]) linear_.Invalidate(f);
+    slot_factors_.ForEach(s, [&](std::uint32_t f) { linear_.Invalidate(f); });
   }
   state.relinearized.clear();
   state.new_factors.clear();
@@ -170,7 +182,7 @@ void Isam2::RollBack(UpdateState& state) {
   for (std::size_t s = state.old_num_slots; s < tree_.size(); ++s) {
     tree_.clique(static_cast<std::uint32_t>(s)).Unlink();
   }
-  ++stamp_;
+  AdvanceStamp();
   for (std::uint32_t s : state.removed) {
     removed_stamp_[s] = stamp_;
     tree_.clique(s).Unlink();

@@ -61,14 +61,16 @@ void Isam2::OrderRemoved(UpdateState& state) {
 }
 
 void Isam2::EliminateRemoved(UpdateState& state) {
-  for (std::uint32_t s : state.order) pending_[s].clear();
+  // Lists by elimination position.
+  pending_.Assign(state.order.size());
   // Each input factor goes to the front of its key eliminated first; an
   // orphan's marginal is encoded as −(orphan + 1).
   for (std::uint32_t f : state.gathered) {
     const auto& slots = factor_slots_[f];
     const std::uint32_t first =
         elim_pos_[slots[0]] <= elim_pos_[slots[1]] ? slots[0] : slots[1];
-    pending_[first].push_back(static_cast<std::int32_t>(f));
+    pending_.PushBack(static_cast<std::uint32_t>(elim_pos_[first]),
+                      static_cast<std::int32_t>(f));
   }
   for (std::uint32_t o : state.orphans) {
     const std::span<const std::uint32_t> sep = tree_.clique(o).separator();
@@ -76,7 +78,8 @@ void Isam2::EliminateRemoved(UpdateState& state) {
     for (std::uint32_t s : sep) {
       if (elim_pos_[s] < elim_pos_[first]) first = s;
     }
-    pending_[first].push_back(-static_cast<std::int32_t>(o) - 1);
+    pending_.PushBack(static_cast<std::uint32_t>(elim_pos_[first]),
+                      -static_cast<std::int32_t>(o) - 1);
   }
   for (std::uint32_t s : state.order) EliminateOne(s);
 }
@@ -84,14 +87,20 @@ void Isam2::EliminateRemoved(UpdateState& state) {
 void Isam2::AddCachedMarginal(std::uint32_t child) {
   const Clique& c = tree_.clique(child);
   const std::span<const std::uint32_t> sep = c.separator();
-  const auto marginal_H = c.marginal_H();
+  const double* marginal_H = c.marginal_H_upper();
   const auto marginal_r = c.marginal_r();
   for (std::size_t j = 0; j < sep.size(); ++j) {
     const int pj = front_pos_[sep[j]];
     front_r_.segment<3>(pj) += marginal_r.segment<3>(3 * j);
     for (std::size_t i = 0; i < sep.size(); ++i) {
-      front_H_.block<3, 3>(front_pos_[sep[i]], pj) +=
-          marginal_H.block<3, 3>(3 * i, 3 * j);
+      const int pi = front_pos_[sep[i]];
+      for (int b = 0; b < 3; ++b) {
+        for (int a = 0; a < 3; ++a) {
+          front_H_(pi + a, pj + b) += marginal_H[Clique::MarginalIndex(
+              static_cast<Eigen::Index>(3 * i) + a,
+              static_cast<Eigen::Index>(3 * j) + b)];
+        }
+      }
     }
   }
 }
@@ -108,14 +117,15 @@ void Isam2::EliminateOne(std::uint32_t v) {
       sep.push_back(s);
     }
   };
-  for (std::int32_t item : pending_[v]) {
+  const auto pos = static_cast<std::uint32_t>(elim_pos_[v]);
+  pending_.ForEach(pos, [&](std::int32_t item) {
     if (item >= 0) {
       add_key(factor_slots_[item][0]);
       add_key(factor_slots_[item][1]);
     } else {
       for (std::uint32_t s : tree_.clique(-item - 1).separator()) add_key(s);
     }
-  }
+  });
   std::sort(sep.begin(), sep.end(), [&](std::uint32_t a, std::uint32_t b) {
     return elim_pos_[a] < elim_pos_[b];
   });
@@ -133,13 +143,13 @@ void Isam2::EliminateOne(std::uint32_t v) {
   auto r = front_r_.head(dim);
   H.setZero();
   r.setZero();
-  for (std::int32_t item : pending_[v]) {
+  pending_.ForEach(pos, [&](std::int32_t item) {
     if (item >= 0) {
       AddLinearizedFactor(static_cast<std::uint32_t>(item));
     } else {
       AddCachedMarginal(static_cast<std::uint32_t>(-item - 1));
     }
-  }
+  });
 
   // Eliminate v: H_ff = LLᵀ, R = Lᵀ, S = L⁻¹ H_fs, d = L⁻¹ r_f; the marginal
   // on the separator is H_ss − SᵀS, r_s − Sᵀd (Schur complement).
@@ -164,11 +174,15 @@ void Isam2::EliminateOne(std::uint32_t v) {
   clique.SetSeparator(sep);
   if (m > 0) {  // a root has no separator and passes nothing on
     auto S = clique.S();
-    auto marginal_H = clique.marginal_H();
+    double* marginal_H = clique.marginal_H_upper();
     auto marginal_r = clique.marginal_r();
     S = L.triangularView<Eigen::Lower>().solve(H.topRightCorner(3, m));
-    marginal_H.noalias() = H.bottomRightCorner(m, m);
-    marginal_H.noalias() -= S.transpose() * S;
+    for (Eigen::Index j = 0; j < m; ++j) {
+      for (Eigen::Index i = 0; i <= j; ++i) {
+        marginal_H[Clique::MarginalIndex(i, j)] =
+            H(3 + i, 3 + j) - S.col(i).dot(S.col(j));
+      }
+    }
     marginal_r.noalias() = r.tail(m);
     marginal_r.noalias() -= S.transpose() * clique.d;
   }
@@ -182,7 +196,8 @@ void Isam2::EliminateOne(std::uint32_t v) {
   } else {
     clique.parent = static_cast<std::int32_t>(sep.front());
     tree_.AddChild(sep.front(), v);
-    pending_[sep.front()].push_back(-static_cast<std::int32_t>(v) - 1);
+    pending_.PushBack(static_cast<std::uint32_t>(elim_pos_[sep.front()]),
+                      -static_cast<std::int32_t>(v) - 1);
   }
 }
 

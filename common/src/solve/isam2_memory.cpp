@@ -7,10 +7,9 @@ namespace sigmad {
 Isam2::Memory Isam2::MemoryUse() const {
   Memory m;
   m.variables = theta_.MemoryBytes() + HeapBytes(delta_);
-  m.factors =
-      HeapBytes(factors_) + HeapBytes(factor_slots_) + HeapBytes(slot_factors_);
+  m.factors = HeapBytes(factors_) + HeapBytes(factor_slots_) +
+              slot_factors_.MemoryBytes();
   for (const Factor& f : factors_) m.factors += f.features.HeapBytes();
-  for (const auto& list : slot_factors_) m.factors += HeapBytes(list);
   m.linearization = linear_.MemoryBytes();
   m.bayes_tree = tree_.MemoryBytes();
   const UpdateState& s = state_;
@@ -18,14 +17,13 @@ Isam2::Memory Isam2::MemoryUse() const {
       HeapBytes(delta_touched_) + HeapBytes(removed_stamp_) +
       HeapBytes(touched_stamp_) + HeapBytes(replaced_stamp_) +
       HeapBytes(factor_stamp_) + HeapBytes(elim_pos_) + HeapBytes(front_pos_) +
-      HeapBytes(pending_) + HeapBytes(stack_) + HeapBytes(separator_) +
+      pending_.MemoryBytes() + HeapBytes(stack_) + HeapBytes(separator_) +
       HeapBytes(front_H_) + HeapBytes(front_r_) + ordering_.MemoryBytes() +
       HeapBytes(s.new_factors) + HeapBytes(s.relinearized) +
       HeapBytes(s.relinearized_theta) + HeapBytes(s.relinearized_delta) +
       HeapBytes(s.marked) + HeapBytes(s.removed) + HeapBytes(s.orphans) +
       HeapBytes(s.gathered) + HeapBytes(s.order) + HeapBytes(s.group) +
       HeapBytes(s.row_ptr) + HeapBytes(s.row_vars) + HeapBytes(s.permutation);
-  for (const auto& p : pending_) m.bookkeeping += HeapBytes(p);
   return m;
 }
 

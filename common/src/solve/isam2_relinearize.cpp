@@ -11,7 +11,7 @@ void Isam2::RelinearizeSlot(std::uint32_t slot, UpdateState& state) {
   state.relinearized_delta.push_back(delta_[slot]);
   theta_.pose_at_slot(slot) = theta_.pose_at_slot(slot).Retract(delta_[slot]);
   delta_[slot].setZero();
-  for (std::uint32_t f : slot_factors_[slot]) linear_.Invalidate(f);
+  slot_factors_.ForEach(slot, [&](std::uint32_t f) { linear_.Invalidate(f); });
 }
 
 void Isam2::RelinearizeFluid(UpdateState& state) {
@@ -57,10 +57,10 @@ void Isam2::MarkAffectedCliques(UpdateState& state) {
     if (factors_[f].arity() == 2) mark(factor_slots_[f][1]);
   }
   for (std::uint32_t s : state.relinearized) {
-    for (std::uint32_t f : slot_factors_[s]) {
+    slot_factors_.ForEach(s, [&](std::uint32_t f) {
       mark(factor_slots_[f][0]);
       if (factors_[f].arity() == 2) mark(factor_slots_[f][1]);
-    }
+    });
   }
 }
 

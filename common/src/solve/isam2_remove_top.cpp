@@ -53,16 +53,16 @@ void Isam2::GatherFactors(UpdateState& state) {
   // orphan's cached marginal.
   state.gathered.clear();
   for (std::uint32_t v : state.removed) {
-    for (std::uint32_t f : slot_factors_[v]) {
-      if (factor_stamp_[f] == stamp_) continue;
+    slot_factors_.ForEach(v, [&](std::uint32_t f) {
+      if (factor_stamp_[f] == stamp_) return;
       const auto& slots = factor_slots_[f];
       if (removed_stamp_[slots[0]] != stamp_ ||
           removed_stamp_[slots[1]] != stamp_) {
-        continue;
+        return;
       }
       factor_stamp_[f] = stamp_;
       state.gathered.push_back(f);
-    }
+    });
   }
 }
 

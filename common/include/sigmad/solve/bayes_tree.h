@@ -44,6 +44,10 @@ class Clique {
   std::int32_t parent = kNone;
   std::int32_t first_child = kNone;
   std::int32_t next_sibling = kNone;
+
+ private:
+  std::uint16_t separator_size_ = 0;  // here, in the padding before R
+ public:
   bool in_tree = false;
   Matrix3 R = Matrix3::Identity();
   Vector3 d = Vector3::Zero();
@@ -60,23 +64,28 @@ class Clique {
   std::span<const std::uint32_t> separator() const {
     return {SeparatorData(), separator_size_};
   }
+  // The largest separator, in poses.
+  static constexpr std::size_t kMaxSeparator = 0xffff;
   // Sets the separator; S and the marginal take its size (their values are
-  // unset). The block is kept when the size does not change.
+  // unset). The block is kept when the size does not change. Throws an
+  // internal Error past kMaxSeparator poses (whose H alone would take 300 GB).
   void SetSeparator(std::span<const std::uint32_t> slots);
-  // S: 3 x 3|separator|; the marginal H (3|separator| square) and r.
+  // S: 3 x 3|separator|.
   Eigen::Map<SMatrix> S() { return {Doubles(), 3, Dim()}; }
   Eigen::Map<const SMatrix> S() const { return {Doubles(), 3, Dim()}; }
-  Eigen::Map<Eigen::MatrixXd> marginal_H() {
-    return {Doubles() + 3 * Dim(), Dim(), Dim()};
+  // The marginal H (3|separator| square, symmetric), kept as its upper
+  // triangle by column: H(i, j), i ≤ j, at MarginalIndex(i, j).
+  static Eigen::Index MarginalIndex(Eigen::Index i, Eigen::Index j) {
+    return i <= j ? j * (j + 1) / 2 + i : i * (i + 1) / 2 + j;
   }
-  Eigen::Map<const Eigen::MatrixXd> marginal_H() const {
-    return {Doubles() + 3 * Dim(), Dim(), Dim()};
-  }
+  double* marginal_H_upper() { return Doubles() + 3 * Dim(); }
+  const double* marginal_H_upper() const { return Doubles() + 3 * Dim(); }
+  // The marginal r (3|separator|).
   Eigen::Map<Eigen::VectorXd> marginal_r() {
-    return {Doubles() + (3 + Dim()) * Dim(), Dim()};
+    return {Doubles() + 3 * Dim() + Packed(Dim()), Dim()};
   }
   Eigen::Map<const Eigen::VectorXd> marginal_r() const {
-    return {Doubles() + (3 + Dim()) * Dim(), Dim()};
+    return {Doubles() + 3 * Dim() + Packed(Dim()), Dim()};
   }
 
   // δf = R⁻¹ (d − S δs), with δs gathered from `delta` by slot.
@@ -87,11 +96,14 @@ class Clique {
   Eigen::Index Dim() const {
     return 3 * static_cast<Eigen::Index>(separator_size_);
   }
-  // The block: S, H and r (doubles), then the slots. Bytes from new[]
-  // hold objects of any type created in them (C++20 implicit object
-  // creation), aligned for doubles.
+  static Eigen::Index Packed(Eigen::Index n) { return n * (n + 1) / 2; }
+  // The block: S, H's upper triangle and r (doubles), then the slots. Bytes
+  // from new[] hold objects of any type created in them (C++20 implicit
+  // object creation), aligned for doubles. A chain's clique (k = 1): 18
+  // doubles and a slot, 148 bytes (a 160-byte malloc chunk).
   static std::size_t DoublesBytes(std::size_t k) {
-    return sizeof(double) * (9 * k + 9 * k * k + 3 * k);
+    const auto n = static_cast<Eigen::Index>(3 * k);
+    return sizeof(double) * static_cast<std::size_t>(3 * n + Packed(n) + n);
   }
   static std::size_t BlockBytes(std::size_t k) {
     return DoublesBytes(k) + sizeof(std::uint32_t) * k;
@@ -110,7 +122,6 @@ class Clique {
   }
 
   std::unique_ptr<std::byte[]> block_;
-  std::size_t separator_size_ = 0;
 };
 
 class BayesTree {

@@ -17,6 +17,7 @@
 #include "sigmad/linear/constrained_ordering.h"
 #include "sigmad/solve/bayes_tree.h"
 #include "sigmad/solve/isam2_options.h"
+#include "sigmad/solve/list_pool.h"
 #include "sigmad/solve/recent_linearizations.h"
 
 namespace sigmad {
@@ -132,6 +133,7 @@ class Isam2 {
   Isam2UpdateResult RunUpdate(std::span<const Factor> new_factors,
                               const Values& new_values, bool relinearize_all);
   void RollBack(UpdateState& state);
+  void AdvanceStamp();
 
   // Factor f linearized at θ (from the cache when there).
   const LinearizedBlocks& Linearized(std::uint32_t f);
@@ -148,23 +150,26 @@ class Isam2 {
   std::vector<Factor> factors_;
   std::vector<std::array<std::uint32_t, 2>> factor_slots_;
   RecentLinearizations linear_;
-  std::vector<std::vector<std::uint32_t>> slot_factors_;
+  ListPool<std::uint32_t> slot_factors_;  // slot -> its factors
   BayesTree tree_;
   int update_count_ = 0;
   // Slots whose delta changed since the last relinearization check.
   std::vector<std::uint32_t> delta_touched_;
 
-  // Per-slot scratch, valid for the stamp of the current update.
-  std::uint64_t stamp_ = 0;
-  std::vector<std::uint64_t> removed_stamp_;
-  std::vector<std::uint64_t> touched_stamp_;
-  std::vector<std::uint64_t> replaced_stamp_;
-  std::vector<std::uint64_t> factor_stamp_;  // by factor
+  // Per-slot scratch, valid for the stamp of the current update (32 bits:
+  // 12 bytes per pose, not 24; AdvanceStamp clears them all on a wrap).
+  std::uint32_t stamp_ = 0;
+  std::vector<std::uint32_t> removed_stamp_;
+  std::vector<std::uint32_t> touched_stamp_;
+  std::vector<std::uint32_t> replaced_stamp_;
+  std::vector<std::uint32_t> factor_stamp_;  // by factor
   UpdateState state_;
   ConstrainedOrdering ordering_;
   std::vector<std::int32_t> elim_pos_;
   std::vector<std::int32_t> front_pos_;
-  std::vector<std::vector<std::int32_t>> pending_;
+  // By elimination position: the factors (f ≥ 0) and orphans' or children's
+  // marginals (−(clique + 1)) that go into that front.
+  ListPool<std::int32_t> pending_;
   std::vector<std::uint32_t> stack_;
   std::vector<std::uint32_t> separator_;  // of the clique being eliminated
   Eigen::MatrixXd front_H_;
