@@ -15,8 +15,8 @@ Clique::Clique(const Clique& other)
       next_sibling(other.next_sibling),
       separator_size_(other.separator_size_),
       in_tree(other.in_tree),
-      R(other.R),
-      d(other.d) {
+      d(other.d),
+      r_(other.r_) {
   const std::size_t n = BlockBytes(separator_size_);
   if (n > 0) {
     block_ = std::make_unique_for_overwrite<std::byte[]>(n);
@@ -51,7 +51,7 @@ Vector3 Clique::Solve(const std::vector<Vector3>& delta) const {
   for (std::size_t k = 0; k < sep.size(); ++k) {
     rhs.noalias() -= s.middleCols<3>(3 * k) * delta[sep[k]];
   }
-  return R.triangularView<Eigen::Upper>().solve(rhs);
+  return R().triangularView<Eigen::Upper>().solve(rhs);
 }
 
 void BayesTree::Clear() {
@@ -100,7 +100,7 @@ Matrix3 BayesTree::MarginalCovariance(std::uint32_t slot) const {
   for (std::size_t i = 0; i < path.size(); ++i) {
     const Clique& c = cliques_[path[i]];
     const Matrix3 y =
-        c.R.transpose().triangularView<Eigen::Lower>().solve(rhs[i]);
+        c.R().transpose().triangularView<Eigen::Lower>().solve(rhs[i]);
     sigma.noalias() += y.transpose() * y;
     const std::span<const std::uint32_t> sep = c.separator();
     for (std::size_t k = 0; k < sep.size(); ++k) {
@@ -144,7 +144,7 @@ std::vector<Matrix3> BayesTree::MarginalCovariances() const {
     const Clique& c = cliques_[v];
     const Eigen::Index m = static_cast<Eigen::Index>(c.separator().size());
     const Matrix3 R_inv =
-        c.R.triangularView<Eigen::Upper>().solve(Matrix3::Identity().eval());
+        c.R().triangularView<Eigen::Upper>().solve(Matrix3::Identity().eval());
     Eigen::MatrixXd& J = joint[v];
     J.setZero(3 * (m + 1), 3 * (m + 1));
     J.topLeftCorner<3, 3>() = R_inv * R_inv.transpose();
@@ -192,7 +192,7 @@ void BayesTree::SampleZeroMean(Rng& rng, std::vector<Vector3>* z) const {
     for (std::size_t k = 0; k < sep.size(); ++k) {
       rhs.noalias() -= c.S().middleCols<3>(3 * k) * (*z)[sep[k]];
     }
-    (*z)[slot] = c.R.triangularView<Eigen::Upper>().solve(rhs);
+    (*z)[slot] = c.R().triangularView<Eigen::Upper>().solve(rhs);
   }
 }
 
@@ -203,7 +203,7 @@ void BayesTree::SolveInformation(std::vector<Vector3>* b) const {
   std::vector<Vector3>& v = *b;
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     const Clique& c = cliques_[*it];
-    v[*it] = c.R.transpose().triangularView<Eigen::Lower>().solve(v[*it]);
+    v[*it] = c.R().transpose().triangularView<Eigen::Lower>().solve(v[*it]);
     const std::span<const std::uint32_t> sep = c.separator();
     for (std::size_t k = 0; k < sep.size(); ++k) {
       v[sep[k]].noalias() -= c.S().middleCols<3>(3 * k).transpose() * v[*it];
@@ -216,7 +216,7 @@ void BayesTree::SolveInformation(std::vector<Vector3>* b) const {
     for (std::size_t k = 0; k < sep.size(); ++k) {
       rhs.noalias() -= c.S().middleCols<3>(3 * k) * v[sep[k]];
     }
-    v[slot] = c.R.triangularView<Eigen::Upper>().solve(rhs);
+    v[slot] = c.R().triangularView<Eigen::Upper>().solve(rhs);
   }
 }
 

@@ -169,7 +169,7 @@ void Isam2::EliminateOne(std::uint32_t v) {
                  "constrained pose)");
   }
   const Eigen::Index m = dim - 3;
-  clique.R = L.transpose();
+  clique.SetR(L.transpose());
   clique.d = L.triangularView<Eigen::Lower>().solve(r.head<3>());
   clique.SetSeparator(sep);
   if (m > 0) {  // a root has no separator and passes nothing on

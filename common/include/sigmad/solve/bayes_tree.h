@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -49,8 +50,20 @@ class Clique {
   std::uint16_t separator_size_ = 0;  // here, in the padding before R
  public:
   bool in_tree = false;
-  Matrix3 R = Matrix3::Identity();
   Vector3 d = Vector3::Zero();
+
+  // R, upper triangular: its six entries are what is kept (96 bytes a
+  // clique inline, not 120).
+  Matrix3 R() const {
+    Matrix3 m;
+    m << r_[0], r_[1], r_[3], 0.0, r_[2], r_[4], 0.0, 0.0, r_[5];
+    return m;
+  }
+  // Takes the upper triangle of `upper`.
+  void SetR(const Matrix3& upper) {
+    r_ = {upper(0, 0), upper(0, 1), upper(1, 1),
+          upper(0, 2), upper(1, 2), upper(2, 2)};
+  }
 
   // Out of the tree, with no parent and no children (its conditional and
   // separator stay until it is eliminated again).
@@ -121,6 +134,7 @@ class Clique {
         block_.get() + DoublesBytes(separator_size_));
   }
 
+  std::array<double, 6> r_ = {1.0, 0.0, 1.0, 0.0, 0.0, 1.0};  // R by column
   std::unique_ptr<std::byte[]> block_;
 };
 
