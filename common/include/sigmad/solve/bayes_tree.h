@@ -28,9 +28,9 @@ class Rng;
 // One clique: a few scalars inline and one heap block for what grows with
 // the separator (S, the cached marginal and the separator's slots), so that
 // a chain's clique costs one allocation, not five (issue 16: the tree was
-// ~390 bytes per pose in five allocations, now ~300 in one). Children form
-// a list through the tree's cliques (first_child, next_sibling; see
-// BayesTree::AddChild).
+// ~390 bytes per pose in five allocations, now ~244 in one, with R and the
+// marginal H as their upper triangles). Children form a list through the
+// tree's cliques (first_child, next_sibling; see BayesTree::AddChild).
 class Clique {
  public:
   static constexpr std::int32_t kNone = -1;

@@ -46,6 +46,15 @@ TEST(Isam2Memory, CountsEveryPartAndGrowsWithThePoses) {
             2 * RecentLinearizations::kCapacity * sizeof(LinearizedBlocks));
 }
 
+TEST(Isam2Memory, ADChainStaysUnderTheIssuesBudgetPerPose) {
+  // Issue 16's goal, ≤ 800 bytes per pose of a d1 chain, counted from the
+  // capacities (at 4000 poses the per-slot arrays hold 4096).
+  const Isam2::Memory m = AfterReplay(4000);
+  EXPECT_LE(m.total(), 4000u * 800u) << m.total() / 4000 << " bytes per pose";
+  // Most of it is the measurements and the tree, not bookkeeping.
+  EXPECT_LE(m.bookkeeping, 4000u * 64u);
+}
+
 TEST(Isam2Memory, ResetKeepsCapacityAndReserveAllocatesUpFront) {
   Isam2 smoother;
   const std::size_t empty = smoother.MemoryUse().total();
