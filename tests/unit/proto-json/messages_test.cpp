@@ -172,6 +172,27 @@ TEST(MessagesTest, SessionCreate) {
       "params.tags[1]: expected a string, got number 1");
 }
 
+TEST(MessagesTest, IntegersParsedFromTextHonourTheLowerBoundAtTheirPath) {
+  // Text parses 0 as an unsigned integer (code above builds a signed one);
+  // the bound and the path must be the same (issue 13: a bad
+  // relinearize_skip was named params.smoother).
+  const auto parse = [](const json& j) { ParseSessionCreateParams(j); };
+  const auto text = [](const char* smoother) {
+    return json::parse(std::string(R"({"model": {"gps": [1, 1, 1]}, )") +
+                       R"("smoother": )" + smoother + "}");
+  };
+  EXPECT_EQ(Failure(parse, text(R"({"relinearize_skip": 0})")),
+            "params.smoother.relinearize_skip: expected an integer in [1, "
+            "1000000], got 0");
+  EXPECT_EQ(Failure(parse, text(R"({"lag": 500, "lag_batch": 0})")),
+            "params.smoother.lag_batch: expected an integer in [1, "
+            "100000000], got 0");
+  EXPECT_NO_THROW(parse(text(R"({"relinearize_skip": 1, "lag": 0})")));
+  EXPECT_EQ(Failure([](const json& j) { ParseHelloParams(j); },
+                    json::parse(R"({"protocol": 0})")),
+            "params.protocol: expected an integer in [1, 1000000], got 0");
+}
+
 TEST(MessagesTest, NonFiniteNumbersAreRejected) {
   // Values built in code can hold them; parsed text cannot.
   EXPECT_EQ(Failure([](const json& j) { ParsePose(j, "params.z"); },
