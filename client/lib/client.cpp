@@ -348,7 +348,7 @@ nlohmann::json Client::Call(const std::string& method, nlohmann::json params) {
 }
 
 std::uint64_t Client::Send(const std::string& method, nlohmann::json params) {
-  return SendSerialized(method, params.dump());
+  return SendSerialized(method, params.is_null() ? "{}" : params.dump());
 }
 
 std::uint64_t Client::SendSerialized(const std::string& method,

@@ -80,10 +80,14 @@ class Client {
                        const std::string& client_name);
 
   // Send + Receive: the result, or throws ClientError.
-  nlohmann::json Call(const std::string& method, nlohmann::json params);
+  nlohmann::json Call(const std::string& method,
+                      nlohmann::json params = nlohmann::json::object());
 
-  // Writes one request and returns its id.
-  std::uint64_t Send(const std::string& method, nlohmann::json params);
+  // Writes one request and returns its id. Null params (`{}` written as an
+  // argument makes a null json) are sent as {}: the protocol takes an
+  // object, and null there is -32600.
+  std::uint64_t Send(const std::string& method,
+                     nlohmann::json params = nlohmann::json::object());
   // The same with the params already serialized: `params_json` must be one
   // JSON value (an object, for the protocol's methods). No DOM is built.
   std::uint64_t SendSerialized(const std::string& method,

@@ -540,10 +540,10 @@ ModelGetParams ParseModelGetParams(const json& params) {
 
 void ParseEmptyParams(const json& params) {
   Guard([&] {
-    if (params.is_array() && params.empty()) return;
+    // Like every method's: an object (PROTOCOL.md), `[]` included.
     if (!params.is_object()) {
-      kReader.Fail(
-          kRoot, "expected an object, got " + std::string(params.type_name()));
+      kReader.Fail(kRoot,
+                   "expected an object, got " + kReader.Describe(params));
     }
     if (!params.empty()) {
       kReader.Fail(kReader.Field(kRoot, params.begin().key()),

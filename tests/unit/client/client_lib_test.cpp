@@ -171,10 +171,19 @@ TEST(ClientTest, CallSendsJsonRpcAndReturnsTheResult) {
     const json stats = p.ReadRequest();
     EXPECT_EQ(stats["method"], "server.stats");
     p.Write(Peer::Result(stats, {{"sessions", 3}}));
+    // Call(method, {}) and Call(method): the params go as an object (a
+    // braced {} argument is a null json, which the daemon refuses).
+    for (int i = 0; i < 2; ++i) {
+      const json list = p.ReadRequest();
+      EXPECT_EQ(list["params"], json::object()) << list.dump();
+      p.Write(Peer::Result(list, {{"jobs", json::array()}}));
+    }
   });
   Client c = Client::Connect(peer.address(), 5s);
   EXPECT_EQ(c.Hello("secret", "test")["server"], "sigmad");
   EXPECT_EQ(c.Call("server.stats", json::object())["sessions"], 3);
+  EXPECT_TRUE(c.Call("job.list", {})["jobs"].is_array());
+  EXPECT_TRUE(c.Call("job.list")["jobs"].is_array());
   EXPECT_EQ(c.in_flight(), 0u);
 }
 

@@ -297,6 +297,11 @@ TEST(MessagesTest, JobAndModelAndSmallParams) {
   EXPECT_NO_THROW(ParseEmptyParams(json::object()));
   EXPECT_EQ(Failure([](const json& j) { ParseEmptyParams(j); }, {{"x", 1}}),
             "params.x: unknown field (this method takes no params)");
+  // An array is -32602 here too, as PROTOCOL.md says of every method (it
+  // was accepted when empty).
+  EXPECT_EQ(
+      Failure([](const json& j) { ParseEmptyParams(j); }, json::parse("[]")),
+      "params: expected an object, got an array (empty)");
 }
 
 TEST(MessagesTest, HelloIsLenient) {
