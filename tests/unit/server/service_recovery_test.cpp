@@ -950,7 +950,10 @@ TEST_F(ServiceJobRecoveryTest, CancelledAndQueuedJobsAfterARestart) {
     ASSERT_EQ(AwaitIteration(daemon.client, cancelled, 1)["state"], "running");
     EXPECT_EQ(daemon.client.Call("job.get", {{"job", queued}})["state"],
               "queued");
-    daemon.client.Call("job.cancel", {{"job", cancelled}});
+    // The reply is the job as the cancel finds it (PROTOCOL.md, job.cancel):
+    // running; it stops after its current iteration.
+    EXPECT_EQ(daemon.client.Call("job.cancel", {{"job", cancelled}})["state"],
+              "running");
     EXPECT_EQ(WaitJob(daemon.client, cancelled)["state"], "cancelled");
     daemon.service->Stop();
     EXPECT_EQ(daemon.client.Call("job.get", {{"job", queued}})["state"],
