@@ -453,6 +453,21 @@ say "a wrong token: $(tail -n 1 "$work/ping.log" | cut -c1-100)"
 say "no token: $(tail -n 1 "$work/ping.log" | cut -c1-100)"
 phase_done "token enforced"
 
+# Under a container's memory limit --max-memory-bytes defaults to half of the
+# cgroup's (issue 16), so that a request past it is refused with -32004, not
+# OOM-killed. Checked where dockerd can limit memory.
+if [ "$(docker info --format '{{.MemoryLimit}}' 2>/dev/null)" = true ]; then
+  run "$prefix-mem" -e SIGMAD_TOKEN="$token" --memory 256m "$image"
+  wait_healthy "$prefix-mem" "--memory 256m"
+  limits=$(SIGMAD_ADDR=$(port_of "$prefix-mem") SIGMAD_TOKEN=$token ctl ping --json) ||
+    fail "ping the daemon run with --memory 256m"
+  echo "$limits" | grep -q '"max_memory_bytes":134217728[,}]' ||
+    fail "--memory 256m: max_memory_bytes is not half of it: $limits"
+  say "--memory 256m: the daemon's max_memory_bytes is 134217728, half of it"
+else
+  say "dockerd here cannot limit memory: the --memory check is skipped"
+fi
+
 # Stream and learn through the env daemon's published port.
 SIGMAD_TOKEN=$token
 SIGMAD_ADDR=$(port_of "$prefix-env")

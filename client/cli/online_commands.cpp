@@ -42,7 +42,8 @@ int RunPing(const PingFlags& flags) {
                {"version", hello.value("version", "")},
                {"protocol", hello.value("protocol", 0)},
                {"round_trip_ms", rtt_ms},
-               {"connect_ms", connect_ms}});
+               {"connect_ms", connect_ms},
+               {"limits", hello.value("limits", json::object())}});
     return 0;
   }
   std::cout << std::setprecision(3) << hello.value("server", "?") << " "
@@ -333,7 +334,9 @@ void AddPingCommand(CLI::App& app, std::function<int()>& run) {
   AddExamples(cmd, {"sigmactl ping --addr 127.0.0.1:7474",
                     "SIGMAD_ADDR=127.0.0.1:7474 sigmactl ping --json"});
   AddConnectionFlags(cmd, flags->connection);
-  cmd->add_flag("--json", flags->json, "One JSON object");
+  cmd->add_flag("--json", flags->json,
+                "One JSON object, with the limits the daemon enforces as hello "
+                "gives them (max_sessions, max_memory_bytes, ...)");
   cmd->callback([flags, &run] { run = [flags] { return RunPing(*flags); }; });
 }
 

@@ -96,6 +96,9 @@ TEST_F(SigmactlOnline, PingReportsServerVersionAndRoundTrip) {
   EXPECT_EQ(j["protocol"], 1);
   EXPECT_FALSE(j["version"].get<std::string>().empty());
   EXPECT_GE(j["round_trip_ms"].get<double>(), 0.0);
+  // The daemon's limits as hello gave them (the defaults here).
+  EXPECT_EQ(j["limits"]["max_sessions"], 10000) << j.dump();
+  EXPECT_GT(j["limits"]["max_memory_bytes"].get<std::uint64_t>(), 0u);
   const CommandResult human = Sigmactl("ping" + addr_);
   ASSERT_EQ(human.status, 0) << human.out;
   EXPECT_NE(human.out.find("round trip"), std::string::npos) << human.out;
