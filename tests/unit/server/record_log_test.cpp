@@ -88,6 +88,29 @@ TEST(Crc32Test, CheckValue) {
   EXPECT_EQ(Crc32("a"), 0xE8B7BE43u);
 }
 
+// The bit-at-a-time definition, to check the table-driven one against.
+std::uint32_t BitwiseCrc32(std::string_view data) {
+  std::uint32_t r = ~0u;
+  for (const char c : data) {
+    r ^= static_cast<unsigned char>(c);
+    for (int k = 0; k < 8; ++k) r = (r & 1u) ? (r >> 1) ^ 0xEDB88320u : r >> 1;
+  }
+  return ~r;
+}
+
+TEST(Crc32Test, EqualsTheBitwiseDefinitionAtEveryLengthAndAlignment) {
+  EXPECT_EQ(Crc32("The quick brown fox jumps over the lazy dog"), 0x414FA339u);
+  std::mt19937 rng(5);
+  const std::string data = RandomBytes(rng, 400);
+  const std::string_view all(data);
+  for (std::size_t at = 0; at < 8; ++at) {
+    for (std::size_t n = 0; at + n <= 300; ++n) {
+      ASSERT_EQ(Crc32(all.substr(at, n)), BitwiseCrc32(all.substr(at, n)))
+          << at << " + " << n;
+    }
+  }
+}
+
 TEST(Crc32Test, ContinuesIncrementally) {
   const std::string text = "123456789";
   for (std::size_t cut = 0; cut <= text.size(); ++cut) {
