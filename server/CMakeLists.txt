@@ -16,6 +16,7 @@ add_library(sigmad_server
   wal_session_log.cpp
   store.cpp
   store_recovery.cpp
+  stored_record.cpp
   memory_ledger.cpp
   process_memory.cpp
   session_registry.cpp

@@ -26,6 +26,7 @@
 #include "sigmad/proto/messages.h"
 #include "sigmad/proto/model_json.h"
 #include "sigmad/util/process_cpu.h"
+#include "stored_record.h"
 
 namespace sigmad::server {
 
@@ -323,16 +324,15 @@ struct Service::Impl {
   // A fixed-lag session's whole stream, from its log: the records replayed
   // into a full-history session made with the same params but no lag.
   Trajectory StoredStream(const Session& s) const {
-    std::vector<json> records;
-    for (const std::string& text :
-         store.ReadRecords(LogKind::kSession, s.id())) {
-      records.push_back(json::parse(text));
-    }
-    if (records.empty() || records.front().value("op", "") != "create") {
+    const std::vector<std::string> records =
+        store.ReadRecords(LogKind::kSession, s.id());
+    const json first =
+        records.empty() ? json() : DecodeStoredRecord(records.front());
+    if (!first.is_object() || first.value("op", "") != "create") {
       throw IoError("the log of fixed-lag session " + s.id() +
                     " does not begin with its create record");
     }
-    json params = records.front().at("params");
+    json params = first.at("params");
     if (json* smoother =
             params.contains("smoother") ? &params["smoother"] : nullptr;
         smoother != nullptr && smoother->is_object()) {
@@ -862,10 +862,11 @@ struct Service::Impl {
     });
   }
 
-  // Replays one stored session's records on its strand (the update path).
-  static void Replay(Session& s, const std::vector<json>& records) {
+  // Replays one stored session's records on its strand (the update path),
+  // decoding each as it comes.
+  static void Replay(Session& s, const std::vector<std::string>& records) {
     for (std::size_t i = 0; i < records.size(); ++i) {
-      const json& record = records[i];
+      const json record = DecodeStoredRecord(records[i]);
       const std::string op = record.value("op", "");
       if (op == "create") {
         if (i != 0) throw IoError("a create record after the first");
@@ -883,22 +884,29 @@ struct Service::Impl {
     }
   }
 
+  // The session of a stored log, before its replay: made from the params
+  // of its first record (a create or a snapshot). Throws.
+  std::shared_ptr<Session> RestoreSession(const RecoveredSession& log) {
+    const json first = DecodeStoredRecord(log.records.front());
+    const bool snapshot = first.value("op", "") == "snapshot";
+    const json& params = first.at(snapshot ? "create" : "params");
+    std::shared_ptr<Session> session =
+        registry.Restore(ParseNumberedId(log.name, 's').value(),
+                         ParseSessionCreateParams(params), NewStrand());
+    session->AttachLog(log.log, params);
+    return session;
+  }
+
   void RecoverSessions(StoreRecovery& stored, RecoverySummary* summary) {
     registry.ReserveIds(stored.next_session);
     std::mutex failed_mutex;
     std::vector<std::pair<std::string, std::string>> failed;
     std::vector<std::shared_ptr<Session>> restored;
     std::latch done(static_cast<std::ptrdiff_t>(stored.sessions.size()));
-    for (RecoveredLog& log : stored.sessions) {
-      const json& first = log.records.front();
-      const bool snapshot = first.value("op", "") == "snapshot";
+    for (RecoveredSession& log : stored.sessions) {
       std::shared_ptr<Session> session;
       try {
-        const json& params = first.at(snapshot ? "create" : "params");
-        session =
-            registry.Restore(ParseNumberedId(log.name, 's').value(),
-                             ParseSessionCreateParams(params), NewStrand());
-        session->AttachLog(log.log, params);
+        session = RestoreSession(log);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(failed_mutex);
         failed.emplace_back(log.name, e.what());
@@ -914,6 +922,8 @@ struct Service::Impl {
           failed.emplace_back(log.name,
                               std::string("replay failed: ") + e.what());
         }
+        // Its bytes are not needed any more.
+        std::vector<std::string>().swap(log.records);
         done.count_down();
       });
     }
@@ -934,7 +944,7 @@ struct Service::Impl {
   RecoverySummary Recover() {
     const auto start = Clock::now();
     RecoverySummary summary;
-    StoreRecovery stored = store.Recover();
+    StoreRecovery stored = store.Recover(FoldStart::kLater);
     spdlog::info("read the data directory in {:.3f} s; replaying",
                  std::chrono::duration<double>(Clock::now() - start).count());
     summary.torn_tails = stored.torn.size();
@@ -942,6 +952,7 @@ struct Service::Impl {
     summary.quarantined = stored.quarantined;
     RecoverSessions(stored, &summary);
     RecoverJobs(stored, &summary);
+    store.StartFolding();
     summary.seconds =
         std::chrono::duration<double>(Clock::now() - start).count();
     return summary;

@@ -61,13 +61,22 @@ struct StoreOptions {
 enum class LogKind { kSession, kJob };
 
 struct RecoveredLog {
-  std::string name;  // "s-3", "j-2"
+  std::string name;  // "j-2"
   std::vector<nlohmann::json> records;
   std::shared_ptr<DurableLog> log;  // appends continue here
 };
 
+// A session's records as stored (stored_record.h): decoded one at a time
+// as they are replayed, so that the stores's records never all live as
+// JSON documents at once. The first one is a create or a snapshot.
+struct RecoveredSession {
+  std::string name;  // "s-3"
+  std::vector<std::string> records;
+  std::shared_ptr<DurableLog> log;  // appends continue here
+};
+
 struct StoreRecovery {
-  std::vector<RecoveredLog> sessions;  // by number; closed ones left out
+  std::vector<RecoveredSession> sessions;  // by number; closed ones left out
   std::vector<RecoveredLog> jobs;
   std::uint64_t next_session = 1;  // above every number ever used here
   std::uint64_t next_job = 1;
@@ -83,6 +92,11 @@ struct StoreStats {
   WalStats wal;
   std::uint64_t folded_segments = 0;
 };
+
+// When Recover() lets the folding thread at the closed WAL segments it
+// found: at once, or once StartFolding() is called (after the sessions are
+// replayed, so that the fold does not take the replay's cores).
+enum class FoldStart { kNow, kLater };
 
 class Store {
  public:
@@ -110,7 +124,10 @@ class Store {
   //    found only in the WAL are written to quarantine/s-<n>.wal-records (a
   //    version 2 log), and a tombstone keeps its number taken.
   // Throws IoError when the data directory cannot be read.
-  StoreRecovery Recover();
+  StoreRecovery Recover(FoldStart fold = FoldStart::kNow);
+  // Wakes the folding thread for the closed segments (after
+  // Recover(FoldStart::kLater)).
+  void StartFolding();
   // The log of a new session (its first record: the create). Throws
   // IoError.
   std::shared_ptr<DurableLog> OpenSession(const std::string& name);
@@ -174,7 +191,7 @@ class Store {
       StoreRecovery* report);
   void LoadSessions(Recovering* state, StoreRecovery* report);
   void RecoverJobs(StoreRecovery* report);
-  void OpenWal(Recovering* state);
+  void OpenWal(Recovering* state, FoldStart fold);
 
   void IntervalSync();
 

@@ -13,6 +13,7 @@
 #include "numbered_id.h"
 #include "sigmad/error.h"
 #include "store.h"
+#include "stored_record.h"
 #include "wal_record.h"
 #include "wal_session_log.h"
 
@@ -84,7 +85,7 @@ std::vector<WalRecord> SalvageWalRecords(std::string_view bytes) {
 
 }  // namespace
 
-StoreRecovery Store::Recover() {
+StoreRecovery Store::Recover(FoldStart fold) {
   StoreRecovery report;
   if (!enabled() || wal_) return report;
   fold_pool_ = std::make_unique<ThreadPool>(16);
@@ -104,7 +105,7 @@ StoreRecovery Store::Recover() {
     throw IoError(std::string("cannot read the data directory: ") + e.what());
   }
   report.next_session = state.next_session;
-  OpenWal(&state);
+  OpenWal(&state, fold);
   return report;
 }
 
@@ -318,53 +319,58 @@ void Store::QuarantineWalFrom(
          report);
 }
 
-void Store::LoadSessions(Recovering* state, StoreRecovery* report) {
-  struct Parsed {
-    std::uint64_t number;
-    Recovering::Session* session;
-    std::vector<json> records;
-    std::string error;
-  };
-  std::vector<Parsed> parsed;
-  for (auto& [number, session] : state->sessions) {
-    parsed.push_back({number, &session, {}, {}});
+namespace {
+
+// The op of a session's first record (nullopt with *problem set when it
+// cannot be decoded); later records are decoded as they are replayed.
+std::optional<std::string> FirstOp(const std::vector<LsnRecord>& file,
+                                   const std::vector<LsnRecord>& wal,
+                                   std::string* problem) {
+  const std::vector<LsnRecord>& part = file.empty() ? wal : file;
+  if (part.empty()) return std::string();
+  try {
+    const json first = DecodeStoredRecord(part.front().json);
+    return first.is_object() ? first.value("op", "") : std::string();
+  } catch (const std::exception& e) {
+    *problem = e.what();
+    return std::nullopt;
   }
-  fold_pool_->ParallelFor(parsed.size(), [&](std::size_t i, int) {
-    Parsed& p = parsed[i];
-    if (p.session->quarantine) return;
-    try {
-      for (const auto* part : {&p.session->records, &p.session->wal}) {
-        for (const LsnRecord& record : *part) {
-          p.records.push_back(json::parse(record.json));
-        }
-      }
-    } catch (const json::exception& e) {
-      p.error = std::string("a record is not JSON: ") + e.what();
-    }
-  });
-  for (Parsed& p : parsed) {
-    const std::string name = "s-" + std::to_string(p.number);
-    std::optional<std::string> reason = p.session->quarantine;
-    if (!reason && !p.error.empty()) reason = p.error;
-    const std::string op =
-        p.records.empty() ? "" : p.records.front().value("op", "");
-    if (!reason && !p.records.empty() && op != "create" && op != "snapshot" &&
-        op != "closed" && op != "quarantined") {
+}
+
+}  // namespace
+
+void Store::LoadSessions(Recovering* state, StoreRecovery* report) {
+  for (auto& [number, session] : state->sessions) {
+    const std::string name = "s-" + std::to_string(number);
+    std::optional<std::string> reason = session.quarantine;
+    std::string problem;
+    std::optional<std::string> op;
+    if (!reason) op = FirstOp(session.records, session.wal, &problem);
+    if (!reason && !op) reason = problem;
+    const bool any = !session.records.empty() || !session.wal.empty();
+    if (!reason && any && *op != "create" && *op != "snapshot" &&
+        *op != "closed" && *op != "quarantined") {
       reason =
-          "its first record is not a create or a snapshot (op \"" + op + "\")";
+          "its first record is not a create or a snapshot (op \"" + *op + "\")";
     }
     if (reason) {
-      QuarantineSession(p.number, *reason, p.session->wal, state->max_lsn);
+      QuarantineSession(number, *reason, session.wal, state->max_lsn);
       Report(name, *reason, report);
       continue;
     }
-    if (p.records.empty() || op == "closed" || op == "quarantined") continue;
-    RecoveredLog log;
-    log.name = name;
-    log.log = std::make_shared<WalSessionLog>(*this, p.number, FileOf(p.number),
-                                              p.records.size());
-    log.records = std::move(p.records);
-    report->sessions.push_back(std::move(log));
+    if (!any || *op == "closed" || *op == "quarantined") continue;
+    RecoveredSession out;
+    out.name = name;
+    out.records.reserve(session.records.size() + session.wal.size());
+    for (auto* part : {&session.records, &session.wal}) {
+      for (LsnRecord& record : *part)
+        out.records.push_back(std::move(record.json));
+      part->clear();
+      part->shrink_to_fit();
+    }
+    out.log = std::make_shared<WalSessionLog>(*this, number, FileOf(number),
+                                              out.records.size());
+    report->sessions.push_back(std::move(out));
   }
 }
 
@@ -428,7 +434,11 @@ void Store::RecoverJobs(StoreRecovery* report) {
   }
 }
 
-void Store::OpenWal(Recovering* state) {
+void Store::StartFolding() {
+  if (folder_ && !wal_->Closed().empty()) folder_->Wake();
+}
+
+void Store::OpenWal(Recovering* state, FoldStart fold) {
   folder_ = std::make_unique<BackgroundLoop>([this] { FoldClosedSegments(); },
                                              std::nullopt);
   wal_ = std::make_unique<Wal>(
@@ -443,7 +453,7 @@ void Store::OpenWal(Recovering* state) {
         [this] { IntervalSync(); },
         std::chrono::milliseconds(options_.fsync_interval_ms));
   }
-  if (!wal_->Closed().empty()) folder_->Wake();
+  if (fold == FoldStart::kNow) StartFolding();
 }
 
 }  // namespace sigmad::server

@@ -22,6 +22,7 @@
 
 #include "record_log.h"
 #include "sigmad/error.h"
+#include "stored_record.h"
 #include "temp_dir.h"
 #include "wal_record.h"
 
@@ -117,9 +118,10 @@ bool Eventually(F done) {
   return true;
 }
 
-std::vector<std::string> Ops(const RecoveredLog& log) {
+std::vector<std::string> Ops(const RecoveredSession& log) {
   std::vector<std::string> out;
-  for (const json& r : log.records) {
+  for (const std::string& stored : log.records) {
+    const json r = DecodeStoredRecord(stored);
     out.push_back(r["op"].get<std::string>() + std::to_string(r.value("i", 0)));
   }
   return out;
