@@ -17,6 +17,7 @@ add_library(sigmad_server
   store.cpp
   store_recovery.cpp
   stored_record.cpp
+  compact_update.cpp
   memory_ledger.cpp
   process_memory.cpp
   session_registry.cpp

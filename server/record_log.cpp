@@ -97,13 +97,18 @@ LogContents ParseLog(std::string_view bytes, const std::string& source,
     throw ParseError(source, 0, "not a sigmad log (bad header)");
   }
   const std::uint32_t version = GetU32(bytes, 8);
-  if (version != expected) {
-    throw ParseError(source, 0,
-                     "log format version " + std::to_string(version) +
-                         ", expected version " + std::to_string(expected) +
-                         " here");
+  const std::uint32_t older = AlsoReads(expected);
+  if (version != expected && (older == 0 || version != older)) {
+    throw ParseError(
+        source, 0,
+        "log format version " + std::to_string(version) +
+            ", expected version " + std::to_string(expected) +
+            (older != 0 ? " or " + std::to_string(older) : std::string()) +
+            " here");
   }
-  return ParseRecords(bytes, kLogHeaderBytes);
+  LogContents out = ParseRecords(bytes, kLogHeaderBytes);
+  out.version = version;
+  return out;
 }
 
 LogContents ParseRecords(std::string_view bytes, std::size_t at) {
@@ -211,6 +216,17 @@ void LogWriter::Append(std::string_view payload) {
 }
 
 void LogWriter::Sync() { DataSync(fd_, path_); }
+
+void LogWriter::SetVersion(std::uint32_t version) {
+  std::string bytes;
+  PutU32(bytes, version);
+  for (;;) {
+    const ssize_t n = ::pwrite(fd_, bytes.data(), bytes.size(), 8);
+    if (n == static_cast<ssize_t>(bytes.size())) return;
+    if (n < 0 && errno == EINTR) continue;
+    throw IoError(ErrnoText("cannot rewrite the header of", path_));
+  }
+}
 
 void SyncDirectory(const std::filesystem::path& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

@@ -6,8 +6,16 @@
 //
 // The version says what a payload holds (the framing is the same):
 //   1  one JSON document: a job's log, and a session's log before the WAL
-//   2  lsn u64 | JSON: a session file (session_file.h)
-//   3  lsn u64 | session u64 | JSON: a segment of the WAL (wal.h)
+//   2  lsn u64 | JSON: a session file (session_file.h), read only
+//   3  lsn u64 | session u64 | JSON: a segment of the WAL (wal.h), read only
+//   4  lsn u64 | record: a session file
+//   5  lsn u64 | session u64 | record: a segment of the WAL
+// where a record is JSON text or a compact session.update
+// (stored_record.h, compact_update.h). Versions 4 and 5 are written; a
+// reader of one also reads the version before it (2, 3), whose records are
+// all JSON text: a data directory of the daemon before the compact
+// records is read as it is, and a version 2 session file becomes version 4
+// when records are next folded into it (its header rewritten).
 //
 // Integers are little-endian. A crash can cut the last writes short or leave
 // only some of their pages (zeros or old bytes in between), so a bad record
@@ -31,8 +39,17 @@
 namespace sigmad::server {
 
 inline constexpr std::uint32_t kLogFormatVersion = 1;
-inline constexpr std::uint32_t kSessionFileVersion = 2;
-inline constexpr std::uint32_t kWalSegmentVersion = 3;
+inline constexpr std::uint32_t kSessionFileVersion = 4;
+inline constexpr std::uint32_t kWalSegmentVersion = 5;
+inline constexpr std::uint32_t kJsonSessionFileVersion = 2;
+inline constexpr std::uint32_t kJsonWalSegmentVersion = 3;
+
+// The older version a reader of `version` also accepts (0: none).
+constexpr std::uint32_t AlsoReads(std::uint32_t version) {
+  return version == kSessionFileVersion  ? kJsonSessionFileVersion
+         : version == kWalSegmentVersion ? kJsonWalSegmentVersion
+                                         : 0;
+}
 inline constexpr std::size_t kLogHeaderBytes = 16;
 inline constexpr std::size_t kRecordHeaderBytes = 8;
 // A record longer than this is damage, not data.
@@ -47,10 +64,12 @@ struct LogContents {
   // mismatch"); records then holds what came before it.
   std::optional<std::string> corruption;
   std::uint64_t corruption_offset = 0;  // where, when corruption is set
+  std::uint32_t version = 0;            // the header's (ParseLog)
 };
 
 // Reads a whole log. Throws IoError when the file cannot be read and
-// ParseError when it is not a log of `version` (bad header).
+// ParseError when it is not a log of `version` or AlsoReads(version) (bad
+// header).
 LogContents ReadLogFile(const std::filesystem::path& path,
                         std::uint32_t version = kLogFormatVersion);
 
@@ -91,6 +110,9 @@ class LogWriter {
   void Append(std::string_view payload);
   // fdatasync. Throws IoError.
   void Sync();
+  // Rewrites the header's version in place (synced by the next Sync()).
+  // Throws IoError.
+  void SetVersion(std::uint32_t version);
   std::uint64_t bytes() const { return bytes_; }
   const std::filesystem::path& path() const { return path_; }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "asio.h"  // first: <utility> before Asio
+#include "compact_update.h"
 #include "feature_check.h"
 #include "numbered_id.h"
 #include "process_memory.h"
@@ -103,12 +104,6 @@ RpcError StorageError(const std::exception& e) {
                       " (check the data directory's free space and "
                       "permissions; the session takes no more changes "
                       "until the daemon restarts)");
-}
-
-// {"op": op, "params": params}, without copying params.
-std::string Record(const char* op, const json& params) {
-  return std::string(R"({"op":")") + op + R"(","params":)" + params.dump() +
-         "}";
 }
 
 json SessionSummary(const Session& s, std::size_t poses, std::size_t factors) {
@@ -433,7 +428,8 @@ struct Service::Impl {
   void SessionUpdate(const json& params, Responder r) {
     auto input =
         std::make_shared<SessionUpdateParams>(ParseSessionUpdateParams(params));
-    const std::string record = store.enabled() ? Record("update", params) : "";
+    const std::string record =
+        store.enabled() ? UpdateRecord(*input, params) : "";
     OnSessionLogged(input->session, r, record, [this, input](Session& s) {
       const auto start = Clock::now();
       UpdateOutcome outcome;
@@ -866,6 +862,10 @@ struct Service::Impl {
   // decoding each as it comes.
   static void Replay(Session& s, const std::vector<std::string>& records) {
     for (std::size_t i = 0; i < records.size(); ++i) {
+      if (IsCompactUpdate(records[i])) {
+        s.Apply(DecodeCompactUpdate(records[i]));
+        continue;
+      }
       const json record = DecodeStoredRecord(records[i]);
       const std::string op = record.value("op", "");
       if (op == "create") {

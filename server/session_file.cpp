@@ -9,8 +9,12 @@ namespace sigmad::server {
 
 SessionFile::SessionFile(std::filesystem::path path, bool sync,
                          std::optional<std::uint64_t> bytes,
-                         std::uint64_t covered)
-    : path_(std::move(path)), sync_(sync), bytes_(bytes), covered_(covered) {}
+                         std::uint64_t covered, std::uint32_t version)
+    : path_(std::move(path)),
+      sync_(sync),
+      bytes_(bytes),
+      covered_(covered),
+      version_(version) {}
 
 std::uint64_t SessionFile::covered() const {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -24,6 +28,7 @@ void SessionFile::Replace(std::string_view json, std::uint64_t lsn) {
       ReplaceLogFile(path_, std::span(&payload, 1), sync_, kSessionFileVersion)
           ->bytes();
   covered_ = std::max(covered_, lsn);
+  version_ = kSessionFileVersion;
 }
 
 void SessionFile::Fold(std::span<const LsnRecord> records, bool* created) {
@@ -41,11 +46,16 @@ void SessionFile::Fold(std::span<const LsnRecord> records, bool* created) {
                             /*sync_directory=*/false)
                  ->bytes();
     *created = true;
+    version_ = kSessionFileVersion;
   } else {
     std::shared_ptr<LogWriter> writer = LogWriter::Open(path_, *bytes_);
+    // Records of the newer format may follow: say so first.
+    if (version_ != kSessionFileVersion)
+      writer->SetVersion(kSessionFileVersion);
     for (const std::string& payload : payloads) writer->Append(payload);
     if (sync_) writer->Sync();
     bytes_ = writer->bytes();
+    version_ = kSessionFileVersion;
   }
   covered_ = last;
 }

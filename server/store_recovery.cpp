@@ -200,7 +200,7 @@ void Store::ReadSessionFiles(Recovering* state, StoreRecovery* report) {
     state->max_lsn = std::max(state->max_lsn, session.covered);
     std::lock_guard<std::mutex> lock(mutex_);
     files_[*number] = std::make_shared<SessionFile>(
-        path, sync(), contents.valid_bytes, session.covered);
+        path, sync(), contents.valid_bytes, session.covered, contents.version);
   }
 }
 

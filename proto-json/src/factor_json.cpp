@@ -42,6 +42,11 @@ SE2 PoseFromJson(const json& j, const std::string& path) {
   return proto_internal::JsonReader().Pose(j, path);
 }
 
+SE2 PoseFromXyTheta(double x, double y, double theta) {
+  return SE2(Vector2(x, y),
+             proto_internal::JsonReader::RotationWithAngle(theta));
+}
+
 json FactorToJson(const Factor& factor, const ObservationModel& model) {
   json out = json::object();
   out["type"] = std::string(FactorTypeName(factor.type));

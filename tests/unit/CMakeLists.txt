@@ -70,6 +70,7 @@ sigmad_add_test(server_unit_test
   server/group_commit_test.cpp
   server/wal_test.cpp
   server/session_file_test.cpp
+  server/compact_update_test.cpp
   server/store_test.cpp
   server/service_recovery_test.cpp)
 target_link_libraries(server_unit_test PRIVATE sigmad::server)

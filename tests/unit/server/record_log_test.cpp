@@ -281,12 +281,53 @@ TEST(ParseLogTest, BadHeaderIsAParseError) {
 }
 
 TEST(ParseLogTest, EachVersionIsReadAsItselfOnly) {
-  std::string v2 = Header(kSessionFileVersion);
-  v2 += FrameRecord("payload");
-  EXPECT_EQ(ParseLog(v2, "v2", kSessionFileVersion).records,
+  std::string v4 = Header(kSessionFileVersion);
+  v4 += FrameRecord("payload");
+  EXPECT_EQ(ParseLog(v4, "v4", kSessionFileVersion).records,
             std::vector<std::string>{"payload"});
-  EXPECT_THROW(ParseLog(v2, "v2"), ParseError);
-  EXPECT_THROW(ParseLog(v2, "v2", kWalSegmentVersion), ParseError);
+  EXPECT_EQ(ParseLog(v4, "v4", kSessionFileVersion).version, 4u);
+  EXPECT_THROW(ParseLog(v4, "v4"), ParseError);
+  EXPECT_THROW(ParseLog(v4, "v4", kWalSegmentVersion), ParseError);
+}
+
+// A session file or WAL segment of the JSON-only version before is read
+// by the reader of the current one, and nothing else crosses over.
+TEST(ParseLogTest, TheCurrentVersionsAlsoReadTheOnesBefore) {
+  for (const auto& [current, before] :
+       {std::pair{kSessionFileVersion, kJsonSessionFileVersion},
+        std::pair{kWalSegmentVersion, kJsonWalSegmentVersion}}) {
+    std::string old = Header(before);
+    old += FrameRecord("{}");
+    const LogContents read = ParseLog(old, "old", current);
+    EXPECT_EQ(read.records, std::vector<std::string>{"{}"});
+    EXPECT_EQ(read.version, before);
+    EXPECT_THROW(ParseLog(old, "old", kLogFormatVersion), ParseError);
+  }
+  EXPECT_THROW(
+      ParseLog(Header(kJsonSessionFileVersion), "x", kWalSegmentVersion),
+      ParseError);
+  EXPECT_THROW(
+      ParseLog(Header(kJsonWalSegmentVersion), "x", kSessionFileVersion),
+      ParseError);
+}
+
+TEST(LogWriterTest, SetVersionRewritesTheHeaderAndKeepsTheRecords) {
+  TempDir dir;
+  const fs::path path = dir.path() / "s.snap";
+  LogWriter::Create(path, kThree, true, kJsonSessionFileVersion);
+  {
+    std::shared_ptr<LogWriter> writer = LogWriter::Open(
+        path, ReadLogFile(path, kSessionFileVersion).valid_bytes);
+    writer->SetVersion(kSessionFileVersion);
+    writer->Append("fourth");
+    writer->Sync();
+  }
+  const LogContents read = ReadLogFile(path, kSessionFileVersion);
+  EXPECT_EQ(read.version, kSessionFileVersion);
+  std::vector<std::string> expected = kThree;
+  expected.push_back("fourth");
+  EXPECT_EQ(read.records, expected);
+  EXPECT_FALSE(read.torn_tail);
 }
 
 TEST(ParseLogTest, NextGoodRecordFindsWhereReadingCanGoOn) {

@@ -21,13 +21,16 @@
 #include <thread>
 #include <vector>
 
+#include "compact_update.h"
 #include "record_log.h"
 #include "service.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/proto/dispatcher.h"
 #include "sigmad/proto/factor_json.h"
 #include "sigmad/proto/messages.h"
+#include "stored_record.h"
 #include "temp_dir.h"
+#include "wal.h"
 #include "wal_record.h"
 
 namespace sigmad::server {
@@ -322,6 +325,16 @@ class ServiceRecoveryTest : public ::testing::Test {
     return ids;
   }
 
+  // What an in-memory daemon holds after `create` and `updates`.
+  Snapshot InMemory(const json& create, const std::vector<json>& updates) {
+    Daemon in_memory(OptionsAt(fs::path()));
+    in_memory.client.Call("session.create", create);
+    for (const json& update : updates) {
+      in_memory.client.Call("session.update", update);
+    }
+    return Capture(in_memory.client);
+  }
+
   // A daemon that streams the three sessions and stops; what it held.
   Snapshot StreamAndStop() {
     Daemon daemon(Options());
@@ -405,15 +418,7 @@ TEST_F(ServiceRecoveryTest, SessionLogsOfTheFormatBeforeTheWalAreMigrated) {
   std::mt19937 rng(4);
   const std::vector<json> updates =
       Updates("s-1", data_.trajectories[0], data_.generating_model, rng);
-  Snapshot reference;
-  {
-    Daemon in_memory(OptionsAt(fs::path()));
-    in_memory.client.Call("session.create", create);
-    for (const json& update : updates) {
-      in_memory.client.Call("session.update", update);
-    }
-    reference = Capture(in_memory.client);
-  }
+  Snapshot reference = InMemory(create, updates);
   fs::create_directories(DataDir() / "sessions");
   std::vector<std::string> records = {
       json{{"op", "create"}, {"id", "s-1"}, {"params", create}}.dump()};
@@ -443,6 +448,68 @@ TEST_F(ServiceRecoveryTest, SessionLogsOfTheFormatBeforeTheWalAreMigrated) {
   const Snapshot after = Capture(daemon.client);
   EXPECT_EQ(reference.info["s-1"], after.info.at("s-1"));
   EXPECT_EQ(reference.estimate["s-1"], after.estimate.at("s-1"));
+}
+
+// A data directory of the daemon before the compact records (session
+// files of version 2 and WAL segments of version 3, JSON records only)
+// loads the same sessions as a daemon that got the requests; its records
+// are folded on, and later updates are stored compact beside them.
+TEST_F(ServiceRecoveryTest, AStoreOfTheJsonFormatsRecoversBitForBit) {
+  const json create = {{"name", "old"}, {"model", model_}};
+  std::mt19937 rng(6);
+  std::vector<json> updates =
+      Updates("s-1", data_.trajectories[0], data_.generating_model, rng);
+  const json extra = updates.back();
+  updates.pop_back();
+  const Snapshot reference = InMemory(create, updates);
+  std::vector<json> with_extra = updates;
+  with_extra.push_back(extra);
+  const Snapshot reference_extra = InMemory(create, with_extra);
+  // The create and the first half in the session file, the rest in the WAL.
+  std::vector<std::string> file = {EncodeLsnPayload(
+      {1, json{{"op", "create"}, {"id", "s-1"}, {"params", create}}.dump()})};
+  std::vector<std::string> wal;
+  for (std::size_t i = 0; i < updates.size(); ++i) {
+    const std::uint64_t lsn = i + 2;
+    const std::string record = JsonRecord("update", updates[i]);
+    if (i < updates.size() / 2) {
+      file.push_back(EncodeLsnPayload({lsn, record}));
+    } else {
+      wal.push_back(EncodeWalPayload(lsn, 1, record));
+    }
+  }
+  fs::create_directories(DataDir() / "sessions");
+  fs::create_directories(DataDir() / "wal");
+  LogWriter::Create(SessionFilePath("s-1"), file, false,
+                    kJsonSessionFileVersion);
+  LogWriter::Create(
+      DataDir() / "wal" / Wal::SegmentName(updates.size() / 2 + 2), wal, false,
+      kJsonWalSegmentVersion);
+  {
+    Daemon daemon(Options());
+    EXPECT_EQ(daemon.recovered.sessions, 1u);
+    EXPECT_TRUE(daemon.recovered.quarantined.empty());
+    ExpectSameSessions(reference, Capture(daemon.client), 0.0);
+    daemon.client.Call("session.update", extra);
+    // The old segment is folded into the old session file, which says
+    // version 4 from then on.
+    const auto deadline = Clock::now() + kDeadline;
+    while (daemon.client.Call("server.stats",
+                              json::object())["store"]["folded_segments"] ==
+               0 &&
+           Clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    EXPECT_EQ(ReadLogFile(SessionFilePath("s-1"), kSessionFileVersion).version,
+              kSessionFileVersion);
+  }
+  // The WAL now holds the extra update as a compact record.
+  ASSERT_FALSE(WalContents().empty());
+  EXPECT_TRUE(IsCompactUpdate(WalContents().back().json));
+  Daemon daemon(Options());
+  EXPECT_EQ(daemon.recovered.sessions, 1u);
+  EXPECT_TRUE(daemon.recovered.quarantined.empty());
+  ExpectSameSessions(reference_extra, Capture(daemon.client), 0.0);
 }
 
 // (b) With compaction, logs stay short and hold snapshots.

@@ -39,6 +39,10 @@ nlohmann::json PoseToJson(const SE2& pose);
 // An array of 3 finite numbers; θ is kept so that the pose writes back the
 // same θ. Throws JsonFieldError naming `path`.
 SE2 PoseFromJson(const nlohmann::json& j, const std::string& path);
+// The pose PoseFromJson reads from [x, y, theta] (finite numbers), bit for
+// bit: its rotation is one whose angle() is theta where one lies within a
+// few ulps of (cos θ, sin θ).
+SE2 PoseFromXyTheta(double x, double y, double theta);
 
 // The factor's own "sigmas" are written unless `model`, evaluated at the
 // factor (its features included), gives the same ones; "features" only

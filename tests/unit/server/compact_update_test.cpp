@@ -1,0 +1,158 @@
+// The compact form of a session.update in the store: what the JSON parse of
+// the request gave comes back from it bit for bit, and bytes that are not
+// one are refused with ParseError.
+#include "compact_update.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+
+#include "sigmad/error.h"
+#include "stored_record.h"
+
+namespace sigmad::server {
+namespace {
+
+using nlohmann::json;
+
+// Every factor type, with and without sigmas, features, a late factor, a
+// guess and ground truth, negative zeros and angles at ±π.
+json EveryKindOfUpdate() {
+  return {{"session", "s-7"},
+          {"poses",
+           {{{"key", 4}, {"guess", {1.5, -0.0, 3.141592653589793}}},
+            {{"key", 5},
+             {"gt", {-2.25, 1e-300, -3.141592653589793}},
+             {"guess", {0.1, 0.2, 0.30000000000000004}}}}},
+          {"factors",
+           {{{"type", "odom"}, {"keys", {3, 4}}, {"z", {1.0, 0.01, -0.2}}},
+            {{"type", "between"},
+             {"keys", {5, 1}},
+             {"z", {-4.0, 2.5, 1.1}},
+             {"sigmas", {0.5, 0.25, 0.125}}},
+            {{"type", "gps"},
+             {"keys", {4}},
+             {"z", {10.0, -3.0, 0.7}},
+             {"features", {{"hdop", 1.3}, {"dt", 0.2}}}},
+            {{"type", "gps_xy"},
+             {"keys", {5}},
+             {"z", {7.0, 8.0}},
+             {"sigmas", {2.0, 3.0}}},
+            {{"type", "prior"}, {"keys", {0}}, {"z", {0.0, 0.0, 0.0}}},
+            {{"type", "range"}, {"keys", {5}}, {"beacon", 3}, {"z", 12.5}},
+            {{"type", "heading"},
+             {"keys", {2}},
+             {"z", -1.25},
+             {"sigmas", {0.05}}}}}};
+}
+
+TEST(CompactUpdateTest, EveryFieldComesBackBitForBit) {
+  const SessionUpdateParams parsed =
+      ParseSessionUpdateParams(EveryKindOfUpdate());
+  const std::optional<std::string> bytes = EncodeCompactUpdate(parsed);
+  ASSERT_TRUE(bytes.has_value());
+  EXPECT_TRUE(IsCompactUpdate(*bytes));
+  const SessionUpdateParams back = DecodeCompactUpdate(*bytes);
+  EXPECT_TRUE(SameUpdate(back, parsed));
+  ASSERT_EQ(back.factors.size(), 7u);
+  EXPECT_EQ(back.factors[2].factor.features.Get("hdop"), 1.3);
+  EXPECT_TRUE(back.factors[1].has_sigmas);
+  EXPECT_FALSE(back.factors[0].has_sigmas);
+  EXPECT_EQ(back.factors[5].factor.beacon, 3);
+  EXPECT_TRUE(std::signbit(back.poses[0].guess->y()));
+}
+
+TEST(CompactUpdateTest, RandomPosesComeBackBitForBit) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> angle(-3.14159, 3.14159);
+  std::uniform_real_distribution<double> coordinate(-1e4, 1e4);
+  for (int i = 0; i < 2000; ++i) {
+    const json params = {
+        {"session", "s-1"},
+        {"poses",
+         {{{"key", 1},
+           {"gt", {coordinate(rng), coordinate(rng), angle(rng)}}}}},
+        {"factors",
+         {{{"type", "odom"},
+           {"keys", {0, 1}},
+           {"z", {coordinate(rng), coordinate(rng), angle(rng) * 1e-3}}}}}};
+    const SessionUpdateParams parsed = ParseSessionUpdateParams(params);
+    const std::optional<std::string> bytes = EncodeCompactUpdate(parsed);
+    ASSERT_TRUE(bytes.has_value()) << params.dump();
+    ASSERT_TRUE(SameUpdate(DecodeCompactUpdate(*bytes), parsed));
+  }
+}
+
+// An angle past ±π is read as SO2(θ), which no angle in [-π, π] gives back
+// exactly every time: such an update is either exact or stored as text.
+TEST(CompactUpdateTest, AnUpdateThatWouldNotComeBackExactlyStaysJson) {
+  const json params = {
+      {"session", "s-1"},
+      {"poses",
+       {{{"key", 1},
+         {"gt", {-5112.46008530523, -9427.069184082311, -3.183421044464137}}}}},
+      {"factors", json::array()}};
+  const SessionUpdateParams parsed = ParseSessionUpdateParams(params);
+  EXPECT_FALSE(EncodeCompactUpdate(parsed).has_value());
+  const std::string record = UpdateRecord(parsed, params);
+  EXPECT_FALSE(IsCompactUpdate(record));
+  EXPECT_EQ(DecodeStoredRecord(record).at("params"), params);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> angle(-7.0, 7.0);
+  for (int i = 0; i < 1000; ++i) {
+    const SessionUpdateParams wide = ParseSessionUpdateParams(
+        {{"session", "s-1"},
+         {"poses", {{{"key", 1}, {"gt", {0.5, 0.25, angle(rng)}}}}}});
+    if (const std::optional<std::string> bytes = EncodeCompactUpdate(wide)) {
+      ASSERT_TRUE(SameUpdate(DecodeCompactUpdate(*bytes), wide));
+    }
+  }
+}
+
+TEST(CompactUpdateTest, SameUpdateSeesAOneUlpDifference) {
+  const SessionUpdateParams a = ParseSessionUpdateParams(EveryKindOfUpdate());
+  SessionUpdateParams b = a;
+  b.factors[3].factor.z_xy.y() =
+      std::nextafter(b.factors[3].factor.z_xy.y(), 9.0);
+  EXPECT_FALSE(SameUpdate(a, b));
+  b = a;
+  b.poses[1].gt.reset();
+  EXPECT_FALSE(SameUpdate(a, b));
+}
+
+TEST(CompactUpdateTest, DamagedBytesAreRefused) {
+  const std::string bytes =
+      *EncodeCompactUpdate(ParseSessionUpdateParams(EveryKindOfUpdate()));
+  for (std::size_t n = 0; n < bytes.size(); ++n) {
+    EXPECT_THROW(DecodeCompactUpdate(bytes.substr(0, n)), ParseError) << n;
+  }
+  EXPECT_THROW(DecodeCompactUpdate(bytes + "x"), ParseError);
+  std::string bad_type = bytes;
+  // The first factor's type: after the tag, the session and the poses.
+  const SessionUpdateParams parsed = DecodeCompactUpdate(bytes);
+  std::size_t at = 1 + 4 + parsed.session.size() + 4;
+  for (const PoseIn& pose : parsed.poses) {
+    at += 9 + (pose.guess ? 24 : 0) + (pose.gt ? 24 : 0);
+  }
+  bad_type[at + 4] = 100;
+  EXPECT_THROW(DecodeCompactUpdate(bad_type), ParseError);
+  EXPECT_THROW(DecodeCompactUpdate(R"({"op":"update"})"), ParseError);
+}
+
+TEST(CompactUpdateTest, UpdateRecordIsCompactAndOtherRecordsStayJson) {
+  const json params = EveryKindOfUpdate();
+  const std::string record =
+      UpdateRecord(ParseSessionUpdateParams(params), params);
+  EXPECT_TRUE(IsCompactUpdate(record));
+  EXPECT_EQ(DecodeStoredRecord(record), (json{{"op", "update"}}));
+  const std::string text = JsonRecord("update", params);
+  EXPECT_FALSE(IsCompactUpdate(text));
+  EXPECT_EQ(DecodeStoredRecord(text).at("params"), params);
+  EXPECT_THROW(DecodeStoredRecord("{not json"), ParseError);
+}
+
+}  // namespace
+}  // namespace sigmad::server
