@@ -90,8 +90,12 @@ std::optional<std::size_t> NextGoodRecord(std::string_view bytes,
   return std::nullopt;
 }
 
-LogContents ParseLog(std::string_view bytes, const std::string& source,
-                     std::uint32_t expected) {
+namespace {
+
+// Throws ParseError unless `bytes` begin with the header of `expected` (or
+// of AlsoReads(expected)); returns the header's version.
+std::uint32_t CheckHeader(std::string_view bytes, const std::string& source,
+                          std::uint32_t expected) {
   if (bytes.size() < kLogHeaderBytes ||
       std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     throw ParseError(source, 0, "not a sigmad log (bad header)");
@@ -106,13 +110,12 @@ LogContents ParseLog(std::string_view bytes, const std::string& source,
             (older != 0 ? " or " + std::to_string(older) : std::string()) +
             " here");
   }
-  LogContents out = ParseRecords(bytes, kLogHeaderBytes);
-  out.version = version;
-  return out;
+  return version;
 }
 
-LogContents ParseRecords(std::string_view bytes, std::size_t at) {
-  LogContents out;
+template <typename Record>
+BasicLogContents<Record> ScanRecords(std::string_view bytes, std::size_t at) {
+  BasicLogContents<Record> out;
   out.file_bytes = bytes.size();
   while (at < bytes.size()) {
     const char* problem = CheckRecord(bytes, at);
@@ -136,17 +139,42 @@ LogContents ParseRecords(std::string_view bytes, std::size_t at) {
   return out;
 }
 
+}  // namespace
+
+LogContents ParseLog(std::string_view bytes, const std::string& source,
+                     std::uint32_t expected) {
+  const std::uint32_t version = CheckHeader(bytes, source, expected);
+  LogContents out = ParseRecords(bytes, kLogHeaderBytes);
+  out.version = version;
+  return out;
+}
+
+LogView ViewLog(std::string_view bytes, const std::string& source,
+                std::uint32_t expected) {
+  const std::uint32_t version = CheckHeader(bytes, source, expected);
+  LogView out = ScanRecords<std::string_view>(bytes, kLogHeaderBytes);
+  out.version = version;
+  return out;
+}
+
+LogContents ParseRecords(std::string_view bytes, std::size_t at) {
+  return ScanRecords<std::string>(bytes, at);
+}
+
 std::string ReadFileBytes(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw IoError(ErrnoText("cannot open", path));
   std::string out;
   struct stat info {};
+  std::size_t size = 1 << 16;
   if (::fstat(fd, &info) == 0 && info.st_size > 0) {
-    out.reserve(static_cast<std::size_t>(info.st_size));
+    size = static_cast<std::size_t>(info.st_size) + 1;  // +1: sees the end
   }
-  char buffer[1 << 16];
+  out.resize(size);
+  std::size_t done = 0;
   for (;;) {
-    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (done == out.size()) out.resize(out.size() * 2);
+    const ssize_t n = ::read(fd, out.data() + done, out.size() - done);
     if (n == 0) break;
     if (n < 0) {
       if (errno == EINTR) continue;
@@ -155,9 +183,10 @@ std::string ReadFileBytes(const std::filesystem::path& path) {
       errno = saved;
       throw IoError(ErrnoText("cannot read", path));
     }
-    out.append(buffer, static_cast<std::size_t>(n));
+    done += static_cast<std::size_t>(n);
   }
   ::close(fd);
+  out.resize(done);
   return out;
 }
 

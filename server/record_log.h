@@ -55,9 +55,12 @@ inline constexpr std::size_t kRecordHeaderBytes = 8;
 // A record longer than this is damage, not data.
 inline constexpr std::uint32_t kMaxRecordBytes = 1u << 30;
 
-struct LogContents {
-  std::vector<std::string> records;  // the good prefix
-  std::uint64_t valid_bytes = 0;     // header + the good records
+// `Record`: std::string (copies), or std::string_view (views into the
+// bytes parsed, which the caller keeps).
+template <typename Record>
+struct BasicLogContents {
+  std::vector<Record> records;    // the good prefix
+  std::uint64_t valid_bytes = 0;  // header + the good records
   std::uint64_t file_bytes = 0;
   bool torn_tail = false;  // bytes after valid_bytes were dropped
   // Set for mid-file damage: where and what ("offset 4096: checksum
@@ -66,6 +69,8 @@ struct LogContents {
   std::uint64_t corruption_offset = 0;  // where, when corruption is set
   std::uint32_t version = 0;            // the header's (ParseLog)
 };
+using LogContents = BasicLogContents<std::string>;
+using LogView = BasicLogContents<std::string_view>;
 
 // Reads a whole log. Throws IoError when the file cannot be read and
 // ParseError when it is not a log of `version` or AlsoReads(version) (bad
@@ -76,6 +81,9 @@ LogContents ReadLogFile(const std::filesystem::path& path,
 // Parses the bytes of a log file (exposed for tests).
 LogContents ParseLog(std::string_view bytes, const std::string& source,
                      std::uint32_t version = kLogFormatVersion);
+// ParseLog without copying the records: views into `bytes`.
+LogView ViewLog(std::string_view bytes, const std::string& source,
+                std::uint32_t version);
 // Parses the records from offset `at` on (no header there); valid_bytes is
 // where the good ones end.
 LogContents ParseRecords(std::string_view bytes, std::size_t at);

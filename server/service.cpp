@@ -336,7 +336,8 @@ struct Service::Impl {
     }
     Session whole(s.id(), ParseSessionCreateParams(params),
                   [](std::function<void()> task) { task(); });
-    Replay(whole, records);
+    Replay(whole,
+           std::vector<std::string_view>(records.begin(), records.end()));
     return whole.stream();
   }
 
@@ -860,7 +861,7 @@ struct Service::Impl {
 
   // Replays one stored session's records on its strand (the update path),
   // decoding each as it comes.
-  static void Replay(Session& s, const std::vector<std::string>& records) {
+  static void Replay(Session& s, const std::vector<std::string_view>& records) {
     for (std::size_t i = 0; i < records.size(); ++i) {
       if (IsCompactUpdate(records[i])) {
         s.Apply(DecodeCompactUpdate(records[i]));
@@ -922,8 +923,6 @@ struct Service::Impl {
           failed.emplace_back(log.name,
                               std::string("replay failed: ") + e.what());
         }
-        // Its bytes are not needed any more.
-        std::vector<std::string>().swap(log.records);
         done.count_down();
       });
     }

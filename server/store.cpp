@@ -187,19 +187,15 @@ void Store::Report(const std::string& name, const std::string& reason,
 }
 
 void Store::QuarantineSession(std::uint64_t number, const std::string& reason,
-                              const std::vector<LsnRecord>& wal_records,
+                              const std::vector<std::string>& wal_payloads,
                               std::uint64_t covering_lsn) {
   const std::string name = "s-" + std::to_string(number);
   std::shared_ptr<SessionFile> file = FileOf(number);
   if (std::filesystem::exists(file->path())) MoveAside(file->path());
   file->Detach();
-  if (!wal_records.empty()) {
-    std::vector<std::string> payloads;
-    for (const LsnRecord& record : wal_records) {
-      payloads.push_back(EncodeLsnPayload(record));
-    }
-    LogWriter::Create(QuarantinePath(name + ".wal-records"), payloads, sync(),
-                      kSessionFileVersion);
+  if (!wal_payloads.empty()) {
+    LogWriter::Create(QuarantinePath(name + ".wal-records"), wal_payloads,
+                      sync(), kSessionFileVersion);
   }
   // The tombstone keeps the number taken and covers its WAL records.
   file->Replace(
@@ -218,7 +214,11 @@ void Store::Quarantine(LogKind kind, const std::string& name,
       // No fold may move its records while they are set aside.
       std::lock_guard<std::mutex> lock(fold_mutex_);
       const std::uint64_t after = FileOf(number)->covered();
-      QuarantineSession(number, reason, WalRecordsOf(number, after),
+      std::vector<std::string> payloads;
+      for (const LsnRecord& record : WalRecordsOf(number, after)) {
+        payloads.push_back(EncodeLsnPayload(record));
+      }
+      QuarantineSession(number, reason, payloads,
                         wal_ ? wal_->written() : after);
     }
   } catch (const std::exception& e) {

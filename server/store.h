@@ -66,12 +66,13 @@ struct RecoveredLog {
   std::shared_ptr<DurableLog> log;  // appends continue here
 };
 
-// A session's records as stored (stored_record.h): decoded one at a time
-// as they are replayed, so that the stores's records never all live as
-// JSON documents at once. The first one is a create or a snapshot.
+// A session's records as stored (stored_record.h), viewing the bytes read
+// (StoreRecovery::buffers): decoded one at a time as they are replayed, so
+// that the store's records are neither copied nor all JSON documents at
+// once. The first one is a create or a snapshot.
 struct RecoveredSession {
   std::string name;  // "s-3"
-  std::vector<std::string> records;
+  std::vector<std::string_view> records;
   std::shared_ptr<DurableLog> log;  // appends continue here
 };
 
@@ -83,6 +84,8 @@ struct StoreRecovery {
   std::vector<std::string> torn;         // names whose torn tail was cut
   std::vector<std::string> quarantined;  // "name: reason"
   std::size_t migrated = 0;  // session logs of the format before the WAL
+  // The files' bytes that the sessions' records view.
+  std::vector<std::shared_ptr<const std::string>> buffers;
 };
 
 struct StoreStats {
@@ -173,8 +176,9 @@ class Store {
   void MoveAside(const std::filesystem::path& path, const std::string& as = "");
   void Report(const std::string& name, const std::string& reason,
               StoreRecovery* report);
+  // `wal_payloads`: its records found only in the WAL (EncodeLsnPayload).
   void QuarantineSession(std::uint64_t number, const std::string& reason,
-                         const std::vector<LsnRecord>& wal_records,
+                         const std::vector<std::string>& wal_payloads,
                          std::uint64_t covering_lsn);
   std::vector<LsnRecord> WalRecordsOf(std::uint64_t number,
                                       std::uint64_t after) const;
@@ -187,8 +191,7 @@ class Store {
       const std::vector<std::pair<std::uint64_t, std::filesystem::path>>&
           segments,
       std::size_t damaged, const std::string& problem,
-      const std::string& damaged_bytes, Recovering* state,
-      StoreRecovery* report);
+      std::string_view damaged_bytes, Recovering* state, StoreRecovery* report);
   void LoadSessions(Recovering* state, StoreRecovery* report);
   void RecoverJobs(StoreRecovery* report);
   void OpenWal(Recovering* state, FoldStart fold);

@@ -23,8 +23,8 @@ using nlohmann::json;
 
 struct Store::Recovering {
   struct Session {
-    std::vector<LsnRecord> records;  // the file's
-    std::vector<LsnRecord> wal;      // the WAL's after them
+    std::vector<LsnView> records;  // the file's
+    std::vector<LsnView> wal;      // the WAL's after them
     std::uint64_t covered = 0;
     std::optional<std::string> quarantine;  // the reason
   };
@@ -32,6 +32,8 @@ struct Store::Recovering {
   std::uint64_t max_lsn = 0;
   std::uint64_t next_session = 1;
   std::vector<std::filesystem::path> live_segments;  // oldest first
+  // The bytes the records view.
+  std::vector<std::shared_ptr<const std::string>> buffers;
 };
 
 namespace {
@@ -105,6 +107,7 @@ StoreRecovery Store::Recover(FoldStart fold) {
     throw IoError(std::string("cannot read the data directory: ") + e.what());
   }
   report.next_session = state.next_session;
+  report.buffers = std::move(state.buffers);
   OpenWal(&state, fold);
   return report;
 }
@@ -159,48 +162,87 @@ void Store::MigrateLegacyLogs(StoreRecovery* report) {
                report->migrated);
 }
 
+namespace {
+
+// One session file as read: its records viewing `bytes`, or why not.
+struct SessionFileRead {
+  std::shared_ptr<std::string> bytes = std::make_shared<std::string>();
+  LogView contents;
+  std::vector<LsnView> records;
+  std::optional<std::string> problem;
+};
+
+SessionFileRead ReadSessionFile(const std::filesystem::path& path) {
+  SessionFileRead out;
+  try {
+    *out.bytes = ReadFileBytes(path);
+    out.contents = ViewLog(*out.bytes, path.string(), kSessionFileVersion);
+  } catch (const std::exception& e) {
+    out.problem = e.what();
+    return out;
+  }
+  if (out.contents.corruption) {
+    out.problem = "damaged at " + *out.contents.corruption;
+    return out;
+  }
+  out.records.reserve(out.contents.records.size());
+  for (const std::string_view payload : out.contents.records) {
+    const std::optional<LsnView> record = ViewLsnPayload(payload);
+    if (!record) {
+      out.problem = "a record is too short";
+      return out;
+    }
+    out.records.push_back(*record);
+  }
+  return out;
+}
+
+}  // namespace
+
 void Store::ReadSessionFiles(Recovering* state, StoreRecovery* report) {
+  std::vector<std::pair<std::uint64_t, std::filesystem::path>> files;
   for (const std::filesystem::path& path : Entries(Directory("sessions"))) {
     if (path.extension() == ".tmp") {
       // A rewrite that did not reach its rename: the file itself is intact.
       std::filesystem::remove(path);
+    } else if (const std::optional<std::uint64_t> number =
+                   NumberOf(path, 's', ".snap")) {
+      files.emplace_back(*number, path);
+    }
+  }
+  // Read and checked in parallel (the files are independent), then taken
+  // in order.
+  std::vector<SessionFileRead> reads(files.size());
+  fold_pool_->ParallelFor(files.size(), [&](std::size_t i, int) {
+    reads[i] = ReadSessionFile(files[i].second);
+  });
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const auto& [number, path] = files[i];
+    SessionFileRead& read = reads[i];
+    state->next_session = std::max(state->next_session, number + 1);
+    const std::string name = "s-" + std::to_string(number);
+    Recovering::Session& session = state->sessions[number];
+    if (read.problem) {
+      session.quarantine = std::move(read.problem);
       continue;
     }
-    const std::optional<std::uint64_t> number = NumberOf(path, 's', ".snap");
-    if (!number) continue;
-    state->next_session = std::max(state->next_session, *number + 1);
-    const std::string name = "s-" + std::to_string(*number);
-    Recovering::Session& session = state->sessions[*number];
-    LogContents contents;
-    try {
-      contents = ReadLogFile(path, kSessionFileVersion);
-    } catch (const std::exception& e) {
-      session.quarantine = e.what();
-      continue;
-    }
-    std::optional<std::vector<LsnRecord>> records =
-        DecodeLsnPayloads(contents.records);
-    if (contents.corruption || !records) {
-      session.quarantine = contents.corruption
-                               ? "damaged at " + *contents.corruption
-                               : std::string("a record is too short");
-      continue;
-    }
-    if (contents.torn_tail) {
+    if (read.contents.torn_tail) {
       spdlog::warn("{}: dropped a torn tail of {} bytes (a write cut short)",
-                   name, contents.file_bytes - contents.valid_bytes);
+                   name, read.contents.file_bytes - read.contents.valid_bytes);
       report->torn.push_back(name);
     }
-    if (records->empty()) {
+    if (read.records.empty()) {
       std::filesystem::remove(path);
       continue;
     }
-    session.covered = records->back().lsn;
-    session.records = std::move(*records);
+    session.covered = read.records.back().lsn;
+    session.records = std::move(read.records);
+    state->buffers.push_back(std::move(read.bytes));
     state->max_lsn = std::max(state->max_lsn, session.covered);
     std::lock_guard<std::mutex> lock(mutex_);
-    files_[*number] = std::make_shared<SessionFile>(
-        path, sync(), contents.valid_bytes, session.covered, contents.version);
+    files_[number] =
+        std::make_shared<SessionFile>(path, sync(), read.contents.valid_bytes,
+                                      session.covered, read.contents.version);
   }
 }
 
@@ -217,16 +259,16 @@ void Store::ReadWal(Recovering* state, StoreRecovery* report) {
     const auto& [first_lsn, path] = segments[i];
     const bool newest = i + 1 == segments.size();
     state->max_lsn = std::max(state->max_lsn, first_lsn - 1);
-    std::string bytes;
-    LogContents contents;
+    auto bytes = std::make_shared<std::string>();
+    LogView contents;
     std::string problem;
     try {
-      bytes = ReadFileBytes(path);
-      if (newest && bytes.size() < kLogHeaderBytes) {
+      *bytes = ReadFileBytes(path);
+      if (newest && bytes->size() < kLogHeaderBytes) {
         std::filesystem::remove(path);  // created, never written
         continue;
       }
-      contents = ParseLog(bytes, path.string(), kWalSegmentVersion);
+      contents = ViewLog(*bytes, path.string(), kWalSegmentVersion);
     } catch (const std::exception& e) {
       problem = e.what();
     }
@@ -237,20 +279,21 @@ void Store::ReadWal(Recovering* state, StoreRecovery* report) {
                 std::to_string(contents.valid_bytes) +
                 " in a segment older than the newest";
     }
-    std::vector<WalRecord> records;
+    std::vector<WalView> records;
+    records.reserve(contents.records.size());
     for (std::size_t k = 0; problem.empty() && k < contents.records.size();
          ++k) {
-      std::optional<WalRecord> record = DecodeWalPayload(contents.records[k]);
+      const std::optional<WalView> record = ViewWalPayload(contents.records[k]);
       if (!record || record->lsn <= last_lsn || record->lsn < first_lsn) {
         problem = "record " + std::to_string(k) +
                   (record ? " is out of order" : " is too short");
       } else {
         last_lsn = record->lsn;
-        records.push_back(std::move(*record));
+        records.push_back(*record);
       }
     }
     if (!problem.empty()) {
-      QuarantineWalFrom(segments, i, problem, bytes, state, report);
+      QuarantineWalFrom(segments, i, problem, *bytes, state, report);
       return;
     }
     if (contents.torn_tail) {
@@ -269,14 +312,15 @@ void Store::ReadWal(Recovering* state, StoreRecovery* report) {
       std::filesystem::remove(path);  // the new segment starts here again
       continue;
     }
-    for (WalRecord& record : records) {
+    for (const WalView& record : records) {
       state->max_lsn = std::max(state->max_lsn, record.lsn);
       state->next_session = std::max(state->next_session, record.session + 1);
       Recovering::Session& session = state->sessions[record.session];
       if (record.lsn > session.covered) {
-        session.wal.push_back({record.lsn, std::move(record.json)});
+        session.wal.push_back({record.lsn, record.json});
       }
     }
+    state->buffers.push_back(std::move(bytes));
     state->live_segments.push_back(path);
   }
 }
@@ -285,8 +329,7 @@ void Store::QuarantineWalFrom(
     const std::vector<std::pair<std::uint64_t, std::filesystem::path>>&
         segments,
     std::size_t damaged, const std::string& problem,
-    const std::string& damaged_bytes, Recovering* state,
-    StoreRecovery* report) {
+    std::string_view damaged_bytes, Recovering* state, StoreRecovery* report) {
   const std::string segment = segments[damaged].second.filename().string();
   const std::string reason = "it needs records of the damaged WAL segment " +
                              segment + " or of a later one";
@@ -323,10 +366,10 @@ namespace {
 
 // The op of a session's first record (nullopt with *problem set when it
 // cannot be decoded); later records are decoded as they are replayed.
-std::optional<std::string> FirstOp(const std::vector<LsnRecord>& file,
-                                   const std::vector<LsnRecord>& wal,
+std::optional<std::string> FirstOp(const std::vector<LsnView>& file,
+                                   const std::vector<LsnView>& wal,
                                    std::string* problem) {
-  const std::vector<LsnRecord>& part = file.empty() ? wal : file;
+  const std::vector<LsnView>& part = file.empty() ? wal : file;
   if (part.empty()) return std::string();
   try {
     const json first = DecodeStoredRecord(part.front().json);
@@ -354,7 +397,11 @@ void Store::LoadSessions(Recovering* state, StoreRecovery* report) {
           "its first record is not a create or a snapshot (op \"" + *op + "\")";
     }
     if (reason) {
-      QuarantineSession(number, *reason, session.wal, state->max_lsn);
+      std::vector<std::string> payloads;
+      for (const LsnView& record : session.wal) {
+        payloads.push_back(EncodeLsnPayload(record.lsn, record.json));
+      }
+      QuarantineSession(number, *reason, payloads, state->max_lsn);
       Report(name, *reason, report);
       continue;
     }
@@ -363,8 +410,7 @@ void Store::LoadSessions(Recovering* state, StoreRecovery* report) {
     out.name = name;
     out.records.reserve(session.records.size() + session.wal.size());
     for (auto* part : {&session.records, &session.wal}) {
-      for (LsnRecord& record : *part)
-        out.records.push_back(std::move(record.json));
+      for (const LsnView& record : *part) out.records.push_back(record.json);
       part->clear();
       part->shrink_to_fit();
     }

@@ -14,25 +14,40 @@ std::string EncodeWalPayload(std::uint64_t lsn, std::uint64_t session,
   return out;
 }
 
-std::optional<WalRecord> DecodeWalPayload(std::string_view payload) {
+std::optional<WalView> ViewWalPayload(std::string_view payload) {
   if (payload.size() < 16) return std::nullopt;
-  return WalRecord{GetLittleEndian<std::uint64_t>(payload, 0),
-                   GetLittleEndian<std::uint64_t>(payload, 8),
-                   std::string(payload.substr(16))};
+  return WalView{GetLittleEndian<std::uint64_t>(payload, 0),
+                 GetLittleEndian<std::uint64_t>(payload, 8),
+                 payload.substr(16)};
 }
 
-std::string EncodeLsnPayload(const LsnRecord& record) {
+std::optional<WalRecord> DecodeWalPayload(std::string_view payload) {
+  const std::optional<WalView> view = ViewWalPayload(payload);
+  if (!view) return std::nullopt;
+  return WalRecord{view->lsn, view->session, std::string(view->json)};
+}
+
+std::string EncodeLsnPayload(std::uint64_t lsn, std::string_view json) {
   std::string out;
-  out.reserve(8 + record.json.size());
-  PutLittleEndian(out, record.lsn);
-  out.append(record.json);
+  out.reserve(8 + json.size());
+  PutLittleEndian(out, lsn);
+  out.append(json);
   return out;
 }
 
-std::optional<LsnRecord> DecodeLsnPayload(std::string_view payload) {
+std::string EncodeLsnPayload(const LsnRecord& record) {
+  return EncodeLsnPayload(record.lsn, record.json);
+}
+
+std::optional<LsnView> ViewLsnPayload(std::string_view payload) {
   if (payload.size() < 8) return std::nullopt;
-  return LsnRecord{GetLittleEndian<std::uint64_t>(payload, 0),
-                   std::string(payload.substr(8))};
+  return LsnView{GetLittleEndian<std::uint64_t>(payload, 0), payload.substr(8)};
+}
+
+std::optional<LsnRecord> DecodeLsnPayload(std::string_view payload) {
+  const std::optional<LsnView> view = ViewLsnPayload(payload);
+  if (!view) return std::nullopt;
+  return LsnRecord{view->lsn, std::string(view->json)};
 }
 
 std::optional<std::vector<LsnRecord>> DecodeLsnPayloads(

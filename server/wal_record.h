@@ -24,15 +24,30 @@ struct WalRecord {
   std::string json;
 };
 
+// The same, viewing the payload's bytes (which the caller keeps).
+struct LsnView {
+  std::uint64_t lsn = 0;
+  std::string_view json;
+};
+
+struct WalView {
+  std::uint64_t lsn = 0;
+  std::uint64_t session = 0;
+  std::string_view json;
+};
+
 // lsn u64 | session u64 | JSON.
 std::string EncodeWalPayload(std::uint64_t lsn, std::uint64_t session,
                              std::string_view json);
 // nullopt when the payload is too short to hold the two numbers.
 std::optional<WalRecord> DecodeWalPayload(std::string_view payload);
+std::optional<WalView> ViewWalPayload(std::string_view payload);
 
 // lsn u64 | JSON.
+std::string EncodeLsnPayload(std::uint64_t lsn, std::string_view json);
 std::string EncodeLsnPayload(const LsnRecord& record);
 std::optional<LsnRecord> DecodeLsnPayload(std::string_view payload);
+std::optional<LsnView> ViewLsnPayload(std::string_view payload);
 
 // Decodes every payload of a session file; nullopt if one is too short.
 std::optional<std::vector<LsnRecord>> DecodeLsnPayloads(

@@ -120,7 +120,7 @@ bool Eventually(F done) {
 
 std::vector<std::string> Ops(const RecoveredSession& log) {
   std::vector<std::string> out;
-  for (const std::string& stored : log.records) {
+  for (const std::string_view stored : log.records) {
     const json r = DecodeStoredRecord(stored);
     out.push_back(r["op"].get<std::string>() + std::to_string(r.value("i", 0)));
   }
