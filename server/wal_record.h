@@ -13,28 +13,24 @@
 
 namespace sigmad::server {
 
-struct LsnRecord {
+// `Text`: std::string, or std::string_view viewing the payload's bytes
+// (which the caller keeps).
+template <typename Text>
+struct BasicLsnRecord {
   std::uint64_t lsn = 0;
-  std::string json;
+  Text json;
 };
+using LsnRecord = BasicLsnRecord<std::string>;
+using LsnView = BasicLsnRecord<std::string_view>;
 
-struct WalRecord {
+template <typename Text>
+struct BasicWalRecord {
   std::uint64_t lsn = 0;
   std::uint64_t session = 0;
-  std::string json;
+  Text json;
 };
-
-// The same, viewing the payload's bytes (which the caller keeps).
-struct LsnView {
-  std::uint64_t lsn = 0;
-  std::string_view json;
-};
-
-struct WalView {
-  std::uint64_t lsn = 0;
-  std::uint64_t session = 0;
-  std::string_view json;
-};
+using WalRecord = BasicWalRecord<std::string>;
+using WalView = BasicWalRecord<std::string_view>;
 
 // lsn u64 | session u64 | JSON.
 std::string EncodeWalPayload(std::uint64_t lsn, std::uint64_t session,
