@@ -267,7 +267,7 @@ class ServiceRecoveryTest : public ::testing::Test {
     const LogContents log =
         ReadLogFile(SessionFilePath(id), kSessionFileVersion);
     for (const std::string& payload : log.records) {
-      out.push_back(json::parse(DecodeLsnPayload(payload)->json));
+      out.push_back(DecodeStoredRecord(DecodeLsnPayload(payload)->json));
     }
     return out;
   }
