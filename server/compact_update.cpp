@@ -16,22 +16,21 @@ enum FactorField : std::uint16_t {
   kKey1 = 1 << 0,
   kBeacon = 1 << 1,
   kZ = 1 << 2,
-  kZXy = 1 << 3,
+  kZXy = 1 << 3,  // a range factor's beacon position too (beacon_xy())
   kZScalar = 1 << 4,
-  kBeaconXy = 1 << 5,
-  kFeatures = 1 << 6,
-  kSigmas = 1 << 7,
-  kBias = 1 << 8,
-  kScale = 1 << 9,
-  kRobust = 1 << 10,
-  kHasSigmas = 1 << 11,  // FactorIn::has_sigmas
+  kFeatures = 1 << 5,
+  kSigmas = 1 << 6,
+  kBias = 1 << 7,
+  kScale = 1 << 8,
+  kRobust = 1 << 9,
+  kHasSigmas = 1 << 10,  // FactorIn::has_sigmas
 };
 
 constexpr std::uint8_t kGuess = 1;
 constexpr std::uint8_t kGt = 2;
 
 // A new member of Factor must be written, read and compared here.
-static_assert(sizeof(Factor) == 192, "Factor changed: update the codec");
+static_assert(sizeof(Factor) == 160, "Factor changed: update the codec");
 
 std::uint64_t Bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 
@@ -56,8 +55,7 @@ bool SameNoise(const DiagonalNoise& a, const DiagonalNoise& b) {
 bool SameFactor(const Factor& a, const Factor& b) {
   return a.type == b.type && a.beacon == b.beacon && a.keys == b.keys &&
          SameSe2(a.z, b.z) && SameVector2(a.z_xy, b.z_xy) &&
-         Bits(a.z_scalar) == Bits(b.z_scalar) &&
-         SameVector2(a.beacon_xy, b.beacon_xy) && a.features == b.features &&
+         Bits(a.z_scalar) == Bits(b.z_scalar) && a.features == b.features &&
          SameNoise(a.noise, b.noise) && Bits(a.bias) == Bits(b.bias) &&
          Bits(a.scale) == Bits(b.scale) && a.robust.kind == b.robust.kind &&
          Bits(a.robust.c) == Bits(b.robust.c);
@@ -149,7 +147,6 @@ std::uint16_t FieldsOf(const FactorIn& in) {
   if (!SameSe2(f.z, none.z)) fields |= kZ;
   if (!SameVector2(f.z_xy, none.z_xy)) fields |= kZXy;
   if (Bits(f.z_scalar) != Bits(none.z_scalar)) fields |= kZScalar;
-  if (!SameVector2(f.beacon_xy, none.beacon_xy)) fields |= kBeaconXy;
   if (f.features.size() > 0) fields |= kFeatures;
   for (int i = 0; i < f.noise.dim(); ++i) {
     if (Bits(f.noise.sigmas()[i]) != Bits(1.0)) fields |= kSigmas;
@@ -173,7 +170,6 @@ void WriteFactor(const FactorIn& in, Writer* w) {
   if (fields & kZ) w->Se2(f.z);
   if (fields & kZXy) w->Xy(f.z_xy);
   if (fields & kZScalar) w->F64(f.z_scalar);
-  if (fields & kBeaconXy) w->Xy(f.beacon_xy);
   if (fields & kFeatures) {
     w->U8(static_cast<std::uint8_t>(f.features.size()));
     for (int i = 0; i < f.features.size(); ++i) {
@@ -236,7 +232,6 @@ FactorIn ReadFactor(Reader* r) {
   if (fields & kZ) f.z = r->Se2();
   if (fields & kZXy) f.z_xy = r->Xy();
   if (fields & kZScalar) f.z_scalar = r->F64();
-  if (fields & kBeaconXy) f.beacon_xy = r->Xy();
   if (fields & kFeatures) f.features = ReadFeatures(r);
   f.noise = ReadNoise(dim, (fields & kSigmas) != 0, r);
   if (fields & kBias) f.bias = r->F64();
