@@ -90,24 +90,32 @@ std::optional<std::size_t> NextGoodRecord(std::string_view bytes,
   return std::nullopt;
 }
 
-LogContents ParseLog(std::string_view bytes, const std::string& source,
-                     std::uint32_t expected) {
+namespace {
+
+// Throws ParseError unless `bytes` begin with the header of `expected` (or
+// of AlsoReads(expected)); returns the header's version.
+std::uint32_t CheckHeader(std::string_view bytes, const std::string& source,
+                          std::uint32_t expected) {
   if (bytes.size() < kLogHeaderBytes ||
       std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     throw ParseError(source, 0, "not a sigmad log (bad header)");
   }
   const std::uint32_t version = GetU32(bytes, 8);
-  if (version != expected) {
-    throw ParseError(source, 0,
-                     "log format version " + std::to_string(version) +
-                         ", expected version " + std::to_string(expected) +
-                         " here");
+  const std::uint32_t older = AlsoReads(expected);
+  if (version != expected && (older == 0 || version != older)) {
+    throw ParseError(
+        source, 0,
+        "log format version " + std::to_string(version) +
+            ", expected version " + std::to_string(expected) +
+            (older != 0 ? " or " + std::to_string(older) : std::string()) +
+            " here");
   }
-  return ParseRecords(bytes, kLogHeaderBytes);
+  return version;
 }
 
-LogContents ParseRecords(std::string_view bytes, std::size_t at) {
-  LogContents out;
+template <typename Record>
+BasicLogContents<Record> ScanRecords(std::string_view bytes, std::size_t at) {
+  BasicLogContents<Record> out;
   out.file_bytes = bytes.size();
   while (at < bytes.size()) {
     const char* problem = CheckRecord(bytes, at);
@@ -131,17 +139,42 @@ LogContents ParseRecords(std::string_view bytes, std::size_t at) {
   return out;
 }
 
+}  // namespace
+
+LogContents ParseLog(std::string_view bytes, const std::string& source,
+                     std::uint32_t expected) {
+  const std::uint32_t version = CheckHeader(bytes, source, expected);
+  LogContents out = ParseRecords(bytes, kLogHeaderBytes);
+  out.version = version;
+  return out;
+}
+
+LogView ViewLog(std::string_view bytes, const std::string& source,
+                std::uint32_t expected) {
+  const std::uint32_t version = CheckHeader(bytes, source, expected);
+  LogView out = ScanRecords<std::string_view>(bytes, kLogHeaderBytes);
+  out.version = version;
+  return out;
+}
+
+LogContents ParseRecords(std::string_view bytes, std::size_t at) {
+  return ScanRecords<std::string>(bytes, at);
+}
+
 std::string ReadFileBytes(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw IoError(ErrnoText("cannot open", path));
   std::string out;
   struct stat info {};
+  std::size_t size = 1 << 16;
   if (::fstat(fd, &info) == 0 && info.st_size > 0) {
-    out.reserve(static_cast<std::size_t>(info.st_size));
+    size = static_cast<std::size_t>(info.st_size) + 1;  // +1: sees the end
   }
-  char buffer[1 << 16];
+  out.resize(size);
+  std::size_t done = 0;
   for (;;) {
-    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (done == out.size()) out.resize(out.size() * 2);
+    const ssize_t n = ::read(fd, out.data() + done, out.size() - done);
     if (n == 0) break;
     if (n < 0) {
       if (errno == EINTR) continue;
@@ -150,9 +183,10 @@ std::string ReadFileBytes(const std::filesystem::path& path) {
       errno = saved;
       throw IoError(ErrnoText("cannot read", path));
     }
-    out.append(buffer, static_cast<std::size_t>(n));
+    done += static_cast<std::size_t>(n);
   }
   ::close(fd);
+  out.resize(done);
   return out;
 }
 
@@ -211,6 +245,17 @@ void LogWriter::Append(std::string_view payload) {
 }
 
 void LogWriter::Sync() { DataSync(fd_, path_); }
+
+void LogWriter::SetVersion(std::uint32_t version) {
+  std::string bytes;
+  PutU32(bytes, version);
+  for (;;) {
+    const ssize_t n = ::pwrite(fd_, bytes.data(), bytes.size(), 8);
+    if (n == static_cast<ssize_t>(bytes.size())) return;
+    if (n < 0 && errno == EINTR) continue;
+    throw IoError(ErrnoText("cannot rewrite the header of", path_));
+  }
+}
 
 void SyncDirectory(const std::filesystem::path& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

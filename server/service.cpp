@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "asio.h"  // first: <utility> before Asio
+#include "compact_update.h"
 #include "feature_check.h"
 #include "numbered_id.h"
 #include "process_memory.h"
@@ -26,6 +27,7 @@
 #include "sigmad/proto/messages.h"
 #include "sigmad/proto/model_json.h"
 #include "sigmad/util/process_cpu.h"
+#include "stored_record.h"
 
 namespace sigmad::server {
 
@@ -102,12 +104,6 @@ RpcError StorageError(const std::exception& e) {
                       " (check the data directory's free space and "
                       "permissions; the session takes no more changes "
                       "until the daemon restarts)");
-}
-
-// {"op": op, "params": params}, without copying params.
-std::string Record(const char* op, const json& params) {
-  return std::string(R"({"op":")") + op + R"(","params":)" + params.dump() +
-         "}";
 }
 
 json SessionSummary(const Session& s, std::size_t poses, std::size_t factors) {
@@ -323,16 +319,15 @@ struct Service::Impl {
   // A fixed-lag session's whole stream, from its log: the records replayed
   // into a full-history session made with the same params but no lag.
   Trajectory StoredStream(const Session& s) const {
-    std::vector<json> records;
-    for (const std::string& text :
-         store.ReadRecords(LogKind::kSession, s.id())) {
-      records.push_back(json::parse(text));
-    }
-    if (records.empty() || records.front().value("op", "") != "create") {
+    const std::vector<std::string> records =
+        store.ReadRecords(LogKind::kSession, s.id());
+    const json first =
+        records.empty() ? json() : DecodeStoredRecord(records.front());
+    if (!first.is_object() || first.value("op", "") != "create") {
       throw IoError("the log of fixed-lag session " + s.id() +
                     " does not begin with its create record");
     }
-    json params = records.front().at("params");
+    json params = first.at("params");
     if (json* smoother =
             params.contains("smoother") ? &params["smoother"] : nullptr;
         smoother != nullptr && smoother->is_object()) {
@@ -341,7 +336,8 @@ struct Service::Impl {
     }
     Session whole(s.id(), ParseSessionCreateParams(params),
                   [](std::function<void()> task) { task(); });
-    Replay(whole, records);
+    Replay(whole,
+           std::vector<std::string_view>(records.begin(), records.end()));
     return whole.stream();
   }
 
@@ -433,7 +429,8 @@ struct Service::Impl {
   void SessionUpdate(const json& params, Responder r) {
     auto input =
         std::make_shared<SessionUpdateParams>(ParseSessionUpdateParams(params));
-    const std::string record = store.enabled() ? Record("update", params) : "";
+    const std::string record =
+        store.enabled() ? UpdateRecord(*input, params) : "";
     OnSessionLogged(input->session, r, record, [this, input](Session& s) {
       const auto start = Clock::now();
       UpdateOutcome outcome;
@@ -862,10 +859,15 @@ struct Service::Impl {
     });
   }
 
-  // Replays one stored session's records on its strand (the update path).
-  static void Replay(Session& s, const std::vector<json>& records) {
+  // Replays one stored session's records on its strand (the update path),
+  // decoding each as it comes.
+  static void Replay(Session& s, const std::vector<std::string_view>& records) {
     for (std::size_t i = 0; i < records.size(); ++i) {
-      const json& record = records[i];
+      if (IsCompactUpdate(records[i])) {
+        s.Apply(DecodeCompactUpdate(records[i]));
+        continue;
+      }
+      const json record = DecodeStoredRecord(records[i]);
       const std::string op = record.value("op", "");
       if (op == "create") {
         if (i != 0) throw IoError("a create record after the first");
@@ -883,22 +885,29 @@ struct Service::Impl {
     }
   }
 
+  // The session of a stored log, before its replay: made from the params
+  // of its first record (a create or a snapshot). Throws.
+  std::shared_ptr<Session> RestoreSession(const RecoveredSession& log) {
+    const json first = DecodeStoredRecord(log.records.front());
+    const bool snapshot = first.value("op", "") == "snapshot";
+    const json& params = first.at(snapshot ? "create" : "params");
+    std::shared_ptr<Session> session =
+        registry.Restore(ParseNumberedId(log.name, 's').value(),
+                         ParseSessionCreateParams(params), NewStrand());
+    session->AttachLog(log.log, params);
+    return session;
+  }
+
   void RecoverSessions(StoreRecovery& stored, RecoverySummary* summary) {
     registry.ReserveIds(stored.next_session);
     std::mutex failed_mutex;
     std::vector<std::pair<std::string, std::string>> failed;
     std::vector<std::shared_ptr<Session>> restored;
     std::latch done(static_cast<std::ptrdiff_t>(stored.sessions.size()));
-    for (RecoveredLog& log : stored.sessions) {
-      const json& first = log.records.front();
-      const bool snapshot = first.value("op", "") == "snapshot";
+    for (RecoveredSession& log : stored.sessions) {
       std::shared_ptr<Session> session;
       try {
-        const json& params = first.at(snapshot ? "create" : "params");
-        session =
-            registry.Restore(ParseNumberedId(log.name, 's').value(),
-                             ParseSessionCreateParams(params), NewStrand());
-        session->AttachLog(log.log, params);
+        session = RestoreSession(log);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(failed_mutex);
         failed.emplace_back(log.name, e.what());
@@ -934,7 +943,7 @@ struct Service::Impl {
   RecoverySummary Recover() {
     const auto start = Clock::now();
     RecoverySummary summary;
-    StoreRecovery stored = store.Recover();
+    StoreRecovery stored = store.Recover(FoldStart::kLater);
     spdlog::info("read the data directory in {:.3f} s; replaying",
                  std::chrono::duration<double>(Clock::now() - start).count());
     summary.torn_tails = stored.torn.size();
@@ -942,6 +951,7 @@ struct Service::Impl {
     summary.quarantined = stored.quarantined;
     RecoverSessions(stored, &summary);
     RecoverJobs(stored, &summary);
+    store.StartFolding();
     summary.seconds =
         std::chrono::duration<double>(Clock::now() - start).count();
     return summary;

@@ -61,19 +61,31 @@ struct StoreOptions {
 enum class LogKind { kSession, kJob };
 
 struct RecoveredLog {
-  std::string name;  // "s-3", "j-2"
+  std::string name;  // "j-2"
   std::vector<nlohmann::json> records;
   std::shared_ptr<DurableLog> log;  // appends continue here
 };
 
+// A session's records as stored (stored_record.h), viewing the bytes read
+// (StoreRecovery::buffers): decoded one at a time as they are replayed, so
+// that the store's records are neither copied nor all JSON documents at
+// once. The first one is a create or a snapshot.
+struct RecoveredSession {
+  std::string name;  // "s-3"
+  std::vector<std::string_view> records;
+  std::shared_ptr<DurableLog> log;  // appends continue here
+};
+
 struct StoreRecovery {
-  std::vector<RecoveredLog> sessions;  // by number; closed ones left out
+  std::vector<RecoveredSession> sessions;  // by number; closed ones left out
   std::vector<RecoveredLog> jobs;
   std::uint64_t next_session = 1;  // above every number ever used here
   std::uint64_t next_job = 1;
   std::vector<std::string> torn;         // names whose torn tail was cut
   std::vector<std::string> quarantined;  // "name: reason"
   std::size_t migrated = 0;  // session logs of the format before the WAL
+  // The files' bytes that the sessions' records view.
+  std::vector<std::shared_ptr<const std::string>> buffers;
 };
 
 struct StoreStats {
@@ -83,6 +95,11 @@ struct StoreStats {
   WalStats wal;
   std::uint64_t folded_segments = 0;
 };
+
+// When Recover() lets the folding thread at the closed WAL segments it
+// found: at once, or once StartFolding() is called (after the sessions are
+// replayed, so that the fold does not take the replay's cores).
+enum class FoldStart { kNow, kLater };
 
 class Store {
  public:
@@ -110,7 +127,10 @@ class Store {
   //    found only in the WAL are written to quarantine/s-<n>.wal-records (a
   //    version 2 log), and a tombstone keeps its number taken.
   // Throws IoError when the data directory cannot be read.
-  StoreRecovery Recover();
+  StoreRecovery Recover(FoldStart fold = FoldStart::kNow);
+  // Wakes the folding thread for the closed segments (after
+  // Recover(FoldStart::kLater)).
+  void StartFolding();
   // The log of a new session (its first record: the create). Throws
   // IoError.
   std::shared_ptr<DurableLog> OpenSession(const std::string& name);
@@ -156,8 +176,9 @@ class Store {
   void MoveAside(const std::filesystem::path& path, const std::string& as = "");
   void Report(const std::string& name, const std::string& reason,
               StoreRecovery* report);
+  // `wal_payloads`: its records found only in the WAL (EncodeLsnPayload).
   void QuarantineSession(std::uint64_t number, const std::string& reason,
-                         const std::vector<LsnRecord>& wal_records,
+                         const std::vector<std::string>& wal_payloads,
                          std::uint64_t covering_lsn);
   std::vector<LsnRecord> WalRecordsOf(std::uint64_t number,
                                       std::uint64_t after) const;
@@ -170,11 +191,10 @@ class Store {
       const std::vector<std::pair<std::uint64_t, std::filesystem::path>>&
           segments,
       std::size_t damaged, const std::string& problem,
-      const std::string& damaged_bytes, Recovering* state,
-      StoreRecovery* report);
+      std::string_view damaged_bytes, Recovering* state, StoreRecovery* report);
   void LoadSessions(Recovering* state, StoreRecovery* report);
   void RecoverJobs(StoreRecovery* report);
-  void OpenWal(Recovering* state);
+  void OpenWal(Recovering* state, FoldStart fold);
 
   void IntervalSync();
 

@@ -88,6 +88,29 @@ TEST(Crc32Test, CheckValue) {
   EXPECT_EQ(Crc32("a"), 0xE8B7BE43u);
 }
 
+// The bit-at-a-time definition, to check the table-driven one against.
+std::uint32_t BitwiseCrc32(std::string_view data) {
+  std::uint32_t r = ~0u;
+  for (const char c : data) {
+    r ^= static_cast<unsigned char>(c);
+    for (int k = 0; k < 8; ++k) r = (r & 1u) ? (r >> 1) ^ 0xEDB88320u : r >> 1;
+  }
+  return ~r;
+}
+
+TEST(Crc32Test, EqualsTheBitwiseDefinitionAtEveryLengthAndAlignment) {
+  EXPECT_EQ(Crc32("The quick brown fox jumps over the lazy dog"), 0x414FA339u);
+  std::mt19937 rng(5);
+  const std::string data = RandomBytes(rng, 400);
+  const std::string_view all(data);
+  for (std::size_t at = 0; at < 8; ++at) {
+    for (std::size_t n = 0; at + n <= 300; ++n) {
+      ASSERT_EQ(Crc32(all.substr(at, n)), BitwiseCrc32(all.substr(at, n)))
+          << at << " + " << n;
+    }
+  }
+}
+
 TEST(Crc32Test, ContinuesIncrementally) {
   const std::string text = "123456789";
   for (std::size_t cut = 0; cut <= text.size(); ++cut) {
@@ -258,12 +281,53 @@ TEST(ParseLogTest, BadHeaderIsAParseError) {
 }
 
 TEST(ParseLogTest, EachVersionIsReadAsItselfOnly) {
-  std::string v2 = Header(kSessionFileVersion);
-  v2 += FrameRecord("payload");
-  EXPECT_EQ(ParseLog(v2, "v2", kSessionFileVersion).records,
+  std::string v4 = Header(kSessionFileVersion);
+  v4 += FrameRecord("payload");
+  EXPECT_EQ(ParseLog(v4, "v4", kSessionFileVersion).records,
             std::vector<std::string>{"payload"});
-  EXPECT_THROW(ParseLog(v2, "v2"), ParseError);
-  EXPECT_THROW(ParseLog(v2, "v2", kWalSegmentVersion), ParseError);
+  EXPECT_EQ(ParseLog(v4, "v4", kSessionFileVersion).version, 4u);
+  EXPECT_THROW(ParseLog(v4, "v4"), ParseError);
+  EXPECT_THROW(ParseLog(v4, "v4", kWalSegmentVersion), ParseError);
+}
+
+// A session file or WAL segment of the JSON-only version before is read
+// by the reader of the current one, and nothing else crosses over.
+TEST(ParseLogTest, TheCurrentVersionsAlsoReadTheOnesBefore) {
+  for (const auto& [current, before] :
+       {std::pair{kSessionFileVersion, kJsonSessionFileVersion},
+        std::pair{kWalSegmentVersion, kJsonWalSegmentVersion}}) {
+    std::string old = Header(before);
+    old += FrameRecord("{}");
+    const LogContents read = ParseLog(old, "old", current);
+    EXPECT_EQ(read.records, std::vector<std::string>{"{}"});
+    EXPECT_EQ(read.version, before);
+    EXPECT_THROW(ParseLog(old, "old", kLogFormatVersion), ParseError);
+  }
+  EXPECT_THROW(
+      ParseLog(Header(kJsonSessionFileVersion), "x", kWalSegmentVersion),
+      ParseError);
+  EXPECT_THROW(
+      ParseLog(Header(kJsonWalSegmentVersion), "x", kSessionFileVersion),
+      ParseError);
+}
+
+TEST(LogWriterTest, SetVersionRewritesTheHeaderAndKeepsTheRecords) {
+  TempDir dir;
+  const fs::path path = dir.path() / "s.snap";
+  LogWriter::Create(path, kThree, true, kJsonSessionFileVersion);
+  {
+    std::shared_ptr<LogWriter> writer = LogWriter::Open(
+        path, ReadLogFile(path, kSessionFileVersion).valid_bytes);
+    writer->SetVersion(kSessionFileVersion);
+    writer->Append("fourth");
+    writer->Sync();
+  }
+  const LogContents read = ReadLogFile(path, kSessionFileVersion);
+  EXPECT_EQ(read.version, kSessionFileVersion);
+  std::vector<std::string> expected = kThree;
+  expected.push_back("fourth");
+  EXPECT_EQ(read.records, expected);
+  EXPECT_FALSE(read.torn_tail);
 }
 
 TEST(ParseLogTest, NextGoodRecordFindsWhereReadingCanGoOn) {
