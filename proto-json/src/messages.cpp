@@ -69,17 +69,16 @@ class ParamsReader : public proto_internal::JsonReader {
     const std::string range = "an integer in [" + std::to_string(lo) + ", " +
                               std::to_string(hi) + "]";
     if (!j.is_number_integer()) Fail(path, "expected " + range);
-    // Parsed text holds every integer ≥ 0 as unsigned: both bounds apply
-    // to it too (a 0 where 1 is the least is refused here, at its path).
-    if (j.is_number_unsigned()) {
-      const std::uint64_t value = j.get<std::uint64_t>();
-      if (value > static_cast<std::uint64_t>(hi) ||
-          (lo > 0 && value < static_cast<std::uint64_t>(lo))) {
-        Fail(path, "expected " + range + ", got " + j.dump());
-      }
-      return static_cast<std::int64_t>(value);
+    // Parsed text holds every integer ≥ 0 as unsigned, which may not fit
+    // int64: refused above hi before the cast; both bounds then apply alike.
+    if (j.is_number_unsigned() &&
+        j.get<std::uint64_t>() > static_cast<std::uint64_t>(hi)) {
+      Fail(path, "expected " + range + ", got " + j.dump());
     }
-    const std::int64_t value = j.get<std::int64_t>();
+    const std::int64_t value =
+        j.is_number_unsigned()
+            ? static_cast<std::int64_t>(j.get<std::uint64_t>())
+            : j.get<std::int64_t>();
     if (value < lo || value > hi) {
       Fail(path, "expected " + range + ", got " + j.dump());
     }

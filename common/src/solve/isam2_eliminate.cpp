@@ -87,7 +87,6 @@ void Isam2::EliminateRemoved(UpdateState& state) {
 void Isam2::AddCachedMarginal(std::uint32_t child) {
   const Clique& c = tree_.clique(child);
   const std::span<const std::uint32_t> sep = c.separator();
-  const double* marginal_H = c.marginal_H_upper();
   const auto marginal_r = c.marginal_r();
   for (std::size_t j = 0; j < sep.size(); ++j) {
     const int pj = front_pos_[sep[j]];
@@ -96,20 +95,18 @@ void Isam2::AddCachedMarginal(std::uint32_t child) {
       const int pi = front_pos_[sep[i]];
       for (int b = 0; b < 3; ++b) {
         for (int a = 0; a < 3; ++a) {
-          front_H_(pi + a, pj + b) += marginal_H[Clique::MarginalIndex(
-              static_cast<Eigen::Index>(3 * i) + a,
-              static_cast<Eigen::Index>(3 * j) + b)];
+          front_H_(pi + a, pj + b) +=
+              c.marginal_H(static_cast<Eigen::Index>(3 * i) + a,
+                           static_cast<Eigen::Index>(3 * j) + b);
         }
       }
     }
   }
 }
 
-void Isam2::EliminateOne(std::uint32_t v) {
-  Clique& clique = tree_.clique(v);
+void Isam2::CollectFrontKeys(std::uint32_t v, std::uint32_t pos) {
   std::vector<std::uint32_t>& sep = separator_;
   sep.clear();
-  // The front: v, then every other key of its pending factors.
   front_pos_[v] = 0;
   auto add_key = [&](std::uint32_t s) {
     if (front_pos_[s] < 0) {
@@ -117,7 +114,6 @@ void Isam2::EliminateOne(std::uint32_t v) {
       sep.push_back(s);
     }
   };
-  const auto pos = static_cast<std::uint32_t>(elim_pos_[v]);
   pending_.ForEach(pos, [&](std::int32_t item) {
     if (item >= 0) {
       add_key(factor_slots_[item][0]);
@@ -132,6 +128,13 @@ void Isam2::EliminateOne(std::uint32_t v) {
   for (std::size_t k = 0; k < sep.size(); ++k) {
     front_pos_[sep[k]] = static_cast<std::int32_t>(3 * (k + 1));
   }
+}
+
+void Isam2::EliminateOne(std::uint32_t v) {
+  Clique& clique = tree_.clique(v);
+  const std::vector<std::uint32_t>& sep = separator_;
+  const auto pos = static_cast<std::uint32_t>(elim_pos_[v]);
+  CollectFrontKeys(v, pos);
 
   // Assemble the dense information matrix and vector of the front.
   const Eigen::Index dim = static_cast<Eigen::Index>(3 * (sep.size() + 1));
@@ -174,15 +177,9 @@ void Isam2::EliminateOne(std::uint32_t v) {
   clique.SetSeparator(sep);
   if (m > 0) {  // a root has no separator and passes nothing on
     auto S = clique.S();
-    double* marginal_H = clique.marginal_H_upper();
     auto marginal_r = clique.marginal_r();
     S = L.triangularView<Eigen::Lower>().solve(H.topRightCorner(3, m));
-    for (Eigen::Index j = 0; j < m; ++j) {
-      for (Eigen::Index i = 0; i <= j; ++i) {
-        marginal_H[Clique::MarginalIndex(i, j)] =
-            H(3 + i, 3 + j) - S.col(i).dot(S.col(j));
-      }
-    }
+    clique.SetMarginalH(H.bottomRightCorner(m, m));
     marginal_r.noalias() = r.tail(m);
     marginal_r.noalias() -= S.transpose() * clique.d;
   }

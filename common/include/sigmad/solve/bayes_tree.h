@@ -86,13 +86,22 @@ class Clique {
   // S: 3 x 3|separator|.
   Eigen::Map<SMatrix> S() { return {Doubles(), 3, Dim()}; }
   Eigen::Map<const SMatrix> S() const { return {Doubles(), 3, Dim()}; }
-  // The marginal H (3|separator| square, symmetric), kept as its upper
-  // triangle by column: H(i, j), i ≤ j, at MarginalIndex(i, j).
-  static Eigen::Index MarginalIndex(Eigen::Index i, Eigen::Index j) {
-    return i <= j ? j * (j + 1) / 2 + i : i * (i + 1) / 2 + j;
+  // The marginal H (3|separator| square, symmetric; its upper triangle is
+  // what is kept), element (i, j).
+  double marginal_H(Eigen::Index i, Eigen::Index j) const {
+    return MarginalH()[MarginalIndex(i, j)];
   }
-  double* marginal_H_upper() { return Doubles() + 3 * Dim(); }
-  const double* marginal_H_upper() const { return Doubles() + 3 * Dim(); }
+  // H = H_ss − SᵀS (the Schur complement of the frontal pose), from the
+  // front's separator block; S must be set first.
+  template <typename Derived>
+  void SetMarginalH(const Eigen::MatrixBase<Derived>& H_ss) {
+    const auto s = S();
+    for (Eigen::Index j = 0; j < Dim(); ++j) {
+      for (Eigen::Index i = 0; i <= j; ++i) {
+        MarginalH()[MarginalIndex(i, j)] = H_ss(i, j) - s.col(i).dot(s.col(j));
+      }
+    }
+  }
   // The marginal r (3|separator|).
   Eigen::Map<Eigen::VectorXd> marginal_r() {
     return {Doubles() + 3 * Dim() + Packed(Dim()), Dim()};
@@ -110,6 +119,13 @@ class Clique {
     return 3 * static_cast<Eigen::Index>(separator_size_);
   }
   static Eigen::Index Packed(Eigen::Index n) { return n * (n + 1) / 2; }
+  // The marginal H's upper triangle by column: (i, j), i ≤ j, at
+  // j(j + 1)/2 + i.
+  static Eigen::Index MarginalIndex(Eigen::Index i, Eigen::Index j) {
+    return i <= j ? j * (j + 1) / 2 + i : i * (i + 1) / 2 + j;
+  }
+  double* MarginalH() { return Doubles() + 3 * Dim(); }
+  const double* MarginalH() const { return Doubles() + 3 * Dim(); }
   // The block: S, H's upper triangle and r (doubles), then the slots. Bytes
   // from new[] hold objects of any type created in them (C++20 implicit
   // object creation), aligned for doubles. A chain's clique (k = 1): 18

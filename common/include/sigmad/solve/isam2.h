@@ -142,6 +142,9 @@ class Isam2 {
   // or an orphan) passed on.
   void AddLinearizedFactor(std::uint32_t f);
   void AddCachedMarginal(std::uint32_t child);
+  // The front of slot v (its pending inputs at elimination position pos):
+  // separator_ sorted by elimination order, front_pos_ set for each key.
+  void CollectFrontKeys(std::uint32_t v, std::uint32_t pos);
   void EliminateOne(std::uint32_t slot);
 
   Isam2Options options_;
