@@ -20,6 +20,7 @@ add_library(sigmad_server
   compact_update.cpp
   memory_ledger.cpp
   process_memory.cpp
+  session_queue.cpp
   session_registry.cpp
   session_snapshot.cpp
   feature_check.cpp

@@ -49,6 +49,11 @@ bool SecretsEqual(const std::string& a, const std::string& b) {
 
 namespace {
 
+// An update of at most this many poses and factors runs on the I/O thread
+// that read it when its session is idle (~10 µs a pose on a d1 chain).
+constexpr std::size_t kInlinePoses = 4;
+constexpr std::size_t kInlineFactors = 16;
+
 // Latencies of the recent updates, for percentiles.
 class LatencyWindow {
  public:
@@ -140,13 +145,11 @@ struct Service::Impl {
   std::function<void()> shutdown;
   std::atomic<bool> stopped{false};
 
-  SerialExecutor NewStrand() {
-    auto strand =
-        std::make_shared<asio::strand<asio::thread_pool::executor_type>>(
-            asio::make_strand(compute.get_executor()));
-    return [strand](std::function<void()> task) {
-      asio::post(*strand, std::move(task));
-    };
+  std::shared_ptr<SessionQueue> NewQueue() {
+    return std::make_shared<SessionQueue>(
+        [executor = compute.get_executor()](std::function<void()> task) {
+          asio::post(executor, std::move(task));
+        });
   }
 
   std::shared_ptr<Session> RequireSession(const std::string& id) {
@@ -180,13 +183,14 @@ struct Service::Impl {
   }
 
   // For a request that changes the session: f(session) applies it and
-  // returns the result, which is sent once `record` is durable.
+  // returns the result, which is sent once `record` is durable. `short_task`:
+  // it may run on the calling (I/O) thread when the session is idle.
   template <typename F>
   void OnSessionLogged(const std::string& id, Responder r, std::string record,
-                       F f) {
+                       bool short_task, F f) {
     std::shared_ptr<Session> session = RequireSession(id);
-    session->Post([this, session, r, record = std::move(record),
-                   f = std::move(f)]() mutable {
+    auto task = [this, session, r, record = std::move(record),
+                 f = std::move(f)]() mutable {
       try {
         RequireWritable(*session);
         json result = f(*session);
@@ -211,11 +215,22 @@ struct Service::Impl {
         } catch (const std::exception& e) {
           throw StorageError(e);
         }
-        MaybeCompact(*session);
+        if (CompactionDue(*session)) {
+          // Its own task on the pool: a snapshot is too long to hold an I/O
+          // thread for.
+          session->Post([this, session] { MaybeCompact(*session); });
+        }
       } catch (...) {
         Fail(r, std::current_exception());
       }
-    });
+    };
+    // Not a fixed-lag session's: any update may be the one that rebuilds
+    // its window, milliseconds.
+    if (short_task && session->lag() == 0) {
+      session->RunHereOrPost(std::move(task));
+    } else {
+      session->Post(std::move(task));
+    }
   }
 
   void RequireWritable(const Session& s) const {
@@ -231,9 +246,11 @@ struct Service::Impl {
   // Replaces a long log by a snapshot (on the session's strand).
   // Not a fixed-lag session's: a snapshot holds the whole stream, and it
   // keeps only its window (its log is replayed whole at a restart).
+  bool CompactionDue(const Session& s) const {
+    return s.lag() == 0 && s.log()->records() > options.store.compact_records;
+  }
   void MaybeCompact(Session& s) {
-    if (s.lag() != 0) return;
-    if (s.log()->records() <= options.store.compact_records) return;
+    if (!CompactionDue(s)) return;
     const auto start = Clock::now();
     try {
       s.log()->Rewrite(SessionSnapshot(s, s.create_params()).dump());
@@ -335,7 +352,7 @@ struct Service::Impl {
       smoother->erase("lag_batch");
     }
     Session whole(s.id(), ParseSessionCreateParams(params),
-                  [](std::function<void()> task) { task(); });
+                  SessionQueue::Inline());
     Replay(whole,
            std::vector<std::string_view>(records.begin(), records.end()));
     return whole.stream();
@@ -379,7 +396,7 @@ struct Service::Impl {
     SessionCreateParams input = ParseSessionCreateParams(params);
     std::shared_ptr<Session> session;
     try {
-      session = registry.Create(std::move(input), NewStrand());
+      session = registry.Create(std::move(input), NewQueue());
     } catch (const LimitError& e) {
       throw RpcError(RpcErrorCode::kLimitExceeded, e.what(), e.data());
     }
@@ -431,38 +448,43 @@ struct Service::Impl {
         std::make_shared<SessionUpdateParams>(ParseSessionUpdateParams(params));
     const std::string record =
         store.enabled() ? UpdateRecord(*input, params) : "";
-    OnSessionLogged(input->session, r, record, [this, input](Session& s) {
-      const auto start = Clock::now();
-      UpdateOutcome outcome;
-      try {
-        s.CheckGrowth(input->poses.size());
-        outcome = s.Apply(*input);
-      } catch (const LimitError& e) {
-        throw RpcError(RpcErrorCode::kLimitExceeded, e.what(), e.data());
-      } catch (const IndeterminateSystemError& e) {
-        throw RpcError(RpcErrorCode::kIndeterminate,
-                       std::string(e.what()) +
-                           " (the session is unchanged; add a measurement "
-                           "that constrains the pose)",
-                       {{"key", e.key()}, {"session", s.id()}});
-      }
-      const double us =
-          std::chrono::duration<double, std::micro>(Clock::now() - start)
-              .count();
-      updates += static_cast<std::uint64_t>(outcome.updates);
-      if (outcome.updates > 0) latency.Add(us / outcome.updates);
-      spdlog::debug("session={} update poses={} us={:.0f}", s.id(),
-                    outcome.poses, us);
-      return json{{"estimate", EstimateToJson(outcome.estimate)},
-                  {"poses", outcome.poses},
-                  {"factors", outcome.factors},
-                  {"stats",
-                   {{"updates", outcome.updates},
-                    {"variables_reeliminated", outcome.variables_reeliminated},
-                    {"cliques_recomputed", outcome.cliques_recomputed},
-                    {"variables_relinearized", outcome.variables_relinearized},
-                    {"update_us", us}}}};
-    });
+    // A few poses take microseconds: not worth a hand-off to the pool.
+    const bool short_task = input->poses.size() <= kInlinePoses &&
+                            input->factors.size() <= kInlineFactors;
+    OnSessionLogged(
+        input->session, r, record, short_task, [this, input](Session& s) {
+          const auto start = Clock::now();
+          UpdateOutcome outcome;
+          try {
+            s.CheckGrowth(input->poses.size());
+            outcome = s.Apply(*input);
+          } catch (const LimitError& e) {
+            throw RpcError(RpcErrorCode::kLimitExceeded, e.what(), e.data());
+          } catch (const IndeterminateSystemError& e) {
+            throw RpcError(RpcErrorCode::kIndeterminate,
+                           std::string(e.what()) +
+                               " (the session is unchanged; add a measurement "
+                               "that constrains the pose)",
+                           {{"key", e.key()}, {"session", s.id()}});
+          }
+          const double us =
+              std::chrono::duration<double, std::micro>(Clock::now() - start)
+                  .count();
+          updates += static_cast<std::uint64_t>(outcome.updates);
+          if (outcome.updates > 0) latency.Add(us / outcome.updates);
+          spdlog::debug("session={} update poses={} us={:.0f}", s.id(),
+                        outcome.poses, us);
+          return json{
+              {"estimate", EstimateToJson(outcome.estimate)},
+              {"poses", outcome.poses},
+              {"factors", outcome.factors},
+              {"stats",
+               {{"updates", outcome.updates},
+                {"variables_reeliminated", outcome.variables_reeliminated},
+                {"cliques_recomputed", outcome.cliques_recomputed},
+                {"variables_relinearized", outcome.variables_relinearized},
+                {"update_us", us}}}};
+        });
   }
 
   void SessionEstimate(const json& params, Responder r) {
@@ -893,7 +915,7 @@ struct Service::Impl {
     const json& params = first.at(snapshot ? "create" : "params");
     std::shared_ptr<Session> session =
         registry.Restore(ParseNumberedId(log.name, 's').value(),
-                         ParseSessionCreateParams(params), NewStrand());
+                         ParseSessionCreateParams(params), NewQueue());
     session->AttachLog(log.log, params);
     return session;
   }

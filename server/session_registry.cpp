@@ -19,11 +19,12 @@ std::string FactorPath(std::size_t i) {
 }  // namespace
 
 Session::Session(std::string id, SessionCreateParams input,
-                 SerialExecutor executor, std::shared_ptr<MemoryLedger> ledger)
+                 std::shared_ptr<SessionQueue> queue,
+                 std::shared_ptr<MemoryLedger> ledger)
     : id_(std::move(id)),
       name_(input.name && !input.name->empty() ? std::move(*input.name) : id_),
       tags_(std::move(input.tags)),
-      executor_(std::move(executor)),
+      queue_(std::move(queue)),
       lag_(input.lag.lag),
       ground_truth_heading_(input.ground_truth_heading),
       model_(std::move(input.model)),
@@ -351,8 +352,8 @@ void Session::Account(bool exact) {
   memory_bytes_ = bytes;
 }
 
-std::shared_ptr<Session> SessionRegistry::Create(SessionCreateParams input,
-                                                 SerialExecutor executor) {
+std::shared_ptr<Session> SessionRegistry::Create(
+    SessionCreateParams input, std::shared_ptr<SessionQueue> queue) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (sessions_.size() >= max_sessions_) {
     throw LimitError("too many sessions (the limit is " +
@@ -363,18 +364,18 @@ std::shared_ptr<Session> SessionRegistry::Create(SessionCreateParams input,
   const std::uint64_t number = next_id_++;
   auto session =
       std::make_shared<Session>("s-" + std::to_string(number), std::move(input),
-                                std::move(executor), ledger_);
+                                std::move(queue), ledger_);
   sessions_.emplace(number, session);
   return session;
 }
 
-std::shared_ptr<Session> SessionRegistry::Restore(std::uint64_t number,
-                                                  SessionCreateParams input,
-                                                  SerialExecutor executor) {
+std::shared_ptr<Session> SessionRegistry::Restore(
+    std::uint64_t number, SessionCreateParams input,
+    std::shared_ptr<SessionQueue> queue) {
   std::lock_guard<std::mutex> lock(mutex_);
   auto session =
       std::make_shared<Session>("s-" + std::to_string(number), std::move(input),
-                                std::move(executor), ledger_);
+                                std::move(queue), ledger_);
   sessions_[number] = session;
   next_id_ = std::max(next_id_, number + 1);
   return session;

@@ -1,7 +1,8 @@
 // Sessions: one trajectory each, streamed into its own incremental smoother.
-// A Session's engine objects are touched only through its executor (a strand
-// on the compute pool, set by the service): updates to one session are
-// ordered, different sessions run in parallel, the engine takes no locks.
+// A Session's engine objects are touched only through its SessionQueue (on
+// the compute pool, or on the thread that asks while the session is idle):
+// updates to one session are ordered, different sessions run in parallel,
+// the engine takes no locks.
 // The registry maps ids ("s-1", "s-2", ...) to sessions under a mutex.
 #pragma once
 
@@ -19,6 +20,7 @@
 
 #include "limit_error.h"
 #include "memory_ledger.h"
+#include "session_queue.h"
 #include "sigmad/data/trajectory.h"
 #include "sigmad/graph/observation_model.h"
 #include "sigmad/proto/messages.h"
@@ -27,9 +29,6 @@
 #include "store.h"
 
 namespace sigmad::server {
-
-// Runs a task later, in order with the other tasks of the same executor.
-using SerialExecutor = std::function<void(std::function<void()>)>;
 
 struct PoseEstimate {
   Key key = 0;
@@ -50,7 +49,8 @@ struct UpdateOutcome {
 class Session {
  public:
   // `ledger` (may be null) is told of every change of memory_bytes().
-  Session(std::string id, SessionCreateParams params, SerialExecutor executor,
+  Session(std::string id, SessionCreateParams params,
+          std::shared_ptr<SessionQueue> queue,
           std::shared_ptr<MemoryLedger> ledger = nullptr);
   ~Session();
   Session(const Session&) = delete;
@@ -71,10 +71,15 @@ class Session {
   }
   DurableLog* log() const { return log_.get(); }
   const nlohmann::json& create_params() const { return create_params_; }
-  // Posts `task` to the session's executor.
-  void Post(std::function<void()> task) const { executor_(std::move(task)); }
+  // Posts `task` to the session's queue.
+  void Post(std::function<void()> task) const { queue_->Post(std::move(task)); }
+  // Runs `task` here when the session is idle, else posts it (a request
+  // short enough to hold an I/O thread for).
+  void RunHereOrPost(std::function<void()> task) const {
+    queue_->RunHereOrPost(std::move(task));
+  }
 
-  // --- Only on the session's executor from here on.
+  // --- Only on the session's queue from here on.
 
   // Validates the whole request, then runs one smoother update per new pose.
   // Throws InvalidArgumentError (nothing applied) or IndeterminateSystemError
@@ -146,7 +151,7 @@ class Session {
   const std::string id_;
   const std::string name_;
   const std::vector<std::string> tags_;
-  const SerialExecutor executor_;
+  const std::shared_ptr<SessionQueue> queue_;
   const std::size_t lag_;
   const bool ground_truth_heading_;
   std::shared_ptr<DurableLog> log_;
@@ -184,12 +189,12 @@ class SessionRegistry {
   // Throws LimitError when max_sessions are open, or when the sessions'
   // memory plus kNewSessionBytesGuess would pass max_total_bytes.
   std::shared_ptr<Session> Create(SessionCreateParams params,
-                                  SerialExecutor executor);
+                                  std::shared_ptr<SessionQueue> queue);
   // A session back from the store under its old id ("s-<number>"); ids
   // handed out later are above it. No limit applies.
   std::shared_ptr<Session> Restore(std::uint64_t number,
                                    SessionCreateParams params,
-                                   SerialExecutor executor);
+                                   std::shared_ptr<SessionQueue> queue);
   // Ids handed out from now on are at least "s-<next>".
   void ReserveIds(std::uint64_t next);
   // nullptr when there is no such session.

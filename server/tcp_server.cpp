@@ -224,17 +224,27 @@ class Connection : public NotificationSink,
   // The outcome of a frame read: its reply line, or empty when it owes none
   // (a notification). Either way the frame is no longer outstanding, so a
   // notification cannot keep the connection from closing.
+  // A reply made on the strand (an update run where it was read) is queued
+  // at once, so the replies of one read go out in one write.
   void Reply(std::string line) {
     if (!line.empty()) line.push_back('\n');
+    if (strand_.running_in_this_thread()) {
+      Answered(std::move(line));
+      return;
+    }
     asio::post(strand_,
                [self = shared_from_this(), line = std::move(line)]() mutable {
-                 if (self->outstanding_ > 0) --self->outstanding_;
-                 if (line.empty()) {
-                   self->wake_.cancel();  // the drain may be over
-                   return;
-                 }
-                 self->Enqueue(std::move(line));
+                 self->Answered(std::move(line));
                });
+  }
+
+  void Answered(std::string line) {
+    if (outstanding_ > 0) --outstanding_;
+    if (line.empty()) {
+      wake_.cancel();  // the drain may be over
+      return;
+    }
+    Enqueue(std::move(line));
   }
 
   // The transport's own error (id null), then the close.

@@ -58,7 +58,7 @@ Session MakeSession(const ObservationModel& model, std::size_t lag) {
   SessionCreateParams params;
   params.model = model;
   params.lag.lag = lag;
-  return Session("s-1", params, [](std::function<void()> task) { task(); });
+  return Session("s-1", params, server::SessionQueue::Inline());
 }
 
 void LongStream(std::size_t poses, std::size_t lag, bool lag_only) {

@@ -12,10 +12,6 @@
 namespace sigmad::server {
 namespace {
 
-SerialExecutor Inline() {
-  return [](std::function<void()> task) { task(); };
-}
-
 SessionCreateParams D1Create() {
   SessionCreateParams input;
   input.model.Set(FactorType::kOdom,
@@ -75,8 +71,8 @@ TEST(MemoryLedgerTest, SumsChangesAndRefusesGrowthPastEitherLimit) {
 TEST(MemoryLedgerTest, SessionsReportTheirBytesAndGiveThemBackWhenClosed) {
   SessionRegistry registry(10);
   const Trajectory traj = D1(300);
-  auto a = registry.Create(D1Create(), Inline());
-  auto b = registry.Create(D1Create(), Inline());
+  auto a = registry.Create(D1Create(), SessionQueue::Inline());
+  auto b = registry.Create(D1Create(), SessionQueue::Inline());
   const std::size_t empty = a->memory_bytes();
   EXPECT_GT(empty, 0u);
   EXPECT_EQ(registry.memory().total(), 2 * empty);
@@ -98,7 +94,7 @@ TEST(MemoryLedgerTest, SessionsReportTheirBytesAndGiveThemBackWhenClosed) {
 TEST(MemoryLedgerTest, AGrowthPastTheSessionLimitIsRefusedAndChangesNothing) {
   SessionRegistry registry(10, {.max_session_bytes = 60000});
   const Trajectory traj = D1(200);
-  auto s = registry.Create(D1Create(), Inline());
+  auto s = registry.Create(D1Create(), SessionQueue::Inline());
   std::size_t t = 0;
   bool refused = false;
   for (; t < traj.num_steps() && !refused; ++t) {
@@ -126,15 +122,16 @@ TEST(MemoryLedgerTest, AGrowthPastTheSessionLimitIsRefusedAndChangesNothing) {
 TEST(MemoryLedgerTest, ANewSessionIsRefusedWhenTheTotalIsFull) {
   SessionRegistry registry(10, {.max_total_bytes = 3 * kNewSessionBytesGuess});
   std::vector<std::shared_ptr<Session>> open;
-  EXPECT_THROW(for (int i = 0; i < 10; ++i)
-                   open.push_back(registry.Create(D1Create(), Inline())),
+  EXPECT_THROW(for (int i = 0; i < 10; ++i) open.push_back(
+                   registry.Create(D1Create(), SessionQueue::Inline())),
                LimitError);
   EXPECT_GE(open.size(), 1u);
   EXPECT_LT(open.size(), 10u);
   // Closing one makes room again.
   registry.Close(open.back()->id());
   open.pop_back();
-  EXPECT_NO_THROW(open.push_back(registry.Create(D1Create(), Inline())));
+  EXPECT_NO_THROW(
+      open.push_back(registry.Create(D1Create(), SessionQueue::Inline())));
 }
 
 TEST(ProcessMemoryTest, ReadsCgroupLimitsAndTheMachinesMemory) {

@@ -14,10 +14,6 @@
 namespace sigmad::server {
 namespace {
 
-SerialExecutor Inline() {
-  return [](std::function<void()> task) { task(); };
-}
-
 ObservationModel D1() {
   ObservationModel model;
   model.Set(FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(0.1, 0.1, 0.1)));
@@ -60,7 +56,7 @@ Trajectory Nav2d(int steps = 20) {
 
 TEST(SessionTest, StreamingMatchesReplayingTheTrajectory) {
   const Trajectory traj = Nav2d();
-  Session session("s-1", Create(), Inline());
+  Session session("s-1", Create(), SessionQueue::Inline());
   std::size_t total = 0;
   for (std::size_t begin = 0; begin < traj.num_steps(); begin += 4) {
     const std::size_t end = std::min(traj.num_steps(), begin + 4);
@@ -91,7 +87,7 @@ TEST(SessionTest, StreamingMatchesReplayingTheTrajectory) {
 
 TEST(SessionTest, LateFactorsJoinTheFirstNewPosesUpdate) {
   const Trajectory traj = Nav2d();
-  Session session("s-1", Create(), Inline());
+  Session session("s-1", Create(), SessionQueue::Inline());
   session.Apply(Steps(traj, 0, 3));
   // Pose 1's gps again, arriving late with poses 3 and 4.
   SessionUpdateParams late = Steps(traj, 3, 5);
@@ -114,7 +110,7 @@ TEST(SessionTest, LateFactorsJoinTheFirstNewPosesUpdate) {
 
 TEST(SessionTest, InvalidRequestsChangeNothing) {
   const Trajectory traj = Nav2d();
-  Session session("s-1", Create(), Inline());
+  Session session("s-1", Create(), SessionQueue::Inline());
   session.Apply(Steps(traj, 0, 3));
   // Wrong next key.
   EXPECT_THROW(session.Apply(Steps(traj, 4, 5)), InvalidArgumentError);
@@ -136,7 +132,7 @@ TEST(SessionTest, InvalidRequestsChangeNothing) {
 
 TEST(SessionTest, IndeterminateUpdateLeavesTheSessionAsItWas) {
   const Trajectory traj = Nav2d();
-  Session session("s-1", Create(), Inline());
+  Session session("s-1", Create(), SessionQueue::Inline());
   session.Apply(Steps(traj, 0, 3));
   const std::vector<PoseEstimate> before = session.Estimate(nullptr);
   // Pose 3 fine, pose 4 without factors: the whole request is undone.
@@ -161,7 +157,7 @@ TEST(SessionTest, IndeterminateUpdateLeavesTheSessionAsItWas) {
 
 TEST(SessionTest, SetModelReplaysWithTheNewSigmas) {
   const Trajectory traj = Nav2d();
-  Session session("s-1", Create(), Inline());
+  Session session("s-1", Create(), SessionQueue::Inline());
   session.Apply(Steps(traj, 0, traj.num_steps()));
   const double error = session.Error();
   ObservationModel wider = D1();
@@ -199,7 +195,7 @@ TEST(SessionTest, FactorsTakeTheModelEvaluatedAtTheirFeatures) {
   const Trajectory traj = Nav2d();
   SessionCreateParams create = Create();
   create.model = HdopModel();
-  Session session("s-1", std::move(create), Inline());
+  Session session("s-1", std::move(create), SessionQueue::Inline());
   session.Apply(HdopSteps(traj, 0, 5));
   const Trajectory stream = session.stream();
   for (const Factor& f : stream.factors()) {
@@ -223,7 +219,7 @@ TEST(SessionTest, AMissingCarriedFeatureChangesNothing) {
   const Trajectory traj = Nav2d();
   SessionCreateParams create = Create();
   create.model = HdopModel();
-  Session session("s-1", std::move(create), Inline());
+  Session session("s-1", std::move(create), SessionQueue::Inline());
   session.Apply(HdopSteps(traj, 0, 3));
   const std::vector<PoseEstimate> before = session.Estimate(nullptr);
   SessionUpdateParams input = HdopSteps(traj, 3, 6);
@@ -271,12 +267,12 @@ TEST(SessionTest, AMissingCarriedFeatureChangesNothing) {
 
 TEST(SessionRegistryTest, CreateGetCloseListAndLimit) {
   SessionRegistry registry(2);
-  auto a = registry.Create(Create({"train"}), Inline());
-  auto b = registry.Create(Create({"test"}), Inline());
+  auto a = registry.Create(Create({"train"}), SessionQueue::Inline());
+  auto b = registry.Create(Create({"test"}), SessionQueue::Inline());
   EXPECT_EQ(a->id(), "s-1");
   EXPECT_EQ(b->id(), "s-2");
   EXPECT_EQ(a->name(), "s-1");
-  EXPECT_THROW(registry.Create(Create(), Inline()), LimitError);
+  EXPECT_THROW(registry.Create(Create(), SessionQueue::Inline()), LimitError);
   EXPECT_EQ(registry.Get("s-2"), b);
   EXPECT_EQ(registry.Get("s-3"), nullptr);
   EXPECT_EQ(registry.Get("x"), nullptr);
@@ -285,7 +281,7 @@ TEST(SessionRegistryTest, CreateGetCloseListAndLimit) {
   EXPECT_TRUE(registry.Close("s-1"));
   EXPECT_FALSE(registry.Close("s-1"));
   EXPECT_EQ(registry.size(), 1u);
-  EXPECT_EQ(registry.Create(Create(), Inline())->id(), "s-3");
+  EXPECT_EQ(registry.Create(Create(), SessionQueue::Inline())->id(), "s-3");
 }
 
 }  // namespace
