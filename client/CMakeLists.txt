@@ -5,6 +5,8 @@ find_package(Threads REQUIRED)
 # The client library: JSON-RPC over TCP (Asio in lib/client.cpp only).
 add_library(sigmad_client STATIC
   lib/address.cpp
+  lib/address_list.cpp
+  lib/placement.cpp
   lib/client.cpp
   lib/wire.cpp
   lib/reply_scan.cpp
@@ -32,6 +34,8 @@ add_library(sigmad_cli STATIC
   cli/reproduce_command.cpp
   cli/plot_command.cpp
   cli/connection.cpp
+  cli/replicas.cpp
+  cli/replica_selection.cpp
   cli/model_text.cpp
   cli/online_commands.cpp
   cli/session_commands.cpp

@@ -14,7 +14,8 @@ namespace sigmad::cli {
 
 void AddConnectionFlags(CLI::App* cmd, ConnectionFlags& flags) {
   cmd->add_option("--addr", flags.addr,
-                  "Daemon address host:port (default: SIGMAD_ADDR, else " +
+                  "Daemon address host:port, or replicas a:7474,b:7474,... "
+                  "(default: SIGMAD_ADDR, else " +
                       std::string(client::kDefaultAddress) + ")");
   cmd->add_option("--timeout", flags.timeout_s,
                   "Seconds to wait to connect and for each response")
@@ -56,8 +57,13 @@ std::string TokenFromEnvironment() {
 client::Client OpenClient(const ConnectionFlags& flags, nlohmann::json* hello) {
   const auto timeout =
       std::chrono::milliseconds(static_cast<long long>(flags.timeout_s * 1e3));
-  client::Client c =
-      client::Client::Connect(ResolveAddress(flags.addr), timeout);
+  const std::string address = ResolveAddress(flags.addr);
+  if (address.find(',') != std::string::npos) {
+    throw InvalidArgumentError(
+        "this command talks to one daemon: give one address, not the list '" +
+        address + "'");
+  }
+  client::Client c = client::Client::Connect(address, timeout);
   nlohmann::json result = c.Hello(TokenFromEnvironment(), "sigmactl");
   if (hello != nullptr) *hello = std::move(result);
   return c;

@@ -1,5 +1,6 @@
 // Connection settings of the online subcommands: --addr (or SIGMAD_ADDR,
-// default 127.0.0.1:7474), --timeout; the token comes from SIGMAD_TOKEN only
+// default 127.0.0.1:7474; a comma-separated list names replicas, see
+// cli/replicas.h), --timeout; the token comes from SIGMAD_TOKEN only
 // (never a command-line argument, which other users can read).
 #pragma once
 

@@ -8,6 +8,8 @@
 #include "cli/connection.h"
 #include "cli/model_text.h"
 #include "cli/progress_bar.h"
+#include "cli/replica_selection.h"
+#include "cli/replicas.h"
 #include "lib/wire.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/model_json.h"
@@ -176,7 +178,9 @@ void WriteJobModel(const std::string& job, const OnlineLearnSettings& settings,
 
 void AddOnlineLearnFlags(CLI::App* cmd, OnlineLearnFlags& flags) {
   cmd->add_option("--addr", flags.addr,
-                  "Daemon address for online learning (default SIGMAD_ADDR)");
+                  "Daemon address for online learning, or replicas "
+                  "a:7474,b:7474,... (the one holding the sessions runs the "
+                  "job; default SIGMAD_ADDR)");
   cmd->add_option("--timeout", flags.timeout_s,
                   "Online: seconds to wait to connect and for each response")
       ->capture_default_str()
@@ -204,11 +208,16 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
         "--train-tag / --train-sessions learn on a daemon: give --addr or set "
         "SIGMAD_ADDR (or --train FILE to learn here)");
   }
-  const json params = StartParams(flags, settings);
+  json params = StartParams(flags, settings);
 
-  ConnectionFlags connection{flags.addr, flags.timeout_s};
-  client::Client c = OpenClient(connection);
-  const std::string job = c.Call("learn.start", params).at("job");
+  // The job runs on the replica holding its train and test sessions.
+  Replicas replicas(ConnectionFlags{flags.addr, flags.timeout_s});
+  std::vector<json*> selections = {&params["train"]};
+  if (params.contains("test")) selections.push_back(&params["test"]);
+  const std::string replica = ReplicaOfSelections(replicas, selections);
+  client::Client& c = replicas.At(replica);
+  const std::string own_job = c.Call("learn.start", params).at("job");
+  const std::string job = replicas.Qualify(own_job, replica);
   if (!flags.follow) {
     if (settings.json) {
       PrintJson({{"job", job}});
@@ -219,7 +228,8 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
     return 0;
   }
 
-  const json final_job = FollowJob(c, job, settings);
+  json final_job = FollowJob(c, own_job, settings);
+  final_job["job"] = job;
   const std::string state = final_job.value("state", "");
   if (state != "succeeded") {
     throw InvalidArgumentError(

@@ -1,5 +1,6 @@
 #include "cli/online_commands.h"
 
+#include <algorithm>
 #include <chrono>
 #include <iomanip>
 #include <iostream>
@@ -9,6 +10,8 @@
 #include "cli/help_text.h"
 #include "cli/model_text.h"
 #include "cli/progress_bar.h"
+#include "cli/replica_selection.h"
+#include "cli/replicas.h"
 #include "lib/wire.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/model_json.h"
@@ -23,12 +26,11 @@ struct PingFlags {
   bool json = false;
 };
 
-int RunPing(const PingFlags& flags) {
+json PingOne(const std::string& address, const PingFlags& flags) {
   const auto timeout = std::chrono::milliseconds(
       static_cast<long long>(flags.connection.timeout_s * 1e3));
   const auto start = std::chrono::steady_clock::now();
-  client::Client c =
-      client::Client::Connect(ResolveAddress(flags.connection.addr), timeout);
+  client::Client c = client::Client::Connect(address, timeout);
   const auto connected = std::chrono::steady_clock::now();
   const json hello = c.Hello(TokenFromEnvironment(), "sigmactl");
   const auto end = std::chrono::steady_clock::now();
@@ -36,21 +38,32 @@ int RunPing(const PingFlags& flags) {
       std::chrono::duration<double, std::milli>(end - connected).count();
   const double connect_ms =
       std::chrono::duration<double, std::milli>(connected - start).count();
-  if (flags.json) {
-    PrintJson({{"address", c.address()},
-               {"server", hello.value("server", "")},
-               {"version", hello.value("version", "")},
-               {"protocol", hello.value("protocol", 0)},
-               {"round_trip_ms", rtt_ms},
-               {"connect_ms", connect_ms},
-               {"limits", hello.value("limits", json::object())}});
-    return 0;
+  const json result = {{"address", c.address()},
+                       {"server", hello.value("server", "")},
+                       {"version", hello.value("version", "")},
+                       {"protocol", hello.value("protocol", 0)},
+                       {"round_trip_ms", rtt_ms},
+                       {"connect_ms", connect_ms},
+                       {"limits", hello.value("limits", json::object())}};
+  if (!flags.json) {
+    std::cout << std::setprecision(3) << hello.value("server", "?") << " "
+              << hello.value("version", "?") << " (protocol "
+              << hello.value("protocol", 0) << ") at " << c.address()
+              << ": round trip " << rtt_ms << " ms (connect " << connect_ms
+              << " ms)" << std::endl;
   }
-  std::cout << std::setprecision(3) << hello.value("server", "?") << " "
-            << hello.value("version", "?") << " (protocol "
-            << hello.value("protocol", 0) << ") at " << c.address()
-            << ": round trip " << rtt_ms << " ms (connect " << connect_ms
-            << " ms)\n";
+  return result;
+}
+
+// Every replica in turn; the first that does not answer fails the command.
+int RunPing(const PingFlags& flags) {
+  const Replicas replicas(flags.connection);
+  json all = json::array();
+  for (const std::string& replica : replicas.names()) {
+    all.push_back(PingOne(replica, flags));
+  }
+  if (flags.json)
+    PrintJson(replicas.several() ? json{{"replicas", all}} : all[0]);
   return 0;
 }
 
@@ -60,17 +73,29 @@ struct SessionsFlags {
   bool json = false;
 };
 
+// Every replica's sessions, ids qualified when there are several.
 int RunSessions(const SessionsFlags& flags) {
-  client::Client c = OpenClient(flags.connection);
+  Replicas replicas(flags.connection);
   json params = json::object();
   if (!flags.tag.empty()) params["tag"] = flags.tag;
-  const json result = c.Call("session.list", params);
+  json result = {{"sessions", json::array()}};
+  for (const std::string& replica : replicas.names()) {
+    json list = replicas.At(replica).Call("session.list", params);
+    for (json& s : list.at("sessions")) {
+      if (replicas.several()) {
+        s["session"] = replicas.Qualify(s.at("session"), replica);
+        s["replica"] = replica;
+      }
+      result["sessions"].push_back(std::move(s));
+    }
+  }
   if (flags.json) {
     PrintJson(result);
     return 0;
   }
   const json& sessions = result.at("sessions");
-  std::cout << std::left << std::setw(10) << "SESSION" << std::setw(20)
+  const int width = replicas.several() ? 28 : 10;
+  std::cout << std::left << std::setw(width) << "SESSION" << std::setw(20)
             << "NAME" << std::setw(16) << "TAGS" << std::right << std::setw(8)
             << "POSES" << std::setw(9) << "FACTORS"
             << "\n";
@@ -81,10 +106,11 @@ int RunSessions(const SessionsFlags& flags) {
       if (!tags.empty()) tags += ',';
       tags += t.get<std::string>();
     }
-    std::cout << std::left << std::setw(10) << Human(s.value("session", json()))
-              << std::setw(20) << Human(s.value("name", json()))
-              << std::setw(16) << (tags.empty() ? "-" : tags) << std::right
-              << std::setw(8) << Human(s.value("poses", json())) << std::setw(9)
+    std::cout << std::left << std::setw(width)
+              << Human(s.value("session", json())) << std::setw(20)
+              << Human(s.value("name", json())) << std::setw(16)
+              << (tags.empty() ? "-" : tags) << std::right << std::setw(8)
+              << Human(s.value("poses", json())) << std::setw(9)
               << Human(s.value("factors", json())) << "\n";
   }
   std::cout << sessions.size() << " session"
@@ -144,7 +170,8 @@ void PrintModel(const char* label, const json& model) {
 
 int RunGradient(const GradientFlags& flags) {
   json selection = Selection(flags.sessions, flags.tag, "--");
-  client::Client c = OpenClient(flags.connection);
+  Replicas replicas(flags.connection);
+  client::Client& c = replicas.At(ReplicaOfSelections(replicas, {&selection}));
   json model =
       flags.model_file.empty()
           ? OnesForSelection(c, selection)
@@ -201,34 +228,69 @@ void PrintJob(const json& job) {
   std::cout << "\n";
 }
 
-// A job id as given, or for "latest" the newest job on the daemon (job.list
-// lists jobs in the order they were started).
-std::string ResolveJob(client::Client& c, const std::string& job) {
-  if (job != "latest") return job;
-  const json list = c.Call("job.list", json::object());
+// A job id as given (ID@HOST:PORT with several replicas), or for "latest"
+// the newest job on the one daemon (job.list lists jobs in the order they
+// were started; replicas share no clock, so several have no newest).
+ReplicaId ResolveJob(Replicas& replicas, const std::string& job) {
+  if (job != "latest") return replicas.Resolve(job, "job");
+  if (replicas.several()) {
+    throw InvalidArgumentError(
+        "job 'latest' is per daemon and " +
+        std::to_string(replicas.names().size()) +
+        " addresses were given: name the job as ID@HOST:PORT (sigmactl jobs "
+        "lists them)");
+  }
+  const std::string& replica = replicas.names().front();
+  const json list = replicas.At(replica).Call("job.list", json::object());
   const json jobs = list.value("jobs", json::array());
   if (jobs.empty()) {
     throw InvalidArgumentError("job 'latest': the daemon has no jobs");
   }
-  return jobs.back().at("job").get<std::string>();
+  return {replica, jobs.back().at("job").get<std::string>()};
+}
+
+// job.list of every replica, ids qualified when there are several.
+json ListJobs(Replicas& replicas) {
+  json all = {{"jobs", json::array()}};
+  for (const std::string& replica : replicas.names()) {
+    json list = replicas.At(replica).Call("job.list", json::object());
+    for (json& job : list.at("jobs")) {
+      job["job"] = replicas.Qualify(job.at("job"), replica);
+      all["jobs"].push_back(std::move(job));
+    }
+  }
+  return all;
+}
+
+// The job's method on its replica, with its id as given back.
+json CallJob(Replicas& replicas, const std::string& method,
+             const std::string& job) {
+  const ReplicaId where = ResolveJob(replicas, job);
+  json result = replicas.At(where.replica).Call(method, {{"job", where.id}});
+  result["job"] = replicas.Qualify(where.id, where.replica);
+  return result;
 }
 
 int RunJobs(const JobsFlags& flags) {
-  client::Client c = OpenClient(flags.connection);
+  Replicas replicas(flags.connection);
   json result;
   if (!flags.cancel.empty()) {
-    result = c.Call("job.cancel", {{"job", ResolveJob(c, flags.cancel)}});
+    result = CallJob(replicas, "job.cancel", flags.cancel);
   } else if (!flags.resume.empty()) {
-    result = c.Call("job.resume", {{"job", ResolveJob(c, flags.resume)}});
+    result = CallJob(replicas, "job.resume", flags.resume);
   } else if (!flags.wait.empty()) {
-    const std::string job = ResolveJob(c, flags.wait);
+    const ReplicaId where = ResolveJob(replicas, flags.wait);
+    const std::string job = replicas.Qualify(where.id, where.replica);
+    client::Client& c = replicas.At(where.replica);
     c.set_timeout(
         c.timeout() +
         std::chrono::milliseconds(static_cast<long long>(flags.wait_s * 1e3)));
     ProgressBar bar(0, !flags.json, "waiting for job " + job);
-    result = c.Call("job.wait", {{"job", job}, {"timeout_s", flags.wait_s}});
+    result =
+        c.Call("job.wait", {{"job", where.id}, {"timeout_s", flags.wait_s}});
+    result["job"] = job;
   } else {
-    result = c.Call("job.list", json::object());
+    result = ListJobs(replicas);
   }
   if (flags.json) {
     PrintJson(result);
@@ -256,11 +318,14 @@ int RunModel(const ModelFlags& flags) {
   if (flags.job.empty() == flags.session.empty()) {
     throw InvalidArgumentError("give exactly one of --job ID or --session ID");
   }
-  client::Client c = OpenClient(flags.connection);
-  const std::string job =
-      flags.job.empty() ? std::string() : ResolveJob(c, flags.job);
+  Replicas replicas(flags.connection);
+  const ReplicaId where = flags.job.empty()
+                              ? replicas.Resolve(flags.session, "session")
+                              : ResolveJob(replicas, flags.job);
+  client::Client& c = replicas.At(where.replica);
+  const std::string job = flags.job.empty() ? std::string() : where.id;
   const json params =
-      job.empty() ? json{{"session", flags.session}} : json{{"job", job}};
+      job.empty() ? json{{"session", where.id}} : json{{"job", job}};
   const json result = c.Call("model.get", params);
   if (!flags.out.empty()) {
     ModelFile file;
@@ -313,12 +378,20 @@ void PrintFlat(const std::string& prefix, const json& j) {
     }
     return;
   }
-  std::cout << std::left << std::setw(22) << prefix << Human(j) << "\n";
+  // Wide enough for a replica's qualified keys too.
+  const int width = std::max<int>(22, static_cast<int>(prefix.size()) + 1);
+  std::cout << std::left << std::setw(width) << prefix << Human(j) << "\n";
 }
 
+// server.stats of each replica; with several, keyed by replica.
 int RunStats(const StatsFlags& flags) {
-  client::Client c = OpenClient(flags.connection);
-  const json result = c.Call("server.stats", json::object());
+  Replicas replicas(flags.connection);
+  json all = json::object();
+  for (const std::string& replica : replicas.names()) {
+    all[replica] = replicas.At(replica).Call("server.stats", json::object());
+  }
+  const json result =
+      replicas.several() ? json{{"replicas", all}} : all.begin().value();
   if (flags.json) {
     PrintJson(result);
   } else {

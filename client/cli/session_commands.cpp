@@ -12,6 +12,7 @@
 
 #include "cli/connection.h"
 #include "cli/help_text.h"
+#include "cli/replicas.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/model_json.h"
 
@@ -27,26 +28,38 @@ struct SessionSelection {
 };
 
 void AddSelection(CLI::App* cmd, SessionSelection& selection) {
-  cmd->add_option("sessions", selection.ids, "Session ids");
-  cmd->add_option("--tag", selection.tag, "Every session with this tag");
+  cmd->add_option("sessions", selection.ids,
+                  "Session ids (ID@HOST:PORT with several --addr replicas)");
+  cmd->add_option("--tag", selection.tag,
+                  "Every session with this tag, on every replica");
 }
 
-// The ids given, then the tagged ones in the daemon's order, each once.
-std::vector<std::string> ResolveSessions(client::Client& c,
-                                         const SessionSelection& selection,
-                                         const char* verb) {
+// The ids given (ID@HOST:PORT with several replicas), then the tagged ones
+// of every replica in the daemons' order, each once.
+std::vector<ReplicaId> ResolveSessions(Replicas& replicas,
+                                       const SessionSelection& selection,
+                                       const char* verb) {
   if (selection.ids.empty() && selection.tag.empty()) {
     throw InvalidArgumentError(std::string("name the sessions to ") + verb +
                                " or give --tag");
   }
-  std::vector<std::string> ids;
-  const auto add = [&ids](const std::string& id) {
-    if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+  std::vector<ReplicaId> ids;
+  const auto add = [&ids](const ReplicaId& id) {
+    const auto same = [&id](const ReplicaId& other) {
+      return other.id == id.id && other.replica == id.replica;
+    };
+    if (std::find_if(ids.begin(), ids.end(), same) == ids.end()) {
+      ids.push_back(id);
+    }
   };
-  for (const std::string& id : selection.ids) add(id);
-  if (!selection.tag.empty()) {
-    const json list = c.Call("session.list", {{"tag", selection.tag}});
-    for (const json& s : list.at("sessions")) add(s.at("session"));
+  for (const std::string& id : selection.ids) {
+    add(replicas.Resolve(id, "session"));
+  }
+  if (selection.tag.empty()) return ids;
+  for (const std::string& replica : replicas.names()) {
+    const json list =
+        replicas.At(replica).Call("session.list", {{"tag", selection.tag}});
+    for (const json& s : list.at("sessions")) add({replica, s.at("session")});
   }
   return ids;
 }
@@ -59,11 +72,12 @@ struct CloseFlags {
 
 // An unknown id is the daemon's error, after the ones before it were closed.
 int RunClose(const CloseFlags& flags) {
-  client::Client c = OpenClient(flags.connection);
+  Replicas replicas(flags.connection);
   json closed = json::array();
-  for (const std::string& id : ResolveSessions(c, flags.selection, "close")) {
-    c.Call("session.close", {{"session", id}});
-    closed.push_back(id);
+  for (const ReplicaId& id :
+       ResolveSessions(replicas, flags.selection, "close")) {
+    replicas.At(id.replica).Call("session.close", {{"session", id.id}});
+    closed.push_back(replicas.Qualify(id.id, id.replica));
   }
   if (flags.json) {
     PrintJson({{"closed", closed}});
@@ -90,12 +104,15 @@ int RunSetModel(const SetModelFlags& flags) {
   const ModelFile file = ReadModelFile(flags.model_file);
   const json model =
       ObservationModelToJson(flags.rescaled ? file.rescaled : file.sigmas);
-  client::Client c = OpenClient(flags.connection);
+  Replicas replicas(flags.connection);
   json updated = json::array();
-  for (const std::string& id :
-       ResolveSessions(c, flags.selection, "set the model of")) {
-    updated.push_back(
-        c.Call("session.set_model", {{"session", id}, {"model", model}}));
+  for (const ReplicaId& id :
+       ResolveSessions(replicas, flags.selection, "set the model of")) {
+    json result =
+        replicas.At(id.replica)
+            .Call("session.set_model", {{"session", id.id}, {"model", model}});
+    result["session"] = replicas.Qualify(id.id, id.replica);
+    updated.push_back(std::move(result));
   }
   if (flags.json) {
     PrintJson({{"model", model}, {"sessions", updated}});
@@ -160,12 +177,14 @@ void WriteCsv(std::ostream& out, const json& poses, bool marginals) {
 }
 
 int RunEstimate(const EstimateFlags& flags) {
-  client::Client c = OpenClient(flags.connection);
-  json params = {{"session", flags.session}};
+  Replicas replicas(flags.connection);
+  const ReplicaId where = replicas.Resolve(flags.session, "session");
+  client::Client& c = replicas.At(where.replica);
+  json params = {{"session", where.id}};
   if (!flags.keys.empty()) params["keys"] = flags.keys;
   json result = c.Call("session.estimate", params);
   json& poses = result.at("poses");
-  if (flags.marginals) AddMarginals(c, flags.session, poses);
+  if (flags.marginals) AddMarginals(c, where.id, poses);
   if (!flags.out.empty()) {
     std::ofstream file(flags.out);
     if (!file) throw IoError("cannot write " + flags.out);
@@ -220,7 +239,9 @@ void AddSessionCommands(CLI::App& app, std::function<int()>& run) {
                       "sigmactl estimate s-1 --keys 0,10,20 --marginals",
                       "sigmactl estimate s-1 --marginals --out s-1.csv"});
     AddConnectionFlags(cmd, flags->connection);
-    cmd->add_option("session", flags->session, "Session id")->required();
+    cmd->add_option("session", flags->session,
+                    "Session id (ID@HOST:PORT with several --addr replicas)")
+        ->required();
     cmd->add_option("--keys", flags->keys, "Only these poses, a,b,...")
         ->delimiter(',');
     cmd->add_flag("--marginals", flags->marginals,

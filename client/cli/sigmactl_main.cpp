@@ -54,9 +54,13 @@ int main(int argc, char** argv) {
       "sigmactl: learn the noise covariances of factor-graph estimators.\n"
       "Embedded commands work on files, no daemon needed; online ones talk\n"
       "to sigmad at --addr (or SIGMAD_ADDR, default 127.0.0.1:7474) with the\n"
-      "token in SIGMAD_TOKEN. Every command takes --help; results go to\n"
-      "stdout, for people or with --json as JSON; progress bars and colours\n"
-      "appear only on a terminal (NO_COLOR turns colours off).",
+      "token in SIGMAD_TOKEN. --addr a:7474,b:7474,... names several\n"
+      "daemons (replicas of one tier): a new session goes to the replica its\n"
+      "first tag hashes to (rendezvous hashing over the addresses), --tag\n"
+      "selections ask every replica, and ids are written ID@HOST:PORT.\n"
+      "Every command takes --help; results go to stdout, for people or with\n"
+      "--json as JSON; progress bars and colours appear only on a terminal\n"
+      "(NO_COLOR turns colours off).",
       "sigmactl");
   // Before the subcommands, which copy it.
   app.formatter(std::make_shared<sigmad::cli::HelpFormatter>());

@@ -1,5 +1,6 @@
 #include "cli/stream_command.h"
 
+#include <algorithm>
 #include <chrono>
 #include <iomanip>
 #include <iostream>
@@ -8,6 +9,7 @@
 #include "cli/connection.h"
 #include "cli/help_text.h"
 #include "cli/progress_bar.h"
+#include "cli/replicas.h"
 #include "lib/wire.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/dataset_json.h"
@@ -39,7 +41,13 @@ int RunStream(const StreamFlags& flags) {
     throw InvalidArgumentError(flags.file +
                                " names no generating model: give --model");
   }
-  client::Client c = OpenClient(flags.connection);
+  if (flags.tags.empty()) {
+    throw InvalidArgumentError("--tag: give at least one tag");
+  }
+  // The first tag places the sessions: all of one stream on one replica.
+  Replicas replicas(flags.connection);
+  const std::string replica = replicas.PlaceOf(flags.tags.front());
+  client::Client& c = replicas.At(replica);
   const auto start = std::chrono::steady_clock::now();
 
   // The beacons range factors name, and whether the ground truth's
@@ -91,28 +99,33 @@ int RunStream(const StreamFlags& flags) {
   json sessions = json::array();
   for (std::size_t k = 0; k < ids.size(); ++k) {
     const Trajectory& t = dataset.trajectories[k];
-    sessions.push_back({{"session", ids[k]},
+    sessions.push_back({{"session", replicas.Qualify(ids[k], replica)},
                         {"name", t.name},
                         {"poses", t.num_steps()},
                         {"factors", t.num_factors()}});
   }
   if (flags.json) {
-    PrintJson({{"sessions", sessions},
+    PrintJson({{"replica", replica},
+               {"sessions", sessions},
                {"updates", total},
                {"duration_s", seconds},
                {"updates_per_s", seconds > 0 ? total / seconds : 0.0}});
     return 0;
   }
   for (const json& s : sessions) {
-    std::cout << std::left << std::setw(10) << s["session"].get<std::string>()
-              << std::setw(20) << s["name"].get<std::string>() << std::right
-              << std::setw(6) << s["poses"].get<std::size_t>() << " poses"
-              << std::setw(7) << s["factors"].get<std::size_t>()
+    const std::string id = s["session"];
+    std::cout << std::left
+              << std::setw(std::max<int>(10, static_cast<int>(id.size()) + 1))
+              << id << std::setw(20) << s["name"].get<std::string>()
+              << std::right << std::setw(6) << s["poses"].get<std::size_t>()
+              << " poses" << std::setw(7) << s["factors"].get<std::size_t>()
               << " factors\n";
   }
   std::cout << std::fixed << std::setprecision(3) << total << " updates in "
             << seconds << " s (" << (seconds > 0 ? total / seconds : 0.0)
-            << " updates/s, pipeline " << flags.pipeline << ")\n";
+            << " updates/s, pipeline " << flags.pipeline << ")";
+  if (replicas.several()) std::cout << " on " << replica;
+  std::cout << "\n";
   return 0;
 }
 
@@ -134,7 +147,9 @@ void AddStreamCommand(CLI::App& app, std::function<int()>& run) {
                   "Dataset file (or as the first argument)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--tag", flags->tags, "Tags of the new sessions")
+  cmd->add_option("--tag", flags->tags,
+                  "Tags of the new sessions; with several --addr replicas "
+                  "the first one places them (one replica per first tag)")
       ->capture_default_str();
   cmd->add_option("--model,--model-file", flags->model_file,
                   "Sessions' model from a model file (default: the file's "

@@ -42,19 +42,26 @@ add_dependencies(sigmad_crash_test sigmad)
 gtest_discover_tests(sigmad_crash_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600)
 
-# sigmactl's online commands against the real daemon (when it is built).
-if(TARGET sigmad)
-  add_executable(sigmactl_online_test sigmactl_online_test.cpp)
-  target_link_libraries(sigmactl_online_test PRIVATE sigmad_cli
-                        GTest::gtest_main nlohmann_json::nlohmann_json
-                        sigmad_warnings)
-  target_compile_definitions(sigmactl_online_test PRIVATE
+# Tests of sigmactl against real daemons (when sigmad is built): NAME.cpp.
+function(sigmactl_daemon_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE sigmad_cli GTest::gtest_main
+                        nlohmann_json::nlohmann_json sigmad_warnings)
+  target_compile_definitions(${name} PRIVATE
                              SIGMACTL_PATH="$<TARGET_FILE:sigmactl>"
                              SIGMAD_PATH="$<TARGET_FILE:sigmad>")
-  add_dependencies(sigmactl_online_test sigmactl sigmad)
-  gtest_discover_tests(sigmactl_online_test DISCOVERY_TIMEOUT 60
+  add_dependencies(${name} sigmactl sigmad)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300
                        ENVIRONMENT "SIGMAD_DATA_DIR=${SIGMAD_DATA_DIR}")
+endfunction()
+
+if(TARGET sigmad)
+  # sigmactl's online commands against the real daemon.
+  sigmactl_daemon_test(sigmactl_online_test)
+  # Three daemons given as one address list: placement by tag, qualified
+  # ids, a learning job on its sessions' replica.
+  sigmactl_daemon_test(sigmactl_replicas_test)
 endif()
 
 # Feature models over the wire: carried features, weights and formulas,
@@ -68,3 +75,4 @@ target_compile_definitions(sigmad_features_test PRIVATE
 add_dependencies(sigmad_features_test sigmad)
 gtest_discover_tests(sigmad_features_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300)
+

@@ -22,6 +22,7 @@
 #include "child_output.h"
 #include "cli/daemon_process.h"
 #include "run_command.h"
+#include "sigmactl_command.h"
 #include "test_daemon.h"
 
 namespace {
@@ -31,26 +32,14 @@ using std::chrono::seconds;
 
 using sigmad::testing::CommandResult;
 
-// sigmactl with `args`, at most `seconds` long, SIGMAD_ADDR unset.
-CommandResult Sigmactl(const std::string& args, int seconds = 60) {
-  return sigmad::testing::RunCommand(
-      "env -u SIGMAD_ADDR -u SIGMAD_TOKEN timeout " + std::to_string(seconds) +
-      " " + std::string(SIGMACTL_PATH) + " " + args);
-}
+using sigmad::testing::LastJsonLine;
+using sigmad::testing::Sigmactl;
 
 // sigmactl with `args` fails and its output says `needle`.
 void ExpectFailure(const std::string& args, const std::string& needle) {
   const CommandResult run = Sigmactl(args);
   EXPECT_NE(run.status, 0) << args;
   EXPECT_NE(run.out.find(needle), std::string::npos) << args << "\n" << run.out;
-}
-
-json LastJsonLine(const std::string& out) {
-  const std::size_t end = out.find_last_not_of('\n');
-  const std::size_t begin =
-      end == std::string::npos ? std::string::npos : out.rfind('\n', end);
-  return json::parse(out.substr(begin == std::string::npos ? 0 : begin + 1),
-                     nullptr, false);
 }
 
 class SigmactlOnline : public ::testing::Test {
