@@ -22,3 +22,20 @@ add_subdirectory(integration)
 if(SIGMAD_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# docker/k8s parses and agrees with itself and the Dockerfile (names, ports,
+# paths, user, token); needs python3 with PyYAML (python3-yaml).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import yaml"
+                  RESULT_VARIABLE SIGMAD_NO_PYYAML OUTPUT_QUIET ERROR_QUIET)
+endif()
+if(Python3_Interpreter_FOUND AND SIGMAD_NO_PYYAML EQUAL 0)
+  add_test(NAME k8s_manifests
+           COMMAND ${Python3_EXECUTABLE}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/k8s/check_manifests.py
+                   ${CMAKE_SOURCE_DIR})
+  set_tests_properties(k8s_manifests PROPERTIES TIMEOUT 60)
+else()
+  message(STATUS "k8s_manifests test skipped: no python3 with PyYAML")
+endif()
