@@ -115,18 +115,21 @@ void PrintResult(const std::string& job, const OnlineLearnSettings& settings,
   }
 }
 
-// Subscribes to the job and shows its progress until it ends; returns its
-// final job.get. Notifications drive the bar; polling job.get is the
-// source of truth.
+// Subscribes to the job (the daemon's own id) and shows its progress until
+// it ends, as `shown` (qualified by its replica when there are several);
+// returns its final job.get. Notifications drive the bar; polling job.get
+// is the source of truth.
 json FollowJob(client::Client& c, const std::string& job,
-               const OnlineLearnSettings& settings) {
-  ProgressBar bar(settings.iterations, !settings.json, "job " + job);
+               const std::string& shown, const OnlineLearnSettings& settings) {
+  ProgressBar bar(settings.iterations, !settings.json, "job " + shown);
   bool done = false;
   c.OnNotification([&](const std::string& method, const json& p) {
     if (p.value("job", "") != job) return;
     if (method == "job.progress") {
       if (settings.json) {
-        PrintJson(p);
+        json line = p;
+        line["job"] = shown;
+        PrintJson(line);
         std::cout << std::flush;
         return;
       }
@@ -228,7 +231,7 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
     return 0;
   }
 
-  json final_job = FollowJob(c, own_job, settings);
+  json final_job = FollowJob(c, own_job, job, settings);
   final_job["job"] = job;
   const std::string state = final_job.value("state", "");
   if (state != "succeeded") {

@@ -461,7 +461,9 @@ void AddGradientCommand(CLI::App& app, std::function<int()>& run) {
 void AddJobsCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<JobsFlags>();
   CLI::App* cmd = app.add_subcommand(
-      "jobs", "List training jobs; cancel, resume or wait for one.");
+      "jobs",
+      "List training jobs; cancel, resume or wait for one.\n"
+      "With several --addr replicas: every replica's, as ID@HOST:PORT.");
   AddExamples(cmd,
               {"sigmactl jobs",
                "sigmactl jobs --wait j-1 --wait-s 600 "
@@ -496,8 +498,10 @@ void AddModelCommand(CLI::App& app, std::function<int()>& run) {
                     "sigmactl model --session s-1 --json"});
   AddConnectionFlags(cmd, flags->connection);
   cmd->add_option("--job", flags->job,
-                  "Job id, or 'latest' for the newest job");
-  cmd->add_option("--session", flags->session, "Session id");
+                  "Job id (ID@HOST:PORT with several --addr replicas), or "
+                  "'latest' for the newest job");
+  cmd->add_option("--session", flags->session,
+                  "Session id (ID@HOST:PORT with several --addr replicas)");
   cmd->add_option("--out,-o", flags->out, "Write a model file");
   cmd->add_flag("--json", flags->json, "model.get's result");
   cmd->callback([flags, &run] { run = [flags] { return RunModel(*flags); }; });

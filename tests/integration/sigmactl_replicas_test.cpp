@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -162,14 +163,25 @@ TEST_F(SigmactlReplicas, ALearningJobRunsWhereItsSessionsAre) {
 
   const CommandResult learn = Sigmactl(
       "learn --train-tag train --test-tag test --method fd --iterations 2 "
-      "--follow --json --addr " +
-          list_,
+      "--follow --json --out " +
+          (dir_ / "model.json").string() + " --addr " + list_,
       120);
   ASSERT_EQ(learn.status, 0) << learn.out;
   const json job = JsonOf(learn);
   EXPECT_EQ(job["state"], "succeeded") << learn.out;
   EXPECT_EQ(job["job"], "j-1@" + home);
   EXPECT_TRUE(job["result"].contains("test"));
+  // Each iteration's line names the job the same way.
+  std::istringstream lines(learn.out);
+  int progress = 0;
+  for (std::string line; std::getline(lines, line);) {
+    const json j = json::parse(line, nullptr, false);
+    if (j.is_object() && j.contains("iteration") && !j.contains("state")) {
+      EXPECT_EQ(j["job"], "j-1@" + home) << line;
+      ++progress;
+    }
+  }
+  EXPECT_EQ(progress, 2) << learn.out;
 
   const CommandResult jobs = Sigmactl("jobs --json --addr " + list_);
   ASSERT_EQ(jobs.status, 0) << jobs.out;
@@ -179,6 +191,18 @@ TEST_F(SigmactlReplicas, ALearningJobRunsWhereItsSessionsAre) {
       Sigmactl("model --job j-1@" + home + " --json --addr " + list_);
   ASSERT_EQ(model.status, 0) << model.out;
   EXPECT_EQ(JsonOf(model)["model"], job["result"]["model"]);
+  const CommandResult wait =
+      Sigmactl("jobs --wait j-1@" + home + " --json --addr " + list_);
+  ASSERT_EQ(wait.status, 0) << wait.out;
+  EXPECT_EQ(JsonOf(wait)["job"], "j-1@" + home);
+  EXPECT_EQ(JsonOf(wait)["state"], "succeeded");
+  // The learned model onto the test sessions, found by tag.
+  const CommandResult set =
+      Sigmactl("set-model --model " + (dir_ / "model.json").string() +
+               " --tag test --json --addr " + list_);
+  ASSERT_EQ(set.status, 0) << set.out;
+  ASSERT_EQ(JsonOf(set)["sessions"].size(), 2u);
+  EXPECT_EQ(JsonOf(set)["sessions"][0]["session"], "s-3@" + home);
   const CommandResult latest = Sigmactl("model --job latest --addr " + list_);
   EXPECT_NE(latest.status, 0);
   EXPECT_NE(latest.out.find("per daemon"), std::string::npos) << latest.out;
