@@ -24,18 +24,28 @@ if(SIGMAD_BUILD_BENCHMARKS)
 endif()
 
 # docker/k8s parses and agrees with itself and the Dockerfile (names, ports,
-# paths, user, token); needs python3 with PyYAML (python3-yaml).
+# paths, user, token), and its client Job's script runs over three local
+# daemons; needs python3 with PyYAML (python3-yaml).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import yaml"
-                  RESULT_VARIABLE SIGMAD_NO_PYYAML OUTPUT_QUIET ERROR_QUIET)
+                  RESULT_VARIABLE SIGMAD_PYYAML_RC OUTPUT_QUIET ERROR_QUIET)
 endif()
-if(Python3_Interpreter_FOUND AND SIGMAD_NO_PYYAML EQUAL 0)
+if(Python3_Interpreter_FOUND AND SIGMAD_PYYAML_RC EQUAL 0)
   add_test(NAME k8s_manifests
            COMMAND ${Python3_EXECUTABLE}
                    ${CMAKE_CURRENT_SOURCE_DIR}/k8s/check_manifests.py
                    ${CMAKE_SOURCE_DIR})
   set_tests_properties(k8s_manifests PROPERTIES TIMEOUT 60)
+  # learn-job.yaml's exact script over three local daemons.
+  if(TARGET sigmad)
+    add_test(NAME k8s_learn_job
+             COMMAND ${Python3_EXECUTABLE}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/k8s/run_learn_job.py
+                     ${CMAKE_SOURCE_DIR} $<TARGET_FILE:sigmad>
+                     $<TARGET_FILE:sigmactl>)
+    set_tests_properties(k8s_learn_job PROPERTIES TIMEOUT 300)
+  endif()
 else()
-  message(STATUS "k8s_manifests test skipped: no python3 with PyYAML")
+  message(STATUS "k8s tests skipped: no python3 with PyYAML")
 endif()

@@ -217,8 +217,10 @@ struct JobsFlags {
 };
 
 void PrintJob(const json& job) {
-  std::cout << std::left << std::setw(8) << Human(job.value("job", json()))
-            << std::setw(12) << Human(job.value("state", json()))
+  const std::string id = Human(job.value("job", json()));
+  std::cout << std::left
+            << std::setw(std::max<int>(8, static_cast<int>(id.size()) + 1))
+            << id << std::setw(12) << Human(job.value("state", json()))
             << std::setw(11) << Human(job.value("method", json())) << std::right
             << std::setw(5) << Human(job.value("iteration", json())) << "/"
             << std::left << std::setw(6)

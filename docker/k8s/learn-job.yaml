@@ -2,7 +2,8 @@
 # learn service, over the three replicas. SIGMAD_ADDR lists every replica by
 # its stable name (sigmad-N.SERVICE:PORT); list them the same way in every
 # client, since placement hashes these names. Both streams share the first
-# tag d1, which places them, and so the learning job, on one replica.
+# tag d1, which places them, and so the learning job, on one replica. It
+# waits up to 5 minutes for every replica to answer a ping first.
 #   kubectl apply -f docker/k8s/learn-job.yaml
 #   kubectl logs -f job/sigmad-learn
 apiVersion: batch/v1
@@ -41,6 +42,7 @@ spec:
           command: ["/bin/sh", "-ec"]
           args:
             - |
+              for i in $(seq 60); do sigmactl ping >/dev/null 2>&1 && break; sleep 5; done
               sigmactl ping
               sigmactl generate --preset d1 -n 5 -t 100 --seed 1 --out train.json
               sigmactl generate --preset d1 -n 20 -t 300 --seed 2 --out test.json
