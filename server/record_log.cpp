@@ -231,9 +231,12 @@ void LogWriter::Append(std::string_view payload) {
     throw IoError("record of " + std::to_string(payload.size()) +
                   " bytes cannot be stored in " + path_.string());
   }
-  const std::string frame = FrameRecord(payload);
+  AppendFrames(FrameRecord(payload));
+}
+
+void LogWriter::AppendFrames(std::string_view frames) {
   try {
-    WriteAll(fd_, frame, path_);
+    WriteAll(fd_, frames, path_);
   } catch (...) {
     // Leave no partial record behind for the next append to follow.
     if (::ftruncate(fd_, static_cast<off_t>(bytes_)) == 0) {
@@ -241,7 +244,7 @@ void LogWriter::Append(std::string_view payload) {
     }
     throw;
   }
-  bytes_ += frame.size();
+  bytes_ += frames.size();
 }
 
 void LogWriter::Sync() { DataSync(fd_, path_); }

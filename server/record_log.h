@@ -116,6 +116,9 @@ class LogWriter {
   // Appends one record with a single write (retried on short writes). On
   // failure the file is cut back to its previous end and IoError thrown.
   void Append(std::string_view payload);
+  // Appends records framed already (FrameRecord's, back to back) with a
+  // single write, as Append does one.
+  void AppendFrames(std::string_view frames);
   // fdatasync. Throws IoError.
   void Sync();
   // Rewrites the header's version in place (synced by the next Sync()).

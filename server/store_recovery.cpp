@@ -489,7 +489,8 @@ void Store::OpenWal(Recovering* state, FoldStart fold) {
                                              std::nullopt);
   wal_ = std::make_unique<Wal>(
       Directory("wal"), options_.segment_bytes, sync(), state->max_lsn + 1,
-      std::move(state->live_segments), [this] { folder_->Wake(); });
+      std::move(state->live_segments), [this] { folder_->Wake(); },
+      /*write_at_sync=*/options_.fsync == FsyncPolicy::kBatch);
   if (options_.fsync == FsyncPolicy::kBatch) {
     committer_ = std::make_unique<GroupCommitter>(
         [this](std::uint64_t lsn) { return wal_->SyncThrough(lsn); });

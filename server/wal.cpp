@@ -47,11 +47,12 @@ std::optional<std::uint64_t> Wal::SegmentLsn(
 
 Wal::Wal(std::filesystem::path dir, std::uint64_t segment_bytes, bool sync,
          std::uint64_t next_lsn, std::vector<std::filesystem::path> closed,
-         std::function<void()> on_roll)
+         std::function<void()> on_roll, bool write_at_sync)
     : dir_(std::move(dir)),
       segment_bytes_(segment_bytes),
       sync_(sync),
       on_roll_(std::move(on_roll)),
+      write_at_sync_(write_at_sync),
       closed_(std::move(closed)),
       next_lsn_(next_lsn),
       synced_lsn_(next_lsn - 1) {
@@ -72,7 +73,14 @@ void Wal::Open(std::uint64_t first_lsn) {
   }
 }
 
+void Wal::WritePending() {
+  if (pending_.empty()) return;
+  current_->AppendFrames(pending_);
+  pending_.clear();
+}
+
 void Wal::Roll() {
+  WritePending();
   if (sync_) {
     current_->Sync();
     ++syncs_;
@@ -95,13 +103,17 @@ std::uint64_t Wal::Append(std::uint64_t session, std::string_view json) {
     std::lock_guard<std::mutex> lock(mutex_);
     try {
       const std::string payload = EncodeWalPayload(next_lsn_, session, json);
-      if (current_records_ > 0 &&
-          current_->bytes() + kRecordHeaderBytes + payload.size() >
-              segment_bytes_) {
+      if (current_records_ > 0 && current_->bytes() + pending_.size() +
+                                          kRecordHeaderBytes + payload.size() >
+                                      segment_bytes_) {
         Roll();
         rolled = true;
       }
-      current_->Append(payload);
+      if (write_at_sync_) {
+        pending_ += FrameRecord(payload);
+      } else {
+        current_->Append(payload);
+      }
     } catch (...) {
       broken_.store(true);
       throw;
@@ -119,6 +131,12 @@ bool Wal::SyncThrough(std::uint64_t lsn) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (synced_lsn_ >= lsn) return false;
+    try {
+      WritePending();
+    } catch (...) {
+      broken_.store(true);
+      throw;
+    }
     segment = current_;
     target = next_lsn_ - 1;
   }
@@ -145,8 +163,14 @@ std::vector<std::filesystem::path> Wal::Closed() const {
   return closed_;
 }
 
-std::vector<std::filesystem::path> Wal::Segments() const {
+std::vector<std::filesystem::path> Wal::Segments() {
   std::lock_guard<std::mutex> lock(mutex_);
+  try {
+    WritePending();
+  } catch (...) {
+    broken_.store(true);
+    throw;
+  }
   std::vector<std::filesystem::path> out = closed_;
   out.push_back(current_->path());
   return out;
@@ -168,7 +192,7 @@ WalStats Wal::stats() const {
   std::lock_guard<std::mutex> lock(mutex_);
   WalStats out;
   out.segments = closed_.size() + 1;
-  out.bytes = closed_bytes_ + current_->bytes();
+  out.bytes = closed_bytes_ + current_->bytes() + pending_.size();
   out.syncs = syncs_;
   out.written_lsn = next_lsn_ - 1;
   out.synced_lsn = synced_lsn_;

@@ -8,6 +8,13 @@
 // one is created and the directory synced, so only the newest segment can
 // end in a torn write. Closed segments wait for the store to fold their
 // records into the session files (segment folding, store.h) and remove them.
+//
+// With `write_at_sync` (the batch policy, whose acknowledgements wait for
+// the sync anyway) Append only frames the record into memory, and
+// SyncThrough writes everything appended so far with one write() before
+// its fdatasync: one system call per group-commit round instead of one per
+// record. A kill -9 then loses the records of the round in progress, which
+// no one was told were stored.
 #pragma once
 
 #include <atomic>
@@ -48,25 +55,27 @@ class Wal {
   // the lock. Throws IoError.
   Wal(std::filesystem::path dir, std::uint64_t segment_bytes, bool sync,
       std::uint64_t next_lsn, std::vector<std::filesystem::path> closed,
-      std::function<void()> on_roll);
+      std::function<void()> on_roll, bool write_at_sync = false);
   Wal(const Wal&) = delete;
   Wal& operator=(const Wal&) = delete;
 
-  // Writes one record of session `session` to the OS and returns its lsn.
-  // Throws IoError; the WAL is then broken (takes no more records).
+  // Writes one record of session `session` to the OS (or, write_at_sync,
+  // to memory) and returns its lsn. Throws IoError; the WAL is then broken
+  // (takes no more records).
   std::uint64_t Append(std::uint64_t session, std::string_view json);
   // Makes every record through `lsn` durable; returns whether it had to
   // call fdatasync. Throws IoError; the WAL is then broken (after a failed
   // fdatasync the kernel may have dropped the pages: later syncs prove
   // nothing).
   bool SyncThrough(std::uint64_t lsn);
-  // The lsn of the last record written (0 before the first ever).
+  // The lsn of the last record appended (0 before the first ever).
   std::uint64_t written() const;
   bool broken() const { return broken_.load(); }
   // Closed segments not removed yet, oldest first.
   std::vector<std::filesystem::path> Closed() const;
-  // Every live segment, the newest last.
-  std::vector<std::filesystem::path> Segments() const;
+  // Every live segment, the newest last, with every record appended so far
+  // written to it (for a reader of their files). Throws IoError.
+  std::vector<std::filesystem::path> Segments();
   // Deletes a closed segment. Throws IoError.
   void Remove(const std::filesystem::path& segment);
   WalStats stats() const;
@@ -74,15 +83,19 @@ class Wal {
  private:
   // With mutex_ held.
   void Roll();
+  // Writes what write_at_sync holds in memory to the newest segment.
+  void WritePending();
   void Open(std::uint64_t first_lsn);
 
   const std::filesystem::path dir_;
   const std::uint64_t segment_bytes_;
   const bool sync_;
   const std::function<void()> on_roll_;
+  const bool write_at_sync_;
   mutable std::mutex mutex_;
   std::shared_ptr<LogWriter> current_;
   std::uint64_t current_records_ = 0;
+  std::string pending_;  // framed records not written yet (write_at_sync)
   std::vector<std::filesystem::path> closed_;
   std::uint64_t closed_bytes_ = 0;
   std::uint64_t next_lsn_;

@@ -91,6 +91,41 @@ TEST(WalTest, ARecordLargerThanASegmentGetsOneOfItsOwn) {
   EXPECT_EQ(Records(wal.Segments()[0]).size(), 1u);
 }
 
+TEST(WalTest, WriteAtSyncHoldsRecordsUntilTheSyncWritesThemInOne) {
+  TempDir dir;
+  Wal wal(dir.path(), 1 << 20, true, 1, {}, {}, /*write_at_sync=*/true);
+  const fs::path segment = dir.path() / Wal::SegmentName(1);
+  const std::uintmax_t empty = fs::file_size(segment);
+  EXPECT_EQ(wal.Append(1, R"({"a":1})"), 1u);
+  EXPECT_EQ(wal.Append(2, R"({"b":2})"), 2u);
+  EXPECT_EQ(wal.written(), 2u);
+  EXPECT_EQ(fs::file_size(segment), empty);  // in memory so far
+  EXPECT_TRUE(wal.SyncThrough(1));
+  EXPECT_EQ(wal.stats().synced_lsn, 2u);  // the round took both
+  EXPECT_EQ(Records(segment).size(), 2u);
+  EXPECT_EQ(wal.Append(1, R"({"a":3})"), 3u);
+  // A reader of the segments sees every record appended.
+  const std::vector<WalRecord> records = Records(wal.Segments().back());
+  ASSERT_EQ(records.size(), 3u);
+  EXPECT_EQ(records[2].json, R"({"a":3})");
+  EXPECT_EQ(records[2].session, 1u);
+}
+
+TEST(WalTest, WriteAtSyncWritesTheHeldRecordsBeforeARoll) {
+  TempDir dir;
+  Wal wal(dir.path(), 4096, true, 1, {}, {}, /*write_at_sync=*/true);
+  const std::string record(1000, 'x');
+  for (int i = 0; i < 10; ++i) wal.Append(i % 3, "\"" + record + "\"");
+  wal.SyncThrough(10);
+  std::uint64_t next = 1;
+  for (const fs::path& segment : wal.Segments()) {
+    EXPECT_LE(fs::file_size(segment), 4096u);
+    EXPECT_EQ(Wal::SegmentLsn(segment), next);
+    for (const WalRecord& r : Records(segment)) EXPECT_EQ(r.lsn, next++);
+  }
+  EXPECT_EQ(next, 11u);
+}
+
 // After a failed fdatasync the kernel may have dropped the pages: the WAL
 // takes nothing more. A FIFO with a reader as the segment: its writes
 // succeed and its fdatasync fails (EINVAL).
