@@ -23,6 +23,15 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# Learning on MPI (sigmactl learn under mpirun / srun): on when OpenMPI's C++
+# bindings' prerequisites are found; OFF builds exactly as without it.
+find_package(MPI COMPONENTS CXX QUIET)
+option(SIGMAD_WITH_MPI "sigmactl learn shards trajectories over MPI ranks"
+       ${MPI_CXX_FOUND})
+if(SIGMAD_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "SIGMAD_WITH_MPI is ON but MPI (CXX) was not found")
+endif()
+
 # Warnings apply to our own targets only, through this interface library.
 add_library(sigmad_warnings INTERFACE)
 target_compile_options(sigmad_warnings INTERFACE -Wall -Wextra -Werror

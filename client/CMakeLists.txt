@@ -41,11 +41,19 @@ add_library(sigmad_cli STATIC
   cli/load_worker.cpp
   cli/load_command.cpp
   cli/daemon_process.cpp
+  cli/learn_ranks.cpp
 )
 target_include_directories(sigmad_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_cli
   PUBLIC sigmad::core sigmad::proto sigmad_client CLI11::CLI11
   PRIVATE Threads::Threads sigmad_warnings)
+
+# The MPI TrajectoryExchange (cli/mpi_exchange.cpp) with SIGMAD_WITH_MPI only.
+if(SIGMAD_WITH_MPI)
+  target_sources(sigmad_cli PRIVATE cli/mpi_exchange.cpp)
+  target_compile_definitions(sigmad_cli PRIVATE SIGMAD_WITH_MPI=1)
+  target_link_libraries(sigmad_cli PRIVATE MPI::MPI_CXX)
+endif()
 
 add_executable(sigmactl cli/sigmactl_main.cpp)
 target_link_libraries(sigmactl PRIVATE sigmad_cli sigmad_warnings)

@@ -42,6 +42,10 @@ add_library(sigmad_core
   src/learn/mle.cpp
   src/learn/leo.cpp
   src/learn/trainer.cpp
+  src/learn/trajectory_exchange.cpp
+  src/learn/trajectory_shards.cpp
+  src/learn/packed_record.cpp
+  src/learn/sharded_for.cpp
   src/data/trajectory.cpp
   src/data/trajectory_metrics.cpp
   src/data/pose_graph_io.cpp

@@ -14,7 +14,7 @@ packages=(
 case "${1:-}" in
   --build-only) ;;
   "") packages+=(googletest libgtest-dev libgmock-dev libbenchmark-dev
-                 clang libclang-rt-14-dev) ;;
+                 clang libclang-rt-14-dev libopenmpi-dev openmpi-bin) ;;
   *) echo "usage: setup.sh [--build-only]" >&2; exit 2 ;;
 esac
 

@@ -9,6 +9,7 @@
 #include "cli/help_text.h"
 #include "cli/json_output.h"
 #include "cli/learn_online.h"
+#include "cli/learn_ranks.h"
 #include "cli/learning_run.h"
 #include "cli/parse_vector.h"
 #include "cli/progress_bar.h"
@@ -92,8 +93,27 @@ ObservationModel StartFromFlags(const LearnFlags& flags, const Dataset& train) {
   return StartingModel(train, initial, init_model ? &*init_model : nullptr);
 }
 
+// Rank 0 alone prints: the other ranks' std::cout goes nowhere meanwhile.
+class QuietUnless {
+ public:
+  explicit QuietUnless(bool speak)
+      : saved_(speak ? nullptr : std::cout.rdbuf(nullptr)) {}
+  ~QuietUnless() {
+    if (saved_ != nullptr) {
+      std::cout.rdbuf(saved_);
+      std::cout.clear();
+    }
+  }
+  QuietUnless(const QuietUnless&) = delete;
+  QuietUnless& operator=(const QuietUnless&) = delete;
+
+ private:
+  std::streambuf* saved_;
+};
+
 void PrintLearnJson(const LearnFlags& flags, const LearningRun& run,
-                    const Dataset& train, const std::optional<Dataset>& test) {
+                    const Dataset& train, const std::optional<Dataset>& test,
+                    const RankContext& ranks) {
   const TrainerSummary& s = run.summary;
   nlohmann::json out = {
       {"method", flags.method},
@@ -112,12 +132,20 @@ void PrintLearnJson(const LearnFlags& flags, const LearningRun& run,
     out["test"] = ErrorsToJson(run.test->smoothed,
                                GroundTruthHeadingsKnown(test->trajectories));
   }
+  if (ranks.ranks > 1) {
+    const ExchangeStats stats = ranks.stats();
+    out["mpi"] = {{"ranks", ranks.ranks},
+                  {"gathers", stats.gathers},
+                  {"wait_s", stats.wait_s},
+                  {"exchange_s", stats.exchange_s}};
+  }
   std::cout << out.dump() << "\n";
 }
 
 void PrintLearnHuman(const LearnFlags& flags, const LearnMethod method,
                      const LearningRun& run, const Dataset& train,
-                     const std::optional<Dataset>& test) {
+                     const std::optional<Dataset>& test,
+                     const RankContext& ranks) {
   const TrainerSummary& s = run.summary;
   std::cout << std::setprecision(4);
   std::cout << "method        " << flags.method
@@ -158,10 +186,20 @@ void PrintLearnHuman(const LearnFlags& flags, const LearnMethod method,
     std::cout << "(the ground truth has no heading: poses are judged on x, y "
                  "only)\n";
   }
+  if (ranks.ranks > 1) {
+    const ExchangeStats stats = ranks.stats();
+    std::cout << "mpi           " << ranks.ranks << " ranks, " << stats.gathers
+              << " gathers: " << stats.wait_s
+              << " s waiting for the slowest rank, " << stats.exchange_s
+              << " s exchanging\n";
+  }
   if (!flags.out.empty()) std::cout << "wrote         " << flags.out << "\n";
 }
 
-int RunLearn(const LearnFlags& flags) {
+// One process's part of `learn --train`: all of it, or one rank's.
+int LearnOnRank(const LearnFlags& flags, const RankContext& ranks) {
+  const bool writer = ranks.rank == 0;
+  const QuietUnless quiet(writer);
   const TrainerOptions options = OptionsFromFlags(flags);
   const Dataset train = ReadDatasetFile(flags.train);
   std::optional<Dataset> test;
@@ -169,12 +207,11 @@ int RunLearn(const LearnFlags& flags) {
   const ObservationModel start = StartFromFlags(flags, train);
   const ModelParameters parameters =
       ModelParameters::ForLearning(options.learn, train.trajectories, start);
-  const int threads = flags.threads > 0
-                          ? flags.threads
-                          : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = flags.threads > 0 ? flags.threads : DefaultThreads();
   ThreadPool pool(threads);
 
-  ProgressBar bar(flags.iterations, !flags.json, "learn " + flags.method);
+  ProgressBar bar(flags.iterations, !flags.json && writer,
+                  "learn " + flags.method);
   auto progress = [&](const IterationRecord& r) {
     if (flags.json) {
       std::cout << IterationToJson(r, parameters).dump() << "\n" << std::flush;
@@ -187,18 +224,23 @@ int RunLearn(const LearnFlags& flags) {
     return true;
   };
   const LearningRun run = RunLearning(options, train, test ? &*test : nullptr,
-                                      pool, start, progress);
+                                      pool, start, progress, &ranks.exchange);
   bar.Finish();
   const TrainerSummary& s = run.summary;
-  if (!flags.out.empty()) {
+  if (!flags.out.empty() && writer) {
     WriteModelFile({flags.method, s.learned, s.rescaled, s.scale}, flags.out);
   }
   if (flags.json) {
-    PrintLearnJson(flags, run, train, test);
+    PrintLearnJson(flags, run, train, test, ranks);
   } else {
-    PrintLearnHuman(flags, options.method, run, train, test);
+    PrintLearnHuman(flags, options.method, run, train, test, ranks);
   }
   return 0;
+}
+
+int RunLearn(const LearnFlags& flags) {
+  return RunOnRanks(
+      [&flags](const RankContext& ranks) { return LearnOnRank(flags, ranks); });
 }
 
 // How to learn: method, optimizer and the loss's weights.
@@ -257,21 +299,34 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
       "Embedded (--train FILE): learns here, then reports accuracy on the\n"
       "training and test sets. Online (--train-tag / --train-sessions with\n"
       "--addr or SIGMAD_ADDR): starts a job on the daemon's sessions; with\n"
-      "--follow a progress bar, then the job's result.");
+      "--follow a progress bar, then the job's result.\n"
+      "On MPI (mpirun -np N / srun sigmactl learn --train FILE ...): the\n"
+      "ranks share the training and test trajectories, balanced by pose\n"
+      "count; each replays its share on its own --threads (default: the\n"
+      "cores over the ranks on the machine) and every iteration gathers\n"
+      "every trajectory's results on every rank, summed in trajectory\n"
+      "order: model, history and accuracy are bit-identical to one\n"
+      "process for any N. Every rank reads the whole file. Rank 0 alone\n"
+      "prints and writes --out; an error on any rank ends every rank with\n"
+      "that rank's message and a non-zero exit. Without mpirun/srun MPI is\n"
+      "not initialized.");
   AddExamples(cmd,
               {"sigmactl learn --train train.json --test test.json --method "
                "fd --out model.json",
                "sigmactl learn --train train.json --method ift --optimizer "
                "adam --iterations 200 --json",
                "sigmactl learn --train-tag train --test-tag test --method ift "
-               "--follow --addr 127.0.0.1:7474"});
+               "--follow --addr 127.0.0.1:7474",
+               "mpirun -np 4 sigmactl learn --train train.json --method fd "
+               "--threads 2 --out model.json"});
   cmd->add_option("--train", flags->train, "Training dataset (ground truth)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--test", flags->test, "Test dataset")
       ->check(CLI::ExistingFile);
   AddMethodFlags(cmd, *flags);
   cmd->add_option("--threads", flags->threads,
-                  "Worker threads (default: all cores)");
+                  "Worker threads (default: all cores; under MPI, per rank: "
+                  "the cores over the ranks on this machine)");
   cmd->add_option("--init", flags->init,
                   "Initial sigmas, comma separated (default all 1), in the "
                   "order odom x,y,theta then gps x,y,theta");

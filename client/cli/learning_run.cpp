@@ -28,16 +28,19 @@ ObservationModel StartingModel(const Dataset& train,
 LearningRun RunLearning(const TrainerOptions& options, const Dataset& train,
                         const Dataset* test, ThreadPool& pool,
                         const ObservationModel& start,
-                        const ProgressCallback& progress) {
-  Trainer trainer(options, pool);
+                        const ProgressCallback& progress,
+                        TrajectoryExchange* exchange) {
+  LocalExchange local;
+  TrajectoryExchange& processes = exchange ? *exchange : local;
+  Trainer trainer(options, pool, processes);
   LearningRun run;
   run.summary = trainer.Train(train.trajectories, start,
                               &train.generating_model, progress);
   run.train = EvaluateModel(train.trajectories, run.summary.learned,
-                            options.smoother, pool);
+                            options.smoother, pool, &processes);
   if (test) {
     run.test = EvaluateModel(test->trajectories, run.summary.learned,
-                             options.smoother, pool);
+                             options.smoother, pool, &processes);
   }
   return run;
 }

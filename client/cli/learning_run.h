@@ -26,9 +26,11 @@ ObservationModel StartingModel(const Dataset& train,
                                const std::optional<Eigen::VectorXd>& initial,
                                const ObservationModel* init_model);
 
+// `exchange`: the processes sharing the trajectories (null: this one).
 LearningRun RunLearning(const TrainerOptions& options, const Dataset& train,
                         const Dataset* test, ThreadPool& pool,
                         const ObservationModel& start,
-                        const ProgressCallback& progress = {});
+                        const ProgressCallback& progress = {},
+                        TrajectoryExchange* exchange = nullptr);
 
 }  // namespace sigmad::cli

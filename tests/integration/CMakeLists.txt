@@ -68,3 +68,20 @@ target_compile_definitions(sigmad_features_test PRIVATE
 add_dependencies(sigmad_features_test sigmad)
 gtest_discover_tests(sigmad_features_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300)
+
+# sigmactl learn under mpirun: bit-identical to one process for 1-3 ranks;
+# skips when built without MPI.
+add_executable(sigmactl_mpi_test sigmactl_mpi_test.cpp)
+target_link_libraries(sigmactl_mpi_test PRIVATE GTest::gtest_main
+                      nlohmann_json::nlohmann_json sigmad_warnings)
+target_compile_definitions(sigmactl_mpi_test PRIVATE
+                           SIGMACTL_PATH="$<TARGET_FILE:sigmactl>"
+                           SIGMAD_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+if(SIGMAD_WITH_MPI)
+  target_compile_definitions(sigmactl_mpi_test PRIVATE
+                             SIGMAD_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+add_dependencies(sigmactl_mpi_test sigmactl)
+gtest_discover_tests(sigmactl_mpi_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300
+                     ENVIRONMENT "SIGMAD_DATA_DIR=${SIGMAD_DATA_DIR}")

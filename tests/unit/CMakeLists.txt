@@ -49,7 +49,9 @@ sigmad_add_test(learn_test
   common/learn/trainer_test.cpp
   common/learn/model_gradient_test.cpp
   common/learn/feature_gradient_test.cpp
-  common/learn/feature_mle_test.cpp)
+  common/learn/feature_mle_test.cpp
+  common/learn/trajectory_shards_test.cpp
+  common/learn/sharded_for_test.cpp)
 sigmad_add_test(svg_plot_test client/svg_plot_test.cpp)
 target_link_libraries(svg_plot_test PRIVATE sigmad_cli)
 sigmad_add_test(client_test

@@ -4,6 +4,7 @@
 
 #include "learn/ift_gradient.h"
 #include "sigmad/error.h"
+#include "sigmad/learn/sharded_for.h"
 
 namespace sigmad {
 
@@ -84,17 +85,28 @@ GradientResult FiniteDifferences(const LearningProblem& problem,
     tau[k] = problem.parameters.Step(k, theta[k], options.relative_step);
   }
   std::vector<TrajectoryOutcome> runs(n * perturbations);
-  pool.ParallelFor(runs.size(), [&](std::size_t index, int worker) {
-    const std::size_t j = index / perturbations;
-    const int p = static_cast<int>(index % perturbations);
+  ShardedTasks tasks;
+  tasks.per = perturbations;
+  tasks.run = [&](std::size_t j, int p, int worker) {
     Eigen::VectorXd perturbed = theta;
     if (p > 0) {
       const int k = (p - 1) % m;
       perturbed[k] += p <= m ? tau[k] : -tau[k];
     }
-    runs[index] = ReplayWithModel(problem, perturbed, j, worker, workspace,
-                                  options.polish_iterations);
-  });
+    runs[j * perturbations + p] = ReplayWithModel(
+        problem, perturbed, j, worker, workspace, options.polish_iterations);
+  };
+  tasks.pack = [&](std::size_t j, RecordWriter& out) {
+    for (int p = 0; p < perturbations; ++p) {
+      WriteOutcome(runs[j * perturbations + p], out);
+    }
+  };
+  tasks.unpack = [&](std::size_t j, RecordReader& in) {
+    for (int p = 0; p < perturbations; ++p) {
+      runs[j * perturbations + p] = ReadOutcome(in);
+    }
+  };
+  ShardedFor(problem.exchange, problem.trajectories, pool, tasks);
   std::vector<TrajectoryOutcome> base(n);
   std::vector<Eigen::MatrixXd> S(n);
   for (std::size_t j = 0; j < n; ++j) {
@@ -128,7 +140,8 @@ GradientResult ImplicitFunction(const LearningProblem& problem,
   std::vector<TrajectoryOutcome> base(n);
   std::vector<Eigen::MatrixXd> S(options.want_jacobian ? n : 0);
   std::vector<Eigen::VectorXd> str(n);
-  pool.ParallelFor(n, [&](std::size_t j, int worker) {
+  ShardedTasks tasks;
+  tasks.run = [&](std::size_t j, int, int worker) {
     base[j] = ReplayWithModel(problem, theta, j, worker, workspace,
                               options.polish_iterations);
     const Values estimate = workspace.smoother(worker).Estimate();
@@ -140,7 +153,24 @@ GradientResult ImplicitFunction(const LearningProblem& problem,
     } else {
       str[j] = sensitivity.AdjointGradient();
     }
-  });
+  };
+  tasks.pack = [&](std::size_t j, RecordWriter& out) {
+    WriteOutcome(base[j], out);
+    if (options.want_jacobian) {
+      out.Matrix(S[j]);
+    } else {
+      out.Vector(str[j]);
+    }
+  };
+  tasks.unpack = [&](std::size_t j, RecordReader& in) {
+    base[j] = ReadOutcome(in);
+    if (options.want_jacobian) {
+      S[j] = in.Matrix();
+    } else {
+      str[j] = in.Vector();
+    }
+  };
+  ShardedFor(problem.exchange, problem.trajectories, pool, tasks);
   GradientResult result;
   Finish(problem, theta, base, S, options.want_jacobian, &result);
   if (!options.want_jacobian) {

@@ -2,6 +2,7 @@
 
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
+#include "sigmad/learn/sharded_for.h"
 
 namespace sigmad {
 namespace {
@@ -46,7 +47,8 @@ LeoGradient ComputeLeoGradient(const LearningProblem& problem,
   const std::size_t n = problem.trajectories.size();
   std::vector<Eigen::VectorXd> difference(n);
   std::vector<TrajectoryOutcome> outcomes(n);
-  pool.ParallelFor(n, [&](std::size_t j, int worker) {
+  ShardedTasks tasks;
+  tasks.run = [&](std::size_t j, int, int worker) {
     const Trajectory& t = problem.trajectories[j];
     outcomes[j] = ReplayWithModel(problem, sigma, j, worker, workspace);
     const Eigen::VectorXd gt =
@@ -58,7 +60,16 @@ LeoGradient ComputeLeoGradient(const LearningProblem& problem,
       sampled += SquaredErrors(t, x, parameters);
     }
     difference[j] = 0.5 * (gt - sampled / options.samples);
-  });
+  };
+  tasks.pack = [&](std::size_t j, RecordWriter& out) {
+    WriteOutcome(outcomes[j], out);
+    out.Vector(difference[j]);
+  };
+  tasks.unpack = [&](std::size_t j, RecordReader& in) {
+    outcomes[j] = ReadOutcome(in);
+    difference[j] = in.Vector();
+  };
+  ShardedFor(problem.exchange, problem.trajectories, pool, tasks);
   LeoGradient result;
   result.gradient = Eigen::VectorXd::Zero(parameters.size());
   TrajectoryErrorsMean smoothed, online;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sigmad/error.h"
+#include "sigmad/learn/sharded_for.h"
 
 namespace sigmad {
 
@@ -100,16 +101,40 @@ TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
   return outcome;
 }
 
+void WriteOutcome(const TrajectoryOutcome& outcome, RecordWriter& out) {
+  out.Vector(outcome.residual);
+  out.Errors(outcome.smoothed);
+  out.Errors(outcome.online);
+}
+
+TrajectoryOutcome ReadOutcome(RecordReader& in) {
+  TrajectoryOutcome outcome;
+  outcome.residual = in.Vector();
+  outcome.smoothed = in.Errors();
+  outcome.online = in.Errors();
+  return outcome;
+}
+
 LossSummary EvaluateLoss(const LearningProblem& problem,
                          const Eigen::VectorXd& theta, ThreadPool& pool,
                          LearningWorkspace& workspace, int polish) {
   LossSummary summary;
   const std::size_t n = problem.trajectories.size();
   summary.outcomes.resize(n);
-  pool.ParallelFor(n, [&](std::size_t j, int worker) {
-    summary.outcomes[j] =
-        ReplayWithModel(problem, theta, j, worker, workspace, polish);
-  });
+  ShardedFor(problem.exchange, problem.trajectories, pool,
+             {.run =
+                  [&](std::size_t j, int, int worker) {
+                    summary.outcomes[j] = ReplayWithModel(
+                        problem, theta, j, worker, workspace, polish);
+                  },
+              .pack =
+                  [&](std::size_t j, RecordWriter& out) {
+                    WriteOutcome(summary.outcomes[j], out);
+                  },
+              .unpack =
+                  [&](std::size_t j, RecordReader& in) {
+                    summary.outcomes[j] = ReadOutcome(in);
+                  }});
   TrajectoryErrorsMean smoothed, online;
   double sum = 0.0;
   for (const TrajectoryOutcome& o : summary.outcomes) {
@@ -126,11 +151,13 @@ LossSummary EvaluateLoss(const LearningProblem& problem,
 
 ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
                               const ObservationModel& model,
-                              const Isam2Options& smoother, ThreadPool& pool) {
+                              const Isam2Options& smoother, ThreadPool& pool,
+                              TrajectoryExchange* exchange) {
   LearningWorkspace workspace(smoother, pool.workers());
   std::vector<TrajectoryErrors> smoothed(trajectories.size());
   std::vector<TrajectoryErrors> online(trajectories.size());
-  pool.ParallelFor(trajectories.size(), [&](std::size_t j, int worker) {
+  ShardedTasks tasks;
+  tasks.run = [&](std::size_t j, int, int worker) {
     const Trajectory& t = trajectories[j];
     if (!t.has_ground_truth()) {
       throw InvalidArgumentError("trajectory '" + t.name +
@@ -140,7 +167,16 @@ ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
     ReplayTrajectory(t, &model, &workspace.smoother(worker), &replay);
     smoothed[j] = CompareTrajectories(replay.smoothed, t.ground_truth);
     online[j] = CompareTrajectories(replay.online, t.ground_truth);
-  });
+  };
+  tasks.pack = [&](std::size_t j, RecordWriter& out) {
+    out.Errors(smoothed[j]);
+    out.Errors(online[j]);
+  };
+  tasks.unpack = [&](std::size_t j, RecordReader& in) {
+    smoothed[j] = in.Errors();
+    online[j] = in.Errors();
+  };
+  ShardedFor(exchange, trajectories, pool, tasks);
   TrajectoryErrorsMean s, o;
   for (std::size_t j = 0; j < trajectories.size(); ++j) {
     s.Add(smoothed[j]);

@@ -125,7 +125,11 @@ std::string TrainerOptions::Validate() const {
 }
 
 Trainer::Trainer(const TrainerOptions& options, ThreadPool& pool)
-    : options_(options), pool_(pool) {
+    : Trainer(options, pool, local_) {}
+
+Trainer::Trainer(const TrainerOptions& options, ThreadPool& pool,
+                 TrajectoryExchange& exchange)
+    : options_(options), pool_(pool), exchange_(exchange) {
   if (std::string problem = options.Validate(); !problem.empty()) {
     throw InvalidArgumentError("trainer options: " + problem);
   }
@@ -144,6 +148,7 @@ TrainerSummary Trainer::Train(std::span<const Trajectory> train,
   problem.lambda = options_.lambda;
   problem.smoother = options_.smoother;
   problem.residual_weights = options_.residual_weights;
+  problem.exchange = &exchange_;
   if (options_.anchor_weight > 0.0) {
     problem.anchor_weight = options_.anchor_weight;
     problem.anchor =

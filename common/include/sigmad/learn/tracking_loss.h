@@ -13,6 +13,8 @@
 #include "sigmad/data/trajectory.h"
 #include "sigmad/data/trajectory_metrics.h"
 #include "sigmad/learn/model_parameters.h"
+#include "sigmad/learn/packed_record.h"
+#include "sigmad/learn/trajectory_exchange.h"
 #include "sigmad/solve/isam2.h"
 #include "sigmad/solve/trajectory_replay.h"
 #include "sigmad/util/thread_pool.h"
@@ -36,6 +38,9 @@ struct LearningProblem {
   // Weights of the squared residual components (x, y, θ): the paper's loss
   // has all ones, which lets metres drown radians.
   Eigen::Vector3d residual_weights = Eigen::Vector3d::Ones();
+  // The processes sharing the replays (trajectory_exchange.h); null: this
+  // process replays every trajectory. Results do not depend on it.
+  TrajectoryExchange* exchange = nullptr;
 
   // Optional anchor: + κ Σₖ (T(θₖ) − T(aₖ))², a Gaussian prior centred at
   // a (e.g. the closed-form mle), T = log for the positive entries (σ,
@@ -97,6 +102,10 @@ TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
                                   int worker, LearningWorkspace& workspace,
                                   int polish = 0);
 
+// A TrajectoryOutcome through a TrajectoryExchange, bit for bit.
+void WriteOutcome(const TrajectoryOutcome& outcome, RecordWriter& out);
+TrajectoryOutcome ReadOutcome(RecordReader& in);
+
 struct LossSummary {
   double loss = 0.0;
   TrajectoryErrors smoothed;  // means over trajectories
@@ -112,7 +121,7 @@ LossSummary EvaluateLoss(const LearningProblem& problem,
 
 // Accuracy of a model on trajectories (a test set): the smoother replayed on
 // each, means of the smoothed and online RMSE. Trajectories need ground
-// truth.
+// truth. `exchange` shares the replays over processes (null: none).
 struct ModelEvaluation {
   TrajectoryErrors smoothed;
   TrajectoryErrors online;
@@ -120,6 +129,7 @@ struct ModelEvaluation {
 };
 ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
                               const ObservationModel& model,
-                              const Isam2Options& smoother, ThreadPool& pool);
+                              const Isam2Options& smoother, ThreadPool& pool,
+                              TrajectoryExchange* exchange = nullptr);
 
 }  // namespace sigmad

@@ -35,6 +35,7 @@
 
 #include "sigmad/learn/gradient.h"
 #include "sigmad/learn/leo.h"
+#include "sigmad/learn/trajectory_exchange.h"
 
 namespace sigmad {
 
@@ -111,8 +112,16 @@ using ProgressCallback = std::function<bool(const IterationRecord&)>;
 
 class Trainer {
  public:
-  // Throws InvalidArgumentError if !options.Validate().empty().
+  // Throws InvalidArgumentError if !options.Validate().empty(). Replays
+  // every trajectory in this process.
   Trainer(const TrainerOptions& options, ThreadPool& pool);
+  // Shares the replays with the other processes of `exchange` (each calls
+  // Train with the same arguments, and each gets the same summary, bit for
+  // bit the one process's).
+  Trainer(const TrainerOptions& options, ThreadPool& pool,
+          TrajectoryExchange& exchange);
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
 
   // Learns from `train` (ground truth needed) starting at `initial`;
   // `oracle` is what kOracle returns (the generating model). Checks
@@ -126,6 +135,8 @@ class Trainer {
  private:
   TrainerOptions options_;
   ThreadPool& pool_;
+  LocalExchange local_;
+  TrajectoryExchange& exchange_;
 };
 
 }  // namespace sigmad
