@@ -143,6 +143,13 @@ TEST_F(SigmactlMpi, LeoAndMleOnD2MatchOneProcess) {
   ExpectSameOnRanks("--train " + Path("d2.json") + " --method mle", {3});
 }
 
+// A rank with no trajectory still takes part in every gather.
+TEST_F(SigmactlMpi, MoreRanksThanTrajectoriesMatchesOneProcess) {
+  Generate("--preset d2 -n 2 -t 50 --seed 5", "d2.json");
+  ExpectSameOnRanks(
+      "--train " + Path("d2.json") + " --method ift --iterations 3", {3});
+}
+
 TEST_F(SigmactlMpi, FdOnPlazaMatchesOneProcess) {
   const std::string data = std::getenv("SIGMAD_DATA_DIR")
                                ? std::getenv("SIGMAD_DATA_DIR")
