@@ -127,6 +127,42 @@ TEST_F(ShardedSums, LeoIsBitIdentical) {
   EXPECT_EQ(one.gradient, two.gradient);
 }
 
+// Every process owns everything here; what matters is that the failure
+// goes to Gather (the collective that tells the others) before it is
+// thrown.
+class Witness final : public TrajectoryExchange {
+ public:
+  int processes() const override { return 2; }
+  std::vector<std::size_t> Share(
+      std::span<const std::size_t> poses) const override {
+    std::vector<std::size_t> all;
+    for (std::size_t j = 0; j < poses.size(); ++j) all.push_back(j);
+    return all;
+  }
+  void Gather(std::span<const std::size_t>, std::vector<TrajectoryRecord>&,
+              std::exception_ptr error) override {
+    ++gathers;
+    failed = error != nullptr;
+    if (error) std::rethrow_exception(error);
+  }
+  int gathers = 0;
+  bool failed = false;
+};
+
+TEST_F(ShardedSums, AFailedTaskReachesTheGatherBeforeItIsThrown) {
+  Witness witness;
+  ShardedTasks tasks;
+  tasks.run = [](std::size_t j, int, int) {
+    if (j == 3) throw InvalidArgumentError("trajectory 3 is bad");
+  };
+  tasks.pack = [](std::size_t, RecordWriter& out) { out.Scalar(1.0); };
+  tasks.unpack = [](std::size_t, RecordReader&) {};
+  EXPECT_THROW(ShardedFor(&witness, data_.trajectories, pool_, tasks),
+               InvalidArgumentError);
+  EXPECT_EQ(witness.gathers, 1);
+  EXPECT_TRUE(witness.failed);
+}
+
 TEST(RecordReader, ReadsBackEveryBitAndRejectsAShortRecord) {
   TrajectoryRecord record;
   RecordWriter out(&record);
