@@ -4,7 +4,9 @@
 
 #include <chrono>
 #include <climits>
+#include <cstdlib>
 #include <iostream>
+#include <thread>
 
 #include "sigmad/error.h"
 #include "sigmad/learn/trajectory_shards.h"
@@ -80,6 +82,20 @@ Layout LayoutOf(const std::vector<std::size_t>& per_rank) {
   return layout;
 }
 
+// A barrier that sleeps while it waits: MPI's blocking calls spin, and a
+// rank spinning on a core its slower peer needs (a shared machine, more
+// ranks than free cores) slows the peer down.
+void AwaitEveryRank() {
+  MPI_Request request;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);
+  int done = 0;
+  MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+  while (!done) {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+  }
+}
+
 }  // namespace
 
 MpiExchange::MpiExchange() {
@@ -121,7 +137,7 @@ void MpiExchange::Gather(std::span<const std::size_t> share,
                          std::vector<TrajectoryRecord>& records,
                          std::exception_ptr error) {
   const auto arrived = Clock::now();
-  MPI_Barrier(MPI_COMM_WORLD);
+  AwaitEveryRank();
   const auto start = Clock::now();
   wait_s_ += std::chrono::duration<double>(start - arrived).count();
   ++gathers_;

@@ -35,7 +35,8 @@ class MpiExchange final : public TrajectoryExchange {
     return error && error == thrown_;
   }
   // Seconds spent in Gather so far: waiting for the slowest rank (a
-  // barrier first), then exchanging the records.
+  // barrier first, sleeping rather than spinning), then exchanging the
+  // records.
   double wait_seconds() const { return wait_s_; }
   double exchange_seconds() const { return exchange_s_; }
   int gathers() const { return gathers_; }
