@@ -18,9 +18,13 @@ namespace {
 
 using sigmad::testing::CommandResult;
 
+// Oversubscribed (3 ranks on 2 cores), as root where CI runs, and without
+// the shared-memory transport's single-copy mode, which containers without
+// ptrace rights refuse.
 std::string Mpirun(int ranks) {
 #ifdef SIGMAD_MPIEXEC
-  return std::string(SIGMAD_MPIEXEC) + " --oversubscribe" +
+  return std::string(SIGMAD_MPIEXEC) +
+         " --oversubscribe --mca btl_vader_single_copy_mechanism none" +
          (::geteuid() == 0 ? " --allow-run-as-root" : "") + " -np " +
          std::to_string(ranks) + " ";
 #else
