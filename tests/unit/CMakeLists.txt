@@ -61,7 +61,8 @@ sigmad_add_test(client_test
   client/terminal_test.cpp
   client/progress_bar_test.cpp
   client/help_text_test.cpp
-  client/model_text_test.cpp)
+  client/model_text_test.cpp
+  client/learn_ranks_test.cpp)
 target_link_libraries(client_test PRIVATE sigmad_cli)
 sigmad_add_test(server_unit_test
   server/numbered_id_test.cpp
