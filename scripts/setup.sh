@@ -14,7 +14,8 @@ packages=(
 case "${1:-}" in
   --build-only) ;;
   "") packages+=(googletest libgtest-dev libgmock-dev libbenchmark-dev
-                 clang libclang-rt-14-dev python3-yaml) ;;
+                 clang libclang-rt-14-dev python3-yaml libopenmpi-dev
+                 openmpi-bin) ;;
   *) echo "usage: setup.sh [--build-only]" >&2; exit 2 ;;
 esac
 
