@@ -34,8 +34,10 @@ struct LoadFlags {
   std::string sigmad;
   int sessions = 16;
   int steps = 100;
-  int connections = 4;
-  int pipeline = 1;
+  // 64 requests in flight: enough to keep a durable daemon's group commit
+  // busy, so that the figures are the daemon's and not one fdatasync's.
+  int connections = 8;
+  int pipeline = 8;
   double rate = 0.0;
   bool train_job = false;
   int train_iterations = 5;
@@ -300,7 +302,11 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
       "flight per connection) or open loop (--rate R); reports throughput,\n"
       "latency percentiles and the CPU microseconds per request of the\n"
       "daemon and of sigmactl itself. Without --addr (or SIGMAD_ADDR) it\n"
-      "runs its own sigmad on 127.0.0.1 and stops it after.");
+      "runs its own sigmad on 127.0.0.1 and stops it after.\n"
+      "The defaults keep 64 requests in flight (8 connections x 8), which\n"
+      "is what a durable daemon needs to fill its group commits; with\n"
+      "--connections 4 --pipeline 1 the rate is that of 4 clients each\n"
+      "waiting for an fdatasync (a latency figure, not a capacity one).");
   AddExamples(cmd, {"sigmactl load --sessions 64 --steps 200 --connections 8 "
                     "--pipeline 4 --format json",
                     "sigmactl load --addr 127.0.0.1:7474 --rate 3000 "
