@@ -7,11 +7,15 @@
 # load and the totals; exits 1 if an acknowledged pose was ever missing.
 #
 #   scripts/crash_cycles.sh [--fsync always|batch|interval|none] [--cycles 20]
-#                           [--sessions 32] [--steps 400] [--build build]
+#                           [--sessions 32] [--steps 2000] [--build build]
+#
+# The kill comes 0.4 to 1.2 s into the load, so a load must last longer:
+# 32 x 2000 updates take ~4 s at 16,000/s (a load of 32 x 400 used to end
+# before the kill once the daemon served that fast).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-fsync=batch cycles=20 sessions=32 steps=400 build=build
+fsync=batch cycles=20 sessions=32 steps=2000 build=build
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --fsync) fsync="$2"; shift 2 ;;
