@@ -26,21 +26,29 @@ endif()
 # docker/k8s parses and agrees with itself and the Dockerfile (names, ports,
 # paths, user, token), and its client Job's script runs over three local
 # daemons; needs python3 with PyYAML (python3-yaml).
+# The first python3 found may lack PyYAML where Debian's has it (a pyenv
+# shim before /usr/bin): take the first of the two that imports yaml.
 find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND)
-  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import yaml"
-                  RESULT_VARIABLE SIGMAD_PYYAML_RC OUTPUT_QUIET ERROR_QUIET)
-endif()
-if(Python3_Interpreter_FOUND AND SIGMAD_PYYAML_RC EQUAL 0)
+set(SIGMAD_YAML_PYTHON "")
+foreach(candidate ${Python3_EXECUTABLE} /usr/bin/python3)
+  if(NOT SIGMAD_YAML_PYTHON AND EXISTS "${candidate}")
+    execute_process(COMMAND ${candidate} -c "import yaml"
+                    RESULT_VARIABLE yaml_rc OUTPUT_QUIET ERROR_QUIET)
+    if(yaml_rc EQUAL 0)
+      set(SIGMAD_YAML_PYTHON ${candidate})
+    endif()
+  endif()
+endforeach()
+if(SIGMAD_YAML_PYTHON)
   add_test(NAME k8s_manifests
-           COMMAND ${Python3_EXECUTABLE}
+           COMMAND ${SIGMAD_YAML_PYTHON}
                    ${CMAKE_CURRENT_SOURCE_DIR}/k8s/check_manifests.py
                    ${CMAKE_SOURCE_DIR})
   set_tests_properties(k8s_manifests PROPERTIES TIMEOUT 60)
   # learn-job.yaml's exact script over three local daemons.
   if(TARGET sigmad)
     add_test(NAME k8s_learn_job
-             COMMAND ${Python3_EXECUTABLE}
+             COMMAND ${SIGMAD_YAML_PYTHON}
                      ${CMAKE_CURRENT_SOURCE_DIR}/k8s/run_learn_job.py
                      ${CMAKE_SOURCE_DIR} $<TARGET_FILE:sigmad>
                      $<TARGET_FILE:sigmactl>)
