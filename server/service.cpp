@@ -169,7 +169,7 @@ struct Service::Impl {
     r.Fail(std::move(e));
   }
 
-  // Runs f(session) on the session's strand; its value is the result.
+  // Runs f(session) on the session's queue; its value is the result.
   template <typename F>
   void OnSession(const std::string& id, Responder r, F f) {
     std::shared_ptr<Session> session = RequireSession(id);
@@ -243,12 +243,13 @@ struct Service::Impl {
     }
   }
 
-  // Replaces a long log by a snapshot (on the session's strand).
-  // Not a fixed-lag session's: a snapshot holds the whole stream, and it
-  // keeps only its window (its log is replayed whole at a restart).
+  // Whether a long log is to be replaced by a snapshot. Not a fixed-lag
+  // session's: a snapshot holds the whole stream, and it keeps only its
+  // window (its log is replayed whole at a restart).
   bool CompactionDue(const Session& s) const {
     return s.lag() == 0 && s.log()->records() > options.store.compact_records;
   }
+  // Replaces a long log by a snapshot (on the session's queue).
   void MaybeCompact(Session& s) {
     if (!CompactionDue(s)) return;
     const auto start = Clock::now();
@@ -291,9 +292,9 @@ struct Service::Impl {
     return out;
   }
 
-  // Copies the sessions' streams, each on its strand (a fixed-lag
+  // Copies the sessions' streams, each on its queue (a fixed-lag
   // session's from its log), then calls done with them in selection order
-  // on the last strand to finish; or, when one cannot be had, answers r
+  // on the last queue to finish; or, when one cannot be had, answers r
   // with that error instead.
   void Gather(std::vector<std::shared_ptr<Session>> sessions, Responder r,
               std::function<void(std::vector<Trajectory>)> done) {
@@ -406,7 +407,7 @@ struct Service::Impl {
       r.Result(std::move(result));
       return;
     }
-    // The log is created on the session's strand, before any update.
+    // The log is created on the session's queue, before any update.
     session->Post([this, session, r, params, result]() mutable {
       try {
         const json record = {
@@ -538,7 +539,7 @@ struct Service::Impl {
   void SessionList(const json& params, Responder r) {
     const std::optional<std::string> tag = ParseSessionListParams(params).tag;
     std::vector<std::shared_ptr<Session>> sessions = registry.List(tag);
-    // Counts are read on each session's strand.
+    // Counts are read on each session's queue.
     struct State {
       State(std::size_t n, Responder responder)
           : rows(n), remaining(n), r(std::move(responder)) {}
@@ -881,7 +882,7 @@ struct Service::Impl {
     });
   }
 
-  // Replays one stored session's records on its strand (the update path),
+  // Replays one stored session's records on its queue (the update path),
   // decoding each as it comes.
   static void Replay(Session& s, const std::vector<std::string_view>& records) {
     for (std::size_t i = 0; i < records.size(); ++i) {

@@ -223,9 +223,9 @@ class Connection : public NotificationSink,
 
   // The outcome of a frame read: its reply line, or empty when it owes none
   // (a notification). Either way the frame is no longer outstanding, so a
-  // notification cannot keep the connection from closing.
-  // A reply made on the strand (an update run where it was read) is queued
-  // at once, so the replies of one read go out in one write.
+  // notification cannot keep the connection from closing. A reply made on
+  // the strand (an update run where it was read) is queued at once, so the
+  // replies of one read go out in one write.
   void Reply(std::string line) {
     if (!line.empty()) line.push_back('\n');
     if (strand_.running_in_this_thread()) {

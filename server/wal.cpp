@@ -75,7 +75,12 @@ void Wal::Open(std::uint64_t first_lsn) {
 
 void Wal::WritePending() {
   if (pending_.empty()) return;
-  current_->AppendFrames(pending_);
+  try {
+    current_->AppendFrames(pending_);
+  } catch (...) {
+    broken_.store(true);
+    throw;
+  }
   pending_.clear();
 }
 
@@ -131,12 +136,7 @@ bool Wal::SyncThrough(std::uint64_t lsn) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (synced_lsn_ >= lsn) return false;
-    try {
-      WritePending();
-    } catch (...) {
-      broken_.store(true);
-      throw;
-    }
+    WritePending();
     segment = current_;
     target = next_lsn_ - 1;
   }
@@ -165,12 +165,7 @@ std::vector<std::filesystem::path> Wal::Closed() const {
 
 std::vector<std::filesystem::path> Wal::Segments() {
   std::lock_guard<std::mutex> lock(mutex_);
-  try {
-    WritePending();
-  } catch (...) {
-    broken_.store(true);
-    throw;
-  }
+  WritePending();
   std::vector<std::filesystem::path> out = closed_;
   out.push_back(current_->path());
   return out;

@@ -83,7 +83,8 @@ class Wal {
  private:
   // With mutex_ held.
   void Roll();
-  // Writes what write_at_sync holds in memory to the newest segment.
+  // Writes what write_at_sync holds in memory to the newest segment; a
+  // failure breaks the WAL and throws IoError.
   void WritePending();
   void Open(std::uint64_t first_lsn);
 
