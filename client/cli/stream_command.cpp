@@ -30,28 +30,12 @@ struct StreamFlags {
   bool json = false;
 };
 
-int RunStream(const StreamFlags& flags) {
-  const Dataset dataset = ReadDatasetFile(flags.file);
-  const ObservationModel model =
-      flags.model_file.empty() || flags.model_file == "true"
-          ? dataset.generating_model
-          : ReadModelFile(flags.model_file).sigmas;
-  const json model_json = ObservationModelToJson(model);
-  if (model_json.empty()) {
-    throw InvalidArgumentError(flags.file +
-                               " names no generating model: give --model");
-  }
-  if (flags.tags.empty()) {
-    throw InvalidArgumentError("--tag: give at least one tag");
-  }
-  // The first tag places the sessions: all of one stream on one replica.
-  Replicas replicas(flags.connection);
-  const std::string replica = replicas.PlaceOf(flags.tags.front());
-  client::Client& c = replicas.At(replica);
-  const auto start = std::chrono::steady_clock::now();
-
-  // The beacons range factors name, and whether the ground truth's
-  // heading may be judged, go with each session.
+// One session per trajectory on `c`, with the beacons range factors name
+// and whether the ground truth's heading may be judged; their ids in order.
+std::vector<std::string> CreateSessions(client::Client& c,
+                                        const Dataset& dataset,
+                                        const StreamFlags& flags,
+                                        const json& model_json) {
   json beacons = json::array();
   for (const auto& [id, position] : dataset.beacons) {
     beacons.push_back({{"id", id}, {"position", {position.x(), position.y()}}});
@@ -68,7 +52,15 @@ int RunStream(const StreamFlags& flags) {
     const json created = c.Call("session.create", create);
     ids.push_back(created.at("session").get<std::string>());
   }
+  return ids;
+}
 
+// Every step of every trajectory as one session.update, --pipeline in
+// flight; returns the updates sent.
+std::size_t SendUpdates(client::Client& c, const Dataset& dataset,
+                        const std::vector<std::string>& ids,
+                        const ObservationModel& model,
+                        const StreamFlags& flags) {
   std::size_t total = 0;
   for (const Trajectory& t : dataset.trajectories) total += t.num_steps();
   ProgressBar bar(static_cast<int>(total), !flags.json, "stream");
@@ -92,6 +84,50 @@ int RunStream(const StreamFlags& flags) {
   }
   while (c.in_flight() > 0) receive_one();
   bar.Finish();
+  return total;
+}
+
+void PrintStreamSummary(const json& sessions, std::size_t total, double seconds,
+                        const StreamFlags& flags, const Replicas& replicas,
+                        const std::string& replica) {
+  for (const json& s : sessions) {
+    const std::string id = s["session"];
+    std::cout << std::left
+              << std::setw(std::max<int>(10, static_cast<int>(id.size()) + 1))
+              << id << std::setw(20) << s["name"].get<std::string>()
+              << std::right << std::setw(6) << s["poses"].get<std::size_t>()
+              << " poses" << std::setw(7) << s["factors"].get<std::size_t>()
+              << " factors\n";
+  }
+  std::cout << std::fixed << std::setprecision(3) << total << " updates in "
+            << seconds << " s (" << (seconds > 0 ? total / seconds : 0.0)
+            << " updates/s, pipeline " << flags.pipeline << ")";
+  if (replicas.several()) std::cout << " on " << replica;
+  std::cout << "\n";
+}
+
+int RunStream(const StreamFlags& flags) {
+  const Dataset dataset = ReadDatasetFile(flags.file);
+  const ObservationModel model =
+      flags.model_file.empty() || flags.model_file == "true"
+          ? dataset.generating_model
+          : ReadModelFile(flags.model_file).sigmas;
+  const json model_json = ObservationModelToJson(model);
+  if (model_json.empty()) {
+    throw InvalidArgumentError(flags.file +
+                               " names no generating model: give --model");
+  }
+  if (flags.tags.empty()) {
+    throw InvalidArgumentError("--tag: give at least one tag");
+  }
+  // The first tag places the sessions: all of one stream on one replica.
+  Replicas replicas(flags.connection);
+  const std::string replica = replicas.PlaceOf(flags.tags.front());
+  client::Client& c = replicas.At(replica);
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<std::string> ids =
+      CreateSessions(c, dataset, flags, model_json);
+  const std::size_t total = SendUpdates(c, dataset, ids, model, flags);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();
@@ -110,22 +146,9 @@ int RunStream(const StreamFlags& flags) {
                {"updates", total},
                {"duration_s", seconds},
                {"updates_per_s", seconds > 0 ? total / seconds : 0.0}});
-    return 0;
+  } else {
+    PrintStreamSummary(sessions, total, seconds, flags, replicas, replica);
   }
-  for (const json& s : sessions) {
-    const std::string id = s["session"];
-    std::cout << std::left
-              << std::setw(std::max<int>(10, static_cast<int>(id.size()) + 1))
-              << id << std::setw(20) << s["name"].get<std::string>()
-              << std::right << std::setw(6) << s["poses"].get<std::size_t>()
-              << " poses" << std::setw(7) << s["factors"].get<std::size_t>()
-              << " factors\n";
-  }
-  std::cout << std::fixed << std::setprecision(3) << total << " updates in "
-            << seconds << " s (" << (seconds > 0 ? total / seconds : 0.0)
-            << " updates/s, pipeline " << flags.pipeline << ")";
-  if (replicas.several()) std::cout << " on " << replica;
-  std::cout << "\n";
   return 0;
 }
 
