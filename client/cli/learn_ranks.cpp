@@ -30,7 +30,9 @@ int RunAsRank(const std::function<int(const RankContext&)>& body) {
   } catch (const std::exception& e) {
     if (!mpi.Collective(std::current_exception())) mpi.Abort(e.what());
     if (mpi.rank() == 0) throw;
-    return 1;
+    // Rank 0 prints the failure and exits with it; a non-zero exit here
+    // would have mpirun kill rank 0 before it printed.
+    return 0;
   }
 }
 #endif
