@@ -28,6 +28,7 @@ enum FactorField : std::uint16_t {
 
 constexpr std::uint8_t kGuess = 1;
 constexpr std::uint8_t kGt = 2;
+constexpr std::uint8_t kTime = 4;  // PoseIn::t, from the lag in seconds on
 
 // A new member of Factor must be written, read and compared here.
 static_assert(sizeof(Factor) == 160, "Factor changed: update the codec");
@@ -256,9 +257,11 @@ std::string Write(const SessionUpdateParams& params) {
   w.U32(static_cast<std::uint32_t>(params.poses.size()));
   for (const PoseIn& pose : params.poses) {
     w.U64(pose.key);
-    w.U8((pose.guess ? kGuess : 0) | (pose.gt ? kGt : 0));
+    w.U8((pose.guess ? kGuess : 0) | (pose.gt ? kGt : 0) |
+         (pose.t ? kTime : 0));
     if (pose.guess) w.Se2(*pose.guess);
     if (pose.gt) w.Se2(*pose.gt);
+    if (pose.t) w.F64(*pose.t);
   }
   w.U32(static_cast<std::uint32_t>(params.factors.size()));
   for (const FactorIn& factor : params.factors) WriteFactor(factor, &w);
@@ -291,8 +294,10 @@ SessionUpdateParams DecodeCompactUpdate(std::string_view bytes) {
   for (PoseIn& pose : out.poses) {
     pose.key = r.U64();
     const std::uint8_t flags = r.U8();
+    if (flags & ~(kGuess | kGt | kTime)) Reader::Fail("unknown pose flags");
     if (flags & kGuess) pose.guess = r.Se2();
     if (flags & kGt) pose.gt = r.Se2();
+    if (flags & kTime) pose.t = r.F64();
   }
   const std::uint32_t factors = r.Count(12);
   out.factors.reserve(factors);
@@ -312,7 +317,8 @@ bool SameUpdate(const SessionUpdateParams& a, const SessionUpdateParams& b) {
     const PoseIn& p = a.poses[i];
     const PoseIn& q = b.poses[i];
     if (p.key != q.key || !SameOptionalSe2(p.guess, q.guess) ||
-        !SameOptionalSe2(p.gt, q.gt)) {
+        !SameOptionalSe2(p.gt, q.gt) || p.t.has_value() != q.t.has_value() ||
+        (p.t && Bits(*p.t) != Bits(*q.t))) {
       return false;
     }
   }

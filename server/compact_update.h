@@ -6,7 +6,7 @@
 //
 //   tag u8 | session: length u32, bytes | poses u32 | pose ... |
 //   factors u32 | factor ...
-//   pose    key u64 | flags u8 (1 guess, 2 gt) | [guess] | [gt]
+//   pose    key u64 | flags u8 (1 guess, 2 gt, 4 t) | [guess] | [gt] | [t f64]
 //   factor  type u8 | fields u16 | keys[0] u64 | noise dim u8 | then, in
 //           the order of the field bits (FactorField), those present
 //   SE2     x, y, theta f64 (read back as PoseFromXyTheta does)

@@ -226,7 +226,7 @@ struct Service::Impl {
     };
     // Not a fixed-lag session's: any update may be the one that rebuilds
     // its window, milliseconds.
-    if (short_task && session->lag() == 0) {
+    if (short_task && !session->fixed_lag()) {
       session->RunHereOrPost(std::move(task));
     } else {
       session->Post(std::move(task));
@@ -247,7 +247,7 @@ struct Service::Impl {
   // session's: a snapshot holds the whole stream, and it keeps only its
   // window (its log is replayed whole at a restart).
   bool CompactionDue(const Session& s) const {
-    return s.lag() == 0 && s.log()->records() > options.store.compact_records;
+    return !s.fixed_lag() && s.log()->records() > options.store.compact_records;
   }
   // Replaces a long log by a snapshot (on the session's queue).
   void MaybeCompact(Session& s) {
@@ -280,10 +280,10 @@ struct Service::Impl {
       }
     }
     for (const std::shared_ptr<Session>& s : out) {
-      if (s->lag() != 0 && !store.enabled()) {
+      if (s->fixed_lag() && !store.enabled()) {
         throw InvalidArgumentError(
-            path + ": session " + s->id() + " is fixed-lag (lag " +
-            std::to_string(s->lag()) +
+            path + ": session " + s->id() + " is fixed-lag (it keeps " +
+            s->smoother().lag_options().Describe() +
             ") and this --in-memory daemon keeps no log of the poses it "
             "dropped, while learning replays whole trajectories; learn "
             "from full-history sessions or from the dataset");
@@ -318,7 +318,7 @@ struct Service::Impl {
       session->Post([this, state, session, i, r]() mutable {
         try {
           state->out[i] =
-              session->lag() != 0 ? StoredStream(*session) : session->stream();
+              session->fixed_lag() ? StoredStream(*session) : session->stream();
           state->out[i].name = session->id();
         } catch (...) {
           std::lock_guard<std::mutex> lock(state->mutex);
@@ -351,6 +351,8 @@ struct Service::Impl {
         smoother != nullptr && smoother->is_object()) {
       smoother->erase("lag");
       smoother->erase("lag_batch");
+      smoother->erase("lag_s");
+      smoother->erase("lag_batch_s");
     }
     Session whole(s.id(), ParseSessionCreateParams(params),
                   SessionQueue::Inline());
@@ -529,6 +531,7 @@ struct Service::Impl {
       out["memory_bytes"] = s.MeasureMemory();
       const FixedLagSmoother& smoother = s.smoother();
       out["lag"] = s.lag();
+      out["lag_s"] = s.lag_s();
       out["first_kept"] = smoother.first_kept();
       out["marginalized_poses"] = smoother.marginalized_poses();
       out["marginalized_factors"] = smoother.marginalized_factors();

@@ -1,6 +1,7 @@
 #include "session_registry.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <utility>
 
 #include "numbered_id.h"
@@ -16,6 +17,12 @@ std::string FactorPath(std::size_t i) {
   return "params.factors[" + std::to_string(i) + "]";
 }
 
+std::string Seconds(double t) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", t);
+  return text;
+}
+
 }  // namespace
 
 Session::Session(std::string id, SessionCreateParams input,
@@ -25,7 +32,7 @@ Session::Session(std::string id, SessionCreateParams input,
       name_(input.name && !input.name->empty() ? std::move(*input.name) : id_),
       tags_(std::move(input.tags)),
       queue_(std::move(queue)),
-      lag_(input.lag.lag),
+      lag_(input.lag),
       ground_truth_heading_(input.ground_truth_heading),
       model_(std::move(input.model)),
       beacons_(std::move(input.beacons)),
@@ -78,7 +85,7 @@ Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
 
 SE2 Session::Step(FixedLagSmoother& smoother, std::span<const Factor> factors,
                   Key key, const std::optional<SE2>& guess,
-                  Isam2UpdateResult* result) {
+                  std::optional<double> time, Isam2UpdateResult* result) {
   SE2 initial;
   if (guess) {
     initial = *guess;
@@ -89,8 +96,32 @@ SE2 Session::Step(FixedLagSmoother& smoother, std::span<const Factor> factors,
   }
   Values values;
   values.Insert(key, initial);
-  *result = smoother.Update(factors, values);
+  const double t = time.value_or(0.0);
+  *result = smoother.Update(
+      factors, values,
+      time ? std::span<const double>(&t, 1) : std::span<const double>());
   return initial;
+}
+
+void Session::CheckTimes(const SessionUpdateParams& input) const {
+  if (lag_.lag_s == 0.0) return;
+  double previous = smoother_.newest_time();
+  for (std::size_t i = 0; i < input.poses.size(); ++i) {
+    const std::string path = "params.poses[" + std::to_string(i) + "].t";
+    const std::optional<double>& t = input.poses[i].t;
+    if (!t) {
+      throw InvalidArgumentError(
+          path + ": this session's lag is in seconds (lag_s " +
+          Seconds(lag_.lag_s) + "): every pose needs its time t");
+    }
+    if (*t < previous) {  // NaN before the first pose: never true
+      throw InvalidArgumentError(
+          path + ": t " + Seconds(*t) + " is before pose " +
+          std::to_string(input.poses[i].key - 1) + "'s " + Seconds(previous) +
+          " (times never decrease)");
+    }
+    previous = *t;
+  }
 }
 
 UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
@@ -112,6 +143,7 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
         "newest pose in \"poses\" (a late factor, whose poses the session "
         "has, with the next new pose)");
   }
+  CheckTimes(input);
   // Validate and group every factor before anything changes.
   std::vector<std::vector<Factor>> steps(n);
   std::vector<std::vector<bool>> explicit_steps(n);
@@ -150,7 +182,8 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     for (std::size_t t = 0; t < n; ++t) {
       const Key key = first + t;
       Isam2UpdateResult r;
-      used[t] = Step(smoother_, steps[t], key, input.poses[t].guess, &r);
+      used[t] = Step(smoother_, steps[t], key, input.poses[t].guess,
+                     input.poses[t].t, &r);
       ends[t] = static_cast<std::uint32_t>(smoother_.window().factors().size());
       outcome.estimate.push_back({key, smoother_.window().Estimate(key)});
       outcome.variables_reeliminated += r.variables_reeliminated;
@@ -170,7 +203,7 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   poses_ += n;
   factors_ += input.factors.size();
   updates_ += outcome.updates;
-  if (lag_ != 0) {
+  if (lag_.fixed()) {
     ground_truth_missing_ = ground_truth_missing_ || !all_gt;
     Account(false);
     outcome.poses = poses();
@@ -199,7 +232,7 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
 }
 
 void Session::SetModel(const ObservationModel& model) {
-  if (lag_ != 0) {
+  if (lag_.fixed()) {
     throw InvalidArgumentError(
         "params.session: a fixed-lag session keeps no stream to replay with "
         "a new model (only its window); create a session with the model");
@@ -232,7 +265,7 @@ void Session::SetModel(const ObservationModel& model) {
   for (std::size_t t = 0; t < replayed.num_steps(); ++t) {
     Isam2UpdateResult r;
     guesses[t] =
-        Step(fresh, replayed.StepFactors(t), static_cast<Key>(t), {}, &r);
+        Step(fresh, replayed.StepFactors(t), static_cast<Key>(t), {}, {}, &r);
   }
   smoother_ = std::move(fresh);  // the same steps: step_ends_ hold
   guesses_ = std::move(guesses);
@@ -279,9 +312,8 @@ void Session::CheckPose(Key key, const std::string& path) const {
   if (key < smoother_.first_kept()) {
     throw InvalidArgumentError(
         path + ": pose " + std::to_string(key) +
-        " was marginalized (this fixed-lag session keeps its newest " +
-        std::to_string(smoother_.lag_options().lag) + " poses or more, from " +
-        std::to_string(smoother_.first_kept()) + " on)");
+        " was marginalized (this fixed-lag session keeps " + lag_.Describe() +
+        ", from " + std::to_string(smoother_.first_kept()) + " on)");
   }
 }
 

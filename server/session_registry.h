@@ -57,8 +57,13 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   const std::string& id() const { return id_; }
-  // Fixed-lag sessions keep this many poses at least (0: all); any thread.
-  std::size_t lag() const { return lag_; }
+  // Whether the session marginalizes old poses (smoother.lag or lag_s);
+  // any thread.
+  bool fixed_lag() const { return lag_.fixed(); }
+  // Poses kept at least (0: all, or a lag in seconds), and the lag in
+  // seconds (0: none, or in poses); any thread.
+  std::size_t lag() const { return lag_.lag; }
+  double lag_s() const { return lag_.lag_s; }
   const std::string& name() const { return name_; }
   const std::vector<std::string>& tags() const { return tags_; }
   bool HasTag(const std::string& tag) const;
@@ -144,15 +149,19 @@ class Session {
   // Updates memory_bytes() after a change: measured when `exact` or when
   // due (see memory_bytes), else estimated.
   void Account(bool exact);
+  // `time`: the pose's, for a lag in seconds (else ignored).
   static SE2 Step(FixedLagSmoother& smoother, std::span<const Factor> factors,
                   Key key, const std::optional<SE2>& guess,
-                  Isam2UpdateResult* result);
+                  std::optional<double> time, Isam2UpdateResult* result);
+  // Throws InvalidArgumentError naming params.poses[i].t unless, with a
+  // lag in seconds, every new pose has a time, none before the one before.
+  void CheckTimes(const SessionUpdateParams& input) const;
 
   const std::string id_;
   const std::string name_;
   const std::vector<std::string> tags_;
   const std::shared_ptr<SessionQueue> queue_;
-  const std::size_t lag_;
+  const FixedLagOptions lag_;
   const bool ground_truth_heading_;
   std::shared_ptr<DurableLog> log_;
   nlohmann::json create_params_;

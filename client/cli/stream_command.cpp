@@ -5,6 +5,8 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <vector>
 
 #include "cli/connection.h"
 #include "cli/help_text.h"
@@ -27,8 +29,36 @@ struct StreamFlags {
   std::string model_file;
   int pipeline = 16;
   std::size_t lag = 0;
+  double lag_s = 0.0;
   bool json = false;
 };
+
+// Each pose's time, in s, for --lag-s: 0 at pose 0, then the sum of the
+// odometry's "dt" feature (the time each odom factor spans, as the Plaza
+// files carry it). Throws InvalidArgumentError naming the first step whose
+// odometry carries none.
+std::vector<double> PoseTimes(const Trajectory& trajectory,
+                              const std::string& file) {
+  std::vector<double> times(trajectory.num_steps(), 0.0);
+  for (std::size_t step = 1; step < times.size(); ++step) {
+    std::optional<double> dt;
+    for (const Factor& f : trajectory.StepFactors(step)) {
+      if (f.type == FactorType::kOdom && f.arity() == 2 &&
+          f.keys[1] == f.keys[0] + 1) {
+        dt = f.features.Get("dt");
+      }
+    }
+    if (!dt) {
+      throw InvalidArgumentError(
+          "--lag-s needs each pose's time, the \"dt\" feature of its "
+          "odometry, and the odom factor into pose " +
+          std::to_string(step) + " of trajectory " + trajectory.name + " in " +
+          file + " carries none: give --lag N (poses) instead");
+    }
+    times[step] = times[step - 1] + *dt;
+  }
+  return times;
+}
 
 // One session per trajectory on `c`, with the beacons range factors name
 // and whether the ground truth's heading may be judged; their ids in order.
@@ -46,6 +76,7 @@ std::vector<std::string> CreateSessions(client::Client& c,
         {"name", trajectory.name}, {"tags", flags.tags}, {"model", model_json}};
     if (!beacons.empty()) create["beacons"] = beacons;
     if (flags.lag != 0) create["smoother"] = {{"lag", flags.lag}};
+    if (flags.lag_s != 0.0) create["smoother"] = {{"lag_s", flags.lag_s}};
     if (!trajectory.ground_truth_heading) {
       create["ground_truth_heading"] = false;
     }
@@ -76,10 +107,14 @@ std::size_t SendUpdates(client::Client& c, const Dataset& dataset,
   };
   for (std::size_t k = 0; k < dataset.trajectories.size(); ++k) {
     const Trajectory& trajectory = dataset.trajectories[k];
+    const std::vector<double> times = flags.lag_s != 0.0
+                                          ? PoseTimes(trajectory, flags.file)
+                                          : std::vector<double>();
     for (std::size_t step = 0; step < trajectory.num_steps(); ++step) {
       while (c.in_flight() >= window) receive_one();
-      c.Send("session.update",
-             client::StepUpdateParams(ids[k], trajectory, step, model));
+      json params = client::StepUpdateParams(ids[k], trajectory, step, model);
+      if (!times.empty()) params["poses"][0]["t"] = times[step];
+      c.Send("session.update", params);
     }
   }
   while (c.in_flight() > 0) receive_one();
@@ -119,6 +154,9 @@ int RunStream(const StreamFlags& flags) {
   }
   if (flags.tags.empty()) {
     throw InvalidArgumentError("--tag: give at least one tag");
+  }
+  if (flags.lag_s != 0.0) {  // every pose's time, before anything is sent
+    for (const Trajectory& t : dataset.trajectories) PoseTimes(t, flags.file);
   }
   // The first tag places the sessions: all of one stream on one replica.
   Replicas replicas(flags.connection);
@@ -184,10 +222,18 @@ void AddStreamCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--lag", flags->lag,
                   "Fixed-lag sessions keeping the newest N poses (older ones "
                   "are marginalized; memory stays bounded; such sessions "
-                  "take no set-model and no learning). 0: every pose")
+                  "take no set-model; learning replays their log, so not on "
+                  "an --in-memory daemon). 0: every pose")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{0}, std::size_t{100000000}) &
               !CLI::IsMember({"1"}));
+  cmd->add_option("--lag-s", flags->lag_s,
+                  "Fixed-lag sessions keeping the poses of the last S "
+                  "seconds, whatever the rate; each pose's time is the sum "
+                  "of its odometry's \"dt\" feature (the Plaza files carry "
+                  "it). Not with --lag")
+      ->check(CLI::PositiveNumber)
+      ->excludes("--lag");
   cmd->add_flag("--json", flags->json, "One JSON object");
   cmd->callback([flags, &run] { run = [flags] { return RunStream(*flags); }; });
 }

@@ -135,24 +135,58 @@ class ParamsReader : public proto_internal::JsonReader {
     return out;
   }
 
-  // With `lag`, "lag" and "lag_batch" (a session's) are read into it too.
+  // A session's "lag", "lag_batch", "lag_s" and "lag_batch_s".
+  FixedLagOptions Lag(const json& j, const std::string& path) const {
+    FixedLagOptions lag;
+    if (const json* poses = Optional(j, "lag")) {
+      lag.lag = static_cast<std::size_t>(
+          Integer(*poses, Field(path, "lag"), 0, 100000000));
+      if (lag.lag == 1) {
+        Fail(Field(path, "lag"), "0 (keep every pose) or at least 2 poses");
+      }
+    }
+    if (const json* batch = Optional(j, "lag_batch")) {
+      lag.batch = static_cast<std::size_t>(
+          Integer(*batch, Field(path, "lag_batch"), 1, 100000000));
+    }
+    lag.lag_s = PositiveSeconds(j, path, "lag_s");
+    lag.batch_s = PositiveSeconds(j, path, "lag_batch_s");
+    if (lag.lag_s != 0.0 && lag.lag != 0) {
+      Fail(Field(path, "lag_s"),
+           "give \"lag\" (poses) or \"lag_s\" "
+           "(seconds), not both");
+    }
+    if (lag.batch != 0 && lag.lag_s != 0.0) {
+      Fail(Field(path, "lag_batch"),
+           "goes with \"lag\" (poses); with \"lag_s\" give \"lag_batch_s\"");
+    }
+    if (lag.batch_s != 0.0 && lag.lag_s == 0.0) {
+      Fail(Field(path, "lag_batch_s"), "goes with \"lag_s\"");
+    }
+    return lag;
+  }
+
+  // j[name] when present: a finite number of seconds > 0; else 0.
+  double PositiveSeconds(const json& j, const std::string& path,
+                         const char* name) const {
+    const json* value = Optional(j, name);
+    if (value == nullptr) return 0.0;
+    const std::string field = Field(path, name);
+    const double seconds = Number(*value, field);
+    if (seconds <= 0.0) {
+      Fail(field, "expected seconds > 0, got " + Describe(*value));
+    }
+    return seconds;
+  }
+
+  // With `lag`, a session's lag (see Lag) is read into it too.
   Isam2Options Smoother(const json& j, const std::string& path,
                         FixedLagOptions* lag = nullptr) const {
     if (lag) {
       ExpectObject(j, path,
                    {"relinearize_threshold", "relinearize_skip", "wildfire",
-                    "lag", "lag_batch"});
-      if (const json* poses = Optional(j, "lag")) {
-        lag->lag = static_cast<std::size_t>(
-            Integer(*poses, Field(path, "lag"), 0, 100000000));
-        if (lag->lag == 1) {
-          Fail(Field(path, "lag"), "0 (keep every pose) or at least 2 poses");
-        }
-      }
-      if (const json* batch = Optional(j, "lag_batch")) {
-        lag->batch = static_cast<std::size_t>(
-            Integer(*batch, Field(path, "lag_batch"), 1, 100000000));
-      }
+                    "lag", "lag_batch", "lag_s", "lag_batch_s"});
+      *lag = Lag(j, path);
     } else {
       ExpectObject(j, path,
                    {"relinearize_threshold", "relinearize_skip", "wildfire"});
@@ -337,7 +371,7 @@ SessionUpdateParams ParseSessionUpdateParams(const json& params) {
       for (std::size_t i = 0; i < poses->size(); ++i) {
         const std::string path = kReader.Index(poses_path, i);
         const json& pose = (*poses)[i];
-        kReader.ExpectObject(pose, path, {"key", "guess", "gt"});
+        kReader.ExpectObject(pose, path, {"key", "guess", "gt", "t"});
         PoseIn in;
         const std::string key_path = kReader.Field(path, "key");
         in.key =
@@ -354,6 +388,9 @@ SessionUpdateParams ParseSessionUpdateParams(const json& params) {
         }
         if (const json* gt = kReader.Optional(pose, "gt")) {
           in.gt = kReader.Pose(*gt, kReader.Field(path, "gt"));
+        }
+        if (const json* t = kReader.Optional(pose, "t")) {
+          in.t = kReader.Number(*t, kReader.Field(path, "t"));
         }
         out.poses.push_back(std::move(in));
       }

@@ -44,7 +44,7 @@ double Percentile(std::vector<double> v, double q) {
 
 SessionUpdateParams StepRequest(const Trajectory& traj, std::size_t t) {
   SessionUpdateParams input;
-  input.poses.push_back({t, std::nullopt, traj.ground_truth[t]});
+  input.poses.push_back({t, std::nullopt, traj.ground_truth[t], std::nullopt});
   for (const Factor& f : traj.StepFactors(t)) {
     FactorIn in;
     in.factor = f;

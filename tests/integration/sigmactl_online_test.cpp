@@ -303,6 +303,38 @@ TEST_F(SigmactlOnline, StreamWithALagMakesFixedLagSessions) {
   EXPECT_NE(Sigmactl("stream " + data + " --lag 1" + addr_).status, 0);
 }
 
+// stream --lag-s: a lag in seconds from the odometry's dt (Plaza carries
+// it); a file whose odometry carries none is refused before any session.
+TEST_F(SigmactlOnline, StreamWithALagInSecondsKeepsTheLastSeconds) {
+  const std::string untimed = Generate(1, 20);
+  const CommandResult refused =
+      Sigmactl("stream " + untimed + " --tag x --lag-s 2" + addr_);
+  EXPECT_NE(refused.status, 0);
+  EXPECT_NE(refused.out.find("\"dt\" feature"), std::string::npos)
+      << refused.out;
+  EXPECT_EQ(
+      LastJsonLine(Sigmactl("sessions --json" + addr_).out)["sessions"].size(),
+      0u);
+
+  const char* data_dir = std::getenv("SIGMAD_DATA_DIR");
+  ASSERT_NE(data_dir, nullptr);
+  const std::string data = Path("p1.json");
+  ASSERT_EQ(Sigmactl("import plaza --dir " + std::string(data_dir) +
+                     "/plaza --name plaza1 --window 600 --out " + data)
+                .status,
+            0);
+  ASSERT_EQ(Sigmactl("stream " + data + " --tag p --lag-s 10" + addr_).status,
+            0);
+  const CommandResult run = Sigmactl("estimate s-1 --json" + addr_);
+  ASSERT_EQ(run.status, 0) << run.out;
+  // Plaza1's odometry runs at 5 Hz (dt 0.17-0.23 s): 10-12.5 s are 43-74
+  // poses.
+  const json poses = LastJsonLine(run.out)["poses"];
+  EXPECT_GE(poses.size(), 43u);
+  EXPECT_LE(poses.size(), 74u);
+  EXPECT_EQ(poses.back()["key"], 599);
+}
+
 // estimate and set-model: scaling every sigma of a session by 2 leaves its
 // estimate where it was (the minimum does not move) and multiplies every
 // marginal covariance by 4 (Σ = (JᵀΣ⁻¹J)⁻¹ scales with the sigmas squared).

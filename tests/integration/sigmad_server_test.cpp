@@ -570,14 +570,23 @@ TEST_F(SigmadServer, RangeSessionsWithBeaconsLateFactorsAndRestart) {
 
 // Streams `traj` one pose per update into session `id` until the daemon
 // refuses one; returns that error object (null if every pose went in).
+// One d1 trajectory of `steps` poses.
+sigmad::Trajectory D1Steps(int steps) {
+  sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
+  options.steps = steps;
+  return sigmad::GenerateNav2d(options).trajectories[0];
+}
+
+// With `period_s` > 0, pose t carries its time t · period_s.
 json StreamUntilRefused(Client& client, const std::string& id,
-                        const sigmad::Trajectory& traj) {
+                        const sigmad::Trajectory& traj, double period_s = 0) {
   for (std::size_t t = 0; t < traj.num_steps(); ++t) {
-    const json reply = client.Call(
-        "session.update",
-        {{"session", id},
-         {"poses", {{{"key", t}, {"gt", PoseJson(traj.ground_truth[t])}}}},
-         {"factors", StepFactorsJson(traj, t)}});
+    json pose = {{"key", t}, {"gt", PoseJson(traj.ground_truth[t])}};
+    if (period_s > 0) pose["t"] = static_cast<double>(t) * period_s;
+    const json reply =
+        client.Call("session.update", {{"session", id},
+                                       {"poses", {pose}},
+                                       {"factors", StepFactorsJson(traj, t)}});
     if (reply.contains("error")) return reply["error"];
   }
   return nullptr;
@@ -591,10 +600,7 @@ TEST_F(SigmadServer, MemoryLimitsRefuseGrowthAndClosingFreesRoom) {
   const json limits = client.Result("hello", {{"protocol", 1}})["limits"];
   EXPECT_EQ(limits["max_session_bytes"], 40000);
   EXPECT_EQ(limits["max_memory_bytes"], 70000);
-  sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
-  options.steps = 200;
-  const sigmad::Trajectory traj =
-      sigmad::GenerateNav2d(options).trajectories[0];
+  const sigmad::Trajectory traj = D1Steps(200);
 
   const auto create = [&client] {
     return client.Result("session.create", {{"model", D1Model()}})["session"]
@@ -642,10 +648,7 @@ TEST_F(SigmadServer, MemoryLimitsRefuseGrowthAndClosingFreesRoom) {
 }
 
 TEST_F(SigmadServer, FixedLagSessionsKeepTheirWindowAndComeBackTheSame) {
-  sigmad::Nav2dOptions options = sigmad::Nav2dOptions::Preset("d1");
-  options.steps = 120;
-  const sigmad::Trajectory traj =
-      sigmad::GenerateNav2d(options).trajectories[0];
+  const sigmad::Trajectory traj = D1Steps(120);
   std::string id;
   json info;
   json estimate;
@@ -715,6 +718,73 @@ TEST_F(SigmadServer, FixedLagSessionsKeepTheirWindowAndComeBackTheSame) {
   EXPECT_EQ(again["marginalized_factors"], info["marginalized_factors"]);
   EXPECT_EQ(client.Result("session.estimate", {{"session", id}})["poses"],
             estimate);
+}
+
+TEST_F(SigmadServer, ALagInSecondsNeedsPoseTimesAndComesBackTheSame) {
+  const sigmad::Trajectory traj = D1Steps(100);
+  std::string id;
+  json info;
+  json estimate;
+  {
+    Daemon daemon(dir_, {});
+    ASSERT_GT(daemon.port(), 0);
+    Client client(daemon.port());
+    const json both = client.Call(
+        "session.create",
+        {{"model", D1Model()}, {"smoother", {{"lag", 30}, {"lag_s", 3.0}}}});
+    EXPECT_EQ(both["error"]["data"]["field"], "params.smoother.lag_s");
+    id = client
+             .Result("session.create",
+                     {{"model", D1Model()},
+                      {"smoother", {{"lag_s", 3.0}}}})["session"]
+             .get<std::string>();
+    // A pose without its time, then one before the previous pose's.
+    const json untimed = client.Call(
+        "session.update",
+        {{"session", id},
+         {"poses", {{{"key", 0}, {"gt", PoseJson(traj.ground_truth[0])}}}},
+         {"factors", StepFactorsJson(traj, 0)}});
+    EXPECT_EQ(untimed["error"]["code"], -32602);
+    EXPECT_EQ(untimed["error"]["data"]["field"], "params.poses[0].t");
+    const json backwards = client.Call(
+        "session.update",
+        {{"session", id},
+         {"poses",
+          {{{"key", 0}, {"t", 5.0}, {"gt", PoseJson(traj.ground_truth[0])}},
+           {{"key", 1}, {"t", 4.0}, {"gt", PoseJson(traj.ground_truth[1])}}}},
+         {"factors", StepFactorsJson(traj, 0)}});
+    EXPECT_EQ(backwards["error"]["data"]["field"], "params.poses[1].t");
+    EXPECT_EQ(client.Result("session.info", {{"session", id}})["poses"], 0);
+    // 10 Hz: 3 s are 30 poses, marginalized once 3.75 s are held.
+    EXPECT_TRUE(StreamUntilRefused(client, id, traj, 0.1).is_null());
+    info = client.Result("session.info", {{"session", id}});
+    EXPECT_EQ(info["lag"], 0);
+    EXPECT_EQ(info["lag_s"], 3.0);
+    const std::size_t first = info["first_kept"];
+    EXPECT_GE(99 - first, 30u);
+    EXPECT_LE(99 - first, 38u);
+    estimate = client.Result("session.estimate", {{"session", id}})["poses"];
+    const json old =
+        client.Call("session.marginal", {{"session", id}, {"key", first - 1}});
+    EXPECT_NE(old["error"]["message"].get<std::string>().find(
+                  "keeps the poses of its last 3 s"),
+              std::string::npos)
+        << old.dump();
+  }
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  const json again = client.Result("session.info", {{"session", id}});
+  EXPECT_EQ(again["first_kept"], info["first_kept"]);
+  EXPECT_EQ(again["lag_s"], 3.0);
+  EXPECT_EQ(client.Result("session.estimate", {{"session", id}})["poses"],
+            estimate);
+  // The restored window goes on with the times where they were.
+  const json early =
+      client.Call("session.update", {{"session", id},
+                                     {"poses", {{{"key", 100}, {"t", 9.8}}}},
+                                     {"factors", StepFactorsJson(traj, 99)}});
+  EXPECT_EQ(early["error"]["data"]["field"], "params.poses[0].t");
 }
 
 // Pipelined requests: the replies, written several to a gathered write,

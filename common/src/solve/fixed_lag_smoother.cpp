@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <vector>
 
 #include "sigmad/error.h"
@@ -17,7 +20,26 @@ Key MinKey(const Factor& f) {
 
 std::string FixedLagOptions::Validate() const {
   if (lag == 1) return "lag: 0 (keep every pose) or at least 2";
+  if (!std::isfinite(lag_s) || lag_s < 0.0) {
+    return "lag_s: a finite number of seconds, at least 0";
+  }
+  if (!std::isfinite(batch_s) || batch_s < 0.0) {
+    return "batch_s: a finite number of seconds, at least 0";
+  }
+  if (lag != 0 && lag_s != 0.0) return "lag and lag_s: give one, not both";
+  if (batch != 0 && lag_s != 0.0) return "batch goes with lag, not lag_s";
+  if (batch_s != 0.0 && lag_s == 0.0) return "batch_s goes with lag_s";
   return "";
+}
+
+std::string FixedLagOptions::Describe() const {
+  if (lag != 0) return "its newest " + std::to_string(lag) + " poses or more";
+  if (lag_s != 0.0) {
+    char seconds[32];
+    std::snprintf(seconds, sizeof(seconds), "%g", lag_s);
+    return std::string("the poses of its last ") + seconds + " s or more";
+  }
+  return "every pose";
 }
 
 FixedLagSmoother::FixedLagSmoother(const Isam2Options& isam2,
@@ -28,8 +50,63 @@ FixedLagSmoother::FixedLagSmoother(const Isam2Options& isam2,
   }
 }
 
+double FixedLagSmoother::newest_time() const {
+  return times_.empty() ? std::numeric_limits<double>::quiet_NaN()
+                        : times_.back().second;
+}
+
+void FixedLagSmoother::CheckTimes(const Values& new_values,
+                                  std::span<const double> new_times) const {
+  if (lag_.lag_s == 0.0) return;
+  if (new_times.size() != new_values.size()) {
+    throw InvalidArgumentError(
+        "the lag is in seconds: each new pose needs its time (" +
+        std::to_string(new_values.size()) + " poses, " +
+        std::to_string(new_times.size()) + " times)");
+  }
+  double last = times_.empty() ? -std::numeric_limits<double>::infinity()
+                               : times_.back().second;
+  Key last_key = times_.empty() ? 0 : times_.back().first;
+  for (std::size_t i = 0; i < new_times.size(); ++i) {
+    const Key key = new_values.keys()[i];
+    if (!std::isfinite(new_times[i]) || new_times[i] < last) {
+      throw InvalidArgumentError(
+          "pose " + std::to_string(key) + "'s time " +
+          std::to_string(new_times[i]) +
+          " is not finite or before the previous pose's " +
+          std::to_string(last));
+    }
+    if ((!times_.empty() || i > 0) && key <= last_key) {
+      throw InvalidArgumentError("new poses come in ascending key order");
+    }
+    last = new_times[i];
+    last_key = key;
+  }
+}
+
+bool FixedLagSmoother::MarginalizationDue() const {
+  if (lag_.lag != 0) {
+    return window_.size() >= lag_.lag + lag_.BatchOrDefault();
+  }
+  if (lag_.lag_s == 0.0 || times_.size() < 3) return false;
+  return times_.back().second - times_.front().second >
+         lag_.lag_s + lag_.BatchSecondsOrDefault();
+}
+
+Key FixedLagSmoother::LagCut(Key newest) const {
+  if (lag_.lag != 0) return newest + 1 - lag_.lag;
+  // The oldest pose at most lag_s older than the newest; two poses at least.
+  const double oldest_kept = times_.back().second - lag_.lag_s;
+  const auto first = std::find_if(
+      times_.begin(), times_.end(),
+      [&](const std::pair<Key, double>& p) { return p.second >= oldest_kept; });
+  return std::min(first->first, newest - 1);
+}
+
 Isam2UpdateResult FixedLagSmoother::Update(std::span<const Factor> new_factors,
-                                           const Values& new_values) {
+                                           const Values& new_values,
+                                           std::span<const double> new_times) {
+  CheckTimes(new_values, new_times);
   for (const Factor& f : new_factors) {
     if (MinKey(f) < first_kept_) {
       throw InvalidArgumentError(
@@ -39,7 +116,12 @@ Isam2UpdateResult FixedLagSmoother::Update(std::span<const Factor> new_factors,
     }
   }
   Isam2UpdateResult result = window_.Update(new_factors, new_values);
-  if (lag_.lag != 0 && window_.size() >= lag_.lag + lag_.BatchOrDefault()) {
+  if (lag_.lag_s != 0.0) {
+    for (std::size_t i = 0; i < new_times.size(); ++i) {
+      times_.emplace_back(new_values.keys()[i], new_times[i]);
+    }
+  }
+  if (MarginalizationDue()) {
     const auto start = std::chrono::steady_clock::now();
     try {
       Marginalize();
@@ -74,7 +156,7 @@ void FixedLagSmoother::Marginalize() {
   const Values estimate = window_.Estimate();
   const Key newest =
       *std::max_element(estimate.keys().begin(), estimate.keys().end());
-  const Key cut = CleanCut(newest + 1 - lag_.lag);
+  const Key cut = CleanCut(LagCut(newest));
   if (cut <= first_kept_) return;  // a factor spans the whole window
 
   std::vector<Factor> dropped;
@@ -99,6 +181,8 @@ void FixedLagSmoother::Marginalize() {
   marginalized_factors_ += dropped.size();
   ++marginalizations_;
   first_kept_ = cut;
+  std::erase_if(times_,
+                [&](const std::pair<Key, double>& p) { return p.first < cut; });
 }
 
 Factor MarginalPrior(std::span<const Factor> factors, const Values& guess,

@@ -86,7 +86,8 @@ TEST(MessagesTest, SessionUpdateErrorsNameThePath) {
       {poses({{"key", -1}}),
        "params.poses[3].key: expected a non-negative integer, got number -1"},
       {poses({{"key", 3}, {"guesss", {1, 2, 3}}}),
-       "params.poses[3].guesss: unknown field (known fields: key, guess, gt)"},
+       "params.poses[3].guesss: unknown field (known fields: key, guess, gt, "
+       "t)"},
       {poses(1), "params.poses[3]: expected an object, got number 1"},
       {{{"poses", json::array()}}, "params: missing field \"session\""},
       {{{"session", ""}}, "params.session: expected a non-empty string"},
@@ -172,6 +173,22 @@ TEST(MessagesTest, SessionCreate) {
       "params.tags[1]: expected a string, got number 1");
 }
 
+TEST(MessagesTest, APoseTimeIsAFiniteNumber) {
+  const auto parse = [](const json& j) { ParseSessionUpdateParams(j); };
+  const auto update = [](const char* t) {
+    return json::parse(
+        std::string(R"({"session": "s-1", "poses": [{"key": 0, "t": )") + t +
+        "}]}");
+  };
+  EXPECT_EQ(ParseSessionUpdateParams(update("12.25")).poses[0].t, 12.25);
+  EXPECT_FALSE(ParseSessionUpdateParams(
+                   json::parse(R"({"session": "s-1", "poses": [{"key": 0}]})"))
+                   .poses[0]
+                   .t.has_value());
+  EXPECT_EQ(Failure(parse, update(R"("now")")),
+            "params.poses[0].t: expected a number, got string \"now\"");
+}
+
 TEST(MessagesTest, IntegersParsedFromTextHonourTheLowerBoundAtTheirPath) {
   // Text parses 0 as an unsigned integer (code above builds a signed one);
   // the bound and the path must be the same (issue 13: a bad
@@ -188,6 +205,19 @@ TEST(MessagesTest, IntegersParsedFromTextHonourTheLowerBoundAtTheirPath) {
             "params.smoother.lag_batch: expected an integer in [1, "
             "100000000], got 0");
   EXPECT_NO_THROW(parse(text(R"({"relinearize_skip": 1, "lag": 0})")));
+  // A lag in seconds: positive, alone, with its own batch.
+  EXPECT_EQ(Failure(parse, text(R"({"lag_s": 0})")),
+            "params.smoother.lag_s: expected seconds > 0, got number 0");
+  EXPECT_EQ(Failure(parse, text(R"({"lag_s": 2, "lag_batch": 4})")),
+            "params.smoother.lag_batch: goes with \"lag\" (poses); with "
+            "\"lag_s\" give \"lag_batch_s\"");
+  EXPECT_EQ(Failure(parse, text(R"({"lag_batch_s": 1})")),
+            "params.smoother.lag_batch_s: goes with \"lag_s\"");
+  const SessionCreateParams seconds =
+      ParseSessionCreateParams(text(R"({"lag_s": 2.5, "lag_batch_s": 0.5})"));
+  EXPECT_EQ(seconds.lag.lag_s, 2.5);
+  EXPECT_EQ(seconds.lag.batch_s, 0.5);
+  EXPECT_EQ(seconds.lag.lag, 0u);
   EXPECT_EQ(Failure([](const json& j) { ParseHelloParams(j); },
                     json::parse(R"({"protocol": 0})")),
             "params.protocol: expected an integer in [1, 1000000], got 0");

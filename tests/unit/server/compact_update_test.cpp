@@ -19,14 +19,15 @@ namespace {
 using nlohmann::json;
 
 // Every factor type, with and without sigmas, features, a late factor, a
-// guess and ground truth, negative zeros and angles at ±π.
+// guess, ground truth and a time, negative zeros and angles at ±π.
 json EveryKindOfUpdate() {
   return {{"session", "s-7"},
           {"poses",
            {{{"key", 4}, {"guess", {1.5, -0.0, 3.141592653589793}}},
             {{"key", 5},
              {"gt", {-2.25, 1e-300, -3.141592653589793}},
-             {"guess", {0.1, 0.2, 0.30000000000000004}}}}},
+             {"guess", {0.1, 0.2, 0.30000000000000004}},
+             {"t", 1712.0625}}}},
           {"factors",
            {{{"type", "odom"}, {"keys", {3, 4}}, {"z", {1.0, 0.01, -0.2}}},
             {{"type", "between"},
@@ -63,6 +64,8 @@ TEST(CompactUpdateTest, EveryFieldComesBackBitForBit) {
   EXPECT_FALSE(back.factors[0].has_sigmas);
   EXPECT_EQ(back.factors[5].factor.beacon, 3);
   EXPECT_TRUE(std::signbit(back.poses[0].guess->y()));
+  EXPECT_FALSE(back.poses[0].t.has_value());
+  EXPECT_EQ(back.poses[1].t, 1712.0625);
 }
 
 TEST(CompactUpdateTest, RandomPosesComeBackBitForBit) {
@@ -121,6 +124,11 @@ TEST(CompactUpdateTest, SameUpdateSeesAOneUlpDifference) {
   b = a;
   b.poses[1].gt.reset();
   EXPECT_FALSE(SameUpdate(a, b));
+  b = a;
+  b.poses[1].t = std::nextafter(*a.poses[1].t, 0.0);
+  EXPECT_FALSE(SameUpdate(a, b));
+  b.poses[1].t.reset();
+  EXPECT_FALSE(SameUpdate(a, b));
 }
 
 TEST(CompactUpdateTest, DamagedBytesAreRefused) {
@@ -135,10 +143,14 @@ TEST(CompactUpdateTest, DamagedBytesAreRefused) {
   const SessionUpdateParams parsed = DecodeCompactUpdate(bytes);
   std::size_t at = 1 + 4 + parsed.session.size() + 4;
   for (const PoseIn& pose : parsed.poses) {
-    at += 9 + (pose.guess ? 24 : 0) + (pose.gt ? 24 : 0);
+    at += 9 + (pose.guess ? 24 : 0) + (pose.gt ? 24 : 0) + (pose.t ? 8 : 0);
   }
   bad_type[at + 4] = 100;
   EXPECT_THROW(DecodeCompactUpdate(bad_type), ParseError);
+  // A pose flag this version does not know (the first pose's flags byte).
+  std::string bad_flags = bytes;
+  bad_flags[1 + 4 + parsed.session.size() + 4 + 8] |= 8;
+  EXPECT_THROW(DecodeCompactUpdate(bad_flags), ParseError);
   EXPECT_THROW(DecodeCompactUpdate(R"({"op":"update"})"), ParseError);
 }
 

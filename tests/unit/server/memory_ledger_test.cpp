@@ -31,7 +31,7 @@ Trajectory D1(int steps) {
 // Step t of `traj` as one request.
 SessionUpdateParams Step(const Trajectory& traj, std::size_t t) {
   SessionUpdateParams input;
-  input.poses.push_back({t, std::nullopt, traj.ground_truth[t]});
+  input.poses.push_back({t, std::nullopt, traj.ground_truth[t], std::nullopt});
   for (const Factor& f : traj.StepFactors(t)) {
     FactorIn in;
     in.factor = f;

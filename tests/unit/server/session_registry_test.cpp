@@ -41,7 +41,8 @@ SessionUpdateParams Steps(const Trajectory& traj, std::size_t begin,
                           std::size_t end) {
   SessionUpdateParams input;
   for (std::size_t t = begin; t < end; ++t) {
-    input.poses.push_back({t, std::nullopt, traj.ground_truth[t]});
+    input.poses.push_back(
+        {t, std::nullopt, traj.ground_truth[t], std::nullopt});
     for (const Factor& f : traj.StepFactors(t)) input.factors.push_back(In(f));
   }
   return input;
@@ -137,7 +138,7 @@ TEST(SessionTest, IndeterminateUpdateLeavesTheSessionAsItWas) {
   const std::vector<PoseEstimate> before = session.Estimate(nullptr);
   // Pose 3 fine, pose 4 without factors: the whole request is undone.
   SessionUpdateParams input = Steps(traj, 3, 4);
-  input.poses.push_back({4, std::nullopt, std::nullopt});
+  input.poses.push_back({4, std::nullopt, std::nullopt, std::nullopt});
   try {
     session.Apply(input);
     FAIL() << "expected IndeterminateSystemError";

@@ -77,8 +77,10 @@ struct SessionCreateParams {
   std::vector<std::string> tags;
   ObservationModel model;
   Isam2Options smoother;
-  FixedLagOptions lag;  // "smoother": {"lag", "lag_batch"}; lag 0: all poses
-  Beacons beacons;      // what range factors of the session name
+  // "smoother": {"lag", "lag_batch"} or {"lag_s", "lag_batch_s"}; neither:
+  // all poses.
+  FixedLagOptions lag;
+  Beacons beacons;  // what range factors of the session name
   // False: the "gt" poses' headings are not measurements (learning and
   // metrics then use x, y only).
   bool ground_truth_heading = true;
@@ -88,6 +90,7 @@ struct PoseIn {
   Key key = 0;
   std::optional<SE2> guess;
   std::optional<SE2> gt;
+  std::optional<double> t;  // seconds: read by a session whose lag is in s
 };
 
 struct FactorIn {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <vector>
 
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
@@ -30,6 +32,17 @@ void Step(const Trajectory& traj, std::size_t t, Smoother& smoother,
   values.Insert(
       t, PredictPose(traj.StepFactors(t), t, previous ? &*previous : nullptr));
   smoother.Update(traj.StepFactors(t), values);
+}
+
+// Step t of `traj` into a lag in seconds, the pose at `time`.
+void StepAt(const Trajectory& traj, std::size_t t, double time,
+            FixedLagSmoother& smoother) {
+  std::optional<SE2> previous;
+  if (t > 0) previous = smoother.window().Estimate(t - 1);
+  Values values;
+  values.Insert(
+      t, PredictPose(traj.StepFactors(t), t, previous ? &*previous : nullptr));
+  smoother.Update(traj.StepFactors(t), values, std::span(&time, 1));
 }
 
 double Difference(const SE2& a, const SE2& b) {
@@ -128,6 +141,66 @@ TEST(FixedLagSmootherTest, LagZeroIsTheFullSmoother) {
     EXPECT_EQ(plain.window().Estimate(k).x(), full.Estimate(k).x());
   }
   EXPECT_THROW(FixedLagSmoother({}, {.lag = 1}), InvalidArgumentError);
+}
+
+TEST(FixedLagSmootherTest, ALagInSecondsKeepsTheSameStretchAtAnyRate) {
+  // 150 poses at 5 Hz, then 150 at 10 Hz; keep the last 6 s (batch 1.5 s).
+  const Trajectory traj = D1(300, 7);
+  FixedLagSmoother lagged({}, {.lag_s = 6.0});
+  std::vector<double> times;
+  std::size_t kept_at_5hz = 0;
+  for (std::size_t t = 0; t < traj.num_steps(); ++t) {
+    times.push_back(t == 0 ? 0.0 : times.back() + (t < 150 ? 0.2 : 0.1));
+    StepAt(traj, t, times.back(), lagged);
+    const Key first = lagged.first_kept();
+    EXPECT_EQ(lagged.newest_time(), times.back());
+    // Nothing within the lag was dropped; nothing older than lag + batch
+    // (and one step) is held.
+    if (first > 0) {
+      EXPECT_LT(times[first - 1], times.back() - 6.0 + 1e-9) << t;
+    }
+    EXPECT_LE(times.back() - times[first], 6.0 + 1.5 + 0.2 + 1e-9) << t;
+    if (t == 149) kept_at_5hz = lagged.window().size();
+  }
+  EXPECT_GT(lagged.marginalizations(), 4u);
+  // The same 6-7.5 s: 31-38 poses at 5 Hz, 61-76 at 10 Hz.
+  EXPECT_GE(kept_at_5hz, 31u);
+  EXPECT_LE(kept_at_5hz, 39u);
+  EXPECT_GE(lagged.window().size(), 61u);
+  EXPECT_LE(lagged.window().size(), 77u);
+  EXPECT_EQ(lagged.first_kept() + lagged.window().size(), 300u);
+}
+
+TEST(FixedLagSmootherTest, ALagInSecondsRefusesMissingOrDecreasingTimes) {
+  const Trajectory traj = D1(20, 4);
+  FixedLagSmoother lagged({}, {.lag_s = 1.0});
+  for (std::size_t t = 0; t < 10; ++t) StepAt(traj, t, 0.1 * t, lagged);
+  const std::size_t size = lagged.window().size();
+  Values values;
+  values.Insert(10, lagged.window().Estimate(9));
+  // No time, a time before pose 9's, a NaN: each refused, nothing changed.
+  EXPECT_THROW(lagged.Update(traj.StepFactors(10), values),
+               InvalidArgumentError);
+  const double early = 0.5;
+  EXPECT_THROW(
+      lagged.Update(traj.StepFactors(10), values, std::span(&early, 1)),
+      InvalidArgumentError);
+  const double nan = std::nan("");
+  EXPECT_THROW(lagged.Update(traj.StepFactors(10), values, std::span(&nan, 1)),
+               InvalidArgumentError);
+  EXPECT_EQ(lagged.window().size(), size);
+  EXPECT_DOUBLE_EQ(lagged.newest_time(), 0.9);
+  // The same time as the previous pose is allowed.
+  const double same = 0.9;
+  lagged.Update(traj.StepFactors(10), values, std::span(&same, 1));
+  EXPECT_EQ(lagged.window().size(), size + 1);
+  // One lag or the other, and each batch with its own lag.
+  EXPECT_THROW(FixedLagSmoother({}, {.lag = 10, .lag_s = 1.0}),
+               InvalidArgumentError);
+  EXPECT_THROW(FixedLagSmoother({}, {.batch = 2, .lag_s = 1.0}),
+               InvalidArgumentError);
+  EXPECT_THROW(FixedLagSmoother({}, {.batch_s = 1.0}), InvalidArgumentError);
+  EXPECT_THROW(FixedLagSmoother({}, {.lag_s = -1.0}), InvalidArgumentError);
 }
 
 }  // namespace
