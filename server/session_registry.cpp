@@ -8,6 +8,7 @@
 #include "sigmad/error.h"
 #include "sigmad/graph/noise_model.h"
 #include "sigmad/solve/trajectory_replay.h"
+#include "sigmad/util/growth.h"
 #include "sigmad/util/memory_bytes.h"
 
 namespace sigmad::server {
@@ -210,13 +211,17 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     outcome.factors = factors();
     return outcome;
   }
+  ReserveFor(step_ends_, n);
   step_ends_.insert(step_ends_.end(), ends.begin(), ends.end());
+  ReserveFor(explicit_sigmas_, input.factors.size());
   for (std::size_t t = 0; t < n; ++t) {
     explicit_sigmas_.insert(explicit_sigmas_.end(), explicit_steps[t].begin(),
                             explicit_steps[t].end());
   }
+  ReserveFor(guesses_, n);
   guesses_.insert(guesses_.end(), used.begin(), used.end());
   if (!ground_truth_missing_ && all_gt) {
+    ReserveFor(ground_truth_, n);
     for (const PoseIn& pose : input.poses) {
       ground_truth_.push_back(*pose.gt);
     }

@@ -12,3 +12,6 @@ sigmad_add_benchmark(learn_bench learn_bench.cpp)
 # A plain program (its figures are a table, not google-benchmark's).
 add_executable(fixed_lag_bench fixed_lag_bench.cpp)
 target_link_libraries(fixed_lag_bench PRIVATE sigmad::server sigmad_warnings)
+add_executable(session_memory_bench session_memory_bench.cpp)
+target_link_libraries(session_memory_bench PRIVATE sigmad::server
+                                                   sigmad_warnings)

@@ -44,6 +44,7 @@ sigmad_add_test(solve_test
   common/solve/list_pool_test.cpp
   common/solve/fixed_lag_smoother_test.cpp)
 sigmad_add_test(learn_test
+  common/util/growth_test.cpp
   common/util/thread_pool_test.cpp
   common/learn/gradient_test.cpp
   common/learn/trainer_test.cpp

@@ -10,6 +10,7 @@
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
 #include "sigmad/graph/factor_linearization.h"
+#include "sigmad/util/growth.h"
 
 namespace sigmad {
 
@@ -41,11 +42,11 @@ void Isam2::Reserve(std::size_t poses, std::size_t factors) {
   slot_factors_.Resize(poses);
   if (tree_.size() < poses) tree_.Resize(poses);
   if (removed_stamp_.size() < poses) {
-    removed_stamp_.resize(poses, 0);
-    touched_stamp_.resize(poses, 0);
-    replaced_stamp_.resize(poses, 0);
-    elim_pos_.resize(poses, -1);
-    front_pos_.resize(poses, -1);
+    ResizeExactly(removed_stamp_, poses, 0u);
+    ResizeExactly(touched_stamp_, poses, 0u);
+    ResizeExactly(replaced_stamp_, poses, 0u);
+    ResizeExactly(elim_pos_, poses, -1);
+    ResizeExactly(front_pos_, poses, -1);
   }
 }
 
@@ -113,14 +114,18 @@ void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
 
   state.old_num_factors = factors_.size();
   state.old_num_slots = theta_.size();
+  const std::size_t n = theta_.size() + new_values.size();
+  if (slot_factors_.num_lists() < n || removed_stamp_.size() < n) {
+    // Grow the per-slot arrays geometrically (by a quarter), all at once.
+    Reserve(GrownCapacity(n, slot_factors_.num_lists()), factors_.size());
+  }
+  if (factors_.size() + new_factors.size() > factors_.capacity()) {
+    Reserve(0, GrownCapacity(factors_.size() + new_factors.size(),
+                             factors_.capacity()));
+  }
   for (std::size_t i = 0; i < new_values.size(); ++i) {
     theta_.Insert(new_values.keys()[i], new_values.pose_at_slot(i));
     delta_.push_back(Vector3::Zero());
-  }
-  const std::size_t n = theta_.size();
-  if (slot_factors_.num_lists() < n || removed_stamp_.size() < n) {
-    // Grow the per-slot arrays geometrically, all at once.
-    Reserve(std::max(n, 2 * slot_factors_.num_lists()), factors_.size());
   }
 
   state.new_factors.clear();

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "sigmad/lie/se2.h"
+#include "sigmad/util/growth.h"
 
 namespace sigmad {
 
@@ -158,7 +159,7 @@ class BayesTree {
  public:
   std::size_t size() const { return cliques_.size(); }
   // Grows the storage to `n` slots (new ones out of the tree).
-  void Resize(std::size_t n) { cliques_.resize(n); }
+  void Resize(std::size_t n) { ResizeExactly(cliques_, n); }
   void Clear();
 
   Clique& clique(std::uint32_t slot) { return cliques_[slot]; }

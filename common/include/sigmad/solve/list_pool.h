@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sigmad/util/growth.h"
 #include "sigmad/util/memory_bytes.h"
 
 namespace sigmad {
@@ -26,8 +27,8 @@ class ListPool {
   // Grows to `n` lists; the new ones are empty.
   void Resize(std::size_t n) {
     if (n <= first_.size()) return;
-    first_.resize(n, kEnd);
-    last_.resize(n, kEnd);
+    ResizeExactly(first_, n, kEnd);
+    ResizeExactly(last_, n, kEnd);
   }
   // Empties every list (the count of lists and all capacity stay).
   void Clear() {
@@ -44,6 +45,7 @@ class ListPool {
 
   void PushBack(std::uint32_t list, T value) {
     const auto node = static_cast<std::uint32_t>(nodes_.size());
+    ReserveFor(nodes_, 1);
     nodes_.push_back({value, kEnd});
     if (last_[list] == kEnd) {
       first_[list] = node;

@@ -55,6 +55,33 @@ TEST(Isam2Memory, ADChainStaysUnderTheIssuesBudgetPerPose) {
   EXPECT_LE(m.bookkeeping, 4000u * 64u);
 }
 
+// Poses added one update at a time, without a Reserve (as a session
+// does): the arrays grow by a quarter, so one more pose than a growth step
+// needed costs at most ~a quarter more, not the doubling of every array at
+// once (which took 1,024 → 1,025 poses from 806 to 1,400+ bytes a pose).
+TEST(Isam2Memory, ArraysGrowByAQuarterAsPosesArrive) {
+  Nav2dOptions o = Nav2dOptions::Preset("d1");
+  o.steps = 3000;
+  const Trajectory traj = GenerateNav2d(o).trajectories[0];
+  Isam2 smoother;
+  std::size_t previous = smoother.MemoryUse().total();
+  double largest_step = 0.0;
+  for (std::size_t t = 0; t < traj.num_steps(); ++t) {
+    Values values;
+    values.Insert(t, traj.ground_truth[t]);
+    smoother.Update(traj.StepFactors(t), values);
+    const std::size_t now = smoother.MemoryUse().total();
+    if (t >= 500) {
+      largest_step = std::max(largest_step, static_cast<double>(now) /
+                                                static_cast<double>(previous));
+    }
+    previous = now;
+  }
+  EXPECT_GT(largest_step, 1.0);
+  EXPECT_LT(largest_step, 1.3);
+  EXPECT_LE(smoother.MemoryUse().total(), 3000u * 1000u);
+}
+
 TEST(Isam2Memory, ResetKeepsCapacityAndReserveAllocatesUpFront) {
   Isam2 smoother;
   const std::size_t empty = smoother.MemoryUse().total();
