@@ -21,6 +21,7 @@ add_library(sigmad_cli STATIC
   cli/generate_command.cpp
   cli/import_command.cpp
   cli/reproduce_plaza.cpp
+  cli/feature_bound.cpp
   cli/reproduce_features.cpp
   cli/solve_command.cpp
   cli/progress_bar.cpp

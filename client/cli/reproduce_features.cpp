@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli/feature_bound.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/learn/mle.h"
 #include "sigmad/learn/trainer.h"
@@ -143,6 +144,15 @@ json Checks(const SeedResult& r) {
                       {"rmse_t_gain_over_homoscedastic",
                        1.0 - row.test.smoothed.rmse_t / plain}};
   }
+  // What any estimator can do on this training set: the Cramér-Rao bound
+  // at the generating φ (feature_bound.h).
+  const FeatureBoundSummary bound = FeatureModelBound(
+      r.train, r.rows[0].learned,
+      {{"odom", {"dist", "turn"}}, {"gps", {"quality"}}}, 0.1, 20000, r.seed);
+  out["cramer-rao"] = {
+      {"relative_std", bound.relative_std},
+      {"p_every_coefficient_within_10_percent", bound.p_all_within},
+      {"median_max_phi_relative_error", bound.median_largest_error}};
   return out;
 }
 
