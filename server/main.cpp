@@ -150,6 +150,13 @@ int main(int argc, char** argv) {
                  "bytes one session may hold (its memory_bytes); growth past "
                  "it is refused with -32004 (0: no limit)")
       ->capture_default_str();
+  app.add_option("--cache-idle-s", service_options.cache_idle_s,
+                 "seconds without an update after which a session gives back "
+                 "its smoother's caches (the linearization of its newest "
+                 "factors, update scratch: up to ~80 kB a session); its "
+                 "next update rebuilds them (0: keep them)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--max-connections", tcp.max_connections,
                  "open connections at most")
       ->check(CLI::PositiveNumber)

@@ -1,5 +1,6 @@
 #include "service.h"
 
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "asio.h"  // first: <utility> before Asio
+#include "background_loop.h"
 #include "compact_update.h"
 #include "feature_check.h"
 #include "numbered_id.h"
@@ -144,6 +146,26 @@ struct Service::Impl {
   std::map<std::uint64_t, std::weak_ptr<NotificationSink>> sinks;
   std::function<void()> shutdown;
   std::atomic<bool> stopped{false};
+  // Gives idle sessions' caches back (options.cache_idle_s).
+  std::unique_ptr<BackgroundLoop> cache_sweep;
+
+  bool released_last_sweep = false;
+
+  // Posts ReleaseCaches to every session idle for cache_idle_s that holds
+  // caches. The bytes they free go back to malloc, not to the system: after
+  // a sweep that released some (they have run by the next), malloc_trim
+  // returns the free pages, so that the RSS falls too.
+  void SweepIdleCaches() {
+    if (released_last_sweep) malloc_trim(0);
+    released_last_sweep = false;
+    const std::chrono::seconds idle(options.cache_idle_s);
+    for (const std::shared_ptr<Session>& s : registry.List(std::nullopt)) {
+      if (s->IdleWithCaches(idle)) {
+        s->Post([s] { s->ReleaseCaches(); });
+        released_last_sweep = true;
+      }
+    }
+  }
 
   std::shared_ptr<SessionQueue> NewQueue() {
     return std::make_shared<SessionQueue>(
@@ -1032,7 +1054,14 @@ struct Service::Impl {
 };
 
 Service::Service(const ServiceOptions& options)
-    : impl_(std::make_unique<Impl>(options)) {}
+    : impl_(std::make_unique<Impl>(options)) {
+  if (options.cache_idle_s > 0) {
+    // Looked at twice per idle period, so a session waits at most 1.5 of it.
+    impl_->cache_sweep = std::make_unique<BackgroundLoop>(
+        [impl = impl_.get()] { impl->SweepIdleCaches(); },
+        std::chrono::milliseconds(500 * options.cache_idle_s));
+  }
+}
 
 Service::~Service() { Stop(); }
 
@@ -1042,6 +1071,7 @@ RecoverySummary Service::Recover() { return impl_->Recover(); }
 
 void Service::Stop() {
   if (impl_->stopped.exchange(true)) return;
+  impl_->cache_sweep.reset();  // posts to the pool no more
   impl_->jobs.Shutdown();
   // Pending job.wait timers would hold join() up to their timeout; the
   // transport is drained by now, so what is left has nobody to answer.

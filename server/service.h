@@ -37,6 +37,9 @@ struct ServiceOptions {
   int hello_timeout_s = 10;
   int frame_timeout_s = 30;
   int idle_timeout_s = 600;
+  // A session without an update for this long gives back its smoother's
+  // caches (Session::ReleaseCaches); 0: never.
+  int cache_idle_s = 30;
   // Where sessions and jobs are stored (dir empty: in memory only).
   StoreOptions store;
 };

@@ -198,6 +198,7 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     throw;
   }
 
+  MarkActive();
   // Commit the stream (a fixed-lag session keeps only its smoother).
   bool all_gt = true;
   for (const PoseIn& pose : input.poses) all_gt = all_gt && pose.gt;
@@ -234,6 +235,27 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   outcome.poses = poses();
   outcome.factors = factors();
   return outcome;
+}
+
+void Session::ReleaseCaches() {
+  smoother_.ReleaseCaches();
+  holds_caches_.store(false, std::memory_order_relaxed);
+  Account(true);
+}
+
+bool Session::IdleWithCaches(std::chrono::steady_clock::duration idle) const {
+  if (!holds_caches_.load(std::memory_order_relaxed)) return false;
+  const std::chrono::nanoseconds last(
+      last_update_ns_.load(std::memory_order_relaxed));
+  return std::chrono::steady_clock::now().time_since_epoch() - last >= idle;
+}
+
+void Session::MarkActive() {
+  last_update_ns_.store(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::steady_clock::now().time_since_epoch())
+                            .count(),
+                        std::memory_order_relaxed);
+  holds_caches_.store(true, std::memory_order_relaxed);
 }
 
 void Session::SetModel(const ObservationModel& model) {
@@ -273,6 +295,7 @@ void Session::SetModel(const ObservationModel& model) {
         Step(fresh, replayed.StepFactors(t), static_cast<Key>(t), {}, {}, &r);
   }
   smoother_ = std::move(fresh);  // the same steps: step_ends_ hold
+  MarkActive();
   guesses_ = std::move(guesses);
   model_ = model;
   Account(true);

@@ -6,6 +6,8 @@
 // The registry maps ids ("s-1", "s-2", ...) to sessions under a mutex.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -116,6 +118,12 @@ class Session {
   // whenever its poses grew by an eighth (at least 16) since the last
   // measure, plus bytes_per_pose() for each pose added in between.
   std::size_t memory_bytes() const { return memory_bytes_; }
+  // Gives back what the smoother rebuilds on demand (Isam2::ReleaseCaches)
+  // and measures anew; the session's estimates are unchanged.
+  void ReleaseCaches();
+  // Whether the session holds caches and has had no update for `idle`;
+  // any thread.
+  bool IdleWithCaches(std::chrono::steady_clock::duration idle) const;
   // A closed session's bytes leave the ledger now, not when the last task
   // holding it ends; it is not accounted from then on.
   void ReleaseMemory();
@@ -182,6 +190,12 @@ class Session {
   std::size_t memory_bytes_ = 0;    // what the ledger holds for us
   std::size_t measured_bytes_ = 0;  // the last measure, and its poses
   std::size_t measured_poses_ = 0;
+  // An update or a replay ran: its caches are warm.
+  void MarkActive();
+  // When the last update was applied (steady clock, ns), and whether the
+  // smoother has caches since; read by the idle sweep on another thread.
+  std::atomic<std::int64_t> last_update_ns_{0};
+  std::atomic<bool> holds_caches_{false};
 };
 
 // The per-pose figure a session is charged before it has 16 poses measured.

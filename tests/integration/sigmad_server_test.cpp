@@ -3,10 +3,12 @@
 // notifications, tokens and shutdown. Every wait has a deadline.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "daemon_test_fixture.h"
@@ -785,6 +787,39 @@ TEST_F(SigmadServer, ALagInSecondsNeedsPoseTimesAndComesBackTheSame) {
                                      {"poses", {{{"key", 100}, {"t", 9.8}}}},
                                      {"factors", StepFactorsJson(traj, 99)}});
   EXPECT_EQ(early["error"]["data"]["field"], "params.poses[0].t");
+}
+
+// --cache-idle-s: an idle session gives back its smoother's caches (the
+// memory_bytes it reports drop), and its next update runs as before.
+TEST_F(SigmadServer, AnIdleSessionGivesBackItsCaches) {
+  Daemon daemon(dir_, {"--in-memory", "--cache-idle-s", "1"});
+  ASSERT_GT(daemon.port(), 0);
+  Client client(daemon.port());
+  const std::string id =
+      client.Result("session.create", {{"model", D1Model()}})["session"];
+  EXPECT_TRUE(StreamUntilRefused(client, id, D1Steps(300)).is_null());
+  const auto bytes = [&client, &id] {
+    return client.Result("session.info", {{"session", id}})["memory_bytes"]
+        .get<std::size_t>();
+  };
+  const std::size_t warm = bytes();
+  // The sweep looks every 0.5 s; give it up to 10 s on a loaded machine.
+  std::size_t idle = warm;
+  for (int i = 0; i < 100 && idle + 50000 > warm; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    idle = bytes();
+  }
+  EXPECT_LT(idle + 50000, warm);  // the 256-factor ring, ~70 kB
+  // The next update runs and warms them again (that it comes out the same
+  // as with the caches kept: Isam2Memory.ReleasingTheCachesChangesNoEstimate).
+  const json reply = client.Call(
+      "session.update",
+      {{"session", id},
+       {"poses", {{{"key", 300}}}},
+       {"factors",
+        {{{"type", "odom"}, {"keys", {299, 300}}, {"z", {1.0, 0.0, 0.0}}}}}});
+  EXPECT_TRUE(reply.contains("result")) << reply.dump();
+  EXPECT_GT(bytes(), idle);
 }
 
 // Pipelined requests: the replies, written several to a gathered write,

@@ -1,4 +1,5 @@
-// Isam2::MemoryUse: the heap bytes of each part of the smoother.
+// Isam2::MemoryUse: the heap bytes of each part of the smoother, and
+// ReleaseCaches, which gives back the parts an update rebuilds.
 #include "sigmad/solve/isam2.h"
 #include "sigmad/util/memory_bytes.h"
 
@@ -25,6 +26,17 @@ Isam2::Memory Isam2::MemoryUse() const {
       HeapBytes(s.gathered) + HeapBytes(s.order) + HeapBytes(s.group) +
       HeapBytes(s.row_ptr) + HeapBytes(s.row_vars) + HeapBytes(s.permutation);
   return m;
+}
+
+void Isam2::ReleaseCaches() {
+  linear_ = RecentLinearizations();
+  state_ = UpdateState();
+  ordering_ = ConstrainedOrdering();
+  pending_ = ListPool<std::int32_t>();
+  stack_ = {};
+  separator_ = {};
+  front_H_.resize(0, 0);
+  front_r_.resize(0);
 }
 
 }  // namespace sigmad

@@ -85,6 +85,8 @@ class FixedLagSmoother {
   std::size_t marginalized_factors() const { return marginalized_factors_; }
   std::size_t marginalizations() const { return marginalizations_; }
   const FixedLagOptions& lag_options() const { return lag_; }
+  // Isam2::ReleaseCaches of the window.
+  void ReleaseCaches() { window_.ReleaseCaches(); }
   // With lag_s: the time of the newest pose (NaN before the first).
   double newest_time() const;
 

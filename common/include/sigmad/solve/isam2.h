@@ -53,6 +53,12 @@ class Isam2 {
   Isam2UpdateResult RelinearizeAll();
   // Forgets everything but the options; keeps allocated capacity.
   void Reset();
+  // Frees what an update rebuilds on demand: the linearization cache and
+  // the update scratch (issue 16: an idle session need hold only its graph,
+  // Bayes tree and variables). The estimate, the tree and every later
+  // update come out the same, bit for bit; the next update pays for
+  // linearizing afresh what it re-eliminates.
+  void ReleaseCaches();
   // Allocates room for `poses` poses and `factors` factors, so that growing
   // to them never reallocates (no latency spikes at powers of two).
   void Reserve(std::size_t poses, std::size_t factors);

@@ -82,6 +82,42 @@ TEST(Isam2Memory, ArraysGrowByAQuarterAsPosesArrive) {
   EXPECT_LE(smoother.MemoryUse().total(), 3000u * 1000u);
 }
 
+// An idle smoother gives back its caches and scratch; the updates after
+// come out bit for bit as those of one that kept them.
+TEST(Isam2Memory, ReleasingTheCachesChangesNoEstimate) {
+  Nav2dOptions o = Nav2dOptions::Preset("d1");
+  o.steps = 700;
+  const Trajectory traj = GenerateNav2d(o).trajectories[0];
+  Isam2 kept, released;
+  const auto step = [&traj](Isam2& smoother, std::size_t t) {
+    Values values;
+    values.Insert(t, t == 0 ? SE2() : smoother.Estimate(t - 1));
+    smoother.Update(traj.StepFactors(t), values);
+  };
+  for (std::size_t t = 0; t < traj.num_steps(); ++t) {
+    step(kept, t);
+    step(released, t);
+    if (t == 300 || t == 500) {
+      const Isam2::Memory before = released.MemoryUse();
+      released.ReleaseCaches();
+      const Isam2::Memory after = released.MemoryUse();
+      EXPECT_EQ(after.linearization, 0u);
+      EXPECT_GT(before.linearization, 50000u);  // the 256-factor ring
+      EXPECT_LT(after.bookkeeping, before.bookkeeping);
+      EXPECT_EQ(after.factors, before.factors);
+      EXPECT_EQ(after.bayes_tree, before.bayes_tree);
+    }
+  }
+  for (Key k = 0; k < 700; ++k) {
+    const SE2 a = kept.Estimate(k), b = released.Estimate(k);
+    ASSERT_EQ(a.x(), b.x()) << k;
+    ASSERT_EQ(a.y(), b.y()) << k;
+    ASSERT_EQ(a.theta(), b.theta()) << k;
+  }
+  EXPECT_EQ(kept.MarginalCovariance(699), released.MarginalCovariance(699));
+  EXPECT_GT(released.MemoryUse().linearization, 50000u);  // filled again
+}
+
 TEST(Isam2Memory, ResetKeepsCapacityAndReserveAllocatesUpFront) {
   Isam2 smoother;
   const std::size_t empty = smoother.MemoryUse().total();
