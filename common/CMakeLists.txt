@@ -42,6 +42,7 @@ add_library(sigmad_core
   src/learn/mle.cpp
   src/learn/leo.cpp
   src/learn/trainer.cpp
+  src/learn/training_run.cpp
   src/learn/trajectory_exchange.cpp
   src/learn/trajectory_shards.cpp
   src/learn/packed_record.cpp
