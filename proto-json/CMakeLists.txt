@@ -4,9 +4,11 @@ add_library(sigmad_proto
   src/factor_json.cpp
   src/framing.cpp
   src/json_limits.cpp
+  src/json_text.cpp
   src/messages.cpp
   src/model_json.cpp
   src/rpc_error.cpp
+  src/update_frame.cpp
 )
 add_library(sigmad::proto ALIAS sigmad_proto)
 target_include_directories(sigmad_proto

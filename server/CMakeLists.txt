@@ -23,6 +23,7 @@ add_library(sigmad_server
   session_queue.cpp
   session_registry.cpp
   session_snapshot.cpp
+  update_result.cpp
   feature_check.cpp
   job_runner.cpp
   service.cpp

@@ -28,8 +28,10 @@
 #include "sigmad/proto/dataset_json.h"
 #include "sigmad/proto/messages.h"
 #include "sigmad/proto/model_json.h"
+#include "sigmad/proto/update_frame.h"
 #include "sigmad/util/process_cpu.h"
 #include "stored_record.h"
+#include "update_result.h"
 
 namespace sigmad::server {
 
@@ -205,8 +207,9 @@ struct Service::Impl {
   }
 
   // For a request that changes the session: f(session) applies it and
-  // returns the result, which is sent once `record` is durable. `short_task`:
-  // it may run on the calling (I/O) thread when the session is idle.
+  // returns the result as JSON text, which is sent once `record` is
+  // durable. `short_task`: it may run on the calling (I/O) thread when the
+  // session is idle.
   template <typename F>
   void OnSessionLogged(const std::string& id, Responder r, std::string record,
                        bool short_task, F f) {
@@ -215,17 +218,17 @@ struct Service::Impl {
                  f = std::move(f)]() mutable {
       try {
         RequireWritable(*session);
-        json result = f(*session);
+        std::string result = f(*session);
         if (!store.enabled()) {
-          r.Result(std::move(result));
+          r.ResultText(result);
           return;
         }
-        auto reply = std::make_shared<json>(std::move(result));
+        auto reply = std::make_shared<std::string>(std::move(result));
         try {
           session->log()->Append(
               record, [this, r, reply](std::exception_ptr e) mutable {
                 if (!e) {
-                  r.Result(std::move(*reply));
+                  r.ResultText(*reply);
                   return;
                 }
                 try {
@@ -468,21 +471,50 @@ struct Service::Impl {
                     "permissions)")));
   }
 
+  // The strict path: params from the frame's DOM.
   void SessionUpdate(const json& params, Responder r) {
-    auto input =
-        std::make_shared<SessionUpdateParams>(ParseSessionUpdateParams(params));
-    const std::string record =
-        store.enabled() ? UpdateRecord(*input, params) : "";
+    SessionUpdateParams input = ParseSessionUpdateParams(params);
+    std::string record = store.enabled() ? UpdateRecord(input, params) : "";
+    ApplyUpdate(std::move(input), std::move(record), std::move(r));
+  }
+
+  // A session.update frame of the common shape read without a DOM
+  // (update_frame.h); false, having done nothing, leaves the frame to the
+  // strict path. Counted and answered as the strict path does.
+  bool FastSessionUpdate(std::string_view frame, int max_depth,
+                         std::function<void(std::string)>& send) {
+    std::optional<UpdateFrame> parsed = ReadUpdateFrame(frame, max_depth);
+    if (!parsed) return false;
+    std::string record;
+    if (store.enabled()) {
+      std::optional<std::string> compact = EncodeCompactUpdate(parsed->params);
+      // Stored as the JSON text of its params then, which the DOM has.
+      if (!compact) return false;
+      record = std::move(*compact);
+    }
+    ++requests;
+    Responder r(std::move(parsed->id), false, std::move(send));
+    try {
+      ApplyUpdate(std::move(parsed->params), std::move(record), r);
+    } catch (...) {
+      Fail(r, std::current_exception());
+    }
+    return true;
+  }
+
+  void ApplyUpdate(SessionUpdateParams input, std::string record, Responder r) {
     // A few poses take microseconds: not worth a hand-off to the pool.
-    const bool short_task = input->poses.size() <= kInlinePoses &&
-                            input->factors.size() <= kInlineFactors;
+    const bool short_task = input.poses.size() <= kInlinePoses &&
+                            input.factors.size() <= kInlineFactors;
+    const std::string id = input.session;
     OnSessionLogged(
-        input->session, r, record, short_task, [this, input](Session& s) {
+        id, r, std::move(record), short_task,
+        [this, input = std::move(input)](Session& s) {
           const auto start = Clock::now();
           UpdateOutcome outcome;
           try {
-            s.CheckGrowth(input->poses.size());
-            outcome = s.Apply(*input);
+            s.CheckGrowth(input.poses.size());
+            outcome = s.Apply(input);
           } catch (const LimitError& e) {
             throw RpcError(RpcErrorCode::kLimitExceeded, e.what(), e.data());
           } catch (const IndeterminateSystemError& e) {
@@ -499,16 +531,7 @@ struct Service::Impl {
           if (outcome.updates > 0) latency.Add(us / outcome.updates);
           spdlog::debug("session={} update poses={} us={:.0f}", s.id(),
                         outcome.poses, us);
-          return json{
-              {"estimate", EstimateToJson(outcome.estimate)},
-              {"poses", outcome.poses},
-              {"factors", outcome.factors},
-              {"stats",
-               {{"updates", outcome.updates},
-                {"variables_reeliminated", outcome.variables_reeliminated},
-                {"cliques_recomputed", outcome.cliques_recomputed},
-                {"variables_relinearized", outcome.variables_relinearized},
-                {"update_us", us}}}};
+          return UpdateResultText(outcome, us);
         });
   }
 
@@ -1127,6 +1150,12 @@ void Service::Register(Dispatcher& dispatcher) {
   });
   add("session.update", [impl](const json& p, const Connection&, Responder r) {
     impl->SessionUpdate(p, r);
+  });
+  // session.update frames of the common shape skip the DOM.
+  dispatcher.SetFastPath([impl, &dispatcher](
+                             std::string_view frame, const Connection&,
+                             std::function<void(std::string)>& send) {
+    return impl->FastSessionUpdate(frame, dispatcher.options().max_depth, send);
   });
   add("session.estimate", [impl](const json& p, const Connection&,
                                  Responder r) { impl->SessionEstimate(p, r); });

@@ -4,6 +4,8 @@
 #include <utility>
 #include <vector>
 
+#include "sigmad/proto/json_text.h"
+
 namespace sigmad {
 namespace {
 
@@ -36,21 +38,36 @@ std::string DumpLine(const json& value) {
 struct Responder::State {
   json id;
   bool notification = false;
-  std::function<void(json)> deliver;
+  std::function<void(std::string)> deliver;
   std::atomic<bool> done{false};
 
-  void Deliver(json response) {
+  void Deliver(std::string line) {
     if (done.exchange(true)) return;
-    deliver(notification ? json(nullptr) : std::move(response));
+    deliver(notification ? std::string() : std::move(line));
+  }
+
+  // {"id":...,"jsonrpc":"2.0","result":...}: the members in the order
+  // DumpLine writes them (sorted), so the line is the same as the DOM's.
+  std::string ResultLine(std::string_view result_json) const {
+    std::string line = R"({"id":)";
+    if (id.is_number_unsigned()) {
+      AppendJsonInteger(line, id.get<std::uint64_t>());
+    } else {
+      line += DumpLine(id);
+    }
+    line += R"(,"jsonrpc":"2.0","result":)";
+    line += result_json;
+    line += '}';
+    return line;
   }
 
   ~State() {
     if (done.load()) return;
     try {
-      Deliver(ErrorResponse(
+      Deliver(DumpLine(ErrorResponse(
           RpcError(RpcErrorCode::kInternalError,
                    "internal error: the handler gave no response"),
-          id));
+          id)));
     } catch (...) {
       // A destructor must not throw; the transport is gone.
     }
@@ -58,22 +75,30 @@ struct Responder::State {
 };
 
 Responder::Responder(json id, bool notification,
-                     std::function<void(json response)> deliver)
+                     std::function<void(std::string line)> deliver)
     : state_(std::make_shared<State>()) {
   state_->id = std::move(id);
   state_->notification = notification;
   state_->deliver = std::move(deliver);
 }
 
-void Responder::Result(json result) {
+void Responder::Result(const json& result) {
   if (state_->done.load()) return;
-  state_->Deliver(
-      {{"jsonrpc", "2.0"}, {"id", state_->id}, {"result", std::move(result)}});
+  state_->Deliver(state_->notification ? std::string()
+                                       : state_->ResultLine(DumpLine(result)));
+}
+
+void Responder::ResultText(std::string_view result_json) {
+  if (state_->done.load()) return;
+  state_->Deliver(state_->notification ? std::string()
+                                       : state_->ResultLine(result_json));
 }
 
 void Responder::Error(const RpcError& e) {
   if (state_->done.load()) return;
-  state_->Deliver(ErrorResponse(e, state_->id));
+  state_->Deliver(state_->notification
+                      ? std::string()
+                      : DumpLine(ErrorResponse(e, state_->id)));
 }
 
 void Responder::Fail(std::exception_ptr e) {
@@ -89,6 +114,29 @@ const json& Responder::id() const { return state_->id; }
 
 Dispatcher::Dispatcher(DispatcherOptions options)
     : options_(std::move(options)) {}
+
+void Dispatcher::SetFastPath(FrameFastPath fast_path) {
+  auto shared =
+      fast_path ? std::make_shared<const FrameFastPath>(std::move(fast_path))
+                : nullptr;
+  std::lock_guard lock(mutex_);
+  fast_path_ = std::move(shared);
+}
+
+bool Dispatcher::TryFastPath(std::string_view frame,
+                             const std::shared_ptr<ConnectionState>& connection,
+                             std::function<void(std::string)>& send) {
+  // Before a hello the strict path tells what may be called.
+  if (options_.require_hello && !connection->authenticated.load()) {
+    return false;
+  }
+  std::shared_ptr<const FrameFastPath> fast_path;
+  {
+    std::lock_guard lock(mutex_);
+    fast_path = fast_path_;
+  }
+  return fast_path != nullptr && (*fast_path)(frame, connection, send);
+}
 
 void Dispatcher::Register(std::string method, Handler handler,
                           bool public_method) {
@@ -109,11 +157,11 @@ std::string Dispatcher::ErrorLine(const RpcError& e, const json& id) {
 
 void Dispatcher::Call(const json& request,
                       const std::shared_ptr<ConnectionState>& connection,
-                      std::function<void(json)> done) {
+                      std::function<void(std::string)> done) {
   // The envelope; an invalid one is answered even without an id.
   json id = nullptr;
   const auto invalid = [&](const std::string& what) {
-    done(ErrorResponse(InvalidRequest(what), id));
+    done(DumpLine(ErrorResponse(InvalidRequest(what), id)));
   };
   if (!request.is_object()) {
     return invalid("expected a request object, got " +
@@ -157,7 +205,7 @@ void Dispatcher::Call(const json& request,
     }
   }
   const auto fail = [&](const RpcError& e) {
-    done(notification ? json(nullptr) : ErrorResponse(e, id));
+    done(notification ? std::string() : DumpLine(ErrorResponse(e, id)));
   };
   if (entry == nullptr) {
     return fail(RpcError(RpcErrorCode::kMethodNotFound,
@@ -188,6 +236,7 @@ void Dispatcher::HandleFrame(std::string_view frame,
     send(std::string());
     return;
   }
+  if (TryFastPath(frame, connection, send)) return;
   json value;
   try {
     value = ParseFrame(frame, options_.max_depth);
@@ -197,9 +246,7 @@ void Dispatcher::HandleFrame(std::string_view frame,
   }
 
   if (!value.is_array()) {
-    Call(value, connection, [send = std::move(send)](json response) {
-      send(response.is_null() ? std::string() : DumpLine(response));
-    });
+    Call(value, connection, std::move(send));
     return;
   }
 
@@ -217,7 +264,7 @@ void Dispatcher::HandleFrame(std::string_view frame,
 
   struct Batch {
     std::mutex mutex;
-    std::vector<json> responses;
+    std::vector<std::string> responses;
     std::size_t remaining = 0;
     std::function<void(std::string)> send;
   };
@@ -226,18 +273,22 @@ void Dispatcher::HandleFrame(std::string_view frame,
   batch->remaining = value.size();
   batch->send = std::move(send);
   for (std::size_t i = 0; i < value.size(); ++i) {
-    Call(value[i], connection, [batch, i](json response) {
+    Call(value[i], connection, [batch, i](std::string response) {
       {
         std::lock_guard lock(batch->mutex);
         batch->responses[i] = std::move(response);
         if (--batch->remaining != 0) return;
       }
-      // The last outcome: no other thread touches the batch any more.
-      json out = json::array();
-      for (json& r : batch->responses) {
-        if (!r.is_null()) out.push_back(std::move(r));
+      // The last outcome: no other thread touches the batch any more. The
+      // responses joined as DumpLine writes an array of them.
+      std::string out;
+      for (const std::string& r : batch->responses) {
+        if (r.empty()) continue;
+        out += out.empty() ? '[' : ',';
+        out += r;
       }
-      batch->send(out.empty() ? std::string() : DumpLine(out));
+      if (!out.empty()) out += ']';
+      batch->send(std::move(out));
     });
   }
 }

@@ -24,6 +24,7 @@ sigmad_add_test(protocol_test
   proto-json/dispatcher_test.cpp
   proto-json/framing_test.cpp
   proto-json/json_limits_test.cpp
+  proto-json/json_text_test.cpp
   proto-json/messages_test.cpp
   proto-json/rpc_error_test.cpp
   proto-json/schema_test.cpp)
@@ -81,5 +82,8 @@ sigmad_add_test(server_unit_test
   server/session_file_test.cpp
   server/compact_update_test.cpp
   server/store_test.cpp
-  server/service_recovery_test.cpp)
+  server/service_recovery_test.cpp
+  server/update_frame_test.cpp
+  server/update_result_test.cpp
+  server/fast_update_test.cpp)
 target_link_libraries(server_unit_test PRIVATE sigmad::server)

@@ -469,5 +469,72 @@ TEST(DispatcherLinesTest, NotificationAndErrorLines) {
   EXPECT_NO_THROW(DumpLine(json("bad \xff")));
 }
 
+TEST(DispatcherLinesTest, ResultTextIsTheLineOfTheSameResult) {
+  const json result = {{"b", {1.5, -0.0, 1e-7}}, {"a", "x\u00e9"}, {"c", 7}};
+  for (const json& id : {json(0), json(18446744073709551615ull), json(-3),
+                         json(2.5), json("req \"1\""), json(nullptr)}) {
+    std::string as_dom;
+    std::string as_text;
+    Responder(id, false, [&](std::string line) {
+      as_dom = line;
+    }).Result(result);
+    Responder(id, false, [&](std::string line) {
+      as_text = line;
+    }).ResultText(DumpLine(result));
+    EXPECT_EQ(as_text, as_dom) << id;
+    EXPECT_EQ(as_dom,
+              DumpLine({{"jsonrpc", "2.0"}, {"id", id}, {"result", result}}));
+  }
+  std::string notified = "unset";
+  Responder(1, true, [&](std::string line) {
+    notified = line;
+  }).ResultText("{}");
+  EXPECT_EQ(notified, "") << "a notification's outcome is dropped";
+}
+
+TEST_F(DispatcherTest, FastPathTakesTheFramesItAnswersAndLeavesTheRest) {
+  std::vector<std::string> seen;
+  dispatcher_.SetFastPath([&](std::string_view frame,
+                              const std::shared_ptr<ConnectionState>&,
+                              std::function<void(std::string)>& send) {
+    seen.emplace_back(frame);
+    if (frame.find("fast") == std::string_view::npos) return false;
+    send("fast reply");
+    return true;
+  });
+  Sink sink;
+  dispatcher_.HandleFrame(R"({"fast":1})", connection_, sink.Send());
+  EXPECT_EQ(sink.Lines(), std::vector<std::string>{"fast reply"});
+  // Declined: answered by the strict path, with `send` still whole.
+  EXPECT_EQ(Call(R"({"jsonrpc":"2.0","id":1,"method":"echo","params":[2]})")
+                .at("result"),
+            json({2}));
+  EXPECT_EQ(seen.size(), 2u);
+  EXPECT_TRUE(Call("  ").is_null());
+  EXPECT_EQ(seen.size(), 2u) << "blank frames are not offered";
+  dispatcher_.SetFastPath(nullptr);
+  EXPECT_EQ(Code(Call(R"({"fast":1})")), -32600);
+}
+
+TEST(DispatcherFastPathTest, NotOfferedBeforeHelloWhenATokenIsRequired) {
+  Dispatcher gated(DispatcherOptions{.require_hello = true});
+  int offered = 0;
+  gated.SetFastPath([&](std::string_view,
+                        const std::shared_ptr<ConnectionState>&,
+                        std::function<void(std::string)>&) {
+    ++offered;
+    return false;
+  });
+  auto connection = std::make_shared<ConnectionState>();
+  Sink sink;
+  gated.HandleFrame(R"({"jsonrpc":"2.0","id":1,"method":"x"})", connection,
+                    sink.Send());
+  EXPECT_EQ(offered, 0);
+  connection->authenticated = true;
+  gated.HandleFrame(R"({"jsonrpc":"2.0","id":1,"method":"x"})", connection,
+                    sink.Send());
+  EXPECT_EQ(offered, 1);
+}
+
 }  // namespace
 }  // namespace sigmad

@@ -32,12 +32,15 @@ struct ConnectionState {
 // handler gave no response"). Any thread may answer, at any time.
 class Responder {
  public:
-  // `deliver` is called once: with the response object, or with null for a
-  // notification (whose outcome is dropped).
+  // `deliver` is called once: with the response line (no '\n'), or with an
+  // empty string for a notification (whose outcome is dropped).
   Responder(nlohmann::json id, bool notification,
-            std::function<void(nlohmann::json response)> deliver);
+            std::function<void(std::string line)> deliver);
 
-  void Result(nlohmann::json result);
+  void Result(const nlohmann::json& result);
+  // The same with the result written already, as DumpLine writes it: a
+  // reply built without a DOM.
+  void ResultText(std::string_view result_json);
   void Error(const RpcError& e);
   // Converts via ToRpcError.
   void Fail(std::exception_ptr e);
@@ -55,6 +58,15 @@ class Responder {
 using Handler = std::function<void(
     const nlohmann::json& params,
     const std::shared_ptr<ConnectionState>& connection, Responder responder)>;
+
+// Tried on a frame before it is parsed (when the connection may call every
+// method): either takes the frame, returns true and calls `send` exactly
+// once as HandleFrame does, or returns false having done nothing, and the
+// frame takes the strict path. It must answer every frame it takes as the
+// strict path would, byte for byte (update_frame.h).
+using FrameFastPath = std::function<bool(
+    std::string_view frame, const std::shared_ptr<ConnectionState>& connection,
+    std::function<void(std::string)>& send)>;
 
 struct DispatcherOptions {
   int max_depth = kDefaultMaxDepth;
@@ -74,6 +86,10 @@ class Dispatcher {
   // HandleFrame.
   void Register(std::string method, Handler handler,
                 bool public_method = false);
+
+  // Replaces the fast path (null: none). Safe to call concurrently with
+  // HandleFrame.
+  void SetFastPath(FrameFastPath fast_path);
 
   // One frame (a line without '\n'). Calls send(line) exactly once, possibly
   // later and from another thread: with the response line (a batch's
@@ -106,15 +122,20 @@ class Dispatcher {
     bool public_method = false;
   };
 
-  // Runs one request of a frame; done(response) once, with null for no
-  // response.
+  // Runs one request of a frame; done(response line) once, with an empty
+  // string for no response.
   void Call(const nlohmann::json& request,
             const std::shared_ptr<ConnectionState>& connection,
-            std::function<void(nlohmann::json)> done);
+            std::function<void(std::string)> done);
+  // Whether the fast path took the frame.
+  bool TryFastPath(std::string_view frame,
+                   const std::shared_ptr<ConnectionState>& connection,
+                   std::function<void(std::string)>& send);
 
   DispatcherOptions options_;
   mutable std::mutex mutex_;
   std::unordered_map<std::string, std::shared_ptr<const Entry>> handlers_;
+  std::shared_ptr<const FrameFastPath> fast_path_;
 };
 
 // Serialises a response or notification (invalid UTF-8 in strings is
