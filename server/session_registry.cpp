@@ -414,7 +414,7 @@ void Session::Account(bool exact) {
 
 std::shared_ptr<Session> SessionRegistry::Create(
     SessionCreateParams input, std::shared_ptr<SessionQueue> queue) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::shared_mutex> lock(mutex_);
   if (sessions_.size() >= max_sessions_) {
     throw LimitError("too many sessions (the limit is " +
                      std::to_string(max_sessions_) +
@@ -432,7 +432,7 @@ std::shared_ptr<Session> SessionRegistry::Create(
 std::shared_ptr<Session> SessionRegistry::Restore(
     std::uint64_t number, SessionCreateParams input,
     std::shared_ptr<SessionQueue> queue) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::shared_mutex> lock(mutex_);
   auto session =
       std::make_shared<Session>("s-" + std::to_string(number), std::move(input),
                                 std::move(queue), ledger_);
@@ -442,14 +442,14 @@ std::shared_ptr<Session> SessionRegistry::Restore(
 }
 
 void SessionRegistry::ReserveIds(std::uint64_t next) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::shared_mutex> lock(mutex_);
   next_id_ = std::max(next_id_, next);
 }
 
 std::shared_ptr<Session> SessionRegistry::Get(const std::string& id) const {
   const std::optional<std::uint64_t> number = ParseNumberedId(id, 's');
   if (!number) return nullptr;
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::shared_lock<std::shared_mutex> lock(mutex_);
   auto it = sessions_.find(*number);
   return it == sessions_.end() ? nullptr : it->second;
 }
@@ -457,22 +457,30 @@ std::shared_ptr<Session> SessionRegistry::Get(const std::string& id) const {
 bool SessionRegistry::Close(const std::string& id) {
   const std::optional<std::uint64_t> number = ParseNumberedId(id, 's');
   if (!number) return false;
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::shared_mutex> lock(mutex_);
   return sessions_.erase(*number) > 0;
 }
 
 std::vector<std::shared_ptr<Session>> SessionRegistry::List(
     const std::optional<std::string>& tag) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  std::vector<std::shared_ptr<Session>> out;
-  for (const auto& [number, session] : sessions_) {
-    if (!tag || session->HasTag(*tag)) out.push_back(session);
+  std::vector<std::pair<std::uint64_t, std::shared_ptr<Session>>> chosen;
+  {
+    std::shared_lock<std::shared_mutex> lock(mutex_);
+    for (const auto& [number, session] : sessions_) {
+      if (!tag || session->HasTag(*tag)) chosen.emplace_back(number, session);
+    }
   }
+  // Creation order is number order.
+  std::sort(chosen.begin(), chosen.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::shared_ptr<Session>> out;
+  out.reserve(chosen.size());
+  for (auto& [number, session] : chosen) out.push_back(std::move(session));
   return out;
 }
 
 std::size_t SessionRegistry::size() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::shared_lock<std::shared_mutex> lock(mutex_);
   return sessions_.size();
 }
 

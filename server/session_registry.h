@@ -3,7 +3,7 @@
 // the compute pool, or on the thread that asks while the session is idle):
 // updates to one session are ordered, different sessions run in parallel,
 // the engine takes no locks.
-// The registry maps ids ("s-1", "s-2", ...) to sessions under a mutex.
+// The registry maps ids ("s-1", "s-2", ...) to sessions under a shared mutex.
 #pragma once
 
 #include <atomic>
@@ -16,8 +16,10 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <shared_mutex>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "limit_error.h"
@@ -233,8 +235,12 @@ class SessionRegistry {
  private:
   const std::size_t max_sessions_;
   const std::shared_ptr<MemoryLedger> ledger_;
-  mutable std::mutex mutex_;
-  std::map<std::uint64_t, std::shared_ptr<Session>> sessions_;  // by number
+  // Get, on every request, takes it shared: the I/O threads look sessions
+  // up side by side.
+  mutable std::shared_mutex mutex_;
+  // By number; a hash map, as Get runs on every request (a std::map of
+  // thousands of sessions cost it a dozen cache misses).
+  std::unordered_map<std::uint64_t, std::shared_ptr<Session>> sessions_;
   std::uint64_t next_id_ = 1;
 };
 

@@ -49,7 +49,10 @@ struct Responder::State {
   // {"id":...,"jsonrpc":"2.0","result":...}: the members in the order
   // DumpLine writes them (sorted), so the line is the same as the DOM's.
   std::string ResultLine(std::string_view result_json) const {
-    std::string line = R"({"id":)";
+    std::string line;
+    // One allocation: the id, the members, and the '\n' a transport adds.
+    line.reserve(result_json.size() + 64);
+    line += R"({"id":)";
     if (id.is_number_unsigned()) {
       AppendJsonInteger(line, id.get<std::uint64_t>());
     } else {

@@ -1,7 +1,7 @@
 // A session.update request frame of the common shape read straight from its
 // text, without the DOM the dispatcher builds of every other frame: the
-// serving path's most frequent request costs a third less CPU so (no DOM of
-// the frame, no path strings while reading it).
+// serving path's most frequent request then builds no DOM of the frame and
+// no JSON path strings while reading it.
 //
 // The common shape is what clients send: one request object (not a batch,
 // not a notification) with "jsonrpc": "2.0", an id that is null, a string
