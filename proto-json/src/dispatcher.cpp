@@ -119,11 +119,14 @@ Dispatcher::Dispatcher(DispatcherOptions options)
     : options_(std::move(options)) {}
 
 void Dispatcher::SetFastPath(FrameFastPath fast_path) {
-  auto shared =
-      fast_path ? std::make_shared<const FrameFastPath>(std::move(fast_path))
-                : nullptr;
   std::lock_guard lock(mutex_);
-  fast_path_ = std::move(shared);
+  const FrameFastPath* current = nullptr;
+  if (fast_path) {
+    fast_paths_.push_back(
+        std::make_unique<const FrameFastPath>(std::move(fast_path)));
+    current = fast_paths_.back().get();
+  }
+  fast_path_.store(current, std::memory_order_release);
 }
 
 bool Dispatcher::TryFastPath(std::string_view frame,
@@ -133,11 +136,7 @@ bool Dispatcher::TryFastPath(std::string_view frame,
   if (options_.require_hello && !connection->authenticated.load()) {
     return false;
   }
-  std::shared_ptr<const FrameFastPath> fast_path;
-  {
-    std::lock_guard lock(mutex_);
-    fast_path = fast_path_;
-  }
+  const FrameFastPath* fast_path = fast_path_.load(std::memory_order_acquire);
   return fast_path != nullptr && (*fast_path)(frame, connection, send);
 }
 

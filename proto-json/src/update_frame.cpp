@@ -203,6 +203,8 @@ bool ReadParams(PlainJsonScanner& s, SessionUpdateParams* out) {
              });
     }
     if (name == "factors") {
+      // A request of one pose carries a few: one allocation, not two.
+      out->factors.reserve(4);
       return First(kFactors, &seen) && Elements(s, [&] {
                RawFactor raw;
                FactorIn factor;

@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <vector>
 
 #include "sigmad/proto/json_limits.h"
 #include "sigmad/proto/rpc_error.h"
@@ -101,7 +102,8 @@ class Dispatcher {
   // params {} when absent and may answer synchronously or later;
   // exceptions thrown synchronously by a handler become error responses.
   // Unauthenticated calls of non-public methods when require_hello →
-  // -32003 unauthorized.
+  // -32003 unauthorized. A non-blank frame is offered to the fast path
+  // first.
   void HandleFrame(std::string_view frame,
                    const std::shared_ptr<ConnectionState>& connection,
                    std::function<void(std::string)> send);
@@ -135,7 +137,11 @@ class Dispatcher {
   DispatcherOptions options_;
   mutable std::mutex mutex_;
   std::unordered_map<std::string, std::shared_ptr<const Entry>> handlers_;
-  std::shared_ptr<const FrameFastPath> fast_path_;
+  // Every frame reads the fast path: a plain load, no lock and no count of
+  // references to write to. Each one set stays until the dispatcher goes,
+  // so a frame may still run one just replaced.
+  std::atomic<const FrameFastPath*> fast_path_{nullptr};
+  std::vector<std::unique_ptr<const FrameFastPath>> fast_paths_;
 };
 
 // Serialises a response or notification (invalid UTF-8 in strings is
