@@ -220,7 +220,7 @@ struct Service::Impl {
         RequireWritable(*session);
         std::string result = f(*session);
         if (!store.enabled()) {
-          r.ResultText(result);
+          r.ResultText(std::move(result));
           return;
         }
         auto reply = std::make_shared<std::string>(std::move(result));
@@ -228,7 +228,7 @@ struct Service::Impl {
           session->log()->Append(
               record, [this, r, reply](std::exception_ptr e) mutable {
                 if (!e) {
-                  r.ResultText(*reply);
+                  r.ResultText(std::move(*reply));
                   return;
                 }
                 try {

@@ -6,8 +6,9 @@ namespace sigmad::server {
 
 std::string UpdateResultText(const UpdateOutcome& outcome, double update_us) {
   std::string out;
-  // About 90 bytes a pose and 150 for the rest: one allocation.
-  out.reserve(160 + 96 * outcome.estimate.size());
+  // About 90 bytes a pose, 150 for the rest and 64 for the envelope the
+  // Responder puts around it in place: one allocation for the whole line.
+  out.reserve(224 + 96 * outcome.estimate.size());
   out += R"({"estimate":[)";
   for (std::size_t i = 0; i < outcome.estimate.size(); ++i) {
     const PoseEstimate& p = outcome.estimate[i];

@@ -1,10 +1,11 @@
 #include "sigmad/proto/dispatcher.h"
 
+#include <algorithm>
+#include <array>
+#include <charconv>
 #include <string_view>
 #include <utility>
 #include <vector>
-
-#include "sigmad/proto/json_text.h"
 
 namespace sigmad {
 namespace {
@@ -48,20 +49,27 @@ struct Responder::State {
 
   // {"id":...,"jsonrpc":"2.0","result":...}: the members in the order
   // DumpLine writes them (sorted), so the line is the same as the DOM's.
-  std::string ResultLine(std::string_view result_json) const {
-    std::string line;
-    // One allocation: the id, the members, and the '\n' a transport adds.
-    line.reserve(result_json.size() + 64);
-    line += R"({"id":)";
+  // Built in the result's own buffer: with room for the rest reserved in
+  // it, the line costs no allocation.
+  std::string ResultLine(std::string result_json) const {
+    constexpr std::string_view kOpen = R"({"id":)";
+    constexpr std::string_view kMembers = R"(,"jsonrpc":"2.0","result":)";
+    std::array<char, 64> buffer;  // an integer id's head, on the stack
+    std::string dumped;
+    std::string_view head;
     if (id.is_number_unsigned()) {
-      AppendJsonInteger(line, id.get<std::uint64_t>());
+      char* end = std::copy(kOpen.begin(), kOpen.end(), buffer.data());
+      end = std::to_chars(end, buffer.data() + 32, id.get<std::uint64_t>()).ptr;
+      end = std::copy(kMembers.begin(), kMembers.end(), end);
+      head = std::string_view(buffer.data(),
+                              static_cast<std::size_t>(end - buffer.data()));
     } else {
-      line += DumpLine(id);
+      dumped = std::string(kOpen) + DumpLine(id) + std::string(kMembers);
+      head = dumped;
     }
-    line += R"(,"jsonrpc":"2.0","result":)";
-    line += result_json;
-    line += '}';
-    return line;
+    result_json.insert(0, head);
+    result_json += '}';
+    return result_json;
   }
 
   ~State() {
@@ -91,10 +99,11 @@ void Responder::Result(const json& result) {
                                        : state_->ResultLine(DumpLine(result)));
 }
 
-void Responder::ResultText(std::string_view result_json) {
+void Responder::ResultText(std::string result_json) {
   if (state_->done.load()) return;
-  state_->Deliver(state_->notification ? std::string()
-                                       : state_->ResultLine(result_json));
+  state_->Deliver(state_->notification
+                      ? std::string()
+                      : state_->ResultLine(std::move(result_json)));
 }
 
 void Responder::Error(const RpcError& e) {

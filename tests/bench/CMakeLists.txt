@@ -15,3 +15,8 @@ target_link_libraries(fixed_lag_bench PRIVATE sigmad::server sigmad_warnings)
 add_executable(session_memory_bench session_memory_bench.cpp)
 target_link_libraries(session_memory_bench PRIVATE sigmad::server
                                                    sigmad_warnings)
+# The serving path's reading and writing of session.update, old and new.
+sigmad_add_benchmark(update_frame_bench update_frame_bench.cpp)
+target_link_libraries(update_frame_bench PRIVATE sigmad::server)
+target_include_directories(update_frame_bench PRIVATE
+  ${CMAKE_SOURCE_DIR}/tests/unit/server)

@@ -9,29 +9,12 @@
 
 #include "sigmad/proto/dispatcher.h"
 #include "sigmad/proto/factor_json.h"
+#include "update_result_dom.h"
 
 namespace sigmad::server {
 namespace {
 
 using nlohmann::json;
-
-// session.update's result as the service built it as a DOM before it was
-// written as text: the reference the text must equal.
-json ResultDom(const UpdateOutcome& outcome, double us) {
-  json estimate = json::array();
-  for (const PoseEstimate& p : outcome.estimate) {
-    estimate.push_back({{"key", p.key}, {"pose", PoseToJson(p.pose)}});
-  }
-  return {{"estimate", estimate},
-          {"poses", outcome.poses},
-          {"factors", outcome.factors},
-          {"stats",
-           {{"updates", outcome.updates},
-            {"variables_reeliminated", outcome.variables_reeliminated},
-            {"cliques_recomputed", outcome.cliques_recomputed},
-            {"variables_relinearized", outcome.variables_relinearized},
-            {"update_us", us}}}};
-}
 
 TEST(UpdateResultTest, IsTheDomWrittenByDumpLine) {
   std::mt19937_64 rng(3);
@@ -57,7 +40,8 @@ TEST(UpdateResultTest, IsTheDomWrittenByDumpLine) {
     const double us = i % 3 == 0   ? static_cast<double>(count(rng))
                       : i % 3 == 1 ? coordinate(rng) * 1e-3
                                    : std::bit_cast<double>(rng());
-    EXPECT_EQ(UpdateResultText(outcome, us), DumpLine(ResultDom(outcome, us)));
+    EXPECT_EQ(UpdateResultText(outcome, us),
+              DumpLine(test_util::UpdateResultDom(outcome, us)));
   }
 }
 

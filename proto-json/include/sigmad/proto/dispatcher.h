@@ -40,8 +40,9 @@ class Responder {
 
   void Result(const nlohmann::json& result);
   // The same with the result written already, as DumpLine writes it: a
-  // reply built without a DOM.
-  void ResultText(std::string_view result_json);
+  // reply built without a DOM. The line is built in `result_json`'s buffer
+  // (reserve 64 bytes more than it holds, and no allocation is made).
+  void ResultText(std::string result_json);
   void Error(const RpcError& e);
   // Converts via ToRpcError.
   void Fail(std::exception_ptr e);
