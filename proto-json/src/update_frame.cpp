@@ -68,12 +68,18 @@ bool Pose(PlainJsonScanner& s, std::optional<SE2>* out) {
 }
 
 bool ReadPose(PlainJsonScanner& s, PoseIn* out) {
-  enum : unsigned { kKey = 1, kGuess = 2, kGt = 4 };
+  enum : unsigned { kKey = 1, kGuess = 2, kGt = 4, kT = 8 };
   unsigned seen = 0;
   const bool ok = Members(s, [&](std::string_view name) {
     if (name == "key") return First(kKey, &seen) && s.Unsigned(&out->key);
     if (name == "guess") return First(kGuess, &seen) && Pose(s, &out->guess);
     if (name == "gt") return First(kGt, &seen) && Pose(s, &out->gt);
+    if (name == "t") {
+      double t = 0.0;
+      if (!First(kT, &seen) || !s.Number(&t)) return false;
+      out->t = t;
+      return true;
+    }
     return false;
   });
   return ok && (seen & kKey);

@@ -35,16 +35,16 @@ inline nlohmann::json UpdateStreamSessionParams() {
             {{"id", 5}, {"position", {20.0, -7.5}}}}}};
 }
 
-// Adds pose t of `traj` (its ground truth, every third one a guess) to
-// `poses` and its factors to `factors`: the trajectory's (odom, gps, prior)
-// and, every few poses, one of each other type.
+// Adds pose t of `traj` (its ground truth and time, every third one a
+// guess) to `poses` and its factors to `factors`: the trajectory's (odom,
+// gps, prior) and, every few poses, one of each other type.
 inline void AddStep(const Trajectory& traj, const ObservationModel& model,
                     std::size_t t, nlohmann::json& poses,
                     nlohmann::json& factors) {
   using nlohmann::json;
   const SE2& gt = traj.ground_truth[t];
   const std::array<double, 3> z = {gt.x(), gt.y(), gt.theta()};
-  json pose = {{"key", t}, {"gt", PoseToJson(gt)}};
+  json pose = {{"key", t}, {"gt", PoseToJson(gt)}, {"t", 0.1 * t}};
   if (t % 3 == 1) pose["guess"] = {z[0] + 0.25, z[1] - 1, z[2] + 0.0625};
   poses.push_back(std::move(pose));
   for (const Factor& f : traj.StepFactors(t)) {
@@ -229,7 +229,14 @@ inline std::vector<std::string> EdgeFrames() {
        R"({"key":2,"guess":[3.141592653589793,-3.141592653589793,4]})",
        R"({"key":2,"gt":[1,2,3],"note":"x"})",
        R"({"key":2,"features":{}})",
-       R"({ "key" : 2 , "gt" : [ 1 , 2 , 3 ] })"}) {
+       R"({ "key" : 2 , "gt" : [ 1 , 2 , 3 ] })",
+       R"({"key":2,"t":0.5})",
+       R"({"t":1e9,"key":2})",
+       R"({"key":2,"t":-3})",
+       R"({"key":2,"t":"1"})",
+       R"({"key":2,"t":null})",
+       R"({"key":2,"t":1e400})",
+       R"({"key":2,"t":0.5,"t":0.5})"}) {
     out.push_back(with_pose(pose));
   }
   for (
@@ -329,6 +336,7 @@ inline std::vector<std::string> MutatedFrames(
                                                    "\"z\"",
                                                    "\"keys\"",
                                                    "\"type\"",
+                                                   "\"t\"",
                                                    "\"sigmas\"",
                                                    "\"beacon\"",
                                                    "\"features\"",

@@ -6,7 +6,8 @@
 // The common shape is what clients send: one request object (not a batch,
 // not a notification) with "jsonrpc": "2.0", an id that is null, a string
 // or an integer of at most 18 digits, "method": "session.update" and params
-// {"session", "poses"?, "factors"?}, their poses {"key", "guess"?, "gt"?}
+// {"session", "poses"?, "factors"?}, their poses {"key", "guess"?, "gt"?,
+// "t"?}
 // and factors {"type", "keys", "z", "sigmas"?, "beacon"?}, members in any
 // order. Anything else (an escape or a non-ASCII byte in a string, a
 // duplicate or unknown member, "features", a number the plain reading does
