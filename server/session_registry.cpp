@@ -125,10 +125,9 @@ void Session::CheckTimes(const SessionUpdateParams& input) const {
   }
 }
 
-UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
+void Session::CheckNewPoses(const SessionUpdateParams& input) const {
   const Key first = poses();
-  const std::size_t n = input.poses.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < input.poses.size(); ++i) {
     if (input.poses[i].key != first + i) {
       throw InvalidArgumentError(
           "params.poses[" + std::to_string(i) + "].key: expected " +
@@ -138,16 +137,21 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
           std::to_string(input.poses[i].key));
     }
   }
-  if (n == 0 && !input.factors.empty()) {
+  if (input.poses.empty() && !input.factors.empty()) {
     throw InvalidArgumentError(
         "params.factors: factors arrive with a pose; send them with their "
         "newest pose in \"poses\" (a late factor, whose poses the session "
         "has, with the next new pose)");
   }
   CheckTimes(input);
-  // Validate and group every factor before anything changes.
-  std::vector<std::vector<Factor>> steps(n);
-  std::vector<std::vector<bool>> explicit_steps(n);
+}
+
+Session::Steps Session::GroupFactors(const SessionUpdateParams& input) const {
+  const Key first = poses();
+  const std::size_t n = input.poses.size();
+  Steps steps;
+  steps.factors.resize(n);
+  steps.explicit_sigmas.resize(n);
   const Key last = first + n - 1;
   for (std::size_t i = 0; i < input.factors.size(); ++i) {
     const FactorIn& in = input.factors[i];
@@ -169,23 +173,30 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     // the request's first pose.
     const Key newest = factor.NewestKey();
     const std::size_t step = newest < first ? 0 : newest - first;
-    steps[step].push_back(factor);
-    explicit_steps[step].push_back(in.has_sigmas);
+    steps.factors[step].push_back(factor);
+    steps.explicit_sigmas[step].push_back(in.has_sigmas);
   }
+  return steps;
+}
 
+UpdateOutcome Session::RunSteps(const SessionUpdateParams& input,
+                                Steps& steps) {
+  const Key first = poses();
+  const std::size_t n = input.poses.size();
   // A failure in a later step of the request undoes the earlier ones too.
   std::optional<FixedLagSmoother> backup;
   if (n > 1) backup = smoother_;
   UpdateOutcome outcome;
-  std::vector<SE2> used(n);
-  std::vector<std::uint32_t> ends(n);  // the smoother's factors after each
+  steps.guesses.resize(n);
+  steps.ends.resize(n);
   try {
     for (std::size_t t = 0; t < n; ++t) {
       const Key key = first + t;
       Isam2UpdateResult r;
-      used[t] = Step(smoother_, steps[t], key, input.poses[t].guess,
-                     input.poses[t].t, &r);
-      ends[t] = static_cast<std::uint32_t>(smoother_.window().factors().size());
+      steps.guesses[t] = Step(smoother_, steps.factors[t], key,
+                              input.poses[t].guess, input.poses[t].t, &r);
+      steps.ends[t] =
+          static_cast<std::uint32_t>(smoother_.window().factors().size());
       outcome.estimate.push_back({key, smoother_.window().Estimate(key)});
       outcome.variables_reeliminated += r.variables_reeliminated;
       outcome.cliques_recomputed += r.cliques_recomputed;
@@ -197,30 +208,22 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     if (backup) smoother_ = std::move(*backup);
     throw;
   }
+  return outcome;
+}
 
-  MarkActive();
-  // Commit the stream (a fixed-lag session keeps only its smoother).
-  bool all_gt = true;
-  for (const PoseIn& pose : input.poses) all_gt = all_gt && pose.gt;
-  poses_ += n;
-  factors_ += input.factors.size();
-  updates_ += outcome.updates;
-  if (lag_.fixed()) {
-    ground_truth_missing_ = ground_truth_missing_ || !all_gt;
-    Account(false);
-    outcome.poses = poses();
-    outcome.factors = factors();
-    return outcome;
-  }
+void Session::CommitStream(const SessionUpdateParams& input, const Steps& steps,
+                           bool all_gt) {
+  const std::size_t n = input.poses.size();
   ReserveFor(step_ends_, n);
-  step_ends_.insert(step_ends_.end(), ends.begin(), ends.end());
+  step_ends_.insert(step_ends_.end(), steps.ends.begin(), steps.ends.end());
   ReserveFor(explicit_sigmas_, input.factors.size());
   for (std::size_t t = 0; t < n; ++t) {
-    explicit_sigmas_.insert(explicit_sigmas_.end(), explicit_steps[t].begin(),
-                            explicit_steps[t].end());
+    explicit_sigmas_.insert(explicit_sigmas_.end(),
+                            steps.explicit_sigmas[t].begin(),
+                            steps.explicit_sigmas[t].end());
   }
   ReserveFor(guesses_, n);
-  guesses_.insert(guesses_.end(), used.begin(), used.end());
+  guesses_.insert(guesses_.end(), steps.guesses.begin(), steps.guesses.end());
   if (!ground_truth_missing_ && all_gt) {
     ReserveFor(ground_truth_, n);
     for (const PoseIn& pose : input.poses) {
@@ -230,6 +233,26 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
     ground_truth_missing_ = true;
     ground_truth_.clear();
     ground_truth_.shrink_to_fit();
+  }
+}
+
+UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
+  // Validate and group everything before anything changes.
+  CheckNewPoses(input);
+  Steps steps = GroupFactors(input);
+  UpdateOutcome outcome = RunSteps(input, steps);
+
+  MarkActive();
+  // Commit the stream (a fixed-lag session keeps only its smoother).
+  bool all_gt = true;
+  for (const PoseIn& pose : input.poses) all_gt = all_gt && pose.gt;
+  poses_ += input.poses.size();
+  factors_ += input.factors.size();
+  updates_ += outcome.updates;
+  if (lag_.fixed()) {
+    ground_truth_missing_ = ground_truth_missing_ || !all_gt;
+  } else {
+    CommitStream(input, steps, all_gt);
   }
   Account(false);
   outcome.poses = poses();

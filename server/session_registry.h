@@ -163,6 +163,26 @@ class Session {
   static SE2 Step(FixedLagSmoother& smoother, std::span<const Factor> factors,
                   Key key, const std::optional<SE2>& guess,
                   std::optional<double> time, Isam2UpdateResult* result);
+  // One request's factors grouped by the update (new pose) they join,
+  // then what each update used and left.
+  struct Steps {
+    std::vector<std::vector<Factor>> factors;
+    std::vector<std::vector<bool>> explicit_sigmas;  // FactorIn::has_sigmas
+    std::vector<SE2> guesses;         // the initial guess each used
+    std::vector<std::uint32_t> ends;  // the smoother's factors after each
+  };
+  // Throws InvalidArgumentError unless the request's poses are the next
+  // keys (and carry their times, see CheckTimes) and factors come with one.
+  void CheckNewPoses(const SessionUpdateParams& input) const;
+  // Resolves every factor (beacon, model) and groups them by update;
+  // throws InvalidArgumentError, naming the factor, for one that cannot be.
+  Steps GroupFactors(const SessionUpdateParams& input) const;
+  // One smoother update per new pose; on a failure the smoother is put
+  // back as it was before the first.
+  UpdateOutcome RunSteps(const SessionUpdateParams& input, Steps& steps);
+  // Appends the request to a full-history session's stream.
+  void CommitStream(const SessionUpdateParams& input, const Steps& steps,
+                    bool all_gt);
   // Throws InvalidArgumentError naming params.poses[i].t unless, with a
   // lag in seconds, every new pose has a time, none before the one before.
   void CheckTimes(const SessionUpdateParams& input) const;
