@@ -308,7 +308,7 @@ struct Service::Impl {
       if (s->fixed_lag() && !store.enabled()) {
         throw InvalidArgumentError(
             path + ": session " + s->id() + " is fixed-lag (it keeps " +
-            s->smoother().lag_options().Describe() +
+            s->lag_options().Describe() +
             ") and this --in-memory daemon keeps no log of the poses it "
             "dropped, while learning replays whole trajectories; learn "
             "from full-history sessions or from the dataset");
@@ -575,8 +575,8 @@ struct Service::Impl {
       out["updates"] = s.updates();
       out["memory_bytes"] = s.MeasureMemory();
       const FixedLagSmoother& smoother = s.smoother();
-      out["lag"] = s.lag();
-      out["lag_s"] = s.lag_s();
+      out["lag"] = s.lag_options().lag;
+      out["lag_s"] = s.lag_options().lag_s;
       out["first_kept"] = smoother.first_kept();
       out["marginalized_poses"] = smoother.marginalized_poses();
       out["marginalized_factors"] = smoother.marginalized_factors();

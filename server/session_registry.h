@@ -64,10 +64,9 @@ class Session {
   // Whether the session marginalizes old poses (smoother.lag or lag_s);
   // any thread.
   bool fixed_lag() const { return lag_.fixed(); }
-  // Poses kept at least (0: all, or a lag in seconds), and the lag in
-  // seconds (0: none, or in poses); any thread.
-  std::size_t lag() const { return lag_.lag; }
-  double lag_s() const { return lag_.lag_s; }
+  // The session's lag, in poses or seconds (both 0: every pose kept); any
+  // thread (the smoother's own copy is the queue's).
+  const FixedLagOptions& lag_options() const { return lag_; }
   const std::string& name() const { return name_; }
   const std::vector<std::string>& tags() const { return tags_; }
   bool HasTag(const std::string& tag) const;

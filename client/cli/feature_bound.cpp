@@ -16,11 +16,10 @@ namespace {
 // One factor type's block: its features, the bound's covariance of
 // (log σ₀, w₁, ...) (one for every component) and the true φ by component.
 struct Block {
-  std::string type;
+  FactorType type = FactorType::kOdom;
   std::vector<std::string> features;
   Eigen::MatrixXd covariance;
-  Eigen::MatrixXd lower;  // its Cholesky factor, to draw from it
-  int dim = 0;
+  Eigen::MatrixXd lower;               // its Cholesky factor, to draw from it
   std::vector<Eigen::VectorXd> truth;  // (σ₀, w₁, ...) by component
 };
 
@@ -54,10 +53,10 @@ Block MakeBlock(const Dataset& train, const ObservationModel& truth,
                 const std::string& type_name,
                 const std::vector<std::string>& feature_names) {
   Block b;
-  b.type = type_name;
-  b.features = feature_names;
   const std::optional<FactorType> type = ParseFactorType(type_name);
   if (!type) throw InvalidArgumentError("unknown factor type " + type_name);
+  b.type = *type;
+  b.features = feature_names;
   std::vector<Feature> features;
   std::vector<std::string> learn = {type_name + ".sigma"};
   for (const std::string& name : feature_names) {
@@ -66,14 +65,14 @@ Block MakeBlock(const Dataset& train, const ObservationModel& truth,
   }
   b.covariance = BoundCovariance(train, *type, features);
   b.lower = b.covariance.llt().matrixL();
-  b.dim = FactorDim(*type);
   const ModelParameters phi(learn, truth);
   const Eigen::VectorXd v = phi.ToVector(truth);
   // ToVector lists each quantity's components together: σ₀ of every
   // component, then the first feature's weights, ...
-  for (int c = 0; c < b.dim; ++c) {
+  const int dim = FactorDim(*type);
+  for (int c = 0; c < dim; ++c) {
     Eigen::VectorXd beta(static_cast<Eigen::Index>(features.size() + 1));
-    for (Eigen::Index j = 0; j < beta.size(); ++j) beta[j] = v[j * b.dim + c];
+    for (Eigen::Index j = 0; j < beta.size(); ++j) beta[j] = v[j * dim + c];
     b.truth.push_back(beta);
   }
   return b;
@@ -83,7 +82,7 @@ Block MakeBlock(const Dataset& train, const ObservationModel& truth,
 double LargestError(const std::vector<Block>& blocks, Rng& rng) {
   double largest = 0.0;
   for (const Block& b : blocks) {
-    for (int c = 0; c < b.dim; ++c) {
+    for (int c = 0; c < FactorDim(b.type); ++c) {
       Eigen::VectorXd n(b.lower.rows());
       for (Eigen::Index j = 0; j < n.size(); ++j) n[j] = rng.Normal();
       const Eigen::VectorXd delta = b.lower * n;
@@ -108,10 +107,9 @@ FeatureBoundSummary FeatureModelBound(
   }
   FeatureBoundSummary out;
   for (const Block& b : blocks) {
-    const std::optional<FactorType> type = ParseFactorType(b.type);
-    for (int c = 0; c < b.dim; ++c) {
-      const std::string sigma =
-          b.type + "." + std::string(FactorComponentName(*type, c));
+    for (int c = 0; c < FactorDim(b.type); ++c) {
+      const std::string sigma = std::string(FactorTypeName(b.type)) + "." +
+                                std::string(FactorComponentName(b.type, c));
       out.relative_std[sigma] = std::sqrt(b.covariance(0, 0));
       for (std::size_t j = 0; j < b.features.size(); ++j) {
         const auto k = static_cast<Eigen::Index>(j) + 1;

@@ -87,10 +87,12 @@ std::vector<std::string> CreateSessions(client::Client& c,
 }
 
 // Every step of every trajectory as one session.update, --pipeline in
-// flight; returns the updates sent.
+// flight, pose k of trajectory j at times[j][k] when `times` is not empty
+// (--lag-s); returns the updates sent.
 std::size_t SendUpdates(client::Client& c, const Dataset& dataset,
                         const std::vector<std::string>& ids,
                         const ObservationModel& model,
+                        const std::vector<std::vector<double>>& times,
                         const StreamFlags& flags) {
   std::size_t total = 0;
   for (const Trajectory& t : dataset.trajectories) total += t.num_steps();
@@ -107,13 +109,10 @@ std::size_t SendUpdates(client::Client& c, const Dataset& dataset,
   };
   for (std::size_t k = 0; k < dataset.trajectories.size(); ++k) {
     const Trajectory& trajectory = dataset.trajectories[k];
-    const std::vector<double> times = flags.lag_s != 0.0
-                                          ? PoseTimes(trajectory, flags.file)
-                                          : std::vector<double>();
     for (std::size_t step = 0; step < trajectory.num_steps(); ++step) {
       while (c.in_flight() >= window) receive_one();
       json params = client::StepUpdateParams(ids[k], trajectory, step, model);
-      if (!times.empty()) params["poses"][0]["t"] = times[step];
+      if (!times.empty()) params["poses"][0]["t"] = times[k][step];
       c.Send("session.update", params);
     }
   }
@@ -155,8 +154,11 @@ int RunStream(const StreamFlags& flags) {
   if (flags.tags.empty()) {
     throw InvalidArgumentError("--tag: give at least one tag");
   }
-  if (flags.lag_s != 0.0) {  // every pose's time, before anything is sent
-    for (const Trajectory& t : dataset.trajectories) PoseTimes(t, flags.file);
+  std::vector<std::vector<double>> times;  // every pose's, before any send
+  if (flags.lag_s != 0.0) {
+    for (const Trajectory& t : dataset.trajectories) {
+      times.push_back(PoseTimes(t, flags.file));
+    }
   }
   // The first tag places the sessions: all of one stream on one replica.
   Replicas replicas(flags.connection);
@@ -165,7 +167,7 @@ int RunStream(const StreamFlags& flags) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<std::string> ids =
       CreateSessions(c, dataset, flags, model_json);
-  const std::size_t total = SendUpdates(c, dataset, ids, model, flags);
+  const std::size_t total = SendUpdates(c, dataset, ids, model, times, flags);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();

@@ -34,11 +34,19 @@ void Isam2::Reset() {
 }
 
 void Isam2::Reserve(std::size_t poses, std::size_t factors) {
-  theta_.Reserve(poses);
-  delta_.reserve(poses);
+  ReserveSlots(poses);
+  ReserveFactors(factors);
+}
+
+void Isam2::ReserveFactors(std::size_t factors) {
   factors_.reserve(factors);
   factor_slots_.reserve(factors);
   factor_stamp_.reserve(factors);
+}
+
+void Isam2::ReserveSlots(std::size_t poses) {
+  theta_.Reserve(poses);
+  delta_.reserve(poses);
   slot_factors_.Resize(poses);
   if (tree_.size() < poses) tree_.Resize(poses);
   if (removed_stamp_.size() < poses) {
@@ -117,11 +125,11 @@ void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
   const std::size_t n = theta_.size() + new_values.size();
   if (slot_factors_.num_lists() < n || removed_stamp_.size() < n) {
     // Grow the per-slot arrays geometrically (by a quarter), all at once.
-    Reserve(GrownCapacity(n, slot_factors_.num_lists()), factors_.size());
+    ReserveSlots(GrownCapacity(n, slot_factors_.num_lists()));
   }
-  if (factors_.size() + new_factors.size() > factors_.capacity()) {
-    Reserve(0, GrownCapacity(factors_.size() + new_factors.size(),
-                             factors_.capacity()));
+  if (const std::size_t m = factors_.size() + new_factors.size();
+      m > factors_.capacity()) {
+    ReserveFactors(GrownCapacity(m, factors_.capacity()));
   }
   for (std::size_t i = 0; i < new_values.size(); ++i) {
     theta_.Insert(new_values.keys()[i], new_values.pose_at_slot(i));

@@ -123,6 +123,11 @@ class Isam2 {
     std::vector<std::int32_t> group, row_ptr, row_vars, permutation;
   };
 
+  // Reserve's two halves: the per-slot arrays (and the tree) for `poses`,
+  // the per-factor arrays for `factors`.
+  void ReserveSlots(std::size_t poses);
+  void ReserveFactors(std::size_t factors);
+
   // Algorithm 1, line by line.
   void AddFactorsAndValues(std::span<const Factor> new_factors,
                            const Values& new_values, UpdateState& state);
