@@ -16,46 +16,53 @@ target_link_libraries(sigmad_client
   PUBLIC sigmad::core sigmad::proto nlohmann_json::nlohmann_json
   PRIVATE Boost::headers Threads::Threads sigmad_warnings)
 
+# sigmactl's commands, one folder a role (cli/README.md says what lives where).
 add_library(sigmad_cli STATIC
-  cli/parse_vector.cpp
-  cli/generate_command.cpp
-  cli/import_command.cpp
-  cli/reproduce_plaza.cpp
-  cli/feature_bound.cpp
-  cli/reproduce_features.cpp
-  cli/solve_command.cpp
-  cli/progress_bar.cpp
-  cli/terminal.cpp
-  cli/help_text.cpp
-  cli/json_output.cpp
-  cli/learning_run.cpp
-  cli/learn_command.cpp
-  cli/eval_command.cpp
-  cli/svg_plot.cpp
-  cli/reproduce_command.cpp
-  cli/plot_command.cpp
-  cli/connection.cpp
-  cli/replicas.cpp
-  cli/replica_selection.cpp
-  cli/model_text.cpp
-  cli/online_commands.cpp
-  cli/session_commands.cpp
-  cli/stream_command.cpp
-  cli/learn_online.cpp
-  cli/load_report.cpp
-  cli/load_worker.cpp
-  cli/load_command.cpp
-  cli/daemon_process.cpp
-  cli/learn_ranks.cpp
+  # Commands on files, no daemon: generate, import, solve, learn, eval.
+  cli/files/generate_command.cpp
+  cli/files/import_command.cpp
+  cli/files/solve_command.cpp
+  cli/files/learn_command.cpp
+  cli/files/learn_ranks.cpp
+  cli/files/learning_run.cpp
+  cli/files/eval_command.cpp
+  cli/files/parse_vector.cpp
+  # Commands on a daemon: ping, sessions, stream, learn --addr, estimate, ...
+  cli/daemon/connection.cpp
+  cli/daemon/replicas.cpp
+  cli/daemon/replica_selection.cpp
+  cli/daemon/online_commands.cpp
+  cli/daemon/session_commands.cpp
+  cli/daemon/stream_command.cpp
+  cli/daemon/learn_online.cpp
+  # The load tool.
+  cli/load/load_command.cpp
+  cli/load/load_worker.cpp
+  cli/load/load_report.cpp
+  cli/load/daemon_process.cpp
+  # The experiments: reproduce (the paper), --plaza, --features.
+  cli/reproduce/reproduce_command.cpp
+  cli/reproduce/reproduce_plaza.cpp
+  cli/reproduce/reproduce_features.cpp
+  cli/reproduce/feature_bound.cpp
+  # Terminal and output helpers.
+  cli/output/terminal.cpp
+  cli/output/progress_bar.cpp
+  cli/output/help_text.cpp
+  cli/output/json_output.cpp
+  cli/output/model_text.cpp
+  # Plotting.
+  cli/plot/plot_command.cpp
+  cli/plot/svg_plot.cpp
 )
 target_include_directories(sigmad_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_cli
   PUBLIC sigmad::core sigmad::proto sigmad_client CLI11::CLI11
   PRIVATE Threads::Threads sigmad_warnings)
 
-# The MPI TrajectoryExchange (cli/mpi_exchange.cpp) with SIGMAD_WITH_MPI only.
+# The MPI TrajectoryExchange (cli/files/mpi_exchange.cpp), SIGMAD_WITH_MPI only.
 if(SIGMAD_WITH_MPI)
-  target_sources(sigmad_cli PRIVATE cli/mpi_exchange.cpp)
+  target_sources(sigmad_cli PRIVATE cli/files/mpi_exchange.cpp)
   target_compile_definitions(sigmad_cli PRIVATE SIGMAD_WITH_MPI=1)
   target_link_libraries(sigmad_cli PRIVATE MPI::MPI_CXX)
 endif()

@@ -6,19 +6,19 @@
 #include <memory>
 #include <string>
 
-#include "cli/eval_command.h"
-#include "cli/generate_command.h"
-#include "cli/help_text.h"
-#include "cli/import_command.h"
-#include "cli/learn_command.h"
-#include "cli/load_command.h"
-#include "cli/online_commands.h"
-#include "cli/plot_command.h"
-#include "cli/reproduce_command.h"
-#include "cli/session_commands.h"
-#include "cli/solve_command.h"
-#include "cli/stream_command.h"
-#include "cli/terminal.h"
+#include "cli/daemon/online_commands.h"
+#include "cli/daemon/session_commands.h"
+#include "cli/daemon/stream_command.h"
+#include "cli/files/eval_command.h"
+#include "cli/files/generate_command.h"
+#include "cli/files/import_command.h"
+#include "cli/files/learn_command.h"
+#include "cli/files/solve_command.h"
+#include "cli/load/load_command.h"
+#include "cli/output/help_text.h"
+#include "cli/output/terminal.h"
+#include "cli/plot/plot_command.h"
+#include "cli/reproduce/reproduce_command.h"
 #include "sigmad/error.h"
 
 namespace {

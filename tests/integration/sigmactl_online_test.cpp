@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "child_output.h"
-#include "cli/daemon_process.h"
+#include "cli/load/daemon_process.h"
 #include "run_command.h"
 #include "sigmactl_command.h"
 #include "test_daemon.h"

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/daemon_process.h"
+#include "cli/load/daemon_process.h"
 #include "daemon_test_fixture.h"
 #include "lib/placement.h"
 #include "sigmactl_command.h"

@@ -1,8 +1,8 @@
-// The Cramér-Rao bound of a feature model (cli/feature_bound.h) against the
-// spread of the maximum-likelihood estimate over many training sets drawn
-// from the same model (nav2d h1, whose φ is known): the MLE is efficient,
+// The Cramér-Rao bound of a feature model (cli/reproduce/feature_bound.h)
+// against the spread of the maximum-likelihood estimate over many training sets
+// drawn from the same model (nav2d h1, whose φ is known): the MLE is efficient,
 // so the two must agree, and the bound must shrink as 1/√N.
-#include "cli/feature_bound.h"
+#include "cli/reproduce/feature_bound.h"
 
 #include <gtest/gtest.h>
 

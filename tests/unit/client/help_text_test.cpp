@@ -1,6 +1,6 @@
 // sigmactl's help layout: one-line summaries in the command list, examples
 // after the options, an argument given positionally or by name listed once.
-#include "cli/help_text.h"
+#include "cli/output/help_text.h"
 
 #include <gtest/gtest.h>
 

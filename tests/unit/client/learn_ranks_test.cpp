@@ -1,4 +1,4 @@
-#include "cli/learn_ranks.h"
+#include "cli/files/learn_ranks.h"
 
 #include <gtest/gtest.h>
 

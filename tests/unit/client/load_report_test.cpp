@@ -1,6 +1,6 @@
 // sigmactl load's figures: percentiles and the report's three forms; and
 // the daemon port file it reads.
-#include "cli/load_report.h"
+#include "cli/load/load_report.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/daemon_process.h"
+#include "cli/load/daemon_process.h"
 #include "sigmad/error.h"
 
 namespace sigmad::cli {

@@ -1,6 +1,6 @@
 // How sigmactl prints a model: plain models on one line as before, feature
 // models one formula a line.
-#include "cli/model_text.h"
+#include "cli/output/model_text.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The progress bar's line, and when it draws: only on a terminal, only
 // after a second, escapes only with colour.
-#include "cli/progress_bar.h"
+#include "cli/output/progress_bar.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "cli/svg_plot.h"
+#include "cli/plot/svg_plot.h"
 
 #include <gtest/gtest.h>
 

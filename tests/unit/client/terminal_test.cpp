@@ -1,6 +1,6 @@
 // Terminal detection and colour: colours only on a terminal, never with
 // NO_COLOR set or TERM=dumb.
-#include "cli/terminal.h"
+#include "cli/output/terminal.h"
 
 #include <gtest/gtest.h>
 #include <pty.h>

@@ -1,0 +1,96 @@
+#include "cli/daemon/connection.h"
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "lib/address.h"
+#include "sigmad/error.h"
+
+namespace sigmad::cli {
+
+void AddConnectionFlags(CLI::App* cmd, ConnectionFlags& flags) {
+  cmd->add_option("--addr", flags.addr,
+                  "Daemon address host:port, or replicas a:7474,b:7474,... "
+                  "(default: SIGMAD_ADDR, else " +
+                      std::string(client::kDefaultAddress) + ")");
+  cmd->add_option("--timeout", flags.timeout_s,
+                  "Seconds to wait to connect and for each response")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
+std::string ResolveAddress(const std::string& flag) {
+  if (!flag.empty()) return flag;
+  const char* env = std::getenv("SIGMAD_ADDR");
+  if (env != nullptr && *env != '\0') return env;
+  return client::kDefaultAddress;
+}
+
+bool AddressGiven(const std::string& flag) {
+  const char* env = std::getenv("SIGMAD_ADDR");
+  return !flag.empty() || (env != nullptr && *env != '\0');
+}
+
+std::string TokenFromEnvironment() {
+  const char* env = std::getenv("SIGMAD_TOKEN");
+  if (env != nullptr && *env != '\0') return env;
+  // The daemon's secret file (a container's /run/secrets/...), as sigmad
+  // reads it: whitespace around the token is dropped.
+  const char* file = std::getenv("SIGMAD_TOKEN_FILE");
+  if (file == nullptr || *file == '\0') return "";
+  std::ifstream in(file);
+  if (!in) {
+    throw IoError(std::string("cannot read SIGMAD_TOKEN_FILE ") + file);
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string token = text.str();
+  const std::size_t begin = token.find_first_not_of(" \t\r\n");
+  const std::size_t end = token.find_last_not_of(" \t\r\n");
+  return begin == std::string::npos ? "" : token.substr(begin, end - begin + 1);
+}
+
+client::Client OpenClient(const ConnectionFlags& flags, nlohmann::json* hello) {
+  const auto timeout =
+      std::chrono::milliseconds(static_cast<long long>(flags.timeout_s * 1e3));
+  const std::string address = ResolveAddress(flags.addr);
+  if (address.find(',') != std::string::npos) {
+    throw InvalidArgumentError(
+        "this command talks to one daemon: give one address, not the list '" +
+        address + "'");
+  }
+  client::Client c = client::Client::Connect(address, timeout);
+  nlohmann::json result = c.Hello(TokenFromEnvironment(), "sigmactl");
+  if (hello != nullptr) *hello = std::move(result);
+  return c;
+}
+
+void PrintJson(const nlohmann::json& j) {
+  std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+            << "\n";
+}
+
+std::string Human(const nlohmann::json& j) {
+  if (j.is_string()) return j.get<std::string>();
+  if (j.is_number_float()) {
+    std::ostringstream out;
+    out << std::setprecision(4) << j.get<double>();
+    return out.str();
+  }
+  if (j.is_array()) {
+    std::string out = "(";
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (i > 0) out += ' ';
+      out += Human(j[i]);
+    }
+    return out + ")";
+  }
+  if (j.is_null()) return "-";
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+}  // namespace sigmad::cli

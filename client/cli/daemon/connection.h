@@ -1,0 +1,35 @@
+// Connection settings of the online subcommands: --addr (or SIGMAD_ADDR,
+// default 127.0.0.1:7474; a comma-separated list names replicas, see
+// cli/daemon/replicas.h), --timeout; the token comes from SIGMAD_TOKEN only
+// (never a command-line argument, which other users can read).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "lib/client.h"
+
+namespace sigmad::cli {
+
+struct ConnectionFlags {
+  std::string addr;         // empty: SIGMAD_ADDR, else the default
+  double timeout_s = 30.0;  // connect and per-read deadline
+};
+
+void AddConnectionFlags(CLI::App* cmd, ConnectionFlags& flags);
+// The flag, else SIGMAD_ADDR, else client::kDefaultAddress.
+std::string ResolveAddress(const std::string& flag);
+// True if an address was given by flag or SIGMAD_ADDR.
+bool AddressGiven(const std::string& flag);
+// SIGMAD_TOKEN, or empty.
+std::string TokenFromEnvironment();
+// Connects and says hello (with the token); *hello gets hello's result.
+client::Client OpenClient(const ConnectionFlags& flags,
+                          nlohmann::json* hello = nullptr);
+// One JSON document on stdout.
+void PrintJson(const nlohmann::json& j);
+// A number or string for people: numbers with 4 significant digits.
+std::string Human(const nlohmann::json& j);
+
+}  // namespace sigmad::cli

@@ -1,0 +1,231 @@
+#include "cli/files/generate_command.h"
+
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli/files/parse_vector.h"
+#include "cli/output/help_text.h"
+#include "cli/output/progress_bar.h"
+#include "sigmad/data/city.h"
+#include "sigmad/data/nav2d.h"
+#include "sigmad/error.h"
+#include "sigmad/proto/dataset_json.h"
+
+namespace sigmad::cli {
+namespace {
+
+constexpr const char* kCityPreset = "city";
+// Poses per trajectory when --steps is not given (city: CityOptions'
+// default).
+constexpr int kNav2dDefaultSteps = 100;
+
+struct GenerateFlags {
+  std::string preset = "d1";
+  int trajectories = 1;
+  int steps = kNav2dDefaultSteps;
+  bool steps_given = false;
+  std::uint64_t seed = 0;
+  std::string odom_sigmas;
+  std::string gps_sigmas;
+  // nav2d misspecification (Nav2dOptions' fields of the same names; 0 = off).
+  double gps_correlation = 0.0;
+  double odom_scale_bias = 0.0;
+  double odom_heading_drift = 0.0;
+  double gps_outlier_dof = 0.0;
+  std::string loop_sigmas;
+  int blocks = CityOptions().blocks;
+  bool blocks_given = false;
+  std::string out;
+  bool json = false;
+};
+
+std::vector<std::string> PresetNames() {
+  std::vector<std::string> names = Nav2dOptions::PresetNames();
+  names.emplace_back(kCityPreset);
+  return names;
+}
+
+std::string KnownPresets() {
+  std::string known;
+  for (const std::string& name : PresetNames()) {
+    known += known.empty() ? "" : ", ";
+    known += name;
+  }
+  return known;
+}
+
+Dataset GenerateCityDataset(const GenerateFlags& flags) {
+  if (!flags.gps_sigmas.empty()) {
+    throw InvalidArgumentError(
+        "--gps-sigmas does not apply to --preset city: city datasets have "
+        "odometry and loop closures, no gps (use --odom-sigmas and "
+        "--loop-sigmas)");
+  }
+  CityOptions options;
+  options.trajectories = flags.trajectories;
+  if (flags.steps_given) options.steps = flags.steps;
+  options.seed = flags.seed;
+  options.blocks = flags.blocks;
+  if (!flags.odom_sigmas.empty()) {
+    options.odom_sigmas = ParseVector(flags.odom_sigmas, 3, "--odom-sigmas");
+  }
+  if (!flags.loop_sigmas.empty()) {
+    options.loop_sigmas = ParseVector(flags.loop_sigmas, 3, "--loop-sigmas");
+  }
+  return GenerateCity(options);
+}
+
+Dataset GenerateNav2dDataset(const GenerateFlags& flags) {
+  for (const auto& [given, flag] :
+       {std::pair{!flags.loop_sigmas.empty(), "--loop-sigmas"},
+        std::pair{flags.blocks_given, "--blocks"}}) {
+    if (given) {
+      throw InvalidArgumentError(
+          std::string(flag) + " applies only to --preset city; the nav2d " +
+          "preset " + flags.preset + " has no loop closures and no streets");
+    }
+  }
+  Nav2dOptions options = Nav2dOptions::Preset(flags.preset);
+  options.trajectories = flags.trajectories;
+  options.steps = flags.steps_given ? flags.steps : kNav2dDefaultSteps;
+  options.seed = flags.seed;
+  if (!flags.odom_sigmas.empty()) {
+    options.odom_sigmas = ParseVector(flags.odom_sigmas, 3, "--odom-sigmas");
+  }
+  if (!flags.gps_sigmas.empty()) {
+    options.gps_sigmas = ParseVector(flags.gps_sigmas, 3, "--gps-sigmas");
+  }
+  options.gps_correlation = flags.gps_correlation;
+  options.odom_scale_bias = flags.odom_scale_bias;
+  options.odom_heading_drift = flags.odom_heading_drift;
+  options.gps_outlier_dof = flags.gps_outlier_dof;
+  return GenerateNav2d(options);
+}
+
+int RunGenerate(const GenerateFlags& flags) {
+  const std::vector<std::string> names = PresetNames();
+  if (std::find(names.begin(), names.end(), flags.preset) == names.end()) {
+    throw InvalidArgumentError("unknown preset '" + flags.preset +
+                               "'; known presets: " + KnownPresets());
+  }
+  const bool city = flags.preset == kCityPreset;
+  // The generators report no progress: a spinner for big sets.
+  ProgressBar bar(0, !flags.json, "generate " + flags.preset);
+  const Dataset dataset =
+      city ? GenerateCityDataset(flags) : GenerateNav2dDataset(flags);
+  bar.SetStatus("writing " + flags.out);
+  WriteDatasetFile(dataset, flags.out);
+  bar.Finish();
+
+  const std::size_t trajectories = dataset.trajectories.size();
+  const std::size_t steps =
+      trajectories > 0 ? dataset.trajectories[0].num_steps() : 0;
+  std::size_t factors = 0;
+  std::size_t loops = 0;
+  for (const Trajectory& t : dataset.trajectories) {
+    factors += t.num_factors();
+    for (const Factor& f : t.factors()) {
+      loops += f.type == FactorType::kBetween;
+    }
+  }
+  if (flags.json) {
+    nlohmann::json out = {
+        {"file", flags.out},    {"preset", dataset.preset},
+        {"seed", dataset.seed}, {"trajectories", trajectories},
+        {"steps", steps},       {"factors", factors}};
+    if (city) {
+      out["blocks"] = flags.blocks;
+      out["loop_closures"] = loops;
+    }
+    std::cout << out.dump() << "\n";
+  } else {
+    std::cout << "wrote " << trajectories << " trajectories x " << steps
+              << " steps (" << factors << " factors";
+    if (city) std::cout << ", " << loops << " loop closures";
+    std::cout << ", preset " << dataset.preset << ", seed " << dataset.seed
+              << ") to " << flags.out << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddGenerateCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<GenerateFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "generate",
+      "Generate trajectories with ground truth into a dataset file.\n"
+      "Presets:\n"
+      "  d1    nav2d, odometry + gps, odom sigmas 0.1,0.1,0.1, gps 1,1,0.1\n"
+      "  d2    nav2d, odometry + gps, odom sigmas 1,2,0.1, gps 2,1,0.1\n"
+      "  city  Manhattan-world pose graph (like M3500): 1 m steps on a grid\n"
+      "        of streets, a prior on pose 0, odometry, and loop closures\n"
+      "        (between) on half the revisits; odom and loop sigmas\n"
+      "        0.05,0.05,0.01");
+  AddExamples(cmd,
+              {"sigmactl generate --preset d1 --trajectories 5 --steps 100 "
+               "--seed 1 --out train.json",
+               "sigmactl generate --preset d1 --gps-correlation 0.9 "
+               "--gps-outlier-dof 4 --odom-scale-bias 0.05 --out "
+               "misspecified.json",
+               "sigmactl generate --preset city --steps 3000 --blocks 20 "
+               "--out city.json"});
+  cmd->add_option("--preset", flags->preset,
+                  "Generator and generating sigmas: d1, d2 or city")
+      ->capture_default_str();
+  cmd->add_option("--trajectories,-n", flags->trajectories,
+                  "Number of trajectories")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  CLI::Option* steps =
+      cmd->add_option("--steps,-t", flags->steps,
+                      "Poses per trajectory [default: 100, city 1000]")
+          ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", flags->seed, "Random seed (same seed, same data)")
+      ->capture_default_str();
+  cmd->add_option("--odom-sigmas", flags->odom_sigmas,
+                  "Override the preset's odometry sigmas: x,y,theta");
+  cmd->add_option("--gps-sigmas", flags->gps_sigmas,
+                  "Override the preset's gps sigmas: x,y,theta (d1, d2)");
+  // Misspecified nav2d data: noise the Gaussian model does not describe.
+  cmd->add_option("--gps-correlation", flags->gps_correlation,
+                  "GPS noise AR(1) in time with coefficient R in [0, 1), "
+                  "std still the gps sigma (d1, d2) [default: 0]")
+      ->type_name("R");
+  cmd->add_option("--odom-scale-bias", flags->odom_scale_bias,
+                  "Odometry translation scaled by (1 + B) before the noise, "
+                  "|B| < 0.5 (d1, d2) [default: 0]")
+      ->type_name("B");
+  cmd->add_option("--odom-heading-drift", flags->odom_heading_drift,
+                  "D rad added to every odometry heading change before the "
+                  "noise (d1, d2) [default: 0]")
+      ->type_name("D");
+  cmd->add_option("--gps-outlier-dof", flags->gps_outlier_dof,
+                  "Heavy-tailed gps noise: Student-t with NU > 2 degrees of "
+                  "freedom, std the gps sigma; 0 = Gaussian (d1, d2) "
+                  "[default: 0]")
+      ->type_name("NU");
+  cmd->add_option("--loop-sigmas", flags->loop_sigmas,
+                  "Override the loop-closure sigmas: x,y,theta (city)");
+  CLI::Option* blocks =
+      cmd->add_option("--blocks", flags->blocks,
+                      "The city is N x N blocks of 10 m (city)")
+          ->capture_default_str()
+          ->check(CLI::Range(1, 100000));
+  cmd->add_option("--out,-o", flags->out, "Dataset file to write (JSON)")
+      ->required();
+  cmd->add_flag("--json", flags->json,
+                "Print one JSON object: file, preset, seed, trajectories, "
+                "steps, factors");
+  cmd->callback([flags, steps, blocks, &run] {
+    flags->steps_given = steps->count() > 0;
+    flags->blocks_given = blocks->count() > 0;
+    run = [flags] { return RunGenerate(*flags); };
+  });
+}
+
+}  // namespace sigmad::cli

@@ -1,0 +1,115 @@
+#include "cli/files/import_command.h"
+
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli/output/help_text.h"
+#include "sigmad/data/plaza.h"
+#include "sigmad/proto/dataset_json.h"
+
+namespace sigmad::cli {
+namespace {
+
+struct ImportFlags {
+  std::string source;
+  std::string dir = "data/plaza";
+  std::string name = "plaza1";
+  int window = 500;
+  std::string attach = "next";
+  std::string out;
+  bool json = false;
+};
+
+int RunImportPlaza(const ImportFlags& flags) {
+  PlazaOptions options;
+  options.window = flags.window;
+  options.attach = flags.attach == "nearest" ? RangeAttachment::kNearest
+                                             : RangeAttachment::kNext;
+  const PlazaRun run = ReadPlazaRun(flags.dir, flags.name);
+  PlazaSummary summary;
+  const Dataset dataset = PlazaDataset(run, options, &summary);
+  WriteDatasetFile(dataset, flags.out);
+  if (flags.json) {
+    std::cout << nlohmann::json{{"file", flags.out},
+                                {"run", flags.name},
+                                {"windows", summary.windows},
+                                {"poses", summary.poses},
+                                {"ranges", summary.ranges},
+                                {"ranges_dropped", summary.ranges_dropped},
+                                {"late_ranges", summary.late_ranges},
+                                {"beacons", run.beacons.size()},
+                                {"attach", flags.attach},
+                                {"ground_truth_heading", false}}
+                     .dump()
+              << "\n";
+  } else {
+    std::cout << "wrote " << summary.windows << " windows of "
+              << (flags.window == 0 ? summary.poses : flags.window)
+              << " poses (" << summary.poses << " in all, " << summary.ranges
+              << " ranges attached to the " << flags.attach << " pose";
+    if (summary.late_ranges > 0) {
+      std::cout << ", " << summary.late_ranges << " of them late";
+    }
+    if (summary.ranges_dropped > 0) {
+      std::cout << ", " << summary.ranges_dropped << " after the last pose "
+                << "dropped";
+    }
+    std::cout << ", " << run.beacons.size() << " beacons) from " << flags.name
+              << " to " << flags.out
+              << "\nthe ground truth's heading is not a measurement: poses "
+                 "are judged on x, y only\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddImportCommand(CLI::App& app, std::function<int()>& run) {
+  auto flags = std::make_shared<ImportFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "import",
+      "Convert a recorded robot run into a dataset file. Sources:\n"
+      "  plaza  The Plaza range-only runs (data/plaza/README.md): wheel\n"
+      "         odometry (d, 0, dθ), UWB ranges to surveyed beacons, RTK GPS\n"
+      "         ground truth. Each window of N poses is one trajectory; it\n"
+      "         starts at the ground truth's position with the heading of\n"
+      "         travel (the heading column is not a measurement), under a\n"
+      "         prior of sigmas 0.05 m, 0.05 m, 0.05 rad. A range goes to\n"
+      "         the next pose in time (--attach next) or the nearest\n"
+      "         (--attach nearest: those taken after their pose arrive\n"
+      "         late, with the next step). The dataset's model is GTSAM's\n"
+      "         Plaza example: odometry 0.05, 0.01, 0.1; range 100 under\n"
+      "         Tukey c = 15. Poses are judged on x, y only.");
+  AddExamples(cmd, {"sigmactl import plaza --name plaza1 --window 500 --out "
+                    "plaza1.json",
+                    "sigmactl import plaza --dir data/plaza --name plaza2 "
+                    "--window 0 --out plaza2_whole.json"});
+  cmd->add_option("source", flags->source, "What to import: plaza")
+      ->required()
+      ->check(CLI::IsMember({"plaza"}));
+  cmd->add_option("--dir", flags->dir,
+                  "Folder of NAME_ground_truth.txt, NAME_odometry.txt, "
+                  "NAME_ranges.txt, NAME_beacons.txt")
+      ->capture_default_str();
+  cmd->add_option("--name", flags->name, "The run: plaza1 or plaza2")
+      ->capture_default_str();
+  cmd->add_option("--window", flags->window,
+                  "Poses per trajectory; 0: the whole run as one")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--attach", flags->attach,
+                  "Which pose a range goes to: next or nearest")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"next", "nearest"}));
+  cmd->add_option("--out,-o", flags->out, "Dataset file to write (JSON)")
+      ->required();
+  cmd->add_flag("--json", flags->json,
+                "Print one JSON object: file, run, windows, poses, ranges, "
+                "ranges_dropped, late_ranges, beacons, attach");
+  cmd->callback(
+      [flags, &run] { run = [flags] { return RunImportPlaza(*flags); }; });
+}
+
+}  // namespace sigmad::cli
