@@ -170,20 +170,19 @@ if ! timeout 20 docker info >/dev/null 2>&1; then
 fi
 say "docker: engine $(docker version -f '{{.Server.Version}}'), storage $(docker info -f '{{.Driver}}')"
 
-# The Debian mirror apt uses here: SIGMAD_DEBIAN_MIRROR, else the first
-# bookworm source configured, else deb.debian.org.
+# The Debian mirror apt uses here: SIGMAD_DEBIAN_MIRROR, else the source apt
+# itself is configured with for bookworm (apt-get indextargets reads every
+# sources.list and .sources file, in either format); none: the script stops.
+apt_source() {  # apt_source CODENAME: that suite's repository URI, or nothing
+  apt-get indextargets --format '$(CODENAME) $(TARGET_OF) $(REPO_URI)' \
+    2>/dev/null | awk -v c="$1" '$1 == c && $2 == "deb" {sub("/$", "", $3); print $3; exit}'
+}
 debian_mirror() {
   if [ -n "${SIGMAD_DEBIAN_MIRROR:-}" ]; then echo "$SIGMAD_DEBIAN_MIRROR"; return; fi
-  local m
-  m=$(awk '/^URIs:/ {u = $2} /^Suites:/ && / bookworm( |$)/ && u {print u; exit}
-           /^$/ {u = ""}' /etc/apt/sources.list.d/*.sources 2>/dev/null || true)
-  [ -n "$m" ] || m=$(awk '$1 == "deb" && $3 == "bookworm" {print $2; exit}' \
-    /etc/apt/sources.list /etc/apt/sources.list.d/*.list 2>/dev/null || true)
-  echo "${m:-http://deb.debian.org/debian}"
+  apt_source bookworm
 }
 security_mirror() {
-  awk '/^URIs:/ {u = $2} /^Suites:/ && /bookworm-security/ && u {print u; exit}
-       /^$/ {u = ""}' /etc/apt/sources.list.d/*.sources 2>/dev/null || true
+  apt_source bookworm-security
 }
 
 # The base images, as Debian's own are made: a minbase debootstrap, with the
@@ -193,6 +192,9 @@ security_mirror() {
 if ! dk image inspect debian:bookworm >/dev/null 2>&1 ||
    ! dk image inspect debian:bookworm-slim >/dev/null 2>&1; then
   mirror=$(debian_mirror)
+  [ -n "$mirror" ] || fail "no Debian bookworm source in apt's configuration" \
+    "(apt-get indextargets lists none): add one, or set SIGMAD_DEBIAN_MIRROR" \
+    "to a Debian mirror's URL"
   security=$(security_mirror)
   say "making debian:bookworm and debian:bookworm-slim with debootstrap from $mirror"
   rootfs=$work/rootfs
