@@ -7,6 +7,7 @@ add_library(sigmad_proto
   src/json_text.cpp
   src/messages.cpp
   src/model_json.cpp
+  src/parse_error_reason.cpp
   src/rpc_error.cpp
   src/update_frame.cpp
 )

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "json_reader.h"
+#include "parse_error_reason.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
 #include "sigmad/graph/factor.h"
@@ -190,21 +191,6 @@ void CheckDepth(const std::string& text, const std::string& path) {
                    "JSON nested deeper than " +
                        std::to_string(kDatasetMaxDepth) + " levels at byte " +
                        std::to_string(deep));
-}
-
-// "[json.exception.parse_error.101] parse error at line 3, column 4: what"
-// → "what"; the line goes into the ParseError.
-std::string ParseErrorReason(const std::string& what) {
-  std::string_view reason = what;
-  if (const auto end = reason.find("] "); end != std::string_view::npos) {
-    reason.remove_prefix(end + 2);
-  }
-  if (reason.starts_with("parse error")) {
-    if (const auto colon = reason.find(": "); colon != std::string_view::npos) {
-      reason.remove_prefix(colon + 2);
-    }
-  }
-  return std::string(reason);
 }
 
 std::string Dump(const json& j) {

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 
+#include "parse_error_reason.h"
 #include "sigmad/proto/rpc_error.h"
 
 namespace sigmad {
@@ -44,21 +45,6 @@ std::size_t Utf8SequenceLength(std::string_view text, std::size_t i) {
     if ((byte(i + k) & 0xC0) != 0x80) return 0;
   }
   return length;
-}
-
-// "[json.exception.parse_error.101] parse error at line 1, column 4:
-// syntax error ..." → "syntax error ...".
-std::string Reason(const std::string& what) {
-  std::string_view reason = what;
-  if (const auto end = reason.find("] "); end != std::string_view::npos) {
-    reason.remove_prefix(end + 2);
-  }
-  if (reason.starts_with("parse error")) {
-    if (const auto colon = reason.find(": "); colon != std::string_view::npos) {
-      reason.remove_prefix(colon + 2);
-    }
-  }
-  return std::string(reason);
 }
 
 // Calls visit(i) for each byte i of `text` outside JSON strings (their
@@ -145,11 +131,11 @@ json ParseFrame(std::string_view frame, int max_depth) {
   try {
     return json::parse(frame.begin(), frame.end());
   } catch (const json::parse_error& e) {
-    Reject(Reason(e.what()), e.byte == 0 ? 0 : e.byte - 1);
+    Reject(ParseErrorReason(e.what()), e.byte == 0 ? 0 : e.byte - 1);
   } catch (const json::out_of_range& e) {
     // A number too large for a double (1e999): JSON has no other way to
     // write a non-finite number.
-    Reject(std::string("a number out of range: ") + Reason(e.what()),
+    Reject(std::string("a number out of range: ") + ParseErrorReason(e.what()),
            OverflowOffset(frame, e.what()));
   }
 }

@@ -6,6 +6,21 @@
 #include "sigmad/graph/factor_linearization.h"
 
 namespace sigmad {
+namespace {
+
+// Adds the 3x3 block m at block column c of the CSC Hessian h, from row
+// row_offset of that column on (its row slot r ≤ c); on the diagonal only
+// the upper triangle is stored.
+void AddBlock(double* h, const int* col_ptr, std::uint32_t c,
+              std::uint32_t row_offset, const Matrix3& m, bool diagonal) {
+  for (int j = 0; j < 3; ++j) {
+    double* column = h + col_ptr[3 * c + j] + row_offset;
+    const int rows = diagonal ? j + 1 : 3;
+    for (int i = 0; i < rows; ++i) column[i] += m(i, j);
+  }
+}
+
+}  // namespace
 
 NormalEquations::NormalEquations(const FactorGraph& graph,
                                  const Values& values) {
@@ -84,17 +99,6 @@ double NormalEquations::Assemble(const FactorGraph& graph,
   gradient_.setZero();
   double error = 0.0;
 
-  // Adds the block M (3x3) at block (row slot r, column slot c), r ≤ c; on
-  // the diagonal only the upper triangle is stored.
-  auto add_block = [&](std::uint32_t c, std::uint32_t row_offset,
-                       const Matrix3& m, bool diagonal) {
-    for (int j = 0; j < 3; ++j) {
-      double* column = h + col_ptr[3 * c + j] + row_offset;
-      const int rows = diagonal ? j + 1 : 3;
-      for (int i = 0; i < rows; ++i) column[i] += m(i, j);
-    }
-  };
-
   for (std::size_t k = 0; k < graph.size(); ++k) {
     const Factor& f = graph[k];
     const FactorSlots& s = factor_slots_[k];
@@ -106,15 +110,18 @@ double NormalEquations::Assemble(const FactorGraph& graph,
     error += w.cost;
     const Matrix3& A0 = w.A0;
     gradient_.segment<3>(3 * s.slot[0]) += A0.transpose() * b;
-    add_block(s.slot[0], s.block_row[0], A0.transpose() * A0, true);
+    AddBlock(h, col_ptr, s.slot[0], s.block_row[0], A0.transpose() * A0, true);
     if (binary) {
       const Matrix3& A1 = w.A1;
       gradient_.segment<3>(3 * s.slot[1]) += A1.transpose() * b;
-      add_block(s.slot[1], s.block_row[1], A1.transpose() * A1, true);
+      AddBlock(h, col_ptr, s.slot[1], s.block_row[1], A1.transpose() * A1,
+               true);
       if (s.slot[0] < s.slot[1]) {
-        add_block(s.slot[1], s.block_row[2], A0.transpose() * A1, false);
+        AddBlock(h, col_ptr, s.slot[1], s.block_row[2], A0.transpose() * A1,
+                 false);
       } else {
-        add_block(s.slot[0], s.block_row[2], A1.transpose() * A0, false);
+        AddBlock(h, col_ptr, s.slot[0], s.block_row[2], A1.transpose() * A0,
+                 false);
       }
     }
   }
@@ -126,21 +133,13 @@ void NormalEquations::AddFactorBlocks(const FactorSlots& s, bool binary,
                                       const Matrix3& H01) {
   double* h = hessian_.valuePtr();
   const int* col_ptr = hessian_.outerIndexPtr();
-  auto add_block = [&](std::uint32_t c, std::uint32_t row_offset,
-                       const Matrix3& m, bool diagonal) {
-    for (int j = 0; j < 3; ++j) {
-      double* column = h + col_ptr[3 * c + j] + row_offset;
-      const int rows = diagonal ? j + 1 : 3;
-      for (int i = 0; i < rows; ++i) column[i] += m(i, j);
-    }
-  };
-  add_block(s.slot[0], s.block_row[0], H00, true);
+  AddBlock(h, col_ptr, s.slot[0], s.block_row[0], H00, true);
   if (!binary) return;
-  add_block(s.slot[1], s.block_row[1], H11, true);
+  AddBlock(h, col_ptr, s.slot[1], s.block_row[1], H11, true);
   if (s.slot[0] < s.slot[1]) {
-    add_block(s.slot[1], s.block_row[2], H01, false);
+    AddBlock(h, col_ptr, s.slot[1], s.block_row[2], H01, false);
   } else {
-    add_block(s.slot[0], s.block_row[2], H01.transpose(), false);
+    AddBlock(h, col_ptr, s.slot[0], s.block_row[2], H01.transpose(), false);
   }
 }
 
