@@ -57,3 +57,6 @@ if(SIGMAD_YAML_PYTHON)
 else()
   message(STATUS "k8s tests skipped: no python3 with PyYAML")
 endif()
+
+# README.md and docs/ against what the binaries print (tests/docs).
+add_subdirectory(docs)
