@@ -15,8 +15,8 @@ may span lines, which are joined with spaces):
   <!-- timing: COMMAND -->          COMMAND runs and its output is printed,
                                     never compared (timings, throughputs)
   <!-- script: NAME -->             the next fenced block is written as the
-                                    file NAME into the directory a command
-                                    of this page runs in
+                                    file NAME into the directory of every
+                                    command that names it (on any page)
 
 Options follow the command, each after " | ":
   lines: A,B        compare only that part of the output: A and B are /regex/
@@ -24,9 +24,15 @@ Options follow the command, each after " | ":
                     number, or $ (the last line); as sed's A,B
   vary: REGEX       (may repeat) matches in both the page and the output are
                     replaced by a placeholder before comparing (times,
-                    throughputs, temporary paths); in check-figures the
-                    numbers inside matches are not looked for
+                    throughputs, temporary paths), line by line; in
+                    check-figures the numbers inside matches (in the block
+                    as a whole: a match may span lines) are not looked for
   output: both      compare stderr + stdout instead of stdout alone
+  match: rounded    (check-figures) a page's number also matches an output
+                    number that rounds to it at the page's last digit (0.54
+                    matches 0.5412), and a percentage a fraction (19–23 %
+                    matches 0.188 and 0.232): for prose that rounds what a
+                    command prints in full; narrow the output with lines:
   ci: skip          run only with --all (the page says how long it takes)
   timeout: SECONDS  (default 900)
 
@@ -59,12 +65,14 @@ import tempfile
 import time
 
 KINDS = ("check", "check-figures", "timing", "script")
-OPTION_KEYS = ("lines", "vary", "output", "ci", "timeout")
+OPTION_KEYS = ("lines", "vary", "output", "ci", "timeout", "match")
 PLACEHOLDER = "<vary>"
-# A number token: not glued to a letter, digit or underscore before it, so
-# "Plaza1", "d1" and "s-21"'s parts are not numbers; thousands commas and a
-# decimal part or exponent belong to it.
-NUMBER = re.compile(r"(?<![\w.])(\d{1,3}(?:,\d{3})+|\d+)(\.\d+)?(?:[eE][-+]?\d+)?(?![\w])")
+# A number token: not glued to a letter, digit, underscore or point before
+# it, so "Plaza1" and "d1" hold none; thousands commas, a decimal part and an
+# exponent belong to it (taken whole, never cut short), a unit may follow
+# ("12.5ms" is 12.5).
+NUMBER = re.compile(
+    r"(?<![\w.])(?>(\d{1,3}(?:,\d{3})+(?!\d)|\d+)(\.\d+)?([eE][-+]?\d+)?)")
 # Repo paths named in backticks that must exist.
 REPO_DIRS = ("common/", "server/", "client/", "proto-json/", "tests/",
              "scripts/", "docker/", "examples/", "data/", "docs/")
@@ -85,6 +93,7 @@ class Marker:
     self.output = "stdout"
     self.ci_skip = False
     self.timeout = 900
+    self.rounded = False
     self.block = None  # list of lines of its target
     self.block_line = None
     self.fenced = False
@@ -106,7 +115,7 @@ class Marker:
         self.lines = value
       elif key == "vary":
         try:
-          self.vary.append(re.compile(value))
+          self.vary.append(re.compile(value, re.MULTILINE))
         except re.error as e:
           raise PageError("%s: bad vary regex %r: %s" % (self.where(), value, e))
       elif key == "output":
@@ -117,6 +126,10 @@ class Marker:
         if value != "skip":
           raise PageError("%s: ci takes skip" % self.where())
         self.ci_skip = True
+      elif key == "match":
+        if value != "rounded":
+          raise PageError("%s: match takes rounded" % self.where())
+        self.rounded = True
       elif key == "timeout":
         self.timeout = float(value)
 
@@ -422,7 +435,30 @@ def match_with_ellipsis(expected, actual):
 def numbers(text):
   found = []
   for m in NUMBER.finditer(text):
-    found.append((m.group(1).replace(",", "") + (m.group(2) or "")))
+    found.append(m.group(1).replace(",", "") + (m.group(2) or "") +
+                 (m.group(3) or ""))
+  return found
+
+
+def rounds_to_one_of(token, got, scale=1.0):
+  """Whether one of the output's numbers, times scale, rounds to token at
+  its last digit."""
+  m = re.match(r"^(\d+)(?:\.(\d+))?(?:[eE]([-+]?\d+))?$", token)
+  decimals = len(m.group(2) or "") - int(m.group(3) or 0)
+  value = float(token)
+  tolerance = 0.5 * 10.0 ** -decimals * (1 + 1e-9)
+  return any(abs(scale * float(g) - value) <= tolerance for g in got)
+
+
+PERCENT_RUN = re.compile(
+    r"[\d.,]+(?:\s*(?:–|-|/|to)\s*[\d.,]+)*\s*%")
+
+
+def percent_numbers(text):
+  """The number tokens that are percentages: "15 / 22 / 26 %" gives three."""
+  found = set()
+  for m in PERCENT_RUN.finditer(text):
+    found.update(numbers(m.group(0)))
   return found
 
 
@@ -452,9 +488,16 @@ def check_marker(marker, result):
         "output of: " + marker.command, lineterm=""))
     return False, report
   # check-figures
-  text = "\n".join(apply_vary(marker.block, marker.vary))
+  # On the block as a whole, so that a vary may span lines.
+  text = "\n".join(marker.block)
+  for rx in marker.vary:
+    text = rx.sub(PLACEHOLDER, text)
   got = set(numbers("\n".join(select_lines(marker.lines, actual_all))))
-  missing = [n for n in numbers(text) if n not in got]
+  percents = percent_numbers(text)
+  missing = [n for n in numbers(text) if n not in got and
+             not (marker.rounded and rounds_to_one_of(n, got)) and
+             not (marker.rounded and n in percents and
+                  rounds_to_one_of(n, got, 100.0))]
   if not missing:
     return True, report
   report.append("numbers on the page (line %d on) not in the output: %s" %
@@ -478,6 +521,25 @@ def report_uncovered(page, blocks):
                                            (" ..." if len(figures) > 12 else "")))
 
 
+def collect_scripts(repo, pages):
+  """The script blocks of every page, by name (a page's errors are reported
+  when that page is checked)."""
+  scripts = {}
+  for page in pages:
+    path = os.path.join(repo, page)
+    if not os.path.exists(path):
+      continue
+    with open(path, encoding="utf-8") as f:
+      try:
+        markers, _ = parse_page(f.read(), page)
+      except PageError:
+        continue
+    for m in markers:
+      if m.kind == "script":
+        scripts[m.command] = "\n".join(m.block) + "\n"
+  return scripts
+
+
 def main(argv):
   args = [a for a in argv if not a.startswith("--")]
   flags = [a for a in argv if a.startswith("--")]
@@ -491,11 +553,11 @@ def main(argv):
     print(__doc__)
     return 2
   repo, bindir = os.path.abspath(args[0]), os.path.abspath(args[1])
-  pages = args[2:]
-  if not pages:
-    pages = ["README.md"] + sorted(
-        "docs/" + f for f in os.listdir(os.path.join(repo, "docs"))
-        if f.endswith(".md"))
+  all_pages = ["README.md"] + sorted(
+      "docs/" + f for f in os.listdir(os.path.join(repo, "docs"))
+      if f.endswith(".md"))
+  pages = args[2:] or all_pages
+  scripts = collect_scripts(repo, all_pages)
   runner = Runner(repo, bindir, cache_dir)
   passed = failed = skipped = 0
   for page in pages:
@@ -514,8 +576,6 @@ def main(argv):
       continue
     if uncovered:
       report_uncovered(page, blocks)
-    scripts = {m.command: "\n".join(m.block) + "\n"
-               for m in markers if m.kind == "script"}
     for m in markers:
       if m.kind == "script":
         continue

@@ -66,6 +66,9 @@ footer
 | rmse | 0.3506 | 4.5 s |
 | poses | 1,234 | 7 s |
 
+<!-- check-figures: fakecmd table | lines: /rmse/,/rmse/ | match: rounded -->
+The rmse rounds to 0.351 m, or 0.35 m; 1,234 poses.
+
 <!-- timing: fakecmd table -->
 It took 12.5 ms here, and about 3 s on a slower machine.
 
@@ -120,6 +123,14 @@ footer
     "a figure the output lacks": """# Bad
 <!-- check-figures: fakecmd table -->
 | rmse | 0.3506 | 1,235 |
+""",
+    "a rounded figure that does not round so": """# Bad
+<!-- check-figures: fakecmd table | match: rounded -->
+The rmse is 0.352 m.
+""",
+    "a figure outside the lines compared": """# Bad
+<!-- check-figures: fakecmd table | lines: /rmse/,/rmse/ -->
+It took 12.5 ms.
 """,
     "a failing command": """# Bad
 <!-- check: fakecmd fail -->
