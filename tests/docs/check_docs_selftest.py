@@ -69,6 +69,10 @@ footer
 <!-- check-figures: fakecmd table | lines: /rmse/,/rmse/ | match: rounded -->
 The rmse rounds to 0.351 m, or 0.35 m; 1,234 poses.
 
+<!-- check-figures: fakecmd table | match: rounded | vary: \(measured[^)]*\) -->
+Of 1,234 poses, 35 % (measured once, by hand, as 99.9 and
+77.7) fit.
+
 <!-- timing: fakecmd table -->
 It took 12.5 ms here, and about 3 s on a slower machine.
 
@@ -127,6 +131,10 @@ footer
     "a rounded figure that does not round so": """# Bad
 <!-- check-figures: fakecmd table | match: rounded -->
 The rmse is 0.352 m.
+""",
+    "a percentage that is no fraction of the output": """# Bad
+<!-- check-figures: fakecmd table | match: rounded -->
+Of them, 36 % fit.
 """,
     "a figure outside the lines compared": """# Bad
 <!-- check-figures: fakecmd table | lines: /rmse/,/rmse/ -->
