@@ -49,7 +49,8 @@ function(sigmactl_daemon_test name)
                         nlohmann_json::nlohmann_json sigmad_warnings)
   target_compile_definitions(${name} PRIVATE
                              SIGMACTL_PATH="$<TARGET_FILE:sigmactl>"
-                             SIGMAD_PATH="$<TARGET_FILE:sigmad>")
+                             SIGMAD_PATH="$<TARGET_FILE:sigmad>"
+                             SIGMAD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(${name} sigmactl sigmad)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300

@@ -523,13 +523,9 @@ bool HasTerminalControl(const std::string& s) {
          s.find('\r') != std::string::npos;
 }
 
-// The repository's root, from this file's place in it.
-std::filesystem::path SourceDir() {
-  return std::filesystem::path(__FILE__)
-      .parent_path()
-      .parent_path()
-      .parent_path();
-}
+// The repository's root, as CMake knows it (not __FILE__, which a compiler
+// cache with a base_dir makes relative to the build directory).
+std::filesystem::path SourceDir() { return SIGMAD_SOURCE_DIR; }
 
 std::vector<std::string> ReadLines(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -912,4 +908,5 @@ TEST_F(SigmactlOnline, PlazaThroughTheDaemonLearnsTheEmbeddedModel) {
   // The sessions' ground truth has no heading: nothing measured rmse_r.
   EXPECT_TRUE(done["result"]["train"]["rmse_r"].is_null()) << done.dump();
   EXPECT_GT(done["result"]["train"]["rmse_t"].get<double>(), 0.0);
+
 }
