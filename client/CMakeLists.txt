@@ -27,6 +27,7 @@ add_library(sigmad_cli STATIC
   cli/files/learning_run.cpp
   cli/files/eval_command.cpp
   cli/files/parse_vector.cpp
+  cli/files/data_dir.cpp
   # Commands on a daemon: ping, sessions, stream, learn --addr, estimate, ...
   cli/daemon/connection.cpp
   cli/daemon/replicas.cpp
@@ -71,3 +72,15 @@ add_executable(sigmactl cli/sigmactl_main.cpp)
 target_link_libraries(sigmactl PRIVATE sigmad_cli sigmad_warnings)
 
 install(TARGETS sigmactl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# data/ (the Plaza runs, the public pose graphs, the READMEs naming their
+# sources and licences) in the package's share directory, where an installed
+# sigmactl finds it: PREFIX/bin/sigmactl -> PREFIX/share/sigmad/data
+# (cli/files/data_dir.h), the path between the two passed to data_dir.cpp.
+include(GNUInstallDirs)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/sigmad/data)
+file(RELATIVE_PATH SIGMAD_DATA_FROM_BINDIR ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/sigmad/data)
+set_source_files_properties(cli/files/data_dir.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SIGMAD_DATA_FROM_BINDIR=\"${SIGMAD_DATA_FROM_BINDIR}\"")

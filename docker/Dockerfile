@@ -1,8 +1,10 @@
 # sigmad in a container: a build stage that installs the Debian packages with
 # the project's own setup script (the same one CI runs) and builds Release,
-# and a runtime stage with the two stripped binaries and the Debian packages
-# of the shared libraries they link, found with ldd and listed in
-# /usr/local/share/sigmad/runtime-packages (no compiler, no -dev
+# and a runtime stage with what `cmake --install --strip` puts in bin/ (the
+# two stripped binaries) and share/sigmad/ (data/, which an installed
+# sigmactl reads: /usr/local/bin/sigmactl -> /usr/local/share/sigmad/data),
+# and the Debian packages of the shared libraries they link, found with ldd
+# and listed in /usr/local/share/sigmad/runtime-packages (no compiler, no -dev
 # package, no apt lists or .deb cache). scripts/image_test.sh builds and
 # runs it in CI.
 #   docker build --network host -f docker/Dockerfile -t sigmad .
@@ -19,9 +21,7 @@ COPY . .
 RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DSIGMAD_BUILD_TESTS=OFF -DSIGMAD_BUILD_BENCHMARKS=OFF \
  && cmake --build build \
- && mkdir -p /opt/sigmad/bin \
- && cp build/bin/sigmad build/bin/sigmactl /opt/sigmad/bin/ \
- && strip /opt/sigmad/bin/sigmad /opt/sigmad/bin/sigmactl \
+ && cmake --install build --prefix /opt/sigmad --strip \
  && sh docker/runtime-packages.sh /opt/sigmad/bin/* > /opt/sigmad/runtime-packages
 
 FROM debian:bookworm-slim AS runtime
@@ -39,6 +39,7 @@ RUN apt-get update -q \
       --shell /usr/sbin/nologin sigmad \
  && mkdir -p /data && chown sigmad:sigmad /data
 COPY --from=build /opt/sigmad/bin/ /usr/local/bin/
+COPY --from=build /opt/sigmad/share/sigmad/ /usr/local/share/sigmad/
 USER sigmad
 VOLUME /data
 EXPOSE 7474

@@ -11,7 +11,8 @@
 #      layer a cache hit (.dockerignore leaves out all that git archive has
 #      not: defect 1);
 #   3. checks the image: size, no build tools, every library found,
-#      `--version`, uid 10001;
+#      `--version`, uid 10001, `sigmactl import plaza` on the installed
+#      data (/usr/local/share/sigmad/data);
 #   4. runs it: the token from the environment and from a secret file
 #      (SIGMAD_TOKEN_FILE, both healthy), no token (refused), a bind mount
 #      owned by root (exits, saying which chown fixes it), the same chowned,
@@ -326,6 +327,8 @@ checks=$(dk run --rm --name "$prefix-check" --entrypoint /bin/sh "$image" -c '
   ldd /usr/local/bin/sigmad /usr/local/bin/sigmactl | grep "not found" | sed "s/^/library /"
   echo "uid $(id -u) gid $(id -g)"
   ls -l /usr/local/bin | awk "NR > 1 { printf \"binary %s %.1f MB\n\", \$9, \$5 / 1e6 }"
+  cd /tmp && sigmactl import plaza --name plaza2 --window 1000 --json \
+    --out /tmp/p2.json 2>&1 | sed "s/^/installed data: /"
   echo "packages $(dpkg-query -W -f "\${Package}\n" | wc -l) in all; the packages of its libraries, KB installed:"
   dpkg-query -W -f "\${Installed-Size} \${Package}\n" \
     $(cat /usr/local/share/sigmad/runtime-packages) | sort -rn | tr "\n" " "; echo') ||
@@ -335,6 +338,8 @@ if echo "$checks" | grep -E "^(build tool|dev package|library)"; then
   fail "the runtime stage has build tools, -dev packages or misses a library"
 fi
 echo "$checks" | grep -q "^uid 10001 gid 10001$" || fail "the image does not run as 10001:10001"
+echo "$checks" | grep -q '^installed data: .*"windows":4' ||
+  fail "sigmactl import plaza in the image did not read /usr/local/share/sigmad/data"
 version=$(dk run --rm --name "$prefix-version" "$image" --version) ||
   fail "docker run IMAGE --version"
 case $version in "sigmad "[0-9]*) say "docker run IMAGE --version: $version" ;;

@@ -515,3 +515,102 @@ TEST_F(SigmactlEmbedded,
   EXPECT_TRUE(std::filesystem::exists(Path("plaza/plaza.csv")));
   EXPECT_TRUE(std::filesystem::exists(Path("plaza/plaza_trajectory.svg")));
 }
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The repo's data/ as CTest passes it.
+fs::path SourceData() {
+  const char* dir = std::getenv("SIGMAD_DATA_DIR");
+  return dir ? fs::path(dir) : fs::path("data");
+}
+
+// sigmactl copied to `prefix`/bin (a copy: /proc/self/exe names it there).
+fs::path CopyOfSigmactl(const fs::path& prefix) {
+  fs::create_directories(prefix / "bin");
+  fs::copy_file(SIGMACTL_PATH, prefix / "bin" / "sigmactl");
+  return prefix / "bin" / "sigmactl";
+}
+
+// data/README.md and data/plaza/ into `data`.
+void CopyPlazaData(const fs::path& data) {
+  fs::create_directories(data);
+  fs::copy_file(SourceData() / "README.md", data / "README.md");
+  fs::copy(SourceData() / "plaza", data / "plaza", fs::copy_options::recursive);
+}
+
+// `command` run in `dir`, stdout and stderr apart, without SIGMAD_ADDR.
+ChildOutput RunIn(const fs::path& dir, const std::string& command) {
+  return sigmad::testing::RunSplit("cd " + dir.string() +
+                                   " && env -u SIGMAD_ADDR -u SIGMAD_TOKEN " +
+                                   command);
+}
+
+const char* kImport = " import plaza --name plaza2 --window 1000 --json --out ";
+
+// Item 7 of issue 25: run anywhere but the repo root, import plaza and
+// reproduce --plaza stopped with "cannot open 'data/plaza/...'".
+TEST_F(SigmactlEmbedded, DataIsFoundFromAnyDirectoryAndWhenInstalled) {
+  // The build tree's sigmactl, run elsewhere: the checkout it was built in.
+  const ChildOutput built =
+      RunIn(dir_, std::string(SIGMACTL_PATH) + kImport + "p2.json");
+  ASSERT_EQ(built.status, 0) << built.err;
+  EXPECT_EQ(LastJsonLine(built.out)["windows"], 4);
+  const ChildOutput help =
+      RunIn(dir_, std::string(SIGMACTL_PATH) + " reproduce --help");
+  EXPECT_NE(help.out.find("--plaza-data TEXT=" +
+                          (SourceData() / "plaza").string() + "\n"),
+            std::string::npos)
+      << help.out;
+
+  // Installed: PREFIX/bin/sigmactl reads PREFIX/share/sigmad/data.
+  const fs::path installed = CopyOfSigmactl(dir_ / "prefix");
+  CopyPlazaData(dir_ / "prefix" / "share" / "sigmad" / "data");
+  fs::create_directories(dir_ / "elsewhere");
+  const ChildOutput run =
+      RunIn(dir_ / "elsewhere", installed.string() + kImport + "p2.json");
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(LastJsonLine(run.out)["poses"], 4091);
+  const ChildOutput import_help =
+      RunIn(dir_ / "elsewhere", installed.string() + " import --help");
+  EXPECT_NE(
+      import_help.out.find((dir_ / "prefix/share/sigmad/data/plaza").string()),
+      std::string::npos)
+      << import_help.out;
+
+  // Neither: an error naming both places and the flag, for each command.
+  const fs::path bare = CopyOfSigmactl(dir_ / "bare");
+  const ChildOutput none =
+      RunIn(dir_ / "elsewhere", bare.string() + kImport + "x.json");
+  EXPECT_EQ(none.status, 1);
+  EXPECT_EQ(none.err.rfind("sigmactl: error: no data directory", 0), 0u)
+      << none.err;
+  for (const std::string& part : {(dir_ / "elsewhere").string(),
+                                  (dir_ / "bare/share/sigmad/data").string(),
+                                  std::string("give --dir FOLDER")}) {
+    EXPECT_NE(none.err.find(part), std::string::npos) << part << "\n"
+                                                      << none.err;
+  }
+  const ChildOutput reproduce =
+      RunIn(dir_ / "elsewhere", bare.string() + " reproduce --plaza --out r");
+  EXPECT_EQ(reproduce.status, 1);
+  EXPECT_NE(reproduce.err.find("give --plaza-data FOLDER"), std::string::npos)
+      << reproduce.err;
+
+  // The same copy run in a checkout: its data/, as the README writes it.
+  const fs::path checkout = dir_ / "checkout";
+  CopyPlazaData(checkout / "data");
+  std::ofstream(checkout / "CMakeLists.txt") << "project(x)\n";
+  const ChildOutput in_checkout =
+      RunIn(checkout, bare.string() + kImport + "p2.json");
+  ASSERT_EQ(in_checkout.status, 0) << in_checkout.err;
+  EXPECT_TRUE(fs::exists(checkout / "p2.json"));
+  const ChildOutput checkout_help =
+      RunIn(checkout, bare.string() + " import --help");
+  EXPECT_NE(checkout_help.out.find("--dir TEXT=data/plaza "),
+            std::string::npos)
+      << checkout_help.out;
+}
+
+}  // namespace

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli/files/data_dir.h"
 #include "cli/output/help_text.h"
 #include "sigmad/data/plaza.h"
 #include "sigmad/proto/dataset_json.h"
@@ -14,7 +15,7 @@ namespace {
 
 struct ImportFlags {
   std::string source;
-  std::string dir = "data/plaza";
+  std::string dir;  // empty: DataDir("plaza", ...)
   std::string name = "plaza1";
   int window = 500;
   std::string attach = "next";
@@ -27,7 +28,9 @@ int RunImportPlaza(const ImportFlags& flags) {
   options.window = flags.window;
   options.attach = flags.attach == "nearest" ? RangeAttachment::kNearest
                                              : RangeAttachment::kNext;
-  const PlazaRun run = ReadPlazaRun(flags.dir, flags.name);
+  const std::string dir =
+      flags.dir.empty() ? DataDir("plaza", "--dir").string() : flags.dir;
+  const PlazaRun run = ReadPlazaRun(dir, flags.name);
   PlazaSummary summary;
   const Dataset dataset = PlazaDataset(run, options, &summary);
   WriteDatasetFile(dataset, flags.out);
@@ -91,8 +94,9 @@ void AddImportCommand(CLI::App& app, std::function<int()>& run) {
       ->check(CLI::IsMember({"plaza"}));
   cmd->add_option("--dir", flags->dir,
                   "Folder of NAME_ground_truth.txt, NAME_odometry.txt, "
-                  "NAME_ranges.txt, NAME_beacons.txt")
-      ->capture_default_str();
+                  "NAME_ranges.txt, NAME_beacons.txt. " +
+                      DataDirRule("plaza"))
+      ->default_str(DataDirDefault("plaza"));
   cmd->add_option("--name", flags->name, "The run: plaza1 or plaza2")
       ->capture_default_str();
   cmd->add_option("--window", flags->window,

@@ -8,7 +8,7 @@
 namespace sigmad::cli {
 
 struct PlazaReproduceFlags {
-  std::string data = "data/plaza";
+  std::string data;  // the Plaza files' folder (RunChosen: DataDir's)
   std::string out = "reproduce";
   int window = 500;
   int iterations = 20;
