@@ -27,6 +27,7 @@ add_library(sigmad_cli STATIC
   cli/files/learning_run.cpp
   cli/files/eval_command.cpp
   cli/files/parse_vector.cpp
+  cli/files/model_option.cpp
   cli/files/data_dir.cpp
   # Commands on a daemon: ping, sessions, stream, learn --addr, estimate, ...
   cli/daemon/connection.cpp

@@ -613,4 +613,36 @@ TEST_F(SigmactlEmbedded, DataIsFoundFromAnyDirectoryAndWhenInstalled) {
       << checkout_help.out;
 }
 
+// README: "`--model` for a model file (`--model-file` still works)".
+TEST_F(SigmactlEmbedded, ModelFileIsTheModelOptionEverywhere) {
+  const std::string train = Path("train.json"), test = Path("test.json");
+  ASSERT_EQ(Sigmactl("generate -n 2 -t 30 --seed 1 --out " + train).status, 0);
+  ASSERT_EQ(Sigmactl("generate -n 2 -t 30 --seed 2 --out " + test).status, 0);
+  ASSERT_EQ(Sigmactl("learn --train " + train + " --method mle --out " +
+                     Path("model.json"))
+                .status,
+            0);
+  const CommandResult model =
+      Sigmactl("eval " + test + " --model " + Path("model.json") + " --json");
+  const CommandResult model_file = Sigmactl("eval " + test + " --model-file " +
+                                            Path("model.json") + " --json");
+  ASSERT_EQ(model.status, 0) << model.out;
+  ASSERT_EQ(model_file.status, 0) << model_file.out;
+  EXPECT_EQ(LastJsonLine(model_file.out)["rmse_t"],
+            LastJsonLine(model.out)["rmse_t"]);
+  const CommandResult plot =
+      Sigmactl("plot trajectory --data " + test + " --model-file " +
+               Path("model.json") + " --json --out " + Path("t.svg"));
+  ASSERT_EQ(plot.status, 0) << plot.out;
+  EXPECT_EQ(LastJsonLine(plot.out)["poses"], 30);
+  // Both names in the help of each command that reads a model file.
+  for (const char* command :
+       {"eval", "plot trajectory", "stream", "gradient", "set-model"}) {
+    const CommandResult help = Sigmactl(std::string(command) + " --help");
+    EXPECT_NE(help.out.find("--model,--model-file"), std::string::npos)
+        << command << "\n"
+        << help.out;
+  }
+}
+
 }  // namespace

@@ -9,6 +9,7 @@
 #include "cli/daemon/connection.h"
 #include "cli/daemon/replica_selection.h"
 #include "cli/daemon/replicas.h"
+#include "cli/files/model_option.h"
 #include "cli/output/help_text.h"
 #include "cli/output/model_text.h"
 #include "cli/output/progress_bar.h"
@@ -452,8 +453,8 @@ void AddGradientCommand(CLI::App& app, std::function<int()>& run) {
       ->check(CLI::IsMember({"smoothed", "online"}));
   cmd->add_option("--lambda", flags->lambda, "Weight of lambda*|theta|^2")
       ->capture_default_str();
-  cmd->add_option("--model,--model-file", flags->model_file,
-                  "Sigmas from a model file (default: all ones)")
+  AddModelOption(cmd, flags->model_file,
+                 "Sigmas from a model file (default: all ones)")
       ->check(CLI::ExistingFile);
   cmd->add_flag("--json", flags->json, "learn.gradient's result");
   cmd->callback(

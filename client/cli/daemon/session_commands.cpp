@@ -12,6 +12,7 @@
 
 #include "cli/daemon/connection.h"
 #include "cli/daemon/replicas.h"
+#include "cli/files/model_option.h"
 #include "cli/output/help_text.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/model_json.h"
@@ -263,7 +264,7 @@ void AddSessionCommands(CLI::App& app, std::function<int()>& run) {
                       "--json"});
     AddConnectionFlags(cmd, flags->connection);
     AddSelection(cmd, flags->selection);
-    cmd->add_option("--model,--model-file", flags->model_file, "Model file")
+    AddModelOption(cmd, flags->model_file, "Model file")
         ->required()
         ->check(CLI::ExistingFile);
     cmd->add_flag("--rescaled", flags->rescaled,

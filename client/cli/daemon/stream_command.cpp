@@ -10,6 +10,7 @@
 
 #include "cli/daemon/connection.h"
 #include "cli/daemon/replicas.h"
+#include "cli/files/model_option.h"
 #include "cli/output/help_text.h"
 #include "cli/output/progress_bar.h"
 #include "lib/wire.h"
@@ -214,9 +215,9 @@ void AddStreamCommand(CLI::App& app, std::function<int()>& run) {
                   "Tags of the new sessions; with several --addr replicas "
                   "the first one places them (one replica per first tag)")
       ->capture_default_str();
-  cmd->add_option("--model,--model-file", flags->model_file,
-                  "Sessions' model from a model file (default: the file's "
-                  "generating model, also 'true')")
+  AddModelOption(cmd, flags->model_file,
+                 "Sessions' model from a model file (default: the file's "
+                 "generating model, also 'true')")
       ->check(CLI::ExistingFile | CLI::IsMember({"true"}));
   cmd->add_option("--pipeline", flags->pipeline, "Updates in flight")
       ->capture_default_str()

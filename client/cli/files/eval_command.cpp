@@ -6,6 +6,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cli/files/model_option.h"
 #include "cli/output/help_text.h"
 #include "cli/output/json_output.h"
 #include "cli/output/progress_bar.h"
@@ -88,9 +89,9 @@ void AddEvalCommand(CLI::App& app, std::function<int()>& run) {
                   "Dataset file with ground truth (or as the first argument)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--model", flags->model,
-                  "'true' (the file's generating sigmas) or a model file "
-                  "written by `sigmactl learn --out`")
+  AddModelOption(cmd, flags->model,
+                 "'true' (the file's generating sigmas) or a model file "
+                 "written by `sigmactl learn --out`")
       ->capture_default_str();
   cmd->add_flag("--rescaled", flags->rescaled,
                 "Use the model file's maximum-likelihood rescaled sigmas");

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/files/model_option.h"
 #include "cli/output/help_text.h"
 #include "cli/output/progress_bar.h"
 #include "cli/plot/svg_plot.h"
@@ -210,9 +211,8 @@ void AddPlotCommand(CLI::App& app, std::function<int()>& run) {
       ->add_option("--trajectory", flags->trajectory,
                    "Index of the trajectory in the file")
       ->capture_default_str();
-  trajectory
-      ->add_option("--model", flags->model,
-                   "'true' (generating sigmas) or a model file")
+  AddModelOption(trajectory, flags->model,
+                 "'true' (generating sigmas) or a model file")
       ->capture_default_str();
   trajectory->add_option("--out,-o", flags->out, "SVG file to write")
       ->required();
