@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli/daemon/online_commands.h"
 #include "cli/daemon/session_commands.h"
@@ -39,12 +40,45 @@ bool JsonRequested(const CLI::App& app) {
   return false;
 }
 
-int Fail(const CLI::App& app, const char* what) {
+// "sigmactl: error: WHAT", "error:" red on a terminal unless --json.
+std::string ErrorLine(const CLI::App& app, const std::string& what) {
   const bool colour = !JsonRequested(app) && sigmad::cli::ColourAllowed(2);
-  std::cerr << "sigmactl: "
-            << sigmad::cli::Paint("error:", sigmad::cli::Colour::kRed, colour)
-            << " " << what << "\n";
+  return "sigmactl: " +
+         sigmad::cli::Paint("error:", sigmad::cli::Colour::kRed, colour) + " " +
+         what + "\n";
+}
+
+int Fail(const CLI::App& app, const char* what) {
+  std::cerr << ErrorLine(app, what);
   return 1;
+}
+
+// The innermost command given ("sigmactl", "sigmactl plot trajectory").
+std::string CommandName(const CLI::App& app) {
+  std::string name = "sigmactl";
+  const CLI::App* at = &app;
+  while (true) {
+    const std::vector<CLI::App*> given = at->get_subcommands();
+    if (given.empty()) return name;
+    at = given.front();
+    name += " " + at->get_name();
+  }
+}
+
+// A usage error (an unknown option, a missing or bad value): CLI11's
+// message as every other error reads, and where the options are listed.
+// The exit code stays CLI11's (`sigmactl --help` lists them).
+std::string UsageError(const CLI::App* app, const CLI::Error& e) {
+  std::string what = e.what();
+  // No command, but words: CLI11 says "A subcommand is required".
+  const std::vector<std::string> words = app->remaining();
+  if (app->get_subcommands().empty() && !words.empty()) {
+    what = std::string(words.front().rfind('-', 0) == 0 ? "unknown option"
+                                                        : "unknown command") +
+           " '" + words.front() + "'";
+  }
+  return ErrorLine(*app, what) + "Run '" + CommandName(*app) +
+         " --help' for its options.\n";
 }
 
 }  // namespace
@@ -60,10 +94,14 @@ int main(int argc, char** argv) {
       "selections ask every replica, and ids are written ID@HOST:PORT.\n"
       "Every command takes --help; results go to stdout, for people or with\n"
       "--json as JSON; progress bars and colours appear only on a terminal\n"
-      "(NO_COLOR turns colours off).",
+      "(NO_COLOR turns colours off). Errors go to stderr as\n"
+      "'sigmactl: error: ...'; the exit status is 0 on success, 1 on an\n"
+      "error, and on a usage error CLI11's code: 105 a bad value, 106 a\n"
+      "missing option, 109 an unknown option or argument (others 100-127).",
       "sigmactl");
-  // Before the subcommands, which copy it.
+  // Before the subcommands, which copy them.
   app.formatter(std::make_shared<sigmad::cli::HelpFormatter>());
+  app.failure_message(UsageError);
   app.require_subcommand(1);
   sigmad::cli::AddExamples(
       &app, {"sigmactl generate --preset d1 -n 5 -t 100 --seed 1 --out "

@@ -645,4 +645,41 @@ TEST_F(SigmactlEmbedded, ModelFileIsTheModelOptionEverywhere) {
   }
 }
 
+// README: errors exit non-zero with `sigmactl: error: ...` on stderr; usage
+// errors too, with CLI11's exit codes (`sigmactl --help` lists them).
+TEST_F(SigmactlEmbedded, UsageErrorsSaySigmactlErrorAndWhereTheHelpIs) {
+  const std::string test = Path("test.json");
+  ASSERT_EQ(Sigmactl("generate -n 1 -t 5 --out " + test).status, 0);
+  struct Case {
+    std::string args;
+    int status;
+    std::string says;
+    std::string command;
+  };
+  const std::vector<Case> cases = {
+      {"eval " + test + " --frobnicate", 109, "--frobnicate", "sigmactl eval"},
+      {"eval " + test + " --model", 114, "--model", "sigmactl eval"},
+      {"learn --train " + test + " --method nope", 105, "nope",
+       "sigmactl learn"},
+      {"import plaza", 106, "--out", "sigmactl import"},
+      {"plot trajectory --data " + test + " --out", 114, "--out",
+       "sigmactl plot trajectory"},
+      {"frobnicate", 106, "unknown command 'frobnicate'", "sigmactl"},
+      {"--frobnicate", 106, "unknown option '--frobnicate'", "sigmactl"},
+  };
+  for (const Case& c : cases) {
+    const ChildOutput run = sigmad::testing::RunSplit(CommandLine(c.args));
+    EXPECT_EQ(run.status, c.status) << c.args << "\n" << run.err;
+    EXPECT_EQ(run.out, "") << c.args;
+    EXPECT_EQ(run.err.rfind("sigmactl: error: ", 0), 0u) << c.args << "\n"
+                                                         << run.err;
+    EXPECT_NE(run.err.find(c.says), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find("Run '" + c.command + " --help'"), std::string::npos)
+        << run.err;
+  }
+  const CommandResult help = Sigmactl("--help");
+  EXPECT_NE(help.out.find("109 an unknown option"), std::string::npos)
+      << help.out;
+}
+
 }  // namespace
