@@ -682,4 +682,27 @@ TEST_F(SigmactlEmbedded, UsageErrorsSaySigmactlErrorAndWhereTheHelpIs) {
       << help.out;
 }
 
+TEST(SigmactlHelp, ReproduceJsonSaysWhatEachFormPrints) {
+  const ChildOutput help =
+      sigmad::testing::RunSplit(CommandLine("reproduce --help"));
+  ASSERT_EQ(help.status, 0) << help.err;
+  // The option's text, its lines joined.
+  std::string text = help.out.substr(help.out.find("  --json"));
+  text = text.substr(0, text.find("\n  --", 3));
+  std::string joined;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '\n') {
+      joined += text[i];
+      continue;
+    }
+    joined += ' ';
+    while (i + 1 < text.size() && text[i + 1] == ' ') ++i;
+  }
+  for (const char* part :
+       {"Table I as an array of rows", "with --plaza an object {train,",
+        "with --features an object {seeds:"}) {
+    EXPECT_NE(joined.find(part), std::string::npos) << part << "\n" << joined;
+  }
+}
+
 }  // namespace

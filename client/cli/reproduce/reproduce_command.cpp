@@ -401,7 +401,16 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
   AddSizeFlags(cmd, *flags);
   cmd->add_option("--threads", flags->threads,
                   "Worker threads (default: all cores)");
-  cmd->add_flag("--json", flags->json, "Print the results as one JSON array");
+  cmd->add_flag("--json", flags->json,
+                "Print the results as one JSON document on one line: Table "
+                "I as an array of rows {dataset, method, recipe, "
+                "iterations, time_per_iteration_s, model, model_rescaled, "
+                "train, test}; with --plaza an object {train, attach, "
+                "ground_truth_heading, plaza2_odometry_sigmas, rows: [{model, "
+                "parameters, time_per_iteration_s, iterations, note, "
+                "plaza1_test, plaza2, plaza1_whole, plaza2_whole}]}; with "
+                "--features an object {seeds: [{seed, rows: [{model, test, "
+                "phi, time_per_iteration_s}], checks}]}");
   cmd->add_flag("--plaza", flags->plaza,
                 "Instead: the real-robot result on the Plaza runs. Train on "
                 "the first 60 % of Plaza1's windows, test on the rest, on "
