@@ -485,6 +485,39 @@ TEST_F(SigmactlOnline, LoadOpenLoopWithATrainingJobAndCsv) {
   EXPECT_GT(std::stod(row.substr(last + 1)), 0.0) << row;
 }
 
+// The README exported SIGMAD_ADDR, then ran `sigmactl load` "which starts
+// its own daemon": it measured the running one, and did not say so.
+TEST_F(SigmactlOnline, LoadNamesTheDaemonItMeasured) {
+  const std::string small =
+      " load --sessions 2 --steps 5 --connections 1 --duration-limit 20 "
+      "--json";
+  const auto load = [&](const std::string& env, const std::string& args) {
+    const CommandResult run = sigmad::testing::RunCommand(
+        "env -u SIGMAD_TOKEN -u SIGMAD_ADDR " + env + " timeout 60 " +
+        SIGMACTL_PATH + small + args);
+    EXPECT_EQ(run.status, 0) << run.out;
+    return LastJsonLine(run.out);
+  };
+  const std::string address = daemon_->address();
+  const json by_flag = load("", addr_);
+  EXPECT_EQ(by_flag["daemon"], address);
+  EXPECT_EQ(by_flag["daemon_source"], "--addr");
+  const json by_env = load("SIGMAD_ADDR=" + address, "");
+  EXPECT_EQ(by_env["daemon"], address);
+  EXPECT_EQ(by_env["daemon_source"], "SIGMAD_ADDR");
+  // --sigmad starts its own, SIGMAD_ADDR or not.
+  const json own =
+      load("SIGMAD_ADDR=" + address, std::string(" --sigmad ") + SIGMAD_PATH);
+  EXPECT_EQ(own["daemon_source"], "own");
+  EXPECT_NE(own["daemon"], address);
+  EXPECT_EQ(own["daemon"].get<std::string>().rfind("127.0.0.1:", 0), 0u);
+  ExpectFailure("load --sigmad " + std::string(SIGMAD_PATH) + addr_,
+                "give one of them");
+  const CommandResult help = Sigmactl("load --help");
+  EXPECT_NE(help.out.find("else the one at SIGMAD_ADDR"), std::string::npos)
+      << help.out;
+}
+
 TEST_F(SigmactlOnline, LoadOpenLoopJsonHasBothSidesCpu) {
   const CommandResult load = Sigmactl(
       "load --sessions 2 --steps 20 --connections 2 --rate 400 "
@@ -505,6 +538,9 @@ TEST_F(SigmactlOnline, LoadStartsAndStopsItsOwnDaemon) {
           " --sessions 2 --steps 10 --connections 1 --duration-limit 20",
       60);
   ASSERT_EQ(load.status, 0) << load.out;
+  EXPECT_NE(load.out.find(": its own, started for this run\n"),
+            std::string::npos)
+      << load.out;
   EXPECT_NE(load.out.find("requests/s"), std::string::npos) << load.out;
   EXPECT_NE(load.out.find("20 requests"), std::string::npos) << load.out;
   EXPECT_NE(load.out.find("cpu per request (us): server "), std::string::npos)

@@ -227,6 +227,21 @@ void CloseSessions(client::Client& control,
   }
 }
 
+// The daemon to measure: "--addr"; else "own" with --sigmad (SIGMAD_ADDR
+// set or not); else "SIGMAD_ADDR" when it is set; else "own".
+std::string DaemonSource(const LoadFlags& flags) {
+  if (!flags.connection.addr.empty()) {
+    if (!flags.sigmad.empty()) {
+      throw InvalidArgumentError(
+          "--addr measures a running daemon and --sigmad starts one: give "
+          "one of them");
+    }
+    return "--addr";
+  }
+  if (!flags.sigmad.empty() || !AddressGiven("")) return "own";
+  return "SIGMAD_ADDR";
+}
+
 int RunLoad(const LoadFlags& flags) {
   Nav2dOptions options = Nav2dOptions::Preset("d1");
   options.trajectories = flags.sessions;
@@ -236,12 +251,15 @@ int RunLoad(const LoadFlags& flags) {
 
   std::optional<DaemonProcess> daemon;
   ConnectionFlags connection = flags.connection;
-  if (!AddressGiven(connection.addr)) {
+  LoadReport report;
+  report.daemon_source = DaemonSource(flags);
+  if (report.daemon_source == "own") {
     daemon.emplace(DaemonProcess::Start(
         flags.sigmad.empty() ? SigmadBesideSelf() : flags.sigmad,
         std::chrono::seconds(15)));
     connection.addr = daemon->address();
   }
+  report.daemon = ResolveAddress(connection.addr);
 
   client::Client control = OpenClient(connection);
   const std::vector<std::string> ids = CreateSessions(control, dataset);
@@ -256,7 +274,6 @@ int RunLoad(const LoadFlags& flags) {
         OpenClient(connection), std::move(work[i]), pace, i, sent));
   }
 
-  LoadReport report;
   const std::vector<WorkerResult> results =
       RunPhase(workers, sent, control, ids, flags, &report);
   // Written even when the daemon died: what a restart must still hold.
@@ -301,8 +318,12 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
       "session.update) over M connections, closed loop (--pipeline K in\n"
       "flight per connection) or open loop (--rate R); reports throughput,\n"
       "latency percentiles and the CPU microseconds per request of the\n"
-      "daemon and of sigmactl itself. Without --addr (or SIGMAD_ADDR) it\n"
-      "runs its own sigmad on 127.0.0.1 and stops it after.\n"
+      "daemon and of sigmactl itself. The daemon measured: the one at\n"
+      "--addr; else its own with --sigmad; else the one at SIGMAD_ADDR\n"
+      "when that is set; else its own. Its own is a sigmad started on\n"
+      "127.0.0.1 for this run (an ephemeral port, a temporary data\n"
+      "directory) and stopped after. The report names the daemon and\n"
+      "which it was.\n"
       "The defaults keep 64 requests in flight (8 connections x 8), which\n"
       "is what a durable daemon needs to fill its group commits; with\n"
       "--connections 4 --pipeline 1 the rate is that of 4 clients each\n"
@@ -313,8 +334,9 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
                     "--train-job"});
   AddConnectionFlags(cmd, flags->connection);
   cmd->add_option("--sigmad", flags->sigmad,
-                  "The daemon to start without --addr (default: sigmad "
-                  "beside sigmactl)");
+                  "Start this sigmad binary for the run, even with "
+                  "SIGMAD_ADDR set (not with --addr; without --addr or "
+                  "SIGMAD_ADDR: sigmad beside sigmactl)");
   cmd->add_option("--sessions", flags->sessions, "Concurrent sessions N")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));

@@ -47,6 +47,8 @@ nlohmann::json LoadReportToJson(const LoadReport& r) {
       {"factors", r.factors},
       {"duration_s", r.duration_s},
       {"time_limited", r.time_limited},
+      {"daemon", r.daemon},
+      {"daemon_source", r.daemon_source},
       {"mode", r.mode},
       {"sessions", r.sessions},
       {"steps", r.steps},
@@ -65,27 +67,39 @@ nlohmann::json LoadReportToJson(const LoadReport& r) {
 
 std::string LoadReportToCsv(const LoadReport& r) {
   std::ostringstream out;
-  out << "mode,sessions,steps,connections,pipeline,rate,requests,factors,"
-         "errors,duration_s,requests_per_s,factors_per_s,p50_ms,p95_ms,"
-         "p99_ms,p999_ms,max_ms,server_cpu_us_per_request,"
-         "client_cpu_us_per_request\n";
+  out << "mode,sessions,steps,connections,pipeline,rate,daemon,"
+         "daemon_source,requests,factors,errors,duration_s,requests_per_s,"
+         "factors_per_s,p50_ms,p95_ms,p99_ms,p999_ms,max_ms,"
+         "server_cpu_us_per_request,client_cpu_us_per_request\n";
   out << std::setprecision(6) << r.mode << "," << r.sessions << "," << r.steps
       << "," << r.connections << "," << r.pipeline << "," << r.rate << ","
-      << r.requests << "," << r.factors << "," << r.errors << ","
-      << r.duration_s << "," << r.requests_per_s() << "," << r.factors_per_s()
-      << "," << r.latency_ms.p50 << "," << r.latency_ms.p95 << ","
-      << r.latency_ms.p99 << "," << r.latency_ms.p999 << "," << r.latency_ms.max
-      << ",";
+      << r.daemon << "," << r.daemon_source << "," << r.requests << ","
+      << r.factors << "," << r.errors << "," << r.duration_s << ","
+      << r.requests_per_s() << "," << r.factors_per_s() << ","
+      << r.latency_ms.p50 << "," << r.latency_ms.p95 << "," << r.latency_ms.p99
+      << "," << r.latency_ms.p999 << "," << r.latency_ms.max << ",";
   // Unknown is an empty field.
   if (const auto server = r.server_cpu_us_per_request()) out << *server;
   out << "," << r.client_cpu_us_per_request() << "\n";
   return out.str();
 }
 
+namespace {
+
+// Which daemon was measured, in words.
+std::string DaemonText(const std::string& source) {
+  if (source == "own") return "its own, started for this run";
+  if (source.empty()) return "unknown";
+  return "the daemon at the address from " + source;
+}
+
+}  // namespace
+
 std::string LoadReportToText(const LoadReport& r) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(3);
   out << "====== session.update ======\n"
+      << "  daemon " << r.daemon << ": " << DaemonText(r.daemon_source) << "\n"
       << "  " << r.requests << " requests (" << r.factors << " factors) in "
       << r.duration_s << " s" << (r.time_limited ? " (duration limit)" : "")
       << "\n"

@@ -21,6 +21,10 @@ struct LatencySummary {
 LatencySummary Summarize(std::vector<double> latencies_ms);
 
 struct LoadReport {
+  // The daemon measured: its address, and where it came from: "own" (started
+  // for this run and stopped after), "--addr" or "SIGMAD_ADDR".
+  std::string daemon;
+  std::string daemon_source;
   std::string mode;  // "closed" (pipeline K) or "open" (rate R)
   int sessions = 0;
   int steps = 0;
@@ -66,9 +70,10 @@ struct LoadReport {
 // {"requests_per_s", "factors_per_s", "latency_ms": {"p50", "p95", "p99",
 // "p999", "max"}, "server_cpu_us_per_request" (null if unknown),
 // "client_cpu_us_per_request", "errors", "requests", "duration_s",
-// ...settings}.
+// "daemon", "daemon_source", ...settings}.
 nlohmann::json LoadReportToJson(const LoadReport& report);
-// A header line and one line of values.
+// A header line and one line of values: the settings (mode ... rate,
+// daemon, daemon_source), the figures, the two CPU figures last.
 std::string LoadReportToCsv(const LoadReport& report);
 // For people, redis-benchmark style.
 std::string LoadReportToText(const LoadReport& report);

@@ -127,6 +127,38 @@ TEST(LoadReportTest, TextNamesThroughputAndPercentiles) {
   EXPECT_THROW(FormatLoadReport(r, "xml"), InvalidArgumentError);
 }
 
+TEST(LoadReportTest, EveryFormNamesTheDaemonMeasured) {
+  LoadReport own = Example();
+  own.daemon = "127.0.0.1:40001";
+  own.daemon_source = "own";
+  LoadReport given = Example();
+  given.daemon = "10.0.0.7:7474";
+  given.daemon_source = "SIGMAD_ADDR";
+  const nlohmann::json j = LoadReportToJson(given);
+  EXPECT_EQ(j["daemon"], "10.0.0.7:7474");
+  EXPECT_EQ(j["daemon_source"], "SIGMAD_ADDR");
+  EXPECT_EQ(LoadReportToJson(own)["daemon_source"], "own");
+  EXPECT_NE(LoadReportToText(own).find(
+                "daemon 127.0.0.1:40001: its own, started for this run"),
+            std::string::npos)
+      << LoadReportToText(own);
+  EXPECT_NE(LoadReportToText(given).find(
+                "daemon 10.0.0.7:7474: the daemon at the address from "
+                "SIGMAD_ADDR"),
+            std::string::npos)
+      << LoadReportToText(given);
+  std::istringstream csv(LoadReportToCsv(given));
+  std::string header, row;
+  ASSERT_TRUE(std::getline(csv, header) && std::getline(csv, row));
+  EXPECT_EQ(header.rfind("mode,sessions,steps,connections,pipeline,rate,"
+                         "daemon,daemon_source,requests,",
+                         0),
+            0u)
+      << header;
+  EXPECT_EQ(row.rfind("closed,4,20,2,3,0,10.0.0.7:7474,SIGMAD_ADDR,80,", 0), 0u)
+      << row;
+}
+
 TEST(LoadReportTest, ZeroDurationGivesZeroRates) {
   LoadReport r;
   EXPECT_EQ(r.requests_per_s(), 0.0);
