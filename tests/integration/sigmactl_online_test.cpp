@@ -179,7 +179,8 @@ TEST_F(SigmactlOnline, StreamThenSessionsGradientLearnModelJobsStats) {
 
 TEST_F(SigmactlOnline, LearnWithoutFollowPrintsTheJobAndJobsCancelIt) {
   Generate(2, 20);
-  ASSERT_EQ(Sigmactl("stream " + Path("d1.json") + addr_).status, 0);
+  ASSERT_EQ(
+      Sigmactl("stream " + Path("d1.json") + " --tag train" + addr_).status, 0);
   const CommandResult learn = Sigmactl(
       "learn --train-tag train --method fd --iterations 50 --json" + addr_);
   ASSERT_EQ(learn.status, 0) << learn.out;
@@ -191,6 +192,33 @@ TEST_F(SigmactlOnline, LearnWithoutFollowPrintsTheJobAndJobsCancelIt) {
   ASSERT_EQ(wait.status, 0) << wait.out;
   const std::string state = LastJsonLine(wait.out)["state"];
   EXPECT_TRUE(state == "cancelled" || state == "succeeded") << state;
+}
+
+// Once every stream was tagged "train" unless told otherwise, so that a
+// test set streamed without --tag joined the training set.
+TEST_F(SigmactlOnline, StreamTagsNothingUnlessTold) {
+  const std::string data = Generate(2, 10);
+  const CommandResult stream = Sigmactl("stream " + data + " --json" + addr_);
+  ASSERT_EQ(stream.status, 0) << stream.out;
+  EXPECT_EQ(LastJsonLine(stream.out)["tags"], json::array());
+  const CommandResult train = Sigmactl("sessions --tag train --json" + addr_);
+  ASSERT_EQ(train.status, 0) << train.out;
+  EXPECT_TRUE(LastJsonLine(train.out)["sessions"].empty()) << train.out;
+  const CommandResult all = Sigmactl("sessions --json" + addr_);
+  ASSERT_EQ(all.status, 0) << all.out;
+  const json sessions = LastJsonLine(all.out)["sessions"];
+  ASSERT_EQ(sessions.size(), 2u);
+  for (const json& s : sessions) EXPECT_EQ(s["tags"], json::array());
+  const CommandResult human = Sigmactl("stream " + data + addr_);
+  ASSERT_EQ(human.status, 0) << human.out;
+  EXPECT_NE(human.out.find("no tags: select these sessions by id"),
+            std::string::npos)
+      << human.out;
+  const CommandResult tagged =
+      Sigmactl("stream " + data + " --tag test --tag d1" + addr_);
+  ASSERT_EQ(tagged.status, 0) << tagged.out;
+  EXPECT_NE(tagged.out.find("\ntags test d1\n"), std::string::npos)
+      << tagged.out;
 }
 
 TEST_F(SigmactlOnline, FeatureModelsStreamLearnAndPrintAsFormulas) {

@@ -26,7 +26,7 @@ using nlohmann::json;
 struct StreamFlags {
   ConnectionFlags connection;
   std::string file;
-  std::vector<std::string> tags = {"train"};
+  std::vector<std::string> tags;  // none unless --tag
   std::string model_file;
   int pipeline = 16;
   std::size_t lag = 0;
@@ -73,8 +73,8 @@ std::vector<std::string> CreateSessions(client::Client& c,
   }
   std::vector<std::string> ids;
   for (const Trajectory& trajectory : dataset.trajectories) {
-    json create = {
-        {"name", trajectory.name}, {"tags", flags.tags}, {"model", model_json}};
+    json create = {{"name", trajectory.name}, {"model", model_json}};
+    if (!flags.tags.empty()) create["tags"] = flags.tags;
     if (!beacons.empty()) create["beacons"] = beacons;
     if (flags.lag != 0) create["smoother"] = {{"lag", flags.lag}};
     if (flags.lag_s != 0.0) create["smoother"] = {{"lag_s", flags.lag_s}};
@@ -139,6 +139,14 @@ void PrintStreamSummary(const json& sessions, std::size_t total, double seconds,
             << " updates/s, pipeline " << flags.pipeline << ")";
   if (replicas.several()) std::cout << " on " << replica;
   std::cout << "\n";
+  if (flags.tags.empty()) {
+    std::cout << "no tags: select these sessions by id, or stream with --tag "
+                 "to select them by tag\n";
+  } else {
+    std::cout << "tags";
+    for (const std::string& tag : flags.tags) std::cout << " " << tag;
+    std::cout << "\n";
+  }
 }
 
 int RunStream(const StreamFlags& flags) {
@@ -152,9 +160,6 @@ int RunStream(const StreamFlags& flags) {
     throw InvalidArgumentError(flags.file +
                                " names no generating model: give --model");
   }
-  if (flags.tags.empty()) {
-    throw InvalidArgumentError("--tag: give at least one tag");
-  }
   std::vector<std::vector<double>> times;  // every pose's, before any send
   if (flags.lag_s != 0.0) {
     for (const Trajectory& t : dataset.trajectories) {
@@ -163,7 +168,14 @@ int RunStream(const StreamFlags& flags) {
   }
   // The first tag places the sessions: all of one stream on one replica.
   Replicas replicas(flags.connection);
-  const std::string replica = replicas.PlaceOf(flags.tags.front());
+  if (flags.tags.empty() && replicas.several()) {
+    throw InvalidArgumentError(
+        "with several replicas (--addr or SIGMAD_ADDR a,b,...) give --tag: "
+        "the first tag places the sessions");
+  }
+  const std::string replica = flags.tags.empty()
+                                  ? replicas.names().front()
+                                  : replicas.PlaceOf(flags.tags.front());
   client::Client& c = replicas.At(replica);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<std::string> ids =
@@ -183,6 +195,7 @@ int RunStream(const StreamFlags& flags) {
   }
   if (flags.json) {
     PrintJson({{"replica", replica},
+               {"tags", flags.tags},
                {"sessions", sessions},
                {"updates", total},
                {"duration_s", seconds},
@@ -212,9 +225,11 @@ void AddStreamCommand(CLI::App& app, std::function<int()>& run) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--tag", flags->tags,
-                  "Tags of the new sessions; with several --addr replicas "
-                  "the first one places them (one replica per first tag)")
-      ->capture_default_str();
+                  "Tags of the new sessions (default: none; learn "
+                  "--train-tag/--test-tag, gradient, close and set-model "
+                  "--tag select sessions by them); with several --addr "
+                  "replicas one is needed, and the first places them (one "
+                  "replica per first tag)");
   AddModelOption(cmd, flags->model_file,
                  "Sessions' model from a model file (default: the file's "
                  "generating model, also 'true')")
