@@ -705,4 +705,39 @@ TEST(SigmactlHelp, ReproduceJsonSaysWhatEachFormPrints) {
   }
 }
 
+// Learning on the Plaza file without --init-model started from every
+// sigma 1 and said so nowhere.
+TEST_F(SigmactlEmbedded, LearnSaysWhereItStartsAndWarnsOfWhatThatDrops) {
+  const ChildOutput imported =
+      RunIn(dir_, std::string(SIGMACTL_PATH) + kImport + Path("p2.json"));
+  ASSERT_EQ(imported.status, 0) << imported.err;
+  const std::string learn = "learn --train " + Path("p2.json") +
+                            " --method fd --iterations 1 --threads 2";
+  const ChildOutput ones = sigmad::testing::RunSplit(CommandLine(learn));
+  ASSERT_EQ(ones.status, 0) << ones.err;
+  EXPECT_NE(ones.out.find("start         odom (1 1 1)  range (1)  (every "
+                          "sigma 1: no --init or --init-model)\n"),
+            std::string::npos)
+      << ones.out;
+  EXPECT_EQ(ones.err.rfind("sigmactl: warning: learning starts from every "
+                           "sigma 1, without the range tukey kernel of ",
+                           0),
+            0u)
+      << ones.err;
+  EXPECT_NE(ones.err.find("--init-model data"), std::string::npos) << ones.err;
+  const ChildOutput data =
+      sigmad::testing::RunSplit(CommandLine(learn + " --init-model data"));
+  ASSERT_EQ(data.status, 0) << data.err;
+  EXPECT_EQ(data.err, "");
+  EXPECT_NE(data.out.find("start         odom (0.05 0.01  0.1)  range (100, "
+                          "tukey 15)\n"),
+            std::string::npos)
+      << data.out;
+  const ChildOutput json = sigmad::testing::RunSplit(
+      CommandLine(learn + " --init-model data --json"));
+  ASSERT_EQ(json.status, 0) << json.err;
+  EXPECT_EQ(LastJsonLine(json.out)["start"]["range"]["robust"]["kernel"],
+            "tukey");
+}
+
 }  // namespace

@@ -973,4 +973,39 @@ TEST_F(SigmactlOnline, PlazaThroughTheDaemonLearnsTheEmbeddedModel) {
   EXPECT_TRUE(done["result"]["train"]["rmse_r"].is_null()) << done.dump();
   EXPECT_GT(done["result"]["train"]["rmse_t"].get<double>(), 0.0);
 
+  // sigmactl learn on these sessions says where it starts, warns that every
+  // sigma 1 drops the sessions' kernel, prints the model as `learn` does
+  // (no JSON) and no rmse_r where none was measured.
+  const std::string online = "env -u SIGMAD_ADDR -u SIGMAD_TOKEN timeout 300 " +
+                             std::string(SIGMACTL_PATH) +
+                             " learn --train-tag plaza --method fd "
+                             "--iterations 1 --follow" +
+                             addr_;
+  const ChildOutput ones = sigmad::testing::RunSplit(online);
+  ASSERT_EQ(ones.status, 0) << ones.err;
+  EXPECT_NE(ones.out.find("start         odom (1 1 1)  range (1)  (every "
+                          "sigma 1: no --init or --init-model)\n"),
+            std::string::npos)
+      << ones.out;
+  EXPECT_EQ(ones.out.find('{'), std::string::npos) << ones.out;
+  EXPECT_EQ(ones.out.find("rmse_r"), std::string::npos) << ones.out;
+  EXPECT_NE(ones.out.find("(the ground truth has no heading"),
+            std::string::npos)
+      << ones.out;
+  EXPECT_NE(ones.err.find("sigmactl: warning: the job starts from every "
+                          "sigma 1, without the range tukey kernel of the "
+                          "training sessions' model: --init-model data"),
+            std::string::npos)
+      << ones.err;
+  // --init-model data: the sessions' own model, as embedded learn takes the
+  // file's.
+  const ChildOutput from_data =
+      sigmad::testing::RunSplit(online + " --init-model data --json");
+  ASSERT_EQ(from_data.status, 0) << from_data.err;
+  EXPECT_EQ(from_data.err, "");
+  const json session = client.Result(
+      "session.info",
+      {{"session", LastJsonLine(stream.out)["sessions"][0]["session"]}});
+  EXPECT_EQ(LastJsonLine(from_data.out)["start"], session["model"]);
+  EXPECT_EQ(LastJsonLine(from_data.out)["state"], "succeeded");
 }

@@ -3,7 +3,10 @@
 #include <chrono>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "cli/daemon/connection.h"
 #include "cli/daemon/replica_selection.h"
@@ -59,10 +62,83 @@ bool Finished(const std::string& state) {
          state == "interrupted";
 }
 
+// As embedded `learn` writes them: rmse_r only where it was measured (a
+// ground truth with headings).
 std::string ErrorsLine(const json& e) {
-  return "rmse_t " + Human(e.value("rmse_t", json())) + " m, rmse_t_axis " +
-         Human(e.value("rmse_t_axis", json())) + " m, rmse_r " +
-         Human(e.value("rmse_r", json())) + " rad";
+  std::string line = "rmse_t " + Human(e.value("rmse_t", json())) +
+                     " m, rmse_t_axis " +
+                     Human(e.value("rmse_t_axis", json())) + " m";
+  if (!e.value("rmse_r", json()).is_null()) {
+    line += ", rmse_r " + Human(e["rmse_r"]) + " rad";
+  }
+  return line;
+}
+
+// Whether an Errors object of the result lacks rmse_r (no heading truth).
+bool NoHeading(const json& result, const char* set) {
+  return result.contains(set) && result[set].value("rmse_r", json()).is_null();
+}
+
+// The start the daemon takes without "init": every sigma 1 over the
+// training sessions' factor types, which are the learned model's.
+json OnesOver(const json& learned) {
+  json ones = json::object();
+  for (const auto& [name, value] : learned.items()) {
+    if (const std::optional<FactorType> type = ParseFactorType(name)) {
+      ones[name] = std::vector<double>(FactorDim(*type), 1.0);
+    }
+  }
+  return ones;
+}
+
+// The ids a selection ({"sessions": [...]} or {"tag": t}) names on `c`.
+std::vector<std::string> SelectedIds(client::Client& c, const json& selection) {
+  if (selection.contains("sessions")) {
+    return selection["sessions"].get<std::vector<std::string>>();
+  }
+  std::vector<std::string> ids;
+  const json list = c.Call("session.list", {{"tag", selection.at("tag")}});
+  for (const json& s : list.at("sessions")) ids.push_back(s.at("session"));
+  return ids;
+}
+
+// --init-model data online: the model the training sessions were created
+// with (stream's: the dataset file's generating model unless --model), the
+// same for every one of them.
+json SessionsModel(client::Client& c, const json& selection) {
+  const std::vector<std::string> ids = SelectedIds(c, selection);
+  if (ids.empty()) {
+    throw InvalidArgumentError(
+        "--init-model data: no training session to take the model from");
+  }
+  json model;
+  for (const std::string& id : ids) {
+    json own = c.Call("session.info", {{"session", id}}).at("model");
+    if (model.is_null()) {
+      model = std::move(own);
+    } else if (own != model) {
+      throw InvalidArgumentError(
+          "--init-model data: sessions " + ids.front() + " and " + id +
+          " have different models; give --init-model FILE");
+    }
+  }
+  return model;
+}
+
+// On stderr, when the default start (every sigma 1) drops what the first
+// training session's model has: a bias, a kernel (the Plaza files' model).
+void WarnOfTheDefaultStart(client::Client& c, const json& selection) {
+  const std::vector<std::string> ids = SelectedIds(c, selection);
+  if (ids.empty()) return;  // the daemon's error says so
+  const json model =
+      c.Call("session.info", {{"session", ids.front()}}).at("model");
+  const std::string beyond =
+      BeyondSigmas(ObservationModelFromJson(model, "session " + ids.front()));
+  if (beyond.empty()) return;
+  std::cerr << "sigmactl: warning: the job starts from every sigma 1, "
+               "without the "
+            << beyond << " of the training sessions' model: --init-model "
+            << "data starts from that model\n";
 }
 
 // learn.start's params for the flags.
@@ -79,12 +155,7 @@ json StartParams(const OnlineLearnFlags& flags,
     params["test"] = SelectionOf(flags.test_sessions, flags.test_tag, "test");
   }
   if (!settings.init.empty()) params["init"] = InitModel(settings.init);
-  if (settings.init_model == "data") {
-    throw InvalidArgumentError(
-        "--init-model data needs --train FILE (the daemon's sessions carry "
-        "no generating model); give a model file");
-  }
-  if (!settings.init_model.empty()) {
+  if (!settings.init_model.empty() && settings.init_model != "data") {
     params["init"] =
         ObservationModelToJson(ReadModelFile(settings.init_model).sigmas);
   }
@@ -92,15 +163,21 @@ json StartParams(const OnlineLearnFlags& flags,
   return params;
 }
 
-// The finished job's result for people.
+// The finished job's result for people, as embedded `learn` prints it;
+// `start` is the model the job started from.
 void PrintResult(const std::string& job, const OnlineLearnSettings& settings,
-                 const json& result) {
+                 const json& start, bool from_ones, const json& result) {
+  std::string start_text = ModelText("start       ", start);
+  if (from_ones) {
+    start_text.pop_back();  // its "\n"
+    start_text += "  (every sigma 1: no --init or --init-model)\n";
+  }
   std::cout << "job           " << job << " succeeded, " << settings.method
             << ", " << Human(result.value("iterations", json()))
             << " iterations, "
             << Human(json(result.value("time_per_iteration_s", 0.0) * 1e3))
             << " ms per iteration\n"
-            << ModelText("learned     ", result.at("model"));
+            << start_text << ModelText("learned     ", result.at("model"));
   if (result.contains("model_rescaled")) {
     std::string rescaled = ModelText("rescaled    ", result["model_rescaled"]);
     rescaled.pop_back();  // its "\n", after the scale
@@ -112,6 +189,10 @@ void PrintResult(const std::string& job, const OnlineLearnSettings& settings,
   }
   if (result.contains("test")) {
     std::cout << "test          " << ErrorsLine(result["test"]) << "\n";
+  }
+  if (NoHeading(result, "train") || NoHeading(result, "test")) {
+    std::cout << "(the ground truth has no heading: poses are judged on x, y "
+                 "only)\n";
   }
 }
 
@@ -138,8 +219,10 @@ json FollowJob(client::Client& c, const std::string& job,
       std::ostringstream status;
       status << "loss " << Human(p.value("loss", json()));
       if (p.contains("train")) {
-        status << "  rmse_t " << Human(p["train"].value("rmse_t", json()))
-               << "  rmse_r " << Human(p["train"].value("rmse_r", json()));
+        status << "  rmse_t " << Human(p["train"].value("rmse_t", json()));
+        if (!p["train"].value("rmse_r", json()).is_null()) {
+          status << "  rmse_r " << Human(p["train"]["rmse_r"]);
+        }
       }
       bar.Update(iteration, status.str());
     } else if (method == "job.done") {
@@ -219,6 +302,13 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
   if (params.contains("test")) selections.push_back(&params["test"]);
   const std::string replica = ReplicaOfSelections(replicas, selections);
   client::Client& c = replicas.At(replica);
+  const bool from_ones =
+      !params.contains("init") && settings.init_model.empty();
+  if (settings.init_model == "data") {
+    params["init"] = SessionsModel(c, params["train"]);
+  } else if (from_ones) {
+    WarnOfTheDefaultStart(c, params["train"]);
+  }
   const std::string own_job = c.Call("learn.start", params).at("job");
   const std::string job = replicas.Qualify(own_job, replica);
   if (!flags.follow) {
@@ -240,12 +330,15 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
         (final_job.contains("error") ? ": " + Human(final_job["error"]) : ""));
   }
   const json& result = final_job.at("result");
+  const json start =
+      from_ones ? OnesOver(result.at("model")) : params.at("init");
   if (!settings.out.empty()) WriteJobModel(job, settings, result);
   if (settings.json) {
+    final_job["start"] = start;
     PrintJson(final_job);
     return 0;
   }
-  PrintResult(job, settings, result);
+  PrintResult(job, settings, start, from_ones, result);
   if (!settings.out.empty())
     std::cout << "wrote         " << settings.out << "\n";
   return 0;

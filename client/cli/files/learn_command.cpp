@@ -12,6 +12,7 @@
 #include "cli/files/parse_vector.h"
 #include "cli/output/help_text.h"
 #include "cli/output/json_output.h"
+#include "cli/output/model_text.h"
 #include "cli/output/progress_bar.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/dataset_json.h"
@@ -40,25 +41,6 @@ struct LearnFlags {
   bool json = false;
   OnlineLearnFlags online;
 };
-
-std::string FormatSigmas(const ObservationModel& model) {
-  std::ostringstream out;
-  out << std::setprecision(4);
-  bool first = true;
-  for (FactorType type : kAllFactorTypes) {
-    if (!model.Has(type)) continue;
-    out << (first ? "" : "  ") << FactorTypeName(type) << " ("
-        << model.Get(type).SigmasVector().transpose();
-    if (const auto bias = model.Bias(type)) out << ", bias " << *bias;
-    if (const auto scale = model.Scale(type)) out << ", scale " << *scale;
-    if (const RobustKernel& k = model.Robust(type); k.enabled()) {
-      out << ", " << RobustKindName(k.kind) << " " << k.c;
-    }
-    out << ")";
-    first = false;
-  }
-  return out.str();
-}
 
 TrainerOptions OptionsFromFlags(const LearnFlags& flags) {
   TrainerOptions options;
@@ -93,6 +75,22 @@ ObservationModel StartFromFlags(const LearnFlags& flags, const Dataset& train) {
   return StartingModel(train, initial, init_model ? &*init_model : nullptr);
 }
 
+// Whether training starts from every sigma 1, the default.
+bool StartsFromOnes(const LearnFlags& flags) {
+  return flags.init.empty() && flags.init_model.empty();
+}
+
+// On stderr, when the default start drops what the dataset's model has (a
+// bias, a kernel: the Plaza files' model).
+void WarnOfTheDefaultStart(const LearnFlags& flags, const Dataset& train) {
+  const std::string beyond = BeyondSigmas(train.generating_model);
+  if (!StartsFromOnes(flags) || beyond.empty()) return;
+  std::cerr << "sigmactl: warning: learning starts from every sigma 1, "
+               "without the "
+            << beyond << " of " << flags.train
+            << "'s model: --init-model data starts from that model\n";
+}
+
 // Rank 0 alone prints: the other ranks' std::cout goes nowhere meanwhile.
 class QuietUnless {
  public:
@@ -112,7 +110,8 @@ class QuietUnless {
 };
 
 void PrintLearnJson(const LearnFlags& flags, const LearningRun& run,
-                    const Dataset& train, const std::optional<Dataset>& test,
+                    const ObservationModel& start, const Dataset& train,
+                    const std::optional<Dataset>& test,
                     const RankContext& ranks) {
   const TrainerSummary& s = run.summary;
   nlohmann::json out = {
@@ -122,6 +121,7 @@ void PrintLearnJson(const LearnFlags& flags, const LearningRun& run,
       {"termination", s.termination},
       {"time_per_iteration_s", s.median_iteration_s},
       {"total_s", s.total_s},
+      {"start", ObservationModelToJson(start)},
       {"model", ObservationModelToJson(s.learned)},
       {"model_rescaled", ObservationModelToJson(s.rescaled)},
       {"scale", s.scale},
@@ -143,8 +143,8 @@ void PrintLearnJson(const LearnFlags& flags, const LearningRun& run,
 }
 
 void PrintLearnHuman(const LearnFlags& flags, const LearnMethod method,
-                     const LearningRun& run, const Dataset& train,
-                     const std::optional<Dataset>& test,
+                     const LearningRun& run, const ObservationModel& start,
+                     const Dataset& train, const std::optional<Dataset>& test,
                      const RankContext& ranks) {
   const TrainerSummary& s = run.summary;
   std::cout << std::setprecision(4);
@@ -158,13 +158,17 @@ void PrintLearnHuman(const LearnFlags& flags, const LearnMethod method,
                           ")")
             << ", " << s.iterations << " iterations, " << s.termination << ", "
             << s.median_iteration_s * 1e3 << " ms per iteration\n"
-            << "learned       " << FormatSigmas(s.learned) << "\n"
-            << "rescaled      " << FormatSigmas(s.rescaled) << "  (x "
-            << s.scale << ", maximum-likelihood scale)\n";
+            << "start         " << SigmasText(start)
+            << (StartsFromOnes(flags) ? "  (every sigma 1: no --init or "
+                                        "--init-model)"
+                                      : "")
+            << "\n"
+            << "learned       " << SigmasText(s.learned) << "\n"
+            << "rescaled      " << SigmasText(s.rescaled) << "  (x " << s.scale
+            << ", maximum-likelihood scale)\n";
   if (train.generating_model.Has(FactorType::kOdom) ||
       train.generating_model.Has(FactorType::kGps)) {
-    std::cout << "generating    " << FormatSigmas(train.generating_model)
-              << "\n";
+    std::cout << "generating    " << SigmasText(train.generating_model) << "\n";
   }
   // rmse_r only where the ground truth has a heading to compare with.
   const auto errors = [](const TrajectoryErrors& e, bool heading) {
@@ -205,6 +209,7 @@ int LearnOnRank(const LearnFlags& flags, const RankContext& ranks) {
   std::optional<Dataset> test;
   if (!flags.test.empty()) test = ReadDatasetFile(flags.test);
   const ObservationModel start = StartFromFlags(flags, train);
+  if (writer) WarnOfTheDefaultStart(flags, train);
   const ModelParameters parameters =
       ModelParameters::ForLearning(options.learn, train.trajectories, start);
   const int threads = flags.threads > 0 ? flags.threads : DefaultThreads();
@@ -231,9 +236,9 @@ int LearnOnRank(const LearnFlags& flags, const RankContext& ranks) {
     WriteModelFile({flags.method, s.learned, s.rescaled, s.scale}, flags.out);
   }
   if (flags.json) {
-    PrintLearnJson(flags, run, train, test, ranks);
+    PrintLearnJson(flags, run, start, train, test, ranks);
   } else {
-    PrintLearnHuman(flags, options.method, run, train, test, ranks);
+    PrintLearnHuman(flags, options.method, run, start, train, test, ranks);
   }
   return 0;
 }
@@ -337,9 +342,13 @@ void AddLearnCommand(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str()
       ->check(CLI::Range(0, 100));
   cmd->add_option("--init-model", flags->init_model,
-                  "Start from a model file's model ('data': the training "
-                  "set's own), which also gives the biases, scales and "
-                  "kernels to keep or learn");
+                  "Start from a model file's model, which also gives the "
+                  "biases, scales and kernels to keep or learn; 'data': the "
+                  "training set's own (--train: the file's generating model; "
+                  "online: the model the training sessions were created "
+                  "with). Without it or --init every sigma starts at 1, "
+                  "which learn prints as its start and warns of when the "
+                  "data's model has more (a bias, a kernel)");
   cmd->add_option("--learn", flags->learn,
                   "What to learn, comma separated: odom.sigma, range.sigma, "
                   "range.bias, odom.scale, range.huber (a kernel's c), "

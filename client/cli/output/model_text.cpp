@@ -1,5 +1,7 @@
 #include "cli/output/model_text.h"
 
+#include <iomanip>
+#include <sstream>
 #include <vector>
 
 #include "cli/daemon/connection.h"
@@ -36,7 +38,64 @@ std::vector<std::string> TypeLines(const ObservationModel& model,
   return lines;
 }
 
+// A type's bias, scale and robust kernel, as SigmasText writes them after
+// its sigmas: ", bias 2.8, tukey 15"; empty if it has none.
+std::string Corrections(const ObservationModel& model, FactorType type) {
+  std::ostringstream out;
+  out << std::setprecision(kPrecision);
+  if (const auto bias = model.Bias(type)) out << ", bias " << *bias;
+  if (const auto scale = model.Scale(type)) out << ", scale " << *scale;
+  if (const RobustKernel& k = model.Robust(type); k.enabled()) {
+    out << ", " << RobustKindName(k.kind) << " " << k.c;
+  }
+  return out.str();
+}
+
+// A type with corrections in ModelText: its sigmas as Human() writes
+// numbers, then its corrections: "(1.2, bias 2.8)".
+std::string TypeText(const ObservationModel& model, FactorType type) {
+  std::string out = "(";
+  const Eigen::VectorXd sigmas = model.Get(type).SigmasVector();
+  for (int k = 0; k < sigmas.size(); ++k) {
+    if (k > 0) out += " ";
+    out += Human(json(sigmas[k]));
+  }
+  return out + Corrections(model, type) + ")";
+}
+
 }  // namespace
+
+std::string SigmasText(const ObservationModel& model) {
+  std::string out;
+  for (FactorType type : kAllFactorTypes) {
+    if (!model.Has(type)) continue;
+    if (!out.empty()) out += "  ";
+    std::ostringstream sigmas;  // Eigen's columns, as `learn` always wrote
+    sigmas << std::setprecision(kPrecision)
+           << model.Get(type).SigmasVector().transpose();
+    out += std::string(FactorTypeName(type)) + " (" + sigmas.str() +
+           Corrections(model, type) + ")";
+  }
+  return out;
+}
+
+std::string BeyondSigmas(const ObservationModel& model) {
+  std::string out;
+  const auto add = [&out](FactorType type, const std::string& what) {
+    if (!out.empty()) out += ", ";
+    out += std::string(FactorTypeName(type)) + " " + what;
+  };
+  for (FactorType type : kAllFactorTypes) {
+    if (!model.Has(type)) continue;
+    if (model.Bias(type)) add(type, "bias");
+    if (model.Scale(type)) add(type, "scale");
+    if (const RobustKernel& k = model.Robust(type); k.enabled()) {
+      add(type, std::string(RobustKindName(k.kind)) + " kernel");
+    }
+    if (model.HasFeatures(type)) add(type, "feature terms");
+  }
+  return out;
+}
 
 bool HasFeatureModel(const json& model) {
   if (!model.is_object()) return false;
@@ -49,8 +108,14 @@ bool HasFeatureModel(const json& model) {
 std::string ModelText(const std::string& label, const json& model) {
   std::string out = label;
   if (!HasFeatureModel(model)) {
+    std::optional<ObservationModel> parsed;  // for a type with corrections
     for (const auto& [type, value] : model.items()) {
-      out += "  " + type + " " + Human(value);
+      if (value.is_array()) {
+        out += "  " + type + " " + Human(value);
+        continue;
+      }
+      if (!parsed) parsed = ObservationModelFromJson(model, "model");
+      out += "  " + type + " " + TypeText(*parsed, *ParseFactorType(type));
     }
     return out + "\n";
   }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "sigmad/error.h"
+#include "sigmad/proto/model_json.h"
 
 namespace sigmad::cli {
 namespace {
@@ -20,11 +21,33 @@ TEST(ModelTextTest, APlainModelIsOneLineOfNumbers) {
   EXPECT_FALSE(HasFeatureModel(model));
   EXPECT_EQ(ModelText("sigmas     ", model),
             "sigmas       gps (1.235 1 0.1)  odom (0.1 0.1 0.1)\n");
-  // Corrections without features print as their JSON, as before.
+  // Corrections without features as `learn` prints them, not as JSON.
   const json range = json::parse(R"({"range": {"sigma": [1.2], "bias": 2.8}})");
   EXPECT_FALSE(HasFeatureModel(range));
-  EXPECT_EQ(ModelText("at ", range),
-            "at   range {\"bias\":2.8,\"sigma\":[1.2]}\n");
+  EXPECT_EQ(ModelText("at ", range), "at   range (1.2, bias 2.8)\n");
+  const json plaza = json::parse(R"({
+      "odom": {"sigma": [0.05, 0.01, 0.1], "scale": 1.0},
+      "range": {"sigma": [100.0], "bias": 2.81234,
+                "robust": {"kernel": "tukey", "c": 15.0}}})");
+  EXPECT_EQ(ModelText("learned     ", plaza),
+            "learned       odom (0.05 0.01 0.1, scale 1)  range (100, bias "
+            "2.812, tukey 15)\n");
+}
+
+TEST(ModelTextTest, SigmasTextAndWhatAStartFromOnesLeavesOut) {
+  const ObservationModel plain = ObservationModelFromJson(
+      json::parse(R"({"odom": [0.1, 0.1, 0.1], "gps": [1, 1, 0.1]})"), "m");
+  // Eigen's aligned columns, as learn has always printed them.
+  EXPECT_EQ(SigmasText(plain), "odom (0.1 0.1 0.1)  gps (  1   1 0.1)");
+  EXPECT_EQ(BeyondSigmas(plain), "");
+  const ObservationModel plaza =
+      ObservationModelFromJson(json::parse(R"({"odom": [0.05, 0.01, 0.1],
+                      "range": {"sigma": [100], "bias": 0.5,
+                                "robust": {"kernel": "tukey", "c": 15}}})"),
+                               "m");
+  EXPECT_EQ(SigmasText(plaza),
+            "odom (0.05 0.01  0.1)  range (100, bias 0.5, tukey 15)");
+  EXPECT_EQ(BeyondSigmas(plaza), "range bias, range tukey kernel");
 }
 
 TEST(ModelTextTest, AFeatureModelPrintsEachQuantitysFormula) {
