@@ -922,6 +922,38 @@ TEST(SigmactlTokenFile, DaemonAndClientReadTheSameSecretFile) {
   std::filesystem::remove(file);
 }
 
+// A daemon with a token refuses a hello without it; sigmactl's message
+// says where the token goes.
+TEST(SigmactlToken, ARefusedHelloSaysWhereTheTokenGoes) {
+  ::setenv("SIGMAD_TOKEN", "s3cret-token", 1);
+  std::optional<sigmad::cli::DaemonProcess> daemon;
+  daemon.emplace(
+      sigmad::cli::DaemonProcess::Start(SIGMAD_PATH, std::chrono::seconds(20)));
+  ::unsetenv("SIGMAD_TOKEN");
+  const std::string ping = " timeout 30 " + std::string(SIGMACTL_PATH) +
+                           " ping --addr " + daemon->address();
+  const ChildOutput none = sigmad::testing::RunSplit(
+      "env -u SIGMAD_TOKEN -u SIGMAD_TOKEN_FILE" + ping);
+  EXPECT_EQ(none.status, 1);
+  EXPECT_EQ(none.err.rfind("sigmactl: error: ", 0), 0u) << none.err;
+  EXPECT_NE(none.err.find("-32003"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("sigmactl sent no token: set SIGMAD_TOKEN to the "
+                          "daemon's token (or SIGMAD_TOKEN_FILE"),
+            std::string::npos)
+      << none.err;
+  const ChildOutput wrong = sigmad::testing::RunSplit(
+      "env -u SIGMAD_TOKEN_FILE SIGMAD_TOKEN=wrong" + ping);
+  EXPECT_EQ(wrong.status, 1);
+  EXPECT_NE(wrong.err.find("the token sigmactl sent, from SIGMAD_TOKEN, is "
+                           "not the daemon's"),
+            std::string::npos)
+      << wrong.err;
+  const ChildOutput right = sigmad::testing::RunSplit(
+      "env -u SIGMAD_TOKEN_FILE SIGMAD_TOKEN=s3cret-token" + ping);
+  EXPECT_EQ(right.status, 0) << right.err;
+  EXPECT_EQ(daemon->Stop(std::chrono::seconds(10)), 0);
+}
+
 // The real robot through the daemon: a Plaza dataset streamed into
 // sessions (beacons, ranges, a heading-less ground truth), learned by a job
 // with the same init and θ as an embedded run, gives that run's model bit

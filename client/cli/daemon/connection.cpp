@@ -9,6 +9,7 @@
 
 #include "lib/address.h"
 #include "sigmad/error.h"
+#include "sigmad/proto/rpc_error.h"
 
 namespace sigmad::cli {
 
@@ -54,6 +55,35 @@ std::string TokenFromEnvironment() {
   return begin == std::string::npos ? "" : token.substr(begin, end - begin + 1);
 }
 
+namespace {
+
+// What a CLI user does about a refused hello: where sigmactl takes the
+// token from.
+std::string TokenHint(const std::string& sent) {
+  if (sent.empty()) {
+    return "sigmactl sent no token: set SIGMAD_TOKEN to the daemon's token "
+           "(or SIGMAD_TOKEN_FILE to a file holding it)";
+  }
+  const char* env = std::getenv("SIGMAD_TOKEN");
+  const bool from_env = env != nullptr && *env != '\0';
+  return std::string("the token sigmactl sent, from ") +
+         (from_env ? "SIGMAD_TOKEN" : "the file SIGMAD_TOKEN_FILE names") +
+         ", is not the daemon's";
+}
+
+}  // namespace
+
+nlohmann::json SayHello(client::Client& c) {
+  const std::string token = TokenFromEnvironment();
+  try {
+    return c.Hello(token, "sigmactl");
+  } catch (const client::ClientError& e) {
+    if (e.code() != static_cast<int>(RpcErrorCode::kUnauthorized)) throw;
+    throw client::ClientError(e.code(), e.message() + "; " + TokenHint(token),
+                              e.data());
+  }
+}
+
 client::Client OpenClient(const ConnectionFlags& flags, nlohmann::json* hello) {
   const auto timeout =
       std::chrono::milliseconds(static_cast<long long>(flags.timeout_s * 1e3));
@@ -64,7 +94,7 @@ client::Client OpenClient(const ConnectionFlags& flags, nlohmann::json* hello) {
         address + "'");
   }
   client::Client c = client::Client::Connect(address, timeout);
-  nlohmann::json result = c.Hello(TokenFromEnvironment(), "sigmactl");
+  nlohmann::json result = SayHello(c);
   if (hello != nullptr) *hello = std::move(result);
   return c;
 }

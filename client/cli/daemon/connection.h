@@ -24,7 +24,11 @@ std::string ResolveAddress(const std::string& flag);
 bool AddressGiven(const std::string& flag);
 // SIGMAD_TOKEN, or empty.
 std::string TokenFromEnvironment();
-// Connects and says hello (with the token); *hello gets hello's result.
+// Hello with the token from the environment; returns its result. A refused
+// hello (-32003) throws the daemon's message with what to set:
+// SIGMAD_TOKEN, or SIGMAD_TOKEN_FILE.
+nlohmann::json SayHello(client::Client& c);
+// Connects and says hello (SayHello); *hello gets hello's result.
 client::Client OpenClient(const ConnectionFlags& flags,
                           nlohmann::json* hello = nullptr);
 // One JSON document on stdout.

@@ -33,7 +33,7 @@ json PingOne(const std::string& address, const PingFlags& flags) {
   const auto start = std::chrono::steady_clock::now();
   client::Client c = client::Client::Connect(address, timeout);
   const auto connected = std::chrono::steady_clock::now();
-  const json hello = c.Hello(TokenFromEnvironment(), "sigmactl");
+  const json hello = SayHello(c);
   const auto end = std::chrono::steady_clock::now();
   const double rtt_ms =
       std::chrono::duration<double, std::milli>(end - connected).count();
