@@ -515,3 +515,229 @@ TEST_F(SigmactlEmbedded,
   EXPECT_TRUE(std::filesystem::exists(Path("plaza/plaza.csv")));
   EXPECT_TRUE(std::filesystem::exists(Path("plaza/plaza_trajectory.svg")));
 }
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The repo's data/ as CTest passes it.
+fs::path SourceData() {
+  const char* dir = std::getenv("SIGMAD_DATA_DIR");
+  return dir ? fs::path(dir) : fs::path("data");
+}
+
+// sigmactl copied to `prefix`/bin (a copy: /proc/self/exe names it there).
+fs::path CopyOfSigmactl(const fs::path& prefix) {
+  fs::create_directories(prefix / "bin");
+  fs::copy_file(SIGMACTL_PATH, prefix / "bin" / "sigmactl");
+  return prefix / "bin" / "sigmactl";
+}
+
+// data/README.md and data/plaza/ into `data`.
+void CopyPlazaData(const fs::path& data) {
+  fs::create_directories(data);
+  fs::copy_file(SourceData() / "README.md", data / "README.md");
+  fs::copy(SourceData() / "plaza", data / "plaza", fs::copy_options::recursive);
+}
+
+// `command` run in `dir`, stdout and stderr apart, without SIGMAD_ADDR.
+ChildOutput RunIn(const fs::path& dir, const std::string& command) {
+  return sigmad::testing::RunSplit("cd " + dir.string() +
+                                   " && env -u SIGMAD_ADDR -u SIGMAD_TOKEN " +
+                                   command);
+}
+
+const char* kImport = " import plaza --name plaza2 --window 1000 --json --out ";
+
+// Item 7 of issue 25: run anywhere but the repo root, import plaza and
+// reproduce --plaza stopped with "cannot open 'data/plaza/...'".
+TEST_F(SigmactlEmbedded, DataIsFoundFromAnyDirectoryAndWhenInstalled) {
+  // The build tree's sigmactl, run elsewhere: the checkout it was built in.
+  const ChildOutput built =
+      RunIn(dir_, std::string(SIGMACTL_PATH) + kImport + "p2.json");
+  ASSERT_EQ(built.status, 0) << built.err;
+  EXPECT_EQ(LastJsonLine(built.out)["windows"], 4);
+  const ChildOutput help =
+      RunIn(dir_, std::string(SIGMACTL_PATH) + " reproduce --help");
+  EXPECT_NE(help.out.find("--plaza-data TEXT=" +
+                          (SourceData() / "plaza").string() + "\n"),
+            std::string::npos)
+      << help.out;
+
+  // Installed: PREFIX/bin/sigmactl reads PREFIX/share/sigmad/data.
+  const fs::path installed = CopyOfSigmactl(dir_ / "prefix");
+  CopyPlazaData(dir_ / "prefix" / "share" / "sigmad" / "data");
+  fs::create_directories(dir_ / "elsewhere");
+  const ChildOutput run =
+      RunIn(dir_ / "elsewhere", installed.string() + kImport + "p2.json");
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(LastJsonLine(run.out)["poses"], 4091);
+  const ChildOutput import_help =
+      RunIn(dir_ / "elsewhere", installed.string() + " import --help");
+  EXPECT_NE(
+      import_help.out.find((dir_ / "prefix/share/sigmad/data/plaza").string()),
+      std::string::npos)
+      << import_help.out;
+
+  // Neither: an error naming both places and the flag, for each command.
+  const fs::path bare = CopyOfSigmactl(dir_ / "bare");
+  const ChildOutput none =
+      RunIn(dir_ / "elsewhere", bare.string() + kImport + "x.json");
+  EXPECT_EQ(none.status, 1);
+  EXPECT_EQ(none.err.rfind("sigmactl: error: no data directory", 0), 0u)
+      << none.err;
+  for (const std::string& part : {(dir_ / "elsewhere").string(),
+                                  (dir_ / "bare/share/sigmad/data").string(),
+                                  std::string("give --dir FOLDER")}) {
+    EXPECT_NE(none.err.find(part), std::string::npos) << part << "\n"
+                                                      << none.err;
+  }
+  const ChildOutput reproduce =
+      RunIn(dir_ / "elsewhere", bare.string() + " reproduce --plaza --out r");
+  EXPECT_EQ(reproduce.status, 1);
+  EXPECT_NE(reproduce.err.find("give --plaza-data FOLDER"), std::string::npos)
+      << reproduce.err;
+
+  // The same copy run in a checkout: its data/, as the README writes it.
+  const fs::path checkout = dir_ / "checkout";
+  CopyPlazaData(checkout / "data");
+  std::ofstream(checkout / "CMakeLists.txt") << "project(x)\n";
+  const ChildOutput in_checkout =
+      RunIn(checkout, bare.string() + kImport + "p2.json");
+  ASSERT_EQ(in_checkout.status, 0) << in_checkout.err;
+  EXPECT_TRUE(fs::exists(checkout / "p2.json"));
+  const ChildOutput checkout_help =
+      RunIn(checkout, bare.string() + " import --help");
+  EXPECT_NE(checkout_help.out.find("--dir TEXT=data/plaza "),
+            std::string::npos)
+      << checkout_help.out;
+}
+
+// README: "`--model` for a model file (`--model-file` still works)".
+TEST_F(SigmactlEmbedded, ModelFileIsTheModelOptionEverywhere) {
+  const std::string train = Path("train.json"), test = Path("test.json");
+  ASSERT_EQ(Sigmactl("generate -n 2 -t 30 --seed 1 --out " + train).status, 0);
+  ASSERT_EQ(Sigmactl("generate -n 2 -t 30 --seed 2 --out " + test).status, 0);
+  ASSERT_EQ(Sigmactl("learn --train " + train + " --method mle --out " +
+                     Path("model.json"))
+                .status,
+            0);
+  const CommandResult model =
+      Sigmactl("eval " + test + " --model " + Path("model.json") + " --json");
+  const CommandResult model_file = Sigmactl("eval " + test + " --model-file " +
+                                            Path("model.json") + " --json");
+  ASSERT_EQ(model.status, 0) << model.out;
+  ASSERT_EQ(model_file.status, 0) << model_file.out;
+  EXPECT_EQ(LastJsonLine(model_file.out)["rmse_t"],
+            LastJsonLine(model.out)["rmse_t"]);
+  const CommandResult plot =
+      Sigmactl("plot trajectory --data " + test + " --model-file " +
+               Path("model.json") + " --json --out " + Path("t.svg"));
+  ASSERT_EQ(plot.status, 0) << plot.out;
+  EXPECT_EQ(LastJsonLine(plot.out)["poses"], 30);
+  // Both names in the help of each command that reads a model file.
+  for (const char* command :
+       {"eval", "plot trajectory", "stream", "gradient", "set-model"}) {
+    const CommandResult help = Sigmactl(std::string(command) + " --help");
+    EXPECT_NE(help.out.find("--model,--model-file"), std::string::npos)
+        << command << "\n"
+        << help.out;
+  }
+}
+
+// README: errors exit non-zero with `sigmactl: error: ...` on stderr; usage
+// errors too, with CLI11's exit codes (`sigmactl --help` lists them).
+TEST_F(SigmactlEmbedded, UsageErrorsSaySigmactlErrorAndWhereTheHelpIs) {
+  const std::string test = Path("test.json");
+  ASSERT_EQ(Sigmactl("generate -n 1 -t 5 --out " + test).status, 0);
+  struct Case {
+    std::string args;
+    int status;
+    std::string says;
+    std::string command;
+  };
+  const std::vector<Case> cases = {
+      {"eval " + test + " --frobnicate", 109, "--frobnicate", "sigmactl eval"},
+      {"eval " + test + " --model", 114, "--model", "sigmactl eval"},
+      {"learn --train " + test + " --method nope", 105, "nope",
+       "sigmactl learn"},
+      {"import plaza", 106, "--out", "sigmactl import"},
+      {"plot trajectory --data " + test + " --out", 114, "--out",
+       "sigmactl plot trajectory"},
+      {"frobnicate", 106, "unknown command 'frobnicate'", "sigmactl"},
+      {"--frobnicate", 106, "unknown option '--frobnicate'", "sigmactl"},
+  };
+  for (const Case& c : cases) {
+    const ChildOutput run = sigmad::testing::RunSplit(CommandLine(c.args));
+    EXPECT_EQ(run.status, c.status) << c.args << "\n" << run.err;
+    EXPECT_EQ(run.out, "") << c.args;
+    EXPECT_EQ(run.err.rfind("sigmactl: error: ", 0), 0u) << c.args << "\n"
+                                                         << run.err;
+    EXPECT_NE(run.err.find(c.says), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find("Run '" + c.command + " --help'"), std::string::npos)
+        << run.err;
+  }
+  const CommandResult help = Sigmactl("--help");
+  EXPECT_NE(help.out.find("109 an unknown option"), std::string::npos)
+      << help.out;
+}
+
+TEST(SigmactlHelp, ReproduceJsonSaysWhatEachFormPrints) {
+  const ChildOutput help =
+      sigmad::testing::RunSplit(CommandLine("reproduce --help"));
+  ASSERT_EQ(help.status, 0) << help.err;
+  // The option's text, its lines joined.
+  std::string text = help.out.substr(help.out.find("  --json"));
+  text = text.substr(0, text.find("\n  --", 3));
+  std::string joined;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '\n') {
+      joined += text[i];
+      continue;
+    }
+    joined += ' ';
+    while (i + 1 < text.size() && text[i + 1] == ' ') ++i;
+  }
+  for (const char* part :
+       {"Table I as an array of rows", "with --plaza an object {train,",
+        "with --features an object {seeds:"}) {
+    EXPECT_NE(joined.find(part), std::string::npos) << part << "\n" << joined;
+  }
+}
+
+// Learning on the Plaza file without --init-model started from every
+// sigma 1 and said so nowhere.
+TEST_F(SigmactlEmbedded, LearnSaysWhereItStartsAndWarnsOfWhatThatDrops) {
+  const ChildOutput imported =
+      RunIn(dir_, std::string(SIGMACTL_PATH) + kImport + Path("p2.json"));
+  ASSERT_EQ(imported.status, 0) << imported.err;
+  const std::string learn = "learn --train " + Path("p2.json") +
+                            " --method fd --iterations 1 --threads 2";
+  const ChildOutput ones = sigmad::testing::RunSplit(CommandLine(learn));
+  ASSERT_EQ(ones.status, 0) << ones.err;
+  EXPECT_NE(ones.out.find("start         odom (1 1 1)  range (1)  (every "
+                          "sigma 1: no --init or --init-model)\n"),
+            std::string::npos)
+      << ones.out;
+  EXPECT_EQ(ones.err.rfind("sigmactl: warning: learning starts from every "
+                           "sigma 1, without the range tukey kernel of ",
+                           0),
+            0u)
+      << ones.err;
+  EXPECT_NE(ones.err.find("--init-model data"), std::string::npos) << ones.err;
+  const ChildOutput data =
+      sigmad::testing::RunSplit(CommandLine(learn + " --init-model data"));
+  ASSERT_EQ(data.status, 0) << data.err;
+  EXPECT_EQ(data.err, "");
+  EXPECT_NE(data.out.find("start         odom (0.05 0.01  0.1)  range (100, "
+                          "tukey 15)\n"),
+            std::string::npos)
+      << data.out;
+  const ChildOutput json = sigmad::testing::RunSplit(
+      CommandLine(learn + " --init-model data --json"));
+  ASSERT_EQ(json.status, 0) << json.err;
+  EXPECT_EQ(LastJsonLine(json.out)["start"]["range"]["robust"]["kernel"],
+            "tukey");
+}
+
+}  // namespace

@@ -179,7 +179,8 @@ TEST_F(SigmactlOnline, StreamThenSessionsGradientLearnModelJobsStats) {
 
 TEST_F(SigmactlOnline, LearnWithoutFollowPrintsTheJobAndJobsCancelIt) {
   Generate(2, 20);
-  ASSERT_EQ(Sigmactl("stream " + Path("d1.json") + addr_).status, 0);
+  ASSERT_EQ(
+      Sigmactl("stream " + Path("d1.json") + " --tag train" + addr_).status, 0);
   const CommandResult learn = Sigmactl(
       "learn --train-tag train --method fd --iterations 50 --json" + addr_);
   ASSERT_EQ(learn.status, 0) << learn.out;
@@ -191,6 +192,33 @@ TEST_F(SigmactlOnline, LearnWithoutFollowPrintsTheJobAndJobsCancelIt) {
   ASSERT_EQ(wait.status, 0) << wait.out;
   const std::string state = LastJsonLine(wait.out)["state"];
   EXPECT_TRUE(state == "cancelled" || state == "succeeded") << state;
+}
+
+// Once every stream was tagged "train" unless told otherwise, so that a
+// test set streamed without --tag joined the training set.
+TEST_F(SigmactlOnline, StreamTagsNothingUnlessTold) {
+  const std::string data = Generate(2, 10);
+  const CommandResult stream = Sigmactl("stream " + data + " --json" + addr_);
+  ASSERT_EQ(stream.status, 0) << stream.out;
+  EXPECT_EQ(LastJsonLine(stream.out)["tags"], json::array());
+  const CommandResult train = Sigmactl("sessions --tag train --json" + addr_);
+  ASSERT_EQ(train.status, 0) << train.out;
+  EXPECT_TRUE(LastJsonLine(train.out)["sessions"].empty()) << train.out;
+  const CommandResult all = Sigmactl("sessions --json" + addr_);
+  ASSERT_EQ(all.status, 0) << all.out;
+  const json sessions = LastJsonLine(all.out)["sessions"];
+  ASSERT_EQ(sessions.size(), 2u);
+  for (const json& s : sessions) EXPECT_EQ(s["tags"], json::array());
+  const CommandResult human = Sigmactl("stream " + data + addr_);
+  ASSERT_EQ(human.status, 0) << human.out;
+  EXPECT_NE(human.out.find("no tags: select these sessions by id"),
+            std::string::npos)
+      << human.out;
+  const CommandResult tagged =
+      Sigmactl("stream " + data + " --tag test --tag d1" + addr_);
+  ASSERT_EQ(tagged.status, 0) << tagged.out;
+  EXPECT_NE(tagged.out.find("\ntags test d1\n"), std::string::npos)
+      << tagged.out;
 }
 
 TEST_F(SigmactlOnline, FeatureModelsStreamLearnAndPrintAsFormulas) {
@@ -485,6 +513,39 @@ TEST_F(SigmactlOnline, LoadOpenLoopWithATrainingJobAndCsv) {
   EXPECT_GT(std::stod(row.substr(last + 1)), 0.0) << row;
 }
 
+// The README exported SIGMAD_ADDR, then ran `sigmactl load` "which starts
+// its own daemon": it measured the running one, and did not say so.
+TEST_F(SigmactlOnline, LoadNamesTheDaemonItMeasured) {
+  const std::string small =
+      " load --sessions 2 --steps 5 --connections 1 --duration-limit 20 "
+      "--json";
+  const auto load = [&](const std::string& env, const std::string& args) {
+    const CommandResult run = sigmad::testing::RunCommand(
+        "env -u SIGMAD_TOKEN -u SIGMAD_ADDR " + env + " timeout 60 " +
+        SIGMACTL_PATH + small + args);
+    EXPECT_EQ(run.status, 0) << run.out;
+    return LastJsonLine(run.out);
+  };
+  const std::string address = daemon_->address();
+  const json by_flag = load("", addr_);
+  EXPECT_EQ(by_flag["daemon"], address);
+  EXPECT_EQ(by_flag["daemon_source"], "--addr");
+  const json by_env = load("SIGMAD_ADDR=" + address, "");
+  EXPECT_EQ(by_env["daemon"], address);
+  EXPECT_EQ(by_env["daemon_source"], "SIGMAD_ADDR");
+  // --sigmad starts its own, SIGMAD_ADDR or not.
+  const json own =
+      load("SIGMAD_ADDR=" + address, std::string(" --sigmad ") + SIGMAD_PATH);
+  EXPECT_EQ(own["daemon_source"], "own");
+  EXPECT_NE(own["daemon"], address);
+  EXPECT_EQ(own["daemon"].get<std::string>().rfind("127.0.0.1:", 0), 0u);
+  ExpectFailure("load --sigmad " + std::string(SIGMAD_PATH) + addr_,
+                "give one of them");
+  const CommandResult help = Sigmactl("load --help");
+  EXPECT_NE(help.out.find("else the one at SIGMAD_ADDR"), std::string::npos)
+      << help.out;
+}
+
 TEST_F(SigmactlOnline, LoadOpenLoopJsonHasBothSidesCpu) {
   const CommandResult load = Sigmactl(
       "load --sessions 2 --steps 20 --connections 2 --rate 400 "
@@ -505,6 +566,9 @@ TEST_F(SigmactlOnline, LoadStartsAndStopsItsOwnDaemon) {
           " --sessions 2 --steps 10 --connections 1 --duration-limit 20",
       60);
   ASSERT_EQ(load.status, 0) << load.out;
+  EXPECT_NE(load.out.find(": its own, started for this run\n"),
+            std::string::npos)
+      << load.out;
   EXPECT_NE(load.out.find("requests/s"), std::string::npos) << load.out;
   EXPECT_NE(load.out.find("20 requests"), std::string::npos) << load.out;
   EXPECT_NE(load.out.find("cpu per request (us): server "), std::string::npos)
@@ -523,13 +587,9 @@ bool HasTerminalControl(const std::string& s) {
          s.find('\r') != std::string::npos;
 }
 
-// The repository's root, from this file's place in it.
-std::filesystem::path SourceDir() {
-  return std::filesystem::path(__FILE__)
-      .parent_path()
-      .parent_path()
-      .parent_path();
-}
+// The repository's root, as CMake knows it (not __FILE__, which a compiler
+// cache with a base_dir makes relative to the build directory).
+std::filesystem::path SourceDir() { return SIGMAD_SOURCE_DIR; }
 
 std::vector<std::string> ReadLines(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -862,6 +922,38 @@ TEST(SigmactlTokenFile, DaemonAndClientReadTheSameSecretFile) {
   std::filesystem::remove(file);
 }
 
+// A daemon with a token refuses a hello without it; sigmactl's message
+// says where the token goes.
+TEST(SigmactlToken, ARefusedHelloSaysWhereTheTokenGoes) {
+  ::setenv("SIGMAD_TOKEN", "s3cret-token", 1);
+  std::optional<sigmad::cli::DaemonProcess> daemon;
+  daemon.emplace(
+      sigmad::cli::DaemonProcess::Start(SIGMAD_PATH, std::chrono::seconds(20)));
+  ::unsetenv("SIGMAD_TOKEN");
+  const std::string ping = " timeout 30 " + std::string(SIGMACTL_PATH) +
+                           " ping --addr " + daemon->address();
+  const ChildOutput none = sigmad::testing::RunSplit(
+      "env -u SIGMAD_TOKEN -u SIGMAD_TOKEN_FILE" + ping);
+  EXPECT_EQ(none.status, 1);
+  EXPECT_EQ(none.err.rfind("sigmactl: error: ", 0), 0u) << none.err;
+  EXPECT_NE(none.err.find("-32003"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("sigmactl sent no token: set SIGMAD_TOKEN to the "
+                          "daemon's token (or SIGMAD_TOKEN_FILE"),
+            std::string::npos)
+      << none.err;
+  const ChildOutput wrong = sigmad::testing::RunSplit(
+      "env -u SIGMAD_TOKEN_FILE SIGMAD_TOKEN=wrong" + ping);
+  EXPECT_EQ(wrong.status, 1);
+  EXPECT_NE(wrong.err.find("the token sigmactl sent, from SIGMAD_TOKEN, is "
+                           "not the daemon's"),
+            std::string::npos)
+      << wrong.err;
+  const ChildOutput right = sigmad::testing::RunSplit(
+      "env -u SIGMAD_TOKEN_FILE SIGMAD_TOKEN=s3cret-token" + ping);
+  EXPECT_EQ(right.status, 0) << right.err;
+  EXPECT_EQ(daemon->Stop(std::chrono::seconds(10)), 0);
+}
+
 // The real robot through the daemon: a Plaza dataset streamed into
 // sessions (beacons, ranges, a heading-less ground truth), learned by a job
 // with the same init and θ as an embedded run, gives that run's model bit
@@ -912,4 +1004,40 @@ TEST_F(SigmactlOnline, PlazaThroughTheDaemonLearnsTheEmbeddedModel) {
   // The sessions' ground truth has no heading: nothing measured rmse_r.
   EXPECT_TRUE(done["result"]["train"]["rmse_r"].is_null()) << done.dump();
   EXPECT_GT(done["result"]["train"]["rmse_t"].get<double>(), 0.0);
+
+  // sigmactl learn on these sessions says where it starts, warns that every
+  // sigma 1 drops the sessions' kernel, prints the model as `learn` does
+  // (no JSON) and no rmse_r where none was measured.
+  const std::string online = "env -u SIGMAD_ADDR -u SIGMAD_TOKEN timeout 300 " +
+                             std::string(SIGMACTL_PATH) +
+                             " learn --train-tag plaza --method fd "
+                             "--iterations 1 --follow" +
+                             addr_;
+  const ChildOutput ones = sigmad::testing::RunSplit(online);
+  ASSERT_EQ(ones.status, 0) << ones.err;
+  EXPECT_NE(ones.out.find("start         odom (1 1 1)  range (1)  (every "
+                          "sigma 1: no --init or --init-model)\n"),
+            std::string::npos)
+      << ones.out;
+  EXPECT_EQ(ones.out.find('{'), std::string::npos) << ones.out;
+  EXPECT_EQ(ones.out.find("rmse_r"), std::string::npos) << ones.out;
+  EXPECT_NE(ones.out.find("(the ground truth has no heading"),
+            std::string::npos)
+      << ones.out;
+  EXPECT_NE(ones.err.find("sigmactl: warning: the job starts from every "
+                          "sigma 1, without the range tukey kernel of the "
+                          "training sessions' model: --init-model data"),
+            std::string::npos)
+      << ones.err;
+  // --init-model data: the sessions' own model, as embedded learn takes the
+  // file's.
+  const ChildOutput from_data =
+      sigmad::testing::RunSplit(online + " --init-model data --json");
+  ASSERT_EQ(from_data.status, 0) << from_data.err;
+  EXPECT_EQ(from_data.err, "");
+  const json session = client.Result(
+      "session.info",
+      {{"session", LastJsonLine(stream.out)["sessions"][0]["session"]}});
+  EXPECT_EQ(LastJsonLine(from_data.out)["start"], session["model"]);
+  EXPECT_EQ(LastJsonLine(from_data.out)["state"], "succeeded");
 }

@@ -14,6 +14,7 @@
 #include "cli/output/json_output.h"
 #include "cli/output/progress_bar.h"
 #include "cli/plot/svg_plot.h"
+#include "cli/files/data_dir.h"
 #include "cli/reproduce/reproduce_features.h"
 #include "cli/reproduce/reproduce_plaza.h"
 #include "sigmad/data/nav2d.h"
@@ -368,6 +369,7 @@ int RunChosen(const ReproduceFlags& flags) {
   }
   if (!flags.plaza) return RunReproduce(flags);
   PlazaReproduceFlags plaza = flags.plaza_flags;
+  if (plaza.data.empty()) plaza.data = DataDir("plaza", "--plaza-data").string();
   plaza.out = flags.out;
   plaza.threads = flags.threads;
   plaza.json = flags.json;
@@ -399,7 +401,16 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
   AddSizeFlags(cmd, *flags);
   cmd->add_option("--threads", flags->threads,
                   "Worker threads (default: all cores)");
-  cmd->add_flag("--json", flags->json, "Print the results as one JSON array");
+  cmd->add_flag("--json", flags->json,
+                "Print the results as one JSON document on one line: Table "
+                "I as an array of rows {dataset, method, recipe, "
+                "iterations, time_per_iteration_s, model, model_rescaled, "
+                "train, test}; with --plaza an object {train, attach, "
+                "ground_truth_heading, plaza2_odometry_sigmas, rows: [{model, "
+                "parameters, time_per_iteration_s, iterations, note, "
+                "plaza1_test, plaza2, plaza1_whole, plaza2_whole}]}; with "
+                "--features an object {seeds: [{seed, rows: [{model, test, "
+                "phi, time_per_iteration_s}], checks}]}");
   cmd->add_flag("--plaza", flags->plaza,
                 "Instead: the real-robot result on the Plaza runs. Train on "
                 "the first 60 % of Plaza1's windows, test on the rest, on "
@@ -415,8 +426,9 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
                 "homoscedastic-fd, features-fd, features-ift; test RMSE and "
                 "the learned phi [default --iterations 30]");
   cmd->add_option("--plaza-data", flags->plaza_flags.data,
-                  "Folder of the Plaza files (--plaza)")
-      ->capture_default_str();
+                  "Folder of the Plaza files (--plaza). " +
+                      DataDirRule("plaza"))
+      ->default_str(DataDirDefault("plaza"));
   cmd->add_option("--window", flags->plaza_flags.window,
                   "Poses per Plaza window (--plaza)")
       ->capture_default_str()
