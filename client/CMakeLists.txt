@@ -54,6 +54,10 @@ add_library(sigmad_cli STATIC
   # Plotting.
   cli/plot/plot_command.cpp
   cli/plot/svg_plot.cpp
+  cli/plot/svg_axes.cpp
+  cli/plot/svg_series.cpp
+  cli/plot/svg_legend.cpp
+  cli/plot/svg_format.cpp
 )
 target_include_directories(sigmad_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_cli

@@ -1,5 +1,8 @@
 // Dependency-free SVG line charts for sigmactl's plots (RMSE curves,
 // trajectories): RenderSvg draws one chart, RenderSvgRow a row of panels.
+// A panel is drawn in parts: its axes and ticks (svg_axes.h), the series
+// (svg_series.h), the legend (svg_legend.h), all written as svg_format.h
+// writes text and numbers.
 #pragma once
 
 #include <cstddef>
