@@ -8,6 +8,9 @@ add_library(sigmad_client STATIC
   lib/address_list.cpp
   lib/placement.cpp
   lib/client.cpp
+  lib/request_frame.cpp
+  lib/request_table.cpp
+  lib/response_reader.cpp
   lib/wire.cpp
   lib/reply_scan.cpp
 )

@@ -2,14 +2,14 @@
 #include "lib/client.h"
 
 #include <array>
-#include <charconv>
-#include <deque>
-#include <unordered_map>
-#include <unordered_set>
+#include <optional>
+#include <utility>
 
 #include "lib/address.h"
 #include "lib/asio.h"
-#include "lib/reply_scan.h"
+#include "lib/request_frame.h"
+#include "lib/request_table.h"
+#include "lib/response_reader.h"
 #include "sigmad/error.h"
 
 namespace sigmad::client {
@@ -20,8 +20,6 @@ using boost::asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-// A line longer than this is not a frame the protocol allows.
-constexpr std::size_t kMaxFrameBytes = 64u << 20;
 constexpr int kProtocolVersion = 1;
 
 std::string Seconds(std::chrono::milliseconds d) {
@@ -50,20 +48,12 @@ struct Client::Impl {
   asio::io_context io;
   tcp::socket socket{io};
   bool open = false;
-  std::string input;  // bytes read, not yet a whole line
   std::array<char, 64 * 1024> chunk{};
   std::uint64_t next_id = 1;
-  std::unordered_set<std::uint64_t> pending;
-  std::unordered_map<std::uint64_t, Response> ready;
-  std::deque<std::uint64_t> ready_order;
-  NotificationHandler handler;
+  RequestTable requests;
+  ResponseReader reader;
+  RequestFrame frame;
   std::optional<std::pair<std::string, std::string>> hello;
-  bool skip_results = false;
-  // The request being written, reused so that sending allocates nothing
-  // once it has grown; and the last method, with its quotes and escapes.
-  std::string outgoing;
-  std::string method;
-  std::string quoted_method;
 
   Impl(std::string text, std::chrono::milliseconds t)
       : address_text(std::move(text)),
@@ -72,254 +62,157 @@ struct Client::Impl {
 
   // Runs the io_context until the operation that sets `done` completes or
   // `deadline` passes; then cancels it. True if it completed in time.
-  bool Run(Clock::time_point deadline, const bool& done) {
-    io.restart();
-    io.run_until(deadline);
-    if (done) return true;
-    boost::system::error_code ignored;
-    socket.cancel(ignored);
-    io.restart();
-    io.run();
-    return false;
-  }
-
-  [[noreturn]] void Fail(const std::string& what) {
-    Close();
-    throw ClientError::Transport(address_text + ": " + what);
-  }
-
-  void Close() {
-    boost::system::error_code ignored;
-    socket.close(ignored);
-    open = false;
-    input.clear();
-    pending.clear();
-  }
-
-  void Open() {
-    Close();
-    const Clock::time_point deadline = Clock::now() + timeout;
-    tcp::resolver resolver(io);
-    bool done = false;
-    boost::system::error_code error;
-    tcp::resolver::results_type endpoints;
-    resolver.async_resolve(address.host, std::to_string(address.port),
-                           [&](const boost::system::error_code& ec,
-                               tcp::resolver::results_type results) {
-                             done = true;
-                             error = ec;
-                             endpoints = std::move(results);
-                           });
-    io.restart();
-    io.run_until(deadline);
-    if (!done) {
-      resolver.cancel();
-      io.restart();
-      io.run();
-      Fail("cannot resolve '" + address.host + "' within " + Seconds(timeout));
-    }
-    if (error)
-      Fail("cannot resolve '" + address.host + "': " + error.message());
-    done = false;
-    asio::async_connect(
-        socket, endpoints,
-        [&](const boost::system::error_code& ec, const tcp::endpoint&) {
-          done = true;
-          error = ec;
-        });
-    if (!Run(deadline, done)) {
-      Fail("cannot connect within " + Seconds(timeout) +
-           " (is sigmad running?)");
-    }
-    if (error) {
-      Fail("cannot connect: " + error.message() + " (is sigmad running?)");
-    }
-    socket.set_option(tcp::no_delay(true), error);
-    // Synchronous writes return rather than block (see Write).
-    socket.non_blocking(true, error);
-    open = true;
-  }
-
-  void Write(const std::string& frame) {
-    if (!open) Fail("not connected (call Reconnect)");
-    // A frame usually fits in the socket's buffer: one send, without a
-    // round of the io_context (which would poll the reactor as well).
-    boost::system::error_code error;
-    std::size_t written = socket.write_some(asio::buffer(frame), error);
-    if (error == asio::error::would_block) {
-      written = 0;
-    } else if (error) {
-      Fail("write failed: " + error.message());
-    }
-    if (written == frame.size()) return;
-    // The rest waits for room, up to the deadline.
-    bool done = false;
-    error.clear();
-    asio::async_write(socket, asio::buffer(frame) + written,
-                      [&](const boost::system::error_code& ec, std::size_t) {
-                        done = true;
-                        error = ec;
-                      });
-    if (!Run(Clock::now() + timeout, done)) {
-      Fail("timed out after " + Seconds(timeout) + " writing a request");
-    }
-    if (error) Fail("write failed: " + error.message());
-  }
-
+  bool Run(Clock::time_point deadline, const bool& done);
+  // Closes the connection and throws ClientError (transport) saying `what`.
+  [[noreturn]] void Fail(const std::string& what);
+  // Closes the connection; the requests in flight are lost.
+  void Close();
+  // (Re)opens the connection: resolves the address and connects to it
+  // within the timeout.
+  void Open();
+  tcp::resolver::results_type Resolve(Clock::time_point deadline);
+  void Connect(const tcp::resolver::results_type& endpoints,
+               Clock::time_point deadline);
+  // Writes the whole of `frame`, within the timeout.
+  void Write(const std::string& frame);
   // Reads what arrives before `deadline` and handles the whole lines.
   // False if nothing arrived in time. Notifications handled are added to
   // *notifications.
-  bool ReadSome(Clock::time_point deadline, int* notifications) {
-    if (!open) Fail("not connected (call Reconnect)");
-    bool done = false;
-    boost::system::error_code error;
-    std::size_t n = 0;
-    socket.async_read_some(
-        asio::buffer(chunk),
-        [&](const boost::system::error_code& ec, std::size_t bytes) {
-          done = true;
-          error = ec;
-          n = bytes;
-        });
-    const bool in_time = Run(deadline, done);
-    if (n > 0) input.append(chunk.data(), n);
-    if (!in_time || (error == asio::error::operation_aborted)) {
-      if (n == 0) return false;
-    } else if (error == asio::error::eof) {
-      Fail("the server closed the connection");
-    } else if (error) {
-      Fail("read failed: " + error.message());
-    }
-    HandleLines(notifications);
-    return true;
-  }
-
-  void HandleLines(int* notifications) {
-    std::size_t begin = 0;
-    for (;;) {
-      const std::size_t end = input.find('\n', begin);
-      if (end == std::string::npos) break;
-      const std::string_view line(input.data() + begin, end - begin);
-      begin = end + 1;
-      if (line.find_first_not_of(" \t\r") == std::string_view::npos) continue;
-      if (skip_results && KeepWithoutResult(line)) continue;
-      json message = json::parse(line, nullptr, false);
-      if (message.is_discarded()) {
-        Fail("the server sent a line that is not JSON");
-      }
-      if (message.is_array()) {
-        for (json& m : message) HandleMessage(m, notifications);
-      } else {
-        HandleMessage(message, notifications);
-      }
-    }
-    input.erase(0, begin);
-    if (input.size() > kMaxFrameBytes) {
-      Fail("the server sent a line over " +
-           std::to_string(kMaxFrameBytes >> 20) + " MiB");
-    }
-  }
-
-  static ClientError ErrorOf(const json& e) {
-    const int code = e.contains("code") && e["code"].is_number_integer()
-                         ? e["code"].get<int>()
-                         : -32603;
-    std::string message = e.contains("message") && e["message"].is_string()
-                              ? e["message"].get<std::string>()
-                              : std::string("error without a message");
-    return ClientError(code, message, e.contains("data") ? e["data"] : json());
-  }
-
-  void HandleMessage(json& m, int* notifications) {
-    if (!m.is_object()) Fail("the server sent a message that is not an object");
-    const auto id = m.find("id");
-    const bool has_id = id != m.end() && !id->is_null();
-    if (m.contains("method") && !has_id) {
-      ++*notifications;
-      if (handler) {
-        handler(m["method"].is_string() ? m["method"].get<std::string>() : "",
-                m.contains("params") ? m["params"] : json::object());
-      }
-      return;
-    }
-    if (!has_id) {
-      // An error about no request in particular (a frame it could not
-      // parse, a limit): the server closes the connection after it.
-      const ClientError error =
-          m.contains("error")
-              ? ErrorOf(m["error"])
-              : ClientError::Transport("the server sent a response without id");
-      Close();
-      throw error;
-    }
-    if (!id->is_number_unsigned()) return;  // not ours
-    Response response;
-    response.id = id->get<std::uint64_t>();
-    if (!pending.contains(response.id)) return;
-    if (m.contains("error")) {
-      response.error = ErrorOf(m["error"]);
-    } else {
-      response.result = std::move(m["result"]);
-    }
-    Keep(std::move(response));
-  }
-
-  // With skip_results: takes a line that is plainly a result of ours (or of
-  // no request of ours) from its id alone. False when it needs the parser.
-  bool KeepWithoutResult(std::string_view line) {
-    const std::optional<ReplyShape> shape = ScanReply(line);
-    if (!shape || !shape->id || !shape->has_result || shape->has_error ||
-        shape->has_method) {
-      return false;
-    }
-    Response response;
-    response.id = *shape->id;
-    if (pending.contains(response.id)) Keep(std::move(response));
-    return true;
-  }
-
-  // A response to request `r.id`, in flight until now.
-  void Keep(Response r) {
-    const std::uint64_t key = r.id;
-    pending.erase(key);
-    ready.emplace(key, std::move(r));
-    ready_order.push_back(key);
-  }
-
-  // {"jsonrpc":"2.0","id":id,"method":method,"params":params_json}\n into
-  // `outgoing`.
-  void BuildFrame(std::uint64_t id, const std::string& method_name,
-                  std::string_view params_json) {
-    if (method_name != method || quoted_method.empty()) {
-      method = method_name;
-      quoted_method = json(method_name).dump();
-    }
-    std::array<char, 24> digits{};
-    char* end =
-        std::to_chars(digits.data(), digits.data() + digits.size(), id).ptr;
-    outgoing.clear();
-    outgoing.append(R"({"jsonrpc":"2.0","id":)");
-    outgoing.append(digits.data(), end);
-    outgoing.append(R"(,"method":)");
-    outgoing.append(quoted_method);
-    outgoing.append(R"(,"params":)");
-    outgoing.append(params_json);
-    outgoing.append("}\n");
-  }
-
-  std::optional<Response> TakeAny() {
-    while (!ready_order.empty()) {
-      const std::uint64_t key = ready_order.front();
-      ready_order.pop_front();
-      const auto it = ready.find(key);
-      if (it == ready.end()) continue;  // taken by Receive(id)
-      Response r = std::move(it->second);
-      ready.erase(it);
-      return r;
-    }
-    return std::nullopt;
-  }
+  bool ReadSome(Clock::time_point deadline, int* notifications);
 };
+
+bool Client::Impl::Run(Clock::time_point deadline, const bool& done) {
+  io.restart();
+  io.run_until(deadline);
+  if (done) return true;
+  boost::system::error_code ignored;
+  socket.cancel(ignored);
+  io.restart();
+  io.run();
+  return false;
+}
+
+void Client::Impl::Fail(const std::string& what) {
+  Close();
+  throw ClientError::Transport(address_text + ": " + what);
+}
+
+void Client::Impl::Close() {
+  boost::system::error_code ignored;
+  socket.close(ignored);
+  open = false;
+  reader.Clear();
+  requests.ForgetInFlight();
+}
+
+void Client::Impl::Open() {
+  Close();
+  const Clock::time_point deadline = Clock::now() + timeout;
+  Connect(Resolve(deadline), deadline);
+  boost::system::error_code error;
+  socket.set_option(tcp::no_delay(true), error);
+  // Synchronous writes return rather than block (see Write).
+  socket.non_blocking(true, error);
+  open = true;
+}
+
+tcp::resolver::results_type Client::Impl::Resolve(Clock::time_point deadline) {
+  tcp::resolver resolver(io);
+  bool done = false;
+  boost::system::error_code error;
+  tcp::resolver::results_type endpoints;
+  resolver.async_resolve(address.host, std::to_string(address.port),
+                         [&](const boost::system::error_code& ec,
+                             tcp::resolver::results_type results) {
+                           done = true;
+                           error = ec;
+                           endpoints = std::move(results);
+                         });
+  io.restart();
+  io.run_until(deadline);
+  if (!done) {
+    resolver.cancel();
+    io.restart();
+    io.run();
+    Fail("cannot resolve '" + address.host + "' within " + Seconds(timeout));
+  }
+  if (error) Fail("cannot resolve '" + address.host + "': " + error.message());
+  return endpoints;
+}
+
+void Client::Impl::Connect(const tcp::resolver::results_type& endpoints,
+                           Clock::time_point deadline) {
+  bool done = false;
+  boost::system::error_code error;
+  asio::async_connect(
+      socket, endpoints,
+      [&](const boost::system::error_code& ec, const tcp::endpoint&) {
+        done = true;
+        error = ec;
+      });
+  if (!Run(deadline, done)) {
+    Fail("cannot connect within " + Seconds(timeout) + " (is sigmad running?)");
+  }
+  if (error) {
+    Fail("cannot connect: " + error.message() + " (is sigmad running?)");
+  }
+}
+
+void Client::Impl::Write(const std::string& frame) {
+  if (!open) Fail("not connected (call Reconnect)");
+  // A frame usually fits in the socket's buffer: one send, without a
+  // round of the io_context (which would poll the reactor as well).
+  boost::system::error_code error;
+  std::size_t written = socket.write_some(asio::buffer(frame), error);
+  if (error == asio::error::would_block) {
+    written = 0;
+  } else if (error) {
+    Fail("write failed: " + error.message());
+  }
+  if (written == frame.size()) return;
+  // The rest waits for room, up to the deadline.
+  bool done = false;
+  error.clear();
+  asio::async_write(socket, asio::buffer(frame) + written,
+                    [&](const boost::system::error_code& ec, std::size_t) {
+                      done = true;
+                      error = ec;
+                    });
+  if (!Run(Clock::now() + timeout, done)) {
+    Fail("timed out after " + Seconds(timeout) + " writing a request");
+  }
+  if (error) Fail("write failed: " + error.message());
+}
+
+bool Client::Impl::ReadSome(Clock::time_point deadline, int* notifications) {
+  if (!open) Fail("not connected (call Reconnect)");
+  bool done = false;
+  boost::system::error_code error;
+  std::size_t n = 0;
+  socket.async_read_some(
+      asio::buffer(chunk),
+      [&](const boost::system::error_code& ec, std::size_t bytes) {
+        done = true;
+        error = ec;
+        n = bytes;
+      });
+  const bool in_time = Run(deadline, done);
+  if (n > 0) reader.Append(chunk.data(), n);
+  if (!in_time || (error == asio::error::operation_aborted)) {
+    if (n == 0) return false;
+  } else if (error == asio::error::eof) {
+    Fail("the server closed the connection");
+  } else if (error) {
+    Fail("read failed: " + error.message());
+  }
+  if (std::optional<ReadStop> stop =
+          reader.HandleLines(requests, notifications)) {
+    if (!stop->error) Fail(stop->violation);
+    Close();
+    throw *stop->error;
+  }
+  return true;
+}
 
 Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Client::Client(Client&&) noexcept = default;
@@ -354,9 +247,8 @@ std::uint64_t Client::Send(const std::string& method, nlohmann::json params) {
 std::uint64_t Client::SendSerialized(const std::string& method,
                                      std::string_view params_json) {
   const std::uint64_t id = impl_->next_id++;
-  impl_->BuildFrame(id, method, params_json);
-  impl_->Write(impl_->outgoing);
-  impl_->pending.insert(id);
+  impl_->Write(impl_->frame.Build(id, method, params_json));
+  impl_->requests.Sent(id);
   return id;
 }
 
@@ -364,14 +256,11 @@ nlohmann::json Client::Receive(std::uint64_t id) {
   const Clock::time_point deadline = Clock::now() + impl_->timeout;
   int notifications = 0;
   for (;;) {
-    const auto it = impl_->ready.find(id);
-    if (it != impl_->ready.end()) {
-      Response r = std::move(it->second);
-      impl_->ready.erase(it);
-      if (r.error) throw *r.error;
-      return std::move(r.result);
+    if (std::optional<Response> r = impl_->requests.Take(id)) {
+      if (r->error) throw *r->error;
+      return std::move(r->result);
     }
-    if (!impl_->pending.contains(id)) {
+    if (!impl_->requests.InFlight(id)) {
       throw InvalidArgumentError("no request " + std::to_string(id) +
                                  " in flight");
     }
@@ -392,8 +281,8 @@ std::optional<Response> Client::ReceiveAnyUntil(
     std::chrono::steady_clock::time_point deadline) {
   int notifications = 0;
   for (;;) {
-    if (std::optional<Response> r = impl_->TakeAny()) return r;
-    if (impl_->pending.empty()) {
+    if (std::optional<Response> r = impl_->requests.TakeAny()) return r;
+    if (impl_->requests.in_flight() == 0) {
       throw InvalidArgumentError("no request in flight");
     }
     if (!impl_->ReadSome(deadline, &notifications)) return std::nullopt;
@@ -407,14 +296,15 @@ int Client::Poll(std::chrono::milliseconds wait) {
 }
 
 void Client::OnNotification(NotificationHandler handler) {
-  impl_->handler = std::move(handler);
+  impl_->reader.OnNotification(std::move(handler));
 }
 
-void Client::set_skip_results(bool skip) { impl_->skip_results = skip; }
+void Client::set_skip_results(bool skip) {
+  impl_->reader.set_skip_results(skip);
+}
 
 void Client::Reconnect() {
-  impl_->ready.clear();
-  impl_->ready_order.clear();
+  impl_->requests.ForgetArrived();
   impl_->Open();
   if (impl_->hello) {
     const auto [token, name] = *impl_->hello;
@@ -422,7 +312,7 @@ void Client::Reconnect() {
   }
 }
 
-std::size_t Client::in_flight() const { return impl_->pending.size(); }
+std::size_t Client::in_flight() const { return impl_->requests.in_flight(); }
 std::chrono::milliseconds Client::timeout() const { return impl_->timeout; }
 void Client::set_timeout(std::chrono::milliseconds timeout) {
   impl_->timeout = timeout;
