@@ -8,6 +8,9 @@ add_library(sigmad_client STATIC
   lib/address_list.cpp
   lib/placement.cpp
   lib/client.cpp
+  lib/request_frame.cpp
+  lib/request_table.cpp
+  lib/response_reader.cpp
   lib/wire.cpp
   lib/reply_scan.cpp
 )
@@ -56,6 +59,10 @@ add_library(sigmad_cli STATIC
   # Plotting.
   cli/plot/plot_command.cpp
   cli/plot/svg_plot.cpp
+  cli/plot/svg_axes.cpp
+  cli/plot/svg_series.cpp
+  cli/plot/svg_legend.cpp
+  cli/plot/svg_format.cpp
 )
 target_include_directories(sigmad_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_cli
