@@ -227,6 +227,34 @@ double Percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
+// The members every solve --json has (nlohmann orders keys by name).
+nlohmann::json ReportJson(const SolveFlags& flags, const SolveReport& r,
+                          const char* solver) {
+  return {{"file", flags.file}, {"kind", r.kind},
+          {"solver", solver},   {"trajectories", r.trajectories},
+          {"poses", r.poses},   {"factors", r.factors},
+          {"notes", r.notes}};
+}
+
+// rmse_t, rmse_t_axis and rmse_r (null without heading truth) as
+// PREFIX + name.
+void AddAccuracyJson(nlohmann::json& out, const std::string& prefix,
+                     const TrajectoryErrors& e, bool heading) {
+  out[prefix + "rmse_t"] = e.rmse_t;
+  out[prefix + "rmse_t_axis"] = e.rmse_t_axis;
+  out[prefix + "rmse_r"] =
+      heading ? nlohmann::json(e.rmse_r) : nlohmann::json();
+}
+
+// The text report's first two lines, file and size, at 10 digits.
+void PrintHead(const SolveFlags& flags, const SolveReport& r) {
+  std::cout << std::setprecision(10);
+  std::cout << "file          " << flags.file << " (" << r.kind << ", "
+            << r.trajectories << " trajectories)\n"
+            << "size          " << r.poses << " poses, " << r.factors
+            << " factors\n";
+}
+
 void PrintIncremental(const SolveFlags& flags, const SolveReport& r) {
   const IncrementalStats& inc = r.incremental;
   const double n = std::max<double>(1.0, inc.update_s.size());
@@ -235,42 +263,25 @@ void PrintIncremental(const SolveFlags& flags, const SolveReport& r) {
   const double p99_us = 1e6 * Percentile(inc.update_s, 0.99);
   const TrajectoryErrors online = inc.online.Mean();
   if (flags.json) {
-    nlohmann::json out = {
-        {"file", flags.file},
-        {"kind", r.kind},
-        {"solver", "incremental"},
-        {"trajectories", r.trajectories},
-        {"poses", r.poses},
-        {"factors", r.factors},
-        {"updates", inc.update_s.size()},
-        {"update_us_mean", mean_us},
-        {"update_us_p50", p50_us},
-        {"update_us_p99", p99_us},
-        {"total_s", inc.total_s},
-        {"final_error", inc.final_error},
-        {"relinearize_threshold", flags.relinearize_threshold},
-        {"relinearize_skip", flags.relinearize_skip},
-        {"wildfire", flags.wildfire},
-        {"notes", r.notes}};
+    nlohmann::json out = ReportJson(flags, r, "incremental");
+    out["updates"] = inc.update_s.size();
+    out["update_us_mean"] = mean_us;
+    out["update_us_p50"] = p50_us;
+    out["update_us_p99"] = p99_us;
+    out["total_s"] = inc.total_s;
+    out["final_error"] = inc.final_error;
+    out["relinearize_threshold"] = flags.relinearize_threshold;
+    out["relinearize_skip"] = flags.relinearize_skip;
+    out["wildfire"] = flags.wildfire;
     if (r.has_accuracy) {
-      out["rmse_t"] = r.accuracy.rmse_t;
-      out["rmse_t_axis"] = r.accuracy.rmse_t_axis;
-      out["rmse_r"] =
-          r.heading ? nlohmann::json(r.accuracy.rmse_r) : nlohmann::json();
-      out["online_rmse_t"] = online.rmse_t;
-      out["online_rmse_t_axis"] = online.rmse_t_axis;
-      out["online_rmse_r"] =
-          r.heading ? nlohmann::json(online.rmse_r) : nlohmann::json();
+      AddAccuracyJson(out, "", r.accuracy, r.heading);
+      AddAccuracyJson(out, "online_", online, r.heading);
     }
     std::cout << out.dump() << "\n";
     return;
   }
-  std::cout << std::setprecision(10);
-  std::cout << "file          " << flags.file << " (" << r.kind << ", "
-            << r.trajectories << " trajectories)\n"
-            << "size          " << r.poses << " poses, " << r.factors
-            << " factors\n"
-            << "solver        incremental (iSAM2, relinearize "
+  PrintHead(flags, r);
+  std::cout << "solver        incremental (iSAM2, relinearize "
             << flags.relinearize_threshold << " every "
             << flags.relinearize_skip << ", wildfire " << flags.wildfire
             << ")\n"
@@ -299,35 +310,20 @@ void Print(const SolveFlags& flags, const SolveReport& r) {
   }
   const BatchSolverSummary& b = r.batch;
   if (flags.json) {
-    nlohmann::json out = {{"file", flags.file},
-                          {"kind", r.kind},
-                          {"solver", "batch"},
-                          {"method", flags.method},
-                          {"trajectories", r.trajectories},
-                          {"poses", r.poses},
-                          {"factors", r.factors},
-                          {"iterations", b.iterations},
-                          {"linear_solves", b.linear_solves},
-                          {"initial_error", b.initial_error},
-                          {"final_error", b.final_error},
-                          {"solve_s", b.solve_s},
-                          {"termination", TerminationName(b.termination)},
-                          {"notes", r.notes}};
-    if (r.has_accuracy) {
-      out["rmse_t"] = r.accuracy.rmse_t;
-      out["rmse_t_axis"] = r.accuracy.rmse_t_axis;
-      out["rmse_r"] =
-          r.heading ? nlohmann::json(r.accuracy.rmse_r) : nlohmann::json();
-    }
+    nlohmann::json out = ReportJson(flags, r, "batch");
+    out["method"] = flags.method;
+    out["iterations"] = b.iterations;
+    out["linear_solves"] = b.linear_solves;
+    out["initial_error"] = b.initial_error;
+    out["final_error"] = b.final_error;
+    out["solve_s"] = b.solve_s;
+    out["termination"] = TerminationName(b.termination);
+    if (r.has_accuracy) AddAccuracyJson(out, "", r.accuracy, r.heading);
     std::cout << out.dump() << "\n";
     return;
   }
-  std::cout << std::setprecision(10);
-  std::cout << "file          " << flags.file << " (" << r.kind << ", "
-            << r.trajectories << " trajectories)\n"
-            << "size          " << r.poses << " poses, " << r.factors
-            << " factors\n"
-            << "solver        batch "
+  PrintHead(flags, r);
+  std::cout << "solver        batch "
             << (flags.method == "gn" ? "Gauss-Newton" : "Levenberg-Marquardt")
             << "\n"
             << "iterations    " << b.iterations << " (" << b.linear_solves
