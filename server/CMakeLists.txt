@@ -1,7 +1,8 @@
 find_package(Boost 1.74 REQUIRED)
 
-# The engine-facing parts and the transport; Asio is in service.cpp and
-# tcp_server.cpp only.
+# The engine-facing parts (the store, the sessions, the jobs, the service
+# with its methods by family in methods/) and the transport. Asio is in
+# methods/ (the compute pool) and tcp_server.cpp only.
 add_library(sigmad_server
   crc32.cpp
   numbered_id.cpp
@@ -26,6 +27,15 @@ add_library(sigmad_server
   update_result.cpp
   feature_check.cpp
   job_runner.cpp
+  idle_cache_sweep.cpp
+  methods/latency_window.cpp
+  methods/service_state.cpp
+  methods/session_replay.cpp
+  methods/job_spec.cpp
+  methods/session_methods.cpp
+  methods/learning_methods.cpp
+  methods/server_methods.cpp
+  methods/recovery.cpp
   service.cpp
   tcp_server.cpp
 )

@@ -2,6 +2,9 @@
 // the compute pool, learning on the job pool, nothing of the engine on the
 // caller's (I/O) thread. Transport-free: a transport feeds frames to the
 // dispatcher and attaches each connection's notification sink here.
+// Service owns the state the methods share and wires the families that
+// serve them (methods/: session_methods, learning_methods, server_methods,
+// and recovery for the start).
 #pragma once
 
 #include <cstddef>
