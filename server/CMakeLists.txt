@@ -1,8 +1,8 @@
 find_package(Boost 1.74 REQUIRED)
 
-# The engine-facing parts (the store, the sessions, the jobs, the service
-# with its methods by family in methods/) and the transport. Asio is in
-# methods/ (the compute pool) and tcp_server.cpp only.
+# The engine-facing parts: the store, the sessions, the jobs, the service
+# with its methods by family (methods/). Asio is in methods/ (the compute
+# pool) and the transport (below) only.
 add_library(sigmad_server
   crc32.cpp
   numbered_id.cpp
@@ -37,7 +37,6 @@ add_library(sigmad_server
   methods/server_methods.cpp
   methods/recovery.cpp
   service.cpp
-  tcp_server.cpp
 )
 add_library(sigmad::server ALIAS sigmad_server)
 target_include_directories(sigmad_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -47,8 +46,18 @@ target_link_libraries(sigmad_server
   PRIVATE sigmad_warnings)
 target_compile_features(sigmad_server PUBLIC cxx_std_20)
 
+# The TCP transport, a library of its own: its Asio coroutines do not
+# compile with clang here (tests/fuzz/CMakeLists.txt), and nothing but the
+# daemon uses it.
+add_library(sigmad_transport
+  tcp_connection.cpp
+  tcp_server.cpp
+)
+target_link_libraries(sigmad_transport PUBLIC sigmad_server
+                      PRIVATE sigmad_warnings)
+
 add_executable(sigmad main.cpp)
-target_link_libraries(sigmad PRIVATE sigmad_server CLI11::CLI11
+target_link_libraries(sigmad PRIVATE sigmad_transport CLI11::CLI11
                       sigmad_warnings)
 
 install(TARGETS sigmad RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -4,7 +4,7 @@
 // Stop(): stop accepting, finish the writes in flight (frames read from then
 // on are answered -32005 busy), return from Run(). Accepted sockets get
 // TCP_NODELAY and TCP keepalive; hello, per-frame and idle deadlines run as
-// timers on each connection's strand.
+// timers on each connection's strand (tcp_connection.h).
 #pragma once
 
 #include <cstddef>
