@@ -56,7 +56,7 @@ add_library(sigmad_transport
 target_link_libraries(sigmad_transport PUBLIC sigmad_server
                       PRIVATE sigmad_warnings)
 
-add_executable(sigmad main.cpp)
+add_executable(sigmad main.cpp daemon_options.cpp daemon_flags.cpp)
 target_link_libraries(sigmad PRIVATE sigmad_transport CLI11::CLI11
                       sigmad_warnings)
 
