@@ -74,6 +74,31 @@ void DropHistoryFrom(json& history, int from) {
   history = std::move(kept);
 }
 
+// A finished training's result: the learned model and its errors on the
+// training runs, and on the test runs when there are some. `offset`: the
+// iterations done before a resume.
+json TrainingResult(const JobSpec& spec, int offset,
+                    const TrainerSummary& summary, bool heading,
+                    ThreadPool& pool) {
+  const ModelEvaluation train_eval =
+      EvaluateModel(spec.train, summary.learned, spec.options.smoother, pool);
+  json result = {{"model", ModelToJson(summary.learned)},
+                 {"model_rescaled", ModelToJson(summary.rescaled)},
+                 {"scale", summary.scale},
+                 {"iterations", offset + summary.iterations},
+                 {"time_per_iteration_s", summary.median_iteration_s},
+                 {"total_s", summary.total_s},
+                 {"termination", summary.termination},
+                 {"train", ErrorsToJson(train_eval.smoothed, heading)}};
+  if (!spec.test.empty()) {
+    const ModelEvaluation test_eval =
+        EvaluateModel(spec.test, summary.learned, spec.options.smoother, pool);
+    result["test"] =
+        ErrorsToJson(test_eval.smoothed, GroundTruthHeadingsKnown(spec.test));
+  }
+  return result;
+}
+
 }  // namespace
 
 const char* JobStateName(JobState state) {
@@ -386,84 +411,8 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
     Finish(job);
     return;
   }
-  const JobSpec& spec = job->spec;
-  const bool heading = GroundTruthHeadingsKnown(spec.train);
-  TrainerOptions options = spec.options;
-  options.iterations = std::max(1, options.iterations - job->offset);
   try {
-    Trainer trainer(options, pool);
-    auto progress = [this, &job, heading](const IterationRecord& record) {
-      // 1-based, counting the iterations before a resume.
-      const int iteration = job->offset + record.iteration + 1;
-      json theta = json::object();
-      for (int k = 0; k < job->parameters.size() &&
-                      k < static_cast<int>(record.theta.size());
-           ++k) {
-        theta[job->parameters.Name(k)] = record.theta[k];
-      }
-      json params = {{"job", job->id},
-                     {"iteration", iteration},
-                     {"iterations", job->spec.options.iterations},
-                     {"loss", record.loss},
-                     {"train", ErrorsToJson(record.train, heading)},
-                     {"theta", theta}};
-      json entry = params;
-      entry.erase("job");
-      entry.erase("iterations");
-      entry["elapsed_s"] = record.elapsed_s;
-      // Journalled before it is shown: an iteration job.get reports is one
-      // a restart finds.
-      Journal(*job, {{"op", "checkpoint"},
-                     {"iteration", iteration},
-                     {"loss", record.loss},
-                     {"theta", std::vector<double>(
-                                   record.theta.data(),
-                                   record.theta.data() + record.theta.size())},
-                     {"entry", entry}});
-      std::vector<std::weak_ptr<NotificationSink>> sinks;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        job->iteration = iteration;
-        job->loss = record.loss;
-        job->checkpoint_theta = record.theta;
-        job->history.push_back(std::move(entry));
-        sinks = job->subscribers;
-      }
-      SendAll(sinks, NotificationLine("job.progress", std::move(params)));
-      return !job->cancel.load();
-    };
-    const TrainerSummary summary = trainer.Train(
-        spec.train, job->init, spec.oracle ? &*spec.oracle : nullptr, progress,
-        &job->cancel);
-    const ModelEvaluation train_eval =
-        EvaluateModel(spec.train, summary.learned, spec.options.smoother, pool);
-    json result = {{"model", ModelToJson(summary.learned)},
-                   {"model_rescaled", ModelToJson(summary.rescaled)},
-                   {"scale", summary.scale},
-                   {"iterations", job->offset + summary.iterations},
-                   {"time_per_iteration_s", summary.median_iteration_s},
-                   {"total_s", summary.total_s},
-                   {"termination", summary.termination},
-                   {"train", ErrorsToJson(train_eval.smoothed, heading)}};
-    if (!spec.test.empty()) {
-      const ModelEvaluation test_eval = EvaluateModel(
-          spec.test, summary.learned, spec.options.smoother, pool);
-      result["test"] =
-          ErrorsToJson(test_eval.smoothed, GroundTruthHeadingsKnown(spec.test));
-    }
-    std::lock_guard<std::mutex> lock(mutex_);
-    if ((summary.cancelled || job->cancel) && !job->user_cancelled) {
-      // Stopped by a shutdown: resumable, like a crash (iteration stays the
-      // last recorded one, as a restart will find it).
-      job->state = JobState::kInterrupted;
-    } else {
-      job->iteration = job->offset + summary.iterations;
-      if (job->offset > 0) result["resumed_from"] = job->offset;
-      job->result = std::move(result);
-      job->model = JobModel{summary.learned, summary.rescaled, summary.scale};
-      job->state = summary.cancelled || job->cancel ? JobState::kCancelled
-                                                    : JobState::kSucceeded;
-    }
+    Train(*job, pool);
   } catch (const CancelledError&) {
     std::lock_guard<std::mutex> lock(mutex_);
     job->state =
@@ -474,6 +423,76 @@ void JobRunner::Run(const std::shared_ptr<Job>& job, ThreadPool& pool) {
     job->error = e.what();
   }
   Finish(job);
+}
+
+void JobRunner::Train(Job& job, ThreadPool& pool) {
+  const JobSpec& spec = job.spec;
+  const bool heading = GroundTruthHeadingsKnown(spec.train);
+  TrainerOptions options = spec.options;
+  options.iterations = std::max(1, options.iterations - job.offset);
+  Trainer trainer(options, pool);
+  const TrainerSummary summary = trainer.Train(
+      spec.train, job.init, spec.oracle ? &*spec.oracle : nullptr,
+      [this, &job, heading](const IterationRecord& record) {
+        return Checkpoint(job, record, heading);
+      },
+      &job.cancel);
+  json result = TrainingResult(spec, job.offset, summary, heading, pool);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if ((summary.cancelled || job.cancel) && !job.user_cancelled) {
+    // Stopped by a shutdown: resumable, like a crash (iteration stays the
+    // last recorded one, as a restart will find it).
+    job.state = JobState::kInterrupted;
+  } else {
+    job.iteration = job.offset + summary.iterations;
+    if (job.offset > 0) result["resumed_from"] = job.offset;
+    job.result = std::move(result);
+    job.model = JobModel{summary.learned, summary.rescaled, summary.scale};
+    job.state = summary.cancelled || job.cancel ? JobState::kCancelled
+                                                : JobState::kSucceeded;
+  }
+}
+
+bool JobRunner::Checkpoint(Job& job, const IterationRecord& record,
+                           bool heading) {
+  // 1-based, counting the iterations before a resume.
+  const int iteration = job.offset + record.iteration + 1;
+  json theta = json::object();
+  for (int k = 0;
+       k < job.parameters.size() && k < static_cast<int>(record.theta.size());
+       ++k) {
+    theta[job.parameters.Name(k)] = record.theta[k];
+  }
+  json params = {{"job", job.id},
+                 {"iteration", iteration},
+                 {"iterations", job.spec.options.iterations},
+                 {"loss", record.loss},
+                 {"train", ErrorsToJson(record.train, heading)},
+                 {"theta", theta}};
+  json entry = params;
+  entry.erase("job");
+  entry.erase("iterations");
+  entry["elapsed_s"] = record.elapsed_s;
+  // Journalled before it is shown: an iteration job.get reports is one a
+  // restart finds.
+  Journal(job, {{"op", "checkpoint"},
+                {"iteration", iteration},
+                {"loss", record.loss},
+                {"theta", std::vector<double>(
+                              record.theta.data(),
+                              record.theta.data() + record.theta.size())},
+                {"entry", entry}});
+  std::vector<std::weak_ptr<NotificationSink>> sinks;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job.iteration = iteration;
+    job.loss = record.loss;
+    job.checkpoint_theta = record.theta;
+    job.history.push_back(std::move(entry));
+    sinks = job.subscribers;
+  }
+  SendAll(sinks, NotificationLine("job.progress", std::move(params)));
+  return !job.cancel.load();
 }
 
 void JobRunner::Finish(const std::shared_ptr<Job>& job) {

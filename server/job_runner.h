@@ -130,6 +130,12 @@ class JobRunner {
   struct Job;
   void WorkerLoop(int worker);
   void Run(const std::shared_ptr<Job>& job, ThreadPool& pool);
+  // Trains the running job and records how it ended. Throws
+  // CancelledError, or what the trainer throws.
+  void Train(Job& job, ThreadPool& pool);
+  // One iteration done: journalled, recorded, sent to the subscribers.
+  // Whether to go on.
+  bool Checkpoint(Job& job, const IterationRecord& record, bool heading);
   void Finish(const std::shared_ptr<Job>& job);
   // Appends to the job's log, if it has one (a failure is logged: the job
   // goes on).
