@@ -41,8 +41,11 @@ std::string NotOneOf(const char* flag, const std::string& value,
 
 }  // namespace
 
+// One per core, at most --compute-threads' largest value.
 int DefaultComputeThreads() {
-  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  return static_cast<int>(
+      std::min<unsigned>(cores, static_cast<unsigned>(kMaxComputeThreads)));
 }
 
 std::size_t DefaultMaxMemoryBytes() { return PhysicalMemoryBytes() / 2; }

@@ -17,16 +17,16 @@ set(SIGMAD_FUZZ_COMPILE_FLAGS -fsanitize=${SIGMAD_FUZZ_SANITIZERS}
     -fno-sanitize-recover=all -fno-omit-frame-pointer
     -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt)
 
-# sigmad_server without the TCP transport, which the target does not use:
-# Boost 1.74's Asio offers no coroutines (co_spawn, awaitable) to clang with
-# libstdc++, so tcp_server.cpp does not compile with clang here. The other
-# sources, include directories and libraries are sigmad_server's own.
+# sigmad_server as the target links it: its sources, include directories and
+# libraries. The TCP transport is a library of its own (sigmad_transport),
+# which the target does not use: Boost 1.74's Asio offers no coroutines
+# (co_spawn, awaitable) to clang with libstdc++, so tcp_connection.cpp does
+# not compile with clang here.
 # Imported targets are seen in the directory that found them only.
 find_package(Boost 1.74 REQUIRED)
 get_target_property(server_dir sigmad_server SOURCE_DIR)
 get_target_property(server_sources sigmad_server SOURCES)
 get_target_property(server_libraries sigmad_server LINK_LIBRARIES)
-list(FILTER server_sources EXCLUDE REGEX "(^|/)tcp_server\\.cpp$")
 set(fuzz_server_sources)
 foreach(source ${server_sources})
   if(NOT IS_ABSOLUTE "${source}")

@@ -1,5 +1,5 @@
 // libFuzzer target: one input is the byte stream of one connection. It goes
-// the way server/tcp_server.cpp sends a connection's bytes: LineFramer cuts
+// the way server/tcp_connection.cpp sends a connection's bytes: LineFramer cuts
 // it into frames, blank frames are skipped, every other frame goes to
 // Dispatcher::HandleFrame with the real Service registered, and the replies
 // come back through the frame's send callback, possibly later and from the
