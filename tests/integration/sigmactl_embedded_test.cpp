@@ -608,8 +608,7 @@ TEST_F(SigmactlEmbedded, DataIsFoundFromAnyDirectoryAndWhenInstalled) {
   EXPECT_TRUE(fs::exists(checkout / "p2.json"));
   const ChildOutput checkout_help =
       RunIn(checkout, bare.string() + " import --help");
-  EXPECT_NE(checkout_help.out.find("--dir TEXT=data/plaza "),
-            std::string::npos)
+  EXPECT_NE(checkout_help.out.find("--dir TEXT=data/plaza "), std::string::npos)
       << checkout_help.out;
 }
 

@@ -9,12 +9,12 @@
 #include <sstream>
 #include <thread>
 
+#include "cli/files/data_dir.h"
 #include "cli/files/learning_run.h"
 #include "cli/output/help_text.h"
 #include "cli/output/json_output.h"
 #include "cli/output/progress_bar.h"
 #include "cli/plot/svg_plot.h"
-#include "cli/files/data_dir.h"
 #include "cli/reproduce/reproduce_features.h"
 #include "cli/reproduce/reproduce_plaza.h"
 #include "sigmad/data/nav2d.h"
@@ -369,7 +369,8 @@ int RunChosen(const ReproduceFlags& flags) {
   }
   if (!flags.plaza) return RunReproduce(flags);
   PlazaReproduceFlags plaza = flags.plaza_flags;
-  if (plaza.data.empty()) plaza.data = DataDir("plaza", "--plaza-data").string();
+  if (plaza.data.empty())
+    plaza.data = DataDir("plaza", "--plaza-data").string();
   plaza.out = flags.out;
   plaza.threads = flags.threads;
   plaza.json = flags.json;
@@ -425,9 +426,9 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
                 "quality): per seed (1, 2, 3), rows oracle, mle-features, "
                 "homoscedastic-fd, features-fd, features-ift; test RMSE and "
                 "the learned phi [default --iterations 30]");
-  cmd->add_option("--plaza-data", flags->plaza_flags.data,
-                  "Folder of the Plaza files (--plaza). " +
-                      DataDirRule("plaza"))
+  cmd->add_option(
+         "--plaza-data", flags->plaza_flags.data,
+         "Folder of the Plaza files (--plaza). " + DataDirRule("plaza"))
       ->default_str(DataDirDefault("plaza"));
   cmd->add_option("--window", flags->plaza_flags.window,
                   "Poses per Plaza window (--plaza)")
