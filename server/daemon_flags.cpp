@@ -105,8 +105,14 @@ void AddMemoryFlags(CLI::App& app, DaemonOptions::Memory& o) {
 
 void AddConnectionFlags(CLI::App& app, DaemonOptions::Connections& o) {
   app.add_option("--max-connections", o.max_connections,
-                 "open connections at most")
+                 "open connections at most (default: the process's open-file "
+                 "limit, ulimit -n, less 32 for the log, session files and "
+                 "listener; at most 10000)")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-connections-per-peer", o.max_connections_per_peer,
+                 "open connections from one IP address at most (0: no "
+                 "limit)")
       ->capture_default_str();
   app.add_option("--max-frame-bytes", o.max_frame_bytes,
                  "largest request line in bytes")
@@ -127,7 +133,8 @@ void AddConnectionFlags(CLI::App& app, DaemonOptions::Connections& o) {
 void AddDeadlineFlags(CLI::App& app, DaemonOptions::Connections& o) {
   app.add_option("--hello-timeout-s", o.hello_timeout_s,
                  "seconds a connection has to send hello with the token, "
-                 "when one is configured, before it is closed (0: no limit)")
+                 "when one is configured, else its first request, before it "
+                 "is closed (0: no limit)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--frame-timeout-s", o.frame_timeout_s,

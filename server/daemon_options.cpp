@@ -1,5 +1,7 @@
 #include "daemon_options.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <string_view>
 #include <thread>
@@ -50,6 +52,16 @@ int DefaultComputeThreads() {
 
 std::size_t DefaultMaxMemoryBytes() { return PhysicalMemoryBytes() / 2; }
 
+std::size_t DefaultMaxConnections() {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return 256;
+  if (limit.rlim_cur == RLIM_INFINITY) return kMaxDefaultConnections;
+  const rlim_t soft = limit.rlim_cur;
+  if (soft <= kReservedDescriptors + 1) return 1;
+  return static_cast<std::size_t>(
+      std::min<rlim_t>(soft - kReservedDescriptors, kMaxDefaultConnections));
+}
+
 std::string DaemonOptions::Validate() const {
   const Durability& d = durability;
   const Connections& c = connections;
@@ -90,6 +102,7 @@ TcpServerOptions DaemonOptions::Transport() const {
   tcp.port_file = network.port_file;
   tcp.io_threads = threads.io;
   tcp.max_connections = connections.max_connections;
+  tcp.max_connections_per_peer = connections.max_connections_per_peer;
   tcp.max_frame_bytes = connections.max_frame_bytes;
   tcp.max_output_bytes = connections.max_output_bytes;
   tcp.hello_timeout_s = connections.hello_timeout_s;

@@ -40,6 +40,15 @@ int DefaultComputeThreads();
 // the process stays well below it.
 std::size_t DefaultMaxMemoryBytes();
 
+// File descriptors kept for the write-ahead log, session files and the
+// listener when --max-connections is sized from the process's limit.
+inline constexpr std::size_t kReservedDescriptors = 32;
+// The default --max-connections at most (Redis's default client limit).
+inline constexpr std::size_t kMaxDefaultConnections = 10000;
+// The soft RLIMIT_NOFILE less kReservedDescriptors, within 1 and
+// kMaxDefaultConnections (256 when the limit cannot be read).
+std::size_t DefaultMaxConnections();
+
 struct DaemonOptions {
   // Where it listens, and who may talk to it.
   struct Network {
@@ -73,7 +82,8 @@ struct DaemonOptions {
   };
   // What a connection may send and queue, and its deadlines (0: none).
   struct Connections {
-    std::size_t max_connections = 256;
+    std::size_t max_connections = DefaultMaxConnections();
+    std::size_t max_connections_per_peer = 64;  // per IP address; 0: none
     std::size_t max_frame_bytes = 1 << 20;
     std::size_t max_output_bytes = 64u << 20;
     int max_depth = 64;

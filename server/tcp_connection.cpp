@@ -216,7 +216,7 @@ void TcpConnection::Ended() {
 void TcpConnection::StartTimers() {
   if (closed_) return;
   Touch();
-  if (hello_timeout_.count() > 0 && dispatcher_.options().require_hello) {
+  if (hello_timeout_.count() > 0) {
     hello_timer_.expires_after(hello_timeout_);
     hello_timer_.async_wait(
         [self = shared_from_this()](const boost::system::error_code& error) {
@@ -227,7 +227,19 @@ void TcpConnection::StartTimers() {
 }
 
 void TcpConnection::OnHelloDeadline() {
-  if (state_->authenticated || closing_) return;
+  if (closing_) return;
+  if (!dispatcher_.options().require_hello) {
+    if (requested_) return;
+    spdlog::warn("peer={} conn={} no request within {} s: closing",
+                 state_->peer, state_->id, hello_timeout_.count());
+    CloseWithError(RpcError(
+        RpcErrorCode::kLimitExceeded,
+        "no request within " + std::to_string(hello_timeout_.count()) +
+            " s of connecting (the server's --hello-timeout-s): closed; "
+            "connect when there is a request to send"));
+    return;
+  }
+  if (state_->authenticated) return;
   spdlog::warn("peer={} conn={} no hello within {} s: closing", state_->peer,
                state_->id, hello_timeout_.count());
   CloseWithError(RpcError(
@@ -310,6 +322,10 @@ void TcpConnection::Dispatch(const std::string& frame,
   // Blank frames get no reply; notifications neither (the drain's grace
   // period covers those).
   if (frame.find_first_not_of(" \t\r") == std::string::npos) return;
+  if (!requested_) {
+    requested_ = true;
+    if (!dispatcher_.options().require_hello) hello_timer_.cancel();
+  }
   if (draining_) {
     std::string line = BusyLine(frame, dispatcher_.options().max_depth);
     if (!line.empty()) Enqueue(std::move(line) + "\n");

@@ -141,6 +141,7 @@ class TcpConnection : public NotificationSink,
   bool draining_ = false;        // close once the replies due are written
   std::size_t outstanding_ = 0;  // frames read and not answered yet
   bool frame_pending_ = false;   // frame_timer_ runs for a partial line
+  bool requested_ = false;       // a frame other than a blank line was read
   Clock::time_point last_activity_ = Clock::now();  // a byte read or written
   bool closed_ = false;
   int ended_ = 0;

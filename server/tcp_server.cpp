@@ -32,6 +32,10 @@ constexpr int kKeepaliveIdleS = 60;
 constexpr int kKeepaliveIntervalS = 10;
 constexpr int kKeepaliveProbes = 5;
 
+// The limits that refuse a connection.
+constexpr char kTotal[] = "--max-connections";
+constexpr char kPerPeer[] = "--max-connections-per-peer";
+
 // host:port, host an IPv4/IPv6 literal or "localhost" (brackets allowed).
 tcp::endpoint ParseListen(const std::string& listen) {
   const std::size_t colon = listen.rfind(':');
@@ -101,6 +105,8 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
   std::atomic<bool> stopping{false};
   std::mutex mutex;
   std::map<std::uint64_t, std::weak_ptr<TcpConnection>> connections;
+  // Open connections by peer address (for --max-connections-per-peer).
+  std::map<asio::ip::address, std::size_t> per_peer;
   std::uint64_t next_connection = 1;
   // Bounds the drain after a stop; cancelled once every connection closed.
   std::shared_ptr<asio::steady_timer> deadline;
@@ -125,15 +131,13 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
         spdlog::warn("accept failed: {}", ec.message());
         continue;
       }
-      std::size_t open = 0;
+      boost::system::error_code peer_ec;
+      const asio::ip::address address =
+          socket.remote_endpoint(peer_ec).address();
       std::uint64_t id = 0;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        open = connections.size();
-        id = next_connection++;
-      }
-      if (open >= options.max_connections) {
-        asio::co_spawn(io, Refuse(std::move(socket)), asio::detached);
+      const char* refusal = Admit(address, &id);
+      if (refusal != nullptr) {
+        asio::co_spawn(io, Refuse(std::move(socket), refusal), asio::detached);
         continue;
       }
       // Replies are small lines: send them at once, not after delayed ACKs.
@@ -150,10 +154,14 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
       spdlog::info("peer={} conn={} connected", connection->state()->peer, id);
       auto self = shared_from_this();
       const std::string peer = connection->state()->peer;
-      connection->Begin([self, id, peer] {
+      connection->Begin([self, id, peer, address] {
         {
           std::lock_guard<std::mutex> lock(self->mutex);
           self->connections.erase(id);
+          auto it = self->per_peer.find(address);
+          if (it != self->per_peer.end() && --it->second == 0) {
+            self->per_peer.erase(it);
+          }
         }
         self->service.DetachConnection(id);
         spdlog::info("peer={} conn={} disconnected", peer, id);
@@ -164,14 +172,47 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
     }
   }
 
-  asio::awaitable<void> Refuse(tcp::socket socket) {
-    spdlog::warn("refusing a connection: {} open (--max-connections)",
-                 options.max_connections);
+  // Takes a place for a connection from `address` (its number in *id), or
+  // returns which limit refuses it: kTotal or kPerPeer.
+  const char* Admit(const asio::ip::address& address, std::uint64_t* id) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (connections.size() >= options.max_connections) {
+      return kTotal;
+    }
+    std::size_t& from_peer = per_peer[address];
+    if (options.max_connections_per_peer > 0 &&
+        from_peer >= options.max_connections_per_peer) {
+      if (from_peer == 0) per_peer.erase(address);
+      return kPerPeer;
+    }
+    ++from_peer;
+    *id = next_connection++;
+    return nullptr;
+  }
+
+  asio::awaitable<void> Refuse(tcp::socket socket, const char* limit) {
+    std::string message;
+    if (limit == kPerPeer) {
+      boost::system::error_code ec;
+      const std::string peer = socket.remote_endpoint(ec).address().to_string();
+      spdlog::warn(
+          "refusing a connection from {}: {} open from it "
+          "(--max-connections-per-peer)",
+          peer, options.max_connections_per_peer);
+      message = "too many connections from your address " + peer +
+                " (the limit per peer address is " +
+                std::to_string(options.max_connections_per_peer) +
+                ", the server's --max-connections-per-peer); close some or "
+                "retry later";
+    } else {
+      spdlog::warn("refusing a connection: {} open (--max-connections)",
+                   options.max_connections);
+      message = "too many connections (the limit is " +
+                std::to_string(options.max_connections) + "); retry later";
+    }
     const std::string line =
-        Dispatcher::ErrorLine(RpcError(
-            RpcErrorCode::kLimitExceeded,
-            "too many connections (the limit is " +
-                std::to_string(options.max_connections) + "); retry later")) +
+        Dispatcher::ErrorLine(
+            RpcError(RpcErrorCode::kLimitExceeded, std::move(message))) +
         "\n";
     boost::system::error_code ec;
     co_await asio::async_write(socket, asio::buffer(line),

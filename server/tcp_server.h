@@ -22,12 +22,13 @@ struct TcpServerOptions {
   std::string port_file;                  // the bound port is written here
   int io_threads = 2;
   std::size_t max_connections = 256;
+  std::size_t max_connections_per_peer = 64;  // per IP address; 0: none
   std::size_t max_frame_bytes = 1 << 20;
   std::size_t max_output_bytes = 64u << 20;  // queued per connection
   // Deadlines in seconds, 0 = none. Each ends the connection with an error
   // line (id null) saying which limit it hit.
-  // A hello with the token, from the connect (only when the dispatcher
-  // requires hello, i.e. a token is configured): -32003.
+  // From the connect: a hello with the token when the dispatcher requires
+  // hello (a token is configured), -32003; else a first request, -32004.
   int hello_timeout_s = 10;
   // A whole request line, from its first byte (slowloris): -32004.
   int frame_timeout_s = 30;

@@ -43,9 +43,19 @@ using std::chrono::seconds;
 // server's close apart from a timeout.
 class Peer {
  public:
-  // `receive_buffer` > 0: SO_RCVBUF, set before connecting.
-  explicit Peer(int port, int receive_buffer = 0) {
+  // `receive_buffer` > 0: SO_RCVBUF, set before connecting. `source`: the
+  // local address to connect from (Linux routes all of 127/8 to lo).
+  explicit Peer(int port, int receive_buffer = 0,
+                const char* source = nullptr) {
     fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    if (source != nullptr) {
+      sockaddr_in local{};
+      local.sin_family = AF_INET;
+      ::inet_pton(AF_INET, source, &local.sin_addr);
+      if (::bind(fd_, reinterpret_cast<sockaddr*>(&local), sizeof local) != 0) {
+        return;
+      }
+    }
     if (receive_buffer > 0) {
       ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer,
                    sizeof receive_buffer);
@@ -296,13 +306,64 @@ TEST_F(SigmadHostile, HelloDeadlineAndWrongTokenWithATokenConfigured) {
   EXPECT_TRUE(good.Result("session.list")["sessions"].is_array());
 }
 
-TEST_F(SigmadHostile, NoHelloNeededWithoutAToken) {
-  Daemon daemon(dir_, {"--hello-timeout-s", "1"});
+// Without a token no hello is needed, but a connection must send its first
+// request within --hello-timeout-s: a silent one is told and closed, and
+// its place is free again.
+TEST_F(SigmadHostile, SilentConnectionsAreClosedWithoutAToken) {
+  Daemon daemon(dir_, {"--hello-timeout-s", "1", "--max-connections", "2"});
   ASSERT_GT(daemon.port(), 0);
-  Client client(daemon.port());
-  // Past the hello deadline, which does not apply without a token.
-  std::this_thread::sleep_for(milliseconds(1500));
-  EXPECT_TRUE(client.Result("session.list")["sessions"].is_array());
+  Client talker(daemon.port());
+  EXPECT_TRUE(talker.Result("session.list")["sessions"].is_array());
+  Peer silent(daemon.port());
+  ASSERT_TRUE(silent.connected());
+  const json error = silent.ReadMessage(seconds(10));
+  ExpectError(error, -32004);
+  EXPECT_TRUE(Contains(error, "--hello-timeout-s")) << error.dump();
+  EXPECT_TRUE(silent.WaitClosed(seconds(10)));
+  // The connection that sent a request in time outlived the deadline.
+  EXPECT_TRUE(talker.Result("session.list")["sessions"].is_array());
+  // The silent one's place (of the two) is taken by a newcomer once the
+  // server saw it go.
+  bool served = false;
+  const auto deadline = Clock::now() + seconds(10);
+  while (!served && Clock::now() < deadline) {
+    Client newcomer(daemon.port());
+    const json reply =
+        newcomer.Call("session.list", json::object(), seconds(2));
+    served = reply.is_object() && reply.contains("result");
+    if (!served) std::this_thread::sleep_for(milliseconds(50));
+  }
+  EXPECT_TRUE(served) << "the silent connection's place never came free";
+}
+
+// Idle connections from one address fill its --max-connections-per-peer,
+// not the server: a client from another address is served at once.
+TEST_F(SigmadHostile, OnePeerCannotTakeEveryConnection) {
+  constexpr int kPerPeer = 8;
+  Daemon daemon(dir_, {"--max-connections", "16", "--max-connections-per-peer",
+                       std::to_string(kPerPeer), "--hello-timeout-s", "120"});
+  ASSERT_GT(daemon.port(), 0);
+  std::vector<std::unique_ptr<Peer>> flood;
+  for (int i = 0; i < 3 * kPerPeer; ++i) {
+    flood.push_back(std::make_unique<Peer>(daemon.port(), 0, "127.0.0.1"));
+    ASSERT_TRUE(flood.back()->connected());
+  }
+  // Accepted in order: the first kPerPeer hold places, the rest are told.
+  for (std::size_t i = kPerPeer; i < flood.size(); ++i) {
+    const json error = flood[i]->ReadMessage(seconds(10));
+    ExpectError(error, -32004);
+    EXPECT_TRUE(Contains(error, "too many connections")) << error.dump();
+    EXPECT_TRUE(Contains(error, "--max-connections-per-peer")) << error.dump();
+    EXPECT_TRUE(flood[i]->WaitClosed(seconds(10)));
+  }
+  Peer other(daemon.port(), 0, "127.0.0.2");
+  ASSERT_TRUE(other.connected());
+  ASSERT_TRUE(other.SendLine(Request(1, "session.list")));
+  const json reply = other.ReadMessage();
+  EXPECT_TRUE(reply.contains("result")) << reply.dump();
+  // The flood's own places are still held, and served.
+  ASSERT_TRUE(flood[0]->SendLine(Request(2, "session.list")));
+  EXPECT_TRUE(flood[0]->ReadMessage().contains("result"));
 }
 
 TEST_F(SigmadHostile, IdleConnectionsCloseBusyOnesStay) {
