@@ -170,11 +170,9 @@ void TcpConnection::StartDrain(std::chrono::milliseconds grace) {
 
 bool TcpConnection::Done() const {
   if (closing_ || closed_) return true;
-  if (!draining_ || outstanding_ > 0) return false;
-  // Bytes that arrived before the drain and are not read yet may hold
-  // requests: the reader answers them busy first.
-  boost::system::error_code ec;
-  return socket_.available(ec) == 0 || ec;
+  // While draining, every frame read is answered busy until the grace
+  // ends; only a peer that closed its side can send none.
+  return draining_ && outstanding_ == 0 && reader_ended_;
 }
 
 void TcpConnection::BeginClose() {
@@ -388,7 +386,9 @@ asio::awaitable<void> TcpConnection::Reader(
   }
   // The peer closed its side: the replies still due are written, then
   // the connection closes.
+  self->reader_ended_ = true;
   if (!self->closing_) self->StartDrain(std::chrono::seconds(30));
+  self->wake_.cancel();
   self->Ended();
 }
 

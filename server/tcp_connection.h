@@ -46,9 +46,10 @@ class TcpConnection : public NotificationSink,
   // Any thread: stop reading, write what is queued, then close.
   void CloseAfterFlush();
 
-  // Any thread: dispatch no more frames (those read from now on are answered
-  // busy); close once the replies still due (at most `grace` more) are
-  // written.
+  // Any thread: dispatch no more frames; for `grace` every frame read is
+  // answered busy and the replies still due are written, then the
+  // connection closes (at once once no reply is due, if the peer closed
+  // its side).
   void Drain(std::chrono::milliseconds grace);
 
  private:
@@ -142,6 +143,7 @@ class TcpConnection : public NotificationSink,
   std::size_t outstanding_ = 0;  // frames read and not answered yet
   bool frame_pending_ = false;   // frame_timer_ runs for a partial line
   bool requested_ = false;       // a frame other than a blank line was read
+  bool reader_ended_ = false;    // no more frames will be read
   Clock::time_point last_activity_ = Clock::now();  // a byte read or written
   bool closed_ = false;
   int ended_ = 0;

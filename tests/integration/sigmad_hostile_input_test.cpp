@@ -598,8 +598,8 @@ TEST_F(SigmadHostile, PeerThatDoesNotReadIsDropped) {
 // Requests sent while the server shuts down get a reply each, in order and
 // without gaps, until the close: a result, or -32005 busy with their id for
 // those read once the drain began (how many of those depends on timing:
-// the drain starts 200 ms after server.shutdown and ends once no reply is
-// due). A job.wait open at the shutdown is answered at its start.
+// the drain starts 200 ms after server.shutdown and the connection closes
+// 1 s later). A job.wait open at the shutdown is answered at its start.
 TEST_F(SigmadHostile, RequestsDuringShutdownGetBusy) {
   Daemon daemon(dir_, {});
   ASSERT_GT(daemon.port(), 0);
@@ -649,6 +649,72 @@ TEST_F(SigmadHostile, RequestsDuringShutdownGetBusy) {
   EXPECT_TRUE(waited["result"]["state"] == "running" ||
               waited["result"]["state"] == "queued")
       << waited.dump();
+  EXPECT_EQ(daemon.Wait(seconds(20)), std::optional<int>(0));
+}
+
+// Once a bug: a connection whose job.wait was answered at the drain's
+// start closed at once, without replies to what its peer sent next. Now
+// every request read after the drain began gets -32005 with its own id on
+// every connection, whatever was outstanding on it (a batch's in one array,
+// a notification none), until the connection closes 1 s after the drain
+// began. The drain's start is seen, not timed: a probe is sent until one
+// is answered busy.
+TEST_F(SigmadHostile, EveryRequestReadInTheDrainGetsBusy) {
+  Daemon daemon(dir_, {});
+  ASSERT_GT(daemon.port(), 0);
+  Client admin(daemon.port());
+  Stream(admin, Trajectory(kLongSteps), "train");
+  const std::string job = StartLongJob(admin);
+  Peer waiting(daemon.port());
+  Peer idle(daemon.port());
+  ASSERT_TRUE(waiting.SendLine(
+      Request(999, "job.wait", {{"job", job}, {"timeout_s", 3600}})));
+  ASSERT_TRUE(idle.SendLine(Request(1, "session.list")));
+  ASSERT_TRUE(idle.ReadMessage().contains("result"));
+  // The job.wait is outstanding once a later request on its connection is
+  // answered (a connection's frames are dispatched in order).
+  ASSERT_TRUE(waiting.SendLine(Request(1, "session.list")));
+  ASSERT_TRUE(waiting.ReadMessage().contains("result"));
+
+  daemon.Signal(SIGTERM);
+  const json waited = waiting.ReadMessage();
+  ASSERT_TRUE(waited.contains("result")) << waited.dump();
+  EXPECT_EQ(waited["id"], 999);
+  const json note = {{"jsonrpc", "2.0"}, {"method", "server.stats"}};
+  for (Peer* peer : {&waiting, &idle}) {
+    SCOPED_TRACE(peer == &waiting ? "the job.wait's connection" : "idle");
+    // Probes, 20 ms apart, until the drain answers one busy.
+    bool draining = false;
+    for (int id = 100; !draining && id < 600; ++id) {
+      if (id > 100) std::this_thread::sleep_for(milliseconds(20));
+      ASSERT_TRUE(peer->SendLine(Request(id, "server.stats")));
+      const json reply = peer->ReadMessage();
+      ASSERT_FALSE(reply.is_null()) << "closed before the drain's busy";
+      EXPECT_EQ(reply["id"], id) << reply.dump();
+      draining = reply.contains("error");
+      if (draining) ExpectError(reply, -32005, id);
+    }
+    ASSERT_TRUE(draining);
+    ASSERT_TRUE(peer->SendLine(Request(10, "session.list")));
+    ASSERT_TRUE(peer->SendLine(json::array(
+        {Request(11, "server.stats"), note, Request(12, "job.list")})));
+    ASSERT_TRUE(peer->SendLine(note));
+    ASSERT_TRUE(peer->SendLine(Request(13, "server.stats")));
+    const json single = peer->ReadMessage();
+    ExpectError(single, -32005, 10);
+    EXPECT_TRUE(Contains(single, "shutting down")) << single.dump();
+    const json batch = peer->ReadMessage();
+    ASSERT_TRUE(batch.is_array() && batch.size() == 2) << batch.dump();
+    ExpectError(batch[0], -32005, 11);
+    ExpectError(batch[1], -32005, 12);
+    // The notification owed nothing: the next line answers 13.
+    ExpectError(peer->ReadMessage(), -32005, 13);
+  }
+  for (Peer* peer : {&waiting, &idle}) {
+    std::size_t lines = 0;
+    EXPECT_TRUE(peer->WaitClosed(seconds(10), &lines));
+    EXPECT_EQ(lines, 0u);
+  }
   EXPECT_EQ(daemon.Wait(seconds(20)), std::optional<int>(0));
 }
 
