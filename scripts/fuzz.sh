@@ -176,14 +176,16 @@ if [ "$(find "$found" -type f | wc -l)" -gt 4000 ]; then
   fi
 fi
 echo "fuzz: fuzzing for $seconds s in $jobs process(es); corpus $(find "$found" -type f | wc -l) found + $(find "$seeds" -type f | wc -l) seeds"
+# Inputs that once found a bug, kept in the repository (read, never added to).
+regressions=$root/tests/fuzz/regressions
 status=0
 if [ "$jobs" -le 1 ]; then
-  "$fuzzer" "${options[@]}" "$found" "$seeds" >"$logs/fuzz.log" 2>&1 || status=$?
+  "$fuzzer" "${options[@]}" "$found" "$seeds" "$regressions" >"$logs/fuzz.log" 2>&1 || status=$?
   job_logs=("$logs/fuzz.log")
 else
   # libFuzzer writes fuzz-<job>.log into the working directory.
   (cd "$logs" && "$fuzzer" "${options[@]}" -jobs="$jobs" -workers="$jobs" \
-    "$found" "$seeds" >"$logs/fuzz.log" 2>&1) || status=$?
+    "$found" "$seeds" "$regressions" >"$logs/fuzz.log" 2>&1) || status=$?
   job_logs=("$logs"/fuzz-*.log)
 fi
 

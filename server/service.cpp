@@ -102,7 +102,8 @@ void Service::Stop() {
   impl_->cache_sweep.reset();  // posts to the pool no more
   impl_->state.jobs.Shutdown();
   // Pending job.wait timers would hold join() up to their timeout; the
-  // transport is drained by now, so what is left has nobody to answer.
+  // transport is drained by now, so what is left has nobody to answer (the
+  // session tasks the pool never runs are dropped with it: session_queue.h).
   impl_->state.compute.stop();
   impl_->state.compute.join();
   impl_->state.store.Stop();

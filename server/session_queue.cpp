@@ -18,7 +18,7 @@ void SessionQueue::Post(Task task) {
     if (busy_) return;
     busy_ = true;
   }
-  spawn_([self = shared_from_this()] { self->Drain(); });
+  SpawnDrain();
 }
 
 void SessionQueue::RunHereOrPost(Task task) {
@@ -52,7 +52,38 @@ void SessionQueue::ReleaseOrSpawn() {
       return;
     }
   }
-  spawn_([self = shared_from_this()] { self->Drain(); });
+  SpawnDrain();
+}
+
+void SessionQueue::SpawnDrain() {
+  // Shared by the copies of the task: run once, or abandoned by the last.
+  struct PendingDrain {
+    std::shared_ptr<SessionQueue> queue;
+    bool ran = false;
+    ~PendingDrain() {
+      if (!ran) queue->Abandon();
+    }
+  };
+  auto pending = std::make_shared<PendingDrain>();
+  pending->queue = shared_from_this();
+  spawn_([pending] {
+    pending->ran = true;
+    pending->queue->Drain();
+  });
+}
+
+void SessionQueue::Abandon() {
+  std::vector<Task> dropped;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dropped.swap(waiting_);
+    busy_ = false;
+  }
+  if (!dropped.empty()) {
+    spdlog::debug("a stopped pool dropped {} task(s) of a session",
+                  dropped.size());
+  }
+  // Destroyed here, outside the lock: their replies are answered -32603.
 }
 
 void SessionQueue::RunGuarded(Task& task) {

@@ -39,6 +39,12 @@ class SessionQueue : public std::enable_shared_from_this<SessionQueue> {
   // lets go of the session.
   void Drain();
   void ReleaseOrSpawn();
+  // Spawns Drain. A drain the pool destroys without running it (a stopped
+  // pool: the daemon is going away) drops the tasks waiting then, which
+  // hold the session and through it this queue: kept, they would keep each
+  // other, and their callers' replies, alive for good.
+  void SpawnDrain();
+  void Abandon();
   static void RunGuarded(Task& task);
 
   TaskSpawner spawn_;

@@ -84,6 +84,7 @@ sigmad_add_test(server_unit_test
   server/compact_update_test.cpp
   server/store_test.cpp
   server/service_recovery_test.cpp
+  server/service_teardown_test.cpp
   server/update_frame_test.cpp
   server/update_result_test.cpp
   server/fast_update_test.cpp)

@@ -112,5 +112,47 @@ TEST_F(SessionQueueTest, ManyThreadsNeverRunTwoTasksOfOneSessionAtOnce) {
   EXPECT_EQ(count, static_cast<long>(kThreads) * kTasks);
 }
 
+// Once a leak the fuzzer found: a pool stopped while a session's task ran
+// never ran the drain spawned for the tasks queued behind it, and those
+// tasks, which hold their session (as the service's do) and so its queue,
+// kept each other alive for good, with the replies they owed. The dropped
+// drain now drops them.
+TEST(SessionQueueStop, AStoppedPoolReleasesTheTasksItNeverRan) {
+  struct Owner {  // a session: it holds its queue
+    std::shared_ptr<SessionQueue> queue;
+  };
+  constexpr int kRounds = 20;
+  for (int round = 0; round < kRounds; ++round) {
+    auto pool = std::make_unique<asio::thread_pool>(1);
+    auto owner = std::make_shared<Owner>();
+    owner->queue =
+        std::make_shared<SessionQueue>([&pool](std::function<void()> task) {
+          asio::post(*pool, std::move(task));
+        });
+    std::promise<void> release;
+    std::shared_future<void> released = release.get_future().share();
+    std::promise<void> started;
+    owner->queue->Post([&] {
+      started.set_value();
+      released.wait();
+    });
+    started.get_future().wait();
+    auto reply = std::make_shared<int>(0);  // what a queued task owes
+    std::weak_ptr<int> owed = reply;
+    for (int i = 0; i < 3; ++i) {
+      owner->queue->Post([owner, reply] { ++*reply; });
+    }
+    reply.reset();
+    pool->stop();  // as Service::Stop does
+    release.set_value();
+    pool->join();
+    pool.reset();
+    std::weak_ptr<Owner> session = owner;
+    owner.reset();
+    EXPECT_TRUE(session.expired()) << "round " << round;
+    EXPECT_TRUE(owed.expired()) << "round " << round;
+  }
+}
+
 }  // namespace
 }  // namespace sigmad::server
