@@ -30,7 +30,13 @@ class DurableLog {
   virtual void Rewrite(std::string_view record) = 0;
   // Records held (since the last Rewrite, which counts as one).
   virtual std::size_t records() const = 0;
+  // Whether the log takes no appends now (a failure, or the store
+  // refusing writes).
   virtual bool broken() const = 0;
+  // Whether its owner holds in memory a change the log refused (an append
+  // that threw or was acknowledged with a failure): what is in memory is
+  // then ahead of what is stored, and is to be reloaded from the store.
+  virtual bool stale() const { return false; }
 };
 
 }  // namespace sigmad::server

@@ -249,6 +249,14 @@ void LogWriter::AppendFrames(std::string_view frames) {
 
 void LogWriter::Sync() { DataSync(fd_, path_); }
 
+void LogWriter::Truncate(std::uint64_t bytes) {
+  if (::ftruncate(fd_, static_cast<off_t>(bytes)) != 0 ||
+      ::lseek(fd_, static_cast<off_t>(bytes), SEEK_SET) < 0) {
+    throw IoError(ErrnoText("cannot cut back", path_));
+  }
+  bytes_ = bytes;
+}
+
 void LogWriter::SetVersion(std::uint32_t version) {
   std::string bytes;
   PutU32(bytes, version);

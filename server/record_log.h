@@ -121,6 +121,9 @@ class LogWriter {
   void AppendFrames(std::string_view frames);
   // fdatasync. Throws IoError.
   void Sync();
+  // Cuts the log back to its first `bytes` (a record boundary), for the
+  // next append to follow. Throws IoError.
+  void Truncate(std::uint64_t bytes);
   // Rewrites the header's version in place (synced by the next Sync()).
   // Throws IoError.
   void SetVersion(std::uint32_t version);

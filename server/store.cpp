@@ -52,6 +52,9 @@ std::string StoreOptions::Validate() const {
     return "fsync_interval_ms must be within 1 to 60000";
   }
   if (segment_bytes < 4096) return "segment_bytes must be at least 4096";
+  if (reopen_interval_ms < 1 || reopen_interval_ms > 60000) {
+    return "reopen_interval_ms must be within 1 to 60000";
+  }
   return "";
 }
 
@@ -69,6 +72,7 @@ Store::Store(StoreOptions options) : options_(std::move(options)) {
 Store::~Store() { Stop(); }
 
 void Store::Stop() {
+  if (healer_) healer_->Stop();
   if (syncer_) syncer_->Stop();
   if (committer_) committer_->Stop();
   if (folder_) folder_->Stop();
@@ -80,6 +84,10 @@ StoreStats Store::stats() const {
   StoreStats out;
   if (!wal_) return out;
   out.wal = wal_->stats();
+  out.refusing_writes = wal_->broken();
+  out.last_error = wal_->last_error();
+  out.write_failures = out.wal.failures;
+  out.recoveries = recoveries_.load();
   out.commit_syncs = out.wal.syncs;
   out.commit_rounds = committer_ ? committer_->stats().rounds : rounds_.load();
   out.commit_acks = acks_.load();
@@ -105,10 +113,12 @@ std::shared_ptr<SessionFile> Store::FileOf(std::uint64_t number) {
   return file;
 }
 
-std::shared_ptr<DurableLog> Store::OpenSession(const std::string& name) {
+std::shared_ptr<DurableLog> Store::OpenSession(const std::string& name,
+                                               std::size_t records) {
   if (!wal_) throw IoError("the store was not recovered before use");
   const std::uint64_t number = NumberOrThrow(name, 's');
-  return std::make_shared<WalSessionLog>(*this, number, FileOf(number), 0);
+  return std::make_shared<WalSessionLog>(*this, number, FileOf(number),
+                                         records);
 }
 
 void Store::AppendSession(std::uint64_t session, std::string_view record,
@@ -119,11 +129,17 @@ void Store::AppendSession(std::uint64_t session, std::string_view record,
       if (wal_->SyncThrough(lsn)) ++rounds_;
       break;
     case FsyncPolicy::kBatch:
-      committer_->Enqueue(lsn,
-                          [this, ack = std::move(ack)](std::exception_ptr e) {
-                            ++acks_;
-                            ack(e);
-                          });
+      committer_->Enqueue(
+          lsn, [this, lsn, ack = std::move(ack)](std::exception_ptr e) {
+            // A round synced after a failure dropped this record.
+            if (!e && wal_->Dropped(lsn)) {
+              e = std::make_exception_ptr(
+                  IoError("the record was dropped when a write or sync of "
+                          "the write-ahead log failed"));
+            }
+            ++acks_;
+            ack(e);
+          });
       return;
     case FsyncPolicy::kInterval:
     case FsyncPolicy::kNone:
@@ -133,14 +149,46 @@ void Store::AppendSession(std::uint64_t session, std::string_view record,
   ack(nullptr);
 }
 
+void Store::SyncWritten() {
+  if (options_.fsync == FsyncPolicy::kAlways ||
+      options_.fsync == FsyncPolicy::kBatch) {
+    wal_->SyncThrough(wal_->written());
+  }
+}
+
+bool Store::TryReopen() {
+  if (!wal_) return true;
+  if (!wal_->broken()) {
+    was_broken_.store(false);
+    return true;
+  }
+  if (!was_broken_.exchange(true)) {
+    spdlog::error(
+        "the WAL refuses writes: {}; unacknowledged records were dropped, "
+        "a new segment is tried every second",
+        wal_->last_error());
+  }
+  try {
+    wal_->Reopen();
+  } catch (const std::exception& e) {
+    spdlog::debug("the WAL still cannot take writes: {}", e.what());
+    return false;
+  }
+  was_broken_.store(false);
+  ++recoveries_;
+  spdlog::warn("the WAL takes writes again (a new segment from lsn {})",
+               wal_->written() + 1);
+  return true;
+}
+
 void Store::IntervalSync() {
   if (wal_->broken()) return;
   try {
     if (wal_->SyncThrough(wal_->written())) ++rounds_;
   } catch (const std::exception& e) {
     spdlog::error(
-        "fdatasync of the WAL failed: {}; the sessions take no more changes "
-        "until the daemon restarts",
+        "fdatasync of the WAL failed: {}; writes are refused until "
+        "a new segment can be written",
         e.what());
   }
 }

@@ -54,6 +54,8 @@ struct StoreOptions {
   // A session is compacted to a snapshot once this many records follow
   // its first one.
   std::size_t compact_records = 10000;
+  // After a failed write or sync, how often a new WAL segment is tried.
+  int reopen_interval_ms = 1000;
 
   std::string Validate() const;
 };
@@ -89,6 +91,13 @@ struct StoreRecovery {
 };
 
 struct StoreStats {
+  // Whether the WAL takes records ("ok") or refuses them after a failed
+  // write or sync ("refusing writes", retried every second), and what
+  // failed last.
+  bool refusing_writes = false;
+  std::string last_error;
+  std::uint64_t write_failures = 0;  // times the WAL broke
+  std::uint64_t recoveries = 0;      // times it took records again
   std::uint64_t commit_rounds = 0;
   std::uint64_t commit_syncs = 0;
   std::uint64_t commit_acks = 0;
@@ -131,9 +140,10 @@ class Store {
   // Wakes the folding thread for the closed segments (after
   // Recover(FoldStart::kLater)).
   void StartFolding();
-  // The log of a new session (its first record: the create). Throws
-  // IoError.
-  std::shared_ptr<DurableLog> OpenSession(const std::string& name);
+  // The log of a new session (its first record: the create), or of one
+  // reloaded from the store holding `records` already. Throws IoError.
+  std::shared_ptr<DurableLog> OpenSession(const std::string& name,
+                                          std::size_t records = 0);
   // A new job log holding `first` (synced unless the policy is none).
   // Throws IoError.
   std::shared_ptr<DurableLog> CreateJobLog(const std::string& name,
@@ -150,6 +160,12 @@ class Store {
   // tail, the record being written, left out). Throws IoError.
   std::vector<std::string> ReadRecords(LogKind kind,
                                        const std::string& name) const;
+  // Whether the WAL refuses records now (after a failed write or sync,
+  // until the retry starts a new segment).
+  bool refusing_writes() const { return wal_broken(); }
+  // One retry: a new WAL segment if the WAL is broken (the healer thread
+  // runs it every second). Returns whether the WAL takes records.
+  bool TryReopen();
   // Folds every closed WAL segment into the session files and deletes it
   // (the folding thread does this after each roll). A failure is logged
   // and leaves the segment for the next try.
@@ -163,6 +179,10 @@ class Store {
   // under the policy. Throws IoError.
   void AppendSession(std::uint64_t session, std::string_view record,
                      AckCallback ack);
+  // For WalSessionLog, before a snapshot: every record written so far made
+  // durable (always and batch; the others acknowledge at the write).
+  // Throws IoError.
+  void SyncWritten();
   std::uint64_t wal_position() const { return wal_->written(); }
   bool wal_broken() const { return wal_ && wal_->broken(); }
 
@@ -204,7 +224,10 @@ class Store {
   std::unique_ptr<Wal> wal_;
   std::unique_ptr<GroupCommitter> committer_;  // kBatch only
   std::unique_ptr<BackgroundLoop> syncer_;     // kInterval only
-  std::atomic<std::uint64_t> rounds_{0};       // of always and interval
+  std::unique_ptr<BackgroundLoop> healer_;     // retries a broken WAL
+  std::atomic<std::uint64_t> recoveries_{0};
+  std::atomic<bool> was_broken_{false};   // the healer's last look
+  std::atomic<std::uint64_t> rounds_{0};  // of always and interval
   std::atomic<std::uint64_t> acks_{0};
   std::atomic<std::uint64_t> folded_{0};
   mutable std::mutex fold_mutex_;  // a fold, or a read of the WAL

@@ -490,7 +490,8 @@ void Store::OpenWal(Recovering* state, FoldStart fold) {
   wal_ = std::make_unique<Wal>(
       Directory("wal"), options_.segment_bytes, sync(), state->max_lsn + 1,
       std::move(state->live_segments), [this] { folder_->Wake(); },
-      /*write_at_sync=*/options_.fsync == FsyncPolicy::kBatch);
+      /*write_at_sync=*/options_.fsync == FsyncPolicy::kBatch,
+      /*acked_when_written=*/options_.fsync == FsyncPolicy::kInterval);
   if (options_.fsync == FsyncPolicy::kBatch) {
     committer_ = std::make_unique<GroupCommitter>(
         [this](std::uint64_t lsn) { return wal_->SyncThrough(lsn); });
@@ -500,6 +501,9 @@ void Store::OpenWal(Recovering* state, FoldStart fold) {
         [this] { IntervalSync(); },
         std::chrono::milliseconds(options_.fsync_interval_ms));
   }
+  healer_ = std::make_unique<BackgroundLoop>(
+      [this] { TryReopen(); },
+      std::chrono::milliseconds(options_.reopen_interval_ms));
   if (fold == FoldStart::kNow) StartFolding();
 }
 

@@ -15,6 +15,14 @@
 // its fdatasync: one system call per group-commit round instead of one per
 // record. A kill -9 then loses the records of the round in progress, which
 // no one was told were stored.
+//
+// A failed write or sync breaks the WAL (Break): what was never
+// acknowledged is dropped at once (the newest segment is cut back to what
+// is acknowledged, the records framed in memory are discarded, their lsns
+// remembered as dropped), so the files hold exactly what was acknowledged
+// while appends are refused. Reopen() then starts a new segment: once its
+// header is written and synced the WAL takes records again, and the lsns
+// go on after the dropped ones (a gap recovery reads past).
 #pragma once
 
 #include <atomic>
@@ -26,9 +34,11 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "record_log.h"
+#include "sigmad/error.h"
 
 namespace sigmad::server {
 
@@ -39,6 +49,7 @@ struct WalStats {
   std::uint64_t syncs = 0;
   std::uint64_t written_lsn = 0;
   std::uint64_t synced_lsn = 0;
+  std::uint64_t failures = 0;  // times a write or sync broke it
 };
 
 class Wal {
@@ -55,19 +66,33 @@ class Wal {
   // the lock. Throws IoError.
   Wal(std::filesystem::path dir, std::uint64_t segment_bytes, bool sync,
       std::uint64_t next_lsn, std::vector<std::filesystem::path> closed,
-      std::function<void()> on_roll, bool write_at_sync = false);
+      std::function<void()> on_roll, bool write_at_sync = false,
+      bool acked_when_written = false);
   Wal(const Wal&) = delete;
   Wal& operator=(const Wal&) = delete;
 
+  // `acked_when_written`: a record is acknowledged once written to the OS
+  // (the interval and none policies), so a failure keeps what was written;
+  // otherwise only what was synced counts as acknowledged.
+  //
   // Writes one record of session `session` to the OS (or, write_at_sync,
   // to memory) and returns its lsn. Throws IoError; the WAL is then broken
-  // (takes no more records).
+  // (takes no more records until Reopen).
   std::uint64_t Append(std::uint64_t session, std::string_view json);
   // Makes every record through `lsn` durable; returns whether it had to
   // call fdatasync. Throws IoError; the WAL is then broken (after a failed
   // fdatasync the kernel may have dropped the pages: later syncs prove
-  // nothing).
+  // nothing). Throws IoError too for an lsn that a failure dropped.
   bool SyncThrough(std::uint64_t lsn);
+  // After a failure: a new segment (the old one, cut back to what was
+  // acknowledged, is closed, or removed if it holds no record), written
+  // and synced; the WAL then takes records again. Does nothing unless
+  // broken. Throws IoError (still broken).
+  void Reopen();
+  // Whether a failure dropped the record `lsn` (never acknowledged).
+  bool Dropped(std::uint64_t lsn) const;
+  // What broke the WAL last ("" before any failure).
+  std::string last_error() const;
   // The lsn of the last record appended (0 before the first ever).
   std::uint64_t written() const;
   bool broken() const { return broken_.load(); }
@@ -83,6 +108,15 @@ class Wal {
  private:
   // With mutex_ held.
   void Roll();
+  // In a catch block: breaks the WAL with the exception in flight and
+  // drops what was not acknowledged. `locked`: mutex_ is held.
+  void Break(bool locked);
+  void DropUnacknowledged();
+  // The error an append gets while the WAL is broken.
+  IoError Refusal() const;
+  // A new segment from `first_lsn` on, its header (and the directory)
+  // synced if sync_. Throws IoError.
+  std::shared_ptr<LogWriter> NewSegment(std::uint64_t first_lsn);
   // Writes what write_at_sync holds in memory to the newest segment; a
   // failure breaks the WAL and throws IoError.
   void WritePending();
@@ -93,15 +127,22 @@ class Wal {
   const bool sync_;
   const std::function<void()> on_roll_;
   const bool write_at_sync_;
+  const bool acked_when_written_;
   mutable std::mutex mutex_;
   std::shared_ptr<LogWriter> current_;
   std::uint64_t current_records_ = 0;
   std::string pending_;  // framed records not written yet (write_at_sync)
+  std::uint64_t pending_records_ = 0;
   std::vector<std::filesystem::path> closed_;
   std::uint64_t closed_bytes_ = 0;
   std::uint64_t next_lsn_;
   std::uint64_t synced_lsn_;
+  std::uint64_t synced_bytes_ = 0;  // of current_, durable
   std::uint64_t syncs_ = 0;
+  std::uint64_t failures_ = 0;
+  // Inclusive lsn ranges a failure dropped.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> dropped_;
+  std::string last_error_;
   std::atomic<bool> broken_{false};
 };
 

@@ -17,29 +17,41 @@ WalSessionLog::WalSessionLog(Store& store, std::uint64_t session,
       records_(records) {}
 
 bool WalSessionLog::broken() const {
-  return broken_.load() || store_.wal_broken();
+  return stale_->load() || store_.wal_broken();
 }
 
 void WalSessionLog::Append(std::string_view record, AckCallback ack) {
-  if (broken_.load()) {
+  if (stale_->load()) {
     throw IoError("session s-" + std::to_string(session_) +
-                  " failed an earlier write; restart the daemon to reload "
-                  "what is stored");
+                  " holds a change that was not stored; it is reloaded from "
+                  "the store on its next request");
   }
   try {
-    store_.AppendSession(session_, record, std::move(ack));
+    store_.AppendSession(
+        session_, record,
+        [stale = stale_, ack = std::move(ack)](std::exception_ptr e) {
+          if (e) stale->store(true);
+          ack(e);
+        });
   } catch (...) {
-    broken_.store(true);
+    stale_->store(true);
     throw;
   }
   ++records_;
 }
 
 void WalSessionLog::Rewrite(std::string_view record) {
+  if (broken()) {
+    throw IoError("session s-" + std::to_string(session_) +
+                  ": the store refuses writes now");
+  }
   try {
+    // The snapshot must not hold a change whose record a failure could
+    // still drop: the records before it become durable first.
+    store_.SyncWritten();
     file_->Replace(record, store_.wal_position());
   } catch (...) {
-    broken_.store(true);
+    stale_->store(true);
     throw;
   }
   records_ = 1;

@@ -1,6 +1,10 @@
 // A session's DurableLog: its records go to the daemon's WAL (acknowledged
 // under the fsync policy by the store), its snapshots and its tombstone to
 // its own session file, covering the WAL up to the last record written.
+// A record the store refused (its write or its sync failed) makes the log
+// stale: the session then holds a change that is not stored, and is
+// reloaded from the store (ServiceState::RequireSession) instead of being
+// used again.
 #pragma once
 
 #include <atomic>
@@ -29,13 +33,16 @@ class WalSessionLog : public DurableLog {
   void Rewrite(std::string_view record) override;
   std::size_t records() const override { return records_; }
   bool broken() const override;
+  bool stale() const override { return stale_->load(); }
 
  private:
   Store& store_;
   const std::uint64_t session_;
   const std::shared_ptr<SessionFile> file_;
   std::size_t records_;
-  std::atomic<bool> broken_{false};
+  // Shared with the acknowledgements in flight, which may outlive the log.
+  std::shared_ptr<std::atomic<bool>> stale_ =
+      std::make_shared<std::atomic<bool>>(false);
 };
 
 }  // namespace sigmad::server

@@ -69,6 +69,10 @@ json ServerMethods::StoreStats() const {
   if (!store.enabled()) return {{"enabled", false}};
   const auto stats = store.stats();
   json out = {{"enabled", true},
+              {"state", stats.refusing_writes ? "refusing writes" : "ok"},
+              {"last_error", stats.last_error},
+              {"write_failures", stats.write_failures},
+              {"write_recoveries", stats.recoveries},
               {"fsync", FsyncPolicyName(store.options().fsync)},
               {"quarantined", store.quarantined()},
               {"commit_rounds", stats.commit_rounds},

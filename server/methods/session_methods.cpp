@@ -95,11 +95,21 @@ void SessionMethods::OnSessionLogged(const std::string& id, Responder r,
 }
 
 void SessionMethods::RequireWritable(const Session& s) const {
-  if (state_.store.enabled() && (s.log() == nullptr || s.log()->broken())) {
+  if (!state_.store.enabled()) return;
+  state_.RequireCurrent(s);
+  if (state_.store.refusing_writes()) {
     throw RpcError(RpcErrorCode::kInternalError,
-                   "session " + s.id() +
-                       " could not store an earlier change and takes no "
-                       "more (restart the daemon to reload what is stored)",
+                   "the store refuses writes since a write or sync of its "
+                   "write-ahead log failed (" +
+                       state_.store.stats().last_error +
+                       "); nothing was applied; it tries a new segment "
+                       "every second and takes writes again by itself "
+                       "(server.stats store.state)",
+                   {{"session", s.id()}});
+  }
+  if (s.log() == nullptr || s.log()->broken()) {
+    throw RpcError(RpcErrorCode::kInternalError,
+                   "session " + s.id() + " cannot store changes now",
                    {{"session", s.id()}});
   }
 }
@@ -308,6 +318,14 @@ void SessionMethods::List(const json& params, Responder r) {
   }
   for (std::size_t i = 0; i < sessions.size(); ++i) {
     std::shared_ptr<Session> s = sessions[i];
+    if (s->log() != nullptr && s->log()->stale()) {
+      // Counted as stored, not with the change the store refused.
+      try {
+        s = state_.Reload(s);
+      } catch (const std::exception& e) {
+        spdlog::error("session={}: {}", s->id(), e.what());
+      }
+    }
     s->Post([state, s, i] {
       state->rows[i] = SessionSummary(*s, s->poses(), s->factors());
       if (--state->remaining == 0) {

@@ -86,5 +86,6 @@ sigmad_add_test(server_unit_test
   server/service_recovery_test.cpp
   server/update_frame_test.cpp
   server/update_result_test.cpp
-  server/fast_update_test.cpp)
+  server/fast_update_test.cpp
+  server/disk_full_test.cpp)
 target_link_libraries(server_unit_test PRIVATE sigmad::server)

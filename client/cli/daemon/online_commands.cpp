@@ -35,6 +35,17 @@ json PingOne(const std::string& address, const PingFlags& flags) {
   const auto connected = std::chrono::steady_clock::now();
   const json hello = SayHello(c);
   const auto end = std::chrono::steady_clock::now();
+  // A daemon that answers but refuses writes (its data directory full, a
+  // failed sync) is not healthy: the probes that call ping say so.
+  const json store =
+      c.Call("server.stats", json::object()).value("store", json::object());
+  if (store.value("state", "ok") != "ok") {
+    throw IoError("sigmad at " + c.address() +
+                  " answers but its store refuses writes (" +
+                  store.value("last_error", std::string()) +
+                  "); it retries every second and takes writes again by "
+                  "itself once a write succeeds");
+  }
   const double rtt_ms =
       std::chrono::duration<double, std::milli>(end - connected).count();
   const double connect_ms =
@@ -45,6 +56,7 @@ json PingOne(const std::string& address, const PingFlags& flags) {
                        {"protocol", hello.value("protocol", 0)},
                        {"round_trip_ms", rtt_ms},
                        {"connect_ms", connect_ms},
+                       {"store", store.value("state", "off")},
                        {"limits", hello.value("limits", json::object())}};
   if (!flags.json) {
     std::cout << std::setprecision(3) << hello.value("server", "?") << " "
