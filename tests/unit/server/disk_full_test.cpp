@@ -15,9 +15,11 @@
 #include <condition_variable>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -63,6 +65,19 @@ class Client {
       ADD_FAILURE() << "no response to " << method;
     }
     return box->response;
+  }
+  // Sends without waiting: `done` runs with the response on the thread
+  // that delivers it.
+  void SendAsync(const std::string& method, const json& params,
+                 std::function<void(json)> done) {
+    const json request = {{"jsonrpc", "2.0"},
+                          {"id", next_id_++},
+                          {"method", method},
+                          {"params", params}};
+    dispatcher_.HandleFrame(request.dump(), connection_,
+                            [done = std::move(done)](std::string line) {
+                              done(json::parse(line));
+                            });
   }
   json Call(const std::string& method, const json& params) {
     json response = Send(method, params);
@@ -270,6 +285,74 @@ TEST_P(DiskFullTest, FullDiskRefusesThenHealsWithNothingAcknowledgedLost) {
   EXPECT_TRUE(daemon.recovered.quarantined.empty());
   ExpectPoses(daemon.client, id, acked);
   EXPECT_EQ(Store(daemon.client)["state"], "ok");
+}
+
+// Updates pipelined 16 deep (group-commit rounds hold several when the
+// write fails): the acknowledged poses are a prefix of the stream, and
+// exactly they are there after the refusal, after healing and after a
+// restart.
+TEST_P(DiskFullTest, PipelinedUpdatesAcknowledgeAPrefixAndNothingElse) {
+  constexpr std::size_t kInFlight = 16;
+  const std::size_t total = dataset_.trajectories.front().num_steps();
+  std::size_t acked = 0;
+  std::string id;
+  {
+    Daemon daemon(Options());
+    Client& client = daemon.client;
+    id = client
+             .Call("session.create",
+                   {{"model", ModelToJson(dataset_.generating_model)}})
+             .value("session", "");
+    ASSERT_FALSE(id.empty());
+    const fs::path filler = mount_ / "filler";
+    WriteFiller(filler, FreeBytes(mount_) - (128 << 10));
+    std::mutex mutex;
+    std::condition_variable cv;
+    std::size_t in_flight = 0;
+    bool refused = false;
+    std::set<std::size_t> ok;
+    for (std::size_t t = 0; t < total; ++t) {
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        cv.wait(lock, [&] { return in_flight < kInFlight || refused; });
+        if (refused) break;
+        ++in_flight;
+      }
+      client.SendAsync("session.update", Update(id, t), [&, t](json r) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (r.contains("result")) ok.insert(t);
+        if (r.contains("error")) refused = true;
+        --in_flight;
+        cv.notify_all();
+      });
+    }
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      cv.wait(lock, [&] { return in_flight == 0; });
+      ASSERT_TRUE(refused) << "the disk never filled";
+    }
+    acked = ok.size();
+    // A prefix: 0 .. acked - 1.
+    ASSERT_FALSE(ok.empty());
+    EXPECT_EQ(*ok.rbegin(), acked - 1);
+    ExpectPoses(client, id, acked);
+
+    fs::remove(filler);
+    ASSERT_TRUE(WaitForState(client, "ok"));
+    ExpectPoses(client, id, acked);
+    const std::size_t at_fill = acked;
+    for (; acked < total; ++acked) {
+      const json response = client.Send("session.update", Update(id, acked));
+      ASSERT_TRUE(response.contains("result"))
+          << "pose " << acked << ": " << response.dump();
+    }
+    std::cout << "[ disk full ] pipelined: " << at_fill
+              << " poses acknowledged when a write failed, " << acked
+              << " in all\n";
+  }
+  Daemon daemon(Options());
+  EXPECT_EQ(daemon.recovered.poses, acked);
+  ExpectPoses(daemon.client, id, acked);
 }
 
 INSTANTIATE_TEST_SUITE_P(Policies, DiskFullTest,
