@@ -63,6 +63,9 @@ if(TARGET sigmad)
   # Three daemons given as one address list: placement by tag, qualified
   # ids, a learning job on its sessions' replica.
   sigmactl_daemon_test(sigmactl_replicas_test)
+  # The data directory on a 3 MB tmpfs: fill, refusal (ping fails), free,
+  # writes taken again, restart.
+  sigmactl_daemon_test(sigmad_disk_full_test)
 endif()
 
 # Feature models over the wire: carried features, weights and formulas,

@@ -418,7 +418,10 @@ int RunStats(const StatsFlags& flags) {
 void AddPingCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<PingFlags>();
   CLI::App* cmd = app.add_subcommand(
-      "ping", "Say hello to a daemon: its name, version and round trip.");
+      "ping",
+      "Say hello to a daemon: its name, version and round trip.\n"
+      "Fails (exit 1) while the daemon's store refuses writes (a full\n"
+      "disk, a failed sync): the health check of the image and the probes.");
   AddExamples(cmd, {"sigmactl ping --addr 127.0.0.1:7474",
                     "SIGMAD_ADDR=127.0.0.1:7474 sigmactl ping --json"});
   AddConnectionFlags(cmd, flags->connection);
