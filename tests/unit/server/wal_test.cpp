@@ -4,9 +4,12 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/mount.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -142,6 +145,73 @@ TEST(WalTest, AFailedSyncBreaksIt) {
   EXPECT_TRUE(wal.broken());
   EXPECT_THROW(wal.Append(1, "{}"), IoError);
   ::close(reader);
+}
+
+// A failed sync injected (fdatasync of a FIFO fails): the WAL refuses
+// records, then Reopen starts a new segment that takes them again.
+TEST(WalTest, AfterAFailedSyncANewSegmentTakesRecordsAgain) {
+  TempDir dir;
+  const fs::path fifo = dir.path() / Wal::SegmentName(1);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(reader, 0);
+  Wal wal(dir.path(), 1 << 20, false, 1, {}, {});
+  const std::uint64_t lsn = wal.Append(1, "{}");
+  EXPECT_THROW(wal.SyncThrough(lsn), IoError);
+  EXPECT_TRUE(wal.broken());
+  EXPECT_NE(wal.last_error().find("fdatasync"), std::string::npos)
+      << wal.last_error();
+  EXPECT_EQ(wal.stats().failures, 1u);
+  EXPECT_THROW(wal.Append(1, "{}"), IoError);
+  wal.Reopen();
+  EXPECT_FALSE(wal.broken());
+  const std::uint64_t next = wal.Append(1, "{\"a\":1}");
+  EXPECT_EQ(next, lsn + 1);
+  EXPECT_TRUE(wal.SyncThrough(next));
+  EXPECT_EQ(wal.Segments().back(), dir.path() / Wal::SegmentName(next));
+  ::close(reader);
+}
+
+// A write that fails on a full filesystem (a tmpfs the test mounts):
+// the round's records are dropped and stay dropped after Reopen, and
+// nothing of them is in the files.
+TEST(WalTest, RecordsOfAFailedRoundAreDroppedForGood) {
+  TempDir dir;
+  const fs::path small = dir.path() / "small";
+  fs::create_directories(small);
+  if (::mount("tmpfs", small.c_str(), "tmpfs", 0, "size=64k") != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno)
+                 << "): needs root or CAP_SYS_ADMIN";
+  }
+  {
+    Wal wal(small, 1 << 20, true, 1, {}, {}, /*write_at_sync=*/true);
+    const std::uint64_t kept = wal.Append(1, "{\"kept\":1}");
+    EXPECT_TRUE(wal.SyncThrough(kept));
+    const std::string big(40 << 10, 'x');
+    const std::uint64_t first = wal.Append(1, big);
+    const std::uint64_t second = wal.Append(2, big);
+    EXPECT_THROW(wal.SyncThrough(second), IoError);
+    EXPECT_TRUE(wal.broken());
+    EXPECT_TRUE(wal.Dropped(first));
+    EXPECT_TRUE(wal.Dropped(second));
+    EXPECT_FALSE(wal.Dropped(kept));
+    EXPECT_FALSE(wal.SyncThrough(kept));  // durable before the failure
+    wal.Reopen();
+    EXPECT_FALSE(wal.broken());
+    EXPECT_THROW(wal.SyncThrough(second), IoError);
+    const std::uint64_t after = wal.Append(1, "{\"after\":1}");
+    EXPECT_GT(after, second);
+    EXPECT_TRUE(wal.SyncThrough(after));
+    std::vector<std::uint64_t> lsns;
+    for (const fs::path& segment : wal.Segments()) {
+      for (const std::string& payload :
+           ReadLogFile(segment, kWalSegmentVersion).records) {
+        lsns.push_back(DecodeWalPayload(payload)->lsn);
+      }
+    }
+    EXPECT_EQ(lsns, (std::vector<std::uint64_t>{kept, after}));
+  }
+  ::umount2(small.c_str(), MNT_DETACH);
 }
 
 }  // namespace
