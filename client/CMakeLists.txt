@@ -40,6 +40,7 @@ add_library(sigmad_cli STATIC
   cli/daemon/session_commands.cpp
   cli/daemon/stream_command.cpp
   cli/daemon/learn_online.cpp
+  cli/daemon/iteration_lines.cpp
   # The load tool.
   cli/load/load_command.cpp
   cli/load/load_worker.cpp

@@ -68,7 +68,8 @@ sigmad_add_test(client_test
   client/address_list_test.cpp
   client/learn_ranks_test.cpp
   client/feature_bound_test.cpp
-  client/data_dir_test.cpp)
+  client/data_dir_test.cpp
+  client/iteration_lines_test.cpp)
 target_link_libraries(client_test PRIVATE sigmad_cli)
 sigmad_add_test(server_unit_test
   server/numbered_id_test.cpp

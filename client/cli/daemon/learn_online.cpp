@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli/daemon/connection.h"
+#include "cli/daemon/iteration_lines.h"
 #include "cli/daemon/replica_selection.h"
 #include "cli/daemon/replicas.h"
 #include "cli/output/model_text.h"
@@ -204,14 +205,12 @@ json FollowJob(client::Client& c, const std::string& job,
                const std::string& shown, const OnlineLearnSettings& settings) {
   ProgressBar bar(settings.iterations, !settings.json, "job " + shown);
   bool done = false;
+  IterationLines lines(shown, std::cout);
   c.OnNotification([&](const std::string& method, const json& p) {
     if (p.value("job", "") != job) return;
     if (method == "job.progress") {
       if (settings.json) {
-        json line = p;
-        line["job"] = shown;
-        PrintJson(line);
-        std::cout << std::flush;
+        lines.Progress(p);
         return;
       }
       const int iterations = p.value("iterations", settings.iterations);
@@ -230,6 +229,8 @@ json FollowJob(client::Client& c, const std::string& job,
     }
   });
   c.Call("job.subscribe", {{"job", job}});
+  // The iterations done before the subscription, from the job's history.
+  if (settings.json) lines.Catch(c.Call("job.get", {{"job", job}}));
   json final_job;
   auto last_poll = std::chrono::steady_clock::now();
   for (;;) {
