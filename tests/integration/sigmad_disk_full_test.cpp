@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "../support/small_filesystem.h"
 #include "child_output.h"
 #include "test_daemon.h"
 
@@ -49,21 +50,8 @@ json Update(const std::string& session, std::size_t t) {
       {"session", session}, {"poses", {{{"key", t}}}}, {"factors", factors}};
 }
 
-void WriteFiller(const fs::path& path, std::uint64_t bytes) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  ASSERT_GE(fd, 0) << std::strerror(errno);
-  const std::string block(4096, '\0');
-  for (std::uint64_t done = 0; done < bytes; done += block.size()) {
-    if (::write(fd, block.data(), block.size()) <= 0) break;
-  }
-  ::close(fd);
-}
-
-std::uint64_t FreeBytes(const fs::path& dir) {
-  struct statvfs info {};
-  if (::statvfs(dir.c_str(), &info) != 0) return 0;
-  return static_cast<std::uint64_t>(info.f_bavail) * info.f_frsize;
-}
+using sigmad::testing::FreeBytes;
+using sigmad::testing::WriteFiller;
 
 class SigmadDiskFull : public ::testing::Test {
  protected:

@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "../../support/small_filesystem.h"
 #include "fsync_policy.h"
 #include "service.h"
 #include "sigmad/data/nav2d.h"
@@ -109,22 +110,8 @@ struct Daemon {
   Client client{dispatcher};
 };
 
-// A file of `bytes` zeros (fewer if the filesystem fills first).
-void WriteFiller(const fs::path& path, std::uint64_t bytes) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  ASSERT_GE(fd, 0) << std::strerror(errno);
-  const std::string block(4096, '\0');
-  for (std::uint64_t done = 0; done < bytes; done += block.size()) {
-    if (::write(fd, block.data(), block.size()) <= 0) break;
-  }
-  ::close(fd);
-}
-
-std::uint64_t FreeBytes(const fs::path& dir) {
-  struct statvfs info {};
-  if (::statvfs(dir.c_str(), &info) != 0) return 0;
-  return static_cast<std::uint64_t>(info.f_bavail) * info.f_frsize;
-}
+using sigmad::testing::FreeBytes;
+using sigmad::testing::WriteFiller;
 
 class DiskFullTest : public ::testing::TestWithParam<FsyncPolicy> {
  protected:
