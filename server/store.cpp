@@ -84,10 +84,10 @@ StoreStats Store::stats() const {
   StoreStats out;
   if (!wal_) return out;
   out.wal = wal_->stats();
-  out.refusing_writes = wal_->broken();
+  out.refusing_writes = out.wal.broken;
   out.last_error = wal_->last_error();
   out.write_failures = out.wal.failures;
-  out.recoveries = recoveries_.load();
+  out.recoveries = out.wal.recoveries;
   out.commit_syncs = out.wal.syncs;
   out.commit_rounds = committer_ ? committer_->stats().rounds : rounds_.load();
   out.commit_acks = acks_.load();
@@ -175,7 +175,6 @@ bool Store::TryReopen() {
     return false;
   }
   was_broken_.store(false);
-  ++recoveries_;
   spdlog::warn("the WAL takes writes again (a new segment from lsn {})",
                wal_->written() + 1);
   return true;

@@ -225,7 +225,6 @@ class Store {
   std::unique_ptr<GroupCommitter> committer_;  // kBatch only
   std::unique_ptr<BackgroundLoop> syncer_;     // kInterval only
   std::unique_ptr<BackgroundLoop> healer_;     // retries a broken WAL
-  std::atomic<std::uint64_t> recoveries_{0};
   std::atomic<bool> was_broken_{false};   // the healer's last look
   std::atomic<std::uint64_t> rounds_{0};  // of always and interval
   std::atomic<std::uint64_t> acks_{0};

@@ -235,6 +235,9 @@ void Wal::Reopen() {
     current_records_ = 0;
     synced_bytes_ = current_->bytes();
     synced_lsn_ = next_lsn_ - 1;
+    // Counted before broken() turns false: whoever sees it take records
+    // again also sees the recovery counted.
+    ++recoveries_;
     broken_.store(false);
   }
   if (on_roll_) on_roll_();
@@ -292,6 +295,8 @@ WalStats Wal::stats() const {
   out.written_lsn = next_lsn_ - 1;
   out.synced_lsn = synced_lsn_;
   out.failures = failures_;
+  out.recoveries = recoveries_;
+  out.broken = broken_.load();
   return out;
 }
 

@@ -50,6 +50,8 @@ struct WalStats {
   std::uint64_t written_lsn = 0;
   std::uint64_t synced_lsn = 0;
   std::uint64_t failures = 0;  // times a write or sync broke it
+  std::uint64_t recoveries = 0;  // times Reopen made it take records again
+  bool broken = false;  // refusing appends (read with the counts above)
 };
 
 class Wal {
@@ -140,6 +142,7 @@ class Wal {
   std::uint64_t synced_bytes_ = 0;  // of current_, durable
   std::uint64_t syncs_ = 0;
   std::uint64_t failures_ = 0;
+  std::uint64_t recoveries_ = 0;
   // Inclusive lsn ranges a failure dropped.
   std::vector<std::pair<std::uint64_t, std::uint64_t>> dropped_;
   std::string last_error_;
