@@ -2,6 +2,7 @@ add_library(sigmad_core
   src/error.cpp
   src/lie/so2.cpp
   src/lie/se2.cpp
+  src/graph/variable_kind.cpp
   src/graph/values.cpp
   src/graph/noise_model.cpp
   src/graph/factor_type.cpp
@@ -11,6 +12,7 @@ add_library(sigmad_core
   src/graph/position_factor.cpp
   src/graph/range_factor.cpp
   src/graph/heading_factor.cpp
+  src/graph/bearing_range_factor.cpp
   src/graph/robust_kernel.cpp
   src/graph/factor_linearization.cpp
   src/graph/factor_graph.cpp

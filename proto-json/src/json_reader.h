@@ -378,6 +378,11 @@ class JsonReader {
                     const json* beacon, const std::string& path,
                     const Beacons* beacons, const DiagonalNoise& noise) const {
     switch (type) {
+      case FactorType::kBearingRange:
+        // The engine's so far (the batch solver's landmarks): no reader,
+        // dataset or session takes it until its records are defined.
+        Fail(Field(path, "type"),
+             "bearing_range factors are not accepted here yet");
       case FactorType::kOdom:
         return Factor::Odom(keys[0], keys[1], Pose(z_json, z_path), noise);
       case FactorType::kBetween:
@@ -437,6 +442,7 @@ class JsonReader {
   static std::string KnownTypes() {
     std::string known = "known types:";
     for (FactorType type : kAllFactorTypes) {
+      if (type == FactorType::kBearingRange) continue;  // refused (above)
       known += " ";
       known += FactorTypeName(type);
     }

@@ -152,6 +152,8 @@ bool MakeFactor(const RawFactor& f, FactorIn* out) {
   }
   const Key k0 = f.keys.v[0];
   switch (*type) {
+    case FactorType::kBearingRange:
+      return false;  // the strict path refuses it
     case FactorType::kOdom:
       out->factor = Factor::Odom(k0, f.keys.v[1], Z(f), noise);
       return true;

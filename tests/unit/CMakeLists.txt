@@ -6,6 +6,7 @@ sigmad_add_test(graph_test
   common/graph/noise_model_test.cpp
   common/graph/values_test.cpp
   common/graph/factor_test.cpp
+  common/graph/bearing_range_factor_test.cpp
   common/graph/robust_kernel_test.cpp
   common/graph/factor_linearization_test.cpp
   common/graph/factor_graph_test.cpp

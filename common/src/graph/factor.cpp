@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 
 #include "sigmad/error.h"
+#include "sigmad/graph/bearing_range_factor.h"
 #include "sigmad/graph/between_factor.h"
 #include "sigmad/graph/heading_factor.h"
 #include "sigmad/graph/pose_factor.h"
@@ -114,6 +115,13 @@ Factor Factor::Heading(Key i, double heading, const DiagonalNoise& noise) {
   return f;
 }
 
+Factor Factor::BearingRange(Key i, Key j, double bearing, double range,
+                            const DiagonalNoise& noise) {
+  Factor f = Make(FactorType::kBearingRange, i, j, noise);
+  f.z_xy = Vector2(bearing, range);
+  return f;
+}
+
 Vector3 FactorError(const Factor& factor, const SE2& x0, const SE2* x1,
                     Matrix3* J_e_x0, Matrix3* J_e_x1) {
   Eigen::RowVector3d J = Eigen::RowVector3d::Zero();
@@ -145,6 +153,23 @@ Vector3 FactorError(const Factor& factor, const SE2& x0, const SE2* x1,
       const Matrix3 U = factor.PriorShear();  // a full covariance
       if (J_e_x0) *J_e_x0 = U * *J_e_x0;
       return U * e;
+    }
+    case FactorType::kBearingRange: {
+      // To another robot: its position t₁, with ∂t₁/∂ξ₁ = [R₁ 0].
+      Matrix23 J0;
+      Matrix2 J_e_p;
+      const Vector2 e =
+          BearingRangeError(factor.z_xy, x0, x1->translation(),
+                            J_e_x0 ? &J0 : nullptr, J_e_x1 ? &J_e_p : nullptr);
+      if (J_e_x0) {
+        J_e_x0->topRows<2>() = J0;
+        J_e_x0->row(2).setZero();
+      }
+      if (J_e_x1) {
+        J_e_x1->setZero();
+        J_e_x1->topLeftCorner<2, 2>() = J_e_p * x1->rotation().Matrix();
+      }
+      return {e.x(), e.y(), 0.0};
     }
     case FactorType::kGpsXy: {
       Matrix23 J;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "sigmad/error.h"
 #include "sigmad/graph/factor_linearization.h"
 
 namespace sigmad {
@@ -9,9 +10,15 @@ namespace sigmad {
 double FactorGraph::Error(const Values& values) const {
   double total = 0.0;
   for (const Factor& f : factors_) {
-    const SE2& x0 = values.At(f.keys[0]);
-    const SE2* x1 = f.arity() == 2 ? &values.At(f.keys[1]) : nullptr;
-    total += FactorCost(f, x0, x1);
+    const std::size_t s0 = values.Slot(f.keys[0]);
+    const std::size_t s1 = f.arity() == 2 ? values.Slot(f.keys[1]) : s0;
+    if (!values.all_poses()) {
+      if (std::string problem = FactorKindsProblem(f, values, s0, s1);
+          !problem.empty()) {
+        throw InvalidArgumentError(problem);
+      }
+    }
+    total += FactorCost(f, values, s0, s1);
   }
   return total;
 }

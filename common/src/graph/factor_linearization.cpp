@@ -1,34 +1,43 @@
 #include "sigmad/graph/factor_linearization.h"
 
 #include <cmath>
+#include <string>
 
 namespace sigmad {
-namespace {
 
-// ρ(r) from r² = ‖Σ^{-1/2} e‖²; without a kernel exactly ½r², so that
-// Gaussian models give the same bits as a plain least-squares cost.
-double Cost(const RobustKernel& robust, double r2) {
+double WhitenedCost(const RobustKernel& robust, double r2) {
   return robust.enabled() ? robust.Cost(std::sqrt(r2)) : 0.5 * r2;
 }
 
-}  // namespace
-
 WhitenedFactor LinearizeFactor(const Factor& factor, const SE2& x0,
                                const SE2* x1) {
-  WhitenedFactor out;
   Matrix3 J0, J1;
   const bool binary = factor.arity() == 2;
   const Vector3 e = FactorError(factor, x0, x1, &J0, binary ? &J1 : nullptr);
-  Vector3 row_scale = factor.noise.inv_sigmas();  // Σ^{-1/2}
-  const double r2 = row_scale.cwiseProduct(e).squaredNorm();
-  out.cost = Cost(factor.robust, r2);
-  if (factor.robust.enabled()) {
-    row_scale *= std::sqrt(factor.robust.Weight(std::sqrt(r2)));  // √w
-  }
-  out.b = row_scale.cwiseProduct(e);
-  out.A0.noalias() = row_scale.asDiagonal() * J0;
-  if (binary) out.A1.noalias() = row_scale.asDiagonal() * J1;
-  return out;
+  return Whiten<3, 3, 3>(factor, e, J0, binary ? &J1 : nullptr);
+}
+
+WhitenedBlocks<2, 3, 2> LinearizeFactor(const Factor& factor, const SE2& x0,
+                                        const Vector2& point) {
+  Matrix23 J0;
+  Matrix2 J1;
+  const Vector2 e = BearingRangeError(factor.z_xy, x0, point, &J0, &J1);
+  return Whiten<2, 3, 2>(factor, e, J0, &J1);
+}
+
+std::string FactorKindsProblem(const Factor& factor, const Values& values,
+                               std::size_t slot0, std::size_t slot1) {
+  const VariableKind k0 = values.kind(slot0);
+  const VariableKind k1 = values.kind(slot1);
+  if (FactorTakesKinds(factor.type, k0, k1)) return {};
+  const bool first = !FactorTakesKinds(factor.type, k0, VariableKind::kPose2);
+  const Key key = factor.keys[first ? 0 : 1];
+  return std::string(FactorTypeName(factor.type)) + " factor on variable " +
+         std::to_string(key) + ", a " + std::string(KindName(first ? k0 : k1)) +
+         ": it takes " +
+         (first || factor.type != FactorType::kBearingRange
+              ? "SE(2) poses there"
+              : "an SE(2) pose or a 2D point there");
 }
 
 Eigen::Matrix<double, 6, 1> FactorCostGradient(const Factor& factor,
@@ -44,7 +53,19 @@ Eigen::Matrix<double, 6, 1> FactorCostGradient(const Factor& factor,
 
 double FactorCost(const Factor& factor, const SE2& x0, const SE2* x1) {
   const Vector3 e = FactorError(factor, x0, x1);
-  return Cost(factor.robust, factor.noise.SquaredMahalanobis(e));
+  return WhitenedCost(factor.robust, factor.noise.SquaredMahalanobis(e));
+}
+
+double FactorCost(const Factor& factor, const Values& values, std::size_t s0,
+                  std::size_t s1) {
+  if (!values.all_poses() && values.kind(s1) == VariableKind::kPoint2) {
+    const Vector2 e = BearingRangeError(factor.z_xy, values.pose_at_slot(s0),
+                                        values.point2_at_slot(s1));
+    const Vector2 w = factor.noise.inv_sigmas().head<2>().cwiseProduct(e);
+    return WhitenedCost(factor.robust, w.squaredNorm());
+  }
+  return FactorCost(factor, values.pose_at_slot(s0),
+                    factor.arity() == 2 ? &values.pose_at_slot(s1) : nullptr);
 }
 
 }  // namespace sigmad

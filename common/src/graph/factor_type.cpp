@@ -18,12 +18,17 @@ std::string_view FactorTypeName(FactorType type) {
       return "range";
     case FactorType::kHeading:
       return "heading";
+    case FactorType::kBearingRange:
+      return "bearing_range";
   }
   return "unknown";
 }
 
 std::string_view FactorComponentName(FactorType type, int d) {
   if (FactorDim(type) == 1) return "sigma";
+  if (type == FactorType::kBearingRange) {
+    return d == 0 ? "bearing" : d == 1 ? "range" : "?";
+  }
   static constexpr std::string_view kPose[3] = {"x", "y", "theta"};
   return d >= 0 && d < 3 ? kPose[d] : "?";
 }

@@ -1,5 +1,6 @@
 #include "sigmad/graph/values.h"
 
+#include <Eigen/Core>
 #include <string>
 
 #include "sigmad/error.h"
@@ -14,6 +15,19 @@ namespace {
 
 }  // namespace
 
+Values::Values(const Values& other)
+    : keys_(other.keys_),
+      poses_(other.poses_),
+      slot_(other.slot_),
+      mixed_(other.mixed_ ? std::make_unique<Mixed>(*other.mixed_) : nullptr) {}
+
+Values& Values::operator=(const Values& other) {
+  if (this != &other) *this = Values(other);
+  return *this;
+}
+
+Values::~Values() = default;
+
 std::size_t Values::Find(Key key) const {
   if (consecutive()) {
     if (keys_.empty() || key < keys_.front()) return kAbsent;
@@ -24,7 +38,7 @@ std::size_t Values::Find(Key key) const {
   return it == slot_.end() ? kAbsent : it->second;
 }
 
-void Values::Insert(Key key, const SE2& pose) {
+void Values::AddKey(Key key, VariableKind kind, std::size_t index) {
   if (Find(key) != kAbsent) {
     throw InvalidArgumentError("pose " + std::to_string(key) +
                                " already has a value");
@@ -37,9 +51,44 @@ void Values::Insert(Key key, const SE2& pose) {
     slot_.reserve(keys_.capacity());
     for (std::size_t i = 0; i < keys_.size(); ++i) slot_.emplace(keys_[i], i);
   }
+  if (all_poses() && kind != VariableKind::kPose2) {
+    // The first variable of another kind: the per-slot tables from now on.
+    mixed_ = std::make_unique<Mixed>();
+    mixed_->kinds.assign(keys_.size(), VariableKind::kPose2);
+    mixed_->index.resize(keys_.size());
+    for (std::size_t i = 0; i < keys_.size(); ++i) {
+      mixed_->index[i] = static_cast<std::uint32_t>(i);
+    }
+  }
   if (!consecutive()) slot_.emplace(key, keys_.size());
+  if (!all_poses()) {
+    mixed_->kinds.push_back(kind);
+    mixed_->index.push_back(static_cast<std::uint32_t>(index));
+  }
   keys_.push_back(key);
+}
+
+void Values::Insert(Key key, const SE2& pose) {
+  AddKey(key, VariableKind::kPose2, poses_.size());
   poses_.push_back(pose);
+}
+
+void Values::InsertPoint(Key key, const Vector2& point) {
+  AddKey(key, VariableKind::kPoint2, mixed_ ? mixed_->points2.size() : 0);
+  mixed_->points2.push_back(point);
+}
+
+void Values::InsertPoint(Key key, const Vector3& point) {
+  AddKey(key, VariableKind::kPoint3, mixed_ ? mixed_->points3.size() : 0);
+  mixed_->points3.push_back(point);
+}
+
+void Values::CheckPose(Key key, std::size_t slot) const {
+  if (kind(slot) != VariableKind::kPose2) {
+    throw InvalidArgumentError("variable " + std::to_string(key) + " is a " +
+                               std::string(KindName(kind(slot))) +
+                               ", not an SE(2) pose");
+  }
 }
 
 void Values::InsertOrAssign(Key key, const SE2& pose) {
@@ -47,13 +96,62 @@ void Values::InsertOrAssign(Key key, const SE2& pose) {
   if (slot == kAbsent) {
     Insert(key, pose);
   } else {
-    poses_[slot] = pose;
+    CheckPose(key, slot);
+    pose_at_slot(slot) = pose;
   }
 }
 
-const SE2& Values::At(Key key) const { return poses_[Slot(key)]; }
+const SE2& Values::At(Key key) const {
+  const std::size_t slot = Slot(key);
+  if (!all_poses()) CheckPose(key, slot);
+  return pose_at_slot(slot);
+}
 
-SE2& Values::At(Key key) { return poses_[Slot(key)]; }
+SE2& Values::At(Key key) {
+  const std::size_t slot = Slot(key);
+  if (!all_poses()) CheckPose(key, slot);
+  return pose_at_slot(slot);
+}
+
+std::size_t Values::TangentDim() const {
+  if (all_poses()) return 3 * poses_.size();
+  return 3 * poses_.size() + 2 * mixed_->points2.size() +
+         3 * mixed_->points3.size();
+}
+
+void Values::Retract(std::size_t slot, const double* xi) {
+  switch (kind(slot)) {
+    case VariableKind::kPose2: {
+      SE2& x = pose_at_slot(slot);
+      x = x.Retract(Eigen::Map<const Vector3>(xi));
+      return;
+    }
+    case VariableKind::kPoint2:
+      mixed_->points2[mixed_->index[slot]] += Eigen::Map<const Vector2>(xi);
+      return;
+    case VariableKind::kPoint3:
+      mixed_->points3[mixed_->index[slot]] += Eigen::Map<const Vector3>(xi);
+      return;
+  }
+}
+
+void Values::AssignRetracted(const Values& from, std::size_t slot,
+                             const double* xi) {
+  switch (kind(slot)) {
+    case VariableKind::kPose2:
+      pose_at_slot(slot) =
+          from.pose_at_slot(slot).Retract(Eigen::Map<const Vector3>(xi));
+      return;
+    case VariableKind::kPoint2:
+      mixed_->points2[mixed_->index[slot]] =
+          from.point2_at_slot(slot) + Eigen::Map<const Vector2>(xi);
+      return;
+    case VariableKind::kPoint3:
+      mixed_->points3[mixed_->index[slot]] =
+          from.point3_at_slot(slot) + Eigen::Map<const Vector3>(xi);
+      return;
+  }
+}
 
 std::size_t Values::Slot(Key key) const {
   const std::size_t slot = Find(key);
@@ -67,20 +165,48 @@ void Values::Truncate(std::size_t n) {
     for (std::size_t i = n; i < keys_.size(); ++i) slot_.erase(keys_[i]);
   }
   keys_.resize(n);
-  poses_.resize(n);
+  if (all_poses()) {
+    poses_.resize(n);
+  } else {
+    // Each kind keeps the entries of the first n slots (indices grow with
+    // the slot within a kind).
+    Mixed& m = *mixed_;
+    std::size_t counts[kNumVariableKinds] = {};
+    for (std::size_t i = 0; i < n; ++i) {
+      ++counts[static_cast<std::size_t>(m.kinds[i])];
+    }
+    poses_.resize(counts[static_cast<std::size_t>(VariableKind::kPose2)]);
+    m.points2.resize(counts[static_cast<std::size_t>(VariableKind::kPoint2)]);
+    m.points3.resize(counts[static_cast<std::size_t>(VariableKind::kPoint3)]);
+    m.kinds.resize(n);
+    m.index.resize(n);
+  }
   // The map stays for what is left (a map with every key is always right),
-  // unless nothing is left.
-  if (keys_.empty()) slot_.clear();
+  // unless nothing is left; so do the kind tables.
+  if (keys_.empty()) {
+    slot_.clear();
+    mixed_.reset();
+  }
 }
 
 void Values::Reserve(std::size_t n) {
   keys_.reserve(n);
   poses_.reserve(n);
   if (!consecutive()) slot_.reserve(n);
+  if (!all_poses()) {
+    mixed_->kinds.reserve(n);
+    mixed_->index.reserve(n);
+  }
 }
 
 std::size_t Values::MemoryBytes() const {
-  return HeapBytes(keys_) + HeapBytes(poses_) + HeapBytes(slot_);
+  std::size_t bytes = HeapBytes(keys_) + HeapBytes(poses_) + HeapBytes(slot_);
+  if (mixed_) {
+    bytes += sizeof(Mixed) + HeapBytes(mixed_->points2) +
+             HeapBytes(mixed_->points3) + HeapBytes(mixed_->kinds) +
+             HeapBytes(mixed_->index);
+  }
+  return bytes;
 }
 
 }  // namespace sigmad

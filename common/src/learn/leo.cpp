@@ -19,9 +19,10 @@ Eigen::VectorXd SquaredErrors(const Trajectory& t, const Values& x,
     }
     if (!learned) continue;
     parameters.base().Apply(f);
-    const SE2& x0 = x.pose_at_slot(f.keys[0]);
-    const Vector3 e = FactorError(
-        f, x0, f.arity() == 2 ? &x.pose_at_slot(f.keys[1]) : nullptr);
+    // By key: a sample's slots need not be its keys.
+    const SE2& x0 = x.At(f.keys[0]);
+    const Vector3 e =
+        FactorError(f, x0, f.arity() == 2 ? &x.At(f.keys[1]) : nullptr);
     for (int k = 0; k < parameters.size(); ++k) {
       if (parameters.TypeOf(k) != f.type) continue;
       const double ed = e[parameters.ComponentOf(k)];

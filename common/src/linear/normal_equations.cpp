@@ -1,22 +1,26 @@
 #include "sigmad/linear/normal_equations.h"
 
 #include <algorithm>
+#include <string>
 #include <utility>
 
+#include "sigmad/error.h"
 #include "sigmad/graph/factor_linearization.h"
 
 namespace sigmad {
 namespace {
 
-// Adds the 3x3 block m at block column c of the CSC Hessian h, from row
-// row_offset of that column on (its row slot r ≤ c); on the diagonal only
-// the upper triangle is stored.
-void AddBlock(double* h, const int* col_ptr, std::uint32_t c,
-              std::uint32_t row_offset, const Matrix3& m, bool diagonal) {
-  for (int j = 0; j < 3; ++j) {
-    double* column = h + col_ptr[3 * c + j] + row_offset;
-    const int rows = diagonal ? j + 1 : 3;
-    for (int i = 0; i < rows; ++i) column[i] += m(i, j);
+// Adds the block m at the block column whose first column is `column`, from
+// row row_offset of each of its columns on (its row block lies above or on
+// the diagonal); on the diagonal only the upper triangle is stored.
+template <int R, int C>
+void AddBlock(double* h, const int* col_ptr, std::uint32_t column,
+              std::uint32_t row_offset, const Eigen::Matrix<double, R, C>& m,
+              bool diagonal) {
+  for (int j = 0; j < C; ++j) {
+    double* entries = h + col_ptr[column + j] + row_offset;
+    const int rows = diagonal ? j + 1 : R;
+    for (int i = 0; i < rows; ++i) entries[i] += m(i, j);
   }
 }
 
@@ -25,6 +29,11 @@ void AddBlock(double* h, const int* col_ptr, std::uint32_t c,
 NormalEquations::NormalEquations(const FactorGraph& graph,
                                  const Values& values) {
   const std::size_t n = values.size();
+  offset_.resize(n + 1);
+  offset_[0] = 0;
+  for (std::size_t s = 0; s < n; ++s) {
+    offset_[s + 1] = offset_[s] + static_cast<std::uint32_t>(values.dim(s));
+  }
   // Row blocks above the diagonal of each block column.
   std::vector<std::vector<std::uint32_t>> above(n);
   factor_slots_.resize(graph.size());
@@ -35,51 +44,62 @@ NormalEquations::NormalEquations(const FactorGraph& graph,
     s.slot[1] = f.arity() == 2
                     ? static_cast<std::uint32_t>(values.Slot(f.keys[1]))
                     : s.slot[0];
+    if (!values.all_poses()) {
+      if (std::string problem =
+              FactorKindsProblem(f, values, s.slot[0], s.slot[1]);
+          !problem.empty()) {
+        throw InvalidArgumentError(problem);
+      }
+    }
     if (f.arity() == 2) {
       const auto [lo, hi] = std::minmax(s.slot[0], s.slot[1]);
       above[hi].push_back(lo);
     }
   }
-  for (auto& rows : above) {
+  // Rows of the blocks above each block column.
+  std::vector<std::uint32_t> rows_above(n, 0);
+  for (std::size_t b = 0; b < n; ++b) {
+    auto& rows = above[b];
     std::sort(rows.begin(), rows.end());
     rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    for (std::uint32_t r : rows) rows_above[b] += offset_[r + 1] - offset_[r];
   }
 
-  // Column 3b + c holds the 3 rows of each block above, then rows 3b..3b+c.
-  const Eigen::Index dim = static_cast<Eigen::Index>(3 * n);
+  // Column offset(b) + c holds the rows of each block above, then rows
+  // offset(b)..offset(b) + c.
+  const Eigen::Index dim = static_cast<Eigen::Index>(offset_[n]);
   std::vector<int> col_ptr(dim + 1, 0);
   for (std::size_t b = 0; b < n; ++b) {
-    for (int c = 0; c < 3; ++c) {
-      const std::size_t col = 3 * b + c;
-      col_ptr[col + 1] =
-          col_ptr[col] + static_cast<int>(3 * above[b].size()) + c + 1;
+    for (std::uint32_t c = 0; c < offset_[b + 1] - offset_[b]; ++c) {
+      const std::size_t col = offset_[b] + c;
+      col_ptr[col + 1] = col_ptr[col] + static_cast<int>(rows_above[b] + c + 1);
     }
   }
   std::vector<int> row_index(col_ptr.back());
   diagonal_index_.resize(dim);
   for (std::size_t b = 0; b < n; ++b) {
-    for (int c = 0; c < 3; ++c) {
-      int k = col_ptr[3 * b + c];
+    for (std::uint32_t c = 0; c < offset_[b + 1] - offset_[b]; ++c) {
+      int k = col_ptr[offset_[b] + c];
       for (std::uint32_t r : above[b]) {
-        for (int rr = 0; rr < 3; ++rr)
-          row_index[k++] = static_cast<int>(3 * r + rr);
+        for (std::uint32_t rr = offset_[r]; rr < offset_[r + 1]; ++rr)
+          row_index[k++] = static_cast<int>(rr);
       }
-      for (int rr = 0; rr <= c; ++rr)
-        row_index[k++] = static_cast<int>(3 * b + rr);
-      diagonal_index_[3 * b + c] = k - 1;
+      for (std::uint32_t rr = 0; rr <= c; ++rr)
+        row_index[k++] = static_cast<int>(offset_[b] + rr);
+      diagonal_index_[offset_[b] + c] = k - 1;
     }
   }
   for (std::size_t i = 0; i < graph.size(); ++i) {
     FactorSlots& s = factor_slots_[i];
-    s.block_row[0] = static_cast<std::uint32_t>(3 * above[s.slot[0]].size());
-    s.block_row[1] = static_cast<std::uint32_t>(3 * above[s.slot[1]].size());
+    s.block_row[0] = rows_above[s.slot[0]];
+    s.block_row[1] = rows_above[s.slot[1]];
+    s.block_row[2] = 0;
     if (s.slot[0] != s.slot[1]) {
       const auto [lo, hi] = std::minmax(s.slot[0], s.slot[1]);
-      const auto& rows = above[hi];
-      const auto it = std::lower_bound(rows.begin(), rows.end(), lo);
-      s.block_row[2] = static_cast<std::uint32_t>(3 * (it - rows.begin()));
-    } else {
-      s.block_row[2] = 0;
+      for (std::uint32_t r : above[hi]) {
+        if (r == lo) break;
+        s.block_row[2] += offset_[r + 1] - offset_[r];
+      }
     }
   }
 
@@ -91,39 +111,50 @@ NormalEquations::NormalEquations(const FactorGraph& graph,
   gradient_.setZero(dim);
 }
 
-double NormalEquations::Assemble(const FactorGraph& graph,
-                                 const Values& values) {
+std::size_t NormalEquations::SlotOfColumn(Eigen::Index column) const {
+  const auto it = std::upper_bound(offset_.begin(), offset_.end(),
+                                   static_cast<std::uint32_t>(column));
+  return static_cast<std::size_t>(it - offset_.begin()) - 1;
+}
+
+template <typename Blocks>
+void NormalEquations::AddLinearized(const FactorSlots& s, bool binary,
+                                    const Blocks& w) {
+  constexpr int D0 = Blocks::kDim0;
+  constexpr int D1 = Blocks::kDim1;
   double* h = hessian_.valuePtr();
   const int* col_ptr = hessian_.outerIndexPtr();
-  std::fill_n(h, hessian_.nonZeros(), 0.0);
+  const std::uint32_t c0 = offset_[s.slot[0]];
+  gradient_.segment<D0>(c0) += w.A0.transpose() * w.b;
+  const Eigen::Matrix<double, D0, D0> H00 = w.A0.transpose() * w.A0;
+  AddBlock(h, col_ptr, c0, s.block_row[0], H00, true);
+  if (!binary) return;
+  const std::uint32_t c1 = offset_[s.slot[1]];
+  gradient_.segment<D1>(c1) += w.A1.transpose() * w.b;
+  const Eigen::Matrix<double, D1, D1> H11 = w.A1.transpose() * w.A1;
+  AddBlock(h, col_ptr, c1, s.block_row[1], H11, true);
+  if (s.slot[0] < s.slot[1]) {
+    const Eigen::Matrix<double, D0, D1> H01 = w.A0.transpose() * w.A1;
+    AddBlock(h, col_ptr, c1, s.block_row[2], H01, false);
+  } else {
+    const Eigen::Matrix<double, D1, D0> H10 = w.A1.transpose() * w.A0;
+    AddBlock(h, col_ptr, c0, s.block_row[2], H10, false);
+  }
+}
+
+double NormalEquations::Assemble(const FactorGraph& graph,
+                                 const Values& values) {
+  std::fill_n(hessian_.valuePtr(), hessian_.nonZeros(), 0.0);
   gradient_.setZero();
   double error = 0.0;
-
   for (std::size_t k = 0; k < graph.size(); ++k) {
     const Factor& f = graph[k];
     const FactorSlots& s = factor_slots_[k];
-    const SE2& x0 = values.pose_at_slot(s.slot[0]);
     const bool binary = f.arity() == 2;
-    const WhitenedFactor w = LinearizeFactor(
-        f, x0, binary ? &values.pose_at_slot(s.slot[1]) : nullptr);
-    const Vector3& b = w.b;
-    error += w.cost;
-    const Matrix3& A0 = w.A0;
-    gradient_.segment<3>(3 * s.slot[0]) += A0.transpose() * b;
-    AddBlock(h, col_ptr, s.slot[0], s.block_row[0], A0.transpose() * A0, true);
-    if (binary) {
-      const Matrix3& A1 = w.A1;
-      gradient_.segment<3>(3 * s.slot[1]) += A1.transpose() * b;
-      AddBlock(h, col_ptr, s.slot[1], s.block_row[1], A1.transpose() * A1,
-               true);
-      if (s.slot[0] < s.slot[1]) {
-        AddBlock(h, col_ptr, s.slot[1], s.block_row[2], A0.transpose() * A1,
-                 false);
-      } else {
-        AddBlock(h, col_ptr, s.slot[0], s.block_row[2], A1.transpose() * A0,
-                 false);
-      }
-    }
+    VisitLinearized(f, values, s.slot[0], s.slot[1], [&](const auto& w) {
+      error += w.cost;
+      AddLinearized(s, binary, w);
+    });
   }
   return error;
 }
@@ -133,19 +164,26 @@ void NormalEquations::AddFactorBlocks(const FactorSlots& s, bool binary,
                                       const Matrix3& H01) {
   double* h = hessian_.valuePtr();
   const int* col_ptr = hessian_.outerIndexPtr();
-  AddBlock(h, col_ptr, s.slot[0], s.block_row[0], H00, true);
+  const std::uint32_t c0 = offset_[s.slot[0]];
+  const std::uint32_t c1 = offset_[s.slot[1]];
+  AddBlock(h, col_ptr, c0, s.block_row[0], H00, true);
   if (!binary) return;
-  AddBlock(h, col_ptr, s.slot[1], s.block_row[1], H11, true);
+  AddBlock(h, col_ptr, c1, s.block_row[1], H11, true);
   if (s.slot[0] < s.slot[1]) {
-    AddBlock(h, col_ptr, s.slot[1], s.block_row[2], H01, false);
+    AddBlock(h, col_ptr, c1, s.block_row[2], H01, false);
   } else {
-    AddBlock(h, col_ptr, s.slot[0], s.block_row[2], H01.transpose(), false);
+    const Matrix3 H10 = H01.transpose();
+    AddBlock(h, col_ptr, c0, s.block_row[2], H10, false);
   }
 }
 
 double NormalEquations::AssembleExactHessian(const FactorGraph& graph,
                                              const Values& values,
                                              double step) {
+  if (!values.all_poses()) {
+    throw InvalidArgumentError(
+        "the exact Hessian takes graphs of SE(2) poses only so far");
+  }
   std::fill_n(hessian_.valuePtr(), hessian_.nonZeros(), 0.0);
   gradient_.setZero();
   double error = 0.0;

@@ -14,19 +14,26 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // x ⊕ δ for every slot.
-void Retract(const Values& from, const Eigen::VectorXd& delta, Values* to) {
+void Retract(const Values& from, const NormalEquations& normal,
+             const Eigen::VectorXd& delta, Values* to) {
   for (std::size_t s = 0; s < from.size(); ++s) {
-    to->pose_at_slot(s) = from.pose_at_slot(s).Retract(delta.segment<3>(3 * s));
+    to->AssignRetracted(from, s, delta.data() + normal.offset(s));
   }
 }
 
 [[noreturn]] void ThrowIndeterminate(const Values& values,
+                                     const NormalEquations& normal,
                                      Eigen::Index column) {
-  const std::size_t slot = static_cast<std::size_t>(column / 3);
+  const std::size_t slot = normal.SlotOfColumn(column);
   const Key key = slot < values.size() ? values.keys()[slot] : 0;
+  const std::string what =
+      slot < values.size() && values.kind(slot) != VariableKind::kPose2
+          ? "variable " + std::to_string(key) + " (a " +
+                std::string(KindName(values.kind(slot))) + ")"
+          : "pose " + std::to_string(key);
   throw IndeterminateSystemError(
-      key, "the system is indeterminate at pose " + std::to_string(key) +
-               " (component " + std::to_string(column % 3) +
+      key, "the system is indeterminate at " + what + " (component " +
+               std::to_string(column - normal.offset(slot)) +
                "): it is not constrained by its factors; add a prior or "
                "connect it");
 }
@@ -119,11 +126,11 @@ BatchSolverSummary SolveBatch(const FactorGraph& graph, Values* values,
       const bool ok = cholesky.Factorize(*system);
       if (ok) {
         delta = cholesky.Solve(-normal.gradient());
-        Retract(*values, delta, &candidate);
+        Retract(*values, normal, delta, &candidate);
         new_error = graph.Error(candidate);
       }
       if (!lm) {
-        if (!ok) ThrowIndeterminate(*values, cholesky.failed_column());
+        if (!ok) ThrowIndeterminate(*values, normal, cholesky.failed_column());
         if (!(new_error <= error)) return finish(Termination::kNoDecrease);
         break;
       }

@@ -103,6 +103,16 @@ Isam2UpdateResult Isam2::RunUpdate(std::span<const Factor> new_factors,
 void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
                                 const Values& new_values, UpdateState& state) {
   // Validate everything before changing anything.
+  for (std::size_t i = 0; !new_values.all_poses() && i < new_values.size();
+       ++i) {
+    if (new_values.kind(i) != VariableKind::kPose2) {
+      throw InvalidArgumentError(
+          "variable " + std::to_string(new_values.keys()[i]) + " is a " +
+          std::string(KindName(new_values.kind(i))) +
+          ": the incremental smoother takes SE(2) poses only so far (the "
+          "batch solver takes 2D points)");
+    }
+  }
   for (Key key : new_values.keys()) {
     if (theta_.Contains(key)) {
       throw InvalidArgumentError("pose " + std::to_string(key) +

@@ -96,6 +96,11 @@ TEST(MessagesTest, SessionUpdateErrorsNameThePath) {
        "params.factors[1].type: unknown factor type \"lidar\"; known types: "
        "odom between gps gps_xy prior range heading"},
       {{{"session", "s"},
+        {"factors",
+         {{{"type", "bearing_range"}, {"keys", {0, 1}}, {"z", {0.1, 2}}}}}},
+       "params.factors[0].type: bearing_range factors are not accepted here "
+       "yet"},
+      {{{"session", "s"},
         {"factors", {{{"type", "gps"}, {"keys", {0, 1}}, {"z", {0, 0, 0}}}}}},
        "params.factors[0].keys: a factor of type gps has 1 key, got 2"},
       {{{"session", "s"},

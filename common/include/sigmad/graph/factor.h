@@ -2,7 +2,7 @@
 // evaluated for it. A small value type (no virtual dispatch, no heap) so that
 // graphs of millions copy and stream cheaply; the error functions per kind
 // live in between_factor.h, pose_factor.h, position_factor.h,
-// range_factor.h and heading_factor.h.
+// range_factor.h, heading_factor.h and bearing_range_factor.h.
 #pragma once
 
 #include <array>
@@ -55,6 +55,10 @@ struct Factor {
   static Factor Range(Key i, std::int32_t beacon, const Vector2& beacon_xy,
                       double range, const DiagonalNoise& noise);
   static Factor Heading(Key i, double heading, const DiagonalNoise& noise);
+  // From pose i to variable j (a 2D point or a pose); z_xy holds
+  // (bearing, range).
+  static Factor BearingRange(Key i, Key j, double bearing, double range,
+                             const DiagonalNoise& noise);
 
   // range: the beacon's surveyed position, kept in z_xy (a range factor
   // measures no position; one field less makes a factor 160 bytes).
@@ -70,10 +74,11 @@ struct Factor {
   }
 };
 
-// Unwhitened error e(x) of a factor (rows past dim() are 0), with the
-// factor's bias and scale applied, and, optionally, its Jacobians with
-// respect to right perturbations of x0 (keys[0]) and x1 (keys[1], binary
-// factors only); rows past dim() are 0 too.
+// Unwhitened error e(x) of a factor between poses (rows past dim() are 0),
+// with the factor's bias and scale applied, and, optionally, its Jacobians
+// with respect to right perturbations of x0 (keys[0]) and x1 (keys[1],
+// binary factors only); rows past dim() are 0 too. A factor on variables
+// of other kinds is evaluated by factor_linearization.h's visitor.
 Vector3 FactorError(const Factor& factor, const SE2& x0, const SE2* x1,
                     Matrix3* J_e_x0 = nullptr, Matrix3* J_e_x1 = nullptr);
 

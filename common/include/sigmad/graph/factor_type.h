@@ -17,25 +17,34 @@ enum class FactorType : std::uint8_t {
   kPrior,    // full-pose anchor with fixed sigmas, never learned
   kRange,    // range to a known beacon b: e = ‖tᵢ − b‖ + β − z
   kHeading,  // compass: e = wrap(φᵢ + β − z)
+  // Bearing and range from pose i to variable j, a 2D point (a landmark) or
+  // a pose (another robot): e = (wrap(b(d) − z_b), ‖d‖ − z_r) with
+  // d = Rᵢᵀ(p − tᵢ) (bearing_range_factor.h).
+  kBearingRange,
 };
 
-inline constexpr int kNumFactorTypes = 7;
+inline constexpr int kNumFactorTypes = 8;
 inline constexpr std::array<FactorType, kNumFactorTypes> kAllFactorTypes = {
-    FactorType::kOdom,   FactorType::kBetween, FactorType::kGps,
-    FactorType::kGpsXy,  FactorType::kPrior,   FactorType::kRange,
-    FactorType::kHeading};
+    FactorType::kOdom,    FactorType::kBetween, FactorType::kGps,
+    FactorType::kGpsXy,   FactorType::kPrior,   FactorType::kRange,
+    FactorType::kHeading, FactorType::kBearingRange};
 
-// "odom", "between", "gps", "gps_xy", "prior", "range", "heading".
+// "odom", "between", "gps", "gps_xy", "prior", "range", "heading",
+// "bearing_range".
 std::string_view FactorTypeName(FactorType type);
 std::optional<FactorType> ParseFactorType(std::string_view name);
 
 // Number of keys (1 or 2) and error dimension (1, 2 or 3).
 constexpr int FactorArity(FactorType type) {
-  return type == FactorType::kOdom || type == FactorType::kBetween ? 2 : 1;
+  return type == FactorType::kOdom || type == FactorType::kBetween ||
+                 type == FactorType::kBearingRange
+             ? 2
+             : 1;
 }
 constexpr int FactorDim(FactorType type) {
   switch (type) {
     case FactorType::kGpsXy:
+    case FactorType::kBearingRange:
       return 2;
     case FactorType::kRange:
     case FactorType::kHeading:
@@ -45,8 +54,9 @@ constexpr int FactorDim(FactorType type) {
   }
 }
 // The name of error component d: "x", "y", "theta" for poses, "x", "y" for
-// gps_xy, "sigma" for the one component of range and heading (so that the
-// learned sigma reads "range.sigma").
+// gps_xy, "bearing", "range" for bearing_range, "sigma" for the one
+// component of range and heading (so that the learned sigma reads
+// "range.sigma").
 std::string_view FactorComponentName(FactorType type, int d);
 
 // Which corrections of the measurement a type's model may carry

@@ -1,9 +1,10 @@
 // The Gauss-Newton normal equations of a factor graph linearized at Values:
 // H = Σ Aᵢᵀ Aᵢ and g = Σ Aᵢᵀ bᵢ with the whitened Jacobians Aᵢ = Σᵢ^{-1/2} Jᵢ
 // and errors bᵢ = Σᵢ^{-1/2} eᵢ, so that the step δ = -H⁻¹ g minimizes the
-// linearized 0.5 Σ ‖bᵢ + Aᵢ δ‖². Pose slot s owns columns 3s..3s+2. H is kept
-// as its upper triangle in compressed columns whose pattern is built once;
-// Assemble refills the values in place.
+// linearized 0.5 Σ ‖bᵢ + Aᵢ δ‖². Slot s owns dim(s) columns from offset(s)
+// (3s..3s+2 while every variable is an SE(2) pose; DESIGN.md §3a). H is
+// kept as its upper triangle in compressed columns whose pattern is built
+// once; Assemble refills the values in place.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,7 +20,8 @@ namespace sigmad {
 class NormalEquations {
  public:
   // Builds the pattern of H for the graph over the slots of `values`.
-  // Throws NotFoundError if a factor's key has no value.
+  // Throws NotFoundError if a factor's key has no value, InvalidArgumentError
+  // if it joins variables of kinds it does not take.
   NormalEquations(const FactorGraph& graph, const Values& values);
 
   // Linearizes every factor at `values` (same graph and slots as at
@@ -31,6 +33,7 @@ class NormalEquations {
   // perturbations of its poses, by central differences of step `step`,
   // symmetrized. It adds the second-order terms Σ bᵢ ∇²bᵢ that Gauss-Newton
   // drops (needed by the implicit function theorem). Returns the error.
+  // SE(2) poses only so far: throws InvalidArgumentError for other kinds.
   double AssembleExactHessian(const FactorGraph& graph, const Values& values,
                               double step = 1e-5);
 
@@ -43,9 +46,13 @@ class NormalEquations {
   // δᵀ H δ, for the model's predicted decrease.
   double QuadraticForm(const Eigen::VectorXd& delta) const;
 
+  // The first column of slot s, and the slot of column c.
+  std::size_t offset(std::size_t s) const { return offset_[s]; }
+  std::size_t SlotOfColumn(Eigen::Index column) const;
+
  private:
   // Where a factor writes into H: slots and, per block, the offset of its
-  // first entry within each of the block's three columns.
+  // first entry within each of the block's columns.
   struct FactorSlots {
     std::uint32_t slot[2];
     std::uint32_t block_row[3];  // (0,0), (1,1), (lo,hi) row offset in column
@@ -54,6 +61,11 @@ class NormalEquations {
   // Adds a factor's blocks H00, H11 (binary only) and H01 = ∂²/∂x0∂x1.
   void AddFactorBlocks(const FactorSlots& s, bool binary, const Matrix3& H00,
                        const Matrix3& H11, const Matrix3& H01);
+  // Adds factor k's linearized blocks w (WhitenedBlocks of any sizes).
+  template <typename Blocks>
+  void AddLinearized(const FactorSlots& s, bool binary, const Blocks& w);
+
+  std::vector<std::uint32_t> offset_;  // by slot, and the total last
 
   std::vector<FactorSlots> factor_slots_;
   std::vector<int> diagonal_index_;  // value index of H(k, k)

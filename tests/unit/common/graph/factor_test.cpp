@@ -141,6 +141,14 @@ TEST_P(FactorJacobianTest, MatchesCentralDifferences) {
       case FactorType::kHeading:
         f = Factor::Heading(0, x0.theta() - 0.05, kNoise1);
         break;
+      case FactorType::kBearingRange: {
+        // To another robot: bearing and range of x1's position from x0.
+        const Vector2 d = x0.rotation().Matrix().transpose() *
+                          (x1.translation() - x0.translation());
+        f = Factor::BearingRange(0, 1, std::atan2(d.y(), d.x()) + 0.02,
+                                 d.norm() - 0.1, kNoise2);
+        break;
+      }
     }
     // The model's corrections, where the type takes them, are part of e.
     if (FactorTakesScale(type)) f.scale = 1.07;

@@ -87,5 +87,84 @@ TEST(Values, KeysAtTheTopOfTheRangeDoNotWrapAround) {
   EXPECT_FALSE(w.Contains(0));
 }
 
+// Variables of several kinds (DESIGN.md §3a): each kind in its own array,
+// the per-slot tables built at the first non-pose and gone with the last.
+TEST(Values, HoldsVariablesOfSeveralKinds) {
+  Values v;
+  v.Insert(0, SE2(1, 2, 0.3));
+  v.Insert(1, SE2(4, 5, 0.6));
+  EXPECT_TRUE(v.all_poses());
+  EXPECT_EQ(v.TangentDim(), 6u);
+  v.InsertPoint(100, Vector2(7, 8));
+  v.Insert(2, SE2(9, 9, 0.9));
+  v.InsertPoint(101, Vector3(1, 2, 3));
+  EXPECT_FALSE(v.all_poses());
+  EXPECT_EQ(v.size(), 5u);
+  EXPECT_EQ(v.kind(0), VariableKind::kPose2);
+  EXPECT_EQ(v.kind(2), VariableKind::kPoint2);
+  EXPECT_EQ(v.kind(4), VariableKind::kPoint3);
+  EXPECT_EQ(v.dim(2), 2);
+  EXPECT_EQ(v.TangentDim(), 3u + 3u + 2u + 3u + 3u);
+  EXPECT_DOUBLE_EQ(v.At(2).x(), 9.0);  // the pose after the point
+  EXPECT_EQ(v.point2_at_slot(v.Slot(100)), Vector2(7, 8));
+  EXPECT_EQ(v.point3_at_slot(v.Slot(101)), Vector3(1, 2, 3));
+  EXPECT_EQ(v.poses().size(), 3u);
+  try {
+    v.At(100);
+    FAIL() << "a point read as a pose";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("variable 100 is a point2"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(v.InsertOrAssign(100, SE2()), InvalidArgumentError);
+  EXPECT_THROW(v.InsertPoint(0, Vector2(0, 0)), InvalidArgumentError);
+
+  v.Truncate(3);  // pose 0, pose 1, point 100
+  EXPECT_EQ(v.size(), 3u);
+  EXPECT_EQ(v.poses().size(), 2u);
+  EXPECT_EQ(v.point2_at_slot(2), Vector2(7, 8));
+  EXPECT_FALSE(v.Contains(2));
+  v.Insert(2, SE2(0, 0, 0));
+  EXPECT_EQ(v.Slot(2), 3u);
+  v.Clear();
+  EXPECT_TRUE(v.all_poses());
+}
+
+TEST(Values, RetractsEachKindOnItsManifold) {
+  Values v;
+  v.Insert(0, SE2(1, 2, 0.3));
+  v.InsertPoint(1, Vector2(7, 8));
+  v.InsertPoint(2, Vector3(1, 2, 3));
+  const double xi_pose[3] = {0.1, 0.2, 0.3};
+  const double xi_point[3] = {-1.0, 0.5, 2.0};
+  Values w = v;
+  w.Retract(0, xi_pose);
+  w.Retract(1, xi_point);
+  w.Retract(2, xi_point);
+  EXPECT_TRUE(w.At(0).Vector().isApprox(
+      SE2(1, 2, 0.3).Retract({0.1, 0.2, 0.3}).Vector(), 1e-15));
+  EXPECT_EQ(w.point2_at_slot(1), Vector2(6, 8.5));
+  EXPECT_EQ(w.point3_at_slot(2), Vector3(0, 2.5, 5));
+  Values u = v;
+  for (std::size_t s = 0; s < 3; ++s) {
+    u.AssignRetracted(v, s, s == 0 ? xi_pose : xi_point);
+  }
+  EXPECT_EQ(u.At(0).Vector(), w.At(0).Vector());
+  EXPECT_EQ(u.point2_at_slot(1), w.point2_at_slot(1));
+  EXPECT_EQ(u.point3_at_slot(2), w.point3_at_slot(2));
+}
+
+// A graph of poses only keeps no per-slot tables: the memory of the 2D path.
+TEST(Values, PosesOnlyHoldNoKindTables) {
+  Values poses, mixed;
+  for (Key k = 0; k < 100; ++k) {
+    poses.Insert(k, SE2(k, 0, 0));
+    mixed.Insert(k, SE2(k, 0, 0));
+  }
+  mixed.InsertPoint(100, Vector2(0, 0));
+  EXPECT_LT(poses.MemoryBytes() + 100 * 5, mixed.MemoryBytes());
+}
+
 }  // namespace
 }  // namespace sigmad

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "../testing/landmark_graph.h"
 #include "../testing/numerical_derivative.h"
 #include "../testing/small_graphs.h"
+#include "sigmad/error.h"
 
 namespace sigmad {
 namespace {
@@ -78,6 +80,89 @@ TEST(NormalEquations, DampingAddsScaledDiagonal) {
   Eigen::MatrixXd expected = H;
   expected.diagonal() += 0.5 * H.diagonal().cwiseMax(1e-6);
   EXPECT_LT((D - expected).norm(), 1e-12 * H.norm());
+}
+
+// Mixed block sizes (poses 3, landmarks 2; DESIGN.md §3a): the gradient is
+// that of the cost by central differences on every variable's tangent, and
+// at exact measurements (zero residuals) H is the cost's Hessian.
+Values Perturbed(const Values& values, std::size_t slot, int c, double h) {
+  double xi[3] = {0.0, 0.0, 0.0};
+  xi[c] = h;
+  Values out = values;
+  out.Retract(slot, xi);
+  return out;
+}
+
+class MixedNormalEquations : public ::testing::TestWithParam<bool> {};
+
+TEST_P(MixedNormalEquations, GradientAndHessianOfTheCost) {
+  const testing::Problem p =
+      testing::LandmarkProblem(10, 6, 0.0, 4, GetParam());
+  ASSERT_FALSE(p.truth.all_poses());
+  NormalEquations normal(p.graph, p.initial);
+  const double error = normal.Assemble(p.graph, p.initial);
+  EXPECT_NEAR(error, p.graph.Error(p.initial), 1e-12 * error);
+  const Eigen::Index n = static_cast<Eigen::Index>(p.initial.TangentDim());
+  ASSERT_EQ(normal.gradient().size(), n);
+  Eigen::VectorXd numeric(n);
+  for (std::size_t s = 0; s < p.initial.size(); ++s) {
+    for (int c = 0; c < p.initial.dim(s); ++c) {
+      const double h = 1e-6;
+      numeric[static_cast<Eigen::Index>(normal.offset(s)) + c] =
+          (p.graph.Error(Perturbed(p.initial, s, c, h)) -
+           p.graph.Error(Perturbed(p.initial, s, c, -h))) /
+          (2 * h);
+    }
+  }
+  EXPECT_TRUE(normal.gradient().isApprox(numeric, 1e-6))
+      << (normal.gradient() - numeric).cwiseAbs().maxCoeff();
+
+  normal.Assemble(p.graph, p.truth);
+  const Eigen::MatrixXd H =
+      Eigen::MatrixXd(normal.hessian()).selfadjointView<Eigen::Upper>();
+  // Second differences of the cost on pairs of tangent coordinates.
+  std::vector<std::pair<std::size_t, int>> coords;
+  for (std::size_t s = 0; s < p.truth.size(); ++s) {
+    for (int c = 0; c < p.truth.dim(s); ++c) coords.emplace_back(s, c);
+  }
+  const double h = 1e-4;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < coords.size(); ++i) {
+    for (std::size_t j = 0; j < coords.size(); ++j) {
+      const auto [si, ci] = coords[i];
+      const auto [sj, cj] = coords[j];
+      auto cost = [&](double a, double b) {
+        return p.graph.Error(
+            Perturbed(Perturbed(p.truth, si, ci, a), sj, cj, b));
+      };
+      const double numeric_ij =
+          (cost(h, h) - cost(h, -h) - cost(-h, h) + cost(-h, -h)) / (4 * h * h);
+      worst = std::max(worst,
+                       std::abs(numeric_ij - H(static_cast<Eigen::Index>(i),
+                                               static_cast<Eigen::Index>(j))) /
+                           (1.0 + std::abs(numeric_ij)));
+    }
+  }
+  EXPECT_LT(worst, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(LandmarksLastOrFirst, MixedNormalEquations,
+                         ::testing::Bool());
+
+TEST(NormalEquations, RefuseAFactorOnAVariableOfAKindItDoesNotTake) {
+  Values v;
+  v.Insert(0, SE2());
+  v.InsertPoint(1, Vector2(1, 1));
+  FactorGraph graph;
+  graph.Add(Factor::Odom(0, 1, SE2(), DiagonalNoise()));
+  try {
+    NormalEquations normal(graph, v);
+    FAIL() << "odometry to a point";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("odom factor on variable 1, a point2"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

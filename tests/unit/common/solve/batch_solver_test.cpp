@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../testing/landmark_graph.h"
 #include "../testing/small_graphs.h"
 #include "sigmad/error.h"
 #include "sigmad/linear/normal_equations.h"
@@ -117,6 +118,67 @@ TEST(BatchSolver, RejectsBadOptions) {
   Values values = p.initial;
   EXPECT_THROW(SolveBatch(p.graph, &values, options), InvalidArgumentError);
   EXPECT_TRUE(BatchSolverOptions().Validate().empty());
+}
+
+// Landmarks as unknowns (2D points beside the poses): exact measurements
+// are solved to the truth, noisy ones to a stationary point where GN and
+// LM agree, whichever slots the landmarks take.
+class BatchSolverLandmarks : public ::testing::TestWithParam<bool> {};
+
+double MaxPointDifference(const Values& a, const Values& b) {
+  double worst = 0.0;
+  for (std::size_t s = 0; s < a.size(); ++s) {
+    const double d = a.kind(s) == VariableKind::kPose2
+                         ? a.pose_at_slot(s)
+                               .LocalCoordinates(b.pose_at_slot(s))
+                               .lpNorm<Eigen::Infinity>()
+                         : (a.point2_at_slot(s) - b.point2_at_slot(s))
+                               .lpNorm<Eigen::Infinity>();
+    worst = std::max(worst, d);
+  }
+  return worst;
+}
+
+TEST_P(BatchSolverLandmarks, ExactMeasurementsGiveTheTruth) {
+  testing::Problem p = testing::LandmarkProblem(16, 8, 0.0, 9, GetParam());
+  const double before = MaxPointDifference(p.initial, p.truth);
+  EXPECT_GT(before, 0.3);
+  const BatchSolverSummary summary = SolveBatch(p.graph, &p.initial);
+  EXPECT_LT(MaxPointDifference(p.initial, p.truth), 1e-6) << summary.Report();
+  EXPECT_LT(summary.final_error, 1e-10);
+}
+
+TEST_P(BatchSolverLandmarks, NoisyMeasurementsReachOneStationaryPoint) {
+  const testing::Problem p =
+      testing::LandmarkProblem(16, 8, 1.0, 10, GetParam());
+  Values gn = p.initial, lm = p.initial;
+  BatchSolverOptions options;
+  options.method = Method::kGaussNewton;
+  SolveBatch(p.graph, &gn, options);
+  options.method = Method::kLevenbergMarquardt;
+  SolveBatch(p.graph, &lm, options);
+  EXPECT_LT(GradientNorm(p.graph, gn), 1e-5);
+  EXPECT_LT(MaxPointDifference(gn, lm), 1e-5);
+  EXPECT_LT(MaxPointDifference(gn, p.truth), 0.5);
+}
+
+INSTANTIATE_TEST_SUITE_P(LandmarksLastOrFirst, BatchSolverLandmarks,
+                         ::testing::Bool());
+
+// A landmark no factor sees is indeterminate, and GN names it as a point.
+TEST(BatchSolver, GaussNewtonNamesAnUnconstrainedLandmark) {
+  testing::Problem p = testing::LandmarkProblem(6, 2, 0.0, 11);
+  p.initial.InsertPoint(5000, Vector2(1, 1));
+  BatchSolverOptions options;
+  options.method = Method::kGaussNewton;
+  try {
+    SolveBatch(p.graph, &p.initial, options);
+    FAIL() << "expected IndeterminateSystemError";
+  } catch (const IndeterminateSystemError& e) {
+    EXPECT_NE(std::string(e.what()).find("variable 5000 (a point2)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

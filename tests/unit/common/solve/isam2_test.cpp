@@ -58,6 +58,32 @@ Values BatchOptimum(const FactorGraph& graph, const Values& initial) {
   return values;
 }
 
+// Variables of other kinds are the batch solver's so far (DESIGN.md §3a):
+// the smoother refuses them, names the variable and stays as it was.
+TEST(Isam2, RefusesAVariableOfAnotherKindAndStaysAsItWas) {
+  Isam2 smoother;
+  Values first;
+  first.Insert(0, SE2());
+  const std::vector<Factor> prior = {Factor::Prior(0, SE2(), DiagonalNoise())};
+  smoother.Update(prior, first);
+  Values more;
+  more.Insert(1, SE2(1, 0, 0));
+  more.InsertPoint(7, Vector2(2, 2));
+  try {
+    const std::vector<Factor> factors = {
+        Factor::Odom(0, 1, SE2(1, 0, 0), DiagonalNoise()),
+        Factor::BearingRange(1, 7, 0.8, 1.4, DiagonalNoise::Isotropic(2, 0.1))};
+    smoother.Update(factors, more);
+    FAIL() << "a point in the smoother";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("variable 7 is a point2"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(smoother.size(), 1u);
+  EXPECT_EQ(smoother.factors().size(), 1u);
+}
+
 TEST(Isam2, ForcedFullRelinearizationReachesTheBatchOptimum) {
   for (const testing::Problem& p :
        {testing::GpsChain(120, 1), testing::NoisyLoop(60, 2)}) {

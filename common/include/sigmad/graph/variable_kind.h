@@ -1,0 +1,37 @@
+// The kinds of variable a graph holds (DESIGN.md §3a). A kind fixes the
+// variable's manifold, its tangent dimension and its ⊕ / ⊖: SE(2) poses
+// (x, y, θ; the tangent (ρx, ρy, φ)), 2D points (x, y) and 3D points
+// (x, y, z), whose ⊕ is +. A variable's kind is given when its value is
+// inserted (Values::Insert, Values::InsertPoint) and never changes; every
+// part of the engine reads a variable through it, never assuming 3.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace sigmad {
+
+enum class VariableKind : std::uint8_t {
+  kPose2,   // SE(2) pose: tangent dimension 3
+  kPoint2,  // 2D point (an unknown landmark): 2
+  kPoint3,  // 3D point: 3
+};
+
+inline constexpr int kNumVariableKinds = 3;
+
+// The tangent dimension: 3, 2, 3.
+constexpr int KindDim(VariableKind kind) {
+  switch (kind) {
+    case VariableKind::kPoint2:
+      return 2;
+    default:
+      return 3;
+  }
+}
+
+// "pose2", "point2", "point3".
+std::string_view KindName(VariableKind kind);
+std::optional<VariableKind> ParseKind(std::string_view name);
+
+}  // namespace sigmad
