@@ -2,6 +2,8 @@ add_library(sigmad_core
   src/error.cpp
   src/lie/so2.cpp
   src/lie/se2.cpp
+  src/lie/so3.cpp
+  src/lie/se3.cpp
   src/graph/values.cpp
   src/graph/noise_model.cpp
   src/graph/factor_type.cpp

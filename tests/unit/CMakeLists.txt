@@ -1,7 +1,9 @@
 set(SIGMAD_TEST_LIBS sigmad::core)
 sigmad_add_test(lie_test
   common/lie/so2_test.cpp
-  common/lie/se2_test.cpp)
+  common/lie/se2_test.cpp
+  common/lie/so3_test.cpp
+  common/lie/se3_test.cpp)
 sigmad_add_test(graph_test
   common/graph/noise_model_test.cpp
   common/graph/values_test.cpp

@@ -10,15 +10,10 @@
 
 #include <Eigen/Core>
 
+#include "sigmad/lie/matrix_aliases.h"
 #include "sigmad/lie/so2.h"
 
 namespace sigmad {
-
-using Vector2 = Eigen::Vector2d;
-using Vector3 = Eigen::Vector3d;
-using Matrix2 = Eigen::Matrix2d;
-using Matrix3 = Eigen::Matrix3d;
-using Matrix23 = Eigen::Matrix<double, 2, 3>;
 
 class SE2 {
  public:

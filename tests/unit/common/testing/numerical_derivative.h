@@ -1,8 +1,10 @@
-// Central-difference Jacobians on SE(2) and vector spaces, the reference every
-// analytic Jacobian is tested against.
+// Central-difference Jacobians on the Lie groups (SE(2), SO(3), SE(3)) and on
+// vector spaces, the reference every analytic Jacobian is tested against.
 #pragma once
 
 #include <Eigen/Core>
+#include <type_traits>
+#include <utility>
 
 #include "sigmad/lie/se2.h"
 
@@ -10,24 +12,32 @@ namespace sigmad::testing {
 
 inline constexpr double kNumericStep = 1e-6;
 
-// d f(x ⊕ δ) / dδ for f: SE2 → R^m, by central differences.
-template <int M, typename F>
-Eigen::Matrix<double, M, 3> NumericJacobian(F f, const SE2& x) {
-  Eigen::Matrix<double, M, 3> J;
-  for (int k = 0; k < 3; ++k) {
-    Vector3 d = Vector3::Zero();
+// The tangent dimension of a group G: the size of its Log.
+template <typename G>
+inline constexpr int kTangentDim =
+    decltype(std::declval<const G&>().Log())::RowsAtCompileTime;
+
+// d f(x ⊕ δ) / dδ for f: G → R^m, by central differences.
+template <int M, typename F, typename G>
+Eigen::Matrix<double, M, kTangentDim<G>> NumericJacobian(F f, const G& x) {
+  constexpr int kDim = kTangentDim<G>;
+  using Tangent = Eigen::Matrix<double, kDim, 1>;
+  Eigen::Matrix<double, M, kDim> J;
+  for (int k = 0; k < kDim; ++k) {
+    Tangent d = Tangent::Zero();
     d[k] = kNumericStep;
     J.col(k) = (f(x.Retract(d)) - f(x.Retract(-d))) / (2.0 * kNumericStep);
   }
   return J;
 }
 
-// d (f(x ⊕ δ) ⊖ f(x)) / dδ for f: SE2 → SE2.
-template <typename F>
-Matrix3 NumericGroupJacobian(F f, const SE2& x) {
-  const SE2 fx = f(x);
-  return NumericJacobian<3>(
-      [&](const SE2& y) { return fx.LocalCoordinates(f(y)); }, x);
+// d (f(x ⊕ δ) ⊖ f(x)) / dδ for f: G → H.
+template <typename F, typename G>
+auto NumericGroupJacobian(F f, const G& x) {
+  const auto fx = f(x);
+  constexpr int kOut = kTangentDim<std::remove_cvref_t<decltype(fx)>>;
+  return NumericJacobian<kOut>(
+      [&](const G& y) { return fx.LocalCoordinates(f(y)); }, x);
 }
 
 // d f(v) / dv for f: R^N → R^M.
