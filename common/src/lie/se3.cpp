@@ -86,15 +86,20 @@ Matrix3 QBlock(const Vector3& rho, const Vector3& phi) {
          k3 * (fpf * f + f * fpf);
 }
 
+// [a, b; 0, a]: the shape of SE(3)'s adjoints and right Jacobians.
+Matrix6 BlockTriangular(const Matrix3& a, const Matrix3& b) {
+  Matrix6 m;
+  m.topLeftCorner<3, 3>() = a;
+  m.topRightCorner<3, 3>() = b;
+  m.bottomLeftCorner<3, 3>().setZero();
+  m.bottomRightCorner<3, 3>() = a;
+  return m;
+}
+
 // Ad(x⁻¹) = [Rᵀ, −Rᵀ [t]×; 0, Rᵀ] of x = (t, R), without forming x⁻¹.
 Matrix6 InverseAdjoint(const Vector3& t, const Matrix3& r) {
-  Matrix6 ad;
   const Matrix3 rt = r.transpose();
-  ad.topLeftCorner<3, 3>() = rt;
-  ad.topRightCorner<3, 3>() = -rt * SO3::Hat(t);
-  ad.bottomLeftCorner<3, 3>().setZero();
-  ad.bottomRightCorner<3, 3>() = rt;
-  return ad;
+  return BlockTriangular(rt, -rt * SO3::Hat(t));
 }
 
 }  // namespace
@@ -193,38 +198,20 @@ Vector3 SE3::TransformTo(const Vector3& p, Matrix36* J_out_this,
 
 Matrix6 SE3::Adjoint() const {
   const Matrix3 r = r_.Matrix();
-  Matrix6 ad;
-  ad.topLeftCorner<3, 3>() = r;
-  ad.topRightCorner<3, 3>() = SO3::Hat(t_) * r;
-  ad.bottomLeftCorner<3, 3>().setZero();
-  ad.bottomRightCorner<3, 3>() = r;
-  return ad;
+  return BlockTriangular(r, SO3::Hat(t_) * r);
 }
 
 Matrix6 SE3::RightJacobian(const Vector6& xi) {
   // Jr(ξ) = Jl(−ξ) (eq. 179-180).
-  const Vector3 rho = xi.head<3>();
-  const Vector3 phi = xi.tail<3>();
-  const Matrix3 jr = SO3::RightJacobian(phi);
-  Matrix6 j;
-  j.topLeftCorner<3, 3>() = jr;
-  j.topRightCorner<3, 3>() = QBlock(-rho, -phi);
-  j.bottomLeftCorner<3, 3>().setZero();
-  j.bottomRightCorner<3, 3>() = jr;
-  return j;
+  return BlockTriangular(SO3::RightJacobian(xi.tail<3>()),
+                         QBlock(-xi.head<3>(), -xi.tail<3>()));
 }
 
 Matrix6 SE3::RightJacobianInverse(const Vector6& xi) {
   // [A Q; 0 A]⁻¹ = [A⁻¹, −A⁻¹ Q A⁻¹; 0, A⁻¹].
-  const Vector3 rho = xi.head<3>();
-  const Vector3 phi = xi.tail<3>();
-  const Matrix3 jr_inv = SO3::RightJacobianInverse(phi);
-  Matrix6 j;
-  j.topLeftCorner<3, 3>() = jr_inv;
-  j.topRightCorner<3, 3>() = -jr_inv * QBlock(-rho, -phi) * jr_inv;
-  j.bottomLeftCorner<3, 3>().setZero();
-  j.bottomRightCorner<3, 3>() = jr_inv;
-  return j;
+  const Matrix3 jr_inv = SO3::RightJacobianInverse(xi.tail<3>());
+  return BlockTriangular(
+      jr_inv, -jr_inv * QBlock(-xi.head<3>(), -xi.tail<3>()) * jr_inv);
 }
 
 }  // namespace sigmad

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <string>
 
+#include "../testing/lie_group_checks.h"
 #include "../testing/lie_series.h"
 #include "../testing/numerical_derivative.h"
 #include "../testing/random_rotations.h"
@@ -15,8 +16,14 @@
 namespace sigmad {
 namespace {
 
+using testing::ElementsNear;
+using testing::ExpectExpJacobianIsNumeric;
+using testing::ExpectGroupAxioms;
+using testing::ExpectGroupOperationJacobiansAreNumeric;
+using testing::ExpectLogJacobianIsNumeric;
+using testing::ExpectRetractAndAdjoint;
+using testing::ExpectRightJacobianInverseInverts;
 using testing::FactorialSeries;
-using testing::NumericGroupJacobian;
 using testing::NumericJacobian;
 using testing::NumericVectorJacobian;
 using testing::RandomLieSampler;
@@ -25,14 +32,6 @@ using testing::RandomTangents3;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kJacobianTol = 1e-7;
-
-::testing::AssertionResult PosesNear(const SE3& a, const SE3& b, double tol) {
-  const double d = a.LocalCoordinates(b).lpNorm<Eigen::Infinity>();
-  if (d <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << "(" << a.Vector().transpose() << ") vs (" << b.Vector().transpose()
-         << "), |a ⊖ b|∞ = " << d;
-}
 
 Vector6 Xi(double x, double y, double z, double px, double py, double pz) {
   Vector6 xi;
@@ -100,11 +99,11 @@ TEST(SE3, FixedInverseAndActions) {
 }
 
 TEST(SE3, ExpOfPureTranslationAndPureRotation) {
-  EXPECT_TRUE(PosesNear(SE3::Exp(Xi(1, 2, 3, 0, 0, 0)),
-                        SE3(Vector3(1, 2, 3), SO3()), 0.0));
+  EXPECT_TRUE(ElementsNear(SE3::Exp(Xi(1, 2, 3, 0, 0, 0)),
+                           SE3(Vector3(1, 2, 3), SO3()), 0.0));
   const Vector3 phi(0.3, -0.2, 0.9);
-  EXPECT_TRUE(PosesNear(SE3::Exp(Xi(0, 0, 0, phi.x(), phi.y(), phi.z())),
-                        SE3(Vector3::Zero(), SO3::Exp(phi)), 0.0));
+  EXPECT_TRUE(ElementsNear(SE3::Exp(Xi(0, 0, 0, phi.x(), phi.y(), phi.z())),
+                           SE3(Vector3::Zero(), SO3::Exp(phi)), 0.0));
 }
 
 TEST(SE3, ExpMatchesTheMatrixExponentialSeries) {
@@ -127,7 +126,7 @@ TEST(SE3, ExpLogIsIdentityOnPosesIncludingNearAHalfTurn) {
   for (const SE3& x : RandomPoses3(300, 3)) {
     const Vector6 xi = x.Log();
     EXPECT_LE(xi.tail<3>().norm(), kPi);
-    EXPECT_TRUE(PosesNear(SE3::Exp(xi), x, 1e-13));
+    EXPECT_TRUE(ElementsNear(SE3::Exp(xi), x, 1e-13));
   }
 }
 
@@ -142,40 +141,23 @@ TEST(SE3, LogKeepsItsPrecisionNearAHalfTurn) {
   // At exactly a half turn Log is finite and Exp brings it back.
   const SE3 half(Vector3(3, -1, 2), SO3::FromQuaternion(0, 0.6, 0, 0.8));
   EXPECT_TRUE(half.Log().allFinite());
-  EXPECT_TRUE(PosesNear(SE3::Exp(half.Log()), half, 1e-14));
+  EXPECT_TRUE(ElementsNear(SE3::Exp(half.Log()), half, 1e-14));
 }
 
 TEST(SE3, GroupAxioms) {
+  // Translations up to 35 long: 1e-13 is a few ulps of them.
   const std::vector<SE3> p = RandomPoses3(50, 5);
-  for (std::size_t i = 0; i + 2 < p.size(); ++i) {
-    const SE3 &a = p[i], &b = p[i + 1], &c = p[i + 2];
-    EXPECT_TRUE(PosesNear((a * b) * c, a * (b * c), 1e-13));
-    // Translations up to 35 long: 1e-13 is a few ulps of them.
-    EXPECT_TRUE(PosesNear(a * a.Inverse(), SE3(), 1e-13));
-    EXPECT_TRUE(PosesNear(a.Inverse() * a, SE3(), 1e-13));
-    EXPECT_TRUE(PosesNear(a.Between(b), a.Inverse() * b, 1e-13));
-    EXPECT_TRUE(PosesNear(SE3() * a, a, 0.0));
+  ExpectGroupAxioms(p, 1e-13);
+  for (std::size_t i = 0; i + 1 < p.size(); ++i) {
     EXPECT_TRUE(
-        Homogeneous(a * b).isApprox(Homogeneous(a) * Homogeneous(b), 1e-14));
+        Homogeneous(p[i] * p[i + 1])
+            .isApprox(Homogeneous(p[i]) * Homogeneous(p[i + 1]), 1e-14));
   }
 }
 
-TEST(SE3, RetractAndLocalCoordinatesAreInverse) {
-  const std::vector<SE3> p = RandomPoses3(40, 6);
-  const std::vector<Vector6> xi = RandomTangents3(40, 7);
-  for (std::size_t i = 0; i < std::min(p.size(), xi.size()); ++i) {
-    const Vector6 back = p[i].LocalCoordinates(p[i].Retract(xi[i]));
-    EXPECT_LT((back - xi[i]).norm(), 1e-12) << xi[i].transpose();
-  }
-}
-
-TEST(SE3, AdjointConjugatesExp) {
-  const std::vector<SE3> p = RandomPoses3(40, 8);
-  const std::vector<Vector6> xi = RandomTangents3(40, 9);
-  for (std::size_t i = 0; i < std::min(p.size(), xi.size()); ++i) {
-    const SE3 lhs = p[i] * SE3::Exp(xi[i]) * p[i].Inverse();
-    EXPECT_TRUE(PosesNear(lhs, SE3::Exp(p[i].Adjoint() * xi[i]), 1e-11));
-  }
+TEST(SE3, RetractInvertsLocalCoordinatesAndAdjointConjugatesExp) {
+  ExpectRetractAndAdjoint(RandomPoses3(40, 6), RandomTangents3(40, 7), 1e-12,
+                          1e-11);
 }
 
 TEST(SE3, TransformToInvertsTransformFrom) {
@@ -194,9 +176,9 @@ TEST(SE3, VectorIsTheWireForm) {
   EXPECT_EQ(v.head<3>(), Vector3(1, -2, 3));
   EXPECT_NEAR(v[3], std::cos(0.15), 1e-15);
   EXPECT_NEAR(v[6], -std::sin(0.15), 1e-15);
-  EXPECT_TRUE(PosesNear(SE3::FromVector(v), x, 1e-15));
+  EXPECT_TRUE(ElementsNear(SE3::FromVector(v), x, 1e-15));
   for (const SE3& p : RandomPoses3(50, 11)) {
-    EXPECT_TRUE(PosesNear(SE3::FromVector(p.Vector()), p, 1e-15));
+    EXPECT_TRUE(ElementsNear(SE3::FromVector(p.Vector()), p, 1e-15));
   }
 }
 
@@ -223,13 +205,7 @@ TEST(SE3, FromVectorRefusesBadQuaternionsAndTranslations) {
 // Every Jacobian against central differences, over the edge angles (near 0,
 // either side of the series switches, near a half turn) and random poses.
 TEST(SE3Jacobians, ExpIsRightJacobian) {
-  for (const Vector6& xi : RandomTangents3(100, 12)) {
-    Matrix6 J;
-    const SE3 x = SE3::Exp(xi, &J);
-    const Matrix6 numeric = NumericVectorJacobian<6, 6>(
-        [&](const Vector6& v) { return x.LocalCoordinates(SE3::Exp(v)); }, xi);
-    EXPECT_TRUE(J.isApprox(numeric, kJacobianTol)) << xi.transpose();
-  }
+  ExpectExpJacobianIsNumeric<SE3>(RandomTangents3(100, 12), kJacobianTol);
 }
 
 TEST(SE3Jacobians, RightJacobianMatchesItsSeries) {
@@ -241,48 +217,18 @@ TEST(SE3Jacobians, RightJacobianMatchesItsSeries) {
 }
 
 TEST(SE3Jacobians, LogIsRightJacobianInverse) {
-  for (const SE3& x : RandomPoses3(100, 14)) {
-    if (x.rotation().Log().norm() > kPi - 1e-4) continue;  // Log jumps at π
-    Matrix6 J;
-    x.Log(&J);
-    const Matrix6 numeric =
-        NumericJacobian<6>([](const SE3& y) { return y.Log(); }, x);
-    EXPECT_TRUE(J.isApprox(numeric, kJacobianTol)) << x.Vector().transpose();
-  }
+  ExpectLogJacobianIsNumeric(
+      RandomPoses3(100, 14),
+      [](const SE3& x) { return x.rotation().Log().norm() > kPi - 1e-4; },
+      kJacobianTol);
 }
 
 TEST(SE3Jacobians, RightJacobianInverseInverts) {
-  for (const Vector6& xi : RandomTangents3(100, 15)) {
-    EXPECT_TRUE((SE3::RightJacobian(xi) * SE3::RightJacobianInverse(xi))
-                    .isApprox(Matrix6::Identity(), 1e-13))
-        << xi.transpose();
-  }
+  ExpectRightJacobianInverseInverts<SE3>(RandomTangents3(100, 15), 1e-13);
 }
 
 TEST(SE3Jacobians, ComposeInverseBetween) {
-  const std::vector<SE3> p = RandomPoses3(60, 16);
-  for (std::size_t i = 0; i + 1 < p.size(); ++i) {
-    const SE3 &a = p[i], &b = p[i + 1];
-    Matrix6 J_ab_a, J_ab_b, J_inv_a, J_bt_a, J_bt_b;
-    a.Compose(b, &J_ab_a, &J_ab_b);
-    a.Inverse(&J_inv_a);
-    a.Between(b, &J_bt_a, &J_bt_b);
-    EXPECT_TRUE(J_ab_a.isApprox(
-        NumericGroupJacobian([&](const SE3& x) { return x * b; }, a),
-        kJacobianTol));
-    EXPECT_TRUE(J_ab_b.isApprox(
-        NumericGroupJacobian([&](const SE3& x) { return a * x; }, b),
-        kJacobianTol));
-    EXPECT_TRUE(J_inv_a.isApprox(
-        NumericGroupJacobian([](const SE3& x) { return x.Inverse(); }, a),
-        kJacobianTol));
-    EXPECT_TRUE(J_bt_a.isApprox(
-        NumericGroupJacobian([&](const SE3& x) { return x.Between(b); }, a),
-        kJacobianTol));
-    EXPECT_TRUE(J_bt_b.isApprox(
-        NumericGroupJacobian([&](const SE3& x) { return a.Between(x); }, b),
-        kJacobianTol));
-  }
+  ExpectGroupOperationJacobiansAreNumeric(RandomPoses3(60, 16), kJacobianTol);
 }
 
 TEST(SE3Jacobians, BetweenErrorOfAFactor) {

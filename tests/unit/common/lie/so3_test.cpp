@@ -7,6 +7,7 @@
 #include <numbers>
 #include <string>
 
+#include "../testing/lie_group_checks.h"
 #include "../testing/lie_series.h"
 #include "../testing/numerical_derivative.h"
 #include "../testing/random_rotations.h"
@@ -15,8 +16,14 @@
 namespace sigmad {
 namespace {
 
+using testing::ElementsNear;
+using testing::ExpectExpJacobianIsNumeric;
+using testing::ExpectGroupAxioms;
+using testing::ExpectGroupOperationJacobiansAreNumeric;
+using testing::ExpectLogJacobianIsNumeric;
+using testing::ExpectRetractAndAdjoint;
+using testing::ExpectRightJacobianInverseInverts;
 using testing::FactorialSeries;
-using testing::NumericGroupJacobian;
 using testing::NumericJacobian;
 using testing::NumericVectorJacobian;
 using testing::RandomLieSampler;
@@ -25,15 +32,6 @@ using testing::RandomRotationVectors;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kJacobianTol = 1e-7;
-
-::testing::AssertionResult RotationsNear(const SO3& a, const SO3& b,
-                                         double tol) {
-  const double d = a.LocalCoordinates(b).norm();
-  if (d <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << "q = (" << a.Quaternion().coeffs().transpose() << ") vs ("
-         << b.Quaternion().coeffs().transpose() << "), |a ⊖ b| = " << d;
-}
 
 TEST(SO3, ExpOfAQuarterTurnAboutZ) {
   // q = (cos π/4, 0, 0, sin π/4); x̂ ↦ ŷ, ŷ ↦ −x̂, ẑ fixed.
@@ -72,7 +70,7 @@ TEST(SO3, ExpLogIsIdentityOnRotations) {
   for (const SO3& r : RandomRotations(300, 3)) {
     const Vector3 phi = r.Log();
     EXPECT_LE(phi.norm(), kPi);
-    EXPECT_TRUE(RotationsNear(SO3::Exp(phi), r, 1e-15));
+    EXPECT_TRUE(ElementsNear(SO3::Exp(phi), r, 1e-15));
     EXPECT_LT((SO3::Exp(phi).Matrix() - r.Matrix()).cwiseAbs().maxCoeff(),
               4e-15);
   }
@@ -99,7 +97,7 @@ TEST(SO3, LogAtExactlyAHalfTurnIsFinite) {
   const Vector3 phi = r.Log();
   EXPECT_TRUE(phi.allFinite());
   EXPECT_NEAR(phi.norm(), kPi, 1e-15);
-  EXPECT_TRUE(RotationsNear(SO3::Exp(phi), r, 1e-15));
+  EXPECT_TRUE(ElementsNear(SO3::Exp(phi), r, 1e-15));
 }
 
 TEST(SO3, LogDoesNotDependOnTheQuaternionsNorm) {
@@ -117,33 +115,17 @@ TEST(SO3, LogDoesNotDependOnTheQuaternionsNorm) {
 
 TEST(SO3, GroupAxioms) {
   const std::vector<SO3> r = RandomRotations(50, 5);
-  for (std::size_t i = 0; i + 2 < r.size(); ++i) {
-    const SO3 &a = r[i], &b = r[i + 1], &c = r[i + 2];
-    EXPECT_TRUE(RotationsNear((a * b) * c, a * (b * c), 1e-15));
-    EXPECT_TRUE(RotationsNear(a * a.Inverse(), SO3(), 1e-15));
-    EXPECT_TRUE(RotationsNear(a.Inverse() * a, SO3(), 1e-15));
-    EXPECT_TRUE(RotationsNear(a.Between(b), a.Inverse() * b, 1e-15));
-    EXPECT_TRUE(RotationsNear(SO3() * a, a, 0.0));
-    EXPECT_TRUE((a * b).Matrix().isApprox(a.Matrix() * b.Matrix(), 1e-14));
+  ExpectGroupAxioms(r, 1e-15);
+  for (std::size_t i = 0; i + 1 < r.size(); ++i) {
+    EXPECT_TRUE((r[i] * r[i + 1])
+                    .Matrix()
+                    .isApprox(r[i].Matrix() * r[i + 1].Matrix(), 1e-14));
   }
 }
 
-TEST(SO3, RetractAndLocalCoordinatesAreInverse) {
-  const std::vector<SO3> r = RandomRotations(40, 6);
-  const std::vector<Vector3> phi = RandomRotationVectors(40, 7);
-  for (std::size_t i = 0; i < std::min(r.size(), phi.size()); ++i) {
-    const Vector3 back = r[i].LocalCoordinates(r[i].Retract(phi[i]));
-    EXPECT_LT((back - phi[i]).norm(), 1e-14) << phi[i].transpose();
-  }
-}
-
-TEST(SO3, AdjointConjugatesExp) {
-  const std::vector<SO3> r = RandomRotations(40, 8);
-  const std::vector<Vector3> phi = RandomRotationVectors(40, 9);
-  for (std::size_t i = 0; i < std::min(r.size(), phi.size()); ++i) {
-    const SO3 lhs = r[i] * SO3::Exp(phi[i]) * r[i].Inverse();
-    EXPECT_TRUE(RotationsNear(lhs, SO3::Exp(r[i].Adjoint() * phi[i]), 1e-14));
-  }
+TEST(SO3, RetractInvertsLocalCoordinatesAndAdjointConjugatesExp) {
+  ExpectRetractAndAdjoint(RandomRotations(40, 6), RandomRotationVectors(40, 7),
+                          1e-14, 1e-14);
 }
 
 TEST(SO3, RotateAndUnrotateMatchTheMatrix) {
@@ -219,8 +201,8 @@ TEST(SO3Quaternion, CanonicalFormHasNonNegativeW) {
   for (const SO3& a : RandomRotations(50, 11)) {
     const Eigen::Quaterniond c = a.Quaternion();
     EXPECT_GE(c.w(), 0.0);
-    EXPECT_TRUE(RotationsNear(SO3::FromQuaternion(c.w(), c.x(), c.y(), c.z()),
-                              a, 1e-15));
+    EXPECT_TRUE(ElementsNear(SO3::FromQuaternion(c.w(), c.x(), c.y(), c.z()), a,
+                             1e-15));
   }
 }
 
@@ -230,7 +212,7 @@ TEST(SO3RollPitchYaw, IsZyx) {
   const SO3 expected =
       SO3::Exp({0, 0, yaw}) * SO3::Exp({0, pitch, 0}) * SO3::Exp({roll, 0, 0});
   EXPECT_TRUE(
-      RotationsNear(SO3::FromRollPitchYaw(roll, pitch, yaw), expected, 1e-15));
+      ElementsNear(SO3::FromRollPitchYaw(roll, pitch, yaw), expected, 1e-15));
   // A yaw of 90° points the body's x along the world's y; a positive pitch
   // points it down.
   EXPECT_TRUE(SO3::FromRollPitchYaw(0, 0, kPi / 2)
@@ -257,7 +239,7 @@ TEST(SO3RollPitchYaw, RoundTrips) {
     const Vector3 rpy = r.RollPitchYaw();
     EXPECT_LE(std::abs(rpy[1]), kPi / 2);
     EXPECT_TRUE(
-        RotationsNear(SO3::FromRollPitchYaw(rpy[0], rpy[1], rpy[2]), r, 1e-14));
+        ElementsNear(SO3::FromRollPitchYaw(rpy[0], rpy[1], rpy[2]), r, 1e-14));
   }
   for (double pitch : {kPi / 2, kPi / 2 - 1e-9, -kPi / 2 + 1e-7}) {
     const SO3 r = SO3::FromRollPitchYaw(0.4, pitch, -1.0);
@@ -265,20 +247,14 @@ TEST(SO3RollPitchYaw, RoundTrips) {
     EXPECT_NEAR(rpy[1], pitch,
                 1e-15 + std::abs(kPi / 2 - std::abs(pitch)) * 1e-6);
     EXPECT_TRUE(
-        RotationsNear(SO3::FromRollPitchYaw(rpy[0], rpy[1], rpy[2]), r, 1e-14));
+        ElementsNear(SO3::FromRollPitchYaw(rpy[0], rpy[1], rpy[2]), r, 1e-14));
   }
 }
 
 // Every Jacobian against central differences, over the edge angles (near 0,
 // the series switches, near a half turn) and random ones.
 TEST(SO3Jacobians, ExpIsRightJacobian) {
-  for (const Vector3& phi : RandomRotationVectors(100, 14)) {
-    Matrix3 J;
-    const SO3 r = SO3::Exp(phi, &J);
-    const Matrix3 numeric = NumericVectorJacobian<3, 3>(
-        [&](const Vector3& v) { return r.LocalCoordinates(SO3::Exp(v)); }, phi);
-    EXPECT_TRUE(J.isApprox(numeric, kJacobianTol)) << phi.transpose();
-  }
+  ExpectExpJacobianIsNumeric<SO3>(RandomRotationVectors(100, 14), kJacobianTol);
 }
 
 TEST(SO3Jacobians, RightJacobianMatchesItsSeries) {
@@ -291,49 +267,18 @@ TEST(SO3Jacobians, RightJacobianMatchesItsSeries) {
 }
 
 TEST(SO3Jacobians, LogIsRightJacobianInverse) {
-  for (const SO3& r : RandomRotations(100, 16)) {
-    // Log jumps at a half turn: a step of 1e-6 would cross it.
-    if (r.Log().norm() > kPi - 1e-4) continue;
-    Matrix3 J;
-    r.Log(&J);
-    const Matrix3 numeric =
-        NumericJacobian<3>([](const SO3& y) { return y.Log(); }, r);
-    EXPECT_TRUE(J.isApprox(numeric, kJacobianTol)) << r.Log().transpose();
-  }
+  ExpectLogJacobianIsNumeric(
+      RandomRotations(100, 16),
+      [](const SO3& r) { return r.Log().norm() > kPi - 1e-4; }, kJacobianTol);
 }
 
 TEST(SO3Jacobians, RightJacobianInverseInverts) {
-  for (const Vector3& phi : RandomRotationVectors(100, 17)) {
-    EXPECT_TRUE((SO3::RightJacobian(phi) * SO3::RightJacobianInverse(phi))
-                    .isApprox(Matrix3::Identity(), 1e-14))
-        << phi.transpose();
-  }
+  ExpectRightJacobianInverseInverts<SO3>(RandomRotationVectors(100, 17), 1e-14);
 }
 
 TEST(SO3Jacobians, ComposeInverseBetween) {
-  const std::vector<SO3> r = RandomRotations(60, 18);
-  for (std::size_t i = 0; i + 1 < r.size(); ++i) {
-    const SO3 &a = r[i], &b = r[i + 1];
-    Matrix3 J_ab_a, J_ab_b, J_inv_a, J_bt_a, J_bt_b;
-    a.Compose(b, &J_ab_a, &J_ab_b);
-    a.Inverse(&J_inv_a);
-    a.Between(b, &J_bt_a, &J_bt_b);
-    EXPECT_TRUE(J_ab_a.isApprox(
-        NumericGroupJacobian([&](const SO3& x) { return x * b; }, a),
-        kJacobianTol));
-    EXPECT_TRUE(J_ab_b.isApprox(
-        NumericGroupJacobian([&](const SO3& x) { return a * x; }, b),
-        kJacobianTol));
-    EXPECT_TRUE(J_inv_a.isApprox(
-        NumericGroupJacobian([](const SO3& x) { return x.Inverse(); }, a),
-        kJacobianTol));
-    EXPECT_TRUE(J_bt_a.isApprox(
-        NumericGroupJacobian([&](const SO3& x) { return x.Between(b); }, a),
-        kJacobianTol));
-    EXPECT_TRUE(J_bt_b.isApprox(
-        NumericGroupJacobian([&](const SO3& x) { return a.Between(x); }, b),
-        kJacobianTol));
-  }
+  ExpectGroupOperationJacobiansAreNumeric(RandomRotations(60, 18),
+                                          kJacobianTol);
 }
 
 TEST(SO3Jacobians, RotateAndUnrotate) {
