@@ -2,12 +2,16 @@
 # without a daemon; online ones talk to sigmad through sigmad_client.
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
-# The client library: JSON-RPC over TCP (Asio in lib/client.cpp only).
+# The client library: JSON-RPC over TCP or TLS (Asio in lib/client.cpp and
+# lib/client_tls.cpp only; OpenSSL linked here).
+find_package(OpenSSL REQUIRED)
 add_library(sigmad_client STATIC
   lib/address.cpp
   lib/address_list.cpp
   lib/placement.cpp
   lib/client.cpp
+  lib/client_tls.cpp
+  lib/tls_options.cpp
   lib/request_frame.cpp
   lib/request_table.cpp
   lib/response_reader.cpp
@@ -17,7 +21,7 @@ add_library(sigmad_client STATIC
 target_include_directories(sigmad_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sigmad_client
   PUBLIC sigmad::core sigmad::proto nlohmann_json::nlohmann_json
-  PRIVATE Boost::headers Threads::Threads sigmad_warnings)
+  PRIVATE Boost::headers OpenSSL::SSL Threads::Threads sigmad_warnings)
 
 # sigmactl's commands, one folder a role (cli/README.md says what lives where).
 add_library(sigmad_cli STATIC
@@ -34,6 +38,7 @@ add_library(sigmad_cli STATIC
   cli/files/data_dir.cpp
   # Commands on a daemon: ping, sessions, stream, learn --addr, estimate, ...
   cli/daemon/connection.cpp
+  cli/daemon/tls_flags.cpp
   cli/daemon/replicas.cpp
   cli/daemon/replica_selection.cpp
   cli/daemon/online_commands.cpp

@@ -48,12 +48,15 @@ target_compile_features(sigmad_server PUBLIC cxx_std_20)
 
 # The TCP transport, a library of its own: its Asio coroutines do not
 # compile with clang here (tests/fuzz/CMakeLists.txt), and nothing but the
-# daemon uses it.
+# daemon uses it. TLS (OpenSSL) is linked here only.
+find_package(OpenSSL REQUIRED)
 add_library(sigmad_transport
+  connection_stream.cpp
+  server_tls.cpp
   tcp_connection.cpp
   tcp_server.cpp
 )
-target_link_libraries(sigmad_transport PUBLIC sigmad_server
+target_link_libraries(sigmad_transport PUBLIC sigmad_server OpenSSL::SSL
                       PRIVATE sigmad_warnings)
 
 add_executable(sigmad main.cpp daemon_options.cpp daemon_flags.cpp)

@@ -159,6 +159,18 @@ void AddAccessFlags(CLI::App& app, DaemonOptions::Network& o) {
                  "with it required)");
 }
 
+void AddTlsFlags(CLI::App& app, TlsFiles& o) {
+  app.add_option("--tls-cert", o.cert_file,
+                 "PEM certificate chain (the server's first): every "
+                 "connection is TLS (1.2 at least), none plain; needs "
+                 "--tls-key");
+  app.add_option("--tls-key", o.key_file,
+                 "PEM private key of --tls-cert (unencrypted)");
+  app.add_option("--tls-client-ca", o.client_ca_file,
+                 "PEM CA certificates: every client must present a "
+                 "certificate one of them signed (mutual TLS)");
+}
+
 }  // namespace
 
 void AddDaemonFlags(CLI::App& app, DaemonOptions& options) {
@@ -170,6 +182,7 @@ void AddDaemonFlags(CLI::App& app, DaemonOptions& options) {
   AddConnectionFlags(app, options.connections);
   AddDeadlineFlags(app, options.connections);
   AddAccessFlags(app, options.network);
+  AddTlsFlags(app, options.network.tls);
 }
 
 }  // namespace sigmad::server

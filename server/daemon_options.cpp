@@ -41,6 +41,21 @@ std::string NotOneOf(const char* flag, const std::string& value,
   return std::string(flag) + ": unknown value \"" + value + "\"";
 }
 
+// --tls-cert and --tls-key go together; a client CA needs both.
+std::string TlsProblem(const TlsFiles& tls) {
+  if (!tls.cert_file.empty() && tls.key_file.empty()) {
+    return "--tls-cert needs --tls-key (the certificate's private key)";
+  }
+  if (tls.cert_file.empty() && !tls.key_file.empty()) {
+    return "--tls-key needs --tls-cert (the certificate it is the key of)";
+  }
+  if (!tls.client_ca_file.empty() && !tls.enabled()) {
+    return "--tls-client-ca needs --tls-cert and --tls-key (client "
+           "certificates are checked over TLS only)";
+  }
+  return "";
+}
+
 }  // namespace
 
 // One per core, at most --compute-threads' largest value.
@@ -90,6 +105,7 @@ std::string DaemonOptions::Validate() const {
            Negative("--hello-timeout-s", c.hello_timeout_s),
            Negative("--frame-timeout-s", c.frame_timeout_s),
            Negative("--idle-timeout-s", c.idle_timeout_s),
+           TlsProblem(network.tls),
        }) {
     if (!problem.empty()) return problem;
   }
@@ -108,6 +124,7 @@ TcpServerOptions DaemonOptions::Transport() const {
   tcp.hello_timeout_s = connections.hello_timeout_s;
   tcp.frame_timeout_s = connections.frame_timeout_s;
   tcp.idle_timeout_s = connections.idle_timeout_s;
+  tcp.tls = network.tls;
   return tcp;
 }
 

@@ -58,6 +58,9 @@ struct DaemonOptions {
     // names.
     std::string token_file;
     bool insecure = false;  // a non-loopback address without a token
+    // PEM files: with a cert every connection is TLS; with a client CA,
+    // clients must present a certificate it signed.
+    TlsFiles tls;
   };
   // What is stored, and when it is on stable storage.
   struct Durability {
@@ -103,7 +106,8 @@ struct DaemonOptions {
   Connections connections;
   Logging logging;
 
-  // Empty when every value is in its flag's range, else what is wrong.
+  // Empty when every value is in its flag's range and the TLS files come
+  // as a pair (a cert with its key), else what is wrong.
   std::string Validate() const;
 
   TcpServerOptions Transport() const;

@@ -6,12 +6,14 @@
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
 
 #include "daemon_flags.h"
 #include "daemon_options.h"
+#include "server_tls.h"
 #include "service.h"
 #include "sigmad/proto/dispatcher.h"
 #include "tcp_server.h"
@@ -94,6 +96,12 @@ std::optional<std::string> ReadToken(const DaemonOptions::Network& o) {
 // Whether the daemon may listen where it is told with `token`: anywhere
 // with one, else on loopback only unless --insecure (said why when not).
 bool AccessAllowed(const DaemonOptions::Network& o, const std::string& token) {
+  if (!token.empty() && !o.tls.enabled() && !IsLoopbackListen(o.listen)) {
+    spdlog::warn(
+        "listening on {} without TLS: the token and every request travel in "
+        "clear; give --tls-cert and --tls-key",
+        o.listen);
+  }
   if (!token.empty() || o.insecure || IsLoopbackListen(o.listen)) return true;
   spdlog::critical(
       "refusing to listen on {} without a token: anyone who can reach it "
@@ -109,6 +117,9 @@ int Serve(const DaemonOptions& options, const std::string& token) {
   const DaemonOptions::Durability& durability = options.durability;
   const sigmad::server::TcpServerOptions tcp = options.Transport();
   try {
+    // Before the recovery, which may take a while: bad files fail at once.
+    std::shared_ptr<sigmad::server::ServerTls> tls;
+    if (tcp.tls.enabled()) tls = sigmad::server::ServerTls::Load(tcp.tls);
     sigmad::server::Service service(options.Service(token));
     const sigmad::server::RecoverySummary recovered = service.Recover();
     if (!durability.in_memory) {
@@ -123,14 +134,17 @@ int Serve(const DaemonOptions& options, const std::string& token) {
     }
     sigmad::Dispatcher dispatcher(options.Dispatch(!token.empty()));
     service.Register(dispatcher);
-    sigmad::server::TcpServer server(tcp, dispatcher, service);
+    sigmad::server::TcpServer server(tcp, dispatcher, service, tls);
     server.Start();
     spdlog::info(
         "sigmad {} ready: compute_threads={} job_threads={} io_threads={} "
-        "token={} store={}",
+        "token={} tls={} store={}",
         sigmad::server::kServerVersion, options.threads.compute,
         options.threads.job, tcp.io_threads,
         token.empty() ? "none" : "required",
+        !tls                      ? "off"
+        : tls->verifies_clients() ? "on, client certificates required"
+                                  : "on",
         durability.in_memory
             ? std::string("in memory")
             : durability.data_dir + " fsync=" + durability.fsync);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <string_view>
 
+#include "server_tls.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/json_limits.h"
 
@@ -61,11 +62,12 @@ std::string BusyLine(std::string_view frame, int max_depth) {
 
 }  // namespace
 
-TcpConnection::TcpConnection(tcp::socket socket, Strand strand,
-                             std::uint64_t id, const TcpServerOptions& options,
+TcpConnection::TcpConnection(tcp::socket socket, asio::ssl::context* tls,
+                             Strand strand, std::uint64_t id,
+                             const TcpServerOptions& options,
                              Dispatcher& dispatcher)
     : strand_(std::move(strand)),
-      socket_(std::move(socket)),
+      stream_(std::move(socket), tls),
       wake_(strand_),
       grace_(strand_),
       hello_timer_(strand_),
@@ -80,7 +82,7 @@ TcpConnection::TcpConnection(tcp::socket socket, Strand strand,
       state_(std::make_shared<ConnectionState>()) {
   state_->id = id;
   boost::system::error_code ec;
-  const tcp::endpoint remote = socket_.remote_endpoint(ec);
+  const tcp::endpoint remote = stream_.socket().remote_endpoint(ec);
   state_->peer =
       ec ? "?"
          : remote.address().to_string() + ":" + std::to_string(remote.port());
@@ -185,9 +187,7 @@ void TcpConnection::CloseNow() {
   closed_ = true;
   closing_ = true;
   queue_.clear();
-  boost::system::error_code ec;
-  socket_.shutdown(tcp::socket::shutdown_both, ec);
-  socket_.close(ec);
+  stream_.ShutdownAndClose();
   wake_.cancel();
   CancelTimers();
 }
@@ -204,8 +204,7 @@ void TcpConnection::Ended() {
   closed_ = true;
   closing_ = true;
   queue_.clear();
-  boost::system::error_code ec;
-  socket_.close(ec);
+  stream_.Close();
   wake_.cancel();
   CancelTimers();
   if (on_end_) on_end_();
@@ -225,7 +224,8 @@ void TcpConnection::StartTimers() {
 }
 
 void TcpConnection::OnHelloDeadline() {
-  if (closing_) return;
+  // A TLS handshake still under way has its own deadline.
+  if (closing_ || !secured_) return;
   if (!dispatcher_.options().require_hello) {
     if (requested_) return;
     spdlog::warn("peer={} conn={} no request within {} s: closing",
@@ -353,16 +353,69 @@ void TcpConnection::RefuseLongFrame() {
           " bytes (the server's --max-frame-bytes); send smaller requests"));
 }
 
+asio::awaitable<bool> TcpConnection::Secure(
+    std::shared_ptr<TcpConnection> self) {
+  if (!self->stream_.tls()) {
+    self->secured_ = true;
+    co_return true;
+  }
+  const std::chrono::seconds limit = self->hello_timeout_.count() > 0
+                                         ? self->hello_timeout_
+                                         : self->frame_timeout_;
+  if (limit.count() > 0) {
+    self->frame_timer_.expires_after(limit);
+    self->frame_timer_.async_wait(
+        [self](const boost::system::error_code& error) {
+          if (!error) self->OnHandshakeDeadline();
+        });
+  }
+  boost::system::error_code ec;
+  co_await self->stream_.Handshake(ec);
+  if (limit.count() > 0) self->frame_timer_.cancel();
+  if (self->closed_) co_return false;
+  if (ec) {
+    const std::string why = TlsFailure(ec, self->stream_.tls_session());
+    if (ec == asio::error::eof || ec == asio::ssl::error::stream_truncated) {
+      spdlog::info("peer={} conn={} TLS handshake not completed: {}",
+                   self->state_->peer, self->state_->id, why);
+    } else {
+      spdlog::warn("peer={} conn={} TLS handshake failed: {}: closing",
+                   self->state_->peer, self->state_->id, why);
+    }
+    self->CloseNow();
+    co_return false;
+  }
+  self->secured_ = true;
+  self->Touch();
+  self->wake_.cancel();  // the writer may write
+  co_return true;
+}
+
+void TcpConnection::OnHandshakeDeadline() {
+  if (secured_ || closed_) return;
+  spdlog::warn(
+      "peer={} conn={} TLS handshake not completed within {} s: "
+      "closing",
+      state_->peer, state_->id,
+      (hello_timeout_.count() > 0 ? hello_timeout_ : frame_timeout_).count());
+  CloseNow();
+}
+
 asio::awaitable<void> TcpConnection::Reader(
     std::shared_ptr<TcpConnection> self) {
+  if (!co_await Secure(self)) {
+    self->reader_ended_ = true;
+    self->Ended();
+    co_return;
+  }
   std::vector<char> buffer(kReadChunk);
   std::vector<std::string> frames;
   const ReplySender send{self};
   std::size_t dropped = 0;
   for (;;) {
     boost::system::error_code ec;
-    const std::size_t n = co_await self->socket_.async_read_some(
-        asio::buffer(buffer), asio::redirect_error(asio::use_awaitable, ec));
+    const std::size_t n =
+        co_await self->stream_.ReadSome(asio::buffer(buffer), ec);
     if (ec || self->closed_) break;
     if (self->closing_) {
       // Nothing more is answered: read and drop until the peer closes,
@@ -411,6 +464,18 @@ std::size_t TcpConnection::TakeWriteBatch() {
 
 asio::awaitable<void> TcpConnection::Writer(
     std::shared_ptr<TcpConnection> self) {
+  // Nothing goes out before the TLS handshake is done; a connection that
+  // closes before has nothing it can send.
+  while (!self->secured_) {
+    if (self->closing_ || self->closed_) {
+      self->CloseNow();
+      self->Ended();
+      co_return;
+    }
+    boost::system::error_code ec;
+    co_await self->wake_.async_wait(
+        asio::redirect_error(asio::use_awaitable, ec));
+  }
   for (;;) {
     if (self->queue_.empty()) {
       if (self->Done()) break;
@@ -422,8 +487,7 @@ asio::awaitable<void> TcpConnection::Writer(
     const std::size_t bytes = self->TakeWriteBatch();
     boost::system::error_code ec;
     self->writing_ = true;
-    co_await asio::async_write(self->socket_, self->batch_buffers_,
-                               asio::redirect_error(asio::use_awaitable, ec));
+    co_await self->stream_.Write(self->batch_buffers_, ec);
     self->writing_ = false;
     self->queued_bytes_ -= std::min(self->queued_bytes_, bytes);
     if (ec) {
@@ -436,22 +500,21 @@ asio::awaitable<void> TcpConnection::Writer(
   self->closing_ = true;
   if (!self->closed_) {
     boost::system::error_code ec;
-    self->socket_.shutdown(tcp::socket::shutdown_send, ec);
+    self->stream_.ShutdownSend();
     // The peer has 1 s to close its side after our EOF; until then what
     // it sends is read and dropped (by the reader while it runs, else
     // here), so that closing with unread bytes does not reset the
     // connection before the peer has read our last line.
     self->grace_.expires_after(kLinger);
     self->grace_.async_wait([self](const boost::system::error_code& error) {
-      boost::system::error_code ignored;
-      if (!error) self->socket_.cancel(ignored);
+      if (!error) self->stream_.Cancel();
     });
     if (self->ended_ == 1) {
       std::vector<char> sink(4096);
       std::size_t dropped = 0;
       while (dropped <= kMaxDroppedBytes) {
-        const std::size_t n = co_await self->socket_.async_read_some(
-            asio::buffer(sink), asio::redirect_error(asio::use_awaitable, ec));
+        const std::size_t n =
+            co_await self->stream_.ReadSome(asio::buffer(sink), ec);
         if (ec) break;
         dropped += n;
       }

@@ -1,7 +1,9 @@
 // One connection of the TCP transport (tcp_server.h): a reader coroutine
 // that cuts NDJSON frames and hands them to the dispatcher, a writer
 // coroutine that sends the reply lines in gathered writes, and the hello,
-// frame and idle deadlines as timers, all on the connection's strand.
+// frame and idle deadlines as timers, all on the connection's strand. Over
+// TLS (connection_stream.h) the reader first completes the handshake, within
+// the hello deadline (else the frame deadline); the writer waits for it.
 #pragma once
 
 #include <chrono>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "asio.h"  // first: <utility> before Asio
+#include "connection_stream.h"
 #include "job_runner.h"
 #include "sigmad/proto/dispatcher.h"
 #include "sigmad/proto/framing.h"
@@ -33,7 +36,9 @@ class TcpConnection : public NotificationSink,
  public:
   using Strand = asio::strand<asio::io_context::executor_type>;
 
-  TcpConnection(asio::ip::tcp::socket socket, Strand strand, std::uint64_t id,
+  // `tls`: the server's TLS context, or null for plain TCP.
+  TcpConnection(asio::ip::tcp::socket socket, asio::ssl::context* tls,
+                Strand strand, std::uint64_t id,
                 const TcpServerOptions& options, Dispatcher& dispatcher);
 
   const std::shared_ptr<ConnectionState>& state() const { return state_; }
@@ -111,6 +116,11 @@ class TcpConnection : public NotificationSink,
   // The peer sent a line over --max-frame-bytes: the error, then the close.
   void RefuseLongFrame();
 
+  // The TLS handshake (at once over plain TCP): false, said why, and the
+  // connection closed if it failed or took too long.
+  static asio::awaitable<bool> Secure(std::shared_ptr<TcpConnection> self);
+  void OnHandshakeDeadline();
+
   static asio::awaitable<void> Reader(std::shared_ptr<TcpConnection> self);
 
   // Moves the front of the queue (kWriteBatchLines, kWriteBatchBytes at
@@ -120,7 +130,7 @@ class TcpConnection : public NotificationSink,
   static asio::awaitable<void> Writer(std::shared_ptr<TcpConnection> self);
 
   Strand strand_;
-  asio::ip::tcp::socket socket_;
+  ConnectionStream stream_;
   asio::steady_timer wake_;   // wakes the writer
   asio::steady_timer grace_;  // the drain's grace, then the linger
   asio::steady_timer hello_timer_;
@@ -137,6 +147,7 @@ class TcpConnection : public NotificationSink,
   std::size_t queued_bytes_ = 0;
   std::vector<std::string> batch_;  // the lines being written
   std::vector<asio::const_buffer> batch_buffers_;
+  bool secured_ = false;         // the TLS handshake is done (or no TLS)
   bool writing_ = false;         // lines are being written
   bool closing_ = false;         // close once the queue is written
   bool draining_ = false;        // close once the replies due are written

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "asio.h"  // first: <utility> before Asio
+#include "server_tls.h"
 #include "sigmad/error.h"
 #include "tcp_connection.h"
 
@@ -35,6 +36,9 @@ constexpr int kKeepaliveProbes = 5;
 // The limits that refuse a connection.
 constexpr char kTotal[] = "--max-connections";
 constexpr char kPerPeer[] = "--max-connections-per-peer";
+// How long a refused TLS peer has to complete the handshake that carries
+// the refusal.
+constexpr std::chrono::seconds kRefusalHandshake(5);
 
 // host:port, host an IPv4/IPv6 literal or "localhost" (brackets allowed).
 tcp::endpoint ParseListen(const std::string& listen) {
@@ -92,12 +96,19 @@ void EnableKeepalive(tcp::socket& socket) {
 }  // namespace
 
 struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
-  Impl(const TcpServerOptions& o, Dispatcher& d, Service& s)
-      : options(o), dispatcher(d), service(s), acceptor(io), signals(io) {}
+  Impl(const TcpServerOptions& o, Dispatcher& d, Service& s,
+       std::shared_ptr<ServerTls> t)
+      : options(o),
+        dispatcher(d),
+        service(s),
+        tls(std::move(t)),
+        acceptor(io),
+        signals(io) {}
 
   TcpServerOptions options;
   Dispatcher& dispatcher;
   Service& service;
+  std::shared_ptr<ServerTls> tls;  // null: plain TCP
   asio::io_context io;
   tcp::acceptor acceptor;
   asio::signal_set signals;
@@ -137,7 +148,9 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
       std::uint64_t id = 0;
       const char* refusal = Admit(address, &id);
       if (refusal != nullptr) {
-        asio::co_spawn(io, Refuse(std::move(socket), refusal), asio::detached);
+        const auto executor = socket.get_executor();  // the socket's strand
+        asio::co_spawn(executor, Refuse(std::move(socket), refusal),
+                       asio::detached);
         continue;
       }
       // Replies are small lines: send them at once, not after delayed ACKs.
@@ -145,7 +158,8 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
       EnableKeepalive(socket);
       auto strand = asio::make_strand(io);
       auto connection = std::make_shared<TcpConnection>(
-          std::move(socket), strand, id, options, dispatcher);
+          std::move(socket), tls ? &tls->context() : nullptr, strand, id,
+          options, dispatcher);
       {
         std::lock_guard<std::mutex> lock(mutex);
         connections[id] = connection;
@@ -214,11 +228,20 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
         Dispatcher::ErrorLine(
             RpcError(RpcErrorCode::kLimitExceeded, std::move(message))) +
         "\n";
+    // Over TLS the refusal is said inside the session: a peer that does
+    // not complete the handshake within kRefusalHandshake is just closed.
+    ConnectionStream stream(std::move(socket), tls ? &tls->context() : nullptr);
+    asio::steady_timer deadline(stream.socket().get_executor(),
+                                kRefusalHandshake);
+    deadline.async_wait([&stream](const boost::system::error_code& error) {
+      if (!error) stream.Cancel();
+    });
     boost::system::error_code ec;
-    co_await asio::async_write(socket, asio::buffer(line),
-                               asio::redirect_error(asio::use_awaitable, ec));
-    socket.shutdown(tcp::socket::shutdown_both, ec);
-    socket.close(ec);
+    co_await stream.Handshake(ec);
+    const std::vector<asio::const_buffer> buffers{asio::buffer(line)};
+    if (!ec) co_await stream.Write(buffers, ec);
+    deadline.cancel();
+    stream.ShutdownAndClose();
   }
 
   void StopOnIo() {
@@ -266,8 +289,10 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
 };
 
 TcpServer::TcpServer(const TcpServerOptions& options, Dispatcher& dispatcher,
-                     Service& service)
-    : impl_(std::make_shared<Impl>(options, dispatcher, service)) {}
+                     Service& service, std::shared_ptr<ServerTls> tls) {
+  if (!tls && options.tls.enabled()) tls = ServerTls::Load(options.tls);
+  impl_ = std::make_shared<Impl>(options, dispatcher, service, std::move(tls));
+}
 
 TcpServer::~TcpServer() { impl_->io.stop(); }
 
@@ -295,8 +320,12 @@ void TcpServer::Start() {
       throw IoError("cannot write the port file " + impl_->options.port_file);
     }
   }
-  spdlog::info("listening on {}:{}", endpoint.address().to_string(),
-               impl_->port);
+  spdlog::info("listening on {}:{}{}", endpoint.address().to_string(),
+               impl_->port,
+               !impl_->tls                      ? ""
+               : impl_->tls->verifies_clients() ? " (TLS, client certificates "
+                                                  "required)"
+                                                : " (TLS)");
   if (impl_->options.handle_signals) {
     impl_->signals.add(SIGTERM);
     impl_->signals.add(SIGINT);

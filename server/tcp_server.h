@@ -4,7 +4,8 @@
 // Stop(): stop accepting, finish the writes in flight (frames read from then
 // on are answered -32005 busy), return from Run(). Accepted sockets get
 // TCP_NODELAY and TCP keepalive; hello, per-frame and idle deadlines run as
-// timers on each connection's strand (tcp_connection.h).
+// timers on each connection's strand (tcp_connection.h). With TLS files
+// (tls_files.h) every connection is TLS: no plaintext on that listener.
 #pragma once
 
 #include <cstddef>
@@ -14,6 +15,7 @@
 
 #include "service.h"
 #include "sigmad/proto/dispatcher.h"
+#include "tls_files.h"
 
 namespace sigmad::server {
 
@@ -35,12 +37,18 @@ struct TcpServerOptions {
   // No byte read, no request outstanding and nothing written: -32004.
   int idle_timeout_s = 600;
   bool handle_signals = true;
+  TlsFiles tls;  // no cert: plain TCP
 };
+
+class ServerTls;
 
 class TcpServer {
  public:
+  // `tls`: the context options.tls names, loaded already (ServerTls::Load);
+  // null: loaded here when options.tls names one. Throws IoError when the
+  // files cannot be used.
   TcpServer(const TcpServerOptions& options, Dispatcher& dispatcher,
-            Service& service);
+            Service& service, std::shared_ptr<ServerTls> tls = nullptr);
   ~TcpServer();
   TcpServer(const TcpServer&) = delete;
   TcpServer& operator=(const TcpServer&) = delete;

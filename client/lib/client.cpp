@@ -7,6 +7,7 @@
 
 #include "lib/address.h"
 #include "lib/asio.h"
+#include "lib/client_tls.h"
 #include "lib/request_frame.h"
 #include "lib/request_table.h"
 #include "lib/response_reader.h"
@@ -47,7 +48,11 @@ struct Client::Impl {
   std::chrono::milliseconds timeout;
   asio::io_context io;
   tcp::socket socket{io};
+  std::optional<asio::ssl::context> tls_context;  // TLS on
+  // This connection's TLS session over `socket`.
+  std::optional<asio::ssl::stream<tcp::socket&>> tls;
   bool open = false;
+  bool answered = false;  // a byte arrived on this connection
   std::array<char, 64 * 1024> chunk{};
   std::uint64_t next_id = 1;
   RequestTable requests;
@@ -55,10 +60,13 @@ struct Client::Impl {
   RequestFrame frame;
   std::optional<std::pair<std::string, std::string>> hello;
 
-  Impl(std::string text, std::chrono::milliseconds t)
+  Impl(std::string text, std::chrono::milliseconds t,
+       const TlsOptions& tls_options)
       : address_text(std::move(text)),
         address(ParseAddress(address_text)),
-        timeout(t) {}
+        timeout(t) {
+    if (tls_options.enabled) tls_context = MakeClientTlsContext(tls_options);
+  }
 
   // Runs the io_context until the operation that sets `done` completes or
   // `deadline` passes; then cancels it. True if it completed in time.
@@ -73,6 +81,11 @@ struct Client::Impl {
   tcp::resolver::results_type Resolve(Clock::time_point deadline);
   void Connect(const tcp::resolver::results_type& endpoints,
                Clock::time_point deadline);
+  // The TLS session over the connected socket, by `deadline`.
+  void Handshake(Clock::time_point deadline);
+  // Closes the connection and throws what a failed read or write says.
+  [[noreturn]] void FailIo(const char* what,
+                           const boost::system::error_code& error);
   // Writes the whole of `frame`, within the timeout.
   void Write(const std::string& frame);
   // Reads what arrives before `deadline` and handles the whole lines.
@@ -99,8 +112,10 @@ void Client::Impl::Fail(const std::string& what) {
 
 void Client::Impl::Close() {
   boost::system::error_code ignored;
+  tls.reset();
   socket.close(ignored);
   open = false;
+  answered = false;
   reader.Clear();
   requests.ForgetInFlight();
 }
@@ -113,7 +128,48 @@ void Client::Impl::Open() {
   socket.set_option(tcp::no_delay(true), error);
   // Synchronous writes return rather than block (see Write).
   socket.non_blocking(true, error);
+  if (tls_context) Handshake(deadline);
   open = true;
+}
+
+void Client::Impl::Handshake(Clock::time_point deadline) {
+  tls.emplace(socket, *tls_context);
+  PrepareTlsSession(tls->native_handle(), address.host);
+  bool done = false;
+  boost::system::error_code error;
+  tls->async_handshake(asio::ssl::stream_base::client,
+                       [&](const boost::system::error_code& ec) {
+                         done = true;
+                         error = ec;
+                       });
+  const bool in_time = Run(deadline, done);
+  const std::string failure =
+      !in_time ? "no answer within " + Seconds(timeout)
+      : error  ? TlsHandshakeFailure(error, tls->native_handle())
+               : std::string();
+  if (failure.empty()) return;
+  Close();
+  throw ClientError::Transport("TLS handshake with " + address_text +
+                               " failed: " + failure);
+}
+
+void Client::Impl::FailIo(const char* what,
+                          const boost::system::error_code& error) {
+  if (error == asio::error::eof ||
+      error == asio::ssl::error::stream_truncated) {
+    if (!answered && !tls) {
+      Fail(
+          "the server closed the connection without a reply (a daemon "
+          "with TLS closes plain connections: connect with TLS, sigmactl "
+          "--tls)");
+    }
+    Fail("the server closed the connection");
+  }
+  if (tls) {
+    const std::string session = TlsSessionFailure(error);
+    if (!session.empty()) Fail(session);
+  }
+  Fail(std::string(what) + " failed: " + error.message());
 }
 
 tcp::resolver::results_type Client::Impl::Resolve(Clock::time_point deadline) {
@@ -161,27 +217,34 @@ void Client::Impl::Connect(const tcp::resolver::results_type& endpoints,
 void Client::Impl::Write(const std::string& frame) {
   if (!open) Fail("not connected (call Reconnect)");
   // A frame usually fits in the socket's buffer: one send, without a
-  // round of the io_context (which would poll the reactor as well).
+  // round of the io_context (which would poll the reactor as well). A TLS
+  // record is written by the session's own asynchronous write.
   boost::system::error_code error;
-  std::size_t written = socket.write_some(asio::buffer(frame), error);
+  std::size_t written = 0;
+  if (!tls) written = socket.write_some(asio::buffer(frame), error);
   if (error == asio::error::would_block) {
     written = 0;
   } else if (error) {
-    Fail("write failed: " + error.message());
+    FailIo("write", error);
   }
   if (written == frame.size()) return;
   // The rest waits for room, up to the deadline.
   bool done = false;
   error.clear();
-  asio::async_write(socket, asio::buffer(frame) + written,
-                    [&](const boost::system::error_code& ec, std::size_t) {
-                      done = true;
-                      error = ec;
-                    });
+  const auto on_written = [&](const boost::system::error_code& ec,
+                              std::size_t) {
+    done = true;
+    error = ec;
+  };
+  if (tls) {
+    asio::async_write(*tls, asio::buffer(frame), on_written);
+  } else {
+    asio::async_write(socket, asio::buffer(frame) + written, on_written);
+  }
   if (!Run(Clock::now() + timeout, done)) {
     Fail("timed out after " + Seconds(timeout) + " writing a request");
   }
-  if (error) Fail("write failed: " + error.message());
+  if (error) FailIo("write", error);
 }
 
 bool Client::Impl::ReadSome(Clock::time_point deadline, int* notifications) {
@@ -189,21 +252,26 @@ bool Client::Impl::ReadSome(Clock::time_point deadline, int* notifications) {
   bool done = false;
   boost::system::error_code error;
   std::size_t n = 0;
-  socket.async_read_some(
-      asio::buffer(chunk),
-      [&](const boost::system::error_code& ec, std::size_t bytes) {
-        done = true;
-        error = ec;
-        n = bytes;
-      });
+  const auto on_read = [&](const boost::system::error_code& ec,
+                           std::size_t bytes) {
+    done = true;
+    error = ec;
+    n = bytes;
+  };
+  if (tls) {
+    tls->async_read_some(asio::buffer(chunk), on_read);
+  } else {
+    socket.async_read_some(asio::buffer(chunk), on_read);
+  }
   const bool in_time = Run(deadline, done);
-  if (n > 0) reader.Append(chunk.data(), n);
+  if (n > 0) {
+    reader.Append(chunk.data(), n);
+    answered = true;
+  }
   if (!in_time || (error == asio::error::operation_aborted)) {
     if (n == 0) return false;
-  } else if (error == asio::error::eof) {
-    Fail("the server closed the connection");
   } else if (error) {
-    Fail("read failed: " + error.message());
+    FailIo("read", error);
   }
   if (std::optional<ReadStop> stop =
           reader.HandleLines(requests, notifications)) {
@@ -220,8 +288,9 @@ Client& Client::operator=(Client&&) noexcept = default;
 Client::~Client() = default;
 
 Client Client::Connect(const std::string& address,
-                       std::chrono::milliseconds timeout) {
-  auto impl = std::make_unique<Impl>(address, timeout);
+                       std::chrono::milliseconds timeout,
+                       const TlsOptions& tls) {
+  auto impl = std::make_unique<Impl>(address, timeout, tls);
   impl->Open();
   return Client(std::move(impl));
 }

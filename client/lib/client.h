@@ -1,5 +1,6 @@
 // A blocking JSON-RPC 2.0 client of sigmad (proto-json/PROTOCOL.md):
-// newline-delimited JSON over TCP, one connection, used from one thread.
+// newline-delimited JSON over TCP, or TLS over TCP (tls_options.h), one
+// connection, used from one thread.
 //
 //   Client client = Client::Connect("127.0.0.1:7474", 5s);
 //   client.Hello(token, "sigmactl");
@@ -25,6 +26,8 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+
+#include "lib/tls_options.h"
 
 namespace sigmad::client {
 
@@ -65,10 +68,14 @@ class Client {
                                                  const nlohmann::json& params)>;
 
   // Connects to "host:port" (ParseAddress) within `timeout`, which is also
-  // the deadline of every later read and write. Throws InvalidArgumentError
-  // on a malformed address, ClientError (transport) if it cannot connect.
+  // the deadline of every later read and write; with tls.enabled, the TLS
+  // handshake is part of the connect. Throws InvalidArgumentError on a
+  // malformed address, IoError on TLS files that cannot be used,
+  // ClientError (transport) if it cannot connect ("TLS handshake with
+  // HOST:PORT failed: ...").
   static Client Connect(const std::string& address,
-                        std::chrono::milliseconds timeout);
+                        std::chrono::milliseconds timeout,
+                        const TlsOptions& tls = {});
 
   Client(Client&&) noexcept;
   Client& operator=(Client&&) noexcept;

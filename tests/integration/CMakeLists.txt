@@ -66,6 +66,9 @@ if(TARGET sigmad)
   # The data directory on a 3 MB tmpfs: fill, refusal (ping fails), free,
   # writes taken again, restart.
   sigmactl_daemon_test(sigmad_disk_full_test)
+  # TLS: the protocol through the client library and sigmactl, mutual TLS,
+  # the refusals (wrong CA, plain client, no handshake, no client cert).
+  sigmactl_daemon_test(sigmad_tls_test)
 endif()
 
 # Feature models over the wire: carried features, weights and formulas,

@@ -22,6 +22,7 @@ void AddConnectionFlags(CLI::App* cmd, ConnectionFlags& flags) {
                   "Seconds to wait to connect and for each response")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  AddTlsFlags(cmd, flags.tls);
 }
 
 std::string ResolveAddress(const std::string& flag) {
@@ -84,16 +85,21 @@ nlohmann::json SayHello(client::Client& c) {
   }
 }
 
-client::Client OpenClient(const ConnectionFlags& flags, nlohmann::json* hello) {
+client::Client Connect(const std::string& address,
+                       const ConnectionFlags& flags) {
   const auto timeout =
       std::chrono::milliseconds(static_cast<long long>(flags.timeout_s * 1e3));
+  return client::Client::Connect(address, timeout, ResolveTls(flags.tls));
+}
+
+client::Client OpenClient(const ConnectionFlags& flags, nlohmann::json* hello) {
   const std::string address = ResolveAddress(flags.addr);
   if (address.find(',') != std::string::npos) {
     throw InvalidArgumentError(
         "this command talks to one daemon: give one address, not the list '" +
         address + "'");
   }
-  client::Client c = client::Client::Connect(address, timeout);
+  client::Client c = Connect(address, flags);
   nlohmann::json result = SayHello(c);
   if (hello != nullptr) *hello = std::move(result);
   return c;

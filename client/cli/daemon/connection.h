@@ -1,13 +1,15 @@
 // Connection settings of the online subcommands: --addr (or SIGMAD_ADDR,
 // default 127.0.0.1:7474; a comma-separated list names replicas, see
 // cli/daemon/replicas.h), --timeout; the token comes from SIGMAD_TOKEN only
-// (never a command-line argument, which other users can read).
+// (never a command-line argument, which other users can read); TLS from
+// --tls and its files (cli/daemon/tls_flags.h).
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli/daemon/tls_flags.h"
 #include "lib/client.h"
 
 namespace sigmad::cli {
@@ -15,6 +17,7 @@ namespace sigmad::cli {
 struct ConnectionFlags {
   std::string addr;         // empty: SIGMAD_ADDR, else the default
   double timeout_s = 30.0;  // connect and per-read deadline
+  TlsFlags tls;
 };
 
 void AddConnectionFlags(CLI::App* cmd, ConnectionFlags& flags);
@@ -28,6 +31,9 @@ std::string TokenFromEnvironment();
 // hello (-32003) throws the daemon's message with what to set:
 // SIGMAD_TOKEN, or SIGMAD_TOKEN_FILE.
 nlohmann::json SayHello(client::Client& c);
+// Connects to `address` (one daemon) with the flags' timeout and TLS.
+client::Client Connect(const std::string& address,
+                       const ConnectionFlags& flags);
 // Connects and says hello (SayHello); *hello gets hello's result.
 client::Client OpenClient(const ConnectionFlags& flags,
                           nlohmann::json* hello = nullptr);

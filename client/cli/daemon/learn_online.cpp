@@ -272,6 +272,7 @@ void AddOnlineLearnFlags(CLI::App* cmd, OnlineLearnFlags& flags) {
                   "Online: seconds to wait to connect and for each response")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  AddTlsFlags(cmd, flags.tls);
   cmd->add_option("--train-tag", flags.train_tag,
                   "Online: train on the daemon's sessions with this tag");
   cmd->add_option("--train-sessions", flags.train_sessions,
@@ -298,7 +299,7 @@ int RunLearnOnline(const OnlineLearnFlags& flags,
   json params = StartParams(flags, settings);
 
   // The job runs on the replica holding its train and test sessions.
-  Replicas replicas(ConnectionFlags{flags.addr, flags.timeout_s});
+  Replicas replicas(ConnectionFlags{flags.addr, flags.timeout_s, flags.tls});
   std::vector<json*> selections = {&params["train"]};
   if (params.contains("test")) selections.push_back(&params["test"]);
   const std::string replica = ReplicaOfSelections(replicas, selections);

@@ -7,11 +7,14 @@
 #include <string>
 #include <vector>
 
+#include "cli/daemon/tls_flags.h"
+
 namespace sigmad::cli {
 
 struct OnlineLearnFlags {
   std::string addr;
   double timeout_s = 30.0;
+  TlsFlags tls;
   std::string train_tag;
   std::string train_sessions;
   std::string test_tag;

@@ -28,10 +28,8 @@ struct PingFlags {
 };
 
 json PingOne(const std::string& address, const PingFlags& flags) {
-  const auto timeout = std::chrono::milliseconds(
-      static_cast<long long>(flags.connection.timeout_s * 1e3));
   const auto start = std::chrono::steady_clock::now();
-  client::Client c = client::Client::Connect(address, timeout);
+  client::Client c = Connect(address, flags.connection);
   const auto connected = std::chrono::steady_clock::now();
   const json hello = SayHello(c);
   const auto end = std::chrono::steady_clock::now();
