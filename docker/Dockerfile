@@ -53,6 +53,9 @@ ENV SIGMAD_ADDR=127.0.0.1:7474
 # writable by it (chown -R 10001:10001 DIR; the daemon's error says so), or
 # run it as the directory's owner (--user UID:GID); a named volume works as
 # it is.
+# With TLS (--tls-cert and --tls-key after the image's name, the files
+# mounted), set SIGMAD_TLS=1 and SIGMAD_TLS_CA for the health check's
+# sigmactl, and let the certificate name IP:127.0.0.1 (docker/compose.tls.yaml).
 HEALTHCHECK --interval=10s --timeout=3s --retries=3 \
   CMD ["sigmactl", "ping", "--addr", "127.0.0.1:7474"]
 ENTRYPOINT ["sigmad", "--listen", "0.0.0.0:7474", "--data-dir", "/data"]

@@ -10,12 +10,13 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libsuitesparse-dev
   libboost-dev nlohmann-json3-dev libspdlog-dev libcli11-dev
+  libssl-dev
 )
 case "${1:-}" in
   --build-only) ;;
   "") packages+=(googletest libgtest-dev libgmock-dev libbenchmark-dev
                  clang libclang-rt-14-dev python3-yaml libopenmpi-dev
-                 openmpi-bin) ;;
+                 openmpi-bin openssl) ;;
   *) echo "usage: setup.sh [--build-only]" >&2; exit 2 ;;
 esac
 

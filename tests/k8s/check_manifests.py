@@ -134,6 +134,47 @@ def check_client_job(docs, facts, sts, svc, secret):
     check_pod_user(pod, facts, "Job")
 
 
+def check_tls(source, sts):
+    """docker/k8s/tls (the overlay) and docker/compose.tls.yaml: the flags
+    name files under the mount the Secret (or directory) provides, and the
+    probes' sigmactl gets SIGMAD_TLS and a CA from there too."""
+    overlay = load(source / "docker" / "k8s" / "tls")
+    kustomization = one(overlay, "Kustomization")
+    check(kustomization.get("resources") == ["../"],
+          "the TLS overlay is not over docker/k8s")
+    for patch in kustomization.get("patches", []):
+        check((source / "docker" / "k8s" / "tls" / patch["path"]).is_file(),
+              f"TLS overlay: no {patch['path']}")
+    patch = one(overlay, "StatefulSet")
+    check(patch["metadata"]["name"] == sts["metadata"]["name"],
+          "the TLS patch names another StatefulSet")
+    pod = patch["spec"]["template"]["spec"]
+    [container] = pod["containers"]
+    base = sts["spec"]["template"]["spec"]["containers"][0]
+    check(container["name"] == base["name"],
+          "the TLS patch names another container")
+    [volume] = pod["volumes"]
+    [mount] = [m for m in container["volumeMounts"]
+               if m["name"] == volume["name"]]
+    check(volume["secret"]["secretName"] == "sigmad-tls",
+          "the TLS volume is not the Secret sigmad-tls")
+    compose = yaml.safe_load(
+        (source / "docker" / "compose.tls.yaml").read_text())["services"]
+    for where, args, env, root in (
+            ("overlay", container["args"], env_of(container),
+             mount["mountPath"]),
+            ("compose.tls.yaml", compose["sigmad"]["command"],
+             compose["sigmad"]["environment"],
+             compose["sigmad"]["volumes"][0].rsplit(":", 2)[1])):
+        for flag in ("--tls-cert", "--tls-key"):
+            check(flag in args and
+                  args[args.index(flag) + 1].startswith(root + "/"),
+                  f"{where}: {flag} is not a file under {root}")
+        check(env.get("SIGMAD_TLS") == "1" and
+              str(env.get("SIGMAD_TLS_CA", "")).startswith(root + "/"),
+              f"{where}: the health check's sigmactl gets no TLS or CA")
+
+
 def main():
     source = pathlib.Path(sys.argv[1])
     k8s = source / "docker" / "k8s"
@@ -141,6 +182,7 @@ def main():
     facts = dockerfile_facts((source / "docker" / "Dockerfile").read_text())
     sts, svc, secret = check_tier(docs, facts)
     check_client_job(docs, facts, sts, svc, secret)
+    check_tls(source, sts)
     kustomization = one(docs, "Kustomization")
     for resource in kustomization["resources"]:
         check((k8s / resource).is_file(), f"kustomization: no {resource}")
