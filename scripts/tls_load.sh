@@ -2,7 +2,7 @@
 # What TLS costs (docs/security.md "TLS"): `sigmactl load` against two
 # daemons started with the same flags, one plain and one with
 # --tls-cert/--tls-key, runs alternated (plain, TLS, plain, ...), medians of
-# requests/s, p99 latency and the daemon's CPU per request. A benchmark, not
+# requests/s, p99 latency and the daemon's and sigmactl's CPU per request. A benchmark, not
 # a test: on a shared machine the runs vary, hence the medians.
 #
 #   scripts/tls_load.sh [--bin DIR] [--repeats 3] [LOAD FLAGS...]
@@ -75,8 +75,9 @@ done
 python3 - "$work" <<'EOF'
 import json, statistics, sys
 work = sys.argv[1]
-print("%-6s %5s %12s %9s %22s" % ("", "runs", "requests/s", "p99 ms",
-                                  "daemon cpu us/request"))
+print("%-6s %5s %12s %9s %22s %22s" % (
+    "", "runs", "requests/s", "p99 ms", "daemon cpu us/request",
+    "client cpu us/request"))
 for name in ("plain", "tls"):
     runs = [json.loads(line) for line in open("%s/%s.jsonl" % (work, name))]
     errors = sum(r["errors"] for r in runs)
@@ -84,8 +85,9 @@ for name in ("plain", "tls"):
         sys.exit("tls_load: %d requests failed against the %s daemon" %
                  (errors, name))
     median = lambda f: statistics.median(f(r) for r in runs)
-    print("%-6s %5d %12.0f %9.2f %22.1f" % (
+    print("%-6s %5d %12.0f %9.2f %22.1f %22.1f" % (
         name, len(runs), median(lambda r: r["requests_per_s"]),
         median(lambda r: r["latency_ms"]["p99"]),
-        median(lambda r: r["server_cpu_us_per_request"] or 0.0)))
+        median(lambda r: r["server_cpu_us_per_request"] or 0.0),
+        median(lambda r: r["client_cpu_us_per_request"])))
 EOF

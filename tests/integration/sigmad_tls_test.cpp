@@ -1,7 +1,8 @@
 // TLS on the wire against the real daemon (--tls-cert, --tls-key,
 // --tls-client-ca): the protocol through the client library and sigmactl,
-// the refusals (a wrong CA, a plain client, a peer that never handshakes, a
-// missing or foreign client certificate) and the start-up errors. The CA
+// the refusals (a wrong CA, an expired certificate, a plain client, a peer
+// that never handshakes, a missing, foreign or expired client certificate)
+// and the start-up errors. The CA
 // and certificates are made per test with the openssl command line in the
 // test's directory, never kept.
 #include <gtest/gtest.h>
@@ -17,6 +18,7 @@
 #include "daemon_test_fixture.h"
 #include "lib/client.h"
 #include "run_command.h"
+#include "sigmactl_command.h"
 #include "test_daemon.h"
 
 namespace {
@@ -33,9 +35,11 @@ using std::chrono::seconds;
 constexpr char kToken[] = "tls-test-token";
 
 // An EC key and a certificate signed by `ca` (a self-signed CA when `ca` is
-// empty), in dir/NAME.key and dir/NAME.crt; `san` its subjectAltName.
+// empty), in dir/NAME.key and dir/NAME.crt; `san` its subjectAltName; valid
+// for `days` from now (-1: it expired a day before it was made).
 bool MakeCertificate(const std::filesystem::path& dir, const std::string& name,
-                     const std::string& ca, const std::string& san) {
+                     const std::string& ca, const std::string& san,
+                     int days = 2) {
   const std::string d = dir.string() + "/";
   const std::string key_options =
       "-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes ";
@@ -48,8 +52,9 @@ bool MakeCertificate(const std::filesystem::path& dir, const std::string& name,
               (san.empty() ? "" : " -addext subjectAltName=" + san) +
               " -keyout " + d + name + ".key -out " + d + name +
               ".csr && openssl x509 -req -in " + d + name + ".csr -CA " + d +
-              ca + ".crt -CAkey " + d + ca + ".key -CAcreateserial -days 2" +
-              " -copy_extensions copyall -out " + d + name + ".crt";
+              ca + ".crt -CAkey " + d + ca + ".key -CAcreateserial -days " +
+              std::to_string(days) + " -copy_extensions copyall -out " + d +
+              name + ".crt";
   }
   const CommandResult run = RunCommand(command);
   EXPECT_EQ(run.status, 0) << command << "\n" << run.out;
@@ -85,6 +90,9 @@ class SigmadTls : public sigmad::testing::DaemonTest {
     ASSERT_TRUE(MakeCertificate(dir_, "client", "ca", ""));
     ASSERT_TRUE(MakeCertificate(dir_, "other", "", ""));
     ASSERT_TRUE(MakeCertificate(dir_, "stranger", "other", ""));
+    ASSERT_TRUE(MakeCertificate(dir_, "expired", "ca", "", -1));
+    ASSERT_TRUE(MakeCertificate(dir_, "expired-server", "ca",
+                                "DNS:localhost,IP:127.0.0.1", -1));
   }
 
   std::string File(const std::string& name) const {
@@ -189,6 +197,37 @@ TEST_F(SigmadTls, SigmactlPingsWithTheFlagsAndWithTheEnvironment) {
       << plain.out;
 }
 
+TEST_F(SigmadTls, SigmactlStreamsAndLearnsWithProgressOverTls) {
+  Daemon daemon(dir_, TlsArgs(), kToken);
+  ASSERT_GT(daemon.port(), 0);
+  const std::string data = File("train.json");
+  ASSERT_EQ(
+      RunCommand(std::string(SIGMACTL_PATH) +
+                 " generate --preset d1 -n 2 -t 30 --seed 3 --out " + data)
+          .status,
+      0);
+  const std::string tls = " --addr " + Address(daemon, "localhost") +
+                          " --tls --tls-ca " + File("ca.crt");
+  const CommandResult stream =
+      RunCommand(sigmactl_env() + " stream " + data + " --tag train" + tls);
+  EXPECT_EQ(stream.status, 0) << stream.out;
+  // learn --follow reads the job's progress notifications over TLS.
+  const CommandResult learn = RunCommand(
+      sigmactl_env() + " learn --train-tag train --method fd --iterations 2 " +
+      "--follow --json" + tls);
+  EXPECT_EQ(learn.status, 0) << learn.out;
+  const json result = sigmad::testing::LastJsonLine(learn.out);
+  EXPECT_TRUE(result.is_object() && result.value("state", "") == "succeeded" &&
+              result["result"].contains("model"))
+      << learn.out;
+  EXPECT_NE(learn.out.find("\"iteration\":1,"), std::string::npos)
+      << "no progress line: " << learn.out;
+  const CommandResult sessions =
+      RunCommand(sigmactl_env() + " sessions --json" + tls);
+  EXPECT_EQ(sessions.status, 0) << sessions.out;
+  EXPECT_NE(sessions.out.find("train"), std::string::npos) << sessions.out;
+}
+
 TEST_F(SigmadTls, AWrongCaFailsWithTheReason) {
   Daemon daemon(dir_, TlsArgs(), kToken);
   ASSERT_GT(daemon.port(), 0);
@@ -210,6 +249,18 @@ TEST_F(SigmadTls, AWrongCaFailsWithTheReason) {
   EXPECT_NE(HelloFailure(Address(daemon), system_store)
                 .find("certificate verify failed"),
             std::string::npos);
+}
+
+TEST_F(SigmadTls, AnExpiredServerCertificateFailsWithTheReason) {
+  Daemon daemon(dir_,
+                {"--tls-cert", File("expired-server.crt"), "--tls-key",
+                 File("expired-server.key")},
+                kToken);
+  ASSERT_GT(daemon.port(), 0);
+  const std::string message = HelloFailure(Address(daemon), Tls());
+  EXPECT_NE(message.find("certificate verify failed: certificate has expired"),
+            std::string::npos)
+      << message;
 }
 
 TEST_F(SigmadTls, APlainClientIsClosedAndOthersAreStillServed) {
@@ -263,6 +314,11 @@ TEST_F(SigmadTls, MutualTlsTakesOnlyACertificateTheCaSigned) {
   const std::string foreign = HelloFailure(Address(daemon), stranger);
   EXPECT_NE(foreign.find("the server ended the TLS session"), std::string::npos)
       << foreign;
+  TlsOptions expired = Tls();
+  expired.cert_file = File("expired.crt");
+  expired.key_file = File("expired.key");
+  const std::string old = HelloFailure(Address(daemon), expired);
+  EXPECT_NE(old.find("certificate expired"), std::string::npos) << old;
   TlsOptions client = Tls();
   client.cert_file = File("client.crt");
   client.key_file = File("client.key");
