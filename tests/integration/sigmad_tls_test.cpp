@@ -338,6 +338,19 @@ TEST_F(SigmadTls, BadTlsFlagsStopTheDaemonAtStartNamingTheFile) {
   EXPECT_NE(no_key.status, 0);
   EXPECT_NE(no_key.out.find("--tls-cert needs --tls-key"), std::string::npos)
       << no_key.out;
+  const CommandResult key_only = RunCommand(
+      std::string(SIGMAD_PATH) +
+      " --listen 127.0.0.1:0 --in-memory --tls-key " + File("server.key"));
+  EXPECT_NE(key_only.status, 0);
+  EXPECT_NE(key_only.out.find("--tls-key needs --tls-cert"), std::string::npos)
+      << key_only.out;
+  const CommandResult ca_only = RunCommand(
+      std::string(SIGMAD_PATH) +
+      " --listen 127.0.0.1:0 --in-memory --tls-client-ca " + File("ca.crt"));
+  EXPECT_NE(ca_only.status, 0);
+  EXPECT_NE(ca_only.out.find("--tls-client-ca needs --tls-cert and --tls-key"),
+            std::string::npos)
+      << ca_only.out;
   const CommandResult missing = RunCommand(sigmad + File("missing.crt") +
                                            " --tls-key " + File("server.key"));
   EXPECT_NE(missing.status, 0);
@@ -350,6 +363,30 @@ TEST_F(SigmadTls, BadTlsFlagsStopTheDaemonAtStartNamingTheFile) {
   EXPECT_NE(mismatch.out.find("is not the key of the certificate"),
             std::string::npos)
       << mismatch.out;
+}
+
+TEST_F(SigmadTls, SigmactlSaysWhatItsTlsFlagsNeed) {
+  const CommandResult no_tls = RunCommand(
+      sigmactl_env() + " ping --addr 127.0.0.1:1 --tls-ca " + File("ca.crt"));
+  EXPECT_NE(no_tls.status, 0);
+  EXPECT_NE(no_tls.out.find("--tls-ca, --tls-cert and --tls-key need --tls "
+                            "(or SIGMAD_TLS=1)"),
+            std::string::npos)
+      << no_tls.out;
+  const CommandResult no_key =
+      RunCommand(sigmactl_env() + " ping --addr 127.0.0.1:1 --tls --tls-cert " +
+                 File("client.crt"));
+  EXPECT_NE(no_key.status, 0);
+  EXPECT_NE(no_key.out.find("--tls-cert needs --tls-key"), std::string::npos)
+      << no_key.out;
+  const CommandResult missing_ca =
+      RunCommand(sigmactl_env() + " ping --addr 127.0.0.1:1 --tls --tls-ca " +
+                 File("missing.crt"));
+  EXPECT_NE(missing_ca.status, 0);
+  EXPECT_NE(
+      missing_ca.out.find("cannot read the TLS CA file " + File("missing.crt")),
+      std::string::npos)
+      << missing_ca.out;
 }
 
 }  // namespace
