@@ -56,8 +56,8 @@ add_library(sigmad_transport
   tcp_connection.cpp
   tcp_server.cpp
 )
-target_link_libraries(sigmad_transport PUBLIC sigmad_server OpenSSL::SSL
-                      PRIVATE sigmad_warnings)
+target_link_libraries(sigmad_transport PUBLIC sigmad_server
+                      PRIVATE OpenSSL::SSL sigmad_warnings)
 
 add_executable(sigmad main.cpp daemon_options.cpp daemon_flags.cpp)
 target_link_libraries(sigmad PRIVATE sigmad_transport CLI11::CLI11

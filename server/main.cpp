@@ -13,7 +13,6 @@
 
 #include "daemon_flags.h"
 #include "daemon_options.h"
-#include "server_tls.h"
 #include "service.h"
 #include "sigmad/proto/dispatcher.h"
 #include "tcp_server.h"
@@ -119,7 +118,7 @@ int Serve(const DaemonOptions& options, const std::string& token) {
   try {
     // Before the recovery, which may take a while: bad files fail at once.
     std::shared_ptr<sigmad::server::ServerTls> tls;
-    if (tcp.tls.enabled()) tls = sigmad::server::ServerTls::Load(tcp.tls);
+    if (tcp.tls.enabled()) tls = sigmad::server::LoadServerTls(tcp.tls);
     sigmad::server::Service service(options.Service(token));
     const sigmad::server::RecoverySummary recovered = service.Recover();
     if (!durability.in_memory) {
@@ -138,13 +137,11 @@ int Serve(const DaemonOptions& options, const std::string& token) {
     server.Start();
     spdlog::info(
         "sigmad {} ready: compute_threads={} job_threads={} io_threads={} "
-        "token={} tls={} store={}",
+        "token={}{} store={}",
         sigmad::server::kServerVersion, options.threads.compute,
         options.threads.job, tcp.io_threads,
         token.empty() ? "none" : "required",
-        !tls                      ? "off"
-        : tls->verifies_clients() ? "on, client certificates required"
-                                  : "on",
+        tls ? " tls=" + sigmad::server::DescribeTls(tls.get()) : "",
         durability.in_memory
             ? std::string("in memory")
             : durability.data_dir + " fsync=" + durability.fsync);

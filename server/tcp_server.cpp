@@ -288,6 +288,15 @@ struct TcpServer::Impl : std::enable_shared_from_this<TcpServer::Impl> {
   }
 };
 
+std::shared_ptr<ServerTls> LoadServerTls(const TlsFiles& files) {
+  return ServerTls::Load(files);
+}
+
+std::string DescribeTls(const ServerTls* tls) {
+  if (tls == nullptr) return "off";
+  return tls->verifies_clients() ? "on, client certificates required" : "on";
+}
+
 TcpServer::TcpServer(const TcpServerOptions& options, Dispatcher& dispatcher,
                      Service& service, std::shared_ptr<ServerTls> tls) {
   if (!tls && options.tls.enabled()) tls = ServerTls::Load(options.tls);

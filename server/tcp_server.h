@@ -42,6 +42,13 @@ struct TcpServerOptions {
 
 class ServerTls;
 
+// The TLS context of `files` (server_tls.h), loaded before the daemon's
+// recovery so that bad files stop it at once. Throws IoError naming the
+// flag and file. Here so that the daemon's main needs no Asio.
+std::shared_ptr<ServerTls> LoadServerTls(const TlsFiles& files);
+// For the log: "off", "on", or "on, client certificates required".
+std::string DescribeTls(const ServerTls* tls);
+
 class TcpServer {
  public:
   // `tls`: the context options.tls names, loaded already (ServerTls::Load);

@@ -91,6 +91,7 @@ class SigmadTls : public sigmad::testing::DaemonTest {
     ASSERT_TRUE(MakeCertificate(dir_, "other", "", ""));
     ASSERT_TRUE(MakeCertificate(dir_, "stranger", "other", ""));
     ASSERT_TRUE(MakeCertificate(dir_, "expired", "ca", "", -1));
+    ASSERT_TRUE(MakeCertificate(dir_, "ip-only", "ca", "IP:127.0.0.1"));
     ASSERT_TRUE(MakeCertificate(dir_, "expired-server", "ca",
                                 "DNS:localhost,IP:127.0.0.1", -1));
   }
@@ -259,6 +260,24 @@ TEST_F(SigmadTls, AnExpiredServerCertificateFailsWithTheReason) {
   ASSERT_GT(daemon.port(), 0);
   const std::string message = HelloFailure(Address(daemon), Tls());
   EXPECT_NE(message.find("certificate verify failed: certificate has expired"),
+            std::string::npos)
+      << message;
+}
+
+TEST_F(SigmadTls, TheServersNameIsCheckedAgainstTheHostGiven) {
+  // A certificate for 127.0.0.1 alone: good by address, not by name.
+  Daemon daemon(
+      dir_,
+      {"--tls-cert", File("ip-only.crt"), "--tls-key", File("ip-only.key")},
+      kToken);
+  ASSERT_GT(daemon.port(), 0);
+  Client c = Client::Connect(Address(daemon), seconds(10), Tls());
+  EXPECT_EQ(c.Hello(kToken, "tls-test")["server"], "sigmad");
+  const std::string message = HelloFailure(Address(daemon, "localhost"), Tls());
+  EXPECT_NE(message.find("TLS handshake with localhost:" +
+                         std::to_string(daemon.port()) +
+                         " failed: certificate verify failed: hostname "
+                         "mismatch"),
             std::string::npos)
       << message;
 }
