@@ -301,6 +301,25 @@ TEST_F(SigmadTls, APlainClientIsClosedAndOthersAreStillServed) {
   EXPECT_EQ(c.Hello(kToken, "tls-test")["server"], "sigmad");
 }
 
+TEST_F(SigmadTls, AConnectionOverTheLimitIsToldWhyInsideTls) {
+  std::vector<std::string> args = TlsArgs();
+  args.insert(args.end(), {"--max-connections-per-peer", "1"});
+  Daemon daemon(dir_, args, kToken);
+  ASSERT_GT(daemon.port(), 0);
+  Client first = Client::Connect(Address(daemon), seconds(10), Tls());
+  EXPECT_EQ(first.Hello(kToken, "tls-test")["server"], "sigmad");
+  try {
+    Client second = Client::Connect(Address(daemon), seconds(10), Tls());
+    second.Hello(kToken, "tls-test");
+    ADD_FAILURE() << "a second connection from 127.0.0.1 was served";
+  } catch (const ClientError& e) {
+    EXPECT_NE(std::string(e.what()).find("--max-connections-per-peer"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(first.Call("server.stats").contains("sessions"), true);
+}
+
 TEST_F(SigmadTls, APeerThatNeverHandshakesIsClosedAfterTheDeadline) {
   std::vector<std::string> args = TlsArgs();
   args.insert(args.end(), {"--hello-timeout-s", "1"});
