@@ -417,6 +417,11 @@ TEST_F(SigmadTls, SigmactlSaysWhatItsTlsFlagsNeed) {
   EXPECT_NE(no_key.status, 0);
   EXPECT_NE(no_key.out.find("--tls-cert needs --tls-key"), std::string::npos)
       << no_key.out;
+  const CommandResult own_daemon =
+      RunCommand(sigmactl_env() + " load --tls --steps 2 --sessions 1");
+  EXPECT_NE(own_daemon.status, 0);
+  EXPECT_NE(own_daemon.out.find("--tls needs --addr"), std::string::npos)
+      << own_daemon.out;
   const CommandResult missing_ca =
       RunCommand(sigmactl_env() + " ping --addr 127.0.0.1:1 --tls --tls-ca " +
                  File("missing.crt"));

@@ -41,6 +41,7 @@ void AddTlsFlags(CLI::App* cmd, TlsFlags& flags) {
 
 client::TlsOptions ResolveTls(const TlsFlags& flags) {
   client::TlsOptions tls;
+  if (flags.off) return tls;
   tls.enabled = flags.tls || TlsFromEnvironment();
   if (!tls.enabled) {
     if (!flags.ca_file.empty() || !flags.cert_file.empty() ||

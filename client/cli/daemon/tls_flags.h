@@ -17,6 +17,7 @@ struct TlsFlags {
   std::string ca_file;
   std::string cert_file;
   std::string key_file;
+  bool off = false;  // plain TCP, whatever the environment says
 };
 
 void AddTlsFlags(CLI::App* cmd, TlsFlags& flags);

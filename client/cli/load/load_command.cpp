@@ -254,6 +254,13 @@ int RunLoad(const LoadFlags& flags) {
   LoadReport report;
   report.daemon_source = DaemonSource(flags);
   if (report.daemon_source == "own") {
+    // The daemon it starts serves plain TCP, whatever SIGMAD_TLS says.
+    if (flags.connection.tls.tls) {
+      throw InvalidArgumentError(
+          "--tls needs --addr: the daemon sigmactl load starts serves plain "
+          "TCP");
+    }
+    connection.tls.off = true;
     daemon.emplace(DaemonProcess::Start(
         flags.sigmad.empty() ? SigmadBesideSelf() : flags.sigmad,
         std::chrono::seconds(15)));
