@@ -166,7 +166,7 @@ void AddTlsFlags(CLI::App& app, TlsFiles& o) {
                  "--tls-key");
   app.add_option("--tls-key", o.key_file,
                  "PEM private key of --tls-cert (unencrypted)");
-  app.add_option("--tls-client-ca", o.client_ca_file,
+  app.add_option("--tls-ca,--tls-client-ca", o.client_ca_file,
                  "PEM CA certificates: every client must present a "
                  "certificate one of them signed (mutual TLS)");
 }

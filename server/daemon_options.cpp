@@ -50,7 +50,7 @@ std::string TlsProblem(const TlsFiles& tls) {
     return "--tls-key needs --tls-cert (the certificate it is the key of)";
   }
   if (!tls.client_ca_file.empty() && !tls.enabled()) {
-    return "--tls-client-ca needs --tls-cert and --tls-key (client "
+    return "--tls-ca needs --tls-cert and --tls-key (client "
            "certificates are checked over TLS only)";
   }
   return "";

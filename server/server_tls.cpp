@@ -44,7 +44,7 @@ std::shared_ptr<ServerTls> ServerTls::Load(const TlsFiles& files) {
   CheckReadable("--tls-cert", files.cert_file);
   CheckReadable("--tls-key", files.key_file);
   if (!files.client_ca_file.empty()) {
-    CheckReadable("--tls-client-ca", files.client_ca_file);
+    CheckReadable("--tls-ca", files.client_ca_file);
   }
   std::shared_ptr<ServerTls> tls(new ServerTls());
   asio::ssl::context& context = tls->context_;
@@ -75,7 +75,7 @@ std::shared_ptr<ServerTls> ServerTls::Load(const TlsFiles& files) {
   if (!files.client_ca_file.empty()) {
     context.load_verify_file(files.client_ca_file, error);
     if (error) {
-      throw IoError("--tls-client-ca " + files.client_ca_file +
+      throw IoError("--tls-ca " + files.client_ca_file +
                     " holds no usable PEM CA certificate: " + Reason(error));
     }
     // The CAs a client is told to present a certificate of.

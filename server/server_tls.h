@@ -1,4 +1,4 @@
-// The daemon's TLS context (--tls-cert, --tls-key, --tls-client-ca): TLS 1.2
+// The daemon's TLS context (--tls-cert, --tls-key, --tls-ca): TLS 1.2
 // at least, no compression, OpenSSL's default ciphers; with a client CA,
 // every client must present a certificate it signed (mutual TLS). Loaded
 // once at start; every connection's session is made from it.

@@ -1,5 +1,5 @@
 // Where the daemon's TLS certificate and key are (--tls-cert, --tls-key,
-// --tls-client-ca, PEM files; server_tls.h loads them). No cert: plain TCP.
+// --tls-ca, PEM files; server_tls.h loads them). No cert: plain TCP.
 #pragma once
 
 #include <string>

@@ -1,7 +1,7 @@
 // TLS to the daemon (its --tls-cert): the server's certificate checked
 // against the system's CA store or `ca_file`, and its name against the host
 // connected to (SNI set to it); `cert_file` and `key_file` for a daemon that
-// requires client certificates (--tls-client-ca).
+// requires client certificates (--tls-ca).
 #pragma once
 
 #include <string>

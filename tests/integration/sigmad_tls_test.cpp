@@ -1,5 +1,5 @@
 // TLS on the wire against the real daemon (--tls-cert, --tls-key,
-// --tls-client-ca): the protocol through the client library and sigmactl,
+// --tls-ca): the protocol through the client library and sigmactl,
 // the refusals (a wrong CA, an expired certificate, a plain client, a peer
 // that never handshakes, a missing, foreign or expired client certificate)
 // and the start-up errors. The CA
@@ -100,12 +100,12 @@ class SigmadTls : public sigmad::testing::DaemonTest {
     return (dir_ / name).string();
   }
 
-  // The daemon's TLS flags, with --tls-client-ca when `mutual`.
+  // The daemon's TLS flags, with --tls-ca when `mutual`.
   std::vector<std::string> TlsArgs(bool mutual = false) const {
     std::vector<std::string> args = {"--tls-cert", File("server.crt"),
                                      "--tls-key", File("server.key")};
     if (mutual) {
-      args.push_back("--tls-client-ca");
+      args.push_back("--tls-ca");
       args.push_back(File("ca.crt"));
     }
     return args;
@@ -386,7 +386,7 @@ TEST_F(SigmadTls, BadTlsFlagsStopTheDaemonAtStartNamingTheFile) {
       std::string(SIGMAD_PATH) +
       " --listen 127.0.0.1:0 --in-memory --tls-client-ca " + File("ca.crt"));
   EXPECT_NE(ca_only.status, 0);
-  EXPECT_NE(ca_only.out.find("--tls-client-ca needs --tls-cert and --tls-key"),
+  EXPECT_NE(ca_only.out.find("--tls-ca needs --tls-cert and --tls-key"),
             std::string::npos)
       << ca_only.out;
   const CommandResult missing = RunCommand(sigmad + File("missing.crt") +
