@@ -83,6 +83,11 @@ void Values::InsertPoint(Key key, const Vector3& point) {
   mixed_->points3.push_back(point);
 }
 
+void Values::Insert(Key key, const SE3& pose) {
+  AddKey(key, VariableKind::kPose3, mixed_ ? mixed_->poses3.size() : 0);
+  mixed_->poses3.push_back(pose);
+}
+
 void Values::CheckPose(Key key, std::size_t slot) const {
   if (kind(slot) != VariableKind::kPose2) {
     throw InvalidArgumentError("variable " + std::to_string(key) + " is a " +
@@ -116,7 +121,7 @@ SE2& Values::At(Key key) {
 std::size_t Values::TangentDim() const {
   if (all_poses()) return 3 * poses_.size();
   return 3 * poses_.size() + 2 * mixed_->points2.size() +
-         3 * mixed_->points3.size();
+         3 * mixed_->points3.size() + 6 * mixed_->poses3.size();
 }
 
 void Values::Retract(std::size_t slot, const double* xi) {
@@ -132,6 +137,11 @@ void Values::Retract(std::size_t slot, const double* xi) {
     case VariableKind::kPoint3:
       mixed_->points3[mixed_->index[slot]] += Eigen::Map<const Vector3>(xi);
       return;
+    case VariableKind::kPose3: {
+      SE3& x = mixed_->poses3[mixed_->index[slot]];
+      x = x.Retract(Eigen::Map<const Vector6>(xi));
+      return;
+    }
   }
 }
 
@@ -149,6 +159,10 @@ void Values::AssignRetracted(const Values& from, std::size_t slot,
     case VariableKind::kPoint3:
       mixed_->points3[mixed_->index[slot]] =
           from.point3_at_slot(slot) + Eigen::Map<const Vector3>(xi);
+      return;
+    case VariableKind::kPose3:
+      mixed_->poses3[mixed_->index[slot]] =
+          from.pose3_at_slot(slot).Retract(Eigen::Map<const Vector6>(xi));
       return;
   }
 }
@@ -178,6 +192,7 @@ void Values::Truncate(std::size_t n) {
     poses_.resize(counts[static_cast<std::size_t>(VariableKind::kPose2)]);
     m.points2.resize(counts[static_cast<std::size_t>(VariableKind::kPoint2)]);
     m.points3.resize(counts[static_cast<std::size_t>(VariableKind::kPoint3)]);
+    m.poses3.resize(counts[static_cast<std::size_t>(VariableKind::kPose3)]);
     m.kinds.resize(n);
     m.index.resize(n);
   }
@@ -203,8 +218,8 @@ std::size_t Values::MemoryBytes() const {
   std::size_t bytes = HeapBytes(keys_) + HeapBytes(poses_) + HeapBytes(slot_);
   if (mixed_) {
     bytes += sizeof(Mixed) + HeapBytes(mixed_->points2) +
-             HeapBytes(mixed_->points3) + HeapBytes(mixed_->kinds) +
-             HeapBytes(mixed_->index);
+             HeapBytes(mixed_->points3) + HeapBytes(mixed_->poses3) +
+             HeapBytes(mixed_->kinds) + HeapBytes(mixed_->index);
   }
   return bytes;
 }

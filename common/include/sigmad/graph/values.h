@@ -21,6 +21,7 @@
 #include "sigmad/graph/key.h"
 #include "sigmad/graph/variable_kind.h"
 #include "sigmad/lie/se2.h"
+#include "sigmad/lie/se3.h"
 
 namespace sigmad {
 
@@ -37,6 +38,7 @@ class Values {
   void Insert(Key key, const SE2& pose);
   void InsertPoint(Key key, const Vector2& point);  // a 2D point
   void InsertPoint(Key key, const Vector3& point);  // a 3D point
+  void Insert(Key key, const SE3& pose);            // an SE(3) pose
   // Inserts or overwrites a pose; throws InvalidArgumentError if the key
   // holds a variable of another kind.
   void InsertOrAssign(Key key, const SE2& pose);
@@ -75,6 +77,9 @@ class Values {
   const Vector3& point3_at_slot(std::size_t slot) const {
     return mixed_->points3[mixed_->index[slot]];
   }
+  const SE3& pose3_at_slot(std::size_t slot) const {
+    return mixed_->poses3[mixed_->index[slot]];
+  }
 
   // x ← x ⊕ ξ for the variable at `slot`, ξ its dim() entries at `xi`.
   void Retract(std::size_t slot, const double* xi);
@@ -109,6 +114,7 @@ class Values {
   struct Mixed {
     std::vector<Vector2> points2;
     std::vector<Vector3> points3;
+    std::vector<SE3> poses3;
     std::vector<VariableKind> kinds;
     std::vector<std::uint32_t> index;
   };

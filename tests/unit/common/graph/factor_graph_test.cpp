@@ -33,5 +33,28 @@ TEST(FactorGraph, ErrorWithMissingValueThrows) {
   EXPECT_THROW(g.Error(Values()), NotFoundError);
 }
 
+// Every factor type joins SE(2) poses (bearing_range also a 2D point): a
+// factor on an SE(3) pose or a 3D point is refused naming both.
+TEST(FactorGraph, ErrorRefusesAFactorOnAVariableOfAnotherKind) {
+  FactorGraph g;
+  g.Add(Factor::Odom(0, 1, SE2(1, 0, 0), DiagonalNoise()));
+  Values v;
+  v.Insert(0, SE2());
+  v.Insert(1, SE3());
+  try {
+    g.Error(v);
+    FAIL() << "odometry to an SE(3) pose";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("odom factor on variable 1, a pose3"),
+              std::string::npos)
+        << e.what();
+  }
+  FactorGraph seen;
+  seen.Add(
+      Factor::BearingRange(0, 2, 0.1, 1.0, DiagonalNoise::Isotropic(2, 0.1)));
+  v.InsertPoint(2, Vector3(1, 1, 1));
+  EXPECT_THROW(seen.Error(v), InvalidArgumentError);
+}
+
 }  // namespace
 }  // namespace sigmad

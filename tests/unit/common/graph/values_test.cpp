@@ -166,5 +166,50 @@ TEST(Values, PosesOnlyHoldNoKindTables) {
   EXPECT_LT(poses.MemoryBytes() + 100 * 5, mixed.MemoryBytes());
 }
 
+// SE(3) poses are a kind of their own: 6 tangent coordinates, ⊕ on SE(3).
+TEST(Values, HoldsSe3PosesBesideTheOtherKinds) {
+  Values v;
+  v.Insert(0, SE2(1, 2, 0.3));
+  const SE3 x(Vector3(1, 2, 3), SO3::Exp(Vector3(0.1, -0.2, 0.3)));
+  v.Insert(1, x);
+  v.InsertPoint(2, Vector2(4, 5));
+  EXPECT_EQ(v.kind(1), VariableKind::kPose3);
+  EXPECT_EQ(v.dim(1), 6);
+  EXPECT_EQ(v.TangentDim(), 3u + 6u + 2u);
+  EXPECT_EQ(v.pose3_at_slot(1).Vector(), x.Vector());
+  Vector6 xi;
+  xi << 0.1, 0.2, -0.3, 0.05, -0.02, 0.4;
+  Values w = v;
+  w.Retract(1, xi.data());
+  EXPECT_TRUE(
+      w.pose3_at_slot(1).Vector().isApprox(x.Retract(xi).Vector(), 1e-15));
+  Values u = v;
+  u.AssignRetracted(v, 1, xi.data());
+  EXPECT_EQ(u.pose3_at_slot(1).Vector(), w.pose3_at_slot(1).Vector());
+  try {
+    v.At(1);
+    FAIL() << "an SE(3) pose read as an SE(2) one";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("variable 1 is a pose3"),
+              std::string::npos)
+        << e.what();
+  }
+  v.Truncate(2);
+  EXPECT_EQ(v.TangentDim(), 9u);
+  EXPECT_EQ(v.pose3_at_slot(1).Vector(), x.Vector());
+}
+
+TEST(VariableKind, NamesAndDimensions) {
+  for (int i = 0; i < kNumVariableKinds; ++i) {
+    const auto kind = static_cast<VariableKind>(i);
+    EXPECT_EQ(ParseKind(KindName(kind)), kind);
+  }
+  EXPECT_EQ(KindDim(VariableKind::kPose2), 3);
+  EXPECT_EQ(KindDim(VariableKind::kPoint2), 2);
+  EXPECT_EQ(KindDim(VariableKind::kPoint3), 3);
+  EXPECT_EQ(KindDim(VariableKind::kPose3), 6);
+  EXPECT_FALSE(ParseKind("pose4").has_value());
+}
+
 }  // namespace
 }  // namespace sigmad
