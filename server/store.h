@@ -225,8 +225,8 @@ class Store {
   std::unique_ptr<GroupCommitter> committer_;  // kBatch only
   std::unique_ptr<BackgroundLoop> syncer_;     // kInterval only
   std::unique_ptr<BackgroundLoop> healer_;     // retries a broken WAL
-  std::atomic<bool> was_broken_{false};   // the healer's last look
-  std::atomic<std::uint64_t> rounds_{0};  // of always and interval
+  std::atomic<bool> was_broken_{false};        // the healer's last look
+  std::atomic<std::uint64_t> rounds_{0};       // of always and interval
   std::atomic<std::uint64_t> acks_{0};
   std::atomic<std::uint64_t> folded_{0};
   mutable std::mutex fold_mutex_;  // a fold, or a read of the WAL

@@ -49,7 +49,7 @@ struct WalStats {
   std::uint64_t syncs = 0;
   std::uint64_t written_lsn = 0;
   std::uint64_t synced_lsn = 0;
-  std::uint64_t failures = 0;  // times a write or sync broke it
+  std::uint64_t failures = 0;    // times a write or sync broke it
   std::uint64_t recoveries = 0;  // times Reopen made it take records again
   bool broken = false;  // refusing appends (read with the counts above)
 };

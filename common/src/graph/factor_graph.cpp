@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "sigmad/error.h"
 #include "sigmad/graph/factor_linearization.h"
 
 namespace sigmad {
@@ -12,12 +11,7 @@ double FactorGraph::Error(const Values& values) const {
   for (const Factor& f : factors_) {
     const std::size_t s0 = values.Slot(f.keys[0]);
     const std::size_t s1 = f.arity() == 2 ? values.Slot(f.keys[1]) : s0;
-    if (!values.all_poses()) {
-      if (std::string problem = FactorKindsProblem(f, values, s0, s1);
-          !problem.empty()) {
-        throw InvalidArgumentError(problem);
-      }
-    }
+    CheckFactorKinds(f, values, s0, s1);
     total += FactorCost(f, values, s0, s1);
   }
   return total;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "sigmad/error.h"
+
 namespace sigmad {
 
 double WhitenedCost(const RobustKernel& robust, double r2) {
@@ -25,19 +27,21 @@ WhitenedBlocks<2, 3, 2> LinearizeFactor(const Factor& factor, const SE2& x0,
   return Whiten<2, 3, 2>(factor, e, J0, &J1);
 }
 
-std::string FactorKindsProblem(const Factor& factor, const Values& values,
-                               std::size_t slot0, std::size_t slot1) {
+void CheckFactorKinds(const Factor& factor, const Values& values,
+                      std::size_t slot0, std::size_t slot1) {
+  if (values.all_poses()) return;
   const VariableKind k0 = values.kind(slot0);
   const VariableKind k1 = values.kind(slot1);
-  if (FactorTakesKinds(factor.type, k0, k1)) return {};
+  if (FactorTakesKinds(factor.type, k0, k1)) return;
   const bool first = !FactorTakesKinds(factor.type, k0, VariableKind::kPose2);
   const Key key = factor.keys[first ? 0 : 1];
-  return std::string(FactorTypeName(factor.type)) + " factor on variable " +
-         std::to_string(key) + ", a " + std::string(KindName(first ? k0 : k1)) +
-         ": it takes " +
-         (first || factor.type != FactorType::kBearingRange
-              ? "SE(2) poses there"
-              : "an SE(2) pose or a 2D point there");
+  throw InvalidArgumentError(std::string(FactorTypeName(factor.type)) +
+                             " factor on variable " + std::to_string(key) +
+                             ", a " + std::string(KindName(first ? k0 : k1)) +
+                             ": it takes " +
+                             (first || factor.type != FactorType::kBearingRange
+                                  ? "SE(2) poses there"
+                                  : "an SE(2) pose or a 2D point there"));
 }
 
 Eigen::Matrix<double, 6, 1> FactorCostGradient(const Factor& factor,

@@ -119,9 +119,14 @@ SE2& Values::At(Key key) {
 }
 
 std::size_t Values::TangentDim() const {
-  if (all_poses()) return 3 * poses_.size();
-  return 3 * poses_.size() + 2 * mixed_->points2.size() +
-         3 * mixed_->points3.size() + 6 * mixed_->poses3.size();
+  auto dims = [](VariableKind kind, std::size_t n) {
+    return static_cast<std::size_t>(KindDim(kind)) * n;
+  };
+  std::size_t total = dims(VariableKind::kPose2, poses_.size());
+  if (all_poses()) return total;
+  return total + dims(VariableKind::kPoint2, mixed_->points2.size()) +
+         dims(VariableKind::kPoint3, mixed_->points3.size()) +
+         dims(VariableKind::kPose3, mixed_->poses3.size());
 }
 
 void Values::Retract(std::size_t slot, const double* xi) {

@@ -34,8 +34,22 @@ NormalEquations::NormalEquations(const FactorGraph& graph,
   for (std::size_t s = 0; s < n; ++s) {
     offset_[s + 1] = offset_[s] + static_cast<std::uint32_t>(values.dim(s));
   }
-  // Row blocks above the diagonal of each block column.
-  std::vector<std::vector<std::uint32_t>> above(n);
+  const std::vector<std::vector<std::uint32_t>> above =
+      CollectFactorSlots(graph, values);
+  // Rows of the blocks above each block column.
+  std::vector<std::uint32_t> rows_above(n, 0);
+  for (std::size_t b = 0; b < n; ++b) {
+    for (std::uint32_t r : above[b]) {
+      rows_above[b] += offset_[r + 1] - offset_[r];
+    }
+  }
+  BuildPattern(above, rows_above);
+  SetBlockRows(above, rows_above);
+}
+
+std::vector<std::vector<std::uint32_t>> NormalEquations::CollectFactorSlots(
+    const FactorGraph& graph, const Values& values) {
+  std::vector<std::vector<std::uint32_t>> above(values.size());
   factor_slots_.resize(graph.size());
   for (std::size_t i = 0; i < graph.size(); ++i) {
     const Factor& f = graph[i];
@@ -44,29 +58,25 @@ NormalEquations::NormalEquations(const FactorGraph& graph,
     s.slot[1] = f.arity() == 2
                     ? static_cast<std::uint32_t>(values.Slot(f.keys[1]))
                     : s.slot[0];
-    if (!values.all_poses()) {
-      if (std::string problem =
-              FactorKindsProblem(f, values, s.slot[0], s.slot[1]);
-          !problem.empty()) {
-        throw InvalidArgumentError(problem);
-      }
-    }
+    CheckFactorKinds(f, values, s.slot[0], s.slot[1]);
     if (f.arity() == 2) {
       const auto [lo, hi] = std::minmax(s.slot[0], s.slot[1]);
       above[hi].push_back(lo);
     }
   }
-  // Rows of the blocks above each block column.
-  std::vector<std::uint32_t> rows_above(n, 0);
-  for (std::size_t b = 0; b < n; ++b) {
-    auto& rows = above[b];
+  for (auto& rows : above) {
     std::sort(rows.begin(), rows.end());
     rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
-    for (std::uint32_t r : rows) rows_above[b] += offset_[r + 1] - offset_[r];
   }
+  return above;
+}
 
+void NormalEquations::BuildPattern(
+    const std::vector<std::vector<std::uint32_t>>& above,
+    const std::vector<std::uint32_t>& rows_above) {
   // Column offset(b) + c holds the rows of each block above, then rows
   // offset(b)..offset(b) + c.
+  const std::size_t n = above.size();
   const Eigen::Index dim = static_cast<Eigen::Index>(offset_[n]);
   std::vector<int> col_ptr(dim + 1, 0);
   for (std::size_t b = 0; b < n; ++b) {
@@ -89,8 +99,18 @@ NormalEquations::NormalEquations(const FactorGraph& graph,
       diagonal_index_[offset_[b] + c] = k - 1;
     }
   }
-  for (std::size_t i = 0; i < graph.size(); ++i) {
-    FactorSlots& s = factor_slots_[i];
+  hessian_.resize(dim, dim);
+  hessian_.resizeNonZeros(static_cast<Eigen::Index>(row_index.size()));
+  std::copy(col_ptr.begin(), col_ptr.end(), hessian_.outerIndexPtr());
+  std::copy(row_index.begin(), row_index.end(), hessian_.innerIndexPtr());
+  std::fill_n(hessian_.valuePtr(), row_index.size(), 0.0);
+  gradient_.setZero(dim);
+}
+
+void NormalEquations::SetBlockRows(
+    const std::vector<std::vector<std::uint32_t>>& above,
+    const std::vector<std::uint32_t>& rows_above) {
+  for (FactorSlots& s : factor_slots_) {
     s.block_row[0] = rows_above[s.slot[0]];
     s.block_row[1] = rows_above[s.slot[1]];
     s.block_row[2] = 0;
@@ -102,13 +122,6 @@ NormalEquations::NormalEquations(const FactorGraph& graph,
       }
     }
   }
-
-  hessian_.resize(dim, dim);
-  hessian_.resizeNonZeros(static_cast<Eigen::Index>(row_index.size()));
-  std::copy(col_ptr.begin(), col_ptr.end(), hessian_.outerIndexPtr());
-  std::copy(row_index.begin(), row_index.end(), hessian_.innerIndexPtr());
-  std::fill_n(hessian_.valuePtr(), row_index.size(), 0.0);
-  gradient_.setZero(dim);
 }
 
 std::size_t NormalEquations::SlotOfColumn(Eigen::Index column) const {

@@ -103,8 +103,7 @@ Isam2UpdateResult Isam2::RunUpdate(std::span<const Factor> new_factors,
 void Isam2::AddFactorsAndValues(std::span<const Factor> new_factors,
                                 const Values& new_values, UpdateState& state) {
   // Validate everything before changing anything.
-  for (std::size_t i = 0; !new_values.all_poses() && i < new_values.size();
-       ++i) {
+  for (std::size_t i = 0; i < new_values.size(); ++i) {
     if (new_values.kind(i) != VariableKind::kPose2) {
       throw InvalidArgumentError(
           "variable " + std::to_string(new_values.keys()[i]) + " is a " +

@@ -81,10 +81,11 @@ constexpr bool FactorTakesKinds(FactorType type, VariableKind k0,
          (type == FactorType::kBearingRange && k1 == VariableKind::kPoint2);
 }
 
-// The factor's variables are the first kinds' it does not take (see
-// FactorTakesKinds): the message for an InvalidArgumentError, or empty.
-std::string FactorKindsProblem(const Factor& factor, const Values& values,
-                               std::size_t slot0, std::size_t slot1);
+// Throws InvalidArgumentError naming the factor and the variable unless the
+// variables at slots slot0, slot1 are of kinds the factor takes (see
+// FactorTakesKinds). Nothing to check while every variable is a pose.
+void CheckFactorKinds(const Factor& factor, const Values& values,
+                      std::size_t slot0, std::size_t slot1);
 
 // Calls visit(blocks) with the factor linearized at the variables of
 // `values` at slots s0 and s1 (s1 = s0 for a unary factor), the blocks of

@@ -25,8 +25,8 @@ enum class FactorType : std::uint8_t {
 
 inline constexpr int kNumFactorTypes = 8;
 inline constexpr std::array<FactorType, kNumFactorTypes> kAllFactorTypes = {
-    FactorType::kOdom,    FactorType::kBetween, FactorType::kGps,
-    FactorType::kGpsXy,   FactorType::kPrior,   FactorType::kRange,
+    FactorType::kOdom,    FactorType::kBetween,     FactorType::kGps,
+    FactorType::kGpsXy,   FactorType::kPrior,       FactorType::kRange,
     FactorType::kHeading, FactorType::kBearingRange};
 
 // "odom", "between", "gps", "gps_xy", "prior", "range", "heading",

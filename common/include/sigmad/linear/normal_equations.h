@@ -58,6 +58,16 @@ class NormalEquations {
     std::uint32_t block_row[3];  // (0,0), (1,1), (lo,hi) row offset in column
   };
 
+  // The construction's steps: each factor's slots (and its kinds checked),
+  // returning the row blocks above the diagonal of each block column; H's
+  // pattern; where each factor's blocks start in their columns.
+  std::vector<std::vector<std::uint32_t>> CollectFactorSlots(
+      const FactorGraph& graph, const Values& values);
+  void BuildPattern(const std::vector<std::vector<std::uint32_t>>& above,
+                    const std::vector<std::uint32_t>& rows_above);
+  void SetBlockRows(const std::vector<std::vector<std::uint32_t>>& above,
+                    const std::vector<std::uint32_t>& rows_above);
+
   // Adds a factor's blocks H00, H11 (binary only) and H01 = ∂²/∂x0∂x1.
   void AddFactorBlocks(const FactorSlots& s, bool binary, const Matrix3& H00,
                        const Matrix3& H11, const Matrix3& H01);
