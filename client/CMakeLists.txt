@@ -55,6 +55,9 @@ add_library(sigmad_cli STATIC
   # The experiments: reproduce (the paper), --plaza, --features.
   cli/reproduce/reproduce_command.cpp
   cli/reproduce/reproduce_plaza.cpp
+  cli/reproduce/reproduce_rows.cpp
+  cli/reproduce/reproduce_mrclam.cpp
+  cli/reproduce/mrclam_recipes.cpp
   cli/reproduce/reproduce_features.cpp
   cli/reproduce/feature_bound.cpp
   # Terminal and output helpers.

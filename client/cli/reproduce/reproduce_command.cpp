@@ -16,6 +16,7 @@
 #include "cli/output/progress_bar.h"
 #include "cli/plot/svg_plot.h"
 #include "cli/reproduce/reproduce_features.h"
+#include "cli/reproduce/reproduce_mrclam.h"
 #include "cli/reproduce/reproduce_plaza.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
@@ -37,6 +38,9 @@ struct ReproduceFlags {
   bool json = false;
   bool plaza = false;
   PlazaReproduceFlags plaza_flags;
+  bool mrclam = false;
+  MrclamReproduceFlags mrclam_flags;
+  int window = 0;  // 0: the chosen form's default
   bool features = false;
 };
 
@@ -358,8 +362,67 @@ void AddSizeFlags(CLI::App* cmd, ReproduceFlags& flags) {
       ->capture_default_str();
 }
 
-// --features, --plaza or the paper's Table I.
+int RunMrclam(const ReproduceFlags& flags) {
+  MrclamReproduceFlags mrclam = flags.mrclam_flags;
+  if (mrclam.data.empty()) {
+    mrclam.data = DataDir("mrclam/MRCLAM_Dataset6", "--mrclam-data").string();
+  }
+  mrclam.out = flags.out;
+  mrclam.threads = flags.threads;
+  mrclam.json = flags.json;
+  if (flags.window > 0) mrclam.window = flags.window;
+  if (flags.iterations_given) mrclam.iterations = flags.iterations;
+  return RunReproduceMrclam(mrclam);
+}
+
+// The forms other than Table I (--plaza, --mrclam, --features) and their
+// flags.
+void AddFormFlags(CLI::App* cmd, ReproduceFlags& flags) {
+  cmd->add_flag("--plaza", flags.plaza,
+                "Instead: the real-robot result on the Plaza runs. Train on "
+                "the first 60 % of Plaza1's windows, test on the rest, on "
+                "Plaza2 and on each whole run; rows dead reckoning, GTSAM's "
+                "example settings, mle, mle-features, fd, ift, LEO, "
+                "features-fd, features-ift (odometry noise per second and "
+                "of turn, range noise and bias of range and beacon); writes "
+                "plaza.csv and plaza_trajectory.svg");
+  CLI::Option* mrclam = cmd->add_flag(
+      "--mrclam", flags.mrclam,
+      "Instead: the real-robot result on MRCLAM Dataset 6, known "
+      "landmarks. Train on the first 60 % of the windows of robots 1-3, "
+      "test on their other windows and on all of robots 4 and 5; rows dead "
+      "reckoning, hand settings, mle, fd, ift, mle-features, features-fd, "
+      "features-ift (odometry noise per second and of speed, range noise of "
+      "range, per-robot bearing bias, a Huber kernel), LEO; writes "
+      "mrclam.csv, mrclam_trajectory.svg and model-NAME.json per row "
+      "(slam and cooperative are not built)");
+  mrclam->excludes("--plaza");
+  cmd->add_flag("--features", flags.features,
+                "Instead: the feature-model check on nav2d h1 (noise growing "
+                "with odometry distance and turn, gps noise with a per-fix "
+                "quality): per seed (1, 2, 3), rows oracle, mle-features, "
+                "homoscedastic-fd, features-fd, features-ift; test RMSE and "
+                "the learned phi [default --iterations 30]");
+  cmd->add_option(
+         "--plaza-data", flags.plaza_flags.data,
+         "Folder of the Plaza files (--plaza). " + DataDirRule("plaza"))
+      ->default_str(DataDirDefault("plaza"));
+  cmd->add_option("--mrclam-data", flags.mrclam_flags.data,
+                  "Folder of the MRCLAM files (--mrclam). " +
+                      DataDirRule("mrclam/MRCLAM_Dataset6"))
+      ->default_str(DataDirDefault("mrclam/MRCLAM_Dataset6"));
+  cmd->add_option("--window", flags.window,
+                  "Poses per window [default: --plaza 500, --mrclam 600]")
+      ->check(CLI::Range(2, 100000));
+  cmd->add_flag("--quick", flags.mrclam_flags.quick,
+                "With --mrclam: a smoke run (windows of 100 poses, the "
+                "first 5 of each robot, 2 iterations)")
+      ->needs(mrclam);
+}
+
+// --features, --plaza, --mrclam or the paper's Table I.
 int RunChosen(const ReproduceFlags& flags) {
+  if (flags.mrclam) return RunMrclam(flags);
   if (flags.features) {
     FeatureReproduceFlags f;
     f.threads = flags.threads;
@@ -374,6 +437,7 @@ int RunChosen(const ReproduceFlags& flags) {
   plaza.out = flags.out;
   plaza.threads = flags.threads;
   plaza.json = flags.json;
+  if (flags.window > 0) plaza.window = flags.window;
   // The paper's default of 100 is for 6 sigmas; Plaza's 7 entries converge
   // in far fewer LM iterations.
   plaza.iterations = flags.iterations_given ? flags.iterations : 20;
@@ -396,8 +460,9 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--out,-o", flags->out, "Output directory")
       ->capture_default_str();
   CLI::Option* iterations =
-      cmd->add_option("--iterations", flags->iterations,
-                      "Training iterations [default: 100, --plaza 20]")
+      cmd->add_option(
+             "--iterations", flags->iterations,
+             "Training iterations [default: 100, --plaza 20, --mrclam 10]")
           ->check(CLI::PositiveNumber);
   AddSizeFlags(cmd, *flags);
   cmd->add_option("--threads", flags->threads,
@@ -411,29 +476,13 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
                 "parameters, time_per_iteration_s, iterations, note, "
                 "plaza1_test, plaza2, plaza1_whole, plaza2_whole}]}; with "
                 "--features an object {seeds: [{seed, rows: [{model, test, "
-                "phi, time_per_iteration_s}], checks}]}");
-  cmd->add_flag("--plaza", flags->plaza,
-                "Instead: the real-robot result on the Plaza runs. Train on "
-                "the first 60 % of Plaza1's windows, test on the rest, on "
-                "Plaza2 and on each whole run; rows dead reckoning, GTSAM's "
-                "example settings, mle, mle-features, fd, ift, LEO, "
-                "features-fd, features-ift (odometry noise per second and "
-                "of turn, range noise and bias of range and beacon); writes "
-                "plaza.csv and plaza_trajectory.svg");
-  cmd->add_flag("--features", flags->features,
-                "Instead: the feature-model check on nav2d h1 (noise growing "
-                "with odometry distance and turn, gps noise with a per-fix "
-                "quality): per seed (1, 2, 3), rows oracle, mle-features, "
-                "homoscedastic-fd, features-fd, features-ift; test RMSE and "
-                "the learned phi [default --iterations 30]");
-  cmd->add_option(
-         "--plaza-data", flags->plaza_flags.data,
-         "Folder of the Plaza files (--plaza). " + DataDirRule("plaza"))
-      ->default_str(DataDirDefault("plaza"));
-  cmd->add_option("--window", flags->plaza_flags.window,
-                  "Poses per Plaza window (--plaza)")
-      ->capture_default_str()
-      ->check(CLI::Range(2, 100000));
+                "phi, time_per_iteration_s}], checks}]}; with --mrclam an "
+                "object {settings: [{setting: known, train, iterations, "
+                "rows: [{model, parameters, time_per_iteration_s, "
+                "iterations, note, test_same_robots, test_other_robots}]}], "
+                "not_built, online_loss}, each test set {rmse_xy, "
+                "online_rmse_xy, rmse_heading, online_rmse_heading}");
+  AddFormFlags(cmd, *flags);
   cmd->callback([flags, iterations, &run] {
     flags->iterations_given = iterations->count() > 0;
     run = [flags] { return RunChosen(*flags); };

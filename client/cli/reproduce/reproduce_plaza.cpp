@@ -13,6 +13,7 @@
 #include "cli/files/learning_run.h"
 #include "cli/output/progress_bar.h"
 #include "cli/plot/svg_plot.h"
+#include "cli/reproduce/reproduce_rows.h"
 #include "sigmad/data/plaza.h"
 #include "sigmad/error.h"
 #include "sigmad/learn/mle.h"
@@ -22,6 +23,7 @@ namespace sigmad::cli {
 namespace {
 
 using nlohmann::json;
+using Row = ReproduceRow;
 
 // The model learning starts from: GTSAM's example odometry sigmas, no
 // scale error, range σ 2 m with no bias under Huber c = 3 (whitened).
@@ -34,8 +36,6 @@ ObservationModel InitialModel() {
   m.SetRobust(FactorType::kRange, RobustKernel::Make(RobustKind::kHuber, 3.0));
   return m;
 }
-
-constexpr int kPolish = 3;
 
 const std::vector<std::string> kLearn = {
     "odom.sigma", "odom.scale", "range.sigma", "range.bias", "range.huber"};
@@ -85,39 +85,6 @@ ObservationModel AtRate(ObservationModel model, double from_dt, double to_dt) {
   return model;
 }
 
-// The trajectories without their ranges: what dead reckoning has.
-std::vector<Trajectory> WithoutRanges(const std::vector<Trajectory>& runs) {
-  std::vector<Trajectory> out;
-  for (const Trajectory& t : runs) {
-    Trajectory odometry;
-    odometry.name = t.name;
-    odometry.ground_truth = t.ground_truth;
-    odometry.ground_truth_heading = t.ground_truth_heading;
-    for (std::size_t k = 0; k < t.num_steps(); ++k) {
-      std::vector<Factor> step;
-      for (const Factor& f : t.StepFactors(k)) {
-        if (f.type != FactorType::kRange) step.push_back(f);
-      }
-      odometry.AddStep(step);
-    }
-    out.push_back(std::move(odometry));
-  }
-  return out;
-}
-
-struct Row {
-  Row(std::string name, ObservationModel m)
-      : model(std::move(name)), learned(std::move(m)) {}
-
-  std::string model;
-  ObservationModel learned;
-  json parameters = json::object();
-  double time_per_iteration_s = 0.0;
-  int iterations = 0;
-  std::string note;
-  json results = json::object();
-};
-
 struct TestSets {
   std::vector<Trajectory> plaza1_test, plaza2, plaza1_whole, plaza2_whole;
   double dt1 = 0.2, dt2 = 0.1;
@@ -138,71 +105,14 @@ void Evaluate(Row& row, const TestSets& sets, bool dead_reckoning,
       per_step ? row.learned : AtRate(row.learned, sets.dt1, sets.dt2);
   const auto eval = [&](const std::vector<Trajectory>& runs,
                         const ObservationModel& m) {
-    return dead_reckoning ? Accuracy(WithoutRanges(runs), m, pool)
-                          : Accuracy(runs, m, pool);
+    return dead_reckoning
+               ? Accuracy(WithoutFactors(runs, FactorType::kRange), m, pool)
+               : Accuracy(runs, m, pool);
   };
   row.results["plaza1_test"] = eval(sets.plaza1_test, row.learned);
   row.results["plaza2"] = eval(sets.plaza2, at2);
   row.results["plaza1_whole"] = eval(sets.plaza1_whole, row.learned);
   row.results["plaza2_whole"] = eval(sets.plaza2_whole, at2);
-}
-
-// θ by name: the entries of `learn` (a kernel's threshold under the name
-// of the model's kernel), w = 0 where the model has no such term.
-json ParametersJson(const ObservationModel& m,
-                    const std::vector<std::string>& learn) {
-  std::vector<std::string> names = learn;
-  std::replace(names.begin(), names.end(), std::string("range.huber"),
-               std::string("range.robust"));
-  const ModelParameters p(names, m);
-  const Eigen::VectorXd v = p.ToVector(m);
-  json out = json::object();
-  for (int k = 0; k < p.size(); ++k) out[p.Name(k)] = v[k];
-  return out;
-}
-
-// What a learned row learns, from where.
-struct Recipe {
-  std::vector<std::string> learn;
-  ObservationModel start;
-};
-
-Row Learned(const std::string& name, LearnMethod method, int iterations,
-            const Recipe& recipe, const std::vector<Trajectory>& train,
-            ThreadPool& pool, ProgressBar& bar) {
-  TrainerOptions options;
-  options.method = method;
-  options.iterations = iterations;
-  options.learn = recipe.learn;
-  // The paper's loss: 11 windows × 500 poses do not overfit 7 numbers.
-  options.anchor_weight = 0.0;
-  // The smoother in the loop is polished (kPolish full relinearizations
-  // after each replay) so that x̂ is the optimum the implicit-function
-  // gradient assumes; measured here, unpolished fluid relinearization left
-  // ift at 1.03 m and fd at 0.64 m on held-out Plaza1, polished both reach
-  // 0.54 m. Test accuracy is always the plain iSAM2's.
-  options.gradient.polish_iterations = kPolish;
-  Trainer trainer(options, pool);
-  const TrainerSummary s = trainer.Train(
-      train, recipe.start, nullptr, [&](const IterationRecord& r) {
-        bar.SetStatus(name + " iteration " + std::to_string(r.iteration + 1) +
-                      "/" + std::to_string(iterations));
-        return true;
-      });
-  Row row(name, s.learned);
-  row.time_per_iteration_s = s.median_iteration_s;
-  row.iterations = s.iterations;
-  row.note = s.termination;
-  if (method == LearnMethod::kLeo) {
-    row.note += "; sigmas only (scale, bias, c held at the start)";
-  }
-  return row;
-}
-
-void WriteText(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw IoError("cannot write " + path.string());
 }
 
 // A test window under the best learned model, its ground truth and dead
@@ -212,28 +122,21 @@ std::string TrajectorySvg(const Trajectory& t, const ObservationModel& model,
   Isam2 smoother;
   ReplayResult learned, dead;
   ReplayTrajectory(t, &model, &smoother, &learned);
-  const std::vector<Trajectory> odometry = WithoutRanges({t});
+  const std::vector<Trajectory> odometry =
+      WithoutFactors({t}, FactorType::kRange);
   ReplayTrajectory(odometry[0], &model, &smoother, &dead);
   LineChart chart;
   chart.title = title;
   chart.x_label = "x (m)";
   chart.y_label = "y (m)";
   chart.equal_aspect = true;
-  const auto series = [](const std::string& label,
-                         const std::vector<SE2>& poses, const char* color) {
-    Series s{label, {}, {}, color};
-    for (const SE2& p : poses) {
-      s.x.push_back(p.x());
-      s.y.push_back(p.y());
-    }
-    return s;
-  };
-  chart.series.push_back(series("ground truth (RTK)", t.ground_truth, "#222"));
-  chart.series.push_back(series("dead reckoning", dead.smoothed, "#aaa"));
   chart.series.push_back(
-      series("learned (fd), smoothed", learned.smoothed, "#1f77b4"));
+      PoseSeries("ground truth (RTK)", t.ground_truth, "#222"));
+  chart.series.push_back(PoseSeries("dead reckoning", dead.smoothed, "#aaa"));
   chart.series.push_back(
-      series("learned (fd), online", learned.online, "#ff7f0e"));
+      PoseSeries("learned (fd), smoothed", learned.smoothed, "#1f77b4"));
+  chart.series.push_back(
+      PoseSeries("learned (fd), online", learned.online, "#ff7f0e"));
   Series b{"beacons", {}, {}, "#d62728", true, 4.0};
   for (const auto& [id, p] : beacons) {
     b.x.push_back(p.x());
@@ -313,23 +216,17 @@ std::vector<Row> ComputeRows(const PlazaData& d, int iterations, bool quiet,
   bar.Update(1, "gtsam-example");
   rows.emplace_back("gtsam-example", PlazaOptions::DefaultModel());
   Evaluate(rows.back(), d.sets, false, true, pool);
-  const Recipe plain{kLearn, InitialModel()};
-  const Recipe features{kFeatureLearn, FeatureInitialModel(d.sets.dt1)};
+  const RowRecipe plain{kLearn, InitialModel()};
+  const RowRecipe features{kFeatureLearn, FeatureInitialModel(d.sets.dt1)};
   int done = 2;
   for (const auto& [name, recipe] :
        {std::pair{"mle", &plain}, std::pair{"mle-features", &features}}) {
     bar.Update(done++, name);
-    std::vector<std::string> kept;
-    rows.emplace_back(
-        name,
-        MaximumLikelihoodModel(
-            d.train, ModelParameters(recipe->learn, recipe->start), &kept));
-    rows.back().note = "closed form; no closed form (kept at the start):";
-    for (const std::string& k : kept) rows.back().note += " " + k;
+    rows.push_back(MleRow(name, *recipe, d.train));
     // The feature model is per second already.
     Evaluate(rows.back(), d.sets, false, recipe == &features, pool);
   }
-  const std::tuple<const char*, LearnMethod, const Recipe*> learners[] = {
+  const std::tuple<const char*, LearnMethod, const RowRecipe*> learners[] = {
       {"fd", LearnMethod::kFd, &plain},
       {"ift", LearnMethod::kIft, &plain},
       {"leo", LearnMethod::kLeo, &plain},
@@ -338,7 +235,7 @@ std::vector<Row> ComputeRows(const PlazaData& d, int iterations, bool quiet,
   for (const auto& [name, method, recipe] : learners) {
     bar.Update(done++, name);
     rows.push_back(
-        Learned(name, method, iterations, *recipe, d.train, pool, bar));
+        LearnRow(name, method, iterations, *recipe, d.train, pool, bar));
     Evaluate(rows.back(), d.sets, false, recipe == &features, pool);
   }
   bar.Finish();

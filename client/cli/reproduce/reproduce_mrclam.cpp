@@ -1,0 +1,319 @@
+#include "cli/reproduce/reproduce_mrclam.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "cli/reproduce/mrclam_recipes.h"
+#include "cli/reproduce/reproduce_rows.h"
+#include "sigmad/data/mrclam_dataset.h"
+#include "sigmad/proto/model_json.h"
+#include "sigmad/solve/trajectory_replay.h"
+
+namespace sigmad::cli {
+namespace {
+
+using nlohmann::json;
+using Row = ReproduceRow;
+
+const char* const kSets[] = {"test_same_robots", "test_other_robots"};
+
+// The experiment's data: every robot's windows, split.
+struct MrclamData {
+  Dataset all;  // robots 1-5, each robot's windows in order
+  std::vector<Trajectory> train, test_same, test_other;
+  // The windows of robots 4 and 5 the figure shows (in all.trajectories).
+  std::size_t figure[2] = {0, 0};
+  int window = 0;
+  int windows_per_robot[kMrclamRobots] = {};
+};
+
+MrclamData LoadMrclam(const std::string& dir, int window, int max_windows) {
+  const std::vector<int> robots = {1, 2, 3, 4, 5};
+  const MrclamLog log = ReadMrclamLog(dir, robots);
+  MrclamImportOptions import;
+  import.robots = robots;
+  import.window = window;
+  const std::vector<MrclamRun> runs = ImportMrclam(log, import);
+  MrclamData d;
+  d.window = window;
+  d.all = MrclamToDataset(runs, log);
+  std::size_t next = 0;
+  for (const MrclamRun& run : runs) {
+    const std::size_t n = run.windows.size();
+    const std::size_t used =
+        max_windows > 0 ? std::min<std::size_t>(n, max_windows) : n;
+    const Trajectory* first = &d.all.trajectories[next];
+    d.windows_per_robot[run.robot - 1] = static_cast<int>(used);
+    // Robots 1-3: the first 60 % of the windows (rounded) train.
+    const std::size_t n_train =
+        run.robot <= 3 ? std::max<std::size_t>(1, std::lround(0.6 * used)) : 0;
+    for (std::size_t w = 0; w < used; ++w) {
+      const Trajectory& t = first[w];
+      if (run.robot > 3) {
+        d.test_other.push_back(t);
+      } else if (w < n_train) {
+        d.train.push_back(t);
+      } else {
+        d.test_same.push_back(t);
+      }
+    }
+    // The second window of robots 4 and 5 (the first when there is one).
+    if (run.robot >= 4) {
+      d.figure[run.robot - 4] = next + std::min<std::size_t>(1, used - 1);
+    }
+    next += n;
+  }
+  return d;
+}
+
+json Accuracy(const std::vector<Trajectory>& runs, const ObservationModel& m,
+              ThreadPool& pool) {
+  const ModelEvaluation e = EvaluateModel(runs, m, Isam2Options{}, pool);
+  return {{"rmse_xy", e.smoothed.rmse_t},
+          {"online_rmse_xy", e.online.rmse_t},
+          {"rmse_heading", e.smoothed.rmse_r},
+          {"online_rmse_heading", e.online.rmse_r}};
+}
+
+void Evaluate(Row& row, const MrclamData& d, bool dead_reckoning,
+              ThreadPool& pool) {
+  const auto eval = [&](const std::vector<Trajectory>& runs) {
+    return dead_reckoning
+               ? Accuracy(WithoutFactors(runs, FactorType::kBearingRange),
+                          row.learned, pool)
+               : Accuracy(runs, row.learned, pool);
+  };
+  row.results["test_same_robots"] = eval(d.test_same);
+  row.results["test_other_robots"] = eval(d.test_other);
+}
+
+// A row learned from the training windows.
+struct RowSpec {
+  const char* name;
+  LearnMethod method;  // kMle: the closed form
+  const RowRecipe* recipe;
+};
+
+// Every row, in the order of the table, evaluated on both test sets.
+std::vector<Row> ComputeRows(const MrclamData& d, int iterations, bool quiet,
+                             ThreadPool& pool) {
+  const RowRecipe plain = MrclamPlainRecipe();
+  const RowRecipe features = MrclamFeatureRecipe();
+  const RowSpec specs[] = {{"mle", LearnMethod::kMle, &plain},
+                           {"fd", LearnMethod::kFd, &plain},
+                           {"ift", LearnMethod::kIft, &plain},
+                           {"mle-features", LearnMethod::kMle, &features},
+                           {"features-fd", LearnMethod::kFd, &features},
+                           {"features-ift", LearnMethod::kIft, &features},
+                           {"leo", LearnMethod::kLeo, &plain}};
+  ProgressBar bar(2 + static_cast<int>(std::size(specs)), !quiet,
+                  "reproduce mrclam");
+  std::vector<Row> rows;
+  rows.emplace_back("dead-reckoning", MrclamDatasetOptions::HandModel());
+  Evaluate(rows.back(), d, true, pool);
+  bar.Update(1, "hand");
+  rows.emplace_back("hand", MrclamDatasetOptions::HandModel());
+  Evaluate(rows.back(), d, false, pool);
+  rows.back().parameters = ParametersJson(rows.back().learned, plain.learn);
+  int done = 2;
+  for (const RowSpec& spec : specs) {
+    bar.Update(done++, spec.name);
+    rows.push_back(spec.method == LearnMethod::kMle
+                       ? MleRow(spec.name, *spec.recipe, d.train)
+                       : LearnRow(spec.name, spec.method, iterations,
+                                  *spec.recipe, d.train, pool, bar));
+    Evaluate(rows.back(), d, false, pool);
+    rows.back().parameters =
+        ParametersJson(rows.back().learned, spec.recipe->learn);
+  }
+  bar.Finish();
+  return rows;
+}
+
+const Row& Named(const std::vector<Row>& rows, const std::string& name) {
+  return *std::find_if(rows.begin(), rows.end(),
+                       [&](const Row& r) { return r.model == name; });
+}
+
+// Robots 4 and 5 over the same minute: the truth, and the online estimates
+// of the hand settings and of features-ift, among the landmarks.
+std::string FigureSvg(const MrclamData& d, const std::vector<Row>& rows) {
+  LineChart chart;
+  chart.title =
+      "robots 4 and 5 (held out), online: hand settings and "
+      "features-ift; landmarks in red";
+  chart.x_label = "x (m)";
+  chart.y_label = "y (m)";
+  chart.equal_aspect = true;
+  const char* truth[] = {"#222", "#666"};
+  const char* hand[] = {"#bbb", "#ddd"};
+  const char* learned[] = {"#1f77b4", "#ff7f0e"};
+  Isam2 smoother;
+  for (int i = 0; i < 2; ++i) {
+    const Trajectory& t = d.all.trajectories[d.figure[i]];
+    const std::string robot = "robot " + std::to_string(4 + i);
+    ReplayResult by_hand, by_features;
+    ReplayTrajectory(t, &Named(rows, "hand").learned, &smoother, &by_hand);
+    ReplayTrajectory(t, &Named(rows, "features-ift").learned, &smoother,
+                     &by_features);
+    chart.series.push_back(
+        PoseSeries(robot + ": ground truth (Vicon)", t.ground_truth, truth[i]));
+    chart.series.push_back(
+        PoseSeries(robot + ": hand settings", by_hand.online, hand[i]));
+    chart.series.push_back(
+        PoseSeries(robot + ": features-ift", by_features.online, learned[i]));
+  }
+  Series marks{"landmarks (surveyed)", {}, {}, "#d62728", true, 4.0};
+  for (const auto& [id, p] : d.all.beacons) {
+    marks.x.push_back(p.x());
+    marks.y.push_back(p.y());
+  }
+  chart.series.push_back(marks);
+  return RenderSvg(chart, 720, 560);
+}
+
+std::string Cell(const json& set, const char* smoothed, const char* online,
+                 int digits) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << set[smoothed].get<double>()
+      << " / " << set[online].get<double>();
+  return out.str();
+}
+
+void PrintTable(const std::vector<Row>& rows) {
+  std::cout << "RMSE_xy (m) and RMSE heading (rad), smoothed / online\n"
+            << std::left << std::setw(20) << "model" << std::setw(17)
+            << "same xy" << std::setw(17) << "same heading" << std::setw(17)
+            << "other xy" << std::setw(17) << "other heading"
+            << "s/iteration\n";
+  for (const Row& r : rows) {
+    std::cout << std::setw(20) << r.model;
+    for (const char* set : kSets) {
+      const json& s = r.results[set];
+      std::cout << std::setw(17) << Cell(s, "rmse_xy", "online_rmse_xy", 3)
+                << std::setw(17)
+                << Cell(s, "rmse_heading", "online_rmse_heading", 4);
+    }
+    if (r.iterations > 0) {
+      std::cout << std::fixed << std::setprecision(3) << r.time_per_iteration_s;
+    }
+    std::cout << "\n";
+  }
+}
+
+// mrclam.csv, the model files, and the rows as the --json form.
+json WriteRows(const std::vector<Row>& rows, const std::filesystem::path& out) {
+  std::ostringstream csv;
+  csv << std::setprecision(6)
+      << "setting,model,set,rmse_xy,online_rmse_xy,rmse_heading,"
+         "online_rmse_heading,time_per_iteration_s\n";
+  json rows_json = json::array();
+  for (const Row& r : rows) {
+    for (const char* set : kSets) {
+      const json& s = r.results[set];
+      csv << "known," << r.model << "," << set << ","
+          << s["rmse_xy"].get<double>() << ","
+          << s["online_rmse_xy"].get<double>() << ","
+          << s["rmse_heading"].get<double>() << ","
+          << s["online_rmse_heading"].get<double>() << ","
+          << r.time_per_iteration_s << "\n";
+    }
+    if (r.model != "dead-reckoning") {
+      WriteModelFile({r.model, r.learned, r.rescaled, r.scale},
+                     (out / ("model-" + r.model + ".json")).string());
+    }
+    json row = {{"model", r.model},
+                {"parameters", r.parameters},
+                {"time_per_iteration_s", r.time_per_iteration_s},
+                {"iterations", r.iterations},
+                {"note", r.note}};
+    for (const auto& [set, value] : r.results.items()) row[set] = value;
+    rows_json.push_back(std::move(row));
+  }
+  WriteText(out / "mrclam.csv", csv.str());
+  return rows_json;
+}
+
+constexpr const char* kNotBuilt =
+    "the slam (landmarks unknown) and cooperative (robot-robot factors) "
+    "settings are not built yet: known landmarks only";
+constexpr const char* kNoIftOnline =
+    "no ift-online rows: the ift gradient needs the smoothed loss (sigmactl "
+    "learn --loss online takes fd only)";
+
+json TrainJson(const MrclamData& d) {
+  json per_robot = json::object();
+  for (int r = 0; r < kMrclamRobots; ++r) {
+    per_robot[std::to_string(r + 1)] = d.windows_per_robot[r];
+  }
+  return {{"robots", {1, 2, 3}},
+          {"fraction", 0.6},
+          {"window", d.window},
+          {"windows", d.train.size()},
+          {"windows_per_robot", per_robot},
+          {"test_same_robots_windows", d.test_same.size()},
+          {"test_other_robots_windows", d.test_other.size()}};
+}
+
+void PrintReport(const MrclamData& d, const std::vector<Row>& rows,
+                 int iterations, const std::filesystem::path& out) {
+  std::cout << "known landmarks: train on the first 60 % of the windows of "
+               "robots 1-3 ("
+            << d.train.size() << " windows of " << d.window
+            << " poses at 10 Hz); test on their other " << d.test_same.size()
+            << " (same robots) and all " << d.test_other.size()
+            << " of robots 4 and 5 (other robots)\n"
+            << "each window starts at its Vicon truth; learned rows: "
+            << iterations << " LM iterations from the hand settings\n\n";
+  PrintTable(rows);
+  std::cout << "\n";
+  for (const Row& r : rows) {
+    std::cout << std::left << std::setw(20) << r.model << r.parameters.dump()
+              << (r.note.empty() ? "" : "  (" + r.note + ")") << "\n";
+  }
+  std::cout << "\n"
+            << kNotBuilt << "\n"
+            << kNoIftOnline << "\n"
+            << "Wrote " << (out / "mrclam.csv").string() << ", "
+            << (out / "mrclam_trajectory.svg").string() << " and the models as "
+            << (out / "model-*.json").string() << "\n";
+}
+
+}  // namespace
+
+int RunReproduceMrclam(const MrclamReproduceFlags& flags) {
+  const int threads = flags.threads > 0
+                          ? flags.threads
+                          : std::max(1u, std::thread::hardware_concurrency());
+  ThreadPool pool(threads);
+  const int window = flags.quick ? 100 : flags.window;
+  const int iterations = flags.quick ? 2 : flags.iterations;
+  const MrclamData d = LoadMrclam(flags.data, window, flags.quick ? 5 : 0);
+  const std::vector<Row> rows = ComputeRows(d, iterations, flags.json, pool);
+  const std::filesystem::path out(flags.out);
+  std::filesystem::create_directories(out);
+  const json rows_json = WriteRows(rows, out);
+  WriteText(out / "mrclam_trajectory.svg", FigureSvg(d, rows));
+  if (!flags.json) {
+    PrintReport(d, rows, iterations, out);
+    return 0;
+  }
+  std::cout << json{{"settings",
+                     {{{"setting", "known"},
+                       {"train", TrainJson(d)},
+                       {"iterations", iterations},
+                       {"rows", rows_json}}}},
+                    {"not_built", kNotBuilt},
+                    {"online_loss", kNoIftOnline}}
+                   .dump()
+            << "\n";
+  return 0;
+}
+
+}  // namespace sigmad::cli
