@@ -699,7 +699,8 @@ TEST(SigmactlHelp, ReproduceJsonSaysWhatEachFormPrints) {
   }
   for (const char* part :
        {"Table I as an array of rows", "with --plaza an object {train,",
-        "with --features an object {seeds:"}) {
+        "with --features an object {seeds:",
+        "with --mrclam an object {settings: [{setting: known,"}) {
     EXPECT_NE(joined.find(part), std::string::npos) << part << "\n" << joined;
   }
 }

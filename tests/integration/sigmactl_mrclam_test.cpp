@@ -1,11 +1,13 @@
 // sigmactl import mrclam run as a user would, on Dataset 6 (data/mrclam):
 // the file read back with the dataset reader, solved, evaluated and
-// learned from; bad input refused naming the flag or the file.
+// learned from; bad input refused naming the flag or the file; and
+// reproduce --mrclam's smoke run (--quick): every row, file and field.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -158,6 +160,94 @@ TEST_F(SigmactlMrclam, BadInputNamesTheFlagOrTheFile) {
   EXPECT_EQ(empty.status, 1);
   EXPECT_NE(empty.out.find("Barcodes.dat"), std::string::npos) << empty.out;
   EXPECT_FALSE(std::filesystem::exists(Path("x.json")));
+}
+
+const std::vector<std::string> kReproduceRows = {"dead-reckoning",
+                                                 "hand",
+                                                 "mle",
+                                                 "fd",
+                                                 "ift",
+                                                 "mle-features",
+                                                 "features-fd",
+                                                 "features-ift",
+                                                 "fd-online",
+                                                 "features-fd-online",
+                                                 "leo"};
+
+TEST_F(SigmactlMrclam, ReproduceQuickGivesEveryRowFileAndField) {
+  const CommandResult r =
+      Sigmactl("reproduce --mrclam --mrclam-data " + MrclamDir() +
+               " --quick --threads 2 --json --out " + Path("r"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const nlohmann::json j = LastJsonLine(r.out);
+  ASSERT_EQ(j["settings"].size(), 1u) << j.dump();
+  const nlohmann::json& known = j["settings"][0];
+  EXPECT_EQ(known["setting"], "known");
+  // --quick: the first 5 windows of 100 poses of each robot; 3 of each of
+  // robots 1-3 train, their other 2 and robots 4 and 5's 10 test.
+  EXPECT_EQ(known["train"]["window"], 100);
+  EXPECT_EQ(known["train"]["windows"], 9);
+  EXPECT_EQ(known["train"]["test_same_robots_windows"], 6);
+  EXPECT_EQ(known["train"]["test_other_robots_windows"], 10);
+  std::vector<std::string> models;
+  for (const nlohmann::json& row : known["rows"]) {
+    models.push_back(row["model"]);
+    for (const char* set : {"test_same_robots", "test_other_robots"}) {
+      for (const char* figure : {"rmse_xy", "online_rmse_xy", "rmse_heading",
+                                 "online_rmse_heading"}) {
+        EXPECT_GT(row[set][figure].get<double>(), 0.0) << row.dump();
+      }
+    }
+  }
+  EXPECT_EQ(models, kReproduceRows);
+  // The hand settings as documented; the feature model's entries by name.
+  const nlohmann::json& hand = known["rows"][1]["parameters"];
+  EXPECT_EQ(hand["odom.x"], 0.01);
+  EXPECT_EQ(hand["odom.theta"], 0.02);
+  EXPECT_EQ(hand["bearing_range.bearing"], 0.02);
+  EXPECT_EQ(hand["bearing_range.range"], 0.15);
+  const nlohmann::json& features = known["rows"][7]["parameters"];
+  for (const char* entry :
+       {"odom.x@v", "bearing_range.range@range",
+        "bearing_range.bias_bearing@robot:2",
+        "bearing_range.bias_bearing@robot:3", "bearing_range.bias_range",
+        "bearing_range.cauchy"}) {
+    EXPECT_TRUE(features.contains(entry)) << entry << " " << features.dump();
+  }
+  EXPECT_GT(known["rows"][7]["iterations"].get<int>(), 0);
+  EXPECT_NE(j["not_built"].get<std::string>().find("cooperative"),
+            std::string::npos);
+  // The files: the CSV (a line per row and test set), the figure, and a
+  // model file per row but dead reckoning's, which eval reads.
+  std::ifstream csv(Path("r/mrclam.csv"));
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 2 * static_cast<int>(kReproduceRows.size()));
+  EXPECT_TRUE(std::filesystem::exists(Path("r/mrclam_trajectory.svg")));
+  EXPECT_FALSE(std::filesystem::exists(Path("r/model-dead-reckoning.json")));
+  for (std::size_t k = 1; k < kReproduceRows.size(); ++k) {
+    EXPECT_TRUE(
+        std::filesystem::exists(Path("r/model-" + kReproduceRows[k] + ".json")))
+        << kReproduceRows[k];
+  }
+  ASSERT_EQ(Sigmactl("import mrclam --dir " + MrclamDir() +
+                     " --robots 4 --window 100 --out " + Path("r4.json"))
+                .status,
+            0);
+  const CommandResult evaluated =
+      Sigmactl("eval " + Path("r4.json") + " --model " +
+               Path("r/model-features-ift.json") + " --threads 2 --json");
+  ASSERT_EQ(evaluated.status, 0) << evaluated.out;
+  EXPECT_GT(LastJsonLine(evaluated.out)["rmse_t"].get<double>(), 0.0);
+  // The text form says what is not built.
+  const CommandResult text =
+      Sigmactl("reproduce --mrclam --mrclam-data " + MrclamDir() +
+               " --quick --threads 2 --out " + Path("t"));
+  ASSERT_EQ(text.status, 0) << text.out;
+  EXPECT_NE(text.out.find("not built yet"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("no ift-online rows"), std::string::npos) << text.out;
+  // --quick is for --mrclam only.
+  EXPECT_EQ(Sigmactl("reproduce --quick --out " + Path("x")).status, 105);
 }
 
 }  // namespace

@@ -9,7 +9,8 @@ namespace sigmad::cli {
 RowRecipe MrclamPlainRecipe(LossMode loss) {
   return {{"odom.sigma", "bearing_range.sigma"},
           MrclamDatasetOptions::HandModel(),
-          loss};
+          loss,
+          kMrclamAnchor};
 }
 
 RowRecipe MrclamFeatureRecipe(LossMode loss) {
@@ -24,13 +25,14 @@ RowRecipe MrclamFeatureRecipe(LossMode loss) {
   m.SetBias(FactorType::kBearingRange, 0.0, 0);
   m.SetBias(FactorType::kBearingRange, 0.0, 1);
   m.SetRobust(FactorType::kBearingRange,
-              RobustKernel::Make(RobustKind::kHuber, 3.0));
+              RobustKernel::Make(RobustKind::kCauchy, 3.0));
   return {{"odom.sigma", "odom.sigma@v", "bearing_range.sigma",
            "bearing_range.range@range", "bearing_range.bias",
            "bearing_range.bias_bearing@robot:2",
-           "bearing_range.bias_bearing@robot:3", "bearing_range.huber"},
+           "bearing_range.bias_bearing@robot:3", "bearing_range.robust"},
           m,
-          loss};
+          loss,
+          kMrclamAnchor};
 }
 
 }  // namespace sigmad::cli

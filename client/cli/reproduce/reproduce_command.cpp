@@ -393,7 +393,8 @@ void AddFormFlags(CLI::App* cmd, ReproduceFlags& flags) {
       "test on their other windows and on all of robots 4 and 5; rows dead "
       "reckoning, hand settings, mle, fd, ift, mle-features, features-fd, "
       "features-ift (odometry noise per second and of speed, range noise of "
-      "range, per-robot bearing bias, a Huber kernel), LEO; writes "
+      "range, per-robot bearing bias, a Cauchy kernel), fd-online, "
+      "features-fd-online (fd on the online loss), LEO; writes "
       "mrclam.csv, mrclam_trajectory.svg and model-NAME.json per row "
       "(slam and cooperative are not built)");
   mrclam->excludes("--plaza");
@@ -462,7 +463,7 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
   CLI::Option* iterations =
       cmd->add_option(
              "--iterations", flags->iterations,
-             "Training iterations [default: 100, --plaza 20, --mrclam 10]")
+             "Training iterations [default: 100, --plaza 20, --mrclam 20]")
           ->check(CLI::PositiveNumber);
   AddSizeFlags(cmd, *flags);
   cmd->add_option("--threads", flags->threads,

@@ -105,13 +105,18 @@ std::vector<Row> ComputeRows(const MrclamData& d, int iterations, bool quiet,
                              ThreadPool& pool) {
   const RowRecipe plain = MrclamPlainRecipe();
   const RowRecipe features = MrclamFeatureRecipe();
-  const RowSpec specs[] = {{"mle", LearnMethod::kMle, &plain},
-                           {"fd", LearnMethod::kFd, &plain},
-                           {"ift", LearnMethod::kIft, &plain},
-                           {"mle-features", LearnMethod::kMle, &features},
-                           {"features-fd", LearnMethod::kFd, &features},
-                           {"features-ift", LearnMethod::kIft, &features},
-                           {"leo", LearnMethod::kLeo, &plain}};
+  const RowRecipe plain_online = MrclamPlainRecipe(LossMode::kOnline);
+  const RowRecipe features_online = MrclamFeatureRecipe(LossMode::kOnline);
+  const RowSpec specs[] = {
+      {"mle", LearnMethod::kMle, &plain},
+      {"fd", LearnMethod::kFd, &plain},
+      {"ift", LearnMethod::kIft, &plain},
+      {"mle-features", LearnMethod::kMle, &features},
+      {"features-fd", LearnMethod::kFd, &features},
+      {"features-ift", LearnMethod::kIft, &features},
+      {"fd-online", LearnMethod::kFd, &plain_online},
+      {"features-fd-online", LearnMethod::kFd, &features_online},
+      {"leo", LearnMethod::kLeo, &plain}};
   ProgressBar bar(2 + static_cast<int>(std::size(specs)), !quiet,
                   "reproduce mrclam");
   std::vector<Row> rows;

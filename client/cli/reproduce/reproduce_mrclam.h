@@ -12,7 +12,7 @@ struct MrclamReproduceFlags {
   std::string data;  // the dataset's folder (RunChosen: DataDir's)
   std::string out = "reproduce";
   int window = 600;  // poses per window (10 Hz)
-  int iterations = 10;
+  int iterations = 20;
   int threads = 0;
   bool json = false;
   // A smoke run for tests: windows of 100 poses, the first 5 of each

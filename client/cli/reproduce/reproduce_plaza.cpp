@@ -216,6 +216,8 @@ std::vector<Row> ComputeRows(const PlazaData& d, int iterations, bool quiet,
   bar.Update(1, "gtsam-example");
   rows.emplace_back("gtsam-example", PlazaOptions::DefaultModel());
   Evaluate(rows.back(), d.sets, false, true, pool);
+  // The paper's loss (no prior): 11 windows × 500 poses do not overfit 7
+  // numbers.
   const RowRecipe plain{kLearn, InitialModel()};
   const RowRecipe features{kFeatureLearn, FeatureInitialModel(d.sets.dt1)};
   int done = 2;

@@ -16,9 +16,7 @@ ReproduceRow LearnRow(const std::string& name, LearnMethod method,
   options.iterations = iterations;
   options.learn = recipe.learn;
   options.loss = recipe.loss;
-  // The paper's loss: windows of hundreds of poses do not overfit a few
-  // numbers.
-  options.anchor_weight = 0.0;
+  options.anchor_weight = recipe.anchor_weight;
   options.gradient.polish_iterations = kReproducePolish;
   Trainer trainer(options, pool);
   const TrainerSummary s = trainer.Train(

@@ -48,11 +48,14 @@ struct RowRecipe {
   std::vector<std::string> learn;
   ObservationModel start;
   LossMode loss = LossMode::kSmoothed;
+  // κ of the prior κ‖T(θ) − T(θ_mle)‖² (TrainerOptions::anchor_weight); 0:
+  // the paper's plain loss.
+  double anchor_weight = 0.0;
 };
 
-// `method` through the smoother (polished kReproducePolish times, the
-// paper's plain loss: no prior) for `iterations` LM steps from the
-// recipe's start; the bar's status names the iteration.
+// `method` through the smoother (polished kReproducePolish times) for
+// `iterations` LM steps from the recipe's start; the bar's status names
+// the iteration.
 ReproduceRow LearnRow(const std::string& name, LearnMethod method,
                       int iterations, const RowRecipe& recipe,
                       std::span<const Trajectory> train, ThreadPool& pool,
