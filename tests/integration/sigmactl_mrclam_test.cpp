@@ -246,8 +246,15 @@ TEST_F(SigmactlMrclam, ReproduceQuickGivesEveryRowFileAndField) {
   ASSERT_EQ(text.status, 0) << text.out;
   EXPECT_NE(text.out.find("not built yet"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("no ift-online rows"), std::string::npos) << text.out;
-  // --quick is for --mrclam only.
-  EXPECT_EQ(Sigmactl("reproduce --quick --out " + Path("x")).status, 105);
+  // --quick is for --mrclam only, and --mrclam is not --plaza.
+  const CommandResult quick = Sigmactl("reproduce --quick --out " + Path("x"));
+  EXPECT_EQ(quick.status, 107);
+  EXPECT_NE(quick.out.find("--quick requires --mrclam"), std::string::npos)
+      << quick.out;
+  const CommandResult both =
+      Sigmactl("reproduce --mrclam --plaza --out " + Path("x"));
+  EXPECT_EQ(both.status, 108);
+  EXPECT_NE(both.out.find("excludes"), std::string::npos) << both.out;
 }
 
 }  // namespace

@@ -260,6 +260,7 @@ json TrainJson(const MrclamData& d) {
   return {{"robots", {1, 2, 3}},
           {"fraction", 0.6},
           {"window", d.window},
+          {"anchor_weight", kMrclamAnchor},
           {"windows", d.train.size()},
           {"windows_per_robot", per_robot},
           {"test_same_robots_windows", d.test_same.size()},
@@ -275,7 +276,9 @@ void PrintReport(const MrclamData& d, const std::vector<Row>& rows,
             << " (same robots) and all " << d.test_other.size()
             << " of robots 4 and 5 (other robots)\n"
             << "each window starts at its Vicon truth; learned rows: "
-            << iterations << " LM iterations from the hand settings\n\n";
+            << iterations
+            << " LM iterations from the hand settings, a prior kappa = "
+            << kMrclamAnchor << " to the MLE\n\n";
   PrintTable(rows);
   std::cout << "\n";
   for (const Row& r : rows) {
