@@ -7,7 +7,6 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
-#include <thread>
 
 #include "cli/files/data_dir.h"
 #include "cli/files/learning_run.h"
@@ -18,6 +17,7 @@
 #include "cli/reproduce/reproduce_features.h"
 #include "cli/reproduce/reproduce_mrclam.h"
 #include "cli/reproduce/reproduce_plaza.h"
+#include "cli/reproduce/reproduce_rows.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/model_json.h"
@@ -284,9 +284,7 @@ void PrintColumns(const std::vector<Recipe>& recipes,
 int RunReproduce(const ReproduceFlags& flags) {
   const std::filesystem::path out = flags.out;
   std::filesystem::create_directories(out);
-  const int threads = flags.threads > 0
-                          ? flags.threads
-                          : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = ReproduceThreads(flags.threads);
   ThreadPool pool(threads);
   const std::vector<Recipe> recipes = Recipes(flags.iterations);
   std::ostringstream csv;

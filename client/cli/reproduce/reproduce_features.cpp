@@ -5,9 +5,9 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "cli/reproduce/feature_bound.h"
+#include "cli/reproduce/reproduce_rows.h"
 #include "sigmad/data/nav2d.h"
 #include "sigmad/learn/mle.h"
 #include "sigmad/learn/trainer.h"
@@ -184,9 +184,7 @@ void PrintSeed(const SeedResult& r) {
 }  // namespace
 
 int RunReproduceFeatures(const FeatureReproduceFlags& flags) {
-  const int threads = flags.threads > 0
-                          ? flags.threads
-                          : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = ReproduceThreads(flags.threads);
   ThreadPool pool(threads);
   json seeds = json::array();
   for (std::uint64_t seed : flags.seeds) {

@@ -7,7 +7,6 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "cli/reproduce/mrclam_recipes.h"
 #include "cli/reproduce/reproduce_rows.h"
@@ -233,13 +232,7 @@ json WriteRows(const std::vector<Row>& rows, const std::filesystem::path& out) {
       WriteModelFile({r.model, r.learned, r.rescaled, r.scale},
                      (out / ("model-" + r.model + ".json")).string());
     }
-    json row = {{"model", r.model},
-                {"parameters", r.parameters},
-                {"time_per_iteration_s", r.time_per_iteration_s},
-                {"iterations", r.iterations},
-                {"note", r.note}};
-    for (const auto& [set, value] : r.results.items()) row[set] = value;
-    rows_json.push_back(std::move(row));
+    rows_json.push_back(RowJson(r));
   }
   WriteText(out / "mrclam.csv", csv.str());
   return rows_json;
@@ -296,9 +289,7 @@ void PrintReport(const MrclamData& d, const std::vector<Row>& rows,
 }  // namespace
 
 int RunReproduceMrclam(const MrclamReproduceFlags& flags) {
-  const int threads = flags.threads > 0
-                          ? flags.threads
-                          : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = ReproduceThreads(flags.threads);
   ThreadPool pool(threads);
   const int window = flags.quick ? 100 : flags.window;
   const int iterations = flags.quick ? 2 : flags.iterations;

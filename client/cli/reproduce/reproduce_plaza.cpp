@@ -8,7 +8,6 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "cli/files/learning_run.h"
 #include "cli/output/progress_bar.h"
@@ -264,13 +263,7 @@ json WriteRows(const std::vector<Row>& rows, const std::filesystem::path& out) {
           << r.results[set]["online_rmse_xy"].get<double>() << ","
           << r.time_per_iteration_s << "\n";
     }
-    json row = {{"model", r.model},
-                {"parameters", r.parameters},
-                {"time_per_iteration_s", r.time_per_iteration_s},
-                {"iterations", r.iterations},
-                {"note", r.note}};
-    for (const auto& [set, value] : r.results.items()) row[set] = value;
-    rows_json.push_back(std::move(row));
+    rows_json.push_back(RowJson(r));
   }
   WriteText(out / "plaza.csv", csv.str());
   return rows_json;
@@ -302,9 +295,7 @@ void PrintReport(const PlazaReproduceFlags& flags, const PlazaData& d,
 }  // namespace
 
 int RunReproducePlaza(const PlazaReproduceFlags& flags) {
-  const int threads = flags.threads > 0
-                          ? flags.threads
-                          : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = ReproduceThreads(flags.threads);
   ThreadPool pool(threads);
   const PlazaData d = LoadPlaza(flags);
   const std::vector<Row> rows =

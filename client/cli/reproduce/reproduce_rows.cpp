@@ -1,6 +1,8 @@
 #include "cli/reproduce/reproduce_rows.h"
 
+#include <algorithm>
 #include <fstream>
+#include <thread>
 
 #include "sigmad/error.h"
 #include "sigmad/learn/mle.h"
@@ -65,6 +67,16 @@ nlohmann::json ParametersJson(const ObservationModel& m,
   return out;
 }
 
+nlohmann::json RowJson(const ReproduceRow& r) {
+  nlohmann::json row = {{"model", r.model},
+                        {"parameters", r.parameters},
+                        {"time_per_iteration_s", r.time_per_iteration_s},
+                        {"iterations", r.iterations},
+                        {"note", r.note}};
+  for (const auto& [set, value] : r.results.items()) row[set] = value;
+  return row;
+}
+
 std::vector<Trajectory> WithoutFactors(const std::vector<Trajectory>& runs,
                                        FactorType type) {
   std::vector<Trajectory> out;
@@ -93,6 +105,12 @@ Series PoseSeries(const std::string& label, std::span<const SE2> poses,
     s.y.push_back(p.y());
   }
   return s;
+}
+
+int ReproduceThreads(int requested) {
+  return requested > 0 ? requested
+                       : static_cast<int>(
+                             std::max(1u, std::thread::hardware_concurrency()));
 }
 
 void WriteText(const std::filesystem::path& path, const std::string& text) {

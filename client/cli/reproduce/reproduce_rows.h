@@ -71,6 +71,10 @@ ReproduceRow MleRow(const std::string& name, const RowRecipe& recipe,
 nlohmann::json ParametersJson(const ObservationModel& m,
                               const std::vector<std::string>& learn);
 
+// The row as the --json forms print it: {model, parameters,
+// time_per_iteration_s, iterations, note} and each test set's results.
+nlohmann::json RowJson(const ReproduceRow& r);
+
 // The trajectories without their factors of `type`: dead reckoning's.
 std::vector<Trajectory> WithoutFactors(const std::vector<Trajectory>& runs,
                                        FactorType type);
@@ -78,6 +82,9 @@ std::vector<Trajectory> WithoutFactors(const std::vector<Trajectory>& runs,
 // The x, y of `poses` as a line.
 Series PoseSeries(const std::string& label, std::span<const SE2> poses,
                   const char* color);
+
+// The worker threads: `requested` when > 0, else every core.
+int ReproduceThreads(int requested);
 
 // Throws IoError when it cannot.
 void WriteText(const std::filesystem::path& path, const std::string& text);
