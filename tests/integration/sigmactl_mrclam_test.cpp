@@ -192,7 +192,8 @@ TEST_F(SigmactlMrclam, ReproduceQuickGivesEveryRowFileAndField) {
   std::vector<std::string> models;
   for (const nlohmann::json& row : known["rows"]) {
     models.push_back(row["model"]);
-    for (const char* set : {"test_same_robots", "test_other_robots"}) {
+    for (const char* set : {"test_same_robots", "test_other_robots",
+                            "robot4_whole", "robot5_whole"}) {
       for (const char* figure : {"rmse_xy", "online_rmse_xy", "rmse_heading",
                                  "online_rmse_heading"}) {
         EXPECT_GT(row[set][figure].get<double>(), 0.0) << row.dump();
@@ -222,7 +223,7 @@ TEST_F(SigmactlMrclam, ReproduceQuickGivesEveryRowFileAndField) {
   std::ifstream csv(Path("r/mrclam.csv"));
   int lines = 0;
   for (std::string line; std::getline(csv, line);) ++lines;
-  EXPECT_EQ(lines, 1 + 2 * static_cast<int>(kReproduceRows.size()));
+  EXPECT_EQ(lines, 1 + 4 * static_cast<int>(kReproduceRows.size()));
   EXPECT_TRUE(std::filesystem::exists(Path("r/mrclam_trajectory.svg")));
   EXPECT_FALSE(std::filesystem::exists(Path("r/model-dead-reckoning.json")));
   for (std::size_t k = 1; k < kReproduceRows.size(); ++k) {

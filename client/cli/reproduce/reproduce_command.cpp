@@ -384,18 +384,18 @@ void AddFormFlags(CLI::App* cmd, ReproduceFlags& flags) {
                 "features-fd, features-ift (odometry noise per second and "
                 "of turn, range noise and bias of range and beacon); writes "
                 "plaza.csv and plaza_trajectory.svg");
-  CLI::Option* mrclam = cmd->add_flag(
+  cmd->add_flag(
       "--mrclam", flags.mrclam,
       "Instead: the real-robot result on MRCLAM Dataset 6, known "
       "landmarks. Train on the first 60 % of the windows of robots 1-3, "
-      "test on their other windows and on all of robots 4 and 5; rows dead "
+      "test on their other windows, on all of robots 4 and 5 and on "
+      "each of their whole runs; rows dead "
       "reckoning, hand settings, mle, fd, ift, mle-features, features-fd, "
       "features-ift (odometry noise per second and of speed, range noise of "
       "range, per-robot bearing bias, a Cauchy kernel), fd-online, "
       "features-fd-online (fd on the online loss), LEO; writes "
       "mrclam.csv, mrclam_trajectory.svg and model-NAME.json per row "
       "(slam and cooperative are not built)");
-  mrclam->excludes("--plaza");
   cmd->add_flag("--features", flags.features,
                 "Instead: the feature-model check on nav2d h1 (noise growing "
                 "with odometry distance and turn, gps noise with a per-fix "
@@ -415,8 +415,7 @@ void AddFormFlags(CLI::App* cmd, ReproduceFlags& flags) {
       ->check(CLI::Range(2, 100000));
   cmd->add_flag("--quick", flags.mrclam_flags.quick,
                 "With --mrclam: a smoke run (windows of 100 poses, the "
-                "first 5 of each robot, 2 iterations)")
-      ->needs(mrclam);
+                "first 5 of each robot, 2 iterations)");
 }
 
 // --features, --plaza, --mrclam or the paper's Table I.
@@ -478,11 +477,20 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
                 "phi, time_per_iteration_s}], checks}]}; with --mrclam an "
                 "object {settings: [{setting: known, train, iterations, "
                 "rows: [{model, parameters, time_per_iteration_s, "
-                "iterations, note, test_same_robots, test_other_robots}]}], "
+                "iterations, note, test_same_robots, test_other_robots, "
+                "robot4_whole, robot5_whole}]}], "
                 "not_built, online_loss}, each test set {rmse_xy, "
                 "online_rmse_xy, rmse_heading, online_rmse_heading}");
   AddFormFlags(cmd, *flags);
   cmd->callback([flags, iterations, &run] {
+    // Checked here rather than by CLI11's excludes and needs, which would
+    // print on the flags' help lines.
+    if (flags->mrclam && flags->plaza) {
+      throw CLI::ExcludesError("--mrclam", "--plaza");
+    }
+    if (flags->mrclam_flags.quick && !flags->mrclam) {
+      throw CLI::RequiresError("--quick", "--mrclam");
+    }
     flags->iterations_given = iterations->count() > 0;
     run = [flags] { return RunChosen(*flags); };
   });

@@ -20,12 +20,18 @@ namespace {
 using nlohmann::json;
 using Row = ReproduceRow;
 
-const char* const kSets[] = {"test_same_robots", "test_other_robots"};
+// The test sets: the windows of robots 1-3 not trained on, every window
+// of robots 4 and 5, and each of their whole runs (pose 0 at its truth, as
+// the anchor GTSAM measured in issue 27 runs them).
+const char* const kSets[] = {"test_same_robots", "test_other_robots",
+                             "robot4_whole", "robot5_whole"};
+enum SetIndex { kSame, kOther, kRobot4Whole, kRobot5Whole };
 
 // The experiment's data: every robot's windows, split.
 struct MrclamData {
   Dataset all;  // robots 1-5, each robot's windows in order
-  std::vector<Trajectory> train, test_same, test_other;
+  std::vector<Trajectory> train;
+  std::vector<Trajectory> sets[std::size(kSets)];  // by SetIndex
   // The windows of robots 4 and 5 the figure shows (in all.trajectories).
   std::size_t figure[2] = {0, 0};
   int window = 0;
@@ -55,11 +61,11 @@ MrclamData LoadMrclam(const std::string& dir, int window, int max_windows) {
     for (std::size_t w = 0; w < used; ++w) {
       const Trajectory& t = first[w];
       if (run.robot > 3) {
-        d.test_other.push_back(t);
+        d.sets[kOther].push_back(t);
       } else if (w < n_train) {
         d.train.push_back(t);
       } else {
-        d.test_same.push_back(t);
+        d.sets[kSame].push_back(t);
       }
     }
     // The second window of robots 4 and 5 (the first when there is one).
@@ -68,6 +74,11 @@ MrclamData LoadMrclam(const std::string& dir, int window, int max_windows) {
     }
     next += n;
   }
+  MrclamImportOptions whole;
+  whole.robots = {4, 5};
+  const Dataset runs45 = MrclamToDataset(ImportMrclam(log, whole), log);
+  d.sets[kRobot4Whole] = {runs45.trajectories[0]};
+  d.sets[kRobot5Whole] = {runs45.trajectories[1]};
   return d;
 }
 
@@ -88,8 +99,9 @@ void Evaluate(Row& row, const MrclamData& d, bool dead_reckoning,
                           row.learned, pool)
                : Accuracy(runs, row.learned, pool);
   };
-  row.results["test_same_robots"] = eval(d.test_same);
-  row.results["test_other_robots"] = eval(d.test_other);
+  for (std::size_t k = 0; k < std::size(kSets); ++k) {
+    row.results[kSets[k]] = eval(d.sets[k]);
+  }
 }
 
 // A row learned from the training windows.
@@ -190,16 +202,20 @@ std::string Cell(const json& set, const char* smoothed, const char* online,
   return out.str();
 }
 
-void PrintTable(const std::vector<Row>& rows) {
-  std::cout << "RMSE_xy (m) and RMSE heading (rad), smoothed / online\n"
-            << std::left << std::setw(20) << "model" << std::setw(17)
-            << "same xy" << std::setw(17) << "same heading" << std::setw(17)
-            << "other xy" << std::setw(17) << "other heading"
+// The table of two sets: RMSE_xy and heading of each, then the time per
+// iteration.
+void PrintTable(const std::vector<Row>& rows, SetIndex a, SetIndex b,
+                const char* a_title, const char* b_title) {
+  std::cout << std::left << std::setw(20) << "model" << std::setw(17)
+            << std::string(a_title) + " xy" << std::setw(17)
+            << std::string(a_title) + " heading" << std::setw(17)
+            << std::string(b_title) + " xy" << std::setw(17)
+            << std::string(b_title) + " heading"
             << "s/iteration\n";
   for (const Row& r : rows) {
     std::cout << std::setw(20) << r.model;
-    for (const char* set : kSets) {
-      const json& s = r.results[set];
+    for (const SetIndex set : {a, b}) {
+      const json& s = r.results[kSets[set]];
       std::cout << std::setw(17) << Cell(s, "rmse_xy", "online_rmse_xy", 3)
                 << std::setw(17)
                 << Cell(s, "rmse_heading", "online_rmse_heading", 4);
@@ -256,8 +272,8 @@ json TrainJson(const MrclamData& d) {
           {"anchor_weight", kMrclamAnchor},
           {"windows", d.train.size()},
           {"windows_per_robot", per_robot},
-          {"test_same_robots_windows", d.test_same.size()},
-          {"test_other_robots_windows", d.test_other.size()}};
+          {"test_same_robots_windows", d.sets[kSame].size()},
+          {"test_other_robots_windows", d.sets[kOther].size()}};
 }
 
 void PrintReport(const MrclamData& d, const std::vector<Row>& rows,
@@ -265,14 +281,18 @@ void PrintReport(const MrclamData& d, const std::vector<Row>& rows,
   std::cout << "known landmarks: train on the first 60 % of the windows of "
                "robots 1-3 ("
             << d.train.size() << " windows of " << d.window
-            << " poses at 10 Hz); test on their other " << d.test_same.size()
-            << " (same robots) and all " << d.test_other.size()
-            << " of robots 4 and 5 (other robots)\n"
+            << " poses at 10 Hz); test on their other " << d.sets[kSame].size()
+            << " (same robots), all " << d.sets[kOther].size()
+            << " of robots 4 and 5 (other robots) and their whole runs\n"
             << "each window starts at its Vicon truth; learned rows: "
             << iterations
             << " LM iterations from the hand settings, a prior kappa = "
             << kMrclamAnchor << " to the MLE\n\n";
-  PrintTable(rows);
+  std::cout << "RMSE_xy (m) and RMSE heading (rad), smoothed / online\n";
+  PrintTable(rows, kSame, kOther, "same", "other");
+  std::cout << "\nThe whole runs of robots 4 and 5, each from pose 0 at its "
+               "truth\n";
+  PrintTable(rows, kRobot4Whole, kRobot5Whole, "robot 4", "robot 5");
   std::cout << "\n";
   for (const Row& r : rows) {
     std::cout << std::left << std::setw(20) << r.model << r.parameters.dump()
