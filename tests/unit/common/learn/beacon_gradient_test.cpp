@@ -1,7 +1,8 @@
 // Learning bearing_range to surveyed landmarks (DESIGN.md §4a): its sigmas,
 // both bias components (bearing and range offsets) and feature weights on
 // them (a range-dependent range sigma, a per-robot bearing offset through
-// robot:N): ift against fd-central at a converged smoother, and the
+// robot:N), and reproduce --mrclam's whole feature model: ift against
+// fd-central at a converged smoother, and the
 // maximum-likelihood fit recovering a known generating model.
 #include <gtest/gtest.h>
 
@@ -83,6 +84,63 @@ TEST(BeaconGradient, IftAgreesWithFdCentralOnFeatureWeights) {
       {"bearing_range.sigma", "bearing_range.range@range",
        "bearing_range.bias_bearing", "bearing_range.bias_bearing@robot:1",
        "bearing_range.bias_range"},
+      base);
+}
+
+// The feature model `sigmactl reproduce --mrclam` learns, every entry at
+// once: odometry σ per second (the held term 0.5 · log_dt) and of the
+// carried speed v, a range-dependent range sigma, both biases with
+// per-robot bearing offsets (robot:2, robot:3 against robot 1), and the
+// threshold of a Cauchy kernel on the readings.
+TEST(BeaconGradient, IftAgreesWithFdCentralOnTheMrclamFeatureModel) {
+  BeaconRunModel truth = FeatureTruth();
+  std::vector<Trajectory> runs;
+  for (int robot = 1; robot <= 3; ++robot) {
+    Trajectory t = BeaconRun(10 + robot, 30, truth, robot);
+    Trajectory carried;
+    carried.name = t.name;
+    carried.ground_truth = t.ground_truth;
+    for (std::size_t k = 0; k < t.num_steps(); ++k) {
+      std::vector<Factor> step;
+      for (Factor f : t.StepFactors(k)) {
+        if (f.type == FactorType::kOdom) {
+          f.features.Set("dt", 0.5);
+          f.features.Set("v",
+                         0.4 + 0.3 * std::sin(0.7 * static_cast<double>(k)));
+        }
+        f.features.Set("robot", robot);
+        step.push_back(f);
+      }
+      carried.AddStep(step);
+    }
+    runs.push_back(std::move(carried));
+  }
+  ObservationModel base;
+  base.Set(FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(0.1, 0.04, 0.03)));
+  for (int d = 0; d < 3; ++d) {
+    base.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, d,
+                          Feature::Parse("log_dt"), 0.5);
+    base.SetFeatureWeight(FactorType::kOdom, Quantity::kSigma, d,
+                          Feature::Parse("v"), 0.2);
+  }
+  base.Set(FactorType::kBearingRange,
+           DiagonalNoise(Eigen::Vector2d(0.05, 0.2)));
+  base.SetBias(FactorType::kBearingRange, 0.01, 0);
+  base.SetBias(FactorType::kBearingRange, -0.02, 1);
+  base.SetFeatureWeight(FactorType::kBearingRange, Quantity::kSigma, 1,
+                        Feature::Parse("range"), 0.02);
+  base.SetFeatureWeight(FactorType::kBearingRange, Quantity::kBias, 0,
+                        Feature::Parse("robot:2"), 0.01);
+  base.SetFeatureWeight(FactorType::kBearingRange, Quantity::kBias, 0,
+                        Feature::Parse("robot:3"), -0.01);
+  base.SetRobust(FactorType::kBearingRange,
+                 RobustKernel::Make(RobustKind::kCauchy, 2.0));
+  ExpectIftMatchesFdCentral(
+      runs,
+      {"odom.sigma", "odom.sigma@v", "bearing_range.sigma",
+       "bearing_range.range@range", "bearing_range.bias",
+       "bearing_range.bias_bearing@robot:2",
+       "bearing_range.bias_bearing@robot:3", "bearing_range.robust"},
       base);
 }
 
