@@ -68,7 +68,8 @@ MrclamData LoadMrclam(const std::string& dir, int window, int max_windows) {
         d.sets[kSame].push_back(t);
       }
     }
-    // The second window of robots 4 and 5 (the first when there is one).
+    // The second window of robots 4 and 5 (the first when there is no
+    // second).
     if (run.robot >= 4) {
       d.figure[run.robot - 4] = next + std::min<std::size_t>(1, used - 1);
     }
