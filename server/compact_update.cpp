@@ -58,8 +58,8 @@ bool SameFactor(const Factor& a, const Factor& b) {
          SameSe2(a.z, b.z) && SameVector2(a.z_xy, b.z_xy) &&
          Bits(a.z_scalar) == Bits(b.z_scalar) && a.features == b.features &&
          SameNoise(a.noise, b.noise) && Bits(a.bias) == Bits(b.bias) &&
-         Bits(a.scale) == Bits(b.scale) && a.robust.kind == b.robust.kind &&
-         Bits(a.robust.c) == Bits(b.robust.c);
+         Bits(a.scale) == Bits(b.scale) && a.robust().kind == b.robust().kind &&
+         Bits(a.robust().c) == Bits(b.robust().c);
 }
 
 bool SameOptionalSe2(const std::optional<SE2>& a, const std::optional<SE2>& b) {
@@ -154,7 +154,7 @@ std::uint16_t FieldsOf(const FactorIn& in) {
   }
   if (Bits(f.bias) != Bits(none.bias)) fields |= kBias;
   if (Bits(f.scale) != Bits(none.scale)) fields |= kScale;
-  if (!(f.robust == none.robust)) fields |= kRobust;
+  if (!(f.robust() == none.robust())) fields |= kRobust;
   if (in.has_sigmas) fields |= kHasSigmas;
   return fields;
 }
@@ -185,8 +185,8 @@ void WriteFactor(const FactorIn& in, Writer* w) {
   if (fields & kBias) w->F64(f.bias);
   if (fields & kScale) w->F64(f.scale);
   if (fields & kRobust) {
-    w->U8(static_cast<std::uint8_t>(f.robust.kind));
-    w->F64(f.robust.c);
+    w->U8(static_cast<std::uint8_t>(f.robust().kind));
+    w->F64(f.robust().c);
   }
 }
 
@@ -242,8 +242,8 @@ FactorIn ReadFactor(Reader* r) {
     if (kind > static_cast<std::uint8_t>(RobustKind::kTukey)) {
       Reader::Fail("an unknown robust kernel");
     }
-    f.robust.kind = static_cast<RobustKind>(kind);
-    f.robust.c = r->F64();
+    const double c = r->F64();
+    f.set_robust({static_cast<RobustKind>(kind), c});
   }
   in.has_sigmas = (fields & kHasSigmas) != 0;
   return in;

@@ -413,7 +413,7 @@ void WriteG2o(const PoseGraph& graph, std::ostream& out) {
       text += ' ';
       AppendNumber(text, value);
     }
-    const Vector3& s = f.noise.sigmas();
+    const DiagonalNoise::Sigmas& s = f.noise.sigmas();
     // Upper triangle I11 I12 I13 I22 I23 I33 of diag(1/σ²).
     const std::array<double, 6> info = {
         1.0 / (s[0] * s[0]), 0.0, 0.0,

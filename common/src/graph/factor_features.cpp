@@ -47,25 +47,28 @@ void FactorFeatures::Set(std::string_view name, double value) {
     throw InvalidArgumentError(
         "feature robot (the observing robot) must be an integer >= 0");
   }
-  auto table =
-      table_ ? std::make_shared<Table>(*table_) : std::make_shared<Table>();
-  for (int i = 0; i < table->size; ++i) {
-    if (std::string_view(table->names[i].data()) == name) {
-      table->values[i] = value;
-      table_ = std::move(table);
-      return;
-    }
-  }
-  if (table->size == kMaxFactorFeatures) {
+  int at = 0;
+  while (at < size() && this->name(at) != name) ++at;
+  if (at == kMaxFactorFeatures) {
     throw InvalidArgumentError(
         "a factor carries at most " + std::to_string(kMaxFactorFeatures) +
         " features; " + std::string(name) + " would be one more");
   }
-  std::memcpy(table->names[table->size].data(), name.data(), name.size());
-  table->names[table->size][name.size()] = '\0';
-  table->values[table->size] = value;
-  ++table->size;
-  table_ = std::move(table);
+  // Copy on write: a new table, this one's entries and the new value.
+  auto* table = new Table;
+  if (table_) {
+    table->names = table_->names;
+    table->values = table_->values;
+    table->size = table_->size;
+  }
+  if (at == table->size) {
+    std::memcpy(table->names[at].data(), name.data(), name.size());
+    table->names[at][name.size()] = '\0';
+    ++table->size;
+  }
+  table->values[at] = value;
+  Release(table_);
+  table_ = table;
 }
 
 std::optional<double> FactorFeatures::Get(std::string_view name) const {

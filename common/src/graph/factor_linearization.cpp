@@ -58,7 +58,7 @@ Eigen::Matrix<double, 6, 1> FactorCostGradient(const Factor& factor,
 
 double FactorCost(const Factor& factor, const SE2& x0, const SE2* x1) {
   const Vector3 e = FactorError(factor, x0, x1);
-  return WhitenedCost(factor.robust, factor.noise.SquaredMahalanobis(e));
+  return WhitenedCost(factor.robust(), factor.noise.SquaredMahalanobis(e));
 }
 
 double FactorCost(const Factor& factor, const Values& values, std::size_t s0,
@@ -68,7 +68,7 @@ double FactorCost(const Factor& factor, const Values& values, std::size_t s0,
         BearingRangeError(factor.BearingRangeCorrected(),
                           values.pose_at_slot(s0), values.point2_at_slot(s1));
     const Vector2 w = factor.noise.inv_sigmas().head<2>().cwiseProduct(e);
-    return WhitenedCost(factor.robust, w.squaredNorm());
+    return WhitenedCost(factor.robust(), w.squaredNorm());
   }
   return FactorCost(factor, values.pose_at_slot(s0),
                     factor.arity() == 2 ? &values.pose_at_slot(s1) : nullptr);

@@ -11,7 +11,7 @@ double FactorQuantity(const Factor& factor, Quantity quantity, int component) {
     case Quantity::kScale:
       return factor.scale;
     case Quantity::kRobust:
-      return factor.robust.c;
+      return factor.robust().c;
   }
   return 0.0;
 }

@@ -8,8 +8,8 @@
 namespace sigmad {
 
 std::string DiagonalNoise::Validate(const Eigen::VectorXd& sigmas) {
-  if (sigmas.size() < 1 || sigmas.size() > 3) {
-    return "a noise model needs 1, 2 or 3 sigmas, got " +
+  if (sigmas.size() < 1 || sigmas.size() > kMaxDim) {
+    return "a noise model needs 1 to 6 sigmas, got " +
            std::to_string(sigmas.size());
   }
   for (Eigen::Index i = 0; i < sigmas.size(); ++i) {
@@ -26,9 +26,8 @@ DiagonalNoise::DiagonalNoise(const Eigen::VectorXd& sigmas) {
   if (std::string problem = Validate(sigmas); !problem.empty()) {
     throw InvalidArgumentError(problem);
   }
-  dim_ = static_cast<int>(sigmas.size());
-  sigmas_.setOnes();
-  sigmas_.head(dim_) = sigmas;
+  sigmas_.setZero();
+  sigmas_.head(sigmas.size()) = sigmas;
 }
 
 DiagonalNoise DiagonalNoise::Isotropic(int dim, double sigma) {

@@ -170,7 +170,7 @@ void ObservationModel::Apply(Factor& factor) const {
   const bool two_biases = FactorBiasDim(factor.type) == 2;
   if (two_biases) factor.set_bias_component(1, m.scale.value_or(0.0));
   factor.scale = two_biases ? 1.0 : m.scale.value_or(1.0);
-  factor.robust = m.robust;
+  factor.set_robust(m.robust);
   if (!HasFeatures(factor.type)) return;
   // q(z) = q₀ exp(Σ wⱼ fⱼ(z)), β(z) = β₀ + Σ wⱼ fⱼ(z) (DESIGN.md §4a).
   Eigen::VectorXd sigmas = m.noise->SigmasVector();
@@ -189,7 +189,9 @@ void ObservationModel::Apply(Factor& factor) const {
     factor.scale *= std::exp(Terms(f[Slot(Quantity::kScale, 0)], factor));
   }
   if (const auto& r = f[Slot(Quantity::kRobust, 0)]; !r.empty()) {
-    factor.robust.c *= std::exp(Terms(r, factor));
+    RobustKernel kernel = factor.robust();
+    kernel.c *= std::exp(Terms(r, factor));
+    factor.set_robust(kernel);
   }
 }
 

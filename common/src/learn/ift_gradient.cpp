@@ -30,7 +30,7 @@ Factor With(Factor f, Quantity q, int d, double value) {
       f.scale = value;
       break;
     case Quantity::kRobust:
-      f.robust.c = value;
+      f.set_robust({f.robust().kind, value});
       break;
   }
   return f;
@@ -110,7 +110,7 @@ void IftSensitivity::AddFactorPieces(const Factor& f, const Values& estimate,
                      : q == Quantity::kBias && d == 1 ? 7
                                                       : 3 + static_cast<int>(q);
     if (piece_of_slot[slot] < 0) {
-      if (q == Quantity::kSigma && !f.robust.enabled()) {
+      if (q == Quantity::kSigma && !f.robust().enabled()) {
         Matrix3 J0, J1;
         const Vector3 e = FactorError(f, x0, x1, &J0, x1 ? &J1 : nullptr);
         const double sigma = f.noise.sigmas()[d];

@@ -79,7 +79,7 @@ void ExpectSameDataset(const Dataset& a, const Dataset& b) {
         ASSERT_EQ(fa[i].noise.sigmas(), fb[i].noise.sigmas());
         ASSERT_EQ(fa[i].bias, fb[i].bias);
         ASSERT_EQ(fa[i].scale, fb[i].scale);
-        ASSERT_EQ(fa[i].robust, fb[i].robust);
+        ASSERT_EQ(fa[i].robust(), fb[i].robust());
         ASSERT_TRUE(fa[i].features == fb[i].features);
         if (fa[i].type == FactorType::kGpsXy) {
           ASSERT_EQ(fa[i].z_xy, fb[i].z_xy);
@@ -217,9 +217,9 @@ TEST_F(DatasetJsonTest, ReadsTheDocumentedExample) {
   EXPECT_TRUE(t.has_ground_truth());
   ASSERT_EQ(t.num_steps(), 2u);
   ASSERT_EQ(t.StepFactors(0).size(), 2u);
-  EXPECT_EQ(t.StepFactors(0)[0].noise.sigmas(), Eigen::Vector3d(1, 1, 0.1));
+  EXPECT_EQ(t.StepFactors(0)[0].noise.sigmas().head<3>(), Eigen::Vector3d(1, 1, 0.1));
   EXPECT_EQ(t.StepFactors(0)[1].type, FactorType::kPrior);
-  EXPECT_EQ(t.StepFactors(0)[1].noise.sigmas(),
+  EXPECT_EQ(t.StepFactors(0)[1].noise.sigmas().head<3>(),
             Eigen::Vector3d(0.001, 0.001, 0.001));
   EXPECT_EQ(t.StepFactors(1)[0].type, FactorType::kOdom);
   EXPECT_EQ(t.StepFactors(1)[0].z.Vector(), Eigen::Vector3d(1.02, -0.03, 0.06));

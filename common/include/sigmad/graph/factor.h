@@ -20,6 +20,13 @@ namespace sigmad {
 struct Factor {
   // What was measured.
   FactorType type = FactorType::kPrior;
+
+ private:
+  // robust()'s kind, kept beside `type` in bytes the alignment of `beacon`
+  // would leave empty (a factor is kept per measurement: 160 bytes).
+  RobustKind robust_kind_ = RobustKind::kNone;
+
+ public:
   // range, and bearing_range to a surveyed landmark: the beacon's id (-1
   // for a bearing_range to a variable).
   std::int32_t beacon = -1;
@@ -35,16 +42,24 @@ struct Factor {
   // hold (u01, u02) and u12 of the unit upper-triangular U in its
   // square-root information diag(1/σ)·U, so that a prior can carry a full
   // covariance (a marginal, Prior below); all 0 for a diagonal prior.
-  FactorFeatures features;  // what the sensor reported beside z (hdop, dt)
 
   // How it is modelled: the factor type's observation model evaluated for
   // this factor (ObservationModel::Apply writes them).
   DiagonalNoise noise;
+  // What the sensor reported beside z (hdop, dt). (After noise: noise is
+  // 16-byte aligned, and here no padding falls between them.)
+  FactorFeatures features;
   // range, heading: added to the prediction; bearing_range: the bearing's
   // (β_b), its range's β_r being kept apart (bias_component).
   double bias = 0.0;
   double scale = 1.0;  // odom, between: the translation predicted is s·Δ
-  RobustKernel robust;
+
+  // The robust kernel, in two fields (see robust_kind_).
+  RobustKernel robust() const { return {robust_kind_, robust_c_}; }
+  void set_robust(const RobustKernel& kernel) {
+    robust_kind_ = kernel.kind;
+    robust_c_ = kernel.c;
+  }
 
   static Factor Odom(Key i, Key j, const SE2& z, const DiagonalNoise& noise);
   static Factor Between(Key i, Key j, const SE2& z, const DiagonalNoise& noise);
@@ -106,7 +121,14 @@ struct Factor {
   Key NewestKey() const {
     return arity() == 2 && keys[1] > keys[0] ? keys[1] : keys[0];
   }
+
+ private:
+  double robust_c_ = 0.0;  // robust()'s threshold
 };
+
+// A factor is kept per measurement, in graphs of millions and in every
+// session: its size is part of the memory budget (issue 16).
+static_assert(sizeof(Factor) == 160);
 
 // Unwhitened error e(x) of a factor between poses (rows past dim() are 0),
 // with the factor's bias and scale applied, and, optionally, its Jacobians

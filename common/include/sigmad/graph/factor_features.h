@@ -3,12 +3,14 @@
 // count, the time since the previous pose — that a feature model may read
 // ("features": {"hdop": 1.3} in dataset files and session.update), at most
 // kMaxFactorFeatures of them. A value: copies share one immutable table
-// (copy on write), so a factor without features pays one null pointer
-// (16 bytes) and copying one with features costs a reference count.
+// (copy on write) by an intrusive reference count, so a factor without
+// features pays one null pointer (8 bytes) and copying one with features
+// costs an atomic increment.
 #pragma once
 
 #include <array>
-#include <memory>
+#include <atomic>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,6 +26,29 @@ inline constexpr int kMaxFeatureNameLength = 15;
 
 class FactorFeatures {
  public:
+  FactorFeatures() = default;
+  FactorFeatures(const FactorFeatures& other) : table_(other.table_) {
+    Retain(table_);
+  }
+  FactorFeatures(FactorFeatures&& other) noexcept : table_(other.table_) {
+    other.table_ = nullptr;
+  }
+  FactorFeatures& operator=(const FactorFeatures& other) {
+    Retain(other.table_);  // first: other may be *this
+    Release(table_);
+    table_ = other.table_;
+    return *this;
+  }
+  FactorFeatures& operator=(FactorFeatures&& other) noexcept {
+    if (this != &other) {
+      Release(table_);
+      table_ = other.table_;
+      other.table_ = nullptr;
+    }
+    return *this;
+  }
+  ~FactorFeatures() { Release(table_); }
+
   // An empty string if `name` can name a carried feature (1 to 15 of
   // [a-z0-9_], starting with a letter), else what is wrong.
   static std::string ValidateName(std::string_view name);
@@ -39,11 +64,9 @@ class FactorFeatures {
   double value(int i) const { return table_->values[i]; }
 
   bool operator==(const FactorFeatures& other) const;
-  // The table's heap bytes (with its control block), 0 without features;
-  // copies share it.
-  std::size_t HeapBytes() const {
-    return table_ ? sizeof(Table) + 2 * sizeof(void*) : 0;
-  }
+  // The table's heap bytes (its reference count included), 0 without
+  // features; copies share it.
+  std::size_t HeapBytes() const { return table_ ? sizeof(Table) : 0; }
 
  private:
   struct Table {
@@ -51,8 +74,21 @@ class FactorFeatures {
         names{};
     std::array<double, kMaxFactorFeatures> values{};
     int size = 0;
+    // The FactorFeatures sharing this table (factors are copied across
+    // threads: learning shards them).
+    mutable std::atomic<std::uint32_t> references{1};
   };
-  std::shared_ptr<const Table> table_;
+  static void Retain(const Table* table) {
+    if (table) table->references.fetch_add(1, std::memory_order_relaxed);
+  }
+  static void Release(const Table* table) {
+    if (table &&
+        table->references.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      delete table;
+    }
+  }
+
+  const Table* table_ = nullptr;
 };
 
 }  // namespace sigmad

@@ -51,11 +51,11 @@ WhitenedBlocks<E, D0, D1> Whiten(const Factor& factor,
                                  const Eigen::Matrix<double, E, D1>* J1) {
   WhitenedBlocks<E, D0, D1> out;
   Eigen::Matrix<double, E, 1> row_scale =
-      factor.noise.inv_sigmas().template head<E>();  // Σ^{-1/2}
+      factor.noise.template InvSigmas<E>();  // Σ^{-1/2}
   const double r2 = row_scale.cwiseProduct(e).squaredNorm();
-  out.cost = WhitenedCost(factor.robust, r2);
-  if (factor.robust.enabled()) {
-    row_scale *= std::sqrt(factor.robust.Weight(std::sqrt(r2)));  // √w
+  out.cost = WhitenedCost(factor.robust(), r2);
+  if (factor.robust().enabled()) {
+    row_scale *= std::sqrt(factor.robust().Weight(std::sqrt(r2)));  // √w
   }
   out.b = row_scale.cwiseProduct(e);
   out.A0.noalias() = row_scale.asDiagonal() * J0;

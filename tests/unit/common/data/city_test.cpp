@@ -301,9 +301,9 @@ TEST(CityTest, MetadataPriorAndNoiseModels) {
   const Dataset dataset = GenerateCity(options);
   EXPECT_EQ(dataset.preset, "city");
   EXPECT_EQ(dataset.seed, 6u);
-  EXPECT_EQ(dataset.generating_model.Get(FactorType::kOdom).sigmas(),
+  EXPECT_EQ(dataset.generating_model.Get(FactorType::kOdom).sigmas().head<3>(),
             options.odom_sigmas);
-  EXPECT_EQ(dataset.generating_model.Get(FactorType::kBetween).sigmas(),
+  EXPECT_EQ(dataset.generating_model.Get(FactorType::kBetween).sigmas().head<3>(),
             options.loop_sigmas);
   for (FactorType type :
        {FactorType::kGps, FactorType::kGpsXy, FactorType::kPrior}) {
@@ -321,17 +321,17 @@ TEST(CityTest, MetadataPriorAndNoiseModels) {
     const Factor& prior = trajectory.StepFactors(0)[0];
     EXPECT_EQ(prior.type, FactorType::kPrior);
     EXPECT_EQ(prior.z.Vector(), trajectory.ground_truth[0].Vector());
-    EXPECT_EQ(prior.noise.sigmas(), Vector3::Constant(kCityPriorSigma));
+    EXPECT_EQ(prior.noise.sigmas().head<3>(), Vector3::Constant(kCityPriorSigma));
     for (std::size_t t = 1; t < trajectory.num_steps(); ++t) {
       const auto step = trajectory.StepFactors(t);
       ASSERT_GE(step.size(), 1u);
       ASSERT_LE(step.size(), 2u);
       EXPECT_EQ(step[0].type, FactorType::kOdom);
       EXPECT_EQ(step[0].keys, (std::array<Key, 2>{t - 1, t}));
-      EXPECT_EQ(step[0].noise.sigmas(), options.odom_sigmas);
+      EXPECT_EQ(step[0].noise.sigmas().head<3>(), options.odom_sigmas);
       if (step.size() == 2) {
         EXPECT_EQ(step[1].type, FactorType::kBetween);
-        EXPECT_EQ(step[1].noise.sigmas(), options.loop_sigmas);
+        EXPECT_EQ(step[1].noise.sigmas().head<3>(), options.loop_sigmas);
       }
     }
   }

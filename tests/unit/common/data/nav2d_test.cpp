@@ -126,9 +126,9 @@ TEST(Nav2dTest, PresetsCarryTheGeneratingSigmas) {
   const Dataset dataset = GenerateNav2d(Options("d2", 2, 30, 9));
   EXPECT_EQ(dataset.preset, "d2");
   EXPECT_EQ(dataset.seed, 9u);
-  EXPECT_EQ(dataset.generating_model.Get(FactorType::kOdom).sigmas(),
+  EXPECT_EQ(dataset.generating_model.Get(FactorType::kOdom).sigmas().head<3>(),
             d2.odom_sigmas);
-  EXPECT_EQ(dataset.generating_model.Get(FactorType::kGps).sigmas(),
+  EXPECT_EQ(dataset.generating_model.Get(FactorType::kGps).sigmas().head<3>(),
             d2.gps_sigmas);
   for (FactorType type :
        {FactorType::kBetween, FactorType::kGpsXy, FactorType::kPrior}) {
@@ -136,7 +136,7 @@ TEST(Nav2dTest, PresetsCarryTheGeneratingSigmas) {
   }
   for (const Trajectory& trajectory : dataset.trajectories) {
     for (const Factor& f : trajectory.factors()) {
-      EXPECT_EQ(f.noise.sigmas(),
+      EXPECT_EQ(f.noise.sigmas().head<3>(),
                 f.type == FactorType::kOdom ? d2.odom_sigmas : d2.gps_sigmas);
     }
   }
@@ -638,7 +638,7 @@ TEST(Nav2dTest, MisspecifiedRunsAreDeterministicAndShorterOnesArePrefixes) {
     }
   }
   // The factors and the generating model keep the Gaussian sigmas.
-  EXPECT_EQ(big.generating_model.Get(FactorType::kGps).sigmas(),
+  EXPECT_EQ(big.generating_model.Get(FactorType::kGps).sigmas().head<3>(),
             options.gps_sigmas);
   EXPECT_EQ(big.misspecification, options.Misspecification());
 }

@@ -50,7 +50,7 @@ TEST(Plaza, WindowsCoverEveryPoseOnce) {
       ranges += f.type == FactorType::kRange ? 1 : 0;
       if (f.type == FactorType::kRange) {
         EXPECT_EQ(f.beacon_xy(), run.beacons.at(f.beacon));
-        EXPECT_TRUE(f.robust.enabled()) << "the example model's Tukey";
+        EXPECT_TRUE(f.robust().enabled()) << "the example model's Tukey";
       }
       if (f.type == FactorType::kOdom) {
         // The time it spans, for models per second.

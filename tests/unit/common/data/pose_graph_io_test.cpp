@@ -442,7 +442,7 @@ void ExpectSameGraph(const PoseGraph& a, const PoseGraph& b) {
     EXPECT_EQ(fa.type, fb.type);
     EXPECT_EQ(fa.keys, fb.keys);
     ExpectPoseNear(fa.z, fb.z, 1e-15);
-    const Vector3& sa = fa.noise.sigmas();
+    const Vector3 sa = fa.noise.sigmas().head<3>();
     ExpectSigmas(fb, sa[0], sa[1], sa[2]);
   }
 }

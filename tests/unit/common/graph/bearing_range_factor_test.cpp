@@ -72,7 +72,7 @@ TEST(BearingRange, LinearizedToAPointWhitensAndMatchesTheCost) {
   Factor f = Factor::BearingRange(0, 1, 0.2, 3.0,
                                   DiagonalNoise(Eigen::Vector2d(0.05, 0.3)));
   for (bool robust : {false, true}) {
-    if (robust) f.robust = RobustKernel{RobustKind::kHuber, 0.5};
+    if (robust) f.set_robust(RobustKernel{RobustKind::kHuber, 0.5});
     const WhitenedBlocks<2, 3, 2> w = LinearizeFactor(f, x, p);
     Values v;
     v.Insert(0, x);

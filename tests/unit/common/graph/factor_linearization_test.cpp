@@ -30,7 +30,7 @@ TEST(LinearizeFactor, GradientIsExactForEveryKernel) {
   for (RobustKind kind : {RobustKind::kNone, RobustKind::kHuber,
                           RobustKind::kCauchy, RobustKind::kTukey}) {
     for (Factor f : Factors()) {
-      f.robust = RobustKernel::Make(kind, 2.0);
+      f.set_robust(RobustKernel::Make(kind, 2.0));
       const bool binary = f.arity() == 2;
       const SE2* other = binary ? &x1 : nullptr;
       const WhitenedFactor w = LinearizeFactor(f, x0, other);
@@ -74,7 +74,7 @@ TEST(LinearizeFactor, WithoutAKernelItIsPlainWhitening) {
 
 TEST(LinearizeFactor, TukeyDropsAnOutlierEntirely) {
   Factor f = Factors()[2];  // 9.5 m read, ~4.9 m true: far past c = 2σ
-  f.robust = RobustKernel::Make(RobustKind::kTukey, 2.0);
+  f.set_robust(RobustKernel::Make(RobustKind::kTukey, 2.0));
   const WhitenedFactor w = LinearizeFactor(f, SE2(0.5, 1.0, 0.7), nullptr);
   EXPECT_EQ(w.A0, Matrix3::Zero());
   EXPECT_EQ(w.b, Vector3::Zero());

@@ -203,7 +203,7 @@ TEST(Factor, FullCovariancePriorWhitensByTheCholeskyFactor) {
   const Factor diagonal = Factor::Prior(
       0, z, Vector3(0.04, 0.09, 0.01).asDiagonal().toDenseMatrix());
   EXPECT_TRUE(diagonal.PriorShear().isIdentity());
-  EXPECT_TRUE(diagonal.noise.sigmas().isApprox(Vector3(0.2, 0.3, 0.1)));
+  EXPECT_TRUE(diagonal.noise.sigmas().head<3>().isApprox(Vector3(0.2, 0.3, 0.1)));
   Matrix3 bad = covariance;
   bad(0, 0) = -1.0;
   EXPECT_THROW(Factor::Prior(0, z, bad), InvalidArgumentError);
@@ -226,7 +226,7 @@ TEST(ObservationModel, AppliesOnlyTheTypesItNames) {
   graph.Add(Factor::Odom(0, 1, SE2(), kNoise3));
   graph.Add(Factor::Prior(0, SE2(), kNoise3));
   model.Apply(graph);
-  EXPECT_EQ(graph[0].noise.sigmas(), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(graph[0].noise.sigmas().head<3>(), Eigen::Vector3d(1, 2, 3));
   EXPECT_EQ(graph[1].noise.sigmas(), kNoise3.sigmas());
   EXPECT_TRUE(model.Has(FactorType::kOdom));
   EXPECT_FALSE(model.Has(FactorType::kGps));
@@ -249,10 +249,10 @@ TEST(ObservationModel, EvaluatesBiasScaleAndKernelIntoFactors) {
   model.Apply(graph);
   EXPECT_EQ(graph[0].bias, 2.8);
   EXPECT_EQ(graph[0].scale, 1.0);
-  EXPECT_EQ(graph[0].robust, RobustKernel::Make(RobustKind::kHuber, 1.5));
+  EXPECT_EQ(graph[0].robust(), RobustKernel::Make(RobustKind::kHuber, 1.5));
   EXPECT_EQ(graph[1].scale, 1.02);
   EXPECT_EQ(graph[1].bias, 0.0);
-  EXPECT_FALSE(graph[1].robust.enabled());
+  EXPECT_FALSE(graph[1].robust().enabled());
 
   ObservationModel copy = model;
   EXPECT_TRUE(copy == model);

@@ -123,7 +123,7 @@ TEST(FeatureModel, ApplyEvaluatesTheFormulasPerFactor) {
   m.Apply(range);
   EXPECT_DOUBLE_EQ(range.noise.sigmas()[0], 0.3 * std::exp(0.05 * 10.0));
   EXPECT_DOUBLE_EQ(range.bias, 0.1 - 0.4);
-  EXPECT_DOUBLE_EQ(range.robust.c, 2.0 * std::exp(0.3 * 2.0));
+  EXPECT_DOUBLE_EQ(range.robust().c, 2.0 * std::exp(0.3 * 2.0));
   Factor other = Factor::Range(3, 2, Vector2(0, 0), 10.0, kUnit1);
   other.features.Set("quality", 0.0);
   m.Apply(other);

@@ -35,7 +35,8 @@ TEST(DiagonalNoise, RejectsBadSigmas) {
     EXPECT_FALSE(DiagonalNoise::Validate(bad).empty());
     EXPECT_THROW(DiagonalNoise{bad}, InvalidArgumentError);
   }
-  EXPECT_THROW(DiagonalNoise(Eigen::VectorXd::Ones(4)), InvalidArgumentError);
+  EXPECT_THROW(DiagonalNoise(Eigen::VectorXd::Ones(7)), InvalidArgumentError);
+  EXPECT_EQ(DiagonalNoise(Eigen::VectorXd::Ones(6)).dim(), 6);
   EXPECT_THROW(DiagonalNoise(Eigen::VectorXd(0)), InvalidArgumentError);
   EXPECT_EQ(DiagonalNoise(Eigen::VectorXd::Constant(1, 2.0)).dim(), 1);
   EXPECT_TRUE(DiagonalNoise::Validate(Eigen::Vector3d(1, 2, 3)).empty());

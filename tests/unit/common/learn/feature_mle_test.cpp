@@ -44,9 +44,9 @@ TEST(HeteroscedasticNav2d, FactorsCarryTheGeneratingModelEvaluated) {
         EXPECT_GE(*f.features.Get("quality"), 0.0);
         EXPECT_LT(*f.features.Get("quality"), 1.0);
       }
-      const Eigen::Vector3d carried = f.noise.sigmas();
+      const Eigen::Vector3d carried = f.noise.sigmas().head<3>();
       model.Apply(f);
-      EXPECT_EQ(f.noise.sigmas(), carried);
+      EXPECT_EQ(f.noise.sigmas().head<3>(), carried);
     }
   }
   EXPECT_GE(shortest, 0.5);

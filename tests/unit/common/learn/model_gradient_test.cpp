@@ -133,7 +133,7 @@ TEST(ModelParameters, NamesKindsAndRoundTrips) {
   Eigen::VectorXd theta = p.ToVector(base);
   theta << 0.2, 0.97, 1.1, -0.3, 3.0;
   const ObservationModel m = p.ToModel(theta);
-  EXPECT_EQ(m.Get(FactorType::kOdom).sigmas(),
+  EXPECT_EQ(m.Get(FactorType::kOdom).sigmas().head<3>(),
             Eigen::Vector3d(0.2, 0.03, 0.02));
   EXPECT_EQ(*m.Bias(FactorType::kRange), -0.3);
   EXPECT_EQ(m.Robust(FactorType::kRange).c, 3.0);

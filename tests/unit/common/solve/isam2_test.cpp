@@ -101,7 +101,7 @@ RangeProblem MakeRangeProblem(RobustKind kernel, int n) {
                             outlier + 0.3 * rng.Normal(),
                         range_noise);
       range.bias = 0.8;
-      range.robust = RobustKernel::Make(kernel, 2.0);
+      range.set_robust(RobustKernel::Make(kernel, 2.0));
       p.steps[std::min(n - 1, t + 2)].Add(range);
     }
     if (t % 10 == 5) {
