@@ -23,6 +23,7 @@ add_library(sigmad_core
   src/graph/gravity_factor.cpp
   src/graph/robust_kernel.cpp
   src/graph/factor_linearization.cpp
+  src/graph/factor3_linearization.cpp
   src/graph/factor_graph.cpp
   src/graph/observation_model.cpp
   src/graph/factor_quantity.cpp
@@ -61,6 +62,7 @@ add_library(sigmad_core
   src/data/trajectory_metrics.cpp
   src/data/pose_graph_io.cpp
   src/data/pose_graph3.cpp
+  src/data/pose_graph3_factors.cpp
   src/data/pose_graph3_io.cpp
   src/data/pose_graph3_cost.cpp
   src/data/random.cpp

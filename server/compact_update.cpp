@@ -161,6 +161,10 @@ std::uint16_t FieldsOf(const FactorIn& in) {
 
 void WriteFactor(const FactorIn& in, Writer* w) {
   const Factor& f = in.factor;
+  if (FactorIs3d(f.type)) {  // no 3D factor reaches the wire yet
+    throw InvalidArgumentError(std::string(FactorTypeName(f.type)) +
+                               ": 3D factors are not in the WAL codec yet");
+  }
   const std::uint16_t fields = FieldsOf(in);
   w->U8(static_cast<std::uint8_t>(f.type));
   w->U16(fields);

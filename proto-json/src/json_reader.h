@@ -421,6 +421,11 @@ class JsonReader {
         const auto [id, xy] = BeaconAt(*beacon, Field(path, "beacon"), beacons);
         return Factor::Range(keys[0], id, xy, range, noise);
       }
+      default:  // FactorIs3d
+        Fail(Field(path, "type"),
+             std::string(FactorTypeName(type)) +
+                 " measures SE(3) poses: 3D sessions and datasets are not "
+                 "on the wire yet");
     }
     Fail(path, "unhandled factor type");
   }
@@ -479,6 +484,7 @@ class JsonReader {
   static std::string KnownTypes() {
     std::string known = "known types:";
     for (FactorType type : kAllFactorTypes) {
+      if (FactorIs3d(type)) continue;  // not on the wire yet
       known += " ";
       known += FactorTypeName(type);
     }

@@ -131,6 +131,7 @@ SE2 Z(const RawFactor& f) {
 bool MakeFactor(const RawFactor& f, FactorIn* out) {
   const std::optional<FactorType> type = ParseFactorType(f.type);
   if (!type || !(f.seen & kKeys) || !(f.seen & kZ)) return false;
+  if (FactorIs3d(*type)) return false;  // the full reader says why
   const auto dim = static_cast<std::size_t>(FactorDim(*type));
   const bool scalar =
       *type == FactorType::kRange || *type == FactorType::kHeading;
@@ -188,8 +189,9 @@ bool MakeFactor(const RawFactor& f, FactorIn* out) {
       out->factor = Factor::Range(k0, static_cast<std::int32_t>(f.beacon),
                                   Vector2::Zero(), f.z.v[0], noise);
       return true;
+    default:
+      return false;
   }
-  return false;
 }
 
 bool ReadParams(PlainJsonScanner& s, SessionUpdateParams* out) {

@@ -20,3 +20,8 @@ sigmad_add_benchmark(update_frame_bench update_frame_bench.cpp)
 target_link_libraries(update_frame_bench PRIVATE sigmad::server)
 target_include_directories(update_frame_bench PRIVATE
   ${CMAKE_SOURCE_DIR}/tests/unit/server)
+# The smoother on SE(3) poses against issue 26's GTSAM row (a table).
+add_executable(sphere2500_bench sphere2500_bench.cpp)
+target_link_libraries(sphere2500_bench PRIVATE sigmad::core sigmad_warnings)
+target_compile_definitions(sphere2500_bench PRIVATE
+  SIGMAD_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")

@@ -11,6 +11,7 @@ sigmad_add_test(graph_test
   common/graph/bearing_range_factor_test.cpp
   common/graph/robust_kernel_test.cpp
   common/graph/factor_linearization_test.cpp
+  common/graph/factor3_linearization_test.cpp
   common/graph/factor_graph_test.cpp
   common/graph/feature_test.cpp
   common/graph/model_formula_test.cpp)
@@ -53,8 +54,10 @@ sigmad_add_test(linear_test
 sigmad_add_test(solve_test
   common/solve/isam2_test.cpp
   common/solve/isam2_kinds_test.cpp
+  common/solve/isam2_se3_test.cpp
   common/solve/batch_solver_test.cpp
   common/solve/batch_solver_files_test.cpp
+  common/solve/batch_solver_se3_test.cpp
   common/solve/isam2_memory_test.cpp
   common/solve/recent_linearizations_test.cpp
   common/solve/list_pool_test.cpp

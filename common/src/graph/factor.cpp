@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <cmath>
 
 #include "sigmad/error.h"
 #include "sigmad/graph/bearing_range_factor.h"
@@ -138,6 +139,84 @@ Factor Factor::BearingRangeToBeacon(Key i, std::int32_t beacon,
   return f;
 }
 
+namespace {
+
+Factor MakePose3(FactorType type, Key i, Key j, const SE3& z,
+                 const DiagonalNoise& noise) {
+  Factor f = Make(type, i, j, noise);
+  f.set_pose3_z(z);
+  return f;
+}
+
+}  // namespace
+
+Factor Factor::Odom3(Key i, Key j, const SE3& z, const DiagonalNoise& noise) {
+  return MakePose3(FactorType::kOdom3, i, j, z, noise);
+}
+
+Factor Factor::Between3(Key i, Key j, const SE3& z,
+                        const DiagonalNoise& noise) {
+  return MakePose3(FactorType::kBetween3, i, j, z, noise);
+}
+
+Factor Factor::Gps3(Key i, const SE3& z, const DiagonalNoise& noise) {
+  return MakePose3(FactorType::kGps3, i, i, z, noise);
+}
+
+Factor Factor::Prior3(Key i, const SE3& z, const DiagonalNoise& noise) {
+  return MakePose3(FactorType::kPrior3, i, i, z, noise);
+}
+
+Factor Factor::GpsXyz(Key i, const Vector3& z, const DiagonalNoise& noise) {
+  Factor f = Make(FactorType::kGpsXyz, i, i, noise);
+  f.set_point3_z(z);
+  return f;
+}
+
+Factor Factor::Range3(Key i, std::int32_t beacon, const Vector3& beacon_xyz,
+                      double range, const DiagonalNoise& noise) {
+  Factor f = Make(FactorType::kRange, i, i, noise);
+  f.beacon = beacon;
+  f.z_scalar = range;
+  f.z_xy = beacon_xyz.head<2>();
+  f.z = SE2(Vector2(beacon_xyz.z(), 0.0), SO2());
+  return f;
+}
+
+Factor Factor::Altitude(Key i, double altitude, const DiagonalNoise& noise) {
+  Factor f = Make(FactorType::kAltitude, i, i, noise);
+  f.z_scalar = altitude;
+  return f;
+}
+
+Factor Factor::Gravity(Key i, const Vector3& up, const DiagonalNoise& noise) {
+  const double norm = up.norm();
+  if (!std::isfinite(norm) || norm == 0.0) {
+    throw InvalidArgumentError(
+        "gravity: the measured up direction must be finite and non-zero");
+  }
+  Factor f = Make(FactorType::kGravity, i, i, noise);
+  f.set_point3_z(up / norm);
+  return f;
+}
+
+SE3 Factor::pose3_z() const {
+  const Vector3 t(z.x(), z.y(), z_scalar);
+  return SE3(t, SO3::FromRollPitchYaw(z_xy.x(), z_xy.y(), z.theta()));
+}
+
+void Factor::set_pose3_z(const SE3& pose) {
+  const Vector3 rpy = pose.rotation().RollPitchYaw();
+  z = SE2(pose.translation().head<2>(), SO2(rpy.z()));
+  z_scalar = pose.z();
+  z_xy = rpy.head<2>();
+}
+
+void Factor::set_point3_z(const Vector3& point) {
+  z = SE2(point.head<2>(), SO2());
+  z_scalar = point.z();
+}
+
 void Factor::set_beacon_xy(const Vector2& xy) {
   if (type == FactorType::kBearingRange) {
     z = SE2(xy, SO2());
@@ -209,8 +288,11 @@ Vector3 FactorError(const Factor& factor, const SE2& x0, const SE2* x1,
       }
       return {e.x(), e.y(), 0.0};
     }
+    default:  // a factor on SE(3) poses: factor3_linearization.cpp
+      break;
   }
-  return Vector3::Zero();
+  throw InvalidArgumentError(std::string(FactorTypeName(factor.type)) +
+                             " measures SE(3) poses, not SE(2) ones");
 }
 
 }  // namespace sigmad

@@ -34,15 +34,22 @@ void CheckFactorKinds(const Factor& factor, const Values& values,
   const VariableKind k0 = values.kind(slot0);
   const VariableKind k1 = values.kind(slot1);
   if (FactorTakesKinds(factor.type, k0, k1)) return;
-  const bool first = !FactorTakesKinds(factor.type, k0, VariableKind::kPose2);
+  const bool first = !FactorTakesFirstKind(factor.type, k0);
   const Key key = factor.keys[first ? 0 : 1];
+  std::string takes;
+  if (first && factor.type == FactorType::kRange) {
+    takes = "an SE(2) or SE(3) pose there";
+  } else if (!first && factor.type == FactorType::kBearingRange) {
+    takes = "an SE(2) pose or a 2D point there";
+  } else if (!first && factor.type == FactorType::kRange) {
+    takes = "a pose of the first one's kind there";
+  } else {
+    takes = FactorIs3d(factor.type) ? "SE(3) poses there" : "SE(2) poses there";
+  }
   throw InvalidArgumentError(std::string(FactorTypeName(factor.type)) +
                              " factor on variable " + std::to_string(key) +
                              ", a " + std::string(KindName(first ? k0 : k1)) +
-                             ": it takes " +
-                             (first || factor.type != FactorType::kBearingRange
-                                  ? "SE(2) poses there"
-                                  : "an SE(2) pose or a 2D point there"));
+                             ": it takes " + takes);
 }
 
 Eigen::Matrix<double, 6, 1> FactorCostGradient(const Factor& factor,
@@ -63,6 +70,12 @@ double FactorCost(const Factor& factor, const SE2& x0, const SE2* x1) {
 
 double FactorCost(const Factor& factor, const Values& values, std::size_t s0,
                   std::size_t s1) {
+  if (!values.all_poses() && values.kind(s0) == VariableKind::kPose3) {
+    double cost = 0.0;
+    VisitLinearized(factor, values, s0, s1,
+                    [&](const auto& w) { cost = w.cost; });
+    return cost;
+  }
   if (!values.all_poses() && values.kind(s1) == VariableKind::kPoint2) {
     const Vector2 e =
         BearingRangeError(factor.BearingRangeCorrected(),

@@ -20,6 +20,20 @@ std::string_view FactorTypeName(FactorType type) {
       return "heading";
     case FactorType::kBearingRange:
       return "bearing_range";
+    case FactorType::kOdom3:
+      return "odom3";
+    case FactorType::kBetween3:
+      return "between3";
+    case FactorType::kGps3:
+      return "gps3";
+    case FactorType::kPrior3:
+      return "prior3";
+    case FactorType::kGpsXyz:
+      return "gps_xyz";
+    case FactorType::kAltitude:
+      return "altitude";
+    case FactorType::kGravity:
+      return "gravity";
   }
   return "unknown";
 }
@@ -28,6 +42,14 @@ std::string_view FactorComponentName(FactorType type, int d) {
   if (FactorDim(type) == 1) return "sigma";
   if (type == FactorType::kBearingRange) {
     return d == 0 ? "bearing" : d == 1 ? "range" : "?";
+  }
+  if (type == FactorType::kGravity) {
+    return d == 0 ? "roll" : d == 1 ? "pitch" : "?";
+  }
+  if (FactorIs3d(type)) {
+    static constexpr std::string_view kPose3[6] = {"x",  "y",  "z",
+                                                   "rx", "ry", "rz"};
+    return d >= 0 && d < FactorDim(type) ? kPose3[d] : "?";
   }
   static constexpr std::string_view kPose[3] = {"x", "y", "theta"};
   return d >= 0 && d < 3 ? kPose[d] : "?";

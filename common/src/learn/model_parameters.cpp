@@ -15,7 +15,7 @@ bool ParameterEntry::SameAs(const ParameterEntry& other) const {
 }
 
 void ModelParameters::Add(const ParameterEntry& entry) {
-  if (entry.type == FactorType::kPrior) {
+  if (FactorIsPrior(entry.type)) {
     throw InvalidArgumentError("prior sigmas are fixed, not learned");
   }
   if (entry.feature) {
@@ -138,7 +138,7 @@ ModelParameters ModelParameters::ForTrajectories(
     std::span<const Trajectory> runs) {
   std::vector<FactorType> present;
   for (FactorType type : kAllFactorTypes) {
-    if (type == FactorType::kPrior) continue;
+    if (FactorIsPrior(type)) continue;
     const bool used = std::any_of(runs.begin(), runs.end(), [&](const auto& t) {
       return std::any_of(t.factors().begin(), t.factors().end(),
                          [&](const Factor& f) { return f.type == type; });

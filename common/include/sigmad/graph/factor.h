@@ -2,7 +2,9 @@
 // evaluated for it. A small value type (no virtual dispatch, no heap) so that
 // graphs of millions copy and stream cheaply; the error functions per kind
 // live in between_factor.h, pose_factor.h, position_factor.h,
-// range_factor.h, heading_factor.h and bearing_range_factor.h.
+// range_factor.h, heading_factor.h and bearing_range_factor.h, and for SE(3)
+// poses in between3_factor.h, pose3_factor.h, position3_factor.h,
+// range3_factor.h, altitude_factor.h and gravity_factor.h.
 #pragma once
 
 #include <array>
@@ -14,6 +16,7 @@
 #include "sigmad/graph/noise_model.h"
 #include "sigmad/graph/robust_kernel.h"
 #include "sigmad/lie/se2.h"
+#include "sigmad/lie/se3.h"
 
 namespace sigmad {
 
@@ -85,6 +88,40 @@ struct Factor {
   static Factor BearingRangeToBeacon(Key i, std::int32_t beacon,
                                      const Vector2& beacon_xy, double bearing,
                                      double range, const DiagonalNoise& noise);
+
+  // Factors on SE(3) poses (factor_type.h); sigmas in the order of their
+  // error (6 for a pose: ρ then φ).
+  static Factor Odom3(Key i, Key j, const SE3& z, const DiagonalNoise& noise);
+  static Factor Between3(Key i, Key j, const SE3& z,
+                         const DiagonalNoise& noise);
+  static Factor Gps3(Key i, const SE3& z, const DiagonalNoise& noise);
+  static Factor Prior3(Key i, const SE3& z, const DiagonalNoise& noise);
+  static Factor GpsXyz(Key i, const Vector3& z, const DiagonalNoise& noise);
+  // Range from an SE(3) pose to a beacon at beacon_xyz.
+  static Factor Range3(Key i, std::int32_t beacon, const Vector3& beacon_xyz,
+                       double range, const DiagonalNoise& noise);
+  static Factor Altitude(Key i, double altitude, const DiagonalNoise& noise);
+  // `up`: the accelerometer's reading (any non-zero length; kept
+  // normalized). Throws InvalidArgumentError for a zero or non-finite one.
+  static Factor Gravity(Key i, const Vector3& up, const DiagonalNoise& noise);
+
+  // A factor on SE(3) poses keeps its measurement in the fields a 2D one
+  // measures with, which no 3D type reads otherwise (so that a factor stays
+  // 160 bytes):
+  //   - a pose (odom3, between3, gps3, prior3): its planar part (x, y, yaw)
+  //     in z, its height in z_scalar, its tilt (roll, pitch) in z_xy, with
+  //     R = Rz(yaw) Ry(pitch) Rx(roll) (SO3::FromRollPitchYaw);
+  //   - a point (gps_xyz's position, gravity's measured up): (z.x, z.y,
+  //     z_scalar);
+  //   - range from an SE(3) pose: the range in z_scalar and the beacon's
+  //     (x, y) in z_xy, as in 2D, its height in z.x.
+  // A pose is kept to rounding (~1e-16, and ~1e-8 rad in roll and yaw
+  // within 1e-8 of pitch ±π/2, where Euler angles lose their split).
+  SE3 pose3_z() const;
+  void set_pose3_z(const SE3& pose);
+  Vector3 point3_z() const { return {z.x(), z.y(), z_scalar}; }
+  void set_point3_z(const Vector3& point);
+  Vector3 beacon_xyz() const { return {z_xy.x(), z_xy.y(), z.x()}; }
 
   // A beacon's surveyed position, kept in a field the factor does not
   // measure (one field less makes a factor 160 bytes): z_xy for range (it

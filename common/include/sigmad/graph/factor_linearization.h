@@ -70,14 +70,33 @@ WhitenedFactor LinearizeFactor(const Factor& factor, const SE2& x0,
 WhitenedBlocks<2, 3, 2> LinearizeFactor(const Factor& factor, const SE2& x0,
                                         const Vector2& point);
 
+// Factors on SE(3) poses, by the size of their error: odom3, between3
+// (x1 their second pose), gps3, prior3 (x1 null); gps_xyz; gravity; range
+// to a beacon and altitude. Unary ones leave A1 zero.
+WhitenedBlocks<6, 6, 6> LinearizePose3Factor(const Factor& factor,
+                                             const SE3& x0, const SE3* x1);
+WhitenedBlocks<3, 6, 6> LinearizeGpsXyz(const Factor& factor, const SE3& x0);
+WhitenedBlocks<2, 6, 6> LinearizeGravity(const Factor& factor, const SE3& x0);
+WhitenedBlocks<1, 6, 6> LinearizeScalar3(const Factor& factor, const SE3& x0);
+
+// Whether a factor of this type may have a variable of kind k0 first: an
+// SE(2) pose for the 2D types, an SE(3) pose for the 3D ones, either for
+// range.
+constexpr bool FactorTakesFirstKind(FactorType type, VariableKind k0) {
+  if (type == FactorType::kRange) {
+    return k0 == VariableKind::kPose2 || k0 == VariableKind::kPose3;
+  }
+  return k0 == (FactorIs3d(type) ? VariableKind::kPose3 : VariableKind::kPose2);
+}
+
 // Whether a factor of this type may join variables of these kinds (k1 is
-// ignored for a unary type): poses only, but bearing_range's second
-// variable may be a 2D point.
+// ignored for a unary type): poses of its space only, but bearing_range's
+// second variable may be a 2D point.
 constexpr bool FactorTakesKinds(FactorType type, VariableKind k0,
                                 VariableKind k1) {
-  if (k0 != VariableKind::kPose2) return false;
+  if (!FactorTakesFirstKind(type, k0)) return false;
   if (FactorArity(type) == 1) return true;
-  return k1 == VariableKind::kPose2 ||
+  return k1 == k0 ||
          (type == FactorType::kBearingRange && k1 == VariableKind::kPoint2);
 }
 
@@ -91,8 +110,33 @@ void CheckFactorKinds(const Factor& factor, const Values& values,
 // `values` at slots s0 and s1 (s1 = s0 for a unary factor), the blocks of
 // the sizes of its kinds. The kinds must be ones the factor takes.
 template <typename Visit>
+void VisitLinearized3(const Factor& factor, const SE3& x0, const SE3* x1,
+                      Visit&& visit) {
+  switch (factor.type) {
+    case FactorType::kGpsXyz:
+      visit(LinearizeGpsXyz(factor, x0));
+      return;
+    case FactorType::kGravity:
+      visit(LinearizeGravity(factor, x0));
+      return;
+    case FactorType::kRange:
+    case FactorType::kAltitude:
+      visit(LinearizeScalar3(factor, x0));
+      return;
+    default:
+      visit(LinearizePose3Factor(factor, x0, x1));
+  }
+}
+
+template <typename Visit>
 void VisitLinearized(const Factor& factor, const Values& values, std::size_t s0,
                      std::size_t s1, Visit&& visit) {
+  if (!values.all_poses() && values.kind(s0) == VariableKind::kPose3) {
+    VisitLinearized3(factor, values.pose3_at_slot(s0),
+                     factor.arity() == 2 ? &values.pose3_at_slot(s1) : nullptr,
+                     visit);
+    return;
+  }
   if (!values.all_poses() && values.kind(s1) == VariableKind::kPoint2) {
     visit(LinearizeFactor(factor, values.pose_at_slot(s0),
                           values.point2_at_slot(s1)));

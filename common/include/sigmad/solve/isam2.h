@@ -72,6 +72,8 @@ class Isam2 {
   // θ ⊕ Δ for one SE(2) pose. Throws NotFoundError, or InvalidArgumentError
   // for a variable of another kind.
   SE2 Estimate(Key key) const;
+  // The same for one SE(3) pose.
+  SE3 EstimatePose3(Key key) const;
   // θ ⊕ Δ for every SE(2) pose, in the order of their slots, into `poses`
   // (no map is built; by slot while every variable is a pose).
   void EstimatePoses(std::vector<SE2>* poses) const;

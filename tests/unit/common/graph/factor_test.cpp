@@ -149,6 +149,8 @@ TEST_P(FactorJacobianTest, MatchesCentralDifferences) {
                                  d.norm() - 0.1, kNoise2);
         break;
       }
+      default:  // factors on SE(3) poses: factor3_linearization_test.cpp
+        FAIL() << FactorTypeName(type);
     }
     // The model's corrections, where the type takes them, are part of e.
     if (FactorTakesScale(type)) f.scale = 1.07;
@@ -171,8 +173,16 @@ TEST_P(FactorJacobianTest, MatchesCentralDifferences) {
   }
 }
 
+std::vector<FactorType> TypesOnSe2Poses() {
+  std::vector<FactorType> out;
+  for (FactorType type : kAllFactorTypes) {
+    if (!FactorIs3d(type)) out.push_back(type);
+  }
+  return out;
+}
+
 INSTANTIATE_TEST_SUITE_P(AllTypes, FactorJacobianTest,
-                         ::testing::ValuesIn(kAllFactorTypes),
+                         ::testing::ValuesIn(TypesOnSe2Poses()),
                          [](const auto& info) {
                            return std::string(FactorTypeName(info.param));
                          });
@@ -203,7 +213,8 @@ TEST(Factor, FullCovariancePriorWhitensByTheCholeskyFactor) {
   const Factor diagonal = Factor::Prior(
       0, z, Vector3(0.04, 0.09, 0.01).asDiagonal().toDenseMatrix());
   EXPECT_TRUE(diagonal.PriorShear().isIdentity());
-  EXPECT_TRUE(diagonal.noise.sigmas().head<3>().isApprox(Vector3(0.2, 0.3, 0.1)));
+  EXPECT_TRUE(
+      diagonal.noise.sigmas().head<3>().isApprox(Vector3(0.2, 0.3, 0.1)));
   Matrix3 bad = covariance;
   bad(0, 0) = -1.0;
   EXPECT_THROW(Factor::Prior(0, z, bad), InvalidArgumentError);

@@ -37,18 +37,27 @@ inline Eigen::MatrixXd DenseInformation(const Isam2& isam) {
 }
 
 // The largest difference over every variable of a, matched in b by key (of
-// the same kind: SE(2) poses in tangent coordinates, 2D points in
-// coordinates).
+// the same kind: poses in tangent coordinates, 2D points in coordinates).
 inline double MaxVariableDifference(const Values& a, const Values& b) {
   double worst = 0.0;
   for (std::size_t s = 0; s < a.size(); ++s) {
     const std::size_t t = b.Slot(a.keys()[s]);
-    const double d = a.kind(s) == VariableKind::kPose2
-                         ? a.pose_at_slot(s)
-                               .LocalCoordinates(b.pose_at_slot(t))
-                               .lpNorm<Eigen::Infinity>()
-                         : (a.point2_at_slot(s) - b.point2_at_slot(t))
-                               .lpNorm<Eigen::Infinity>();
+    double d = 0.0;
+    switch (a.kind(s)) {
+      case VariableKind::kPose2:
+        d = a.pose_at_slot(s)
+                .LocalCoordinates(b.pose_at_slot(t))
+                .lpNorm<Eigen::Infinity>();
+        break;
+      case VariableKind::kPose3:
+        d = a.pose3_at_slot(s)
+                .LocalCoordinates(b.pose3_at_slot(t))
+                .lpNorm<Eigen::Infinity>();
+        break;
+      default:
+        d = (a.point2_at_slot(s) - b.point2_at_slot(t))
+                .lpNorm<Eigen::Infinity>();
+    }
     worst = std::max(worst, d);
   }
   return worst;
