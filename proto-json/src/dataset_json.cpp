@@ -76,13 +76,17 @@ class DatasetReader : public proto_internal::JsonReader {
   Trajectory ReadTrajectory(const json& j, const std::string& path,
                             const ObservationModel& model,
                             const Beacons& beacons) const {
-    ExpectObject(j, path, {"name", "ground_truth", "steps"});
+    ExpectObject(j, path, {"name", "ground_truth", "landmarks", "steps"});
     Trajectory trajectory;
     if (const json* name = Optional(j, "name")) {
       trajectory.name = String(*name, Field(path, "name"));
     }
     const std::string steps_path = Field(path, "steps");
     const json& steps = Array(Required(j, path, "steps"), steps_path);
+    if (const json* landmarks = Optional(j, "landmarks")) {
+      ReadLandmarks(*landmarks, Field(path, "landmarks"), steps.size(),
+                    &trajectory);
+    }
     std::vector<Factor> factors;
     for (std::size_t t = 0; t < steps.size(); ++t) {
       const std::string step_path = Index(steps_path, t);
@@ -105,6 +109,7 @@ class DatasetReader : public proto_internal::JsonReader {
                                      &model, &beacons)
                               .factor);
       }
+      CheckLandmarkKeys(trajectory, factors, steps.size(), factors_path);
       try {
         trajectory.AddStep(factors);
       } catch (const InvalidArgumentError& e) {
@@ -125,6 +130,52 @@ class DatasetReader : public proto_internal::JsonReader {
       }
     }
     return trajectory;
+  }
+
+  // [{"key": K, "truth": [x, y]}, ...]: keys distinct and no pose's.
+  void ReadLandmarks(const json& j, const std::string& path,
+                     std::size_t num_steps, Trajectory* trajectory) const {
+    const json& list = Array(j, path);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string at = Index(path, i);
+      ExpectObject(list[i], at, {"key", "truth"});
+      const std::string key_path = Field(at, "key");
+      TrajectoryLandmark landmark;
+      landmark.key = Unsigned(Required(list[i], at, "key"), key_path);
+      if (landmark.key < num_steps) {
+        Fail(key_path, "landmark key " + std::to_string(landmark.key) +
+                           " is a pose's (keys 0 to " +
+                           std::to_string(num_steps - 1) +
+                           "); give landmarks keys >= the number of steps");
+      }
+      if (const json* truth = Optional(list[i], "truth")) {
+        const Eigen::VectorXd p = Numbers(*truth, Field(at, "truth"), 2);
+        landmark.truth = Vector2(p[0], p[1]);
+      }
+      try {
+        trajectory->AddLandmark(landmark);
+      } catch (const InvalidArgumentError& e) {
+        Fail(key_path, e.what());
+      }
+    }
+  }
+
+  // A bearing_range's second key past every pose must be a landmark.
+  void CheckLandmarkKeys(const Trajectory& trajectory,
+                         const std::vector<Factor>& factors,
+                         std::size_t num_steps,
+                         const std::string& factors_path) const {
+    for (std::size_t i = 0; i < factors.size(); ++i) {
+      const Factor& f = factors[i];
+      if (f.type != FactorType::kBearingRange || f.arity() != 2 ||
+          f.keys[1] < num_steps || trajectory.LandmarkOf(f) >= 0) {
+        continue;
+      }
+      Fail(Index(Field(Index(factors_path, i), "keys"), 1),
+           "unknown landmark " + std::to_string(f.keys[1]) +
+               " (no pose has that key: declare it in the trajectory's "
+               "\"landmarks\" first)");
+    }
   }
 
   Dataset ReadDataset(const json& j) const {
@@ -193,6 +244,21 @@ void CheckDepth(const std::string& text, const std::string& path) {
                        std::to_string(deep));
 }
 
+json LandmarksToJson(const Trajectory& trajectory) {
+  json out = json::array();
+  for (const TrajectoryLandmark& l : trajectory.landmarks()) {
+    if (l.key < trajectory.num_steps()) {
+      throw InvalidArgumentError("trajectory '" + trajectory.name +
+                                 "': landmark key " + std::to_string(l.key) +
+                                 " is a pose's");
+    }
+    json landmark = {{"key", l.key}};
+    if (l.truth) landmark["truth"] = {l.truth->x(), l.truth->y()};
+    out.push_back(std::move(landmark));
+  }
+  return out;
+}
+
 std::string Dump(const json& j) {
   return j.dump(-1, ' ', false, json::error_handler_t::strict);
 }
@@ -218,6 +284,9 @@ json DatasetToJson(const Dataset& dataset) {
         gt.push_back(PoseToJson(pose));
       }
       out["ground_truth"] = std::move(gt);
+    }
+    if (!trajectory.landmarks().empty()) {
+      out["landmarks"] = LandmarksToJson(trajectory);
     }
     json steps = json::array();
     for (std::size_t t = 0; t < trajectory.num_steps(); ++t) {
@@ -254,6 +323,7 @@ json DatasetToJson(const Dataset& dataset) {
            f.type == FactorType::kBearingRange;
       v3 = v3 || f.features.size() > 0;
     }
+    v3 = v3 || !t.landmarks().empty();
   }
   json out = {
       {"format", kDatasetFormat},  {"version", v3 ? 3 : v2 ? 2 : 1},
@@ -308,6 +378,9 @@ void WriteDatasetFile(const Dataset& dataset, const std::string& path) {
       text += "{\"name\":" + Dump(t["name"]);
       if (t.contains("ground_truth")) {
         text += ",\"ground_truth\":" + Dump(t["ground_truth"]);
+      }
+      if (t.contains("landmarks")) {
+        text += ",\"landmarks\":" + Dump(t["landmarks"]);
       }
       text += ",\"steps\":" + Dump(t["steps"]) + "}";
     }

@@ -89,6 +89,48 @@ TEST_F(SigmactlMrclam, ImportsRobotOneAndTheReaderReadsItBack) {
   EXPECT_NE(text.out.find("misread barcode"), std::string::npos) << text.out;
 }
 
+// SLAM: each window declares the landmarks it reads, keyed 1000000 + the
+// subject, the survey as truth; the readings name them.
+TEST_F(SigmactlMrclam, ImportsTheLandmarksAsUnknowns) {
+  const CommandResult imported = Sigmactl(
+      "import mrclam --dir " + MrclamDir() +
+      " --robots 1 --window 600 --landmarks unknown --json --out " +
+      Path("slam.json"));
+  ASSERT_EQ(imported.status, 0) << imported.out;
+  const nlohmann::json summary = LastJsonLine(imported.out);
+  EXPECT_EQ(summary["landmarks"], "unknown");
+  EXPECT_EQ(summary["beacons"], 0);
+  EXPECT_EQ(summary["landmark_factors"], 1534);
+  const sigmad::Dataset dataset = sigmad::ReadDatasetFile(Path("slam.json"));
+  EXPECT_TRUE(dataset.beacons.empty());
+  ASSERT_EQ(dataset.trajectories.size(), 13u);
+  int variables = 0, readings = 0;
+  for (const sigmad::Trajectory& t : dataset.trajectories) {
+    variables += static_cast<int>(t.landmarks().size());
+    for (const sigmad::TrajectoryLandmark& l : t.landmarks()) {
+      EXPECT_GE(l.key, 1000006u);
+      EXPECT_LE(l.key, 1000020u);
+      EXPECT_TRUE(l.truth.has_value());
+    }
+    for (const sigmad::Factor& f : t.factors()) {
+      if (f.type != sigmad::FactorType::kBearingRange) continue;
+      ++readings;
+      EXPECT_FALSE(f.ToBeacon());
+      EXPECT_GE(t.LandmarkOf(f), 0);
+      EXPECT_EQ(f.features.Get("robot").value_or(-1), 1.0);
+    }
+  }
+  EXPECT_EQ(readings, 1534);
+  EXPECT_EQ(summary["landmark_variables"], variables);
+  // The smoother maps them: solve takes the file, batch and incremental.
+  for (const char* how : {"", " --incremental"}) {
+    const CommandResult solved =
+        Sigmactl("solve " + Path("slam.json") + how + " --json");
+    ASSERT_EQ(solved.status, 0) << solved.out;
+    EXPECT_LT(LastJsonLine(solved.out)["rmse_t"].get<double>(), 0.5) << how;
+  }
+}
+
 TEST_F(SigmactlMrclam, SolveEvalAndLearnAcceptTheFile) {
   const CommandResult imported =
       Sigmactl("import mrclam --dir " + MrclamDir() +
@@ -121,11 +163,9 @@ TEST_F(SigmactlMrclam, SolveEvalAndLearnAcceptTheFile) {
 TEST_F(SigmactlMrclam, BadInputNamesTheFlagOrTheFile) {
   const std::string out = " --out " + Path("x.json");
   const CommandResult unknown =
-      Sigmactl("import mrclam --landmarks unknown" + out);
+      Sigmactl("import mrclam --landmarks nowhere" + out);
   EXPECT_EQ(unknown.status, 105);
-  EXPECT_NE(unknown.out.find("--landmarks unknown is not built yet"),
-            std::string::npos)
-      << unknown.out;
+  EXPECT_NE(unknown.out.find("--landmarks"), std::string::npos) << unknown.out;
   const CommandResult cooperative =
       Sigmactl("import mrclam --cooperative" + out);
   EXPECT_EQ(cooperative.status, 105);
@@ -180,7 +220,7 @@ TEST_F(SigmactlMrclam, ReproduceQuickGivesEveryRowFileAndField) {
                " --quick --threads 2 --json --out " + Path("r"));
   ASSERT_EQ(r.status, 0) << r.out;
   const nlohmann::json j = LastJsonLine(r.out);
-  ASSERT_EQ(j["settings"].size(), 1u) << j.dump();
+  ASSERT_EQ(j["settings"].size(), 2u) << j.dump();
   const nlohmann::json& known = j["settings"][0];
   EXPECT_EQ(known["setting"], "known");
   // --quick: the first 5 windows of 100 poses of each robot; 3 of each of
@@ -216,6 +256,28 @@ TEST_F(SigmactlMrclam, ReproduceQuickGivesEveryRowFileAndField) {
     EXPECT_TRUE(features.contains(entry)) << entry << " " << features.dump();
   }
   EXPECT_GT(known["rows"][7]["iterations"].get<int>(), 0);
+  // SLAM: the same rows, each with the landmarks' RMSE against the survey
+  // (pooled, and per test set; none for dead reckoning, which reads none).
+  const nlohmann::json& slam = j["settings"][1];
+  EXPECT_EQ(slam["setting"], "slam");
+  EXPECT_EQ(slam["train"], known["train"]);
+  std::vector<std::string> slam_models;
+  for (const nlohmann::json& row : slam["rows"]) {
+    slam_models.push_back(row["model"]);
+    if (row["model"] == "dead-reckoning") {
+      EXPECT_TRUE(row["landmarks_rmse"].is_null()) << row.dump();
+      continue;
+    }
+    EXPECT_GT(row["landmarks_rmse"].get<double>(), 0.0) << row.dump();
+    for (const char* set : {"test_same_robots", "test_other_robots",
+                            "robot4_whole", "robot5_whole"}) {
+      EXPECT_GT(row[set]["landmarks_rmse"].get<double>(), 0.0) << row.dump();
+      EXPECT_GT(row[set]["landmarks_compared"].get<int>(), 0) << row.dump();
+      EXPECT_GT(row[set]["rmse_xy"].get<double>(), 0.0) << row.dump();
+    }
+  }
+  EXPECT_EQ(slam_models, kReproduceRows);
+  EXPECT_FALSE(known["rows"][1]["test_same_robots"].contains("landmarks_rmse"));
   EXPECT_NE(j["not_built"].get<std::string>().find("cooperative"),
             std::string::npos);
   // The files: the CSV (a line per row and test set), the figure, and a
@@ -223,12 +285,19 @@ TEST_F(SigmactlMrclam, ReproduceQuickGivesEveryRowFileAndField) {
   std::ifstream csv(Path("r/mrclam.csv"));
   int lines = 0;
   for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 2 * 4 * static_cast<int>(kReproduceRows.size()));
+  std::ifstream landmarks_csv(Path("r/mrclam_landmarks.csv"));
+  lines = 0;
+  for (std::string line; std::getline(landmarks_csv, line);) ++lines;
   EXPECT_EQ(lines, 1 + 4 * static_cast<int>(kReproduceRows.size()));
   EXPECT_TRUE(std::filesystem::exists(Path("r/mrclam_trajectory.svg")));
   EXPECT_FALSE(std::filesystem::exists(Path("r/model-dead-reckoning.json")));
   for (std::size_t k = 1; k < kReproduceRows.size(); ++k) {
     EXPECT_TRUE(
         std::filesystem::exists(Path("r/model-" + kReproduceRows[k] + ".json")))
+        << kReproduceRows[k];
+    EXPECT_TRUE(std::filesystem::exists(
+        Path("r/model-slam-" + kReproduceRows[k] + ".json")))
         << kReproduceRows[k];
   }
   ASSERT_EQ(Sigmactl("import mrclam --dir " + MrclamDir() +

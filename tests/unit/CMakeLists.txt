@@ -69,6 +69,7 @@ sigmad_add_test(learn_test
   common/learn/feature_gradient_test.cpp
   common/learn/feature_mle_test.cpp
   common/learn/beacon_gradient_test.cpp
+  common/learn/slam_gradient_test.cpp
   common/learn/trajectory_shards_test.cpp
   common/learn/sharded_for_test.cpp)
 sigmad_add_test(svg_plot_test client/svg_plot_test.cpp)

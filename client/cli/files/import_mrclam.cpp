@@ -36,8 +36,15 @@ void PrintText(const ImportMrclamFlags& flags, const std::string& out,
             << (s.trajectories == 1 ? " trajectory (" : " trajectories (")
             << s.poses << " poses at " << flags.rate_hz << " Hz, " << s.odometry
             << " odometry factors, " << s.landmark_factors
-            << " landmark bearing-range factors, " << beacons
-            << " landmarks declared) to " << out << "\n";
+            << " landmark bearing-range factors, ";
+  if (flags.landmarks == "unknown") {
+    std::cout << s.landmark_variables
+              << " landmark variables over the trajectories (unknown, the "
+                 "survey as truth)) to "
+              << out << "\n";
+  } else {
+    std::cout << beacons << " landmarks declared) to " << out << "\n";
+  }
   for (const MrclamImportCounts& c : imported.robots) {
     std::cout << "robot " << c.robot << ": " << c.poses << " poses in "
               << c.windows << (c.windows == 1 ? " window, " : " windows, ")
@@ -60,7 +67,10 @@ void PrintText(const ImportMrclamFlags& flags, const std::string& out,
 CLI::Validator NotBuilt(const std::string& what) {
   return CLI::Validator(
       [what](std::string& value) -> std::string {
-        if (value == "known" || value == "false" || value == "0") return {};
+        if (value == "known" || value == "unknown" || value == "false" ||
+            value == "0") {
+          return {};
+        }
         return what +
                " is not built yet: only --landmarks known, each "
                "robot alone (issue 27)";
@@ -91,10 +101,10 @@ void AddImportMrclamFlags(CLI::App* cmd, ImportMrclamFlags* flags) {
           "RATE>0"));
   cmd->add_option("--landmarks", flags->landmarks,
                   "mrclam: known (the surveyed landmarks, declared as "
-                  "beacons); unknown (SLAM) is not built yet")
+                  "beacons) or unknown (SLAM: 2D point variables, the "
+                  "survey as their truth)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"known", "unknown"}) &
-              NotBuilt("--landmarks unknown"));
+      ->check(CLI::IsMember({"known", "unknown"}));
   cmd->add_flag("--cooperative", flags->cooperative,
                 "mrclam: robot-robot factors (not built yet: refused)")
       ->check(NotBuilt("--cooperative"));
@@ -118,7 +128,9 @@ int RunImportMrclam(const ImportMrclamFlags& flags, const std::string& out,
   MrclamImportSummary imported;
   const std::vector<MrclamRun> runs = ImportMrclam(log, options, &imported);
   MrclamDatasetSummary summary;
-  const Dataset dataset = MrclamToDataset(runs, log, {}, &summary);
+  MrclamDatasetOptions dataset_options;
+  dataset_options.unknown_landmarks = flags.landmarks == "unknown";
+  const Dataset dataset = MrclamToDataset(runs, log, dataset_options, &summary);
   WriteDatasetFile(dataset, out);
   if (!json) {
     PrintText(flags, out, imported, summary, dataset.beacons.size());
@@ -135,22 +147,24 @@ int RunImportMrclam(const ImportMrclamFlags& flags, const std::string& out,
                       {"held_intervals", c.held_intervals},
                       {"dropped", Dropped(c)}});
   }
-  std::cout << nlohmann::json{{"file", out},
-                              {"rate_hz", flags.rate_hz},
-                              {"window", flags.window},
-                              {"landmarks", flags.landmarks},
-                              {"trajectories", summary.trajectories},
-                              {"poses", summary.poses},
-                              {"odometry", summary.odometry},
-                              {"landmark_factors", summary.landmark_factors},
-                              {"beacons", dataset.beacons.size()},
-                              {"robot_readings_left_out",
-                               summary.robot_readings_left_out},
-                              {"dropped", Dropped(imported.Total())},
-                              {"robots", robots},
-                              {"ground_truth_heading", true}}
-                   .dump()
-            << "\n";
+  nlohmann::json report{
+      {"file", out},
+      {"rate_hz", flags.rate_hz},
+      {"window", flags.window},
+      {"landmarks", flags.landmarks},
+      {"trajectories", summary.trajectories},
+      {"poses", summary.poses},
+      {"odometry", summary.odometry},
+      {"landmark_factors", summary.landmark_factors},
+      {"beacons", dataset.beacons.size()},
+      {"robot_readings_left_out", summary.robot_readings_left_out},
+      {"dropped", Dropped(imported.Total())},
+      {"robots", robots},
+      {"ground_truth_heading", true}};
+  if (dataset_options.unknown_landmarks) {
+    report["landmark_variables"] = summary.landmark_variables;
+  }
+  std::cout << report.dump() << "\n";
   return 0;
 }
 

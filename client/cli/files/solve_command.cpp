@@ -93,11 +93,16 @@ Values RunIncremental(const Trajectory& t, const Isam2Options& options,
   std::vector<SE2> online;
   online.reserve(t.num_steps());
   Values new_values;
+  std::vector<char> seen(t.landmarks().size(), 0);
   for (std::size_t k = 0; k < t.num_steps(); ++k) {
     const std::span<const Factor> step = t.StepFactors(k);
     new_values.Clear();
-    new_values.Insert(k,
-                      PredictPose(step, k, k > 0 ? &online.back() : nullptr));
+    const SE2 predicted =
+        PredictPose(step, k, k > 0 ? &online.back() : nullptr);
+    new_values.Insert(k, predicted);
+    if (!seen.empty()) {
+      InsertFirstSeenLandmarks(t, step, k, predicted, isam, seen, &new_values);
+    }
     const Clock::time_point start = Clock::now();
     isam.Update(step, new_values);
     const double seconds =

@@ -478,9 +478,11 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
                 "object {settings: [{setting: known, train, iterations, "
                 "rows: [{model, parameters, time_per_iteration_s, "
                 "iterations, note, test_same_robots, test_other_robots, "
-                "robot4_whole, robot5_whole}]}], "
+                "robot4_whole, robot5_whole}]}, {setting: slam, the same "
+                "and each row's landmarks_rmse}], "
                 "not_built, online_loss}, each test set {rmse_xy, "
-                "online_rmse_xy, rmse_heading, online_rmse_heading}");
+                "online_rmse_xy, rmse_heading, online_rmse_heading} (slam: "
+                "and landmarks_rmse, landmarks_compared)");
   AddFormFlags(cmd, *flags);
   cmd->callback([flags, iterations, &run] {
     // Checked here rather than by CLI11's excludes and needs, which would

@@ -20,6 +20,10 @@ namespace {
 using nlohmann::json;
 using Row = ReproduceRow;
 
+// The settings' names (compared by address).
+constexpr const char* kKnown = "known";
+constexpr const char* kSlam = "slam";
+
 // The test sets: the windows of robots 1-3 not trained on, every window
 // of robots 4 and 5, and each of their whole runs (pose 0 at its truth, as
 // the anchor GTSAM measured in issue 27 runs them).
@@ -36,9 +40,11 @@ struct MrclamData {
   std::size_t figure[2] = {0, 0};
   int window = 0;
   int windows_per_robot[kMrclamRobots] = {};
+  bool slam = false;  // landmarks unknown (2D point variables)
 };
 
-MrclamData LoadMrclam(const std::string& dir, int window, int max_windows) {
+MrclamData LoadMrclam(const std::string& dir, int window, int max_windows,
+                      bool slam) {
   const std::vector<int> robots = {1, 2, 3, 4, 5};
   const MrclamLog log = ReadMrclamLog(dir, robots);
   MrclamImportOptions import;
@@ -47,7 +53,10 @@ MrclamData LoadMrclam(const std::string& dir, int window, int max_windows) {
   const std::vector<MrclamRun> runs = ImportMrclam(log, import);
   MrclamData d;
   d.window = window;
-  d.all = MrclamToDataset(runs, log);
+  d.slam = slam;
+  MrclamDatasetOptions options;
+  options.unknown_landmarks = slam;
+  d.all = MrclamToDataset(runs, log, options);
   std::size_t next = 0;
   for (const MrclamRun& run : runs) {
     const std::size_t n = run.windows.size();
@@ -77,19 +86,48 @@ MrclamData LoadMrclam(const std::string& dir, int window, int max_windows) {
   }
   MrclamImportOptions whole;
   whole.robots = {4, 5};
-  const Dataset runs45 = MrclamToDataset(ImportMrclam(log, whole), log);
+  const Dataset runs45 =
+      MrclamToDataset(ImportMrclam(log, whole), log, options);
   d.sets[kRobot4Whole] = {runs45.trajectories[0]};
   d.sets[kRobot5Whole] = {runs45.trajectories[1]};
   return d;
 }
 
+// A set's figures; with landmarks (slam) the mapped landmarks' RMSE
+// against the survey (null when no reading was kept: dead reckoning) and
+// how many (window, landmark) pairs it pools.
 json Accuracy(const std::vector<Trajectory>& runs, const ObservationModel& m,
-              ThreadPool& pool) {
+              bool slam, ThreadPool& pool) {
   const ModelEvaluation e = EvaluateModel(runs, m, Isam2Options{}, pool);
-  return {{"rmse_xy", e.smoothed.rmse_t},
-          {"online_rmse_xy", e.online.rmse_t},
-          {"rmse_heading", e.smoothed.rmse_r},
-          {"online_rmse_heading", e.online.rmse_r}};
+  json out = {{"rmse_xy", e.smoothed.rmse_t},
+              {"online_rmse_xy", e.online.rmse_t},
+              {"rmse_heading", e.smoothed.rmse_r},
+              {"online_rmse_heading", e.online.rmse_r}};
+  if (slam) {
+    out["landmarks_rmse"] =
+        e.landmarks.count > 0 ? json(e.landmarks.Rmse()) : json(nullptr);
+    out["landmarks_compared"] = e.landmarks.count;
+    out["landmarks_sum_squared"] = e.landmarks.sum_squared;
+  }
+  return out;
+}
+
+// A slam row's landmarks_rmse (beside its sets in results, so that the
+// --json row carries it): pooled over the windows of both test sets (same
+// robots and other robots); the sets keep only their RMSE and count.
+void PoolLandmarks(Row& row) {
+  double sum = 0.0;
+  int count = 0;
+  for (const char* set : kSets) {
+    json& s = row.results[set];
+    if (set == kSets[kSame] || set == kSets[kOther]) {
+      sum += s["landmarks_sum_squared"].get<double>();
+      count += s["landmarks_compared"].get<int>();
+    }
+    s.erase("landmarks_sum_squared");
+  }
+  row.results["landmarks_rmse"] =
+      count > 0 ? json(std::sqrt(sum / count)) : json(nullptr);
 }
 
 void Evaluate(Row& row, const MrclamData& d, bool dead_reckoning,
@@ -97,12 +135,13 @@ void Evaluate(Row& row, const MrclamData& d, bool dead_reckoning,
   const auto eval = [&](const std::vector<Trajectory>& runs) {
     return dead_reckoning
                ? Accuracy(WithoutFactors(runs, FactorType::kBearingRange),
-                          row.learned, pool)
-               : Accuracy(runs, row.learned, pool);
+                          row.learned, d.slam, pool)
+               : Accuracy(runs, row.learned, d.slam, pool);
   };
   for (std::size_t k = 0; k < std::size(kSets); ++k) {
     row.results[kSets[k]] = eval(d.sets[k]);
   }
+  if (d.slam) PoolLandmarks(row);
 }
 
 // A row learned from the training windows.
@@ -130,7 +169,7 @@ std::vector<Row> ComputeRows(const MrclamData& d, int iterations, bool quiet,
       {"features-fd-online", LearnMethod::kFd, &features_online},
       {"leo", LearnMethod::kLeo, &plain}};
   ProgressBar bar(2 + static_cast<int>(std::size(specs)), !quiet,
-                  "reproduce mrclam");
+                  d.slam ? "reproduce mrclam slam" : "reproduce mrclam");
   std::vector<Row> rows;
   rows.emplace_back("dead-reckoning", MrclamDatasetOptions::HandModel());
   Evaluate(rows.back(), d, true, pool);
@@ -228,17 +267,17 @@ void PrintTable(const std::vector<Row>& rows, SetIndex a, SetIndex b,
   }
 }
 
-// mrclam.csv, the model files, and the rows as the --json form.
-json WriteRows(const std::vector<Row>& rows, const std::filesystem::path& out) {
-  std::ostringstream csv;
-  csv << std::setprecision(6)
-      << "setting,model,set,rmse_xy,online_rmse_xy,rmse_heading,"
-         "online_rmse_heading,time_per_iteration_s\n";
+// One setting's rows into mrclam.csv's text, its model files (the slam
+// setting's as model-slam-NAME.json), and the rows as the --json form.
+json WriteRows(const std::vector<Row>& rows, const char* setting,
+               const std::filesystem::path& out, std::ostringstream& csv) {
+  const std::string prefix =
+      std::string("model-") + (setting == kSlam ? "slam-" : "");
   json rows_json = json::array();
   for (const Row& r : rows) {
     for (const char* set : kSets) {
       const json& s = r.results[set];
-      csv << "known," << r.model << "," << set << ","
+      csv << setting << "," << r.model << "," << set << ","
           << s["rmse_xy"].get<double>() << ","
           << s["online_rmse_xy"].get<double>() << ","
           << s["rmse_heading"].get<double>() << ","
@@ -247,17 +286,50 @@ json WriteRows(const std::vector<Row>& rows, const std::filesystem::path& out) {
     }
     if (r.model != "dead-reckoning") {
       WriteModelFile({r.model, r.learned, r.rescaled, r.scale},
-                     (out / ("model-" + r.model + ".json")).string());
+                     (out / (prefix + r.model + ".json")).string());
     }
     rows_json.push_back(RowJson(r));
   }
-  WriteText(out / "mrclam.csv", csv.str());
   return rows_json;
 }
 
+// The slam rows' landmark RMSE per set (mrclam.csv keeps its columns).
+void WriteLandmarksCsv(const std::vector<Row>& rows,
+                       const std::filesystem::path& out) {
+  std::ostringstream csv;
+  csv << std::setprecision(6)
+      << "setting,model,set,landmarks_rmse,landmarks_compared\n";
+  for (const Row& r : rows) {
+    for (const char* set : kSets) {
+      const json& s = r.results[set];
+      csv << kSlam << "," << r.model << "," << set << ",";
+      if (!s["landmarks_rmse"].is_null()) {
+        csv << s["landmarks_rmse"].get<double>();
+      }
+      csv << "," << s["landmarks_compared"].get<int>() << "\n";
+    }
+  }
+  WriteText(out / "mrclam_landmarks.csv", csv.str());
+}
+
+// mrclam.csv (both settings), mrclam_landmarks.csv, the model files; the
+// rows of each setting as the --json form.
+std::pair<json, json> WriteAllRows(const std::vector<Row>& known,
+                                   const std::vector<Row>& slam,
+                                   const std::filesystem::path& out) {
+  std::ostringstream csv;
+  csv << std::setprecision(6)
+      << "setting,model,set,rmse_xy,online_rmse_xy,rmse_heading,"
+         "online_rmse_heading,time_per_iteration_s\n";
+  json known_json = WriteRows(known, kKnown, out, csv);
+  json slam_json = WriteRows(slam, kSlam, out, csv);
+  WriteText(out / "mrclam.csv", csv.str());
+  WriteLandmarksCsv(slam, out);
+  return {std::move(known_json), std::move(slam_json)};
+}
+
 constexpr const char* kNotBuilt =
-    "the slam (landmarks unknown) and cooperative (robot-robot factors) "
-    "settings are not built yet: known landmarks only";
+    "the cooperative setting (robot-robot factors) is not built yet";
 constexpr const char* kNoIftOnline =
     "no ift-online rows: the ift gradient needs the smoothed loss (sigmactl "
     "learn --loss online takes fd only)";
@@ -277,8 +349,52 @@ json TrainJson(const MrclamData& d) {
           {"test_other_robots_windows", d.sets[kOther].size()}};
 }
 
-void PrintReport(const MrclamData& d, const std::vector<Row>& rows,
-                 int iterations, const std::filesystem::path& out) {
+// The landmarks' RMSE (m) of a set of the slam setting, "-" for none.
+std::string LandmarksCell(const json& set) {
+  if (set["landmarks_rmse"].is_null()) return "-";
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(3)
+      << set["landmarks_rmse"].get<double>();
+  return out.str();
+}
+
+// The slam setting's table of two sets: each set's RMSE_xy, heading and
+// landmarks, then the time per iteration.
+void PrintSlamTable(const std::vector<Row>& rows, SetIndex a, SetIndex b,
+                    const char* a_title, const char* b_title) {
+  std::cout << std::left << std::setw(20) << "slam model";
+  for (const char* title : {a_title, b_title}) {
+    std::cout << std::setw(17) << std::string(title) + " xy" << std::setw(17)
+              << std::string(title) + " heading" << std::setw(17)
+              << std::string(title) + " map";
+  }
+  std::cout << "s/iteration\n";
+  for (const Row& r : rows) {
+    std::cout << std::setw(20) << r.model;
+    for (const SetIndex set : {a, b}) {
+      const json& s = r.results[kSets[set]];
+      std::cout << std::setw(17) << Cell(s, "rmse_xy", "online_rmse_xy", 3)
+                << std::setw(17)
+                << Cell(s, "rmse_heading", "online_rmse_heading", 4)
+                << std::setw(17) << LandmarksCell(s);
+    }
+    if (r.iterations > 0) {
+      std::cout << std::fixed << std::setprecision(3) << r.time_per_iteration_s;
+    }
+    std::cout << "\n";
+  }
+}
+
+void PrintParameters(const std::vector<Row>& rows, const char* prefix) {
+  for (const Row& r : rows) {
+    std::cout << std::left << std::setw(20) << prefix + r.model
+              << r.parameters.dump()
+              << (r.note.empty() ? "" : "  (" + r.note + ")") << "\n";
+  }
+}
+
+void PrintKnown(const MrclamData& d, const std::vector<Row>& rows,
+                int iterations) {
   std::cout << "known landmarks: train on the first 60 % of the windows of "
                "robots 1-3 ("
             << d.train.size() << " windows of " << d.window
@@ -295,14 +411,41 @@ void PrintReport(const MrclamData& d, const std::vector<Row>& rows,
                "truth\n";
   PrintTable(rows, kRobot4Whole, kRobot5Whole, "robot 4", "robot 5");
   std::cout << "\n";
+  PrintParameters(rows, "");
+}
+
+void PrintSlam(const std::vector<Row>& rows) {
+  std::cout << "\nSLAM, the landmarks unknown: each a 2D point variable of "
+               "the windows that see it, from its first reading; the same "
+               "windows, split and rows, each row learned afresh on them\n"
+            << "RMSE_xy (m) and RMSE heading (rad), smoothed / online; the "
+               "landmarks' RMSE (m) against the survey after the last "
+               "update, pooled over the windows\n";
+  PrintSlamTable(rows, kSame, kOther, "same", "other");
+  std::cout << "\nSLAM, the whole runs of robots 4 and 5\n";
+  PrintSlamTable(rows, kRobot4Whole, kRobot5Whole, "robot 4", "robot 5");
+  std::cout << "\n";
   for (const Row& r : rows) {
-    std::cout << std::left << std::setw(20) << r.model << r.parameters.dump()
-              << (r.note.empty() ? "" : "  (" + r.note + ")") << "\n";
+    const json& pooled = r.results["landmarks_rmse"];
+    if (pooled.is_null()) continue;
+    std::cout << std::left << std::setw(20) << r.model
+              << "landmarks RMSE over both test sets " << std::fixed
+              << std::setprecision(3) << pooled.get<double>() << " m\n";
   }
+  std::cout << "\n";
+  PrintParameters(rows, "slam ");
+}
+
+void PrintReport(const MrclamData& known, const std::vector<Row>& known_rows,
+                 const std::vector<Row>& slam_rows, int iterations,
+                 const std::filesystem::path& out) {
+  PrintKnown(known, known_rows, iterations);
+  PrintSlam(slam_rows);
   std::cout << "\n"
             << kNotBuilt << "\n"
             << kNoIftOnline << "\n"
             << "Wrote " << (out / "mrclam.csv").string() << ", "
+            << (out / "mrclam_landmarks.csv").string() << ", "
             << (out / "mrclam_trajectory.svg").string() << " and the models as "
             << (out / "model-*.json").string() << "\n";
 }
@@ -314,21 +457,29 @@ int RunReproduceMrclam(const MrclamReproduceFlags& flags) {
   ThreadPool pool(threads);
   const int window = flags.quick ? 100 : flags.window;
   const int iterations = flags.quick ? 2 : flags.iterations;
-  const MrclamData d = LoadMrclam(flags.data, window, flags.quick ? 5 : 0);
+  const int max_windows = flags.quick ? 5 : 0;
+  const MrclamData d = LoadMrclam(flags.data, window, max_windows, false);
   const std::vector<Row> rows = ComputeRows(d, iterations, flags.json, pool);
+  const MrclamData slam = LoadMrclam(flags.data, window, max_windows, true);
+  const std::vector<Row> slam_rows =
+      ComputeRows(slam, iterations, flags.json, pool);
   const std::filesystem::path out(flags.out);
   std::filesystem::create_directories(out);
-  const json rows_json = WriteRows(rows, out);
+  const auto [rows_json, slam_json] = WriteAllRows(rows, slam_rows, out);
   WriteText(out / "mrclam_trajectory.svg", FigureSvg(d, rows));
   if (!flags.json) {
-    PrintReport(d, rows, iterations, out);
+    PrintReport(d, rows, slam_rows, iterations, out);
     return 0;
   }
   std::cout << json{{"settings",
-                     {{{"setting", "known"},
+                     {{{"setting", kKnown},
                        {"train", TrainJson(d)},
                        {"iterations", iterations},
-                       {"rows", rows_json}}}},
+                       {"rows", rows_json}},
+                      {{"setting", kSlam},
+                       {"train", TrainJson(slam)},
+                       {"iterations", iterations},
+                       {"rows", slam_json}}}},
                     {"not_built", kNotBuilt},
                     {"online_loss", kNoIftOnline}}
                    .dump()

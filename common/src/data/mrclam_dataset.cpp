@@ -1,6 +1,7 @@
 #include "sigmad/data/mrclam_dataset.h"
 
 #include <cstdio>
+#include <map>
 #include <utility>
 #include <vector>
 
@@ -17,9 +18,36 @@ std::string WindowName(int robot, int w) {
 }
 
 // Poses [begin, end) of `run` as one trajectory.
+// The factor of one landmark reading at pose `key`: unary to the beacon,
+// or (SLAM) to the landmark's variable.
+Factor LandmarkFactor(const MrclamLandmarkReading& r, Key key,
+                      const ObservationModel& model, bool unknown) {
+  const DiagonalNoise& noise = model.Get(FactorType::kBearingRange);
+  if (unknown) {
+    return Factor::BearingRange(key, kMrclamLandmarkKey0 + r.landmark,
+                                r.bearing, r.range, noise);
+  }
+  return Factor::BearingRangeToBeacon(key, r.landmark, r.landmark_xy, r.bearing,
+                                      r.range, noise);
+}
+
+// SLAM: declares every landmark poses [begin, end) see, in subject order.
+void DeclareLandmarks(const MrclamRun& run, long begin, long end,
+                      Trajectory* t) {
+  std::map<int, Vector2> seen;
+  for (const MrclamLandmarkReading& r : run.landmark_readings) {
+    if (r.pose >= begin && r.pose < end)
+      seen.emplace(r.landmark, r.landmark_xy);
+  }
+  for (const auto& [subject, xy] : seen) {
+    t->AddLandmark({kMrclamLandmarkKey0 + subject, xy});
+  }
+}
+
 Trajectory WindowTrajectory(const MrclamRun& run, int w, long begin, long end,
-                            const ObservationModel& model,
+                            const MrclamDatasetOptions& options,
                             MrclamDatasetSummary* counts) {
+  const ObservationModel& model = options.model;
   const auto modeled = [&](Factor f) {
     f.features.Set(kRobotFeature, run.robot);
     model.Apply(f);
@@ -41,9 +69,8 @@ Trajectory WindowTrajectory(const MrclamRun& run, int w, long begin, long end,
   }
   for (const MrclamLandmarkReading& r : run.landmark_readings) {
     if (r.pose < begin || r.pose >= end) continue;
-    steps[r.pose - begin].push_back(modeled(Factor::BearingRangeToBeacon(
-        r.pose - begin, r.landmark, r.landmark_xy, r.bearing, r.range,
-        model.Get(FactorType::kBearingRange))));
+    steps[r.pose - begin].push_back(modeled(
+        LandmarkFactor(r, r.pose - begin, model, options.unknown_landmarks)));
     ++counts->landmark_factors;
   }
   for (const MrclamRobotReading& r : run.robot_readings) {
@@ -54,6 +81,10 @@ Trajectory WindowTrajectory(const MrclamRun& run, int w, long begin, long end,
   t.ground_truth_heading = true;
   t.ground_truth.assign(run.ground_truth.begin() + begin,
                         run.ground_truth.begin() + end);
+  if (options.unknown_landmarks) {
+    DeclareLandmarks(run, begin, end, &t);
+    counts->landmark_variables += static_cast<long>(t.landmarks().size());
+  }
   for (const std::vector<Factor>& step : steps) t.AddStep(step);
   counts->poses += end - begin;
   return t;
@@ -86,15 +117,23 @@ Dataset MrclamToDataset(const std::vector<MrclamRun>& runs,
   }
   Dataset dataset;
   dataset.generating_model = options.model;
-  for (const auto& [subject, landmark] : log.landmarks) {
-    dataset.beacons.emplace(subject, landmark.xy);
+  if (!options.unknown_landmarks) {
+    for (const auto& [subject, landmark] : log.landmarks) {
+      dataset.beacons.emplace(subject, landmark.xy);
+    }
   }
   MrclamDatasetSummary counts;
   for (const MrclamRun& run : runs) {
     for (std::size_t w = 0; w < run.windows.size(); ++w) {
       const auto [begin, end] = run.windows[w];
+      if (options.unknown_landmarks &&
+          end - begin >= static_cast<long>(kMrclamLandmarkKey0)) {
+        throw InvalidArgumentError(
+            "mrclam import: a window of a million poses or more leaves no "
+            "keys for the landmarks");
+      }
       dataset.trajectories.push_back(WindowTrajectory(
-          run, static_cast<int>(w), begin, end, options.model, &counts));
+          run, static_cast<int>(w), begin, end, options, &counts));
     }
   }
   counts.trajectories = static_cast<int>(dataset.trajectories.size());

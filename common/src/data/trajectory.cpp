@@ -1,18 +1,52 @@
 #include "sigmad/data/trajectory.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "sigmad/error.h"
 
 namespace sigmad {
 
+void Trajectory::AddLandmark(const TrajectoryLandmark& landmark) {
+  if (LandmarkIndex(landmark.key) >= 0) {
+    throw InvalidArgumentError("landmark " + std::to_string(landmark.key) +
+                               " is declared twice");
+  }
+  landmarks_.push_back(landmark);
+}
+
+int Trajectory::LandmarkIndex(Key key) const {
+  for (std::size_t i = 0; i < landmarks_.size(); ++i) {
+    if (landmarks_[i].key == key) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int Trajectory::LandmarkOf(const Factor& f) const {
+  if (landmarks_.empty() || f.type != FactorType::kBearingRange ||
+      f.arity() != 2) {
+    return -1;
+  }
+  return LandmarkIndex(f.keys[1]);
+}
+
+Key Trajectory::ArrivalPose(const Factor& f) const {
+  return LandmarkOf(f) >= 0 ? f.keys[0] : f.NewestKey();
+}
+
+Vector2 LandmarkGuess(const Factor& f, const SE2& observer) {
+  const Vector2 z = f.BearingRangeCorrected();  // (bearing, range)
+  return observer.TransformFrom(
+      Vector2(z.y() * std::cos(z.x()), z.y() * std::sin(z.x())));
+}
+
 void Trajectory::AddStep(std::span<const Factor> factors) {
   const Key step = num_steps();
   for (const Factor& f : factors) {
     // A late factor (newest pose already added) is fine; one on a pose
     // still to come is not.
-    if (f.NewestKey() > step) {
+    if (ArrivalPose(f) > step) {
       throw InvalidArgumentError(
           "step " + std::to_string(step) + " holds a " +
           std::string(FactorTypeName(f.type)) + " factor on pose " +
@@ -39,6 +73,9 @@ Values Trajectory::GroundTruthValues() const {
   values.Reserve(ground_truth.size());
   for (std::size_t t = 0; t < ground_truth.size(); ++t) {
     values.Insert(t, ground_truth[t]);
+  }
+  for (const TrajectoryLandmark& l : landmarks_) {
+    if (l.truth) values.InsertPoint(l.key, *l.truth);
   }
   return values;
 }
@@ -73,6 +110,11 @@ Values Trajectory::AbsoluteGuess() const {
       values.Insert(t, SE2(position->z_xy, chained.rotation()));
     } else {
       values.Insert(t, chained);
+    }
+  }
+  for (const Factor& f : factors_) {
+    if (LandmarkOf(f) >= 0 && !values.Contains(f.keys[1])) {
+      values.InsertPoint(f.keys[1], LandmarkGuess(f, values.At(f.keys[0])));
     }
   }
   return values;

@@ -1,6 +1,7 @@
 #include "sigmad/data/trajectory_metrics.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "sigmad/error.h"
@@ -42,6 +43,29 @@ TrajectoryErrors TrajectoryErrorsMean::Mean() const {
   if (count_ == 0) return {};
   const double n = count_;
   return {sum_.rmse_t / n, sum_.rmse_t_axis / n, sum_.rmse_r / n};
+}
+
+double LandmarkErrors::Rmse() const {
+  return count == 0 ? std::numeric_limits<double>::quiet_NaN()
+                    : std::sqrt(sum_squared / count);
+}
+
+LandmarkErrors CompareLandmarks(const Trajectory& trajectory,
+                                std::span<const Vector2> estimate) {
+  const std::vector<TrajectoryLandmark>& landmarks = trajectory.landmarks();
+  if (estimate.size() != landmarks.size()) {
+    throw InvalidArgumentError("cannot compare " +
+                               std::to_string(estimate.size()) +
+                               " landmark estimates with " +
+                               std::to_string(landmarks.size()) + " landmarks");
+  }
+  LandmarkErrors errors;
+  for (std::size_t i = 0; i < landmarks.size(); ++i) {
+    if (!landmarks[i].truth || !estimate[i].allFinite()) continue;
+    errors.sum_squared += (estimate[i] - *landmarks[i].truth).squaredNorm();
+    ++errors.count;
+  }
+  return errors;
 }
 
 }  // namespace sigmad

@@ -64,27 +64,35 @@ void IftSensitivity::FactorHessian(const FactorGraph& graph,
     normal.Assemble(graph, estimate);
   }
   if (!cholesky_.analyzed() || !cholesky_.Factorize(normal.hessian())) {
-    const Key key = estimate.keys()[cholesky_.failed_column() / 3];
+    const Key key =
+        estimate.keys()[normal.SlotOfColumn(cholesky_.failed_column())];
     throw IndeterminateSystemError(
         key, "ift: the information matrix is singular at pose " +
                  std::to_string(key));
   }
+  dim_ = normal.hessian().rows();
 }
 
 void IftSensitivity::TrackingResidual(const Trajectory& trajectory,
                                       const Values& estimate,
                                       const Eigen::Vector3d& residual_weights) {
-  const std::size_t T = estimate.size();
+  // The poses in slot order (pose t before pose t + 1), landmarks skipped.
+  const std::size_t T = estimate.poses().size();
   const Eigen::Vector3d root = residual_weights.cwiseSqrt();
   residual_.resize(3 * static_cast<Eigen::Index>(T));
   J_r_x_.resize(T);
-  for (std::size_t t = 0; t < T; ++t) {
+  pose_offset_.resize(T);
+  std::size_t t = 0;
+  for (std::size_t s = 0; s < estimate.size(); ++s) {
+    if (estimate.kind(s) != VariableKind::kPose2) continue;
     Matrix3 J;
-    const Vector3 r = PoseTrackingResidual(estimate.pose_at_slot(t),
+    const Vector3 r = PoseTrackingResidual(estimate.pose_at_slot(s),
                                            trajectory.ground_truth[t],
                                            trajectory.ground_truth_heading, &J);
     residual_.segment<3>(3 * t) = root.cwiseProduct(r);
     J_r_x_[t] = root.asDiagonal() * J;
+    pose_offset_[t] = estimate.offset(s);
+    ++t;
   }
 }
 
@@ -93,10 +101,19 @@ void IftSensitivity::AddFactorPieces(const Factor& f, const Values& estimate,
                                      const Eigen::VectorXd& theta) {
   Piece piece;
   piece.binary = f.arity() == 2;
-  piece.s0 = estimate.Slot(f.keys[0]);
-  piece.s1 = piece.binary ? estimate.Slot(f.keys[1]) : piece.s0;
-  const SE2& x0 = estimate.pose_at_slot(piece.s0);
-  const SE2* x1 = piece.binary ? &estimate.pose_at_slot(piece.s1) : nullptr;
+  const std::size_t s0 = estimate.Slot(f.keys[0]);
+  const std::size_t s1 = piece.binary ? estimate.Slot(f.keys[1]) : s0;
+  piece.o0 = estimate.offset(s0);
+  piece.o1 = estimate.offset(s1);
+  piece.dim1 = estimate.dim(s1);
+  const SE2& x0 = estimate.pose_at_slot(s0);
+  // A landmark as a pose at it without rotation (NormalEquations does the
+  // same): the first two entries of its pose gradient are the point's.
+  const SE2 landmark =
+      piece.dim1 == 2 ? SE2(estimate.point2_at_slot(s1), SO2()) : SE2();
+  const SE2* x1 = !piece.binary     ? nullptr
+                  : piece.dim1 == 2 ? &landmark
+                                    : &estimate.pose_at_slot(s1);
   // The factor's quantities some entry reaches, each computed once:
   // slot = component for a sigma, 3 + quantity otherwise, 7 for a second
   // bias component.
@@ -137,40 +154,47 @@ void IftSensitivity::AddFactorPieces(const Factor& f, const Values& estimate,
 }
 
 Eigen::MatrixXd IftSensitivity::RightHandSides() const {
-  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(residual_.size(), m_);
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(dim_, m_);
   for (const Term& term : terms_) {
     const Piece& p = pieces_[term.piece];
-    b.col(term.k).segment<3>(3 * p.s0) += term.chain * p.b.head<3>();
-    if (p.binary)
-      b.col(term.k).segment<3>(3 * p.s1) += term.chain * p.b.tail<3>();
+    b.col(term.k).segment<3>(p.o0) += term.chain * p.b.head<3>();
+    if (p.binary) {
+      b.col(term.k).segment(p.o1, p.dim1) +=
+          term.chain * p.b.segment(3, p.dim1);
+    }
   }
   return b;
 }
 
 Eigen::MatrixXd IftSensitivity::Jacobian() {
   const Eigen::MatrixXd b = RightHandSides();
-  Eigen::MatrixXd S(b.rows(), b.cols());
+  Eigen::MatrixXd S(residual_.size(), b.cols());
   for (Eigen::Index k = 0; k < b.cols(); ++k) {
     const Eigen::VectorXd dx = cholesky_.Solve(b.col(k));
     for (std::size_t t = 0; t < J_r_x_.size(); ++t) {
-      S.col(k).segment<3>(3 * t) = J_r_x_[t] * dx.segment<3>(3 * t);
+      S.col(k).segment<3>(3 * t) = J_r_x_[t] * dx.segment<3>(pose_offset_[t]);
     }
   }
   return S;
 }
 
 Eigen::VectorXd IftSensitivity::AdjointGradient() {
-  Eigen::VectorXd g(residual_.size());
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(dim_);
   for (std::size_t t = 0; t < J_r_x_.size(); ++t) {
-    g.segment<3>(3 * t) = J_r_x_[t].transpose() * residual_.segment<3>(3 * t);
+    g.segment<3>(pose_offset_[t]) =
+        J_r_x_[t].transpose() * residual_.segment<3>(3 * t);
   }
   const Eigen::VectorXd v = cholesky_.Solve(g);
   // bₖᵀv = Σ chain · (piece bᵀ v): one 6-vector dot per factor quantity.
   std::vector<double> piece_dot(pieces_.size());
   for (std::size_t i = 0; i < pieces_.size(); ++i) {
     const Piece& p = pieces_[i];
-    piece_dot[i] = p.b.head<3>().dot(v.segment<3>(3 * p.s0));
-    if (p.binary) piece_dot[i] += p.b.tail<3>().dot(v.segment<3>(3 * p.s1));
+    piece_dot[i] = p.b.head<3>().dot(v.segment<3>(p.o0));
+    if (p.binary && p.dim1 == 3) {
+      piece_dot[i] += p.b.tail<3>().dot(v.segment<3>(p.o1));
+    } else if (p.binary) {
+      piece_dot[i] += p.b.segment<2>(3).dot(v.segment<2>(p.o1));
+    }
   }
   Eigen::VectorXd out = Eigen::VectorXd::Zero(m_);
   for (const Term& term : terms_)

@@ -13,7 +13,8 @@
 // and the second is a scalar (ModelParameters::Chain: qᵢ/q₀ for a plain
 // entry, qᵢ fⱼ(zᵢ) for a feature weight). The cost per factor does not grow
 // with the number of factors that share a weight. The tracking residual of
-// pose t moves by J_r_x δₜ (PoseTrackingResidual).
+// pose t moves by J_r_x δₜ (PoseTrackingResidual). Landmarks (2D points)
+// are unknowns of x̂ beside the poses; the residual is the poses' only.
 #pragma once
 
 #include <Eigen/Core>
@@ -40,9 +41,12 @@ class IftSensitivity {
 
  private:
   using Vector6 = Eigen::Matrix<double, 6, 1>;
-  // −∂gᵢ/∂qᵢ of one factor and one of its quantities, on poses s0 (and s1).
+  // −∂gᵢ/∂qᵢ of one factor and one of its quantities, on the variables at
+  // tangent offsets o0 (a pose) and o1 (dim1 entries: 3 for a pose, 2 for
+  // a landmark; binary only).
   struct Piece {
-    std::size_t s0 = 0, s1 = 0;
+    std::size_t o0 = 0, o1 = 0;
+    int dim1 = 3;
     bool binary = false;
     Vector6 b;
   };
@@ -61,8 +65,10 @@ class IftSensitivity {
   Eigen::MatrixXd RightHandSides() const;
 
   int m_ = 0;
-  Eigen::VectorXd residual_;    // r, 3T
-  std::vector<Matrix3> J_r_x_;  // √w ⊙ ∂rₜ/∂x̂ₜ per pose
+  Eigen::Index dim_ = 0;                  // x̂'s tangent dimension
+  Eigen::VectorXd residual_;              // r, 3T
+  std::vector<Matrix3> J_r_x_;            // √w ⊙ ∂rₜ/∂x̂ₜ per pose
+  std::vector<std::size_t> pose_offset_;  // pose t's tangent offset in x̂
   std::vector<Piece> pieces_;
   std::vector<Term> terms_;
   SparseCholesky cholesky_;

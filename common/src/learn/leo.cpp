@@ -7,6 +7,16 @@
 namespace sigmad {
 namespace {
 
+// The variable of `key` as a pose: a 2D point (a landmark) at its position
+// with no rotation, which is all a bearing_range reads of it.
+SE2 AsPose(const Values& x, Key key) {
+  const std::size_t slot = x.Slot(key);
+  if (x.kind(slot) == VariableKind::kPoint2) {
+    return SE2(x.point2_at_slot(slot), SO2());
+  }
+  return x.pose_at_slot(slot);
+}
+
 // Σᵢ eᵢd(x)² per learned sigma k, over one trajectory's factors, each
 // evaluated with the base model's corrections.
 Eigen::VectorXd SquaredErrors(const Trajectory& t, const Values& x,
@@ -21,8 +31,8 @@ Eigen::VectorXd SquaredErrors(const Trajectory& t, const Values& x,
     parameters.base().Apply(f);
     // By key: a sample's slots need not be its keys.
     const SE2& x0 = x.At(f.keys[0]);
-    const Vector3 e =
-        FactorError(f, x0, f.arity() == 2 ? &x.At(f.keys[1]) : nullptr);
+    const SE2 x1 = f.arity() == 2 ? AsPose(x, f.keys[1]) : SE2();
+    const Vector3 e = FactorError(f, x0, f.arity() == 2 ? &x1 : nullptr);
     for (int k = 0; k < parameters.size(); ++k) {
       if (parameters.TypeOf(k) != f.type) continue;
       const double ed = e[parameters.ComponentOf(k)];

@@ -42,6 +42,17 @@ Eigen::VectorXd StartingPoint(const ModelParameters& parameters) {
   return theta;
 }
 
+// The truth of landmark l of `t`; throws InvalidArgumentError if unknown.
+const Vector2& LandmarkTruth(const Trajectory& t, int l) {
+  const TrajectoryLandmark& landmark = t.landmarks()[l];
+  if (!landmark.truth) {
+    throw InvalidArgumentError("trajectory '" + t.name + "': landmark " +
+                               std::to_string(landmark.key) +
+                               " has no truth to fit the model at");
+  }
+  return *landmark.truth;
+}
+
 // Calls visit(factor, x0, x1) for every factor of a type with an entry in
 // `parameters`, evaluated under `model`, at the ground truth.
 template <typename Visit>
@@ -61,6 +72,13 @@ void ForEachGroundTruthFactor(std::span<const Trajectory> runs,
       if (!learned[static_cast<int>(f.type)]) continue;
       model.Apply(f);
       const SE2& x0 = t.ground_truth[f.keys[0]];
+      if (const int l = t.LandmarkOf(f); l >= 0) {
+        // A landmark as a pose at its truth: bearing_range reads only its
+        // position.
+        const SE2 landmark(LandmarkTruth(t, l), SO2());
+        visit(f, x0, &landmark);
+        continue;
+      }
       visit(f, x0, f.arity() == 2 ? &t.ground_truth[f.keys[1]] : nullptr);
     }
   }

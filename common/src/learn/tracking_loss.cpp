@@ -91,10 +91,12 @@ TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
   if (polish > 0) {
     for (int i = 0; i < polish; ++i) smoother.RelinearizeAll();
     smoother.EstimatePoses(&replay.smoothed);
+    EstimateLandmarks(t, smoother, &replay.landmarks);
   }
   TrajectoryOutcome outcome;
   outcome.smoothed = CompareTrajectories(replay.smoothed, t.ground_truth);
   outcome.online = CompareTrajectories(replay.online, t.ground_truth);
+  outcome.landmarks = CompareLandmarks(t, replay.landmarks);
   outcome.residual = TrackingResidual(
       problem.loss == LossMode::kSmoothed ? replay.smoothed : replay.online,
       t.ground_truth, problem.residual_weights, t.ground_truth_heading);
@@ -105,6 +107,8 @@ void WriteOutcome(const TrajectoryOutcome& outcome, RecordWriter& out) {
   out.Vector(outcome.residual);
   out.Errors(outcome.smoothed);
   out.Errors(outcome.online);
+  out.Scalar(outcome.landmarks.sum_squared);
+  out.Scalar(outcome.landmarks.count);
 }
 
 TrajectoryOutcome ReadOutcome(RecordReader& in) {
@@ -112,6 +116,8 @@ TrajectoryOutcome ReadOutcome(RecordReader& in) {
   outcome.residual = in.Vector();
   outcome.smoothed = in.Errors();
   outcome.online = in.Errors();
+  outcome.landmarks.sum_squared = in.Scalar();
+  outcome.landmarks.count = static_cast<int>(in.Scalar());
   return outcome;
 }
 
@@ -156,6 +162,7 @@ ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
   LearningWorkspace workspace(smoother, pool.workers());
   std::vector<TrajectoryErrors> smoothed(trajectories.size());
   std::vector<TrajectoryErrors> online(trajectories.size());
+  std::vector<LandmarkErrors> landmarks(trajectories.size());
   ShardedTasks tasks;
   tasks.run = [&](std::size_t j, int, int worker) {
     const Trajectory& t = trajectories[j];
@@ -167,22 +174,29 @@ ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
     ReplayTrajectory(t, &model, &workspace.smoother(worker), &replay);
     smoothed[j] = CompareTrajectories(replay.smoothed, t.ground_truth);
     online[j] = CompareTrajectories(replay.online, t.ground_truth);
+    landmarks[j] = CompareLandmarks(t, replay.landmarks);
   };
   tasks.pack = [&](std::size_t j, RecordWriter& out) {
     out.Errors(smoothed[j]);
     out.Errors(online[j]);
+    out.Scalar(landmarks[j].sum_squared);
+    out.Scalar(landmarks[j].count);
   };
   tasks.unpack = [&](std::size_t j, RecordReader& in) {
     smoothed[j] = in.Errors();
     online[j] = in.Errors();
+    landmarks[j].sum_squared = in.Scalar();
+    landmarks[j].count = static_cast<int>(in.Scalar());
   };
   ShardedFor(exchange, trajectories, pool, tasks);
   TrajectoryErrorsMean s, o;
+  LandmarkErrors mapped;
   for (std::size_t j = 0; j < trajectories.size(); ++j) {
     s.Add(smoothed[j]);
     o.Add(online[j]);
+    mapped.Add(landmarks[j]);
   }
-  return {s.Mean(), o.Mean(), static_cast<int>(trajectories.size())};
+  return {s.Mean(), o.Mean(), static_cast<int>(trajectories.size()), mapped};
 }
 
 }  // namespace sigmad

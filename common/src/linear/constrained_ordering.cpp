@@ -8,6 +8,24 @@
 
 namespace sigmad {
 
+void ConstrainedOrdering::CompactGroups(int n) {
+  // CCOLAMD reads a group number only in [0, n): beyond it (two new
+  // variables alone in group 2, a pose and the landmark it sees first) it
+  // returned a permutation with a variable twice. Renumbered by rank, in
+  // the same order; valid numbers are passed on as they are.
+  if (std::all_of(cmember_.begin(), cmember_.end(),
+                  [n](int g) { return g >= 0 && g < n; })) {
+    return;
+  }
+  std::vector<int> used(cmember_.begin(), cmember_.end());
+  std::sort(used.begin(), used.end());
+  used.erase(std::unique(used.begin(), used.end()), used.end());
+  for (int& g : cmember_) {
+    g = static_cast<int>(std::lower_bound(used.begin(), used.end(), g) -
+                         used.begin());
+  }
+}
+
 void ConstrainedOrdering::Compute(int n,
                                   const std::vector<std::int32_t>& row_ptr,
                                   const std::vector<std::int32_t>& row_vars,
@@ -29,6 +47,7 @@ void ConstrainedOrdering::Compute(int n,
     }
   }
   cmember_.assign(group.begin(), group.begin() + n);
+  CompactGroups(n);
   double knobs[CCOLAMD_KNOBS];
   int stats[CCOLAMD_STATS];
   ccolamd_set_defaults(knobs);

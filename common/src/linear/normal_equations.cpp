@@ -172,69 +172,77 @@ double NormalEquations::Assemble(const FactorGraph& graph,
   return error;
 }
 
-void NormalEquations::AddFactorBlocks(const FactorSlots& s, bool binary,
-                                      const Matrix3& H00, const Matrix3& H11,
-                                      const Matrix3& H01) {
-  double* h = hessian_.valuePtr();
-  const int* col_ptr = hessian_.outerIndexPtr();
-  const std::uint32_t c0 = offset_[s.slot[0]];
-  const std::uint32_t c1 = offset_[s.slot[1]];
-  AddBlock(h, col_ptr, c0, s.block_row[0], H00, true);
-  if (!binary) return;
-  AddBlock(h, col_ptr, c1, s.block_row[1], H11, true);
-  if (s.slot[0] < s.slot[1]) {
-    AddBlock(h, col_ptr, c1, s.block_row[2], H01, false);
-  } else {
-    const Matrix3 H10 = H01.transpose();
-    AddBlock(h, col_ptr, c0, s.block_row[2], H10, false);
-  }
-}
-
 double NormalEquations::AssembleExactHessian(const FactorGraph& graph,
                                              const Values& values,
                                              double step) {
-  if (!values.all_poses()) {
-    throw InvalidArgumentError(
-        "the exact Hessian takes graphs of SE(2) poses only so far");
-  }
   std::fill_n(hessian_.valuePtr(), hessian_.nonZeros(), 0.0);
   gradient_.setZero();
   double error = 0.0;
-  using Vector6 = Eigen::Matrix<double, 6, 1>;
-  using Matrix6 = Eigen::Matrix<double, 6, 6>;
   for (std::size_t k = 0; k < graph.size(); ++k) {
     const Factor& f = graph[k];
     const FactorSlots& s = factor_slots_[k];
     const bool binary = f.arity() == 2;
-    // The factor's gradient [A0ᵀb; A1ᵀb] at (x0, x1): exact, robust kernel
-    // included, so its differences give the exact Hessian.
-    auto local_gradient = [&](const SE2& x0, const SE2& x1, double* err) {
-      return FactorCostGradient(f, x0, binary ? &x1 : nullptr, err);
-    };
     const SE2& x0 = values.pose_at_slot(s.slot[0]);
-    const SE2& x1 = binary ? values.pose_at_slot(s.slot[1]) : x0;
-    double e = 0.0;
-    const Vector6 g = local_gradient(x0, x1, &e);
-    error += e;
-    gradient_.segment<3>(3 * s.slot[0]) += g.head<3>();
-    if (binary) gradient_.segment<3>(3 * s.slot[1]) += g.tail<3>();
-    Matrix6 M = Matrix6::Zero();
-    const int columns = binary ? 6 : 3;
-    for (int c = 0; c < columns; ++c) {
-      Vector3 d = Vector3::Zero();
-      d[c % 3] = step;
-      const bool first = c < 3;
-      const Vector6 plus = first ? local_gradient(x0.Retract(d), x1, nullptr)
-                                 : local_gradient(x0, x1.Retract(d), nullptr);
-      const Vector6 minus = first ? local_gradient(x0.Retract(-d), x1, nullptr)
-                                  : local_gradient(x0, x1.Retract(-d), nullptr);
-      M.col(c) = (plus - minus) / (2.0 * step);
+    if (binary && values.kind(s.slot[1]) == VariableKind::kPoint2) {
+      // A 2D point as a pose at it without rotation: a bearing_range reads
+      // only its position, and a right perturbation (ρ, 0) of that pose
+      // moves it by ρ, so the pose's first two columns are the point's.
+      const SE2 point(values.point2_at_slot(s.slot[1]), SO2());
+      error += AddExactFactor<2>(f, s, x0, point, step);
+    } else {
+      const SE2& x1 = binary ? values.pose_at_slot(s.slot[1]) : x0;
+      error += AddExactFactor<3>(f, s, x0, x1, step);
     }
-    const Matrix6 sym = 0.5 * (M + M.transpose());
-    AddFactorBlocks(s, binary, sym.topLeftCorner<3, 3>(),
-                    sym.bottomRightCorner<3, 3>(), sym.topRightCorner<3, 3>());
   }
   return error;
+}
+
+template <int D1>
+double NormalEquations::AddExactFactor(const Factor& f, const FactorSlots& s,
+                                       const SE2& x0, const SE2& x1,
+                                       double step) {
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  const bool binary = f.arity() == 2;
+  // The factor's gradient [A0ᵀb; A1ᵀb] at (x0, x1): exact, robust kernel
+  // included, so its differences give the exact Hessian.
+  auto local_gradient = [&](const SE2& a, const SE2& b, double* err) {
+    return FactorCostGradient(f, a, binary ? &b : nullptr, err);
+  };
+  double e = 0.0;
+  const Vector6 g = local_gradient(x0, x1, &e);
+  gradient_.segment<3>(offset_[s.slot[0]]) += g.head<3>();
+  if (binary) gradient_.segment<D1>(offset_[s.slot[1]]) += g.segment<D1>(3);
+  Matrix6 M = Matrix6::Zero();
+  const int columns = binary ? 3 + D1 : 3;
+  for (int c = 0; c < columns; ++c) {
+    Vector3 d = Vector3::Zero();
+    d[c % 3] = step;
+    const bool first = c < 3;
+    const Vector6 plus = first ? local_gradient(x0.Retract(d), x1, nullptr)
+                               : local_gradient(x0, x1.Retract(d), nullptr);
+    const Vector6 minus = first ? local_gradient(x0.Retract(-d), x1, nullptr)
+                                : local_gradient(x0, x1.Retract(-d), nullptr);
+    M.col(c) = (plus - minus) / (2.0 * step);
+  }
+  const Matrix6 sym = 0.5 * (M + M.transpose());
+  double* h = hessian_.valuePtr();
+  const int* col_ptr = hessian_.outerIndexPtr();
+  const std::uint32_t c0 = offset_[s.slot[0]];
+  const Matrix3 H00 = sym.topLeftCorner<3, 3>();
+  AddBlock(h, col_ptr, c0, s.block_row[0], H00, true);
+  if (!binary) return e;
+  const std::uint32_t c1 = offset_[s.slot[1]];
+  const Eigen::Matrix<double, D1, D1> H11 = sym.block<D1, D1>(3, 3);
+  AddBlock(h, col_ptr, c1, s.block_row[1], H11, true);
+  const Eigen::Matrix<double, 3, D1> H01 = sym.block<3, D1>(0, 3);
+  if (s.slot[0] < s.slot[1]) {
+    AddBlock(h, col_ptr, c1, s.block_row[2], H01, false);
+  } else {
+    const Eigen::Matrix<double, D1, 3> H10 = H01.transpose();
+    AddBlock(h, col_ptr, c0, s.block_row[2], H10, false);
+  }
+  return e;
 }
 
 void NormalEquations::Damped(double lambda, double min_diagonal,

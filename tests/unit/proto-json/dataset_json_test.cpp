@@ -1043,5 +1043,97 @@ TEST_F(DatasetJsonTest, CarriedFeaturesAloneMakeVersion3) {
   ExpectSameDataset(dataset, DatasetFromJson(j, "memory"));
 }
 
+// ------------------------------------------------------------ landmarks
+
+// SLAM: two poses seeing landmark 1000 (its survey known) and landmark
+// 1001 (no truth), as bearing_range factors to the landmarks' keys.
+Dataset LandmarkDataset() {
+  Dataset dataset;
+  dataset.generating_model.Set(
+      FactorType::kOdom, DiagonalNoise(Eigen::Vector3d(0.05, 0.05, 0.02)));
+  dataset.generating_model.Set(FactorType::kBearingRange,
+                               DiagonalNoise(Eigen::Vector2d(0.02, 0.15)));
+  const DiagonalNoise seen(Eigen::Vector2d(0.02, 0.15));
+  Trajectory t;
+  t.name = "slam";
+  t.AddLandmark({1000, Vector2(3.5, -1.25)});
+  t.AddLandmark({1001, std::nullopt});
+  t.AddStep(std::vector<Factor>{
+      Factor::Prior(0, SE2(0, 0, 0), DiagonalNoise::Isotropic(3, 1e-3)),
+      Factor::BearingRange(0, 1000, -0.3, 3.7, seen)});
+  t.AddStep(std::vector<Factor>{
+      Factor::Odom(0, 1, SE2(1, 0, 0.1),
+                   DiagonalNoise(Eigen::Vector3d(0.05, 0.05, 0.02))),
+      Factor::BearingRange(1, 1000, -0.5, 2.9, seen),
+      Factor::BearingRange(1, 1001, 1.0, 4.0, seen)});
+  t.ground_truth = {SE2(0, 0, 0), SE2(1, 0, 0.1)};
+  dataset.trajectories.push_back(t);
+  return dataset;
+}
+
+TEST_F(DatasetJsonTest, LandmarkDatasetsRoundTripAsVersion3) {
+  Dataset read;
+  const json j = RoundTrip(LandmarkDataset(), &read);
+  EXPECT_EQ(j["version"], 3);
+  EXPECT_EQ(j["trajectories"][0]["landmarks"],
+            json::parse(R"([{"key":1000,"truth":[3.5,-1.25]},{"key":1001}])"));
+  EXPECT_EQ(j["trajectories"][0]["steps"][1]["factors"][2],
+            json::parse(R"({"type":"bearing_range","keys":[1,1001],
+                            "z":[1.0,4.0]})"));
+  const Trajectory& t = read.trajectories[0];
+  ASSERT_EQ(t.landmarks().size(), 2u);
+  EXPECT_EQ(t.landmarks()[0].key, 1000u);
+  EXPECT_EQ(t.landmarks()[0].truth, Vector2(3.5, -1.25));
+  EXPECT_FALSE(t.landmarks()[1].truth.has_value());
+  EXPECT_EQ(t.LandmarkOf(t.StepFactors(1)[2]), 1);
+  EXPECT_EQ(t.ArrivalPose(t.StepFactors(1)[2]), 1u);
+  // The file's line holds the landmarks between ground_truth and steps.
+  const std::string text = ReadText("a.json");
+  const std::size_t landmarks = text.find("\"landmarks\":[{\"key\":1000,");
+  ASSERT_NE(landmarks, std::string::npos) << text;
+  EXPECT_LT(text.find("\"ground_truth\":"), landmarks);
+  EXPECT_GT(text.find("\"steps\":"), landmarks);
+}
+
+TEST_F(DatasetJsonTest, LandmarkErrorsNameTheFileAndThePath) {
+  WriteDatasetFile(LandmarkDataset(), Path("a.json"));
+  const json good = json::parse(ReadText("a.json"));
+  const std::string at = "bad.json: trajectories[0]";
+  struct Case {
+    std::string pointer;
+    json value;
+    std::string message;
+  };
+  const Case cases[] = {
+      {"/trajectories/0/steps/1/factors/2/keys", json::parse("[1, 1002]"),
+       at + ".steps[1].factors[2].keys[1]: unknown landmark 1002 (no pose "
+            "has that key: declare it in the trajectory's \"landmarks\" "
+            "first)"},
+      {"/trajectories/0/landmarks/1/key", 1,
+       at + ".landmarks[1].key: landmark key 1 is a pose's (keys 0 to 1); "
+            "give landmarks keys >= the number of steps"},
+      {"/trajectories/0/landmarks/1/key", 1000,
+       at + ".landmarks[1].key: landmark 1000 is declared twice"},
+      {"/trajectories/0/landmarks/0/truth", json::parse("[1]"),
+       at + ".landmarks[0].truth: expected an array of 2 numbers, got 1 "
+            "elements"},
+      {"/trajectories/0/landmarks/0/guess", json::parse("[1, 2]"),
+       at + ".landmarks[0].guess: unknown field (known fields: key, truth)"},
+  };
+  for (const Case& c : cases) {
+    json doc = good;
+    doc[json::json_pointer(c.pointer)] = c.value;
+    WriteText("bad.json", doc.dump());
+    try {
+      ReadDatasetFile(Path("bad.json"));
+      ADD_FAILURE() << c.message;
+    } catch (const ParseError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(c.message), std::string::npos) << what << "\n"
+                                                         << c.message;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sigmad

@@ -14,6 +14,10 @@
 //    declared in the dataset's beacons (id = the landmark's subject
 //    number, position its survey), in the step of the pose it is attached
 //    to, carrying robot.
+//  - With unknown landmarks (SLAM), each landmark is a 2D point variable
+//    of the trajectories that see it, key kMrclamLandmarkKey0 + its subject
+//    number, its survey as truth; its readings are bearing_range factors
+//    from the pose to that key, and the dataset declares no beacons.
 //  - Readings of other robots are not factors here (not cooperative):
 //    counted as left out.
 //  - Ground truth (x, y, heading) at every pose; ground_truth_heading true.
@@ -30,7 +34,14 @@ namespace sigmad {
 // The prior on each window's first pose, at its truth: (x, y, θ) sigmas.
 inline constexpr double kMrclamStartSigmas[3] = {0.01, 0.01, 0.01};
 
+// A landmark's key in the SLAM setting: this plus its subject number (no
+// window or run reaches a million poses).
+inline constexpr Key kMrclamLandmarkKey0 = 1000000;
+
 struct MrclamDatasetOptions {
+  // The landmarks as 2D point variables (SLAM) rather than surveyed
+  // beacons.
+  bool unknown_landmarks = false;
   // The model written as the dataset's: the factors take their sigmas from
   // it. Default: HandModel().
   ObservationModel model = HandModel();
@@ -48,6 +59,7 @@ struct MrclamDatasetSummary {
   long poses = 0;
   long odometry = 0;                 // odom factors
   long landmark_factors = 0;         // bearing_range to a declared landmark
+  long landmark_variables = 0;       // SLAM: over the trajectories
   long robot_readings_left_out = 0;  // not cooperative
 };
 

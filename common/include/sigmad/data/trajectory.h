@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -17,6 +18,15 @@
 
 namespace sigmad {
 
+// A landmark the trajectory maps (SLAM): a 2D point variable its
+// bearing_range factors name by key. Its key is no pose's (≥ the number of
+// steps); its guess comes from the first factor that sees it (the
+// observing pose and the measured bearing and range).
+struct TrajectoryLandmark {
+  Key key = 0;
+  std::optional<Vector2> truth;  // e.g. a survey; absent when unknown
+};
+
 class Trajectory {
  public:
   std::string name;
@@ -26,8 +36,23 @@ class Trajectory {
   // RTK GPS): tracking and metrics then use x, y only.
   bool ground_truth_heading = true;
 
+  // Declares a landmark (before the steps whose factors name it). Throws
+  // InvalidArgumentError if the key is declared already.
+  void AddLandmark(const TrajectoryLandmark& landmark);
+  const std::vector<TrajectoryLandmark>& landmarks() const {
+    return landmarks_;
+  }
+  // The index in landmarks() of `key`, or -1 if it names no landmark.
+  int LandmarkIndex(Key key) const;
+  // The landmark a factor sees (a bearing_range whose second key is a
+  // declared landmark), its index in landmarks(), or -1.
+  int LandmarkOf(const Factor& f) const;
+  // The pose a factor arrives with: the observer of a landmark factor,
+  // else its newest key.
+  Key ArrivalPose(const Factor& f) const;
+
   // Appends the factors of the next step (pose num_steps()). Throws
-  // InvalidArgumentError if a factor's newest key is a later pose.
+  // InvalidArgumentError if a factor's arrival pose is a later pose.
   void AddStep(std::span<const Factor> factors);
 
   std::size_t num_steps() const { return step_end_.size(); }
@@ -39,17 +64,25 @@ class Trajectory {
   }
 
   FactorGraph Graph() const { return FactorGraph(factors_); }
-  // Ground truth as Values keyed 0..T-1.
+  // Ground truth as Values keyed 0..T-1, then every landmark whose truth
+  // is known, in landmarks() order.
   Values GroundTruthValues() const;
   // An initial guess from the absolute measurements of each pose (gps; gps_xy
   // with the heading of the odometry chain), falling back to chaining
-  // odometry from the previous pose, and to the origin for pose 0.
+  // odometry from the previous pose, and to the origin for pose 0; each
+  // landmark from the first factor that sees it (LandmarkGuess), after the
+  // poses.
   Values AbsoluteGuess() const;
 
  private:
+  std::vector<TrajectoryLandmark> landmarks_;
   std::vector<Factor> factors_;
   std::vector<std::size_t> step_end_;
 };
+
+// A landmark's position as a bearing_range factor from `observer` places
+// it: the measurement with the factor's biases taken off.
+Vector2 LandmarkGuess(const Factor& f, const SE2& observer);
 
 // Whether every trajectory's ground truth has a trustworthy heading (what
 // an rmse_r needs).

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <span>
+#include <vector>
 
+#include "sigmad/data/trajectory.h"
 #include "sigmad/lie/se2.h"
 
 namespace sigmad {
@@ -29,5 +31,25 @@ class TrajectoryErrorsMean {
   TrajectoryErrors sum_;
   int count_ = 0;
 };
+
+// How far mapped landmarks are from their truth (SLAM), pooled over
+// trajectories: RMSE = √(Σ ‖p̂ − p‖² / n) over every landmark with a truth
+// that a factor saw.
+struct LandmarkErrors {
+  double sum_squared = 0.0;
+  int count = 0;
+
+  // NaN when no landmark was compared.
+  double Rmse() const;
+  void Add(const LandmarkErrors& other) {
+    sum_squared += other.sum_squared;
+    count += other.count;
+  }
+};
+
+// `estimate` in trajectory.landmarks() order (ReplayResult::landmarks);
+// NaN entries (never seen) and landmarks without a truth are skipped.
+LandmarkErrors CompareLandmarks(const Trajectory& trajectory,
+                                std::span<const Vector2> estimate);
 
 }  // namespace sigmad

@@ -90,6 +90,7 @@ struct TrajectoryOutcome {
   Eigen::VectorXd residual;
   TrajectoryErrors smoothed;
   TrajectoryErrors online;
+  LandmarkErrors landmarks;  // none without landmarks
 };
 
 // Replays trajectory j with θ on `worker`'s smoother; afterwards that
@@ -126,6 +127,9 @@ struct ModelEvaluation {
   TrajectoryErrors smoothed;
   TrajectoryErrors online;
   int trajectories = 0;
+  // The mapped landmarks against their truth, pooled (SLAM; count 0
+  // without landmarks).
+  LandmarkErrors landmarks;
 };
 ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
                               const ObservationModel& model,

@@ -28,6 +28,10 @@ class ConstrainedOrdering {
   }
 
  private:
+  // cmember_'s groups renumbered 0, 1, ... in order when one is outside
+  // [0, n), which CCOLAMD does not take.
+  void CompactGroups(int n);
+
   std::vector<int> a_, p_, cmember_, count_;
 };
 

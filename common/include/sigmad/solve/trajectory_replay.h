@@ -17,6 +17,9 @@ struct ReplayResult {
   std::vector<SE2> smoothed;     // every pose after the last update
   std::vector<SE2> online;       // pose t right after update t
   std::vector<double> update_s;  // per update, when timing is asked for
+  // The trajectory's landmarks after the last update, in its landmarks()
+  // order; NaN for one no factor saw. Empty without landmarks.
+  std::vector<Vector2> landmarks;
 };
 
 struct ReplayOptions {
@@ -25,10 +28,27 @@ struct ReplayOptions {
 };
 
 // Resets `smoother` and replays the trajectory; `model` (may be null)
-// overrides the noise of the factor types it names.
+// overrides the noise of the factor types it names. A landmark (SLAM)
+// enters with the step of the first factor that sees it, its guess
+// LandmarkGuess from the observer's estimate (the step's prediction for
+// the step's pose) and the factor's measurement under `model`.
 void ReplayTrajectory(const Trajectory& trajectory,
                       const ObservationModel* model, Isam2* smoother,
                       ReplayResult* result, const ReplayOptions& options = {});
+
+// Inserts into `values` each landmark a factor of step t (`factors`, under
+// the model) sees first, LandmarkGuess from its observer: pose t at
+// `predicted`, an earlier one at its estimate in `smoother`; `seen` (one
+// entry per landmark, 0 at the start) marks those inserted.
+void InsertFirstSeenLandmarks(const Trajectory& trajectory,
+                              std::span<const Factor> factors, Key t,
+                              const SE2& predicted, const Isam2& smoother,
+                              std::vector<char>& seen, Values* values);
+
+// The trajectory's landmarks as `smoother` estimates them now (see
+// ReplayResult::landmarks).
+void EstimateLandmarks(const Trajectory& trajectory, const Isam2& smoother,
+                       std::vector<Vector2>* landmarks);
 
 // The initial guess of pose t: the estimate of pose t−1 composed with the
 // odometry of step t, or an absolute measurement when the step has no

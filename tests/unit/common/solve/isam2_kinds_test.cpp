@@ -251,5 +251,54 @@ TEST(Isam2Kinds, ACopyContinuesExactlyAsTheOriginal) {
   EXPECT_EQ(original.delta(), copy.delta());
 }
 
+// The first update holds a pose and a landmark it sees, both new (two
+// variables in the ordering's last group): an ordering that listed one
+// twice linked a clique to its parent twice, and the next update walked
+// the cycle for ever. Every update must end, and the result is the batch
+// optimum's.
+TEST(Isam2Kinds, ALandmarkSeenFromTheFirstPose) {
+  const DiagonalNoise odom(Eigen::Vector3d(0.1, 0.1, 0.02));
+  const DiagonalNoise seen(Eigen::Vector2d(0.02, 0.1));
+  const Key landmark = testing::kLandmarkKey0;
+  const Vector2 truth(3.0, 1.0);
+  const SE2 motion(0.5, 0.0, 0.05);
+  // Exact readings of the landmark from the true poses.
+  const auto reading = [&](Key t, const SE2& x) {
+    const Vector2 d =
+        x.rotation().Matrix().transpose() * (truth - x.translation());
+    return Factor::BearingRange(t, landmark, std::atan2(d.y(), d.x()), d.norm(),
+                                seen);
+  };
+  FactorGraph graph;
+  Values initial;
+  Isam2 isam(testing::ExactSmoother());
+  SE2 x;
+  for (Key t = 0; t < 20; ++t) {
+    std::vector<Factor> step;
+    Values values;
+    if (t == 0) {
+      step.push_back(Factor::Prior(0, x, DiagonalNoise::Isotropic(3, 0.01)));
+      values.InsertPoint(landmark, Vector2(2.6, 1.4));
+    } else {
+      x = x * motion;
+      step.push_back(Factor::Odom(t - 1, t, motion, odom));
+    }
+    step.push_back(reading(t, x));
+    values.Insert(t, x.Retract({0.05, -0.05, 0.01}));
+    for (const Factor& f : step) graph.Add(f);
+    for (std::size_t s = 0; s < values.size(); ++s) {
+      initial.InsertCopy(values.keys()[s], values, s);
+    }
+    isam.Update(step, values);
+  }
+  for (int i = 0; i < 4; ++i) isam.RelinearizeAll();
+  const Values estimate = isam.Estimate();
+  EXPECT_LT(testing::MaxVariableDifference(
+                estimate, testing::BatchOptimum(graph, initial)),
+            1e-8);
+  EXPECT_LT((estimate.point2_at_slot(estimate.Slot(landmark)) - truth).norm(),
+            1e-8);
+}
+
 }  // namespace
 }  // namespace sigmad
