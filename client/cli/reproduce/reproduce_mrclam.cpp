@@ -11,6 +11,7 @@
 #include "cli/reproduce/mrclam_recipes.h"
 #include "cli/reproduce/reproduce_rows.h"
 #include "sigmad/data/mrclam_dataset.h"
+#include "sigmad/error.h"
 #include "sigmad/proto/model_json.h"
 #include "sigmad/solve/trajectory_replay.h"
 
@@ -112,6 +113,26 @@ json Accuracy(const std::vector<Trajectory>& runs, const ObservationModel& m,
   return out;
 }
 
+// A set the smoother could not solve: its figures null, and the error.
+json Unsolved(const std::string& error) {
+  json out = {{"error", error}};
+  for (const char* figure : {"rmse_xy", "online_rmse_xy", "rmse_heading",
+                             "online_rmse_heading", "landmarks_rmse"}) {
+    out[figure] = nullptr;
+  }
+  out["landmarks_compared"] = 0;
+  out["landmarks_sum_squared"] = 0.0;
+  return out;
+}
+
+// A figure for mrclam.csv: empty when null (an unsolved set).
+std::string CsvNumber(const json& value) {
+  if (value.is_null()) return "";
+  std::ostringstream out;
+  out << std::setprecision(6) << value.get<double>();
+  return out.str();
+}
+
 // A slam row's landmarks_rmse (beside its sets in results, so that the
 // --json row carries it): pooled over the windows of both test sets (same
 // robots and other robots); the sets keep only their RMSE and count.
@@ -139,7 +160,15 @@ void Evaluate(Row& row, const MrclamData& d, bool dead_reckoning,
                : Accuracy(runs, row.learned, d.slam, pool);
   };
   for (std::size_t k = 0; k < std::size(kSets); ++k) {
-    row.results[kSets[k]] = eval(d.sets[k]);
+    try {
+      row.results[kSets[k]] = eval(d.sets[k]);
+    } catch (const IndeterminateSystemError& e) {
+      if (!d.slam) throw;
+      // SLAM: a landmark the smoother could not solve under this model
+      // (measured: fd's on robot 5's whole run) leaves the set without
+      // figures, and says why.
+      row.results[kSets[k]] = Unsolved(e.what());
+    }
   }
   if (d.slam) PoolLandmarks(row);
 }
@@ -236,6 +265,7 @@ std::string FigureSvg(const MrclamData& d, const std::vector<Row>& rows) {
 
 std::string Cell(const json& set, const char* smoothed, const char* online,
                  int digits) {
+  if (set[smoothed].is_null()) return "unsolved";
   std::ostringstream out;
   out << std::fixed << std::setprecision(digits) << set[smoothed].get<double>()
       << " / " << set[online].get<double>();
@@ -278,10 +308,9 @@ json WriteRows(const std::vector<Row>& rows, const char* setting,
     for (const char* set : kSets) {
       const json& s = r.results[set];
       csv << setting << "," << r.model << "," << set << ","
-          << s["rmse_xy"].get<double>() << ","
-          << s["online_rmse_xy"].get<double>() << ","
-          << s["rmse_heading"].get<double>() << ","
-          << s["online_rmse_heading"].get<double>() << ","
+          << CsvNumber(s["rmse_xy"]) << "," << CsvNumber(s["online_rmse_xy"])
+          << "," << CsvNumber(s["rmse_heading"]) << ","
+          << CsvNumber(s["online_rmse_heading"]) << ","
           << r.time_per_iteration_s << "\n";
     }
     if (r.model != "dead-reckoning") {
@@ -302,11 +331,9 @@ void WriteLandmarksCsv(const std::vector<Row>& rows,
   for (const Row& r : rows) {
     for (const char* set : kSets) {
       const json& s = r.results[set];
-      csv << kSlam << "," << r.model << "," << set << ",";
-      if (!s["landmarks_rmse"].is_null()) {
-        csv << s["landmarks_rmse"].get<double>();
-      }
-      csv << "," << s["landmarks_compared"].get<int>() << "\n";
+      csv << kSlam << "," << r.model << "," << set << ","
+          << CsvNumber(s["landmarks_rmse"]) << ","
+          << s["landmarks_compared"].get<int>() << "\n";
     }
   }
   WriteText(out / "mrclam_landmarks.csv", csv.str());
@@ -425,6 +452,14 @@ void PrintSlam(const std::vector<Row>& rows) {
   std::cout << "\nSLAM, the whole runs of robots 4 and 5\n";
   PrintSlamTable(rows, kRobot4Whole, kRobot5Whole, "robot 4", "robot 5");
   std::cout << "\n";
+  for (const Row& r : rows) {
+    for (const char* set : kSets) {
+      if (r.results[set].contains("error")) {
+        std::cout << r.model << " on " << set << ": unsolved, "
+                  << r.results[set]["error"].get<std::string>() << "\n";
+      }
+    }
+  }
   for (const Row& r : rows) {
     const json& pooled = r.results["landmarks_rmse"];
     if (pooled.is_null()) continue;
