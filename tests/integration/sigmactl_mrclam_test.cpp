@@ -92,10 +92,10 @@ TEST_F(SigmactlMrclam, ImportsRobotOneAndTheReaderReadsItBack) {
 // SLAM: each window declares the landmarks it reads, keyed 1000000 + the
 // subject, the survey as truth; the readings name them.
 TEST_F(SigmactlMrclam, ImportsTheLandmarksAsUnknowns) {
-  const CommandResult imported = Sigmactl(
-      "import mrclam --dir " + MrclamDir() +
-      " --robots 1 --window 600 --landmarks unknown --json --out " +
-      Path("slam.json"));
+  const CommandResult imported =
+      Sigmactl("import mrclam --dir " + MrclamDir() +
+               " --robots 1 --window 600 --landmarks unknown --json --out " +
+               Path("slam.json"));
   ASSERT_EQ(imported.status, 0) << imported.out;
   const nlohmann::json summary = LastJsonLine(imported.out);
   EXPECT_EQ(summary["landmarks"], "unknown");
