@@ -175,6 +175,16 @@ double NormalEquations::Assemble(const FactorGraph& graph,
 double NormalEquations::AssembleExactHessian(const FactorGraph& graph,
                                              const Values& values,
                                              double step) {
+  for (std::size_t slot = 0; !values.all_poses() && slot < values.size();
+       ++slot) {
+    const VariableKind kind = values.kind(slot);
+    if (kind != VariableKind::kPose2 && kind != VariableKind::kPoint2) {
+      throw InvalidArgumentError(
+          "the exact Hessian takes SE(2) poses and 2D points only so far, "
+          "not a " +
+          std::string(KindName(kind)));
+    }
+  }
   std::fill_n(hessian_.valuePtr(), hessian_.nonZeros(), 0.0);
   gradient_.setZero();
   double error = 0.0;

@@ -34,7 +34,7 @@ class NormalEquations {
   // symmetrized. It adds the second-order terms Σ bᵢ ∇²bᵢ that Gauss-Newton
   // drops (needed by the implicit function theorem). Returns the error.
   // SE(2) poses and 2D points (a bearing_range's landmark, perturbed by
-  // translation).
+  // translation); throws InvalidArgumentError naming any other kind.
   double AssembleExactHessian(const FactorGraph& graph, const Values& values,
                               double step = 1e-5);
 

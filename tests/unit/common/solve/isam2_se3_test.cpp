@@ -9,6 +9,7 @@
 #include "../testing/pose3_graph.h"
 #include "../testing/smoother_checks.h"
 #include "sigmad/error.h"
+#include "sigmad/linear/normal_equations.h"
 #include "sigmad/solve/isam2.h"
 
 namespace sigmad {
@@ -98,6 +99,20 @@ TEST(Isam2Se3, A2dFactorIsRefusedAndChangesNothing) {
   EXPECT_THROW(isam.Update(odom, next), InvalidArgumentError);
   EXPECT_EQ(isam.size(), before.size());
   EXPECT_EQ(testing::MaxVariableDifference(isam.Estimate(), before), 0.0);
+}
+
+// The exact Hessian (ift's) does not take SE(3) poses yet: it says so
+// rather than reading them as SE(2) ones.
+TEST(Isam2Se3, TheExactHessianRefusesSe3Poses) {
+  const testing::Problem p = testing::Pose3Problem(5, 1.0, 13);
+  NormalEquations normal(p.graph, p.initial);
+  try {
+    normal.AssembleExactHessian(p.graph, p.initial, 1e-6);
+    FAIL() << "an SE(3) graph was taken";
+  } catch (const InvalidArgumentError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a pose3"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
