@@ -36,7 +36,8 @@ struct Factor {
   std::array<Key, 2> keys = {0, 0};  // keys[1] only for binary factors
   // (z_scalar here, not beside z_xy: the 16-byte alignment of the Eigen
   // members below would pad it to 16 bytes there; see also beacon_xy.)
-  double z_scalar = 0.0;  // measured range (m) or heading (rad)
+  // Measured range (m), heading (rad) or altitude (m).
+  double z_scalar = 0.0;
   SE2 z;  // measured pose (odom, between, gps, prior); see beacon_xy
   // Measured position (gps_xy), or (bearing, range) (bearing_range); see
   // beacon_xy.
@@ -45,6 +46,8 @@ struct Factor {
   // hold (u01, u02) and u12 of the unit upper-triangular U in its
   // square-root information diag(1/σ)·U, so that a prior can carry a full
   // covariance (a marginal, Prior below); all 0 for a diagonal prior.
+  // A factor on SE(3) poses keeps its measurement in z_scalar, z and z_xy
+  // too: see pose3_z below.
 
   // How it is modelled: the factor type's observation model evaluated for
   // this factor (ObservationModel::Apply writes them).
