@@ -107,10 +107,8 @@ void IftSensitivity::AddFactorPieces(const Factor& f, const Values& estimate,
   piece.o1 = estimate.offset(s1);
   piece.dim1 = estimate.dim(s1);
   const SE2& x0 = estimate.pose_at_slot(s0);
-  // A landmark as a pose at it without rotation (NormalEquations does the
-  // same): the first two entries of its pose gradient are the point's.
   const SE2 landmark =
-      piece.dim1 == 2 ? SE2(estimate.point2_at_slot(s1), SO2()) : SE2();
+      piece.dim1 == 2 ? PointAsPose(estimate.point2_at_slot(s1)) : SE2();
   const SE2* x1 = !piece.binary     ? nullptr
                   : piece.dim1 == 2 ? &landmark
                                     : &estimate.pose_at_slot(s1);

@@ -2,17 +2,17 @@
 
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
+#include "sigmad/graph/bearing_range_factor.h"
 #include "sigmad/learn/sharded_for.h"
 
 namespace sigmad {
 namespace {
 
-// The variable of `key` as a pose: a 2D point (a landmark) at its position
-// with no rotation, which is all a bearing_range reads of it.
+// The variable of `key` as a pose (a landmark: PointAsPose).
 SE2 AsPose(const Values& x, Key key) {
   const std::size_t slot = x.Slot(key);
   if (x.kind(slot) == VariableKind::kPoint2) {
-    return SE2(x.point2_at_slot(slot), SO2());
+    return PointAsPose(x.point2_at_slot(slot));
   }
   return x.pose_at_slot(slot);
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "sigmad/error.h"
+#include "sigmad/graph/bearing_range_factor.h"
 
 namespace sigmad {
 namespace {
@@ -73,9 +74,7 @@ void ForEachGroundTruthFactor(std::span<const Trajectory> runs,
       model.Apply(f);
       const SE2& x0 = t.ground_truth[f.keys[0]];
       if (const int l = t.LandmarkOf(f); l >= 0) {
-        // A landmark as a pose at its truth: bearing_range reads only its
-        // position.
-        const SE2 landmark(LandmarkTruth(t, l), SO2());
+        const SE2 landmark = PointAsPose(LandmarkTruth(t, l));
         visit(f, x0, &landmark);
         continue;
       }

@@ -194,10 +194,7 @@ double NormalEquations::AssembleExactHessian(const FactorGraph& graph,
     const bool binary = f.arity() == 2;
     const SE2& x0 = values.pose_at_slot(s.slot[0]);
     if (binary && values.kind(s.slot[1]) == VariableKind::kPoint2) {
-      // A 2D point as a pose at it without rotation: a bearing_range reads
-      // only its position, and a right perturbation (ρ, 0) of that pose
-      // moves it by ρ, so the pose's first two columns are the point's.
-      const SE2 point(values.point2_at_slot(s.slot[1]), SO2());
+      const SE2 point = PointAsPose(values.point2_at_slot(s.slot[1]));
       error += AddExactFactor<2>(f, s, x0, point, step);
     } else {
       const SE2& x1 = binary ? values.pose_at_slot(s.slot[1]) : x0;

@@ -217,7 +217,8 @@ TEST_F(DatasetJsonTest, ReadsTheDocumentedExample) {
   EXPECT_TRUE(t.has_ground_truth());
   ASSERT_EQ(t.num_steps(), 2u);
   ASSERT_EQ(t.StepFactors(0).size(), 2u);
-  EXPECT_EQ(t.StepFactors(0)[0].noise.sigmas().head<3>(), Eigen::Vector3d(1, 1, 0.1));
+  EXPECT_EQ(t.StepFactors(0)[0].noise.sigmas().head<3>(),
+            Eigen::Vector3d(1, 1, 0.1));
   EXPECT_EQ(t.StepFactors(0)[1].type, FactorType::kPrior);
   EXPECT_EQ(t.StepFactors(0)[1].noise.sigmas().head<3>(),
             Eigen::Vector3d(0.001, 0.001, 0.001));

@@ -303,8 +303,9 @@ TEST(CityTest, MetadataPriorAndNoiseModels) {
   EXPECT_EQ(dataset.seed, 6u);
   EXPECT_EQ(dataset.generating_model.Get(FactorType::kOdom).sigmas().head<3>(),
             options.odom_sigmas);
-  EXPECT_EQ(dataset.generating_model.Get(FactorType::kBetween).sigmas().head<3>(),
-            options.loop_sigmas);
+  EXPECT_EQ(
+      dataset.generating_model.Get(FactorType::kBetween).sigmas().head<3>(),
+      options.loop_sigmas);
   for (FactorType type :
        {FactorType::kGps, FactorType::kGpsXy, FactorType::kPrior}) {
     EXPECT_FALSE(dataset.generating_model.Has(type));
@@ -321,7 +322,8 @@ TEST(CityTest, MetadataPriorAndNoiseModels) {
     const Factor& prior = trajectory.StepFactors(0)[0];
     EXPECT_EQ(prior.type, FactorType::kPrior);
     EXPECT_EQ(prior.z.Vector(), trajectory.ground_truth[0].Vector());
-    EXPECT_EQ(prior.noise.sigmas().head<3>(), Vector3::Constant(kCityPriorSigma));
+    EXPECT_EQ(prior.noise.sigmas().head<3>(),
+              Vector3::Constant(kCityPriorSigma));
     for (std::size_t t = 1; t < trajectory.num_steps(); ++t) {
       const auto step = trajectory.StepFactors(t);
       ASSERT_GE(step.size(), 1u);

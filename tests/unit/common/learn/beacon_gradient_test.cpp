@@ -155,7 +155,8 @@ TEST(BeaconMle, RecoversTheSigmasAndBothBiases) {
       runs,
       ModelParameters(
           {"odom.sigma", "bearing_range.sigma", "bearing_range.bias"}, start));
-  const Eigen::Vector3d br = mle.Get(FactorType::kBearingRange).sigmas().head<3>();
+  const Eigen::Vector3d br =
+      mle.Get(FactorType::kBearingRange).sigmas().head<3>();
   EXPECT_NEAR(br[0], truth.bearing_sigma, 0.003);
   EXPECT_NEAR(br[1], truth.range_sigma, 0.008);
   EXPECT_NEAR(*mle.Bias(FactorType::kBearingRange, 0), truth.bearing_bias,
