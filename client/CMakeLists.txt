@@ -57,6 +57,7 @@ add_library(sigmad_cli STATIC
   cli/reproduce/reproduce_plaza.cpp
   cli/reproduce/reproduce_rows.cpp
   cli/reproduce/reproduce_mrclam.cpp
+  cli/reproduce/reproduce_nav3d.cpp
   cli/reproduce/mrclam_recipes.cpp
   cli/reproduce/reproduce_features.cpp
   cli/reproduce/feature_bound.cpp

@@ -67,6 +67,7 @@ add_library(sigmad_core
   src/data/pose_graph3_cost.cpp
   src/data/random.cpp
   src/data/nav2d.cpp
+  src/data/nav3d.cpp
   src/data/generator_common.cpp
   src/data/city.cpp
   src/data/plaza.cpp

@@ -21,6 +21,7 @@ sigmad_add_test(graph3_test
 sigmad_add_test(data_test
   common/data/random_test.cpp
   common/data/nav2d_test.cpp
+  common/data/nav3d_test.cpp
   common/data/city_test.cpp
   common/data/plaza_test.cpp
   common/data/mrclam_log_test.cpp
@@ -73,6 +74,7 @@ sigmad_add_test(learn_test
   common/learn/feature_mle_test.cpp
   common/learn/beacon_gradient_test.cpp
   common/learn/slam_gradient_test.cpp
+  common/learn/se3_learning_test.cpp
   common/learn/trajectory_shards_test.cpp
   common/learn/sharded_for_test.cpp)
 sigmad_add_test(svg_plot_test client/svg_plot_test.cpp)

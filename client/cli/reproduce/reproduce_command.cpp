@@ -16,6 +16,7 @@
 #include "cli/plot/svg_plot.h"
 #include "cli/reproduce/reproduce_features.h"
 #include "cli/reproduce/reproduce_mrclam.h"
+#include "cli/reproduce/reproduce_nav3d.h"
 #include "cli/reproduce/reproduce_plaza.h"
 #include "cli/reproduce/reproduce_rows.h"
 #include "sigmad/data/nav2d.h"
@@ -42,6 +43,7 @@ struct ReproduceFlags {
   MrclamReproduceFlags mrclam_flags;
   int window = 0;  // 0: the chosen form's default
   bool features = false;
+  bool nav3d = false;
 };
 
 // A column of the table: a learning recipe.
@@ -402,6 +404,12 @@ void AddFormFlags(CLI::App* cmd, ReproduceFlags& flags) {
                 "quality): per seed (1, 2, 3), rows oracle, mle-features, "
                 "homoscedastic-fd, features-fd, features-ift; test RMSE and "
                 "the learned phi [default --iterations 30]");
+  cmd->add_flag("--nav3d", flags.nav3d,
+                "Instead: Table I in three dimensions on nav3d-d1 (well "
+                "specified) and nav3d-mis (odometry scale bias and yaw "
+                "drift, correlated heavy-tailed gps); rows oracle, mle, fd, "
+                "ift, leo; test RMSE and the learned sigmas; writes "
+                "nav3d.csv [default --iterations 30]");
   cmd->add_option(
          "--plaza-data", flags.plaza_flags.data,
          "Folder of the Plaza files (--plaza). " + DataDirRule("plaza"))
@@ -418,9 +426,24 @@ void AddFormFlags(CLI::App* cmd, ReproduceFlags& flags) {
                 "first 5 of each robot, 2 iterations)");
 }
 
-// --features, --plaza, --mrclam or the paper's Table I.
+int RunNav3d(const ReproduceFlags& flags) {
+  Nav3dReproduceFlags f;
+  f.train_trajectories = flags.train_trajectories;
+  f.train_steps = flags.train_steps;
+  f.test_trajectories = flags.test_trajectories;
+  f.test_steps = flags.test_steps;
+  f.seed = flags.seed;
+  f.threads = flags.threads;
+  f.json = flags.json;
+  f.out = flags.out;
+  if (flags.iterations_given) f.iterations = flags.iterations;
+  return RunReproduceNav3d(f);
+}
+
+// --features, --plaza, --mrclam, --nav3d or the paper's Table I.
 int RunChosen(const ReproduceFlags& flags) {
   if (flags.mrclam) return RunMrclam(flags);
+  if (flags.nav3d) return RunNav3d(flags);
   if (flags.features) {
     FeatureReproduceFlags f;
     f.threads = flags.threads;
@@ -460,7 +483,8 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
   CLI::Option* iterations =
       cmd->add_option(
              "--iterations", flags->iterations,
-             "Training iterations [default: 100, --plaza 20, --mrclam 20]")
+             "Training iterations [default: 100, --plaza 20, --mrclam 20, "
+             "--nav3d 30]")
           ->check(CLI::PositiveNumber);
   AddSizeFlags(cmd, *flags);
   cmd->add_option("--threads", flags->threads,
@@ -482,13 +506,21 @@ void AddReproduceCommand(CLI::App& app, std::function<int()>& run) {
                 "and each row's landmarks_rmse}], "
                 "not_built, online_loss}, each test set {rmse_xy, "
                 "online_rmse_xy, rmse_heading, online_rmse_heading} (slam: "
-                "and landmarks_rmse, landmarks_compared)");
+                "and landmarks_rmse, landmarks_compared); with --nav3d an "
+                "object {presets: [{preset, rows: [{model, sigmas: {odom3, "
+                "gps3}, iterations, test: {rmse_t, rmse_r, online_rmse_t, "
+                "online_rmse_r}, time_per_iteration_s}]}]}");
   AddFormFlags(cmd, *flags);
   cmd->callback([flags, iterations, &run] {
     // Checked here rather than by CLI11's excludes and needs, which would
     // print on the flags' help lines.
     if (flags->mrclam && flags->plaza) {
       throw CLI::ExcludesError("--mrclam", "--plaza");
+    }
+    if (flags->nav3d && (flags->mrclam || flags->plaza || flags->features)) {
+      throw CLI::ExcludesError("--nav3d", flags->mrclam  ? "--mrclam"
+                                          : flags->plaza ? "--plaza"
+                                                         : "--features");
     }
     if (flags->mrclam_flags.quick && !flags->mrclam) {
       throw CLI::RequiresError("--quick", "--mrclam");

@@ -54,14 +54,7 @@ std::vector<PresetSigmas> Presets() {
           {"h1", {0.01, 0.01, 0.004}, {0.5, 0.5, 0.05}, 1.0, 3.0, 0.5, 1.5}};
 }
 
-std::string KnownPresets() {
-  std::string names;
-  for (const PresetSigmas& p : Presets()) {
-    if (!names.empty()) names += ", ";
-    names += p.name;
-  }
-  return names;
-}
+std::string KnownPresets() { return JoinPresetNames(Presets()); }
 
 // The shortest text that reads back as `value` ("0.1", "nan", "-inf").
 std::string Shortest(double value) {
@@ -118,70 +111,6 @@ std::vector<SE2> GeneratePath(Rng& rng, int steps, double spread,
   return path;
 }
 
-// Gamma(shape, 1) for shape ≥ 1 by Marsaglia and Tsang, "A simple method
-// for generating gamma variables" (ACM TOMS 26(3), 2000): x ~ N(0, 1),
-// v = (1 + c x)³, accept d v with the squeeze test, else the log test.
-double Gamma(Rng& rng, double shape) {
-  const double d = shape - 1.0 / 3.0;
-  const double c = 1.0 / std::sqrt(9.0 * d);
-  while (true) {
-    const double x = rng.Normal();
-    double v = 1.0 + c * x;
-    if (v <= 0.0) continue;
-    v = v * v * v;
-    const double u = rng.Uniform();
-    const double x2 = x * x;
-    if (u < 1.0 - 0.0331 * x2 * x2) return d * v;
-    if (std::log(u) < 0.5 * x2 + d * (1.0 - v + std::log(v))) return d * v;
-  }
-}
-
-// Student-t with `dof` > 2 degrees of freedom scaled to unit variance:
-// t √((ν−2)/ν) with t = z / √(χ²/ν), i.e. z √((ν−2)/χ²), where z ~ N(0, 1) is
-// drawn first and χ² = 2 Gamma(ν/2) after it.
-double UnitStudentT(Rng& rng, double dof) {
-  const double z = rng.Normal();
-  const double chi2 = 2.0 * Gamma(rng, 0.5 * dof);
-  return z * std::sqrt((dof - 2.0) / chi2);
-}
-
-// The gps noise of one trajectory, n = σ ∘ u, with u of unit variance per
-// component: independent normals by default (exactly ScaledNormal's draws),
-// unit Student-t draws when gps_outlier_dof > 0, and AR(1) in time,
-// u₀ = ε₀, uₜ = ρ uₜ₋₁ + √(1−ρ²) εₜ, when gps_correlation > 0.
-class GpsNoise {
- public:
-  explicit GpsNoise(const Nav2dOptions& options)
-      : sigmas_(options.gps_sigmas),
-        rho_(options.gps_correlation),
-        innovation_(std::sqrt(1.0 - rho_ * rho_)),
-        dof_(options.gps_outlier_dof) {}
-
-  Vector3 Next(Rng& rng) {
-    if (rho_ == 0.0 && dof_ == 0.0) return ScaledNormal(rng, sigmas_);
-    // Drawn in the order x, y, θ.
-    Vector3 epsilon;
-    for (int i = 0; i < 3; ++i) epsilon[i] = Draw(rng);
-    if (rho_ == 0.0) return sigmas_.cwiseProduct(epsilon);
-    state_ =
-        started_ ? Vector3(rho_ * state_ + innovation_ * epsilon) : epsilon;
-    started_ = true;
-    return sigmas_.cwiseProduct(state_);
-  }
-
- private:
-  double Draw(Rng& rng) const {
-    return dof_ == 0.0 ? rng.Normal() : UnitStudentT(rng, dof_);
-  }
-
-  Vector3 sigmas_;
-  double rho_;
-  double innovation_;  // √(1−ρ²)
-  double dof_;
-  Vector3 state_ = Vector3::Zero();
-  bool started_ = false;
-};
-
 // The motion odometry measures before its noise: the true one, or with the
 // translation scaled by (1 + b) and the rotation turned by d. Untouched
 // (bit for bit) when both are zero.
@@ -224,12 +153,6 @@ std::optional<SE2> MeasureOdometry(const SE2& m, const Vector3& n,
   return std::nullopt;
 }
 
-std::string TrajectoryName(int k) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "traj-%03d", k);
-  return name;
-}
-
 // Trajectory k: its path, then odometry and gps measured along it.
 Trajectory GenerateRun(const Nav2dOptions& options, int k,
                        const Dataset& dataset) {
@@ -238,12 +161,13 @@ Trajectory GenerateRun(const Nav2dOptions& options, int k,
   Rng noise_rng = Rng::ForStream(options.seed, stream, 1);
   Rng length_rng = Rng::ForStream(options.seed, stream, 2);
   Rng quality_rng = Rng::ForStream(options.seed, stream, 3);
-  GpsNoise gps_draws(options);
+  GpsNoise<3> gps_draws(options.gps_sigmas, options.gps_correlation,
+                        options.gps_outlier_dof);
   const DiagonalNoise odom_noise(options.odom_sigmas);
   const DiagonalNoise gps_noise(options.gps_sigmas);
 
   Trajectory trajectory;
-  trajectory.name = TrajectoryName(k);
+  trajectory.name = GeneratedTrajectoryName(k);
   trajectory.ground_truth = GeneratePath(
       path_rng, options.steps, options.step_length_spread, length_rng);
   const std::vector<SE2>& gt = trajectory.ground_truth;
@@ -286,12 +210,9 @@ std::string Nav2dOptions::Validate() const {
     return "unknown nav2d preset '" + preset +
            "'; known presets: " + KnownPresets();
   }
-  if (trajectories < 1) {
-    return "trajectories must be >= 1, got " + std::to_string(trajectories);
-  }
-  if (steps < 1) {
-    return "steps (poses per trajectory) must be >= 1, got " +
-           std::to_string(steps);
+  if (std::string problem = CheckRunSizes(trajectories, steps);
+      !problem.empty()) {
+    return problem;
   }
   if (std::string problem = CheckSigmas("odom_sigmas", odom_sigmas);
       !problem.empty()) {

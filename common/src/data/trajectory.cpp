@@ -5,6 +5,8 @@
 #include <string>
 
 #include "sigmad/error.h"
+#include "sigmad/graph/factor_linearization.h"
+#include "sigmad/graph/pose_space.h"
 
 namespace sigmad {
 
@@ -44,6 +46,13 @@ Vector2 LandmarkGuess(const Factor& f, const SE2& observer) {
 void Trajectory::AddStep(std::span<const Factor> factors) {
   const Key step = num_steps();
   for (const Factor& f : factors) {
+    if (!FactorTakesFirstKind(f.type, pose_kind)) {
+      throw InvalidArgumentError("step " + std::to_string(step) + " holds a " +
+                                 std::string(FactorTypeName(f.type)) +
+                                 " factor, which does not " + "measure " +
+                                 (is_se3() ? "SE(3)" : "SE(2)") +
+                                 " poses as this " + "trajectory's are");
+    }
     // A late factor (newest pose already added) is fine; one on a pose
     // still to come is not.
     if (ArrivalPose(f) > step) {
@@ -70,9 +79,12 @@ std::span<const Factor> Trajectory::StepFactors(std::size_t t) const {
 
 Values Trajectory::GroundTruthValues() const {
   Values values;
-  values.Reserve(ground_truth.size());
+  values.Reserve(std::max(ground_truth.size(), ground_truth3.size()));
   for (std::size_t t = 0; t < ground_truth.size(); ++t) {
     values.Insert(t, ground_truth[t]);
+  }
+  for (std::size_t t = 0; t < ground_truth3.size(); ++t) {
+    values.Insert(t, ground_truth3[t]);
   }
   for (const TrajectoryLandmark& l : landmarks_) {
     if (l.truth) values.InsertPoint(l.key, *l.truth);
@@ -80,37 +92,51 @@ Values Trajectory::GroundTruthValues() const {
   return values;
 }
 
-Values Trajectory::AbsoluteGuess() const {
-  Values values;
-  values.Reserve(num_steps());
-  for (std::size_t t = 0; t < num_steps(); ++t) {
+namespace {
+
+// The poses of AbsoluteGuess in either space (pose_space.h).
+template <typename Pose>
+void InsertAbsoluteGuess(const Trajectory& trajectory, Values* values) {
+  using Space = PoseSpace<Pose>;
+  std::vector<Pose> guess(trajectory.num_steps());
+  for (std::size_t t = 0; t < trajectory.num_steps(); ++t) {
     const Factor* absolute = nullptr;
     const Factor* position = nullptr;
     const Factor* odom = nullptr;
-    for (const Factor& f : StepFactors(t)) {
+    for (const Factor& f : trajectory.StepFactors(t)) {
       if (f.NewestKey() != t) continue;  // a late factor says nothing of t
-      if (f.type == FactorType::kGps || f.type == FactorType::kPrior) {
+      if (Space::Absolute(f)) {
         absolute = &f;
-      } else if (f.type == FactorType::kGpsXy) {
+      } else if (Space::Position(f)) {
         position = &f;
-      } else if (f.arity() == 2 && odom == nullptr && t > 0 &&
+      } else if (Space::Relative(f) && odom == nullptr && t > 0 &&
                  std::min(f.keys[0], f.keys[1]) == t - 1) {
         odom = &f;
       }
     }
-    SE2 chained;
+    Pose chained;
     if (odom) {
-      const SE2& prev = values.At(t - 1);
+      const Pose z = Space::Measured(*odom);
       // z measures keys[1] from keys[0]; seen from the newer pose, invert it.
-      chained = odom->keys[1] == t ? prev * odom->z : prev * odom->z.Inverse();
+      chained =
+          odom->keys[1] == t ? guess[t - 1] * z : guess[t - 1] * z.Inverse();
     }
-    if (absolute) {
-      values.Insert(t, absolute->z);
-    } else if (position) {
-      values.Insert(t, SE2(position->z_xy, chained.rotation()));
-    } else {
-      values.Insert(t, chained);
-    }
+    guess[t] = absolute   ? Space::Measured(*absolute)
+               : position ? Space::AtPosition(*position, chained)
+                          : chained;
+    values->Insert(t, guess[t]);
+  }
+}
+
+}  // namespace
+
+Values Trajectory::AbsoluteGuess() const {
+  Values values;
+  values.Reserve(num_steps());
+  if (is_se3()) {
+    InsertAbsoluteGuess<SE3>(*this, &values);
+  } else {
+    InsertAbsoluteGuess<SE2>(*this, &values);
   }
   for (const Factor& f : factors_) {
     if (LandmarkOf(f) >= 0 && !values.Contains(f.keys[1])) {

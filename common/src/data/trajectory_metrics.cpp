@@ -8,13 +8,43 @@
 
 namespace sigmad {
 
+namespace {
+
+void CheckLengths(std::size_t estimate, std::size_t ground_truth) {
+  if (estimate != ground_truth || estimate == 0) {
+    throw InvalidArgumentError(
+        "cannot compare a trajectory of " + std::to_string(estimate) +
+        " poses with a ground truth of " + std::to_string(ground_truth));
+  }
+}
+
+}  // namespace
+
+TrajectoryErrors CompareTrajectories(std::span<const SE3> estimate,
+                                     std::span<const SE3> ground_truth) {
+  CheckLengths(estimate.size(), ground_truth.size());
+  double sum_t = 0.0;
+  double sum_r = 0.0;
+  for (std::size_t i = 0; i < estimate.size(); ++i) {
+    sum_t += (estimate[i].translation() - ground_truth[i].translation())
+                 .squaredNorm();
+    sum_r += estimate[i]
+                 .rotation()
+                 .Between(ground_truth[i].rotation())
+                 .Log()
+                 .squaredNorm();
+  }
+  const double n = static_cast<double>(estimate.size());
+  TrajectoryErrors errors;
+  errors.rmse_t = std::sqrt(sum_t / n);
+  errors.rmse_t_axis = std::sqrt(sum_t / (3.0 * n));
+  errors.rmse_r = std::sqrt(sum_r / n);
+  return errors;
+}
+
 TrajectoryErrors CompareTrajectories(std::span<const SE2> estimate,
                                      std::span<const SE2> ground_truth) {
-  if (estimate.size() != ground_truth.size() || estimate.empty()) {
-    throw InvalidArgumentError(
-        "cannot compare a trajectory of " + std::to_string(estimate.size()) +
-        " poses with a ground truth of " + std::to_string(ground_truth.size()));
-  }
+  CheckLengths(estimate.size(), ground_truth.size());
   double sum_t = 0.0;
   double sum_r = 0.0;
   for (std::size_t i = 0; i < estimate.size(); ++i) {

@@ -57,4 +57,45 @@ WhitenedBlocks<1, 6, 6> LinearizeScalar3(const Factor& factor, const SE3& x0) {
   return Whiten<1, 6, 6>(factor, Eigen::Matrix<double, 1, 1>(e), J0, nullptr);
 }
 
+Vector6 FactorError(const Factor& factor, const SE3& x0, const SE3* x1) {
+  Vector6 e = Vector6::Zero();
+  switch (factor.type) {
+    case FactorType::kOdom3:
+    case FactorType::kBetween3:
+      return factor.scale == 1.0
+                 ? Between3Error(factor.pose3_z(), x0, *x1)
+                 : ScaledBetween3Error(factor.pose3_z(), factor.scale, x0, *x1);
+    case FactorType::kGps3:
+    case FactorType::kPrior3:
+      return Pose3Error(factor.pose3_z(), x0);
+    case FactorType::kGpsXyz:
+      e.head<3>() = Position3Error(factor.point3_z(), x0);
+      return e;
+    case FactorType::kGravity:
+      e.head<2>() = GravityError(factor.point3_z(), x0);
+      return e;
+    case FactorType::kAltitude:
+      e[0] = AltitudeError(factor.z_scalar, factor.bias, x0);
+      return e;
+    case FactorType::kRange:
+      e[0] = Range3Error(factor.z_scalar, factor.beacon_xyz(), factor.bias, x0);
+      return e;
+    default:
+      throw InvalidArgumentError(std::string(FactorTypeName(factor.type)) +
+                                 " measures SE(2) poses, not SE(3) ones");
+  }
+}
+
+Eigen::Matrix<double, 12, 1> FactorCostGradient(const Factor& factor,
+                                                const SE3& x0, const SE3* x1,
+                                                double* cost) {
+  Eigen::Matrix<double, 12, 1> g = Eigen::Matrix<double, 12, 1>::Zero();
+  VisitLinearized3(factor, x0, x1, [&](const auto& blocks) {
+    g.head<6>() = blocks.A0.transpose() * blocks.b;
+    if (x1) g.tail<6>() = blocks.A1.transpose() * blocks.b;
+    if (cost) *cost = blocks.cost;
+  });
+  return g;
+}
+
 }  // namespace sigmad

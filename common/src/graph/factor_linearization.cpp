@@ -87,4 +87,24 @@ double FactorCost(const Factor& factor, const Values& values, std::size_t s0,
                     factor.arity() == 2 ? &values.pose_at_slot(s1) : nullptr);
 }
 
+Vector6 FactorErrorAt(const Factor& factor, const Values& values) {
+  const std::size_t s0 = values.Slot(factor.keys[0]);
+  const bool binary = factor.arity() == 2;
+  const std::size_t s1 = binary ? values.Slot(factor.keys[1]) : s0;
+  CheckFactorKinds(factor, values, s0, s1);
+  if (!values.all_poses() && values.kind(s0) == VariableKind::kPose3) {
+    return FactorError(factor, values.pose3_at_slot(s0),
+                       binary ? &values.pose3_at_slot(s1) : nullptr);
+  }
+  Vector6 e = Vector6::Zero();
+  if (binary && values.kind(s1) == VariableKind::kPoint2) {
+    const SE2 landmark = PointAsPose(values.point2_at_slot(s1));
+    e.head<3>() = FactorError(factor, values.pose_at_slot(s0), &landmark);
+  } else {
+    e.head<3>() = FactorError(factor, values.pose_at_slot(s0),
+                              binary ? &values.pose_at_slot(s1) : nullptr);
+  }
+  return e;
+}
+
 }  // namespace sigmad

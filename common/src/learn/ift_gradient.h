@@ -15,6 +15,8 @@
 // with the number of factors that share a weight. The tracking residual of
 // pose t moves by J_r_x δₜ (PoseTrackingResidual). Landmarks (2D points)
 // are unknowns of x̂ beside the poses; the residual is the poses' only.
+// Poses of either space (SE(2): 3 per pose, SE(3): 6), the same code with
+// blocks of the variables' dimensions.
 #pragma once
 
 #include <Eigen/Core>
@@ -40,15 +42,24 @@ class IftSensitivity {
   Eigen::VectorXd AdjointGradient();
 
  private:
-  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Vector12 = Eigen::Matrix<double, 12, 1>;
   // −∂gᵢ/∂qᵢ of one factor and one of its quantities, on the variables at
-  // tangent offsets o0 (a pose) and o1 (dim1 entries: 3 for a pose, 2 for
-  // a landmark; binary only).
+  // tangent offsets o0 (a pose, dim0 entries: 3 or 6) and o1 (dim1 entries:
+  // 3 or 6 for a pose, 2 for a landmark; binary only): b = [b₀; b₁], b₁
+  // from entry dim0.
   struct Piece {
     std::size_t o0 = 0, o1 = 0;
+    int dim0 = 3;
     int dim1 = 3;
     bool binary = false;
-    Vector6 b;
+    Vector12 b = Vector12::Zero();
+  };
+  // A pose's share of the tracking residual: its tangent offset in x̂ and
+  // dimension, and √w ⊙ ∂rₜ/∂x̂ₜ (the top-left dim × dim).
+  struct PoseResidual {
+    std::size_t offset = 0;
+    int dim = 3;
+    Matrix6 J = Matrix6::Zero();
   };
   // θₖ's share of a piece: bₖ += chain · piece.b.
   struct Term {
@@ -62,13 +73,15 @@ class IftSensitivity {
   void AddFactorPieces(const Factor& f, const Values& estimate,
                        const ModelParameters& parameters,
                        const Eigen::VectorXd& theta);
+  template <typename Pose>
+  void AddPoseResiduals(const Trajectory& trajectory, const Values& estimate,
+                        const Eigen::Vector3d& residual_weights);
   Eigen::MatrixXd RightHandSides() const;
 
   int m_ = 0;
-  Eigen::Index dim_ = 0;                  // x̂'s tangent dimension
-  Eigen::VectorXd residual_;              // r, 3T
-  std::vector<Matrix3> J_r_x_;            // √w ⊙ ∂rₜ/∂x̂ₜ per pose
-  std::vector<std::size_t> pose_offset_;  // pose t's tangent offset in x̂
+  Eigen::Index dim_ = 0;             // x̂'s tangent dimension
+  Eigen::VectorXd residual_;         // r, 3T or 6T
+  std::vector<PoseResidual> poses_;  // by pose
   std::vector<Piece> pieces_;
   std::vector<Term> terms_;
   SparseCholesky cholesky_;

@@ -2,20 +2,11 @@
 
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
-#include "sigmad/graph/bearing_range_factor.h"
+#include "sigmad/graph/factor_linearization.h"
 #include "sigmad/learn/sharded_for.h"
 
 namespace sigmad {
 namespace {
-
-// The variable of `key` as a pose (a landmark: PointAsPose).
-SE2 AsPose(const Values& x, Key key) {
-  const std::size_t slot = x.Slot(key);
-  if (x.kind(slot) == VariableKind::kPoint2) {
-    return PointAsPose(x.point2_at_slot(slot));
-  }
-  return x.pose_at_slot(slot);
-}
 
 // Σᵢ eᵢd(x)² per learned sigma k, over one trajectory's factors, each
 // evaluated with the base model's corrections.
@@ -30,9 +21,7 @@ Eigen::VectorXd SquaredErrors(const Trajectory& t, const Values& x,
     if (!learned) continue;
     parameters.base().Apply(f);
     // By key: a sample's slots need not be its keys.
-    const SE2& x0 = x.At(f.keys[0]);
-    const SE2 x1 = f.arity() == 2 ? AsPose(x, f.keys[1]) : SE2();
-    const Vector3 e = FactorError(f, x0, f.arity() == 2 ? &x1 : nullptr);
+    const Vector6 e = FactorErrorAt(f, x);
     for (int k = 0; k < parameters.size(); ++k) {
       if (parameters.TypeOf(k) != f.type) continue;
       const double ed = e[parameters.ComponentOf(k)];

@@ -6,6 +6,7 @@
 
 #include "sigmad/error.h"
 #include "sigmad/graph/bearing_range_factor.h"
+#include "sigmad/graph/factor_linearization.h"
 
 namespace sigmad {
 namespace {
@@ -54,7 +55,25 @@ const Vector2& LandmarkTruth(const Trajectory& t, int l) {
   return *landmark.truth;
 }
 
-// Calls visit(factor, x0, x1) for every factor of a type with an entry in
+// A factor's variables at the ground truth, in its trajectory's space:
+// SE(2) poses (or a landmark read as a pose at it) x0, x1, or SE(3) poses
+// y0, y1 (x1, y1 null for a unary factor).
+struct TruthPoses {
+  const SE2* x0 = nullptr;
+  const SE2* x1 = nullptr;
+  const SE3* y0 = nullptr;
+  const SE3* y1 = nullptr;
+
+  // The error of `f` there; rows past its dim() are 0.
+  Vector6 Error(const Factor& f) const {
+    if (y0) return FactorError(f, *y0, y1);
+    Vector6 e = Vector6::Zero();
+    e.head<3>() = FactorError(f, *x0, x1);
+    return e;
+  }
+};
+
+// Calls visit(factor, truth) for every factor of a type with an entry in
 // `parameters`, evaluated under `model`, at the ground truth.
 template <typename Visit>
 void ForEachGroundTruthFactor(std::span<const Trajectory> runs,
@@ -72,21 +91,30 @@ void ForEachGroundTruthFactor(std::span<const Trajectory> runs,
     for (Factor f : t.factors()) {
       if (!learned[static_cast<int>(f.type)]) continue;
       model.Apply(f);
+      const bool binary = f.arity() == 2;
+      if (t.is_se3()) {
+        visit(f,
+              TruthPoses{.y0 = &t.ground_truth3[f.keys[0]],
+                         .y1 = binary ? &t.ground_truth3[f.keys[1]] : nullptr});
+        continue;
+      }
       const SE2& x0 = t.ground_truth[f.keys[0]];
       if (const int l = t.LandmarkOf(f); l >= 0) {
         const SE2 landmark = PointAsPose(LandmarkTruth(t, l));
-        visit(f, x0, &landmark);
+        visit(f, TruthPoses{.x0 = &x0, .x1 = &landmark});
         continue;
       }
-      visit(f, x0, f.arity() == 2 ? &t.ground_truth[f.keys[1]] : nullptr);
+      visit(f, TruthPoses{.x0 = &x0,
+                          .x1 = binary ? &t.ground_truth[f.keys[1]] : nullptr});
     }
   }
 }
 
 // Whether a type's error at the ground truth needs the truth's heading
-// (all but position fixes and ranges do).
+// (all but position fixes, ranges and altitudes do).
 bool NeedsHeading(FactorType type) {
-  return type != FactorType::kGpsXy && type != FactorType::kRange;
+  return type != FactorType::kGpsXy && type != FactorType::kRange &&
+         type != FactorType::kGpsXyz && type != FactorType::kAltitude;
 }
 
 // β = −mean of the bias-free errors; s = Σ z·Δ / Σ |z|² over the measured
@@ -100,21 +128,28 @@ void FitCorrections(std::span<const Trajectory> runs,
   Eigen::VectorXd den = Eigen::VectorXd::Zero(m);
   const ObservationModel model = parameters.ToModel(*theta);
   ForEachGroundTruthFactor(
-      runs, parameters, model, [&](Factor f, const SE2& x0, const SE2* x1) {
+      runs, parameters, model, [&](Factor f, const TruthPoses& at) {
         for (int k = 0; k < m; ++k) {
           if (parameters.TypeOf(k) != f.type || parameters.IsWeight(k)) {
             continue;
           }
+          // The measured translation z and the true one.
+          const auto add_scale = [&](const auto& z, const auto& truth) {
+            num[k] += heading ? z.dot(truth) : z.norm() * truth.norm();
+            den[k] += z.squaredNorm();
+          };
           if (parameters.QuantityOf(k) == Quantity::kBias) {
             const int d = parameters.ComponentOf(k);
             f.set_bias_component(d, 0.0);
-            num[k] -= FactorError(f, x0, x1)[d];
+            num[k] -= at.Error(f)[d];
             den[k] += 1.0;
-          } else if (parameters.QuantityOf(k) == Quantity::kScale) {
-            const Vector2 truth = x0.Between(*x1).translation();
-            num[k] += heading ? f.z.translation().dot(truth)
-                              : f.z.translation().norm() * truth.norm();
-            den[k] += f.z.translation().squaredNorm();
+          } else if (parameters.QuantityOf(k) != Quantity::kScale) {
+            continue;
+          } else if (at.y0) {
+            add_scale(f.pose3_z().translation(),
+                      at.y0->Between(*at.y1).translation());
+          } else {
+            add_scale(f.z.translation(), at.x0->Between(*at.x1).translation());
           }
         }
       });
@@ -178,10 +213,9 @@ double FeatureStep(std::span<const Trajectory> runs,
   Eigen::MatrixXd info = Eigen::MatrixXd::Zero(n, n);
   const ObservationModel model = parameters.ToModel(*theta);
   ForEachGroundTruthFactor(
-      runs, parameters, model,
-      [&](const Factor& f, const SE2& x0, const SE2* x1) {
+      runs, parameters, model, [&](const Factor& f, const TruthPoses& at) {
         if (f.type != parameters.TypeOf(group[0])) return;
-        const double e = FactorError(f, x0, x1)[d];
+        const double e = at.Error(f)[d];
         const double sigma = f.noise.sigmas()[d];
         Eigen::VectorXd x(n);
         for (int g = 0; g < n; ++g) {
@@ -249,9 +283,8 @@ ObservationModel MaximumLikelihoodModel(std::span<const Trajectory> runs,
   Eigen::VectorXd count = Eigen::VectorXd::Zero(m);
   const ObservationModel corrected = parameters.ToModel(theta);
   ForEachGroundTruthFactor(
-      runs, parameters, corrected,
-      [&](const Factor& f, const SE2& x0, const SE2* x1) {
-        const Vector3 e = FactorError(f, x0, x1);
+      runs, parameters, corrected, [&](const Factor& f, const TruthPoses& at) {
+        const Vector6 e = at.Error(f);
         for (int k = 0; k < m; ++k) {
           if (parameters.TypeOf(k) != f.type || !parameters.IsSigma(k)) {
             continue;
@@ -281,9 +314,9 @@ double MaximumLikelihoodScale(std::span<const Trajectory> runs,
   double sum = 0.0;
   double count = 0.0;
   ForEachGroundTruthFactor(runs, parameters, model,
-                           [&](const Factor& f, const SE2& x0, const SE2* x1) {
+                           [&](const Factor& f, const TruthPoses& at) {
                              if (!parameters.Contains(f.type)) return;
-                             const Vector3 e = FactorError(f, x0, x1);
+                             const Vector6 e = at.Error(f);
                              for (int d = 0; d < f.dim(); ++d) {
                                const double s = f.noise.sigmas()[d];
                                sum += (e[d] * e[d]) / (s * s);

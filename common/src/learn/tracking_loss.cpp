@@ -79,6 +79,66 @@ Eigen::VectorXd TrackingResidual(std::span<const SE2> estimate,
   return r;
 }
 
+Vector6 PoseTrackingResidual(const SE3& estimate, const SE3& ground_truth,
+                             bool heading, Matrix6* J_r_x) {
+  if (!heading) {
+    // t(x̂ ∘ Exp(ξ)) ≈ t̂ + R̂ ρ.
+    if (J_r_x) {
+      J_r_x->setZero();
+      J_r_x->topLeftCorner<3, 3>() = estimate.rotation().Matrix();
+    }
+    Vector6 r = Vector6::Zero();
+    r.head<3>() = estimate.translation() - ground_truth.translation();
+    return r;
+  }
+  const Vector6 r = ground_truth.LocalCoordinates(estimate);
+  if (J_r_x) *J_r_x = SE3::RightJacobianInverse(r);
+  return r;
+}
+
+Vector6 Se3ResidualWeights(const Eigen::Vector3d& weights) {
+  Vector6 w;
+  w << weights[0], weights[1], weights[1], weights[2], weights[2], weights[2];
+  return w;
+}
+
+Eigen::VectorXd TrackingResidual(std::span<const SE3> estimate,
+                                 std::span<const SE3> ground_truth,
+                                 const Eigen::Vector3d& weights, bool heading) {
+  const Vector6 root = Se3ResidualWeights(weights).cwiseSqrt();
+  Eigen::VectorXd r(6 * static_cast<Eigen::Index>(estimate.size()));
+  for (std::size_t t = 0; t < estimate.size(); ++t) {
+    r.segment<6>(6 * t) = root.cwiseProduct(
+        PoseTrackingResidual(estimate[t], ground_truth[t], heading));
+  }
+  return r;
+}
+
+namespace {
+
+// A replay's accuracy and, under `loss`, its tracking residual, in the
+// trajectory's space.
+void Score(const Trajectory& t, const ReplayResult& replay, LossMode loss,
+           const Eigen::Vector3d& weights, TrajectoryOutcome* outcome) {
+  const bool smoothed = loss == LossMode::kSmoothed;
+  if (t.is_se3()) {
+    outcome->smoothed = CompareTrajectories(replay.smoothed3, t.ground_truth3);
+    outcome->online = CompareTrajectories(replay.online3, t.ground_truth3);
+    outcome->residual =
+        TrackingResidual(smoothed ? replay.smoothed3 : replay.online3,
+                         t.ground_truth3, weights, t.ground_truth_heading);
+  } else {
+    outcome->smoothed = CompareTrajectories(replay.smoothed, t.ground_truth);
+    outcome->online = CompareTrajectories(replay.online, t.ground_truth);
+    outcome->residual =
+        TrackingResidual(smoothed ? replay.smoothed : replay.online,
+                         t.ground_truth, weights, t.ground_truth_heading);
+  }
+  outcome->landmarks = CompareLandmarks(t, replay.landmarks);
+}
+
+}  // namespace
+
 TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
                                   const Eigen::VectorXd& theta, std::size_t j,
                                   int worker, LearningWorkspace& workspace,
@@ -90,16 +150,15 @@ TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
   ReplayTrajectory(t, &model, &smoother, &replay);
   if (polish > 0) {
     for (int i = 0; i < polish; ++i) smoother.RelinearizeAll();
-    smoother.EstimatePoses(&replay.smoothed);
+    if (t.is_se3()) {
+      smoother.EstimatePoses(&replay.smoothed3);
+    } else {
+      smoother.EstimatePoses(&replay.smoothed);
+    }
     EstimateLandmarks(t, smoother, &replay.landmarks);
   }
   TrajectoryOutcome outcome;
-  outcome.smoothed = CompareTrajectories(replay.smoothed, t.ground_truth);
-  outcome.online = CompareTrajectories(replay.online, t.ground_truth);
-  outcome.landmarks = CompareLandmarks(t, replay.landmarks);
-  outcome.residual = TrackingResidual(
-      problem.loss == LossMode::kSmoothed ? replay.smoothed : replay.online,
-      t.ground_truth, problem.residual_weights, t.ground_truth_heading);
+  Score(t, replay, problem.loss, problem.residual_weights, &outcome);
   return outcome;
 }
 
@@ -172,9 +231,11 @@ ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
     }
     ReplayResult& replay = workspace.replay(worker);
     ReplayTrajectory(t, &model, &workspace.smoother(worker), &replay);
-    smoothed[j] = CompareTrajectories(replay.smoothed, t.ground_truth);
-    online[j] = CompareTrajectories(replay.online, t.ground_truth);
-    landmarks[j] = CompareLandmarks(t, replay.landmarks);
+    TrajectoryOutcome outcome;
+    Score(t, replay, LossMode::kSmoothed, Eigen::Vector3d::Ones(), &outcome);
+    smoothed[j] = outcome.smoothed;
+    online[j] = outcome.online;
+    landmarks[j] = outcome.landmarks;
   };
   tasks.pack = [&](std::size_t j, RecordWriter& out) {
     out.Errors(smoothed[j]);

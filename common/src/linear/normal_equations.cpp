@@ -6,6 +6,7 @@
 
 #include "sigmad/error.h"
 #include "sigmad/graph/factor_linearization.h"
+#include "sigmad/graph/pose_space.h"
 
 namespace sigmad {
 namespace {
@@ -177,12 +178,10 @@ double NormalEquations::AssembleExactHessian(const FactorGraph& graph,
                                              double step) {
   for (std::size_t slot = 0; !values.all_poses() && slot < values.size();
        ++slot) {
-    const VariableKind kind = values.kind(slot);
-    if (kind != VariableKind::kPose2 && kind != VariableKind::kPoint2) {
+    if (values.kind(slot) == VariableKind::kPoint3) {
       throw InvalidArgumentError(
-          "the exact Hessian takes SE(2) poses and 2D points only so far, "
-          "not a " +
-          std::string(KindName(kind)));
+          "the exact Hessian takes SE(2) and SE(3) poses and 2D points only "
+          "so far, not a point3");
     }
   }
   std::fill_n(hessian_.valuePtr(), hessian_.nonZeros(), 0.0);
@@ -192,61 +191,71 @@ double NormalEquations::AssembleExactHessian(const FactorGraph& graph,
     const Factor& f = graph[k];
     const FactorSlots& s = factor_slots_[k];
     const bool binary = f.arity() == 2;
+    if (!values.all_poses() && values.kind(s.slot[0]) == VariableKind::kPose3) {
+      const SE3& x0 = values.pose3_at_slot(s.slot[0]);
+      const SE3& x1 = binary ? values.pose3_at_slot(s.slot[1]) : x0;
+      error += AddExactFactor<SE3, 6>(f, s, x0, x1, step);
+      continue;
+    }
     const SE2& x0 = values.pose_at_slot(s.slot[0]);
     if (binary && values.kind(s.slot[1]) == VariableKind::kPoint2) {
       const SE2 point = PointAsPose(values.point2_at_slot(s.slot[1]));
-      error += AddExactFactor<2>(f, s, x0, point, step);
+      error += AddExactFactor<SE2, 2>(f, s, x0, point, step);
     } else {
       const SE2& x1 = binary ? values.pose_at_slot(s.slot[1]) : x0;
-      error += AddExactFactor<3>(f, s, x0, x1, step);
+      error += AddExactFactor<SE2, 3>(f, s, x0, x1, step);
     }
   }
   return error;
 }
 
-template <int D1>
+template <typename Pose, int D1>
 double NormalEquations::AddExactFactor(const Factor& f, const FactorSlots& s,
-                                       const SE2& x0, const SE2& x1,
+                                       const Pose& x0, const Pose& x1,
                                        double step) {
-  using Vector6 = Eigen::Matrix<double, 6, 1>;
-  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  constexpr int D0 = KindDim(PoseSpace<Pose>::kKind);
+  using Gradient = Eigen::Matrix<double, 2 * D0, 1>;
+  using Square = Eigen::Matrix<double, 2 * D0, 2 * D0>;
   const bool binary = f.arity() == 2;
   // The factor's gradient [A0ᵀb; A1ᵀb] at (x0, x1): exact, robust kernel
   // included, so its differences give the exact Hessian.
-  auto local_gradient = [&](const SE2& a, const SE2& b, double* err) {
-    return FactorCostGradient(f, a, binary ? &b : nullptr, err);
+  auto local_gradient = [&](const Pose& a, const Pose& b, double* err) {
+    return Gradient(FactorCostGradient(f, a, binary ? &b : nullptr, err));
   };
   double e = 0.0;
-  const Vector6 g = local_gradient(x0, x1, &e);
-  gradient_.segment<3>(offset_[s.slot[0]]) += g.head<3>();
-  if (binary) gradient_.segment<D1>(offset_[s.slot[1]]) += g.segment<D1>(3);
-  Matrix6 M = Matrix6::Zero();
-  const int columns = binary ? 3 + D1 : 3;
+  const Gradient g = local_gradient(x0, x1, &e);
+  gradient_.segment<D0>(offset_[s.slot[0]]) += g.template head<D0>();
+  if (binary) {
+    gradient_.segment<D1>(offset_[s.slot[1]]) += g.template segment<D1>(D0);
+  }
+  Square M = Square::Zero();
+  const int columns = binary ? D0 + D1 : D0;
   for (int c = 0; c < columns; ++c) {
-    Vector3 d = Vector3::Zero();
-    d[c % 3] = step;
-    const bool first = c < 3;
-    const Vector6 plus = first ? local_gradient(x0.Retract(d), x1, nullptr)
-                               : local_gradient(x0, x1.Retract(d), nullptr);
-    const Vector6 minus = first ? local_gradient(x0.Retract(-d), x1, nullptr)
-                                : local_gradient(x0, x1.Retract(-d), nullptr);
+    Eigen::Matrix<double, D0, 1> d = Eigen::Matrix<double, D0, 1>::Zero();
+    d[c % D0] = step;
+    const bool first = c < D0;
+    const Gradient plus = first ? local_gradient(x0.Retract(d), x1, nullptr)
+                                : local_gradient(x0, x1.Retract(d), nullptr);
+    const Gradient minus = first ? local_gradient(x0.Retract(-d), x1, nullptr)
+                                 : local_gradient(x0, x1.Retract(-d), nullptr);
     M.col(c) = (plus - minus) / (2.0 * step);
   }
-  const Matrix6 sym = 0.5 * (M + M.transpose());
+  const Square sym = 0.5 * (M + M.transpose());
   double* h = hessian_.valuePtr();
   const int* col_ptr = hessian_.outerIndexPtr();
   const std::uint32_t c0 = offset_[s.slot[0]];
-  const Matrix3 H00 = sym.topLeftCorner<3, 3>();
+  const Eigen::Matrix<double, D0, D0> H00 =
+      sym.template topLeftCorner<D0, D0>();
   AddBlock(h, col_ptr, c0, s.block_row[0], H00, true);
   if (!binary) return e;
   const std::uint32_t c1 = offset_[s.slot[1]];
-  const Eigen::Matrix<double, D1, D1> H11 = sym.block<D1, D1>(3, 3);
+  const Eigen::Matrix<double, D1, D1> H11 = sym.template block<D1, D1>(D0, D0);
   AddBlock(h, col_ptr, c1, s.block_row[1], H11, true);
-  const Eigen::Matrix<double, 3, D1> H01 = sym.block<3, D1>(0, 3);
+  const Eigen::Matrix<double, D0, D1> H01 = sym.template block<D0, D1>(0, D0);
   if (s.slot[0] < s.slot[1]) {
     AddBlock(h, col_ptr, c1, s.block_row[2], H01, false);
   } else {
-    const Eigen::Matrix<double, D1, 3> H10 = H01.transpose();
+    const Eigen::Matrix<double, D1, D0> H10 = H01.transpose();
     AddBlock(h, col_ptr, c0, s.block_row[2], H10, false);
   }
   return e;

@@ -261,6 +261,15 @@ void Isam2::EstimatePoses(std::vector<SE2>* poses) const {
   }
 }
 
+void Isam2::EstimatePoses(std::vector<SE3>* poses) const {
+  poses->clear();
+  for (std::size_t s = 0; s < theta_.size(); ++s) {
+    if (theta_.kind(s) != VariableKind::kPose3) continue;
+    poses->push_back(theta_.pose3_at_slot(s).Retract(
+        Eigen::Map<const Vector6>(delta_.data() + theta_.offset(s))));
+  }
+}
+
 SE2 Isam2::Estimate(Key key) const {
   const std::size_t s = theta_.Slot(key);
   return theta_.At(key).Retract(DeltaOfPose(s));

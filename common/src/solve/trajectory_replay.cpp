@@ -3,31 +3,92 @@
 #include <chrono>
 #include <limits>
 
+#include "sigmad/graph/pose_space.h"
+
 namespace sigmad {
+namespace {
+
+template <typename Pose>
+Pose Predict(std::span<const Factor> step_factors, Key t,
+             const Pose* previous) {
+  using Space = PoseSpace<Pose>;
+  const Factor* absolute = nullptr;
+  for (const Factor& f : step_factors) {
+    if (previous && Space::Relative(f)) {
+      // z measures keys[1] from keys[0].
+      if (f.keys[0] == t - 1 && f.keys[1] == t) {
+        return *previous * Space::Measured(f);
+      }
+      if (f.keys[1] == t - 1 && f.keys[0] == t) {
+        return *previous * Space::Measured(f).Inverse();
+      }
+    }
+    if (!absolute && Space::Absolute(f)) absolute = &f;
+  }
+  if (absolute) return Space::Measured(*absolute);
+  for (const Factor& f : step_factors) {
+    if (Space::Position(f)) {
+      return Space::AtPosition(f, previous ? *previous : Pose());
+    }
+  }
+  return previous ? *previous : Pose();
+}
+
+SE2 EstimateOf(const Isam2& smoother, Key key, const SE2*) {
+  return smoother.Estimate(key);
+}
+SE3 EstimateOf(const Isam2& smoother, Key key, const SE3*) {
+  return smoother.EstimatePose3(key);
+}
+
+// The replay's loop, one update per step, with poses of either space:
+// pose t right after its update into `online`.
+template <typename Pose>
+void ReplaySteps(const Trajectory& trajectory, const ObservationModel* model,
+                 Isam2* smoother, ReplayResult* result,
+                 const ReplayOptions& options, std::vector<Pose>* online) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<Factor> factors;
+  Values new_values;
+  Pose previous;
+  std::vector<char> seen(trajectory.landmarks().size(), 0);
+  for (std::size_t t = 0; t < trajectory.num_steps(); ++t) {
+    const std::span<const Factor> step = trajectory.StepFactors(t);
+    factors.assign(step.begin(), step.end());
+    if (model) {
+      for (Factor& f : factors) model->Apply(f);
+    }
+    new_values.Clear();
+    const Pose predicted = PredictPose(step, t, t > 0 ? &previous : nullptr);
+    new_values.Insert(t, predicted);
+    if constexpr (std::is_same_v<Pose, SE2>) {
+      if (!trajectory.landmarks().empty()) {
+        InsertFirstSeenLandmarks(trajectory, factors, t, predicted, *smoother,
+                                 seen, &new_values);
+      }
+    }
+    const auto start =
+        options.record_update_times ? Clock::now() : Clock::time_point();
+    smoother->Update(factors, new_values);
+    if (options.record_update_times) {
+      result->update_s.push_back(
+          std::chrono::duration<double>(Clock::now() - start).count());
+    }
+    previous = EstimateOf(*smoother, t, &previous);
+    if (options.record_online) online->push_back(previous);
+  }
+}
+
+}  // namespace
 
 SE2 PredictPose(std::span<const Factor> step_factors, Key t,
                 const SE2* previous) {
-  const Factor* absolute = nullptr;
-  for (const Factor& f : step_factors) {
-    if (previous && f.arity() == 2) {
-      // z measures keys[1] from keys[0].
-      if (f.keys[0] == t - 1 && f.keys[1] == t) return *previous * f.z;
-      if (f.keys[1] == t - 1 && f.keys[0] == t) {
-        return *previous * f.z.Inverse();
-      }
-    }
-    if (!absolute &&
-        (f.type == FactorType::kGps || f.type == FactorType::kPrior)) {
-      absolute = &f;
-    }
-  }
-  if (absolute) return absolute->z;
-  for (const Factor& f : step_factors) {
-    if (f.type == FactorType::kGpsXy) {
-      return SE2(f.z_xy, previous ? previous->rotation() : SO2());
-    }
-  }
-  return previous ? *previous : SE2();
+  return Predict(step_factors, t, previous);
+}
+
+SE3 PredictPose(std::span<const Factor> step_factors, Key t,
+                const SE3* previous) {
+  return Predict(step_factors, t, previous);
 }
 
 void InsertFirstSeenLandmarks(const Trajectory& trajectory,
@@ -47,40 +108,20 @@ void InsertFirstSeenLandmarks(const Trajectory& trajectory,
 void ReplayTrajectory(const Trajectory& trajectory,
                       const ObservationModel* model, Isam2* smoother,
                       ReplayResult* result, const ReplayOptions& options) {
-  using Clock = std::chrono::steady_clock;
   smoother->Reset();
-  const std::size_t steps = trajectory.num_steps();
-  smoother->Reserve(steps, trajectory.num_factors());
+  smoother->Reserve(trajectory.num_steps(), trajectory.num_factors());
   result->online.clear();
+  result->online3.clear();
   result->update_s.clear();
-  std::vector<Factor> factors;
-  Values new_values;
-  SE2 previous;
-  std::vector<char> seen(trajectory.landmarks().size(), 0);
-  for (std::size_t t = 0; t < steps; ++t) {
-    const std::span<const Factor> step = trajectory.StepFactors(t);
-    factors.assign(step.begin(), step.end());
-    if (model) {
-      for (Factor& f : factors) model->Apply(f);
-    }
-    new_values.Clear();
-    const SE2 predicted = PredictPose(step, t, t > 0 ? &previous : nullptr);
-    new_values.Insert(t, predicted);
-    if (!trajectory.landmarks().empty()) {
-      InsertFirstSeenLandmarks(trajectory, factors, t, predicted, *smoother,
-                               seen, &new_values);
-    }
-    const auto start =
-        options.record_update_times ? Clock::now() : Clock::time_point();
-    smoother->Update(factors, new_values);
-    if (options.record_update_times) {
-      result->update_s.push_back(
-          std::chrono::duration<double>(Clock::now() - start).count());
-    }
-    previous = smoother->Estimate(t);
-    if (options.record_online) result->online.push_back(previous);
+  if (trajectory.is_se3()) {
+    ReplaySteps(trajectory, model, smoother, result, options, &result->online3);
+    smoother->EstimatePoses(&result->smoothed3);
+    result->smoothed.clear();
+  } else {
+    ReplaySteps(trajectory, model, smoother, result, options, &result->online);
+    smoother->EstimatePoses(&result->smoothed);
+    result->smoothed3.clear();
   }
-  smoother->EstimatePoses(&result->smoothed);
   EstimateLandmarks(trajectory, *smoother, &result->landmarks);
 }
 

@@ -14,7 +14,9 @@
 #include "sigmad/graph/factor.h"
 #include "sigmad/graph/factor_graph.h"
 #include "sigmad/graph/values.h"
+#include "sigmad/graph/variable_kind.h"
 #include "sigmad/lie/se2.h"
+#include "sigmad/lie/se3.h"
 
 namespace sigmad {
 
@@ -30,8 +32,13 @@ struct TrajectoryLandmark {
 class Trajectory {
  public:
   std::string name;
-  // ground_truth[t] is pose t; empty when the run has no ground truth.
+  // The kind of its poses: SE(2) (kPose2) or SE(3) (kPose3); set before
+  // the first step, whose factors must measure poses of that space.
+  VariableKind pose_kind = VariableKind::kPose2;
+  // ground_truth[t] is pose t of an SE(2) run, ground_truth3[t] of an SE(3)
+  // one; empty when the run has no ground truth (the other space's always).
   std::vector<SE2> ground_truth;
+  std::vector<SE3> ground_truth3;
   // False when the ground truth's heading is not a measurement (Plaza's
   // RTK GPS): tracking and metrics then use x, y only.
   bool ground_truth_heading = true;
@@ -52,15 +59,19 @@ class Trajectory {
   Key ArrivalPose(const Factor& f) const;
 
   // Appends the factors of the next step (pose num_steps()). Throws
-  // InvalidArgumentError if a factor's arrival pose is a later pose.
+  // InvalidArgumentError if a factor's arrival pose is a later pose or if it
+  // does not take poses of pose_kind.
   void AddStep(std::span<const Factor> factors);
 
   std::size_t num_steps() const { return step_end_.size(); }
   std::size_t num_factors() const { return factors_.size(); }
   std::span<const Factor> StepFactors(std::size_t t) const;
   const std::vector<Factor>& factors() const { return factors_; }
+  bool is_se3() const { return pose_kind == VariableKind::kPose3; }
   bool has_ground_truth() const {
-    return ground_truth.size() == num_steps() && num_steps() > 0;
+    return (is_se3() ? ground_truth3.size() : ground_truth.size()) ==
+               num_steps() &&
+           num_steps() > 0;
   }
 
   FactorGraph Graph() const { return FactorGraph(factors_); }

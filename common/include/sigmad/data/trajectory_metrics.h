@@ -6,19 +6,24 @@
 
 #include "sigmad/data/trajectory.h"
 #include "sigmad/lie/se2.h"
+#include "sigmad/lie/se3.h"
 
 namespace sigmad {
 
 struct TrajectoryErrors {
   double rmse_t = 0.0;       // √(mean ‖t̂ − t_gt‖²), Euclidean
   double rmse_t_axis = 0.0;  // √(mean of dx² and dy² pooled) = rmse_t / √2,
-                             // the figure LEO and the paper report
-  double rmse_r = 0.0;  // √(mean wrap(φ̂ − φ_gt)²)
+                             // the figure LEO and the paper report (in
+                             // SE(3): dx², dy², dz² pooled, rmse_t / √3)
+  double rmse_r = 0.0;  // √(mean wrap(φ̂ − φ_gt)²); in SE(3) φ is the
+                        // angle of R̂ᵀR_gt, ‖Log(R̂ᵀR_gt)‖
 };
 
 // Throws InvalidArgumentError if the lengths differ or are zero.
 TrajectoryErrors CompareTrajectories(std::span<const SE2> estimate,
                                      std::span<const SE2> ground_truth);
+TrajectoryErrors CompareTrajectories(std::span<const SE3> estimate,
+                                     std::span<const SE3> ground_truth);
 
 // The mean of each figure over several trajectories.
 class TrajectoryErrorsMean {

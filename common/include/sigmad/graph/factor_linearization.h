@@ -79,6 +79,10 @@ WhitenedBlocks<3, 6, 6> LinearizeGpsXyz(const Factor& factor, const SE3& x0);
 WhitenedBlocks<2, 6, 6> LinearizeGravity(const Factor& factor, const SE3& x0);
 WhitenedBlocks<1, 6, 6> LinearizeScalar3(const Factor& factor, const SE3& x0);
 
+// The unwhitened error of a factor on SE(3) poses (x1 its second pose,
+// null for a unary one), with its corrections; rows past dim() are 0.
+Vector6 FactorError(const Factor& factor, const SE3& x0, const SE3* x1);
+
 // Whether a factor of this type may have a variable of kind k0 first: an
 // SE(2) pose for the 2D types, an SE(3) pose for the 3D ones, either for
 // range.
@@ -152,6 +156,18 @@ void VisitLinearized(const Factor& factor, const Values& values, std::size_t s0,
 Eigen::Matrix<double, 6, 1> FactorCostGradient(const Factor& factor,
                                                const SE2& x0, const SE2* x1,
                                                double* cost = nullptr);
+
+// The same for a factor on SE(3) poses: 12 entries, the second 6 zero for a
+// unary factor.
+Eigen::Matrix<double, 12, 1> FactorCostGradient(const Factor& factor,
+                                                const SE3& x0, const SE3* x1,
+                                                double* cost = nullptr);
+
+// The unwhitened error of a factor at its variables in `values` (by key),
+// of any kinds it takes (a landmark read as an SE(2) pose at it, as the
+// MLE and LEO read it); rows past dim() are 0. Throws as Values::Slot and
+// CheckFactorKinds do.
+Vector6 FactorErrorAt(const Factor& factor, const Values& values);
 
 // ρ(‖Σ^{-1/2} e(x0, x1)‖): ½‖e‖²_Σ without a kernel.
 double FactorCost(const Factor& factor, const SE2& x0, const SE2* x1);

@@ -78,9 +78,23 @@ class LearningWorkspace {
 Vector3 PoseTrackingResidual(const SE2& estimate, const SE2& ground_truth,
                              bool heading, Matrix3* J_r_x = nullptr);
 
-// vec(√w ⊙ r(x̂ₜ, x_gt,ₜ)), 3 per pose.
+// The same for an SE(3) pose: Log(x_gt⁻¹ ∘ x̂) (ρ then φ), or, without a
+// trustworthy heading, (t̂ − t_gt, 0, 0, 0).
+Vector6 PoseTrackingResidual(const SE3& estimate, const SE3& ground_truth,
+                             bool heading, Matrix6* J_r_x = nullptr);
+
+// The weights of an SE(3) pose's six residual components from the (x, y,
+// θ) ones: x and y as given, z as y, each rotation component as θ.
+Vector6 Se3ResidualWeights(const Eigen::Vector3d& weights);
+
+// vec(√w ⊙ r(x̂ₜ, x_gt,ₜ)), 3 per pose (6 per SE(3) pose, weighted by
+// Se3ResidualWeights).
 Eigen::VectorXd TrackingResidual(std::span<const SE2> estimate,
                                  std::span<const SE2> ground_truth,
+                                 const Eigen::Vector3d& weights,
+                                 bool heading = true);
+Eigen::VectorXd TrackingResidual(std::span<const SE3> estimate,
+                                 std::span<const SE3> ground_truth,
                                  const Eigen::Vector3d& weights,
                                  bool heading = true);
 

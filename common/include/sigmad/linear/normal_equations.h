@@ -33,8 +33,9 @@ class NormalEquations {
   // perturbations of its poses, by central differences of step `step`,
   // symmetrized. It adds the second-order terms Σ bᵢ ∇²bᵢ that Gauss-Newton
   // drops (needed by the implicit function theorem). Returns the error.
-  // SE(2) poses and 2D points (a bearing_range's landmark, perturbed by
-  // translation); throws InvalidArgumentError naming any other kind.
+  // SE(2) and SE(3) poses and 2D points (a bearing_range's landmark,
+  // perturbed by translation); throws InvalidArgumentError naming any other
+  // kind.
   double AssembleExactHessian(const FactorGraph& graph, const Values& values,
                               double step = 1e-5);
 
@@ -69,12 +70,12 @@ class NormalEquations {
   void SetBlockRows(const std::vector<std::vector<std::uint32_t>>& above,
                     const std::vector<std::uint32_t>& rows_above);
 
-  // Adds factor f's exact gradient and Hessian blocks at (x0, x1), its
-  // second variable of dimension D1 (2: a point held as a pose without
-  // rotation); returns its error.
-  template <int D1>
-  double AddExactFactor(const Factor& f, const FactorSlots& s, const SE2& x0,
-                        const SE2& x1, double step);
+  // Adds factor f's exact gradient and Hessian blocks at (x0, x1), poses of
+  // either space (SE2 or SE3), its second variable of dimension D1 (2: a
+  // point held as an SE(2) pose without rotation); returns its error.
+  template <typename Pose, int D1>
+  double AddExactFactor(const Factor& f, const FactorSlots& s, const Pose& x0,
+                        const Pose& x1, double step);
   // Adds factor k's linearized blocks w (WhitenedBlocks of any sizes).
   template <typename Blocks>
   void AddLinearized(const FactorSlots& s, bool binary, const Blocks& w);

@@ -77,6 +77,8 @@ class Isam2 {
   // θ ⊕ Δ for every SE(2) pose, in the order of their slots, into `poses`
   // (no map is built; by slot while every variable is a pose).
   void EstimatePoses(std::vector<SE2>* poses) const;
+  // The same for every SE(3) pose.
+  void EstimatePoses(std::vector<SE3>* poses) const;
   // Covariance of the tangent of `key` at the linearization point (dim ×
   // dim: 3×3 for an SE(2) pose, 2×2 for a 2D point).
   Eigen::MatrixXd MarginalCovariance(Key key) const;

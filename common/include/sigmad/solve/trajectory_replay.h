@@ -14,8 +14,11 @@
 namespace sigmad {
 
 struct ReplayResult {
-  std::vector<SE2> smoothed;     // every pose after the last update
-  std::vector<SE2> online;       // pose t right after update t
+  std::vector<SE2> smoothed;  // every pose after the last update
+  std::vector<SE2> online;    // pose t right after update t
+  // The same for an SE(3) trajectory (and smoothed, online empty).
+  std::vector<SE3> smoothed3;
+  std::vector<SE3> online3;
   std::vector<double> update_s;  // per update, when timing is asked for
   // The trajectory's landmarks after the last update, in its landmarks()
   // order; NaN for one no factor saw. Empty without landmarks.
@@ -52,8 +55,11 @@ void EstimateLandmarks(const Trajectory& trajectory, const Isam2& smoother,
 
 // The initial guess of pose t: the estimate of pose t−1 composed with the
 // odometry of step t, or an absolute measurement when the step has no
-// odometry to t−1 (the origin when it has neither).
+// odometry to t−1 (a position fix with the previous rotation; the origin
+// when it has neither). In either space (pose_space.h).
 SE2 PredictPose(std::span<const Factor> step_factors, Key t,
                 const SE2* previous);
+SE3 PredictPose(std::span<const Factor> step_factors, Key t,
+                const SE3* previous);
 
 }  // namespace sigmad

@@ -101,17 +101,28 @@ TEST(Isam2Se3, A2dFactorIsRefusedAndChangesNothing) {
   EXPECT_EQ(testing::MaxVariableDifference(isam.Estimate(), before), 0.0);
 }
 
-// The exact Hessian (ift's) does not take SE(3) poses yet: it says so
-// rather than reading them as SE(2) ones.
-TEST(Isam2Se3, TheExactHessianRefusesSe3Poses) {
-  const testing::Problem p = testing::Pose3Problem(5, 1.0, 13);
-  NormalEquations normal(p.graph, p.initial);
-  try {
-    normal.AssembleExactHessian(p.graph, p.initial, 1e-6);
-    FAIL() << "an SE(3) graph was taken";
-  } catch (const InvalidArgumentError& e) {
-    EXPECT_NE(std::string(e.what()).find("not a pose3"), std::string::npos)
-        << e.what();
+// The exact Hessian (ift's) on SE(3) poses: at exact measurements (every
+// residual 0) the second-order terms vanish and it is Gauss-Newton's; with
+// noisy ones its gradient is Gauss-Newton's Aᵀb and it differs.
+TEST(Isam2Se3, TheExactHessianIsGaussNewtonsAtZeroResiduals) {
+  for (double noise : {0.0, 1.0}) {
+    const testing::Problem p = testing::Pose3Problem(25, noise, 13);
+    NormalEquations exact(p.graph, p.truth);
+    exact.AssembleExactHessian(p.graph, p.truth, 1e-6);
+    NormalEquations gauss_newton(p.graph, p.truth);
+    gauss_newton.Assemble(p.graph, p.truth);
+    const Eigen::MatrixXd He(exact.hessian());
+    const Eigen::MatrixXd Hg(gauss_newton.hessian());
+    ASSERT_EQ(He.rows(), 6 * 25);
+    const double gap = (He - Hg).norm() / Hg.norm();
+    if (noise == 0.0) {
+      EXPECT_LT(gap, 1e-7);
+    } else {
+      EXPECT_GT(gap, 1e-6);
+      EXPECT_LT(gap, 0.2);
+    }
+    EXPECT_LT((exact.gradient() - gauss_newton.gradient()).norm(),
+              1e-9 * (1.0 + gauss_newton.gradient().norm()));
   }
 }
 
