@@ -25,3 +25,6 @@ add_executable(sphere2500_bench sphere2500_bench.cpp)
 target_link_libraries(sphere2500_bench PRIVATE sigmad::core sigmad_warnings)
 target_compile_definitions(sphere2500_bench PRIVATE
   SIGMAD_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+# The smoother on a nav3d trajectory of 1,000 and 10,000 poses (issue 26).
+add_executable(nav3d_bench nav3d_bench.cpp)
+target_link_libraries(nav3d_bench PRIVATE sigmad::core sigmad_warnings)
