@@ -47,6 +47,25 @@ SE2 PoseFromXyTheta(double x, double y, double theta) {
              proto_internal::JsonReader::RotationWithAngle(theta));
 }
 
+json PoseToJson(const SE3& pose) {
+  const Vector7 v = pose.Vector();
+  return {v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+}
+
+Vector7 Pose3NumbersFromJson(const json& j, const std::string& path) {
+  return proto_internal::JsonReader(Space::kSe3).Pose3Numbers(j, path);
+}
+
+SE3 Pose3FromJson(const json& j, const std::string& path) {
+  return SE3::FromVector(Pose3NumbersFromJson(j, path));
+}
+
+namespace {
+
+json Point3ToJson(const Vector3& p) { return {p.x(), p.y(), p.z()}; }
+
+}  // namespace
+
 json FactorToJson(const Factor& factor, const ObservationModel& model) {
   json out = json::object();
   out["type"] = std::string(FactorTypeName(factor.type));
@@ -67,6 +86,19 @@ json FactorToJson(const Factor& factor, const ObservationModel& model) {
     case FactorType::kBearingRange:
       if (factor.ToBeacon()) out["beacon"] = factor.beacon;
       out["z"] = {factor.z_xy.x(), factor.z_xy.y()};
+      break;
+    case FactorType::kOdom3:
+    case FactorType::kBetween3:
+    case FactorType::kGps3:
+    case FactorType::kPrior3:
+      out["z"] = PoseToJson(factor.pose3_z());
+      break;
+    case FactorType::kGpsXyz:
+    case FactorType::kGravity:
+      out["z"] = Point3ToJson(factor.point3_z());
+      break;
+    case FactorType::kAltitude:
+      out["z"] = factor.z_scalar;
       break;
     default:
       out["z"] = PoseToJson(factor.z);
@@ -90,8 +122,8 @@ json FactorToJson(const Factor& factor, const ObservationModel& model) {
 
 FactorFromJsonResult FactorFromJson(const json& j, const std::string& path,
                                     const ObservationModel* model,
-                                    const Beacons* beacons) {
-  return proto_internal::JsonReader().ReadFactor(j, path, model, beacons);
+                                    const Beacons* beacons, Space space) {
+  return proto_internal::JsonReader(space).ReadFactor(j, path, model, beacons);
 }
 
 }  // namespace sigmad

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <initializer_list>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -26,15 +27,25 @@
 #include "sigmad/graph/noise_model.h"
 #include "sigmad/graph/observation_model.h"
 #include "sigmad/lie/se2.h"
+#include "sigmad/lie/se3.h"
 #include "sigmad/proto/factor_json.h"
+#include "sigmad/proto/space.h"
 
 namespace sigmad::proto_internal {
 
 using nlohmann::json;
 
-// Every check throws JsonFieldError(path, what).
+// Every check throws JsonFieldError(path, what). The space decides which
+// factor types ReadFactor takes (an se2 reader the SE(2) ones and range, an
+// se3 reader the SE(3) ones and range) and the form of their poses.
 class JsonReader {
  public:
+  // A quaternion's norm may differ from 1 by at most this much.
+  static constexpr double kUnitTolerance = 1e-6;
+
+  explicit JsonReader(Space space = Space::kSe2) : space_(space) {}
+  Space space() const { return space_; }
+
   [[noreturn]] static void Fail(const std::string& path,
                                 const std::string& what) {
     throw JsonFieldError(path, what);
@@ -137,6 +148,24 @@ class JsonReader {
     return SE2(Vector2(v[0], v[1]), RotationWithAngle(v[2]));
   }
 
+  // [x, y, z, qw, qx, qy, qz] as given, its quaternion within
+  // kUnitTolerance of unit length (SE3::FromVector normalizes it).
+  Vector7 Pose3Numbers(const json& j, const std::string& path) const {
+    const Vector7 v = Numbers(j, path, 7);
+    const double norm = v.tail<4>().norm();
+    if (!(std::abs(norm - 1.0) <= kUnitTolerance)) {
+      char text[32];
+      std::snprintf(text, sizeof(text), "%.10g", norm);
+      Fail(path, std::string("a quaternion must have unit length within "
+                             "1e-6 (|q| = ") +
+                     text + ")");
+    }
+    return v;
+  }
+  SE3 Pose3(const json& j, const std::string& path) const {
+    return SE3::FromVector(Pose3Numbers(j, path));
+  }
+
   // {"odom": [σ...], "range": {"sigma": [σ], "bias": β, "robust":
   // {"kernel": "huber", "c": 1.3}}, ...}: a type's sigmas alone as an
   // array (the version-1 form), or an object with its sigmas and, where the
@@ -149,6 +178,7 @@ class JsonReader {
       const std::optional<FactorType> type = ParseFactorType(key);
       const std::string field = Field(path, key);
       if (!type) Fail(field, "unknown factor type; " + KnownTypes());
+      if (space_ == Space::kSe3 && !InSe3(*type)) Fail(field, NotSe3(*type));
       if (!value.is_object()) {
         model.Set(*type, Sigmas(value, field, FactorDim(*type)));
         continue;
@@ -286,6 +316,32 @@ class JsonReader {
     return beacons;
   }
 
+  // [{"id": 0, "position": [x, y, z]}, ...], ids distinct (an se3 session's).
+  Beacons3 ReadBeacons3(const json& j, const std::string& path) const {
+    Beacons3 beacons;
+    const json& list = Array(j, path);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string at = Index(path, i);
+      ExpectObject(list[i], at, {"id", "position"});
+      const std::string id_path = Field(at, "id");
+      const std::int32_t id = BeaconId(Required(list[i], at, "id"), id_path);
+      const Eigen::VectorXd p =
+          Numbers(Required(list[i], at, "position"), Field(at, "position"), 3);
+      if (!beacons.emplace(id, Vector3(p[0], p[1], p[2])).second) {
+        Fail(id_path, "beacon " + std::to_string(id) + " is declared twice");
+      }
+    }
+    return beacons;
+  }
+
+  std::int32_t BeaconId(const json& j, const std::string& path) const {
+    const std::uint64_t id = Unsigned(j, path);
+    if (id > static_cast<std::uint64_t>(INT32_MAX)) {
+      Fail(path, "a beacon id must be at most 2147483647");
+    }
+    return static_cast<std::int32_t>(id);
+  }
+
   // See FactorFromJson (factor_json.h).
   FactorFromJsonResult ReadFactor(const json& j, const std::string& path,
                                   const ObservationModel* model,
@@ -298,6 +354,7 @@ class JsonReader {
     if (!type) {
       Fail(type_path, "unknown factor type \"" + name + "\"; " + KnownTypes());
     }
+    if (space_ == Space::kSe3 && !InSe3(*type)) Fail(type_path, NotSe3(*type));
     const json* beacon = Optional(j, "beacon");
     if (beacon != nullptr && *type != FactorType::kRange &&
         *type != FactorType::kBearingRange) {
@@ -343,9 +400,11 @@ class JsonReader {
 
     FactorFromJsonResult out;
     try {
-      out = {
-          MakeFactor(*type, keys, z_json, z_path, beacon, path, beacons, noise),
-          has_sigmas};
+      out = {space_ == Space::kSe3
+                 ? MakeFactor3(*type, keys, z_json, z_path, beacon, path, noise)
+                 : MakeFactor(*type, keys, z_json, z_path, beacon, path,
+                              beacons, noise),
+             has_sigmas};
     } catch (const JsonFieldError&) {
       throw;
     } catch (const InvalidArgumentError& e) {
@@ -430,6 +489,78 @@ class JsonReader {
     Fail(path, "unhandled factor type");
   }
 
+  // The types an se3 reader takes: those on SE(3) poses, and range.
+  static bool InSe3(FactorType type) {
+    return FactorIs3d(type) || type == FactorType::kRange;
+  }
+
+  // Why an se3 reader refuses an SE(2) type.
+  std::string NotSe3(FactorType type) const {
+    const std::string name(FactorTypeName(type));
+    const char* counterpart = nullptr;
+    switch (type) {
+      case FactorType::kOdom:
+        counterpart = "odom3";
+        break;
+      case FactorType::kBetween:
+        counterpart = "between3";
+        break;
+      case FactorType::kGps:
+        counterpart = "gps3";
+        break;
+      case FactorType::kPrior:
+        counterpart = "prior3";
+        break;
+      case FactorType::kGpsXy:
+        counterpart = "gps_xyz";
+        break;
+      default:
+        break;
+    }
+    const std::string what =
+        name + " measures SE(2) poses; this is an se3 session";
+    return counterpart ? what + ": use " + counterpart
+                       : what + " (" + KnownTypes() + ")";
+  }
+
+  // The factors of an se3 reader (InSe3).
+  Factor MakeFactor3(FactorType type, const std::array<Key, 2>& keys,
+                     const json& z_json, const std::string& z_path,
+                     const json* beacon, const std::string& path,
+                     const DiagonalNoise& noise) const {
+    switch (type) {
+      case FactorType::kOdom3:
+        return Factor::Odom3(keys[0], keys[1], Pose3(z_json, z_path), noise);
+      case FactorType::kBetween3:
+        return Factor::Between3(keys[0], keys[1], Pose3(z_json, z_path), noise);
+      case FactorType::kGps3:
+        return Factor::Gps3(keys[0], Pose3(z_json, z_path), noise);
+      case FactorType::kPrior3:
+        return Factor::Prior3(keys[0], Pose3(z_json, z_path), noise);
+      case FactorType::kGpsXyz:
+        return Factor::GpsXyz(keys[0], Numbers(z_json, z_path, 3), noise);
+      case FactorType::kAltitude:
+        return Factor::Altitude(keys[0], Number(z_json, z_path), noise);
+      case FactorType::kGravity: {
+        const Vector3 up = Numbers(z_json, z_path, 3);
+        if (up.norm() == 0.0) {
+          Fail(z_path, "the measured up direction must be non-zero");
+        }
+        return Factor::Gravity(keys[0], up, noise);
+      }
+      case FactorType::kRange: {
+        const double range = Number(z_json, z_path);
+        if (range < 0.0) Fail(z_path, "a range must be >= 0");
+        if (beacon == nullptr) Fail(path, "missing field \"beacon\"");
+        // The session resolves the beacon's position (Beacons3).
+        const std::int32_t id = BeaconId(*beacon, Field(path, "beacon"));
+        return Factor::Range3(keys[0], id, Vector3::Zero(), range, noise);
+      }
+      default:
+        Fail(Field(path, "type"), NotSe3(type));
+    }
+  }
+
   // z = [bearing, range]: to a beacon (unary) with "beacon", else from
   // pose keys[0] to pose keys[1] (the wire names poses only: 2D point
   // variables are not on it yet).
@@ -481,10 +612,12 @@ class JsonReader {
     return std::string(j.type_name()) + " " + text;
   }
 
-  static std::string KnownTypes() {
+  // The types this reader takes, for messages.
+  std::string KnownTypes() const {
     std::string known = "known types:";
     for (FactorType type : kAllFactorTypes) {
-      if (FactorIs3d(type)) continue;  // not on the wire yet
+      // An se2 reader: 3D types are not on its wire.
+      if (space_ == Space::kSe3 ? !InSe3(type) : FactorIs3d(type)) continue;
       known += " ";
       known += FactorTypeName(type);
     }
@@ -523,6 +656,9 @@ class JsonReader {
     for (int i = 0; i < std::abs(n); ++i) x = std::nextafter(x, toward);
     return x;
   }
+
+ private:
+  Space space_;
 };
 
 }  // namespace sigmad::proto_internal

@@ -40,6 +40,8 @@ auto Guard(F&& f) -> decltype(f()) {
 
 class ParamsReader : public proto_internal::JsonReader {
  public:
+  using JsonReader::JsonReader;
+
   // A non-empty string of at most kMaxIdBytes bytes.
   std::string Id(const json& j, const std::string& path) const {
     std::string id = String(j, path);
@@ -221,6 +223,7 @@ class ParamsReader : public proto_internal::JsonReader {
 };
 
 const ParamsReader kReader;
+const ParamsReader kReader3(Space::kSe3);  // an se3 session's
 
 template <typename Enum, typename ParseFn>
 Enum ReadEnum(const json& j, const std::string& path, ParseFn parse,
@@ -263,8 +266,12 @@ ObservationModel ParseModel(const json& j, const std::string& path) {
   return Guard([&] { return kReader.NonEmptyModel(j, path); });
 }
 
-FactorFromJsonResult ParseFactor(const json& j, const std::string& path) {
-  return Guard([&] { return kReader.ReadFactor(j, path, nullptr); });
+FactorFromJsonResult ParseFactor(const json& j, const std::string& path,
+                                 Space space) {
+  return Guard([&] {
+    return (space == Space::kSe3 ? kReader3 : kReader)
+        .ReadFactor(j, path, nullptr);
+  });
 }
 
 Isam2Options ParseSmootherOptions(const json& j, const std::string& path) {
@@ -330,8 +337,13 @@ SessionCreateParams ParseSessionCreateParams(const json& params) {
   return Guard([&] {
     kReader.ExpectObject(params, kRoot,
                          {"name", "tags", "model", "smoother", "beacons",
-                          "ground_truth_heading"});
+                          "ground_truth_heading", "space"});
     SessionCreateParams out;
+    if (const json* space = kReader.Optional(params, "space")) {
+      out.space =
+          ReadEnum<Space>(*space, "params.space", ParseSpace, "se2, se3");
+    }
+    const ParamsReader& reader = out.space == Space::kSe3 ? kReader3 : kReader;
     out.name = kReader.OptionalString(params, kRoot, "name");
     if (const json* tags = kReader.Optional(params, "tags")) {
       const std::string tags_path = "params.tags";
@@ -340,13 +352,24 @@ SessionCreateParams ParseSessionCreateParams(const json& params) {
         out.tags.push_back(kReader.Id((*tags)[i], kReader.Index(tags_path, i)));
       }
     }
-    out.model = kReader.NonEmptyModel(kReader.Required(params, kRoot, "model"),
-                                      "params.model");
+    out.model = reader.NonEmptyModel(reader.Required(params, kRoot, "model"),
+                                     "params.model");
     if (const json* smoother = kReader.Optional(params, "smoother")) {
       out.smoother = kReader.Smoother(*smoother, "params.smoother", &out.lag);
     }
+    if (out.space == Space::kSe3 && out.lag.fixed()) {
+      kReader.Fail(
+          out.lag.lag != 0 ? "params.smoother.lag" : "params.smoother.lag_s",
+          "a fixed lag is not served on se3 sessions yet (the "
+          "fixed-lag window holds SE(2) poses only); create the "
+          "session without one");
+    }
     if (const json* beacons = kReader.Optional(params, "beacons")) {
-      out.beacons = kReader.ReadBeacons(*beacons, "params.beacons");
+      if (out.space == Space::kSe3) {
+        out.beacons3 = reader.ReadBeacons3(*beacons, "params.beacons");
+      } else {
+        out.beacons = kReader.ReadBeacons(*beacons, "params.beacons");
+      }
     }
     if (const json* flag = kReader.Optional(params, "ground_truth_heading")) {
       if (!flag->is_boolean()) {
@@ -359,7 +382,8 @@ SessionCreateParams ParseSessionCreateParams(const json& params) {
   });
 }
 
-SessionUpdateParams ParseSessionUpdateParams(const json& params) {
+SessionUpdateParams ParseSessionUpdateParams(const json& params, Space space) {
+  const ParamsReader& reader = space == Space::kSe3 ? kReader3 : kReader;
   return Guard([&] {
     kReader.ExpectObject(params, kRoot, {"session", "poses", "factors"});
     SessionUpdateParams out;
@@ -384,10 +408,20 @@ SessionUpdateParams ParseSessionUpdateParams(const json& params) {
                            std::to_string(in.key));
         }
         if (const json* guess = kReader.Optional(pose, "guess")) {
-          in.guess = kReader.Pose(*guess, kReader.Field(path, "guess"));
+          const std::string at = kReader.Field(path, "guess");
+          if (space == Space::kSe3) {
+            in.guess3 = reader.Pose3Numbers(*guess, at);
+          } else {
+            in.guess = kReader.Pose(*guess, at);
+          }
         }
         if (const json* gt = kReader.Optional(pose, "gt")) {
-          in.gt = kReader.Pose(*gt, kReader.Field(path, "gt"));
+          const std::string at = kReader.Field(path, "gt");
+          if (space == Space::kSe3) {
+            in.gt3 = reader.Pose3Numbers(*gt, at);
+          } else {
+            in.gt = kReader.Pose(*gt, at);
+          }
         }
         if (const json* t = kReader.Optional(pose, "t")) {
           in.t = kReader.Number(*t, kReader.Field(path, "t"));
@@ -400,7 +434,7 @@ SessionUpdateParams ParseSessionUpdateParams(const json& params) {
       kReader.Array(*factors, factors_path);
       out.factors.reserve(factors->size());
       for (std::size_t i = 0; i < factors->size(); ++i) {
-        FactorFromJsonResult factor = kReader.ReadFactor(
+        FactorFromJsonResult factor = reader.ReadFactor(
             (*factors)[i], kReader.Index(factors_path, i), nullptr);
         out.factors.push_back({factor.factor, factor.has_sigmas});
       }
@@ -457,13 +491,15 @@ SessionListParams ParseSessionListParams(const json& params) {
   });
 }
 
-SessionSetModelParams ParseSessionSetModelParams(const json& params) {
+SessionSetModelParams ParseSessionSetModelParams(const json& params,
+                                                 Space space) {
+  const ParamsReader& reader = space == Space::kSe3 ? kReader3 : kReader;
   return Guard([&] {
     kReader.ExpectObject(params, kRoot, {"session", "model"});
     SessionSetModelParams out;
     out.session = kReader.RequiredId(params, kRoot, "session");
-    out.model = kReader.NonEmptyModel(kReader.Required(params, kRoot, "model"),
-                                      "params.model");
+    out.model = reader.NonEmptyModel(reader.Required(params, kRoot, "model"),
+                                     "params.model");
     return out;
   });
 }

@@ -7,6 +7,14 @@
 //          {"type": "heading", "keys": [i], "z": θ}             (1 sigma)
 //   any of them with "features"?: {"hdop": 1.3, "dt": 0.2}, what the
 //   factor carries for a feature model to read (FactorFeatures).
+// In an se3 space (space.h):
+//   pose3  [x, y, z, qw, qx, qy, qz] (Hamilton, qw first; |q| within 1e-6
+//          of 1, then normalized)
+//   factor odom3, between3 (2 keys), gps3, prior3 (1 key): "z": pose3,
+//          6 sigmas (x, y, z, rx, ry, rz: ρ then φ); gps_xyz: "z": [x, y,
+//          z], 3 sigmas; altitude: "z": h, 1 sigma; gravity: "z": [ux, uy,
+//          uz] (non-zero, kept normalized), 2 sigmas; range: as in 2D, to
+//          a beacon declared [x, y, z].
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -17,6 +25,8 @@
 #include "sigmad/graph/factor.h"
 #include "sigmad/graph/observation_model.h"
 #include "sigmad/lie/se2.h"
+#include "sigmad/lie/se3.h"
+#include "sigmad/proto/space.h"
 
 namespace sigmad {
 
@@ -44,6 +54,13 @@ SE2 PoseFromJson(const nlohmann::json& j, const std::string& path);
 // few ulps of (cos θ, sin θ).
 SE2 PoseFromXyTheta(double x, double y, double theta);
 
+// [x, y, z, qw, qx, qy, qz] with the canonical quaternion (qw >= 0).
+nlohmann::json PoseToJson(const SE3& pose);
+// The 7 numbers of a pose3 as given (finite, |q| within 1e-6 of 1), and
+// the pose they make (SE3::FromVector). Throw JsonFieldError naming `path`.
+Vector7 Pose3NumbersFromJson(const nlohmann::json& j, const std::string& path);
+SE3 Pose3FromJson(const nlohmann::json& j, const std::string& path);
+
 // The factor's own "sigmas" are written unless `model`, evaluated at the
 // factor (its features included), gives the same ones; "features" only
 // when the factor carries some.
@@ -64,10 +81,14 @@ struct FactorFromJsonResult {
 // `model` null it keeps unit sigmas of its dimension (has_sigmas false says
 // so) and with `model` lacking the type it is an error. With `beacons` null
 // a range keeps its beacon id and a zero position for the caller to
-// resolve. Throws JsonFieldError naming the bad field.
+// resolve (always so in an se3 space). `space` picks the types taken (see
+// the top of this file; se2: today's types, a 3D one refused as not on the
+// wire; se3: the 3D types and range, an SE(2) one refused by name). Throws
+// JsonFieldError naming the bad field.
 FactorFromJsonResult FactorFromJson(const nlohmann::json& j,
                                     const std::string& path,
                                     const ObservationModel* model,
-                                    const Beacons* beacons = nullptr);
+                                    const Beacons* beacons = nullptr,
+                                    Space space = Space::kSe2);
 
 }  // namespace sigmad

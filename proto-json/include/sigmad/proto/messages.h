@@ -23,6 +23,7 @@
 #include "sigmad/lie/se2.h"
 #include "sigmad/proto/factor_json.h"
 #include "sigmad/proto/rpc_error.h"
+#include "sigmad/proto/space.h"
 #include "sigmad/solve/fixed_lag_smoother.h"
 #include "sigmad/solve/isam2_options.h"
 
@@ -38,7 +39,8 @@ SE2 ParsePose(const nlohmann::json& j, const std::string& path);
 ObservationModel ParseModel(const nlohmann::json& j, const std::string& path);
 // A Factor as in the dataset format; see FactorFromJson.
 FactorFromJsonResult ParseFactor(const nlohmann::json& j,
-                                 const std::string& path);
+                                 const std::string& path,
+                                 Space space = Space::kSe2);
 // {"relinearize_threshold"?: num | [3 nums], "relinearize_skip"?: int ≥ 1,
 //  "wildfire"?: num ≥ 0}, checked by Isam2Options::Validate.
 Isam2Options ParseSmootherOptions(const nlohmann::json& j,
@@ -73,6 +75,9 @@ struct Selection {
 };
 
 struct SessionCreateParams {
+  // "space": "se2" (the default) or "se3"; it decides the forms of the
+  // session's poses, factors, model and beacons.
+  Space space = Space::kSe2;
   std::optional<std::string> name;
   std::vector<std::string> tags;
   ObservationModel model;
@@ -80,7 +85,8 @@ struct SessionCreateParams {
   // "smoother": {"lag", "lag_batch"} or {"lag_s", "lag_batch_s"}; neither:
   // all poses.
   FixedLagOptions lag;
-  Beacons beacons;  // what range factors of the session name
+  Beacons beacons;    // what range factors of the session name
+  Beacons3 beacons3;  // the same in an se3 session ([x, y, z])
   // False: the "gt" poses' headings are not measurements (learning and
   // metrics then use x, y only).
   bool ground_truth_heading = true;
@@ -91,6 +97,11 @@ struct PoseIn {
   std::optional<SE2> guess;
   std::optional<SE2> gt;
   std::optional<double> t;  // seconds: read by a session whose lag is in s
+  // In an se3 session, instead of guess and gt: [x, y, z, qw, qx, qy, qz]
+  // as given (its quaternion within 1e-6 of unit length; SE3::FromVector
+  // makes the pose).
+  std::optional<Vector7> guess3 = std::nullopt;
+  std::optional<Vector7> gt3 = std::nullopt;
 };
 
 struct FactorIn {
@@ -171,12 +182,15 @@ struct ModelGetParams {
 HelloParams ParseHelloParams(const nlohmann::json& params);
 Selection ParseSelection(const nlohmann::json& j, const std::string& path);
 SessionCreateParams ParseSessionCreateParams(const nlohmann::json& params);
-SessionUpdateParams ParseSessionUpdateParams(const nlohmann::json& params);
+// `space`: the session's (its poses' and factors' forms).
+SessionUpdateParams ParseSessionUpdateParams(const nlohmann::json& params,
+                                             Space space = Space::kSe2);
 SessionParams ParseSessionParams(const nlohmann::json& params);
 SessionEstimateParams ParseSessionEstimateParams(const nlohmann::json& params);
 SessionMarginalParams ParseSessionMarginalParams(const nlohmann::json& params);
 SessionListParams ParseSessionListParams(const nlohmann::json& params);
-SessionSetModelParams ParseSessionSetModelParams(const nlohmann::json& params);
+SessionSetModelParams ParseSessionSetModelParams(const nlohmann::json& params,
+                                                 Space space = Space::kSe2);
 LearnGradientParams ParseLearnGradientParams(const nlohmann::json& params);
 LearnStartParams ParseLearnStartParams(const nlohmann::json& params);
 JobParams ParseJobParams(const nlohmann::json& params);
