@@ -23,6 +23,7 @@ add_library(sigmad_server
   process_memory.cpp
   session_queue.cpp
   session_registry.cpp
+  session_se3.cpp
   session_snapshot.cpp
   update_result.cpp
   feature_check.cpp

@@ -1,6 +1,7 @@
 #include "compact_update.h"
 
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <utility>
 
@@ -29,6 +30,9 @@ enum FactorField : std::uint16_t {
 constexpr std::uint8_t kGuess = 1;
 constexpr std::uint8_t kGt = 2;
 constexpr std::uint8_t kTime = 4;  // PoseIn::t, from the lag in seconds on
+// An se3 session's poses (kCompactUpdate3Tag records only).
+constexpr std::uint8_t kGuess3 = 8;
+constexpr std::uint8_t kGt3 = 16;
 
 // A new member of Factor must be written, read and compared here.
 static_assert(sizeof(Factor) == 160, "Factor changed: update the codec");
@@ -47,7 +51,7 @@ bool SameVector2(const Vector2& a, const Vector2& b) {
 
 bool SameNoise(const DiagonalNoise& a, const DiagonalNoise& b) {
   if (a.dim() != b.dim()) return false;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < DiagonalNoise::kMaxDim; ++i) {
     if (Bits(a.sigmas()[i]) != Bits(b.sigmas()[i])) return false;
   }
   return true;
@@ -66,6 +70,47 @@ bool SameOptionalSe2(const std::optional<SE2>& a, const std::optional<SE2>& b) {
   return a.has_value() == b.has_value() && (!a || SameSe2(*a, *b));
 }
 
+bool SameOptionalVector7(const std::optional<Vector7>& a,
+                         const std::optional<Vector7>& b) {
+  if (a.has_value() != b.has_value()) return false;
+  for (int i = 0; a && i < 7; ++i) {
+    if (Bits((*a)[i]) != Bits((*b)[i])) return false;
+  }
+  return true;
+}
+
+// An angle θ whose SO2(θ) is `r` bit for bit, where one lies within a few
+// ulps of r's angle (an SE(3) measurement's yaw is kept as SO2(yaw): the
+// angle written makes it again); else r's angle, and the record's check
+// then finds the difference.
+double ExactAngle(const SO2& r) {
+  const double theta = r.angle();
+  constexpr int kReach = 4;
+  for (int n = 0; n <= kReach; ++n) {
+    for (const double toward : {-4.0, 4.0}) {
+      double a = theta;
+      for (int i = 0; i < n; ++i) a = std::nextafter(a, toward);
+      const SO2 again(a);
+      if (Bits(again.c()) == Bits(r.c()) && Bits(again.s()) == Bits(r.s())) {
+        return a;
+      }
+    }
+  }
+  return theta;
+}
+
+// Whether an update holds anything only a kCompactUpdate3Tag record has
+// room for.
+bool Needs3d(const SessionUpdateParams& params) {
+  for (const PoseIn& pose : params.poses) {
+    if (pose.guess3 || pose.gt3) return true;
+  }
+  for (const FactorIn& in : params.factors) {
+    if (FactorIs3d(in.factor.type) || in.factor.noise.dim() > 3) return true;
+  }
+  return false;
+}
+
 class Writer {
  public:
   void U8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
@@ -82,6 +127,15 @@ class Writer {
   void Xy(const Vector2& v) {
     F64(v.x());
     F64(v.y());
+  }
+  void Vector7Raw(const Vector7& v) {
+    for (int i = 0; i < 7; ++i) F64(v[i]);
+  }
+  // (x, y, ExactAngle): read back as SE2(x, y, SO2(angle)).
+  void Se2Exact(const SE2& v) {
+    F64(v.x());
+    F64(v.y());
+    F64(ExactAngle(v.rotation()));
   }
   std::string Take() { return std::move(out_); }
 
@@ -111,6 +165,16 @@ class Reader {
   Vector2 Xy() {
     const double x = F64();
     return Vector2(x, F64());
+  }
+  Vector7 Vector7Raw() {
+    Vector7 v;
+    for (int i = 0; i < 7; ++i) v[i] = F64();
+    return v;
+  }
+  SE2 Se2Exact() {
+    const double x = F64();
+    const double y = F64();
+    return SE2(Vector2(x, y), SO2(F64()));
   }
   // A count of items of at least `item_bytes` each that the rest can hold.
   std::uint32_t Count(std::size_t item_bytes) {
@@ -159,12 +223,9 @@ std::uint16_t FieldsOf(const FactorIn& in) {
   return fields;
 }
 
-void WriteFactor(const FactorIn& in, Writer* w) {
+// `se3`: a kCompactUpdate3Tag record's factor (z as Se2Exact).
+void WriteFactor(const FactorIn& in, bool se3, Writer* w) {
   const Factor& f = in.factor;
-  if (FactorIs3d(f.type)) {  // no 3D factor reaches the wire yet
-    throw InvalidArgumentError(std::string(FactorTypeName(f.type)) +
-                               ": 3D factors are not in the WAL codec yet");
-  }
   const std::uint16_t fields = FieldsOf(in);
   w->U8(static_cast<std::uint8_t>(f.type));
   w->U16(fields);
@@ -172,7 +233,7 @@ void WriteFactor(const FactorIn& in, Writer* w) {
   w->U8(static_cast<std::uint8_t>(f.noise.dim()));
   if (fields & kKey1) w->U64(f.keys[1]);
   if (fields & kBeacon) w->U32(static_cast<std::uint32_t>(f.beacon));
-  if (fields & kZ) w->Se2(f.z);
+  if (fields & kZ) se3 ? w->Se2Exact(f.z) : w->Se2(f.z);
   if (fields & kZXy) w->Xy(f.z_xy);
   if (fields & kZScalar) w->F64(f.z_scalar);
   if (fields & kFeatures) {
@@ -194,9 +255,9 @@ void WriteFactor(const FactorIn& in, Writer* w) {
   }
 }
 
-// The noise of `dim` sigmas: read, or unit.
-DiagonalNoise ReadNoise(int dim, bool present, Reader* r) {
-  if (dim < 1 || dim > 3)
+// The noise of `dim` sigmas (at most `max_dim`): read, or unit.
+DiagonalNoise ReadNoise(int dim, int max_dim, bool present, Reader* r) {
+  if (dim < 1 || dim > max_dim)
     Reader::Fail("a noise of dimension " + std::to_string(dim));
   Eigen::VectorXd sigmas = Eigen::VectorXd::Ones(dim);
   if (present) {
@@ -223,7 +284,7 @@ FactorFeatures ReadFeatures(Reader* r) {
   return out;
 }
 
-FactorIn ReadFactor(Reader* r) {
+FactorIn ReadFactor(bool se3, Reader* r) {
   FactorIn in;
   Factor& f = in.factor;
   const std::uint8_t type = r->U8();
@@ -234,11 +295,12 @@ FactorIn ReadFactor(Reader* r) {
   const int dim = r->U8();
   if (fields & kKey1) f.keys[1] = r->U64();
   if (fields & kBeacon) f.beacon = static_cast<std::int32_t>(r->U32());
-  if (fields & kZ) f.z = r->Se2();
+  if (fields & kZ) f.z = se3 ? r->Se2Exact() : r->Se2();
   if (fields & kZXy) f.z_xy = r->Xy();
   if (fields & kZScalar) f.z_scalar = r->F64();
   if (fields & kFeatures) f.features = ReadFeatures(r);
-  f.noise = ReadNoise(dim, (fields & kSigmas) != 0, r);
+  f.noise = ReadNoise(dim, se3 ? DiagonalNoise::kMaxDim : 3,
+                      (fields & kSigmas) != 0, r);
   if (fields & kBias) f.bias = r->F64();
   if (fields & kScale) f.scale = r->F64();
   if (fields & kRobust) {
@@ -254,28 +316,33 @@ FactorIn ReadFactor(Reader* r) {
 }
 
 std::string Write(const SessionUpdateParams& params) {
+  const bool se3 = Needs3d(params);
   Writer w;
-  w.U8(static_cast<std::uint8_t>(kCompactUpdateTag));
+  w.U8(static_cast<std::uint8_t>(se3 ? kCompactUpdate3Tag : kCompactUpdateTag));
   w.U32(static_cast<std::uint32_t>(params.session.size()));
   w.Bytes(params.session);
   w.U32(static_cast<std::uint32_t>(params.poses.size()));
   for (const PoseIn& pose : params.poses) {
     w.U64(pose.key);
     w.U8((pose.guess ? kGuess : 0) | (pose.gt ? kGt : 0) |
-         (pose.t ? kTime : 0));
+         (pose.t ? kTime : 0) | (pose.guess3 ? kGuess3 : 0) |
+         (pose.gt3 ? kGt3 : 0));
     if (pose.guess) w.Se2(*pose.guess);
     if (pose.gt) w.Se2(*pose.gt);
     if (pose.t) w.F64(*pose.t);
+    if (pose.guess3) w.Vector7Raw(*pose.guess3);
+    if (pose.gt3) w.Vector7Raw(*pose.gt3);
   }
   w.U32(static_cast<std::uint32_t>(params.factors.size()));
-  for (const FactorIn& factor : params.factors) WriteFactor(factor, &w);
+  for (const FactorIn& factor : params.factors) WriteFactor(factor, se3, &w);
   return w.Take();
 }
 
 }  // namespace
 
 bool IsCompactUpdate(std::string_view bytes) {
-  return !bytes.empty() && bytes.front() == kCompactUpdateTag;
+  return !bytes.empty() && (bytes.front() == kCompactUpdateTag ||
+                            bytes.front() == kCompactUpdate3Tag);
 }
 
 std::optional<std::string> EncodeCompactUpdate(
@@ -291,22 +358,25 @@ std::optional<std::string> EncodeCompactUpdate(
 SessionUpdateParams DecodeCompactUpdate(std::string_view bytes) {
   Reader r(bytes);
   if (!IsCompactUpdate(bytes)) Reader::Fail("not one (its first byte)");
-  r.U8();
+  const bool se3 = r.U8() == static_cast<std::uint8_t>(kCompactUpdate3Tag);
+  const std::uint8_t known = kGuess | kGt | kTime | (se3 ? kGuess3 | kGt3 : 0);
   SessionUpdateParams out;
   out.session = std::string(r.Bytes(r.U32()));
   out.poses.resize(r.Count(9));
   for (PoseIn& pose : out.poses) {
     pose.key = r.U64();
     const std::uint8_t flags = r.U8();
-    if (flags & ~(kGuess | kGt | kTime)) Reader::Fail("unknown pose flags");
+    if (flags & ~known) Reader::Fail("unknown pose flags");
     if (flags & kGuess) pose.guess = r.Se2();
     if (flags & kGt) pose.gt = r.Se2();
     if (flags & kTime) pose.t = r.F64();
+    if (flags & kGuess3) pose.guess3 = r.Vector7Raw();
+    if (flags & kGt3) pose.gt3 = r.Vector7Raw();
   }
   const std::uint32_t factors = r.Count(12);
   out.factors.reserve(factors);
   for (std::uint32_t i = 0; i < factors; ++i) {
-    out.factors.push_back(ReadFactor(&r));
+    out.factors.push_back(ReadFactor(se3, &r));
   }
   if (!r.done()) Reader::Fail("bytes after its last factor");
   return out;
@@ -321,7 +391,10 @@ bool SameUpdate(const SessionUpdateParams& a, const SessionUpdateParams& b) {
     const PoseIn& p = a.poses[i];
     const PoseIn& q = b.poses[i];
     if (p.key != q.key || !SameOptionalSe2(p.guess, q.guess) ||
-        !SameOptionalSe2(p.gt, q.gt) || p.t.has_value() != q.t.has_value() ||
+        !SameOptionalSe2(p.gt, q.gt) ||
+        !SameOptionalVector7(p.guess3, q.guess3) ||
+        !SameOptionalVector7(p.gt3, q.gt3) ||
+        p.t.has_value() != q.t.has_value() ||
         (p.t && Bits(*p.t) != Bits(*q.t))) {
       return false;
     }

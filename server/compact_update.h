@@ -11,6 +11,15 @@
 //           the order of the field bits (FactorField), those present
 //   SE2     x, y, theta f64 (read back as PoseFromXyTheta does)
 //
+// An se3 session's update (SE(3) guesses or ground truth, 3D factors, up
+// to 6 sigmas) is a record of its own kind, kCompactUpdate3Tag, in the same
+// layout but for:
+//   pose    flags also 8 guess3, 16 gt3, each [x y z qw qx qy qz] as the
+//           request gave them (7 f64), after [t]
+//   factor  noise dim up to 6; z as x, y f64 and an angle f64 that makes
+//           its rotation again exactly (SE2(x, y, SO2(angle)))
+// Records of the first kind read as they always have.
+//
 // Encoding is exact or refused: EncodeCompactUpdate decodes what it wrote
 // and compares it bit for bit with the params, and returns nullopt when
 // they differ (the record is then stored as JSON text), so a replay of a
@@ -26,6 +35,7 @@
 namespace sigmad::server {
 
 inline constexpr char kCompactUpdateTag = '\x01';
+inline constexpr char kCompactUpdate3Tag = '\x02';
 
 std::optional<std::string> EncodeCompactUpdate(
     const SessionUpdateParams& params);

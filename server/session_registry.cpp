@@ -30,6 +30,7 @@ Session::Session(std::string id, SessionCreateParams input,
                  std::shared_ptr<SessionQueue> queue,
                  std::shared_ptr<MemoryLedger> ledger)
     : id_(std::move(id)),
+      space_(input.space),
       name_(input.name && !input.name->empty() ? std::move(*input.name) : id_),
       tags_(std::move(input.tags)),
       queue_(std::move(queue)),
@@ -37,6 +38,7 @@ Session::Session(std::string id, SessionCreateParams input,
       ground_truth_heading_(input.ground_truth_heading),
       model_(std::move(input.model)),
       beacons_(std::move(input.beacons)),
+      beacons3_(std::move(input.beacons3)),
       smoother_(input.smoother, input.lag),
       ledger_(std::move(ledger)) {
   Account(true);
@@ -52,7 +54,9 @@ bool Session::HasTag(const std::string& tag) const {
 
 Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
   Factor factor = in.factor;
-  if (factor.type == FactorType::kRange || factor.ToBeacon()) {
+  if (space_ == Space::kSe3 && factor.type == FactorType::kRange) {
+    ResolveBeacon3(factor, path);
+  } else if (factor.type == FactorType::kRange || factor.ToBeacon()) {
     const auto it = beacons_.find(factor.beacon);
     if (it == beacons_.end()) {
       std::string declared;
@@ -187,17 +191,16 @@ UpdateOutcome Session::RunSteps(const SessionUpdateParams& input,
   std::optional<FixedLagSmoother> backup;
   if (n > 1) backup = smoother_;
   UpdateOutcome outcome;
-  steps.guesses.resize(n);
+  (space_ == Space::kSe3 ? steps.guesses3.resize(n) : steps.guesses.resize(n));
   steps.ends.resize(n);
   try {
     for (std::size_t t = 0; t < n; ++t) {
       const Key key = first + t;
       Isam2UpdateResult r;
-      steps.guesses[t] = Step(smoother_, steps.factors[t], key,
-                              input.poses[t].guess, input.poses[t].t, &r);
+      StepPose(input, t, steps, &r);
       steps.ends[t] =
           static_cast<std::uint32_t>(smoother_.window().factors().size());
-      outcome.estimate.push_back({key, smoother_.window().Estimate(key)});
+      outcome.estimate.push_back(EstimateOf(key));
       outcome.variables_reeliminated += r.variables_reeliminated;
       outcome.cliques_recomputed += r.cliques_recomputed;
       outcome.variables_relinearized += r.variables_relinearized;
@@ -222,9 +225,20 @@ void Session::CommitStream(const SessionUpdateParams& input, const Steps& steps,
                             steps.explicit_sigmas[t].begin(),
                             steps.explicit_sigmas[t].end());
   }
-  ReserveFor(guesses_, n);
-  guesses_.insert(guesses_.end(), steps.guesses.begin(), steps.guesses.end());
-  if (!ground_truth_missing_ && all_gt) {
+  if (space_ == Space::kSe3) {
+    ReserveFor(guesses3_, n);
+    guesses3_.insert(guesses3_.end(), steps.guesses3.begin(),
+                     steps.guesses3.end());
+  } else {
+    ReserveFor(guesses_, n);
+    guesses_.insert(guesses_.end(), steps.guesses.begin(), steps.guesses.end());
+  }
+  if (!ground_truth_missing_ && all_gt && space_ == Space::kSe3) {
+    ReserveFor(ground_truth3_, n);
+    for (const PoseIn& pose : input.poses) {
+      ground_truth3_.push_back(SE3::FromVector(*pose.gt3));
+    }
+  } else if (!ground_truth_missing_ && all_gt) {
     ReserveFor(ground_truth_, n);
     for (const PoseIn& pose : input.poses) {
       ground_truth_.push_back(*pose.gt);
@@ -233,6 +247,8 @@ void Session::CommitStream(const SessionUpdateParams& input, const Steps& steps,
     ground_truth_missing_ = true;
     ground_truth_.clear();
     ground_truth_.shrink_to_fit();
+    ground_truth3_.clear();
+    ground_truth3_.shrink_to_fit();
   }
 }
 
@@ -245,7 +261,10 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   MarkActive();
   // Commit the stream (a fixed-lag session keeps only its smoother).
   bool all_gt = true;
-  for (const PoseIn& pose : input.poses) all_gt = all_gt && pose.gt;
+  for (const PoseIn& pose : input.poses) {
+    all_gt = all_gt && (space_ == Space::kSe3 ? pose.gt3.has_value()
+                                              : pose.gt.has_value());
+  }
   poses_ += input.poses.size();
   factors_ += input.factors.size();
   updates_ += outcome.updates;
@@ -310,16 +329,12 @@ void Session::SetModel(const ObservationModel& model) {
     replayed.AddStep(step);
   }
   // The same steps as the stream's first pass, guesses predicted anew.
-  FixedLagSmoother fresh(smoother_.window().options(), smoother_.lag_options());
-  std::vector<SE2> guesses(replayed.num_steps());
-  for (std::size_t t = 0; t < replayed.num_steps(); ++t) {
-    Isam2UpdateResult r;
-    guesses[t] =
-        Step(fresh, replayed.StepFactors(t), static_cast<Key>(t), {}, {}, &r);
-  }
-  smoother_ = std::move(fresh);  // the same steps: step_ends_ hold
+  std::vector<SE2> guesses;
+  std::vector<SE3> guesses3;
+  smoother_ = Rerun(replayed, guesses, guesses3);  // step_ends_ hold
   MarkActive();
   guesses_ = std::move(guesses);
+  guesses3_ = std::move(guesses3);
   model_ = model;
   Account(true);
 }
@@ -330,30 +345,33 @@ std::vector<PoseEstimate> Session::Estimate(
   if (keys == nullptr) {
     const Values values = smoother_.window().Estimate();
     for (std::size_t i = 0; i < values.size(); ++i) {
-      out.push_back({values.keys()[i], values.poses()[i]});
+      if (space_ == Space::kSe3) {
+        out.push_back({values.keys()[i], SE2(), values.pose3_at_slot(i)});
+      } else {
+        out.push_back({values.keys()[i], values.poses()[i]});
+      }
     }
     return out;
   }
   for (std::size_t i = 0; i < keys->size(); ++i) {
     const Key key = (*keys)[i];
     CheckPose(key, "params.keys[" + std::to_string(i) + "]");
-    out.push_back({key, smoother_.window().Estimate(key)});
+    out.push_back(EstimateOf(key));
   }
   return out;
 }
 
-Matrix3 Session::Marginal(Key key) const {
+Eigen::MatrixXd Session::Marginal(Key key) const {
   CheckPose(key, "params.key");
   return smoother_.window().MarginalCovariance(key);
 }
 
-std::vector<Matrix3> Session::Marginals(const std::vector<Key>& keys) const {
+std::vector<Eigen::MatrixXd> Session::Marginals(
+    const std::vector<Key>& keys) const {
   for (std::size_t i = 0; i < keys.size(); ++i) {
     CheckPose(keys[i], "params.keys[" + std::to_string(i) + "]");
   }
-  const std::vector<Eigen::MatrixXd> marginals =
-      smoother_.window().MarginalCovariances(keys);
-  return {marginals.begin(), marginals.end()};
+  return smoother_.window().MarginalCovariances(keys);
 }
 
 void Session::CheckPose(Key key, const std::string& path) const {
@@ -373,7 +391,8 @@ void Session::CheckPose(Key key, const std::string& path) const {
 std::size_t Session::MemoryBytes() const {
   return sizeof(Session) + smoother_.window().MemoryUse().total() +
          HeapBytes(step_ends_) + HeapBytes(ground_truth_) +
-         explicit_sigmas_.capacity() / 8 + HeapBytes(guesses_);
+         explicit_sigmas_.capacity() / 8 + HeapBytes(guesses_) +
+         HeapBytes(guesses3_) + HeapBytes(ground_truth3_);
 }
 
 Trajectory Session::stream() const {
@@ -451,6 +470,7 @@ std::shared_ptr<Session> SessionRegistry::Create(
       std::make_shared<Session>("s-" + std::to_string(number), std::move(input),
                                 std::move(queue), ledger_);
   sessions_.emplace(number, session);
+  if (session->space() == Space::kSe3) ++se3_sessions_;
   return session;
 }
 
@@ -461,7 +481,10 @@ std::shared_ptr<Session> SessionRegistry::Restore(
   auto session =
       std::make_shared<Session>("s-" + std::to_string(number), std::move(input),
                                 std::move(queue), ledger_);
-  sessions_[number] = session;
+  std::shared_ptr<Session>& slot = sessions_[number];
+  if (slot && slot->space() == Space::kSe3) --se3_sessions_;
+  slot = session;
+  if (session->space() == Space::kSe3) ++se3_sessions_;
   next_id_ = std::max(next_id_, number + 1);
   return session;
 }
@@ -483,7 +506,11 @@ bool SessionRegistry::Close(const std::string& id) {
   const std::optional<std::uint64_t> number = ParseNumberedId(id, 's');
   if (!number) return false;
   std::lock_guard<std::shared_mutex> lock(mutex_);
-  return sessions_.erase(*number) > 0;
+  const auto it = sessions_.find(*number);
+  if (it == sessions_.end()) return false;
+  if (it->second->space() == Space::kSe3) --se3_sessions_;
+  sessions_.erase(it);
+  return true;
 }
 
 std::vector<std::shared_ptr<Session>> SessionRegistry::List(

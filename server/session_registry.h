@@ -37,6 +37,7 @@ namespace sigmad::server {
 struct PoseEstimate {
   Key key = 0;
   SE2 pose;
+  std::optional<SE3> pose3 = std::nullopt;  // instead, in an se3 session
 };
 
 struct UpdateOutcome {
@@ -61,6 +62,8 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   const std::string& id() const { return id_; }
+  // The space of its poses (session.create's "space"); any thread.
+  Space space() const { return space_; }
   // Whether the session marginalizes old poses (smoother.lag or lag_s);
   // any thread.
   bool fixed_lag() const { return lag_.fixed(); }
@@ -100,10 +103,12 @@ class Session {
   void SetModel(const ObservationModel& model);
 
   std::vector<PoseEstimate> Estimate(const std::vector<Key>* keys) const;
-  // Throws InvalidArgumentError for a key the session does not have.
-  Matrix3 Marginal(Key key) const;
+  // The covariance of the pose's tangent: 3×3 (x, y, θ), in an se3
+  // session 6×6 (x, y, z, rx, ry, rz: ρ then φ). Throws
+  // InvalidArgumentError for a key the session does not have.
+  Eigen::MatrixXd Marginal(Key key) const;
   // Marginal for each of `keys`, in their order; throws as Marginal.
-  std::vector<Matrix3> Marginals(const std::vector<Key>& keys) const;
+  std::vector<Eigen::MatrixXd> Marginals(const std::vector<Key>& keys) const;
   double Error() const { return smoother_.window().Error(); }
   // Poses and factors received (those a fixed-lag session dropped too).
   std::size_t poses() const { return poses_; }
@@ -137,6 +142,7 @@ class Session {
   bool has_ground_truth() const { return !ground_truth_missing_ && poses_ > 0; }
   const ObservationModel& model() const { return model_; }
   const Beacons& beacons() const { return beacons_; }
+  const Beacons3& beacons3() const { return beacons3_; }
   // The stream (with ground truth if every pose has one), for learning:
   // built from the smoother's own factors, which are the stream's, in its
   // order (it is stored once). Empty for a fixed-lag session, which keeps
@@ -146,6 +152,10 @@ class Session {
   const std::vector<bool>& explicit_sigmas() const { return explicit_sigmas_; }
   // By pose: the initial guess its update used (given or predicted).
   const std::vector<SE2>& guesses() const { return guesses_; }
+  // The same in an se3 session, and its ground truth (by pose, while every
+  // pose had one).
+  const std::vector<SE3>& guesses3() const { return guesses3_; }
+  const std::vector<SE3>& ground_truth3() const { return ground_truth3_; }
 
  private:
   // Throws InvalidArgumentError naming `path` unless the session has pose
@@ -162,12 +172,30 @@ class Session {
   static SE2 Step(FixedLagSmoother& smoother, std::span<const Factor> factors,
                   Key key, const std::optional<SE2>& guess,
                   std::optional<double> time, Isam2UpdateResult* result);
+  // The same in an se3 session (session_se3.cpp): the guess
+  // SE3::FromVector(*guess), else PredictPose3.
+  static SE3 Step3(FixedLagSmoother& smoother, std::span<const Factor> factors,
+                   Key key, const std::optional<Vector7>& guess,
+                   Isam2UpdateResult* result);
+  // Step or Step3 for the request's pose t, the guess kept in `steps`.
+  struct Steps;
+  void StepPose(const SessionUpdateParams& input, std::size_t t, Steps& steps,
+                Isam2UpdateResult* result);
+  // Where an se3 session's range factor resolves its beacon.
+  void ResolveBeacon3(Factor& factor, const std::string& path) const;
+  // The pose `key` estimated now, of the session's space.
+  PoseEstimate EstimateOf(Key key) const;
+  // A fresh smoother with `replayed`'s steps, guesses predicted anew
+  // (SetModel); the guesses into `guesses` or, in an se3 session, `guesses3`.
+  FixedLagSmoother Rerun(const Trajectory& replayed, std::vector<SE2>& guesses,
+                         std::vector<SE3>& guesses3) const;
   // One request's factors grouped by the update (new pose) they join,
   // then what each update used and left.
   struct Steps {
     std::vector<std::vector<Factor>> factors;
     std::vector<std::vector<bool>> explicit_sigmas;  // FactorIn::has_sigmas
     std::vector<SE2> guesses;         // the initial guess each used
+    std::vector<SE3> guesses3;        // the same, in an se3 session
     std::vector<std::uint32_t> ends;  // the smoother's factors after each
   };
   // Throws InvalidArgumentError unless the request's poses are the next
@@ -187,6 +215,7 @@ class Session {
   void CheckTimes(const SessionUpdateParams& input) const;
 
   const std::string id_;
+  const Space space_;
   const std::string name_;
   const std::vector<std::string> tags_;
   const std::shared_ptr<SessionQueue> queue_;
@@ -196,6 +225,7 @@ class Session {
   nlohmann::json create_params_;
   ObservationModel model_;
   Beacons beacons_;
+  Beacons3 beacons3_;
   FixedLagSmoother smoother_;
   // A full-history session's stream: the smoother's factors, and where
   // each step's end among them.
@@ -205,6 +235,8 @@ class Session {
   std::size_t factors_ = 0;
   std::vector<bool> explicit_sigmas_;  // by factor of the stream
   std::vector<SE2> guesses_;           // by pose
+  std::vector<SE3> guesses3_;          // by pose, in an se3 session
+  std::vector<SE3> ground_truth3_;     // the same, while every pose had one
   bool ground_truth_missing_ = false;
   std::uint64_t updates_ = 0;
   std::shared_ptr<MemoryLedger> ledger_;
@@ -248,6 +280,10 @@ class SessionRegistry {
   std::vector<std::shared_ptr<Session>> List(
       const std::optional<std::string>& tag) const;
   std::size_t size() const;
+  // Open se3 sessions (the fast update path asks only when there are).
+  std::size_t se3_sessions() const {
+    return se3_sessions_.load(std::memory_order_relaxed);
+  }
   std::size_t max_sessions() const { return max_sessions_; }
   const MemoryLedger& memory() const { return *ledger_; }
 
@@ -261,6 +297,7 @@ class SessionRegistry {
   // thousands of sessions cost it a dozen cache misses).
   std::unordered_map<std::uint64_t, std::shared_ptr<Session>> sessions_;
   std::uint64_t next_id_ = 1;
+  std::atomic<std::size_t> se3_sessions_{0};
 };
 
 }  // namespace sigmad::server

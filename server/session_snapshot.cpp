@@ -13,11 +13,18 @@ json SessionSnapshot(const Session& session, const json& create_params) {
 
   const Trajectory& stream = session.stream();
   const std::vector<SE2>& guesses = session.guesses();
+  const bool se3 = session.space() == Space::kSe3;
+  const std::vector<SE3>& guesses3 = session.guesses3();
+  const std::vector<SE3>& gt3 = session.ground_truth3();
   json poses = json::array();
   for (std::size_t t = 0; t < stream.num_steps(); ++t) {
-    json pose = {{"key", t}, {"guess", PoseToJson(guesses[t])}};
+    json pose = {
+        {"key", t},
+        {"guess", se3 ? PoseToJson(guesses3[t]) : PoseToJson(guesses[t])}};
     if (stream.has_ground_truth()) {
       pose["gt"] = PoseToJson(stream.ground_truth[t]);
+    } else if (se3 && gt3.size() == stream.num_steps()) {
+      pose["gt"] = PoseToJson(gt3[t]);
     }
     poses.push_back(std::move(pose));
   }

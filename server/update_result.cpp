@@ -15,6 +15,15 @@ std::string UpdateResultText(const UpdateOutcome& outcome, double update_us) {
     out += i == 0 ? R"({"key":)" : R"(,{"key":)";
     AppendJsonInteger(out, p.key);
     out += R"(,"pose":[)";
+    if (p.pose3) {  // an se3 session's: [x, y, z, qw, qx, qy, qz]
+      const Vector7 v = p.pose3->Vector();
+      for (int k = 0; k < 7; ++k) {
+        if (k > 0) out += ',';
+        AppendJsonDouble(out, v[k]);
+      }
+      out += "]}";
+      continue;
+    }
     AppendJsonDouble(out, p.pose.x());
     out += ',';
     AppendJsonDouble(out, p.pose.y());

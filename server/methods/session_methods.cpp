@@ -29,17 +29,42 @@ constexpr std::size_t kInlineFactors = 16;
 json EstimateToJson(const std::vector<PoseEstimate>& poses) {
   json out = json::array();
   for (const PoseEstimate& p : poses) {
-    out.push_back({{"key", p.key}, {"pose", PoseToJson(p.pose)}});
+    out.push_back(
+        {{"key", p.key},
+         {"pose", p.pose3 ? PoseToJson(*p.pose3) : PoseToJson(p.pose)}});
   }
   return out;
 }
 
+// "space" only for an se3 session: an se2 one's replies are as they were
+// before sessions had a space.
+void AddSpace(const Session& s, json& out) {
+  if (s.space() != Space::kSe2) {
+    out["space"] = std::string(SpaceName(s.space()));
+  }
+}
+
 json SessionSummary(const Session& s, std::size_t poses, std::size_t factors) {
-  return {{"session", s.id()},
-          {"name", s.name()},
-          {"tags", s.tags()},
-          {"poses", poses},
-          {"factors", factors}};
+  json out = {{"session", s.id()},
+              {"name", s.name()},
+              {"tags", s.tags()},
+              {"poses", poses},
+              {"factors", factors}};
+  AddSpace(s, out);
+  return out;
+}
+
+// The space of the session `params` name, to read the rest with (se2 when
+// there is no such session: the request then fails as it always has).
+Space SpaceOf(const ServiceState& state, const json& params) {
+  if (state.registry.se3_sessions() == 0 || !params.is_object()) {
+    return Space::kSe2;
+  }
+  const auto it = params.find("session");
+  if (it == params.end() || !it->is_string()) return Space::kSe2;
+  const std::shared_ptr<Session> s =
+      state.registry.Get(it->get_ref<const std::string&>());
+  return s ? s->space() : Space::kSe2;
 }
 
 }  // namespace
@@ -146,6 +171,7 @@ void SessionMethods::Create(const json& params, Responder r) {
   }
   spdlog::info("session={} created name={}", session->id(), session->name());
   json result = {{"session", session->id()}, {"name", session->name()}};
+  AddSpace(*session, result);
   if (!state_.store.enabled()) {
     r.Result(std::move(result));
     return;
@@ -190,7 +216,8 @@ void SessionMethods::FailCreate(const Session& session, Responder& r,
 // ------------------------------------------------------------ session.update
 
 void SessionMethods::Update(const json& params, Responder r) {
-  SessionUpdateParams input = ParseSessionUpdateParams(params);
+  SessionUpdateParams input =
+      ParseSessionUpdateParams(params, SpaceOf(state_, params));
   std::string record =
       state_.store.enabled() ? UpdateRecord(input, params) : "";
   ApplyUpdate(std::move(input), std::move(record), std::move(r));
@@ -200,6 +227,12 @@ bool SessionMethods::FastUpdate(std::string_view frame, int max_depth,
                                 std::function<void(std::string)>& send) {
   std::optional<UpdateFrame> parsed = ReadUpdateFrame(frame, max_depth);
   if (!parsed) return false;
+  // It reads the se2 forms: an se3 session's update takes the strict path.
+  if (state_.registry.se3_sessions() != 0) {
+    const std::shared_ptr<Session> s =
+        state_.registry.Get(parsed->params.session);
+    if (s && s->space() == Space::kSe3) return false;
+  }
   std::string record;
   if (state_.store.enabled()) {
     std::optional<std::string> compact = EncodeCompactUpdate(parsed->params);
@@ -264,12 +297,11 @@ void SessionMethods::Marginal(const json& params, Responder r) {
   SessionMarginalParams p = ParseSessionMarginalParams(params);
   if (p.keys) {
     state_.OnSession(p.session, r, [keys = std::move(*p.keys)](Session& s) {
-      const std::vector<Matrix3> covariances = s.Marginals(keys);
+      const std::vector<Eigen::MatrixXd> covariances = s.Marginals(keys);
       json marginals = json::array();
       for (std::size_t i = 0; i < keys.size(); ++i) {
         marginals.push_back(
-            {{"key", keys[i]},
-             {"covariance", MatrixToJson(Eigen::MatrixXd(covariances[i]))}});
+            {{"key", keys[i]}, {"covariance", MatrixToJson(covariances[i])}});
       }
       return json{{"marginals", std::move(marginals)}};
     });
@@ -277,8 +309,7 @@ void SessionMethods::Marginal(const json& params, Responder r) {
   }
   const Key key = p.key;
   state_.OnSession(p.session, r, [key](Session& s) {
-    return json{{"key", key},
-                {"covariance", MatrixToJson(Eigen::MatrixXd(s.Marginal(key)))}};
+    return json{{"key", key}, {"covariance", MatrixToJson(s.Marginal(key))}};
   });
 }
 
@@ -296,6 +327,7 @@ void SessionMethods::Info(const json& params, Responder r) {
     out["first_kept"] = smoother.first_kept();
     out["marginalized_poses"] = smoother.marginalized_poses();
     out["marginalized_factors"] = smoother.marginalized_factors();
+    AddSpace(s, out);
     return out;
   });
 }
@@ -338,7 +370,8 @@ void SessionMethods::List(const json& params, Responder r) {
 // ------------------------------------------------------------ the writers
 
 void SessionMethods::SetModel(const json& params, Responder r) {
-  SessionSetModelParams p = ParseSessionSetModelParams(params);
+  SessionSetModelParams p =
+      ParseSessionSetModelParams(params, SpaceOf(state_, params));
   auto model = std::make_shared<ObservationModel>(std::move(p.model));
   const std::string id = p.session;
   state_.OnSession(id, r, [this, model](Session& s) {

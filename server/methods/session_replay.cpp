@@ -25,10 +25,10 @@ void Replay(Session& s, const std::vector<std::string_view>& records) {
     } else if (op == "snapshot") {
       if (i != 0) throw IoError("a snapshot record after the first");
       if (record.contains("update")) {
-        s.Apply(ParseSessionUpdateParams(record.at("update")));
+        s.Apply(ParseSessionUpdateParams(record.at("update"), s.space()));
       }
     } else if (op == "update") {
-      s.Apply(ParseSessionUpdateParams(record.at("params")));
+      s.Apply(ParseSessionUpdateParams(record.at("params"), s.space()));
     } else {
       throw IoError("record " + std::to_string(i) + ": unknown op \"" + op +
                     "\"");

@@ -31,6 +31,16 @@ add_dependencies(sigmad_server_test sigmad)
 gtest_discover_tests(sigmad_server_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300)
 
+# An se3 session over a socket, through a SIGKILL and a restart.
+add_executable(sigmad_se3_test sigmad_se3_test.cpp)
+target_link_libraries(sigmad_se3_test PRIVATE GTest::gtest_main sigmad::core
+                      nlohmann_json::nlohmann_json sigmad_warnings)
+target_compile_definitions(sigmad_se3_test PRIVATE
+                           SIGMAD_PATH="$<TARGET_FILE:sigmad>")
+add_dependencies(sigmad_se3_test sigmad)
+gtest_discover_tests(sigmad_se3_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300)
+
 # Slowloris, missing hello, idle peers, floods, bad input, deaf peers and
 # requests during shutdown against the real daemon.
 add_executable(sigmad_hostile_input_test sigmad_hostile_input_test.cpp)

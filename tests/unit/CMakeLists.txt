@@ -30,6 +30,7 @@ sigmad_add_test(data_test
   common/data/mrclam_dataset6_test.cpp)
 sigmad_add_test(proto_test
   proto-json/dataset_json_test.cpp
+  proto-json/factor3_json_test.cpp
   proto-json/model_json_test.cpp)
 target_link_libraries(proto_test PRIVATE sigmad::proto)
 sigmad_add_test(protocol_test
@@ -106,6 +107,7 @@ sigmad_add_test(server_unit_test
   server/compact_update_test.cpp
   server/store_test.cpp
   server/service_recovery_test.cpp
+  server/service_se3_test.cpp
   server/service_teardown_test.cpp
   server/update_frame_test.cpp
   server/update_result_test.cpp

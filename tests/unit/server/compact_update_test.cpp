@@ -81,6 +81,87 @@ TEST(CompactUpdateTest, EveryFieldComesBackBitForBit) {
   EXPECT_EQ(back.poses[1].t, 1712.0625);
 }
 
+// An se3 session's update: every 3D type, pose3 guesses and ground truth
+// as given (a quaternion a little off unit length too).
+json Every3dUpdate() {
+  const double h = std::sqrt(0.5);
+  return {{"session", "s-9"},
+          {"poses",
+           {{{"key", 2}, {"guess", {1.5, -0.0, 2.0, 1.0000004, 0, 0, 0}}},
+            {{"key", 3},
+             {"gt", {-2.25, 1e-300, 7.0, h, h, 0, 0}},
+             {"guess", {0.1, 0.2, 0.3, 0.5, 0.5, -0.5, 0.5}},
+             {"t", 3.5}}}},
+          {"factors",
+           {{{"type", "odom3"},
+             {"keys", {1, 2}},
+             {"z",
+              {1.0, 0.01, -0.2, 0.9950041652780258, 0.0, 0.0,
+               0.09983341664682815}}},
+            {{"type", "between3"},
+             {"keys", {3, 0}},
+             {"z", {-4.0, 2.5, 1.1, 0.2, 0.4, -0.4, 0.8}},
+             {"sigmas", {0.5, 0.25, 0.125, 0.01, 0.02, 0.03}}},
+            {{"type", "gps3"},
+             {"keys", {2}},
+             {"z", {10.0, -3.0, 0.7, -0.1, 0.7, 0.7, 0.1}},
+             {"features", {{"hdop", 1.3}}}},
+            {{"type", "prior3"}, {"keys", {0}}, {"z", {0, 0, 0, 1, 0, 0, 0}}},
+            {{"type", "gps_xyz"},
+             {"keys", {3}},
+             {"z", {7.0, 8.0, -9.5}},
+             {"sigmas", {2.0, 3.0, 4.0}}},
+            {{"type", "altitude"}, {"keys", {3}}, {"z", 120.25}},
+            {{"type", "gravity"}, {"keys", {2}}, {"z", {0.1, -0.2, 9.7}}},
+            {{"type", "range"}, {"keys", {3}}, {"beacon", 4}, {"z", 12.5}}}}};
+}
+
+TEST(CompactUpdateTest, An3dUpdateIsARecordOfItsOwnKindBitForBit) {
+  const SessionUpdateParams parsed =
+      ParseSessionUpdateParams(Every3dUpdate(), Space::kSe3);
+  const std::optional<std::string> bytes = EncodeCompactUpdate(parsed);
+  ASSERT_TRUE(bytes.has_value());
+  EXPECT_EQ(bytes->front(), kCompactUpdate3Tag);
+  EXPECT_TRUE(IsCompactUpdate(*bytes));
+  const SessionUpdateParams back = DecodeCompactUpdate(*bytes);
+  EXPECT_TRUE(SameUpdate(back, parsed));
+  EXPECT_EQ((*back.poses[0].guess3)[3], 1.0000004);  // as given
+  EXPECT_FALSE(back.poses[0].guess.has_value());
+  EXPECT_TRUE(back.poses[1].gt3.has_value());
+  EXPECT_EQ(back.factors[1].factor.noise.dim(), 6);
+  EXPECT_EQ(back.factors[1].factor.noise.sigmas()[5], 0.03);
+  EXPECT_EQ(back.factors[6].factor.type, FactorType::kGravity);
+  // A 2D update keeps the first kind's bytes.
+  const std::optional<std::string> plain =
+      EncodeCompactUpdate(ParseSessionUpdateParams(EveryKindOfUpdate()));
+  ASSERT_TRUE(plain.has_value());
+  EXPECT_EQ(plain->front(), kCompactUpdateTag);
+}
+
+TEST(CompactUpdateTest, RandomPose3MeasurementsComeBackBitForBit) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  int compact = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Eigen::Vector4d q(n(rng), n(rng), n(rng), n(rng));
+    q.normalize();
+    const json params = {
+        {"session", "s-1"},
+        {"poses", {{{"key", 1}}}},
+        {"factors",
+         {{{"type", "odom3"},
+           {"keys", {0, 1}},
+           {"z", {n(rng), n(rng), n(rng), q[0], q[1], q[2], q[3]}}}}}};
+    const SessionUpdateParams parsed =
+        ParseSessionUpdateParams(params, Space::kSe3);
+    const std::optional<std::string> bytes = EncodeCompactUpdate(parsed);
+    if (!bytes) continue;
+    ++compact;
+    EXPECT_TRUE(SameUpdate(DecodeCompactUpdate(*bytes), parsed));
+  }
+  EXPECT_EQ(compact, 300);  // the yaw's angle is always found
+}
+
 TEST(CompactUpdateTest, RandomPosesComeBackBitForBit) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> angle(-3.14159, 3.14159);

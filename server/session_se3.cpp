@@ -1,0 +1,123 @@
+// The parts of a Session that differ with its space (session.create's
+// "space"): an se3 session's guesses, its beacons in 3D and its estimates
+// as SE(3) poses; the se2 path does what it always did.
+#include <string>
+
+#include "session_registry.h"
+#include "sigmad/error.h"
+#include "sigmad/solve/trajectory_replay.h"
+
+namespace sigmad::server {
+namespace {
+
+// The initial guess of SE(3) pose t, as PredictPose does it in SE(2): the
+// previous estimate composed with an odom3 / between3 from pose t−1 (or
+// with the inverse of one to it), else the z of a gps3 or prior3 on pose
+// t, else a gps_xyz position with the previous estimate's rotation, else
+// the previous estimate (the identity for pose 0).
+SE3 PredictPose3(std::span<const Factor> factors, Key t, const SE3* previous) {
+  const Factor* absolute = nullptr;
+  for (const Factor& f : factors) {
+    const bool relative =
+        f.type == FactorType::kOdom3 || f.type == FactorType::kBetween3;
+    if (previous && relative) {
+      if (f.keys[0] == t - 1 && f.keys[1] == t) {
+        return *previous * f.pose3_z();
+      }
+      if (f.keys[1] == t - 1 && f.keys[0] == t) {
+        return *previous * f.pose3_z().Inverse();
+      }
+    }
+    if (!absolute &&
+        (f.type == FactorType::kGps3 || f.type == FactorType::kPrior3)) {
+      absolute = &f;
+    }
+  }
+  if (absolute) return absolute->pose3_z();
+  for (const Factor& f : factors) {
+    if (f.type == FactorType::kGpsXyz) {
+      return SE3(f.point3_z(), previous ? previous->rotation() : SO3());
+    }
+  }
+  return previous ? *previous : SE3();
+}
+
+}  // namespace
+
+SE3 Session::Step3(FixedLagSmoother& smoother, std::span<const Factor> factors,
+                   Key key, const std::optional<Vector7>& guess,
+                   Isam2UpdateResult* result) {
+  SE3 initial;
+  if (guess) {
+    initial = SE3::FromVector(*guess);
+  } else {
+    std::optional<SE3> previous;
+    if (key > 0) previous = smoother.window().EstimatePose3(key - 1);
+    initial = PredictPose3(factors, key, previous ? &*previous : nullptr);
+  }
+  Values values;
+  values.Insert(key, initial);
+  *result = smoother.Update(factors, values);
+  return initial;
+}
+
+void Session::StepPose(const SessionUpdateParams& input, std::size_t t,
+                       Steps& steps, Isam2UpdateResult* result) {
+  const Key key = poses() + t;
+  const PoseIn& pose = input.poses[t];
+  if (space_ == Space::kSe3) {
+    steps.guesses3[t] =
+        Step3(smoother_, steps.factors[t], key, pose.guess3, result);
+  } else {
+    steps.guesses[t] =
+        Step(smoother_, steps.factors[t], key, pose.guess, pose.t, result);
+  }
+}
+
+void Session::ResolveBeacon3(Factor& factor, const std::string& path) const {
+  const auto it = beacons3_.find(factor.beacon);
+  if (it == beacons3_.end()) {
+    std::string declared;
+    for (const auto& [id, position] : beacons3_) {
+      declared += (declared.empty() ? "" : ", ") + std::to_string(id);
+    }
+    throw InvalidArgumentError(
+        path + ".beacon: unknown beacon " + std::to_string(factor.beacon) +
+        " (the session declares " +
+        (declared.empty()
+             ? std::string("none; give \"beacons\" to session.create")
+             : declared) +
+        ")");
+  }
+  // Where Factor::Range3 keeps the beacon (its features kept).
+  const Vector3& b = it->second;
+  factor.z_xy = b.head<2>();
+  factor.z = SE2(Vector2(b.z(), 0.0), SO2());
+}
+
+PoseEstimate Session::EstimateOf(Key key) const {
+  if (space_ == Space::kSe3) {
+    return {key, SE2(), smoother_.window().EstimatePose3(key)};
+  }
+  return {key, smoother_.window().Estimate(key)};
+}
+
+FixedLagSmoother Session::Rerun(const Trajectory& replayed,
+                                std::vector<SE2>& guesses,
+                                std::vector<SE3>& guesses3) const {
+  FixedLagSmoother fresh(smoother_.window().options(), smoother_.lag_options());
+  (space_ == Space::kSe3 ? guesses3.resize(replayed.num_steps())
+                         : guesses.resize(replayed.num_steps()));
+  for (std::size_t t = 0; t < replayed.num_steps(); ++t) {
+    Isam2UpdateResult r;
+    const Key key = static_cast<Key>(t);
+    if (space_ == Space::kSe3) {
+      guesses3[t] = Step3(fresh, replayed.StepFactors(t), key, {}, &r);
+    } else {
+      guesses[t] = Step(fresh, replayed.StepFactors(t), key, {}, {}, &r);
+    }
+  }
+  return fresh;
+}
+
+}  // namespace sigmad::server
