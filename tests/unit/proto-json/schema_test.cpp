@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -273,6 +274,14 @@ TEST(SchemaTest, ProtocolExamplesMatchSchemasAndParsers) {
   std::vector<json> requests;
   std::vector<json> responses;
   ExampleLines(&requests, &responses);
+  // The examples' se3 sessions, read in their space.
+  std::set<std::string> se3;
+  for (const json& response : responses) {
+    const json result = response.value("result", json());
+    if (result.is_object() && result.value("space", "") == "se3") {
+      se3.insert(result.at("session").get<std::string>());
+    }
+  }
   std::map<std::string, int> seen;
   for (const json& request : requests) {
     const std::string method = request.at("method");
@@ -284,6 +293,25 @@ TEST(SchemaTest, ProtocolExamplesMatchSchemasAndParsers) {
     EXPECT_EQ(validator.Check(params, schemas.at(file), file, "params"), "")
         << method;
     ASSERT_TRUE(Parsers().contains(method)) << method;
+    if (method == "session.update" &&
+        se3.contains(params.value("session", ""))) {
+      // Read in its space; an example of bad input fails as its reply says.
+      std::string expected;
+      for (const json& response : responses) {
+        if (response.value("id", json()) == request.at("id") &&
+            response.contains("error")) {
+          expected = response["error"].at("message");
+        }
+      }
+      std::string failure;
+      try {
+        ParseSessionUpdateParams(params, Space::kSe3);
+      } catch (const RpcError& e) {
+        failure = e.what();
+      }
+      EXPECT_EQ(failure, expected) << request.dump();
+      continue;
+    }
     EXPECT_NO_THROW(Parsers().at(method)(params)) << method;
   }
   for (const auto& [method, parse] : Parsers()) {
