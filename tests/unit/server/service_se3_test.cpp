@@ -42,9 +42,10 @@ SE3 Truth(std::size_t t) {
                                    a + 1.5707963267948966));
 }
 
-// The session.update requests of `steps` poses in chunks of 1 to 4, every
-// sensor of an se3 session (noisy), some poses with a guess.
-std::vector<json> Updates(const std::string& session, std::size_t steps) {
+// The session.update requests of poses `first` to `steps` − 1 in chunks of
+// 1 to 4, every sensor of an se3 session (noisy), some poses with a guess.
+std::vector<json> Updates(const std::string& session, std::size_t steps,
+                          std::size_t first = 0) {
   std::mt19937 rng(21);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_int_distribution<std::size_t> chunk(1, 4);
@@ -54,7 +55,7 @@ std::vector<json> Updates(const std::string& session, std::size_t steps) {
     return SE3::Exp(xi);
   };
   std::vector<json> out;
-  for (std::size_t t = 0; t < steps;) {
+  for (std::size_t t = first; t < steps;) {
     const std::size_t end = std::min(steps, t + chunk(rng));
     json poses = json::array();
     json factors = json::array();
@@ -180,6 +181,16 @@ TEST(ServiceSe3Test, AnSe3SessionStreamsPose3sAndReadsThemBack) {
   EXPECT_GT(info["memory_bytes"].get<std::size_t>(), 10000u);
   const json list = client.Call("session.list", json::object());
   EXPECT_EQ(list["sessions"][0]["space"], "se3");
+  // The ledger counts it (session.info counted it anew).
+  const json stats = client.Call("server.stats", json::object());
+  EXPECT_EQ(stats["memory_bytes"], info["memory_bytes"]);
+  for (const json& update : Updates("s-1", 80, kSteps)) {
+    client.Call("session.update", update);
+  }
+  const json grown = client.Call("session.info", {{"session", "s-1"}});
+  ASSERT_EQ(grown["poses"], 80u);
+  EXPECT_GT(grown["memory_bytes"].get<std::size_t>(),
+            info["memory_bytes"].get<std::size_t>() + 40 * 500);
 
   // An se2 session beside it answers as se2 sessions always have.
   const json plain =
