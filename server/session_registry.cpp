@@ -58,19 +58,7 @@ Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
     ResolveBeacon3(factor, path);
   } else if (factor.type == FactorType::kRange || factor.ToBeacon()) {
     const auto it = beacons_.find(factor.beacon);
-    if (it == beacons_.end()) {
-      std::string declared;
-      for (const auto& [id, position] : beacons_) {
-        declared += (declared.empty() ? "" : ", ") + std::to_string(id);
-      }
-      throw InvalidArgumentError(
-          path + ".beacon: unknown beacon " + std::to_string(factor.beacon) +
-          " (the session declares " +
-          (declared.empty() ? std::string("none; give \"beacons\" to "
-                                          "session.create")
-                            : declared) +
-          ")");
-    }
+    if (it == beacons_.end()) UnknownBeacon(factor.beacon, path);
     factor.set_beacon_xy(it->second);
   }
   if (in.has_sigmas) return factor;

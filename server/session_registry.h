@@ -181,6 +181,10 @@ class Session {
   struct Steps;
   void StepPose(const SessionUpdateParams& input, std::size_t t, Steps& steps,
                 Isam2UpdateResult* result);
+  // Throws InvalidArgumentError naming `path`.beacon and the beacons the
+  // session declares.
+  [[noreturn]] void UnknownBeacon(std::int32_t beacon,
+                                  const std::string& path) const;
   // Where an se3 session's range factor resolves its beacon.
   void ResolveBeacon3(Factor& factor, const std::string& path) const;
   // The pose `key` estimated now, of the session's space.

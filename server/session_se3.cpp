@@ -74,21 +74,26 @@ void Session::StepPose(const SessionUpdateParams& input, std::size_t t,
   }
 }
 
+void Session::UnknownBeacon(std::int32_t beacon,
+                            const std::string& path) const {
+  std::string declared;
+  const auto add = [&](std::int32_t id) {
+    declared += (declared.empty() ? "" : ", ") + std::to_string(id);
+  };
+  for (const auto& [id, position] : beacons_) add(id);
+  for (const auto& [id, position] : beacons3_) add(id);
+  throw InvalidArgumentError(
+      path + ".beacon: unknown beacon " + std::to_string(beacon) +
+      " (the session declares " +
+      (declared.empty()
+           ? std::string("none; give \"beacons\" to session.create")
+           : declared) +
+      ")");
+}
+
 void Session::ResolveBeacon3(Factor& factor, const std::string& path) const {
   const auto it = beacons3_.find(factor.beacon);
-  if (it == beacons3_.end()) {
-    std::string declared;
-    for (const auto& [id, position] : beacons3_) {
-      declared += (declared.empty() ? "" : ", ") + std::to_string(id);
-    }
-    throw InvalidArgumentError(
-        path + ".beacon: unknown beacon " + std::to_string(factor.beacon) +
-        " (the session declares " +
-        (declared.empty()
-             ? std::string("none; give \"beacons\" to session.create")
-             : declared) +
-        ")");
-  }
+  if (it == beacons3_.end()) UnknownBeacon(factor.beacon, path);
   // Where Factor::Range3 keeps the beacon (its features kept).
   const Vector3& b = it->second;
   factor.z_xy = b.head<2>();

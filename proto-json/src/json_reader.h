@@ -296,38 +296,28 @@ class JsonReader {
 
   // [{"id": 0, "position": [x, y]}, ...], ids distinct.
   Beacons ReadBeacons(const json& j, const std::string& path) const {
-    Beacons beacons;
-    const json& list = Array(j, path);
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const std::string at = Index(path, i);
-      ExpectObject(list[i], at, {"id", "position"});
-      const std::string id_path = Field(at, "id");
-      const std::uint64_t id = Unsigned(Required(list[i], at, "id"), id_path);
-      if (id > static_cast<std::uint64_t>(INT32_MAX)) {
-        Fail(id_path, "a beacon id must be at most 2147483647");
-      }
-      const Eigen::VectorXd p =
-          Numbers(Required(list[i], at, "position"), Field(at, "position"), 2);
-      if (!beacons.emplace(static_cast<std::int32_t>(id), Vector2(p[0], p[1]))
-               .second) {
-        Fail(id_path, "beacon " + std::to_string(id) + " is declared twice");
-      }
-    }
-    return beacons;
+    return ReadBeaconsOf<Beacons>(j, path);
   }
-
   // [{"id": 0, "position": [x, y, z]}, ...], ids distinct (an se3 session's).
   Beacons3 ReadBeacons3(const json& j, const std::string& path) const {
-    Beacons3 beacons;
+    return ReadBeaconsOf<Beacons3>(j, path);
+  }
+
+  // Beacons or Beacons3: positions of as many numbers as theirs.
+  template <typename Positions>
+  Positions ReadBeaconsOf(const json& j, const std::string& path) const {
+    using Position = typename Positions::mapped_type;
+    Positions beacons;
     const json& list = Array(j, path);
     for (std::size_t i = 0; i < list.size(); ++i) {
       const std::string at = Index(path, i);
       ExpectObject(list[i], at, {"id", "position"});
       const std::string id_path = Field(at, "id");
       const std::int32_t id = BeaconId(Required(list[i], at, "id"), id_path);
-      const Eigen::VectorXd p =
-          Numbers(Required(list[i], at, "position"), Field(at, "position"), 3);
-      if (!beacons.emplace(id, Vector3(p[0], p[1], p[2])).second) {
+      const Position p =
+          Numbers(Required(list[i], at, "position"), Field(at, "position"),
+                  Position::RowsAtCompileTime);
+      if (!beacons.emplace(id, p).second) {
         Fail(id_path, "beacon " + std::to_string(id) + " is declared twice");
       }
     }
@@ -497,25 +487,15 @@ class JsonReader {
   // Why an se3 reader refuses an SE(2) type.
   std::string NotSe3(FactorType type) const {
     const std::string name(FactorTypeName(type));
+    constexpr std::pair<FactorType, const char*> kCounterparts[] = {
+        {FactorType::kOdom, "odom3"},
+        {FactorType::kBetween, "between3"},
+        {FactorType::kGps, "gps3"},
+        {FactorType::kPrior, "prior3"},
+        {FactorType::kGpsXy, "gps_xyz"}};
     const char* counterpart = nullptr;
-    switch (type) {
-      case FactorType::kOdom:
-        counterpart = "odom3";
-        break;
-      case FactorType::kBetween:
-        counterpart = "between3";
-        break;
-      case FactorType::kGps:
-        counterpart = "gps3";
-        break;
-      case FactorType::kPrior:
-        counterpart = "prior3";
-        break;
-      case FactorType::kGpsXy:
-        counterpart = "gps_xyz";
-        break;
-      default:
-        break;
+    for (const auto& [of, is] : kCounterparts) {
+      if (of == type) counterpart = is;
     }
     const std::string what =
         name + " measures SE(2) poses; this is an se3 session";

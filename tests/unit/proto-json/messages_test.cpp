@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -571,6 +572,75 @@ TEST(FactorJsonTest, RoundTrip) {
     EXPECT_EQ(std::string(e.what()),
               "f: no \"sigmas\", and the model has none for gps");
   }
+}
+
+TEST(MessagesTest, SessionCreateTakesASpace) {
+  const json model = {{"odom3", {0.1, 0.1, 0.1, 0.01, 0.01, 0.01}}};
+  EXPECT_EQ(ParseSessionCreateParams({{"model", model}}).space, Space::kSe2);
+  const SessionCreateParams p = ParseSessionCreateParams(
+      {{"model", model},
+       {"space", "se3"},
+       {"beacons", {{{"id", 2}, {"position", {1, 2, 3}}}}}});
+  EXPECT_EQ(p.space, Space::kSe3);
+  EXPECT_EQ(p.beacons3.at(2), Vector3(1, 2, 3));
+  EXPECT_TRUE(p.beacons.empty());
+  const auto parse = [](const json& j) { ParseSessionCreateParams(j); };
+  EXPECT_EQ(Failure(parse, {{"model", model}, {"space", "se4"}}),
+            "params.space: unknown value \"se4\" (one of se2, se3)");
+  EXPECT_EQ(Failure(parse, {{"model", model}, {"space", 3}}),
+            "params.space: expected a string, got number 3");
+  EXPECT_EQ(Failure(parse, {{"model", model},
+                            {"space", "se3"},
+                            {"beacons", {{{"id", 2}, {"position", {1, 2}}}}}}),
+            "params.beacons[0].position: expected an array of 3 numbers, got "
+            "2 elements");
+  EXPECT_EQ(
+      Failure(parse, {{"model", {{"odom", {1, 1, 1}}}}, {"space", "se3"}}),
+      "params.model.odom: odom measures SE(2) poses; this is an se3 "
+      "session: use odom3");
+  EXPECT_EQ(Failure(parse, {{"model", model},
+                            {"space", "se3"},
+                            {"smoother", {{"lag", 10}}}}),
+            "params.smoother.lag: a fixed lag is not served on se3 sessions "
+            "yet (the fixed-lag window holds SE(2) poses only); create the "
+            "session without one");
+}
+
+TEST(MessagesTest, SessionUpdateReadsPose3s) {
+  const double h = std::sqrt(0.5);
+  const json params = {
+      {"session", "s-1"},
+      {"poses",
+       {{{"key", 0},
+         {"guess", {1, 2, 3, h, 0, 0, h}},
+         {"gt", {0, 0, 0, 1, 0, 0, 0}}}}},
+      {"factors",
+       {{{"type", "prior3"}, {"keys", {0}}, {"z", {0, 0, 0, 1, 0, 0, 0}}}}}};
+  const SessionUpdateParams p = ParseSessionUpdateParams(params, Space::kSe3);
+  ASSERT_EQ(p.poses.size(), 1u);
+  EXPECT_FALSE(p.poses[0].guess);
+  ASSERT_TRUE(p.poses[0].guess3);
+  EXPECT_EQ((*p.poses[0].guess3)[3], h);  // as given
+  EXPECT_TRUE(p.poses[0].gt3);
+  EXPECT_EQ(p.factors[0].factor.type, FactorType::kPrior3);
+  const auto parse3 = [](const json& j) {
+    ParseSessionUpdateParams(j, Space::kSe3);
+  };
+  json bad = params;
+  bad["poses"][0]["guess"] = {1, 2, 0.5};
+  EXPECT_EQ(Failure(parse3, bad),
+            "params.poses[0].guess: expected an array of 7 numbers, got 3 "
+            "elements");
+  bad = params;
+  bad["poses"][0]["gt"] = {0, 0, 0, 2, 0, 0, 0};
+  EXPECT_EQ(Failure(parse3, bad),
+            "params.poses[0].gt: a quaternion must have unit length within "
+            "1e-6 (|q| = 2)");
+  // The se2 reading of the same params: today's.
+  const auto parse2 = [](const json& j) { ParseSessionUpdateParams(j); };
+  EXPECT_EQ(Failure(parse2, params),
+            "params.poses[0].guess: expected an array of 3 numbers, got 7 "
+            "elements");
 }
 
 }  // namespace

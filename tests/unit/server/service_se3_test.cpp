@@ -111,6 +111,16 @@ json Create3(const std::string& name) {
           {"beacons", kBeacons}};
 }
 
+// Creates se3 session `name` (the next id) and streams `steps` poses in.
+void CreateAndStream(Client& client, const std::string& name,
+                     std::size_t steps) {
+  const std::string id =
+      client.Call("session.create", Create3(name))["session"];
+  for (const json& update : Updates(id, steps)) {
+    client.Call("session.update", update);
+  }
+}
+
 ServiceOptions InMemory() {
   ServiceOptions options;
   options.compute_threads = 2;
@@ -289,10 +299,7 @@ TEST(ServiceSe3Test, BadInputIsRefusedNamingTheFieldAndChangesNothing) {
 TEST(ServiceSe3Test, LearningOnAnSe3SessionIsRefusedForNow) {
   Daemon daemon(InMemory());
   Client& client = daemon.client;
-  client.Call("session.create", Create3("d"));
-  for (const json& update : Updates("s-1", 5)) {
-    client.Call("session.update", update);
-  }
+  CreateAndStream(client, "d", 5);
   const std::string message =
       "params.train: session s-1 is an se3 session: learning on se3 sessions "
       "is not served yet";
@@ -311,10 +318,7 @@ TEST(ServiceSe3Test, LearningOnAnSe3SessionIsRefusedForNow) {
 TEST(ServiceSe3Test, SetModelReplaysWithSixSigmas) {
   Daemon daemon(InMemory());
   Client& client = daemon.client;
-  client.Call("session.create", Create3("d"));
-  for (const json& update : Updates("s-1", 20)) {
-    client.Call("session.update", update);
-  }
+  CreateAndStream(client, "d", 20);
   const double error =
       client.Call("session.info", {{"session", "s-1"}})["error"];
   json model = kModel;
@@ -346,10 +350,7 @@ TEST_F(ServiceSe3StoreTest, ARestartBringsTheSessionBackBitForBit) {
   json before;
   {
     Daemon daemon(Options(1000000));
-    daemon.client.Call("session.create", Create3("drone"));
-    for (const json& update : Updates("s-1", kSteps)) {
-      daemon.client.Call("session.update", update);
-    }
+    CreateAndStream(daemon.client, "drone", kSteps);
     before = Read(daemon.client, "s-1", kSteps);
   }
   Daemon daemon(Options(1000000));
@@ -373,10 +374,7 @@ TEST_F(ServiceSe3StoreTest, ACompactedSessionComesBackWithinRounding) {
   json before;
   {
     Daemon daemon(Options(3));  // snapshots along the way
-    daemon.client.Call("session.create", Create3("drone"));
-    for (const json& update : Updates("s-1", kSteps)) {
-      daemon.client.Call("session.update", update);
-    }
+    CreateAndStream(daemon.client, "drone", kSteps);
     before = Read(daemon.client, "s-1", kSteps);
   }
   Daemon daemon(Options(3));
