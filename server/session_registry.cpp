@@ -30,7 +30,6 @@ Session::Session(std::string id, SessionCreateParams input,
                  std::shared_ptr<SessionQueue> queue,
                  std::shared_ptr<MemoryLedger> ledger)
     : id_(std::move(id)),
-      space_(input.space),
       name_(input.name && !input.name->empty() ? std::move(*input.name) : id_),
       tags_(std::move(input.tags)),
       queue_(std::move(queue)),
@@ -38,9 +37,11 @@ Session::Session(std::string id, SessionCreateParams input,
       ground_truth_heading_(input.ground_truth_heading),
       model_(std::move(input.model)),
       beacons_(std::move(input.beacons)),
-      beacons3_(std::move(input.beacons3)),
       smoother_(input.smoother, input.lag),
-      ledger_(std::move(ledger)) {
+      ledger_(std::move(ledger)),
+      se3_(input.space == Space::kSe3 ? std::make_unique<Se3Parts>(Se3Parts{
+                                            std::move(input.beacons3), {}, {}})
+                                      : nullptr) {
   Account(true);
 }
 
@@ -54,7 +55,7 @@ bool Session::HasTag(const std::string& tag) const {
 
 Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
   Factor factor = in.factor;
-  if (space_ == Space::kSe3 && factor.type == FactorType::kRange) {
+  if (se3_ && factor.type == FactorType::kRange) {
     ResolveBeacon3(factor, path);
   } else if (factor.type == FactorType::kRange || factor.ToBeacon()) {
     const auto it = beacons_.find(factor.beacon);
@@ -179,7 +180,7 @@ UpdateOutcome Session::RunSteps(const SessionUpdateParams& input,
   std::optional<FixedLagSmoother> backup;
   if (n > 1) backup = smoother_;
   UpdateOutcome outcome;
-  (space_ == Space::kSe3 ? steps.guesses3.resize(n) : steps.guesses.resize(n));
+  (se3_ ? steps.guesses3.resize(n) : steps.guesses.resize(n));
   steps.ends.resize(n);
   try {
     for (std::size_t t = 0; t < n; ++t) {
@@ -213,18 +214,18 @@ void Session::CommitStream(const SessionUpdateParams& input, const Steps& steps,
                             steps.explicit_sigmas[t].begin(),
                             steps.explicit_sigmas[t].end());
   }
-  if (space_ == Space::kSe3) {
-    ReserveFor(guesses3_, n);
-    guesses3_.insert(guesses3_.end(), steps.guesses3.begin(),
-                     steps.guesses3.end());
+  if (se3_) {
+    ReserveFor(se3_->guesses3, n);
+    se3_->guesses3.insert(se3_->guesses3.end(), steps.guesses3.begin(),
+                          steps.guesses3.end());
   } else {
     ReserveFor(guesses_, n);
     guesses_.insert(guesses_.end(), steps.guesses.begin(), steps.guesses.end());
   }
-  if (!ground_truth_missing_ && all_gt && space_ == Space::kSe3) {
-    ReserveFor(ground_truth3_, n);
+  if (!ground_truth_missing_ && all_gt && se3_) {
+    ReserveFor(se3_->ground_truth3, n);
     for (const PoseIn& pose : input.poses) {
-      ground_truth3_.push_back(SE3::FromVector(*pose.gt3));
+      se3_->ground_truth3.push_back(SE3::FromVector(*pose.gt3));
     }
   } else if (!ground_truth_missing_ && all_gt) {
     ReserveFor(ground_truth_, n);
@@ -235,8 +236,10 @@ void Session::CommitStream(const SessionUpdateParams& input, const Steps& steps,
     ground_truth_missing_ = true;
     ground_truth_.clear();
     ground_truth_.shrink_to_fit();
-    ground_truth3_.clear();
-    ground_truth3_.shrink_to_fit();
+    if (se3_) {
+      se3_->ground_truth3.clear();
+      se3_->ground_truth3.shrink_to_fit();
+    }
   }
 }
 
@@ -250,8 +253,7 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   // Commit the stream (a fixed-lag session keeps only its smoother).
   bool all_gt = true;
   for (const PoseIn& pose : input.poses) {
-    all_gt = all_gt && (space_ == Space::kSe3 ? pose.gt3.has_value()
-                                              : pose.gt.has_value());
+    all_gt = all_gt && (se3_ ? pose.gt3.has_value() : pose.gt.has_value());
   }
   poses_ += input.poses.size();
   factors_ += input.factors.size();
@@ -322,7 +324,7 @@ void Session::SetModel(const ObservationModel& model) {
   smoother_ = Rerun(replayed, guesses, guesses3);  // step_ends_ hold
   MarkActive();
   guesses_ = std::move(guesses);
-  guesses3_ = std::move(guesses3);
+  if (se3_) se3_->guesses3 = std::move(guesses3);
   model_ = model;
   Account(true);
 }
@@ -333,7 +335,7 @@ std::vector<PoseEstimate> Session::Estimate(
   if (keys == nullptr) {
     const Values values = smoother_.window().Estimate();
     for (std::size_t i = 0; i < values.size(); ++i) {
-      if (space_ == Space::kSe3) {
+      if (se3_) {
         out.push_back({values.keys()[i], SE2(), values.pose3_at_slot(i)});
       } else {
         out.push_back({values.keys()[i], values.poses()[i]});
@@ -380,7 +382,9 @@ std::size_t Session::MemoryBytes() const {
   return sizeof(Session) + smoother_.window().MemoryUse().total() +
          HeapBytes(step_ends_) + HeapBytes(ground_truth_) +
          explicit_sigmas_.capacity() / 8 + HeapBytes(guesses_) +
-         HeapBytes(guesses3_) + HeapBytes(ground_truth3_);
+         (se3_ ? sizeof(Se3Parts) + HeapBytes(se3_->guesses3) +
+                     HeapBytes(se3_->ground_truth3)
+               : 0);
 }
 
 Trajectory Session::stream() const {

@@ -63,7 +63,7 @@ class Session {
 
   const std::string& id() const { return id_; }
   // The space of its poses (session.create's "space"); any thread.
-  Space space() const { return space_; }
+  Space space() const { return se3_ ? Space::kSe3 : Space::kSe2; }
   // Whether the session marginalizes old poses (smoother.lag or lag_s);
   // any thread.
   bool fixed_lag() const { return lag_.fixed(); }
@@ -142,7 +142,6 @@ class Session {
   bool has_ground_truth() const { return !ground_truth_missing_ && poses_ > 0; }
   const ObservationModel& model() const { return model_; }
   const Beacons& beacons() const { return beacons_; }
-  const Beacons3& beacons3() const { return beacons3_; }
   // The stream (with ground truth if every pose has one), for learning:
   // built from the smoother's own factors, which are the stream's, in its
   // order (it is stored once). Empty for a fixed-lag session, which keeps
@@ -153,9 +152,9 @@ class Session {
   // By pose: the initial guess its update used (given or predicted).
   const std::vector<SE2>& guesses() const { return guesses_; }
   // The same in an se3 session, and its ground truth (by pose, while every
-  // pose had one).
-  const std::vector<SE3>& guesses3() const { return guesses3_; }
-  const std::vector<SE3>& ground_truth3() const { return ground_truth3_; }
+  // pose had one); empty in an se2 session.
+  const std::vector<SE3>& guesses3() const;
+  const std::vector<SE3>& ground_truth3() const;
 
  private:
   // Throws InvalidArgumentError naming `path` unless the session has pose
@@ -219,7 +218,6 @@ class Session {
   void CheckTimes(const SessionUpdateParams& input) const;
 
   const std::string id_;
-  const Space space_;
   const std::string name_;
   const std::vector<std::string> tags_;
   const std::shared_ptr<SessionQueue> queue_;
@@ -229,7 +227,6 @@ class Session {
   nlohmann::json create_params_;
   ObservationModel model_;
   Beacons beacons_;
-  Beacons3 beacons3_;
   FixedLagSmoother smoother_;
   // A full-history session's stream: the smoother's factors, and where
   // each step's end among them.
@@ -239,8 +236,6 @@ class Session {
   std::size_t factors_ = 0;
   std::vector<bool> explicit_sigmas_;  // by factor of the stream
   std::vector<SE2> guesses_;           // by pose
-  std::vector<SE3> guesses3_;          // by pose, in an se3 session
-  std::vector<SE3> ground_truth3_;     // the same, while every pose had one
   bool ground_truth_missing_ = false;
   std::uint64_t updates_ = 0;
   std::shared_ptr<MemoryLedger> ledger_;
@@ -253,6 +248,15 @@ class Session {
   // smoother has caches since; read by the idle sweep on another thread.
   std::atomic<std::int64_t> last_update_ns_{0};
   std::atomic<bool> holds_caches_{false};
+  // What only an se3 session holds (null in an se2 one, whose object then
+  // is the size it was before sessions had a space: the pointer sits in
+  // what was its padding).
+  struct Se3Parts {
+    Beacons3 beacons3;
+    std::vector<SE3> guesses3;       // by pose
+    std::vector<SE3> ground_truth3;  // by pose, while every pose had one
+  };
+  const std::unique_ptr<Se3Parts> se3_;
 };
 
 // The per-pose figure a session is charged before it has 16 poses measured.

@@ -65,7 +65,7 @@ void Session::StepPose(const SessionUpdateParams& input, std::size_t t,
                        Steps& steps, Isam2UpdateResult* result) {
   const Key key = poses() + t;
   const PoseIn& pose = input.poses[t];
-  if (space_ == Space::kSe3) {
+  if (se3_) {
     steps.guesses3[t] =
         Step3(smoother_, steps.factors[t], key, pose.guess3, result);
   } else {
@@ -81,7 +81,9 @@ void Session::UnknownBeacon(std::int32_t beacon,
     declared += (declared.empty() ? "" : ", ") + std::to_string(id);
   };
   for (const auto& [id, position] : beacons_) add(id);
-  for (const auto& [id, position] : beacons3_) add(id);
+  if (se3_) {
+    for (const auto& [id, position] : se3_->beacons3) add(id);
+  }
   throw InvalidArgumentError(
       path + ".beacon: unknown beacon " + std::to_string(beacon) +
       " (the session declares " +
@@ -92,16 +94,26 @@ void Session::UnknownBeacon(std::int32_t beacon,
 }
 
 void Session::ResolveBeacon3(Factor& factor, const std::string& path) const {
-  const auto it = beacons3_.find(factor.beacon);
-  if (it == beacons3_.end()) UnknownBeacon(factor.beacon, path);
+  const auto it = se3_->beacons3.find(factor.beacon);
+  if (it == se3_->beacons3.end()) UnknownBeacon(factor.beacon, path);
   // Where Factor::Range3 keeps the beacon (its features kept).
   const Vector3& b = it->second;
   factor.z_xy = b.head<2>();
   factor.z = SE2(Vector2(b.z(), 0.0), SO2());
 }
 
+const std::vector<SE3>& Session::guesses3() const {
+  static const std::vector<SE3> kNone;
+  return se3_ ? se3_->guesses3 : kNone;
+}
+
+const std::vector<SE3>& Session::ground_truth3() const {
+  static const std::vector<SE3> kNone;
+  return se3_ ? se3_->ground_truth3 : kNone;
+}
+
 PoseEstimate Session::EstimateOf(Key key) const {
-  if (space_ == Space::kSe3) {
+  if (se3_) {
     return {key, SE2(), smoother_.window().EstimatePose3(key)};
   }
   return {key, smoother_.window().Estimate(key)};
@@ -111,12 +123,12 @@ FixedLagSmoother Session::Rerun(const Trajectory& replayed,
                                 std::vector<SE2>& guesses,
                                 std::vector<SE3>& guesses3) const {
   FixedLagSmoother fresh(smoother_.window().options(), smoother_.lag_options());
-  (space_ == Space::kSe3 ? guesses3.resize(replayed.num_steps())
-                         : guesses.resize(replayed.num_steps()));
+  (se3_ ? guesses3.resize(replayed.num_steps())
+        : guesses.resize(replayed.num_steps()));
   for (std::size_t t = 0; t < replayed.num_steps(); ++t) {
     Isam2UpdateResult r;
     const Key key = static_cast<Key>(t);
-    if (space_ == Space::kSe3) {
+    if (se3_) {
       guesses3[t] = Step3(fresh, replayed.StepFactors(t), key, {}, &r);
     } else {
       guesses[t] = Step(fresh, replayed.StepFactors(t), key, {}, {}, &r);
