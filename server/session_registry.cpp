@@ -38,7 +38,10 @@ Session::Session(std::string id, SessionCreateParams input,
       model_(std::move(input.model)),
       beacons_(std::move(input.beacons)),
       smoother_(input.smoother, input.lag),
-      ledger_(std::move(ledger)) {
+      ledger_(std::move(ledger)),
+      se3_(input.space == Space::kSe3 ? std::make_unique<Se3Parts>(Se3Parts{
+                                            std::move(input.beacons3), {}, {}})
+                                      : nullptr) {
   Account(true);
 }
 
@@ -52,21 +55,11 @@ bool Session::HasTag(const std::string& tag) const {
 
 Factor Session::Resolve(const FactorIn& in, const std::string& path) const {
   Factor factor = in.factor;
-  if (factor.type == FactorType::kRange || factor.ToBeacon()) {
+  if (se3_ && factor.type == FactorType::kRange) {
+    ResolveBeacon3(factor, path);
+  } else if (factor.type == FactorType::kRange || factor.ToBeacon()) {
     const auto it = beacons_.find(factor.beacon);
-    if (it == beacons_.end()) {
-      std::string declared;
-      for (const auto& [id, position] : beacons_) {
-        declared += (declared.empty() ? "" : ", ") + std::to_string(id);
-      }
-      throw InvalidArgumentError(
-          path + ".beacon: unknown beacon " + std::to_string(factor.beacon) +
-          " (the session declares " +
-          (declared.empty() ? std::string("none; give \"beacons\" to "
-                                          "session.create")
-                            : declared) +
-          ")");
-    }
+    if (it == beacons_.end()) UnknownBeacon(factor.beacon, path);
     factor.set_beacon_xy(it->second);
   }
   if (in.has_sigmas) return factor;
@@ -187,17 +180,16 @@ UpdateOutcome Session::RunSteps(const SessionUpdateParams& input,
   std::optional<FixedLagSmoother> backup;
   if (n > 1) backup = smoother_;
   UpdateOutcome outcome;
-  steps.guesses.resize(n);
+  (se3_ ? steps.guesses3.resize(n) : steps.guesses.resize(n));
   steps.ends.resize(n);
   try {
     for (std::size_t t = 0; t < n; ++t) {
       const Key key = first + t;
       Isam2UpdateResult r;
-      steps.guesses[t] = Step(smoother_, steps.factors[t], key,
-                              input.poses[t].guess, input.poses[t].t, &r);
+      StepPose(input, t, steps, &r);
       steps.ends[t] =
           static_cast<std::uint32_t>(smoother_.window().factors().size());
-      outcome.estimate.push_back({key, smoother_.window().Estimate(key)});
+      outcome.estimate.push_back(EstimateOf(key));
       outcome.variables_reeliminated += r.variables_reeliminated;
       outcome.cliques_recomputed += r.cliques_recomputed;
       outcome.variables_relinearized += r.variables_relinearized;
@@ -222,9 +214,20 @@ void Session::CommitStream(const SessionUpdateParams& input, const Steps& steps,
                             steps.explicit_sigmas[t].begin(),
                             steps.explicit_sigmas[t].end());
   }
-  ReserveFor(guesses_, n);
-  guesses_.insert(guesses_.end(), steps.guesses.begin(), steps.guesses.end());
-  if (!ground_truth_missing_ && all_gt) {
+  if (se3_) {
+    ReserveFor(se3_->guesses3, n);
+    se3_->guesses3.insert(se3_->guesses3.end(), steps.guesses3.begin(),
+                          steps.guesses3.end());
+  } else {
+    ReserveFor(guesses_, n);
+    guesses_.insert(guesses_.end(), steps.guesses.begin(), steps.guesses.end());
+  }
+  if (!ground_truth_missing_ && all_gt && se3_) {
+    ReserveFor(se3_->ground_truth3, n);
+    for (const PoseIn& pose : input.poses) {
+      se3_->ground_truth3.push_back(SE3::FromVector(*pose.gt3));
+    }
+  } else if (!ground_truth_missing_ && all_gt) {
     ReserveFor(ground_truth_, n);
     for (const PoseIn& pose : input.poses) {
       ground_truth_.push_back(*pose.gt);
@@ -233,6 +236,10 @@ void Session::CommitStream(const SessionUpdateParams& input, const Steps& steps,
     ground_truth_missing_ = true;
     ground_truth_.clear();
     ground_truth_.shrink_to_fit();
+    if (se3_) {
+      se3_->ground_truth3.clear();
+      se3_->ground_truth3.shrink_to_fit();
+    }
   }
 }
 
@@ -245,7 +252,9 @@ UpdateOutcome Session::Apply(const SessionUpdateParams& input) {
   MarkActive();
   // Commit the stream (a fixed-lag session keeps only its smoother).
   bool all_gt = true;
-  for (const PoseIn& pose : input.poses) all_gt = all_gt && pose.gt;
+  for (const PoseIn& pose : input.poses) {
+    all_gt = all_gt && (se3_ ? pose.gt3.has_value() : pose.gt.has_value());
+  }
   poses_ += input.poses.size();
   factors_ += input.factors.size();
   updates_ += outcome.updates;
@@ -310,16 +319,12 @@ void Session::SetModel(const ObservationModel& model) {
     replayed.AddStep(step);
   }
   // The same steps as the stream's first pass, guesses predicted anew.
-  FixedLagSmoother fresh(smoother_.window().options(), smoother_.lag_options());
-  std::vector<SE2> guesses(replayed.num_steps());
-  for (std::size_t t = 0; t < replayed.num_steps(); ++t) {
-    Isam2UpdateResult r;
-    guesses[t] =
-        Step(fresh, replayed.StepFactors(t), static_cast<Key>(t), {}, {}, &r);
-  }
-  smoother_ = std::move(fresh);  // the same steps: step_ends_ hold
+  std::vector<SE2> guesses;
+  std::vector<SE3> guesses3;
+  smoother_ = Rerun(replayed, guesses, guesses3);  // step_ends_ hold
   MarkActive();
   guesses_ = std::move(guesses);
+  if (se3_) se3_->guesses3 = std::move(guesses3);
   model_ = model;
   Account(true);
 }
@@ -330,30 +335,33 @@ std::vector<PoseEstimate> Session::Estimate(
   if (keys == nullptr) {
     const Values values = smoother_.window().Estimate();
     for (std::size_t i = 0; i < values.size(); ++i) {
-      out.push_back({values.keys()[i], values.poses()[i]});
+      if (se3_) {
+        out.push_back({values.keys()[i], SE2(), values.pose3_at_slot(i)});
+      } else {
+        out.push_back({values.keys()[i], values.poses()[i]});
+      }
     }
     return out;
   }
   for (std::size_t i = 0; i < keys->size(); ++i) {
     const Key key = (*keys)[i];
     CheckPose(key, "params.keys[" + std::to_string(i) + "]");
-    out.push_back({key, smoother_.window().Estimate(key)});
+    out.push_back(EstimateOf(key));
   }
   return out;
 }
 
-Matrix3 Session::Marginal(Key key) const {
+Eigen::MatrixXd Session::Marginal(Key key) const {
   CheckPose(key, "params.key");
   return smoother_.window().MarginalCovariance(key);
 }
 
-std::vector<Matrix3> Session::Marginals(const std::vector<Key>& keys) const {
+std::vector<Eigen::MatrixXd> Session::Marginals(
+    const std::vector<Key>& keys) const {
   for (std::size_t i = 0; i < keys.size(); ++i) {
     CheckPose(keys[i], "params.keys[" + std::to_string(i) + "]");
   }
-  const std::vector<Eigen::MatrixXd> marginals =
-      smoother_.window().MarginalCovariances(keys);
-  return {marginals.begin(), marginals.end()};
+  return smoother_.window().MarginalCovariances(keys);
 }
 
 void Session::CheckPose(Key key, const std::string& path) const {
@@ -373,7 +381,10 @@ void Session::CheckPose(Key key, const std::string& path) const {
 std::size_t Session::MemoryBytes() const {
   return sizeof(Session) + smoother_.window().MemoryUse().total() +
          HeapBytes(step_ends_) + HeapBytes(ground_truth_) +
-         explicit_sigmas_.capacity() / 8 + HeapBytes(guesses_);
+         explicit_sigmas_.capacity() / 8 + HeapBytes(guesses_) +
+         (se3_ ? sizeof(Se3Parts) + HeapBytes(se3_->guesses3) +
+                     HeapBytes(se3_->ground_truth3)
+               : 0);
 }
 
 Trajectory Session::stream() const {
@@ -451,6 +462,7 @@ std::shared_ptr<Session> SessionRegistry::Create(
       std::make_shared<Session>("s-" + std::to_string(number), std::move(input),
                                 std::move(queue), ledger_);
   sessions_.emplace(number, session);
+  if (session->space() == Space::kSe3) ++se3_sessions_;
   return session;
 }
 
@@ -461,7 +473,10 @@ std::shared_ptr<Session> SessionRegistry::Restore(
   auto session =
       std::make_shared<Session>("s-" + std::to_string(number), std::move(input),
                                 std::move(queue), ledger_);
-  sessions_[number] = session;
+  std::shared_ptr<Session>& slot = sessions_[number];
+  if (slot && slot->space() == Space::kSe3) --se3_sessions_;
+  slot = session;
+  if (session->space() == Space::kSe3) ++se3_sessions_;
   next_id_ = std::max(next_id_, number + 1);
   return session;
 }
@@ -483,7 +498,11 @@ bool SessionRegistry::Close(const std::string& id) {
   const std::optional<std::uint64_t> number = ParseNumberedId(id, 's');
   if (!number) return false;
   std::lock_guard<std::shared_mutex> lock(mutex_);
-  return sessions_.erase(*number) > 0;
+  const auto it = sessions_.find(*number);
+  if (it == sessions_.end()) return false;
+  if (it->second->space() == Space::kSe3) --se3_sessions_;
+  sessions_.erase(it);
+  return true;
 }
 
 std::vector<std::shared_ptr<Session>> SessionRegistry::List(
