@@ -5,7 +5,10 @@
 // by Levenberg-Marquardt from the chained odometry. Errors are
 // PoseGraph3Cost's, ½Σ‖Log(z⁻¹ ∘ xᵢ⁻¹ ∘ xⱼ)‖²_Ω, the chart GTSAM's figures
 // are in. Prints figures; asserts nothing.
-//   build/bin/sphere2500_bench [--data FILE] [--runs N]
+//   build/bin/sphere2500_bench [--data FILE] [--runs N] [--batch 0|1]
+//                              [--trace FILE]
+// (--batch 0 skips the batch solves; --trace writes one line per update:
+// t, variables re-eliminated, relinearized, batch, microseconds.)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -49,7 +52,8 @@ std::vector<std::vector<Factor>> ByNewestPose(const Pose3Factors& problem) {
   return out;
 }
 
-Replay ReplayIsam2(const PoseGraph3& file, const Pose3Factors& problem) {
+Replay ReplayIsam2(const PoseGraph3& file, const Pose3Factors& problem,
+                   std::FILE* trace) {
   const std::vector<std::vector<Factor>> steps = ByNewestPose(problem);
   Isam2 isam;
   Replay out;
@@ -71,9 +75,20 @@ Replay ReplayIsam2(const PoseGraph3& file, const Pose3Factors& problem) {
                                            : previous * odom->pose3_z());
     }
     const auto start = Clock::now();
-    isam.Update(step, guess);
+    const Isam2UpdateResult result = isam.Update(step, guess);
     previous = isam.EstimatePose3(key);
     out.update_s.push_back(Seconds(start, Clock::now()));
+    if (trace != nullptr) {
+      double fill = 0.0;
+      const BayesTree& tree = isam.bayes_tree();
+      for (std::uint32_t s = 0; s <= t; ++s) {
+        const double m = static_cast<double>(tree.clique(s).separator_dim());
+        fill += m * m;
+      }
+      std::fprintf(trace, "%zu %d %d %d %.0f %.0f\n", t,
+                   result.variables_reeliminated, result.variables_relinearized,
+                   result.batch ? 1 : 0, 1e6 * out.update_s.back(), fill);
+    }
   }
   Poses3 poses;
   const Values estimate = isam.Estimate();
@@ -107,15 +122,23 @@ void PrintBatch(const PoseGraph3& file, Pose3Factors problem,
 int Main(int argc, char** argv) {
   std::string path = SIGMAD_SOURCE_DATA_DIR "/sphere2500/sphere2500.txt";
   int runs = 3;
+  bool batch = true;
+  std::string trace_path;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string_view flag = argv[i];
     if (flag == "--data") {
       path = argv[i + 1];
     } else if (flag == "--runs") {
       runs = std::max(1, std::atoi(argv[i + 1]));
+    } else if (flag == "--batch") {
+      batch = std::atoi(argv[i + 1]) != 0;
+    } else if (flag == "--trace") {
+      trace_path = argv[i + 1];
     } else {
-      std::fprintf(stderr,
-                   "usage: sphere2500_bench [--data FILE] [--runs N]\n");
+      std::fprintf(
+          stderr,
+          "usage: sphere2500_bench [--data FILE] [--runs N] [--batch 0|1] "
+          "[--trace FILE]\n");
       return 2;
     }
   }
@@ -125,7 +148,10 @@ int Main(int argc, char** argv) {
               problem.initial.size(), problem.graph.size());
   std::vector<double> means;
   for (int r = 0; r < runs; ++r) {
-    const Replay replay = ReplayIsam2(file, problem);
+    std::FILE* trace =
+        trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
+    const Replay replay = ReplayIsam2(file, problem, trace);
+    if (trace != nullptr) std::fclose(trace);
     double total = 0.0;
     for (double s : replay.update_s) total += s;
     const double mean = total / static_cast<double>(replay.update_s.size());
@@ -138,8 +164,10 @@ int Main(int argc, char** argv) {
   }
   std::printf("iSAM2 mean update, median of %d runs: %.0f us\n", runs,
               1e6 * Percentile(means, 0.5));
-  PrintBatch(file, problem, 1e-5);  // GTSAM's default
-  PrintBatch(file, problem, BatchSolverOptions().relative_error_tol);
+  if (batch) {
+    PrintBatch(file, problem, 1e-5);  // GTSAM's default
+    PrintBatch(file, problem, BatchSolverOptions().relative_error_tol);
+  }
   return 0;
 }
 

@@ -1,7 +1,11 @@
 #include "sigmad/solve/bayes_tree.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <unordered_map>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
@@ -49,18 +53,61 @@ void Clique::SetSeparator(std::span<const std::uint32_t> slots,
     }
   }
   const int general = all_three ? 0 : frontal_dim;
-  if (general != general_dim_ || slots.size() != separator_size_ ||
-      m != separator_dim()) {
+  if (general != 0) {
+    SetGeneralSizes(general, m, slots.size());
+  } else if (general != general_dim_ || slots.size() != separator_size_ ||
+             m != separator_dim()) {
     const std::size_t n = BlockBytes(general, m, slots.size());
     block_ = n > 0 ? std::make_unique_for_overwrite<std::byte[]>(n) : nullptr;
-    general_dim_ = static_cast<std::uint8_t>(general);
+    general_dim_ = 0;
     separator_size_ = static_cast<std::uint16_t>(slots.size());
-    if (general != 0) {
-      *reinterpret_cast<std::uint64_t*>(block_.get()) =
-          static_cast<std::uint64_t>(m);
-    }
   }
   std::copy(slots.begin(), slots.end(), SeparatorData());
+}
+
+void Clique::SetGeneralSizes(int general, Eigen::Index m, std::size_t k) {
+  // Words of 8 bytes; a new block has a quarter to spare, an old one is
+  // kept while it is large enough and not four times too large.
+  const std::size_t need = (BlockBytes(general, m, k) + 7) / 8;
+  const std::size_t have =
+      general == general_dim_ && block_ ? HeapBytes() / 8 : 0;
+  std::size_t words = have;
+  if (need > have || 4 * need < have) {
+    words = need + need / 4;
+    if (words > kHeaderDimMask) {
+      throw Error(ErrorCode::kInternal, "a clique's block of " +
+                                            std::to_string(8 * words) +
+                                            " bytes is past the limit");
+    }
+    block_ = std::make_unique_for_overwrite<std::byte[]>(8 * words);
+  }
+  general_dim_ = static_cast<std::uint8_t>(general);
+  separator_size_ = static_cast<std::uint16_t>(k);
+  *reinterpret_cast<std::uint64_t*>(block_.get()) =
+      static_cast<std::uint64_t>(m) | (static_cast<std::uint64_t>(words) << 32);
+}
+
+void Clique::SetMarginalHFromUpper(const double* upper, Eigen::Index stride) {
+  double* h = MarginalH();
+  for (Eigen::Index j = 0; j < separator_dim(); ++j) {
+    const double* from = upper + j * stride;
+    double* to = h + Packed(j);
+    Eigen::Index i = 0;
+    const Eigen::Index n = j + 1;
+#if defined(__SSE2__)
+    if (reinterpret_cast<std::uintptr_t>(to) % 16 != 0) {
+      to[0] = from[0];
+      i = 1;
+    }
+    for (; i + 2 <= n; i += 2) {
+      _mm_stream_pd(to + i, _mm_loadu_pd(from + i));
+    }
+#endif
+    for (; i < n; ++i) to[i] = from[i];
+  }
+#if defined(__SSE2__)
+  _mm_sfence();
+#endif
 }
 
 void Clique::ClearConditional() {

@@ -81,12 +81,17 @@ void Isam2::EliminateRemoved(UpdateState& state) {
     pending_.PushBack(static_cast<std::uint32_t>(elim_pos_[first]),
                       -static_cast<std::int32_t>(o) - 1);
   }
+  chain_ = Clique::kNone;
   for (std::uint32_t s : state.order) EliminateOne(s);
 }
 
 void Isam2::AddCachedMarginal(std::uint32_t child) {
-  // The child's marginal on its separator, block (i, j) into the front at
-  // the rows and columns of separator variables i and j.
+  // The child's marginal on its separator into the front at the rows and
+  // columns of separator variables i and j: the upper triangle, read column
+  // by column, and the whole of each diagonal block (the fronts' kernels
+  // read nothing else). An orphan's separator, kept in its old order, can
+  // put a block above the diagonal below it in the front: its transpose is
+  // added there.
   const Clique& c = tree_.clique(child);
   const std::span<const std::uint32_t> sep = c.separator();
   const auto marginal_r = c.marginal_r();
@@ -95,17 +100,39 @@ void Isam2::AddCachedMarginal(std::uint32_t child) {
         constexpr int Wj = decltype(width_j)::value;
         const int pj = front_pos_[sep[j]];
         front_r_.segment<Wj>(pj) += marginal_r.segment<Wj>(cj);
+        for (int b = 0; b < Wj; ++b) {
+          const double* column = c.marginal_H_column(cj + b) + cj;
+          for (int a = 0; a < b; ++a) {
+            front_H_(pj + a, pj + b) += column[a];
+            front_H_(pj + b, pj + a) += column[a];
+          }
+          front_H_(pj + b, pj + b) += column[b];
+        }
         c.ForEachSeparatorBlock(
             theta_, [&](std::size_t i, Eigen::Index ci, auto width_i) {
+              if (i >= j) return;
               constexpr int Wi = decltype(width_i)::value;
               const int pi = front_pos_[sep[i]];
               for (int b = 0; b < Wj; ++b) {
-                for (int a = 0; a < Wi; ++a) {
-                  front_H_(pi + a, pj + b) += c.marginal_H(ci + a, cj + b);
+                const Eigen::Map<const Eigen::Matrix<double, Wi, 1>> block(
+                    c.marginal_H_column(cj + b) + ci);
+                if (pi < pj) {
+                  front_H_.block<Wi, 1>(pi, pj + b) += block;
+                } else {
+                  front_H_.block<1, Wi>(pj + b, pi) += block.transpose();
                 }
               }
             });
       });
+}
+
+bool Isam2::ContinuesChain(std::uint32_t v) const {
+  if (chain_ == Clique::kNone || theta_.dim(v) != 6) return false;
+  const Clique& last = tree_.clique(static_cast<std::uint32_t>(chain_));
+  if (last.parent != static_cast<std::int32_t>(v)) return false;
+  const std::span<const std::uint32_t> sep = last.separator();
+  return sep.size() == separator_.size() + 1 &&
+         std::equal(separator_.begin(), separator_.end(), sep.begin() + 1);
 }
 
 void Isam2::CollectFrontKeys(std::uint32_t v, std::uint32_t pos) {
@@ -144,18 +171,31 @@ void Isam2::EliminateOne(std::uint32_t v) {
   const auto pos = static_cast<std::uint32_t>(elim_pos_[v]);
   CollectFrontKeys(v, pos);
 
-  // Assemble the dense information matrix and vector of the front.
+  // Assemble the dense information matrix and vector of the front: from
+  // zero, or on the Schur complement the last clique, v's child, left in
+  // place when its separator is v's front (a chain of SE(3) poses: that
+  // child's marginal is there already).
   const Eigen::Index dim = front_dim_;
-  if (front_H_.rows() < dim) {
-    front_H_.resize(2 * dim, 2 * dim);
-    front_r_.resize(2 * dim);
+  std::int32_t skipped = 0;  // no item is 0 (−(clique + 1) < 0 ≤ factor)
+  if (ContinuesChain(v)) {
+    front_offset_ = chain_offset_;
+    front_pos_[v] += front_offset_;
+    for (std::uint32_t s : separator_) front_pos_[s] += front_offset_;
+    skipped = -chain_ - 1;
+  } else {
+    front_offset_ = 0;
+    if (front_H_.rows() < dim) {
+      front_H_.resize(2 * dim, 2 * dim);
+      front_r_.resize(2 * dim);
+    }
+    front_H_.topLeftCorner(dim, dim).setZero();
+    front_r_.head(dim).setZero();
   }
-  front_H_.topLeftCorner(dim, dim).setZero();
-  front_r_.head(dim).setZero();
+  chain_ = Clique::kNone;
   pending_.ForEach(pos, [&](std::int32_t item) {
     if (item >= 0) {
       AddLinearizedFactor(static_cast<std::uint32_t>(item));
-    } else {
+    } else if (item != skipped) {
       AddCachedMarginal(static_cast<std::uint32_t>(-item - 1));
     }
   });
@@ -171,6 +211,10 @@ void Isam2::EliminateOne(std::uint32_t v) {
 
 template <int D>
 void Isam2::EliminateFront(std::uint32_t v) {
+  if constexpr (D == 6) {
+    EliminateFrontInPlace(v);
+    return;
+  }
   // Eliminate v: H_ff = LLᵀ, R = Lᵀ, S = L⁻¹ H_fs, d = L⁻¹ r_f; the marginal
   // on the separator is H_ss − SᵀS, r_s − Sᵀd (Schur complement).
   Clique& clique = tree_.clique(v);
@@ -201,6 +245,46 @@ void Isam2::EliminateFront(std::uint32_t v) {
     marginal_r.noalias() = r.tail(m);
     marginal_r.noalias() -= S.transpose() * clique.template d<D>();
   }
+}
+
+void Isam2::EliminateFrontInPlace(std::uint32_t v) {
+  // EliminateFront for an SE(3) pose, reading the front's upper triangle
+  // only and leaving the Schur complement H_ss − SᵀS, r_s − Sᵀd in place
+  // (a symmetric rank-6 update of its upper triangle), where v's parent
+  // may continue (ContinuesChain).
+  constexpr int D = 6;
+  Clique& clique = tree_.clique(v);
+  const Eigen::Index dim = front_dim_;
+  auto H = front_H_.block(front_offset_, front_offset_, dim, dim);
+  auto r = front_r_.segment(front_offset_, dim);
+  using Square = Eigen::Matrix<double, D, D>;
+  const Square H_ff =
+      H.template topLeftCorner<D, D>().template selfadjointView<Eigen::Upper>();
+  const Eigen::LLT<Square> llt(H_ff);
+  const double scale = std::max(H_ff.diagonal().maxCoeff(), 1e-300);
+  const Square L = llt.matrixL();
+  if (llt.info() != Eigen::Success ||
+      L.diagonal().cwiseAbs2().minCoeff() <= 1e-13 * scale) {
+    for (std::uint32_t s : separator_) front_pos_[s] = -1;
+    front_pos_[v] = -1;
+    ThrowIndeterminate(v);
+  }
+  const Eigen::Index m = dim - D;
+  clique.SetSeparator(separator_, theta_, D);
+  clique.template SetR<D>(L.transpose());
+  clique.template d<D>() =
+      L.template triangularView<Eigen::Lower>().solve(r.template head<D>());
+  if (m == 0) return;  // a root has no separator and passes nothing on
+  auto S = clique.template S<D>();
+  S = L.template triangularView<Eigen::Lower>().solve(H.topRightCorner(D, m));
+  auto H_ss = H.bottomRightCorner(m, m);
+  H_ss.template selfadjointView<Eigen::Upper>().rankUpdate(S.transpose(), -1.0);
+  clique.SetMarginalHFromUpper(&H_ss(0, 0), H_ss.outerStride());
+  auto r_s = r.tail(m);
+  r_s.noalias() -= S.transpose() * clique.template d<D>();
+  clique.marginal_r() = r_s;
+  chain_ = static_cast<std::int32_t>(v);
+  chain_offset_ = front_offset_ + D;
 }
 
 void Isam2::ThrowIndeterminate(std::uint32_t v) const {

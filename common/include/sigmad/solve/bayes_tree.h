@@ -92,7 +92,7 @@ class Clique {
   // Columns of S: the separator variables' dimensions summed.
   Eigen::Index separator_dim() const {
     return compact() ? 3 * static_cast<Eigen::Index>(separator_size_)
-                     : static_cast<Eigen::Index>(Header());
+                     : static_cast<Eigen::Index>(Header() & kHeaderDimMask);
   }
   // Calls f(BlockDim<D>{}) with D = frontal_dim().
   template <typename F>
@@ -199,6 +199,16 @@ class Clique {
       }
     }
   }
+  // Column j of the marginal H's upper triangle: its entries (0..j, j), in
+  // turn.
+  const double* marginal_H_column(Eigen::Index j) const {
+    return MarginalH() + Packed(j);
+  }
+  // H from the upper triangle of the separator_dim() square matrix at
+  // `upper` (by column, columns `stride` apart): the Schur complement
+  // computed in place in a front. Written past the cache where the target
+  // allows (a marginal is read again only when its clique is orphaned).
+  void SetMarginalHFromUpper(const double* upper, Eigen::Index stride);
   // The marginal r (separator_dim()).
   Eigen::Map<Eigen::VectorXd> marginal_r() {
     return {MarginalH() + Packed(separator_dim()), separator_dim()};
@@ -241,6 +251,7 @@ class Clique {
     }
   }
   std::size_t HeapBytes() const {
+    if (!compact()) return 8 * static_cast<std::size_t>(Header() >> 32);
     return BlockBytes(general_dim_, separator_dim(), separator_size_);
   }
 
@@ -251,14 +262,21 @@ class Clique {
     return m;
   }
   static Eigen::Index Packed(Eigen::Index n) { return n * (n + 1) / 2; }
+  // SetSeparator's general layout: sizes D = `general`, separator_dim `m`,
+  // `k` variables, in the block kept or a new one.
+  void SetGeneralSizes(int general, Eigen::Index m, std::size_t k);
   // The marginal H's upper triangle by column: (i, j), i ≤ j, at
   // j(j + 1)/2 + i.
   static Eigen::Index MarginalIndex(Eigen::Index i, Eigen::Index j) {
     return i <= j ? j * (j + 1) / 2 + i : i * (i + 1) / 2 + j;
   }
-  // The block: [the general layout's header: separator_dim as 8 bytes,
-  // R, d] S, H's upper triangle and r (doubles), then the slots. Bytes from
-  // new[] hold objects of any type created in them (C++20 implicit object
+  // The block: [the general layout's header: 8 bytes, separator_dim in the
+  // low 32 bits and the block's size in 8-byte words in the high 32, R, d]
+  // S, H's upper triangle and r (doubles), then the slots. A general block
+  // is kept while it holds the sizes a re-elimination gives (SE(3) fronts'
+  // separators change by a few poses at every update; reallocating the
+  // marginal's hundreds of kilobytes each time faulted fresh pages in). Bytes
+  // from new[] hold objects of any type created in them (C++20 implicit object
   // creation), aligned for doubles. A chain's compact clique (k = 1): 18
   // doubles and a slot, 148 bytes (a 160-byte malloc chunk).
   static std::size_t DoublesBytes(int general_dim, Eigen::Index m) {
@@ -277,6 +295,7 @@ class Clique {
   const double* Doubles() const {
     return reinterpret_cast<const double*>(block_.get());
   }
+  static constexpr std::uint64_t kHeaderDimMask = 0xffffffffu;
   std::uint64_t Header() const {
     return *reinterpret_cast<const std::uint64_t*>(block_.get());
   }
@@ -304,7 +323,8 @@ class Clique {
       const auto m = 3 * static_cast<Eigen::Index>(separator_size_);
       return sizeof(double) * static_cast<std::size_t>(4 * m + Packed(m));
     }
-    return DoublesBytes(general_dim_, static_cast<Eigen::Index>(Header()));
+    return DoublesBytes(general_dim_,
+                        static_cast<Eigen::Index>(Header() & kHeaderDimMask));
   }
   std::uint32_t* SeparatorData() {
     return reinterpret_cast<std::uint32_t*>(block_.get() + SeparatorOffset());

@@ -190,11 +190,17 @@ class Isam2 {
   // separator_ sorted by elimination order, front_pos_ set for each key.
   void CollectFrontKeys(std::uint32_t v, std::uint32_t pos);
   void EliminateOne(std::uint32_t slot);
+  // Whether v's front is the Schur complement the clique eliminated just
+  // before left in place (chain_: v is its parent, of dimension 6, and v's
+  // front keys are that clique's separator): then v's front starts where
+  // that one's separator did and that clique's marginal is not added again.
+  bool ContinuesChain(std::uint32_t v) const;
   // EliminateOne's steps: the assembled front (front_dim_ rows) into slot
   // v's conditional and the marginal it passes on (D: v's dimension); the
   // error for a front that does not determine v; v linked into the tree.
   template <int D>
   void EliminateFront(std::uint32_t v);
+  void EliminateFrontInPlace(std::uint32_t v);  // D = 6
   [[noreturn]] void ThrowIndeterminate(std::uint32_t v) const;
   void LinkClique(std::uint32_t v);
 
@@ -227,6 +233,11 @@ class Isam2 {
   std::vector<std::uint32_t> stack_;
   std::vector<std::uint32_t> separator_;  // of the clique being eliminated
   int front_dim_ = 0;                     // its front's rows
+  int front_offset_ = 0;  // its front's first row and column in front_H_
+  // The SE(3) clique eliminated last, its Schur complement left in
+  // front_H_ from row chain_offset_ (kNone: none).
+  std::int32_t chain_ = Clique::kNone;
+  int chain_offset_ = 0;
   Eigen::MatrixXd front_H_;
   Eigen::VectorXd front_r_;
 };
