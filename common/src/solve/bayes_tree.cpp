@@ -1,11 +1,7 @@
 #include "sigmad/solve/bayes_tree.h"
 
 #include <algorithm>
-#include <cstdint>
 #include <unordered_map>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 #include "sigmad/data/random.h"
 #include "sigmad/error.h"
@@ -90,24 +86,8 @@ void Clique::SetGeneralSizes(int general, Eigen::Index m, std::size_t k) {
 void Clique::SetMarginalHFromUpper(const double* upper, Eigen::Index stride) {
   double* h = MarginalH();
   for (Eigen::Index j = 0; j < separator_dim(); ++j) {
-    const double* from = upper + j * stride;
-    double* to = h + Packed(j);
-    Eigen::Index i = 0;
-    const Eigen::Index n = j + 1;
-#if defined(__SSE2__)
-    if (reinterpret_cast<std::uintptr_t>(to) % 16 != 0) {
-      to[0] = from[0];
-      i = 1;
-    }
-    for (; i + 2 <= n; i += 2) {
-      _mm_stream_pd(to + i, _mm_loadu_pd(from + i));
-    }
-#endif
-    for (; i < n; ++i) to[i] = from[i];
+    std::copy_n(upper + j * stride, j + 1, h + Packed(j));
   }
-#if defined(__SSE2__)
-  _mm_sfence();
-#endif
 }
 
 void Clique::ClearConditional() {

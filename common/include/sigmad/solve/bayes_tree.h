@@ -206,8 +206,8 @@ class Clique {
   }
   // H from the upper triangle of the separator_dim() square matrix at
   // `upper` (by column, columns `stride` apart): the Schur complement
-  // computed in place in a front. Written past the cache where the target
-  // allows (a marginal is read again only when its clique is orphaned).
+  // computed in place in a front, copied column by column into the packed
+  // upper triangle (a contiguous run on both sides).
   void SetMarginalHFromUpper(const double* upper, Eigen::Index stride);
   // The marginal r (separator_dim()).
   Eigen::Map<Eigen::VectorXd> marginal_r() {
