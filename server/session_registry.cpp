@@ -298,6 +298,7 @@ void Session::SetModel(const ObservationModel& model) {
   }
   const Trajectory current = stream();
   Trajectory replayed;
+  replayed.pose_kind = current.pose_kind;
   std::size_t f = 0;
   for (std::size_t t = 0; t < current.num_steps(); ++t) {
     std::vector<Factor> step(current.StepFactors(t).begin(),
@@ -392,6 +393,10 @@ Trajectory Session::stream() const {
   out.name = name_;
   out.ground_truth_heading = ground_truth_heading_;
   out.ground_truth = ground_truth_;
+  if (se3_) {
+    out.pose_kind = VariableKind::kPose3;
+    out.ground_truth3 = se3_->ground_truth3;
+  }
   const std::vector<Factor>& factors = smoother_.window().factors();
   std::uint32_t begin = 0;
   for (const std::uint32_t end : step_ends_) {

@@ -21,10 +21,10 @@ json SessionSnapshot(const Session& session, const json& create_params) {
     json pose = {
         {"key", t},
         {"guess", se3 ? PoseToJson(guesses3[t]) : PoseToJson(guesses[t])}};
-    if (stream.has_ground_truth()) {
-      pose["gt"] = PoseToJson(stream.ground_truth[t]);
-    } else if (se3 && gt3.size() == stream.num_steps()) {
+    if (se3 && gt3.size() == stream.num_steps()) {
       pose["gt"] = PoseToJson(gt3[t]);
+    } else if (!se3 && stream.has_ground_truth()) {
+      pose["gt"] = PoseToJson(stream.ground_truth[t]);
     }
     poses.push_back(std::move(pose));
   }

@@ -21,7 +21,8 @@ json StepUpdateParams(const std::string& session, const Trajectory& trajectory,
                       std::size_t t, const ObservationModel& model) {
   json pose = {{"key", t}};
   if (trajectory.has_ground_truth()) {
-    pose["gt"] = PoseToWire(trajectory.ground_truth[t]);
+    pose["gt"] = trajectory.is_se3() ? PoseToJson(trajectory.ground_truth3[t])
+                                     : PoseToWire(trajectory.ground_truth[t]);
   }
   json factors = json::array();
   for (const Factor& factor : trajectory.StepFactors(t)) {

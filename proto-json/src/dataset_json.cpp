@@ -55,6 +55,8 @@ json GeneratorToJson(const Nav2dMisspecification& m) {
 // Reads one document, naming in each error the JSON path of the bad value.
 class DatasetReader : public proto_internal::JsonReader {
  public:
+  explicit DatasetReader(Space space) : JsonReader(space, "dataset") {}
+
   Nav2dMisspecification Generator(const json& j,
                                   const std::string& path) const {
     ExpectObject(j, path,
@@ -78,12 +80,18 @@ class DatasetReader : public proto_internal::JsonReader {
                             const Beacons& beacons) const {
     ExpectObject(j, path, {"name", "ground_truth", "landmarks", "steps"});
     Trajectory trajectory;
+    const bool se3 = space() == Space::kSe3;
+    if (se3) trajectory.pose_kind = VariableKind::kPose3;
     if (const json* name = Optional(j, "name")) {
       trajectory.name = String(*name, Field(path, "name"));
     }
     const std::string steps_path = Field(path, "steps");
     const json& steps = Array(Required(j, path, "steps"), steps_path);
     if (const json* landmarks = Optional(j, "landmarks")) {
+      if (se3) {
+        Fail(Field(path, "landmarks"),
+             "landmarks are 2D points: an se3 dataset takes none yet");
+      }
       ReadLandmarks(*landmarks, Field(path, "landmarks"), steps.size(),
                     &trajectory);
     }
@@ -105,9 +113,15 @@ class DatasetReader : public proto_internal::JsonReader {
           Array(Required(step, step_path, "factors"), factors_path);
       factors.clear();
       for (std::size_t i = 0; i < factors_json.size(); ++i) {
-        factors.push_back(ReadFactor(factors_json[i], Index(factors_path, i),
-                                     &model, &beacons)
-                              .factor);
+        const std::string at = Index(factors_path, i);
+        factors.push_back(
+            ReadFactor(factors_json[i], at, &model, &beacons).factor);
+        if (se3 && factors.back().type == FactorType::kRange) {
+          Fail(at,
+               "a range in an se3 dataset needs 3D beacons, which "
+               "dataset files do not declare yet (a session does: "
+               "PROTOCOL.md)");
+        }
       }
       CheckLandmarkKeys(trajectory, factors, steps.size(), factors_path);
       try {
@@ -124,9 +138,13 @@ class DatasetReader : public proto_internal::JsonReader {
                           std::to_string(steps.size()) +
                           " steps; give one pose per step or none");
       }
-      trajectory.ground_truth.reserve(gt->size());
       for (std::size_t t = 0; t < gt->size(); ++t) {
-        trajectory.ground_truth.push_back(Pose((*gt)[t], Index(gt_path, t)));
+        if (se3) {
+          trajectory.ground_truth3.push_back(
+              Pose3FromJson((*gt)[t], Index(gt_path, t)));
+        } else {
+          trajectory.ground_truth.push_back(Pose((*gt)[t], Index(gt_path, t)));
+        }
       }
     }
     return trajectory;
@@ -179,9 +197,10 @@ class DatasetReader : public proto_internal::JsonReader {
   }
 
   Dataset ReadDataset(const json& j) const {
-    ExpectObject(j, "",
-                 {"format", "version", "preset", "seed", "model", "generator",
-                  "beacons", "ground_truth_heading", "trajectories"});
+    ExpectObject(
+        j, "",
+        {"format", "version", "space", "preset", "seed", "model", "generator",
+         "beacons", "ground_truth_heading", "trajectories"});
     const json& format = Required(j, "", "format");
     if (!format.is_string() || format.get<std::string>() != kDatasetFormat) {
       Fail("format", std::string("expected \"") + kDatasetFormat + "\", got " +
@@ -208,6 +227,9 @@ class DatasetReader : public proto_internal::JsonReader {
       dataset.misspecification = Generator(*generator, "generator");
     }
     if (const json* beacons = Optional(j, "beacons")) {
+      if (space() == Space::kSe3) {
+        Fail("beacons", "an se3 dataset declares no beacons yet");
+      }
       dataset.beacons = ReadBeacons(*beacons, "beacons");
     }
     bool heading = true;
@@ -230,6 +252,20 @@ class DatasetReader : public proto_internal::JsonReader {
     return dataset;
   }
 };
+
+// The document's "space": se2 (the default) or se3; throws JsonFieldError.
+Space DatasetSpace(const json& document) {
+  if (!document.is_object() || !document.contains("space")) {
+    return Space::kSe2;
+  }
+  const json& space = document["space"];
+  const std::optional<Space> parsed =
+      space.is_string() ? ParseSpace(space.get<std::string>()) : std::nullopt;
+  if (!parsed) {
+    throw JsonFieldError("space", "expected \"se2\" or \"se3\"");
+  }
+  return *parsed;
+}
 
 // Rejects nesting deeper than kDatasetMaxDepth before the parser sees it
 // (nlohmann's values recurse when copied, dumped and destroyed).
@@ -267,10 +303,35 @@ std::string Dump(const json& j) {
 
 json DatasetToJson(const Dataset& dataset) {
   json model = ObservationModelToJson(dataset.generating_model);
+  // The space of the first trajectory's poses, every other's too.
+  const bool se3 =
+      !dataset.trajectories.empty() && dataset.trajectories[0].is_se3();
+  if (se3 && !dataset.beacons.empty()) {
+    throw InvalidArgumentError("cannot write beacons in an se3 dataset yet");
+  }
   json trajectories = json::array();
   for (const Trajectory& trajectory : dataset.trajectories) {
     json out = json::object();
     out["name"] = trajectory.name;
+    if (trajectory.is_se3() != se3) {
+      throw InvalidArgumentError(
+          "cannot write a dataset whose trajectories' poses are of different "
+          "spaces (SE(2) and SE(3))");
+    }
+    if (!trajectory.ground_truth3.empty()) {
+      if (trajectory.ground_truth3.size() != trajectory.num_steps()) {
+        throw InvalidArgumentError(
+            "trajectory '" + trajectory.name + "' has " +
+            std::to_string(trajectory.ground_truth3.size()) +
+            " ground-truth poses for " +
+            std::to_string(trajectory.num_steps()) + " steps");
+      }
+      json gt = json::array();
+      for (const SE3& pose : trajectory.ground_truth3) {
+        gt.push_back(PoseToJson(pose));
+      }
+      out["ground_truth"] = std::move(gt);
+    }
     if (!trajectory.ground_truth.empty()) {
       if (trajectory.ground_truth.size() != trajectory.num_steps()) {
         throw InvalidArgumentError(
@@ -326,7 +387,7 @@ json DatasetToJson(const Dataset& dataset) {
     v3 = v3 || !t.landmarks().empty();
   }
   json out = {
-      {"format", kDatasetFormat},  {"version", v3 ? 3 : v2 ? 2 : 1},
+      {"format", kDatasetFormat},  {"version", se3 ? 4 : v3 ? 3 : v2 ? 2 : 1},
       {"preset", dataset.preset},  {"seed", dataset.seed},
       {"model", std::move(model)}, {"trajectories", std::move(trajectories)}};
   // Only misspecified data has it, so other files read as before.
@@ -343,12 +404,13 @@ json DatasetToJson(const Dataset& dataset) {
     out["beacons"] = std::move(beacons);
   }
   if (!heading) out["ground_truth_heading"] = false;
+  if (se3) out["space"] = "se3";
   return out;
 }
 
 Dataset DatasetFromJson(const json& document, const std::string& source) {
   try {
-    return DatasetReader().ReadDataset(document);
+    return DatasetReader(DatasetSpace(document)).ReadDataset(document);
   } catch (const JsonFieldError& e) {
     throw ParseError(source, 0, e.what());
   }
@@ -361,6 +423,7 @@ void WriteDatasetFile(const Dataset& dataset, const std::string& path) {
   try {
     text = "{\"format\":" + Dump(j["format"]) +
            ",\"version\":" + Dump(j["version"]) +
+           (j.contains("space") ? ",\"space\":" + Dump(j["space"]) : "") +
            ",\"preset\":" + Dump(j["preset"]) + ",\"seed\":" + Dump(j["seed"]) +
            ",\"model\":" + Dump(j["model"]);
     if (j.contains("generator")) {

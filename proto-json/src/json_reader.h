@@ -43,7 +43,11 @@ class JsonReader {
   // A quaternion's norm may differ from 1 by at most this much.
   static constexpr double kUnitTolerance = 1e-6;
 
-  explicit JsonReader(Space space = Space::kSe2) : space_(space) {}
+  // `holder` names what the values belong to in messages ("session",
+  // "dataset").
+  explicit JsonReader(Space space = Space::kSe2,
+                      std::string_view holder = "session")
+      : space_(space), holder_(holder) {}
   Space space() const { return space_; }
 
   [[noreturn]] static void Fail(const std::string& path,
@@ -345,6 +349,9 @@ class JsonReader {
       Fail(type_path, "unknown factor type \"" + name + "\"; " + KnownTypes());
     }
     if (space_ == Space::kSe3 && !InSe3(*type)) Fail(type_path, NotSe3(*type));
+    if (space_ == Space::kSe2 && FactorIs3d(*type)) {
+      Fail(type_path, NotSe2(*type));
+    }
     const json* beacon = Optional(j, "beacon");
     if (beacon != nullptr && *type != FactorType::kRange &&
         *type != FactorType::kBearingRange) {
@@ -471,10 +478,7 @@ class JsonReader {
         return Factor::Range(keys[0], id, xy, range, noise);
       }
       default:  // FactorIs3d
-        Fail(Field(path, "type"),
-             std::string(FactorTypeName(type)) +
-                 " measures SE(3) poses: 3D sessions and datasets are not "
-                 "on the wire yet");
+        Fail(Field(path, "type"), NotSe2(type));
     }
     Fail(path, "unhandled factor type");
   }
@@ -482,6 +486,15 @@ class JsonReader {
   // The types an se3 reader takes: those on SE(3) poses, and range.
   static bool InSe3(FactorType type) {
     return FactorIs3d(type) || type == FactorType::kRange;
+  }
+
+  // Why an se2 reader refuses an SE(3) type.
+  std::string NotSe2(FactorType type) const {
+    const std::string holder(holder_);
+    return std::string(FactorTypeName(type)) +
+           " measures SE(3) poses; this is an se2 " + holder + ": " +
+           (holder == "dataset" ? "give the file" : "create the session with") +
+           " \"space\": \"se3\"";
   }
 
   // Why an se3 reader refuses an SE(2) type.
@@ -498,7 +511,7 @@ class JsonReader {
       if (of == type) counterpart = is;
     }
     const std::string what =
-        name + " measures SE(2) poses; this is an se3 session";
+        name + " measures SE(2) poses; this is an se3 " + std::string(holder_);
     return counterpart ? what + ": use " + counterpart
                        : what + " (" + KnownTypes() + ")";
   }
@@ -639,6 +652,7 @@ class JsonReader {
 
  private:
   Space space_;
+  std::string_view holder_;
 };
 
 }  // namespace sigmad::proto_internal

@@ -87,6 +87,46 @@ TEST_F(SigmactlEmbedded, SolveIncrementalReportsUpdatesAndOnlineAccuracy) {
   EXPECT_GT(j["online_rmse_t"].get<double>(), j["rmse_t"].get<double>());
 }
 
+// A drone's SE(3) runs through the file commands: generate nav3d, solve
+// batch and incremental, learn by the MLE and test on held-out runs.
+TEST_F(SigmactlEmbedded, Nav3dFilesGenerateSolveAndLearn) {
+  ASSERT_EQ(Sigmactl("generate --preset nav3d-d1 -n 2 -t 60 --seed 2 --out " +
+                     Path("train.json"))
+                .status,
+            0);
+  ASSERT_EQ(Sigmactl("generate --preset nav3d-d1 -n 3 -t 80 --seed 3 --out " +
+                     Path("test.json"))
+                .status,
+            0);
+  std::ifstream in(Path("train.json"));
+  std::string header;
+  std::getline(in, header);
+  EXPECT_NE(header.find("\"version\":4,\"space\":\"se3\""), std::string::npos)
+      << header;
+  for (const char* mode : {"--batch", "--incremental"}) {
+    const CommandResult solve =
+        Sigmactl("solve " + Path("train.json") + " " + mode + " --json");
+    ASSERT_EQ(solve.status, 0) << mode << solve.out;
+    const nlohmann::json j = LastJsonLine(solve.out);
+    // Better than a fix alone (‖σ_gps,t‖ ≈ 2.1 m), per SE(3) axis.
+    EXPECT_LT(j["rmse_t"].get<double>(), 1.2) << mode;
+    EXPECT_NEAR(j["rmse_t_axis"].get<double>(),
+                j["rmse_t"].get<double>() / std::sqrt(3.0), 1e-12);
+  }
+  const CommandResult learn =
+      Sigmactl("learn --train " + Path("train.json") + " --test " +
+               Path("test.json") + " --method mle --json");
+  ASSERT_EQ(learn.status, 0) << learn.out;
+  const nlohmann::json j = LastJsonLine(learn.out);
+  EXPECT_EQ(j["model"]["odom3"].size(), 6u) << j.dump();
+  EXPECT_LT(j["test"]["rmse_t"].get<double>(), 1.2) << j.dump();
+  // nav2d's flags do not apply to nav3d.
+  EXPECT_NE(Sigmactl("generate --preset nav3d-d1 --gps-correlation 0.5 --out " +
+                     Path("x.json"))
+                .status,
+            0);
+}
+
 TEST_F(SigmactlEmbedded, GeneratingSigmasCanBeOverridden) {
   ASSERT_EQ(Sigmactl("generate -n 1 -t 5 --gps-sigmas 2,3,0.5 --odom-sigmas "
                      "0.2,0.3,0.05 --out " +
@@ -700,7 +740,8 @@ TEST(SigmactlHelp, ReproduceJsonSaysWhatEachFormPrints) {
   for (const char* part :
        {"Table I as an array of rows", "with --plaza an object {train,",
         "with --features an object {seeds:",
-        "with --mrclam an object {settings: [{setting: known,"}) {
+        "with --mrclam an object {settings: [{setting: known,",
+        "with --nav3d an object {presets: [{preset, rows: [{model,"}) {
     EXPECT_NE(joined.find(part), std::string::npos) << part << "\n" << joined;
   }
 }

@@ -81,6 +81,7 @@ std::vector<std::string> CreateSessions(client::Client& c,
     if (!trajectory.ground_truth_heading) {
       create["ground_truth_heading"] = false;
     }
+    if (trajectory.is_se3()) create["space"] = "se3";
     const json created = c.Call("session.create", create);
     ids.push_back(created.at("session").get<std::string>());
   }

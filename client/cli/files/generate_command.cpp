@@ -12,6 +12,7 @@
 #include "cli/output/progress_bar.h"
 #include "sigmad/data/city.h"
 #include "sigmad/data/nav2d.h"
+#include "sigmad/data/nav3d.h"
 #include "sigmad/error.h"
 #include "sigmad/proto/dataset_json.h"
 
@@ -43,9 +44,15 @@ struct GenerateFlags {
   bool json = false;
 };
 
+// nav3d's presets under the prefix "nav3d-" (nav3d-d1, nav3d-mis).
+constexpr std::string_view kNav3dPrefix = "nav3d-";
+
 std::vector<std::string> PresetNames() {
   std::vector<std::string> names = Nav2dOptions::PresetNames();
   names.emplace_back(kCityPreset);
+  for (const std::string& name : Nav3dOptions::PresetNames()) {
+    names.push_back(std::string(kNav3dPrefix) + name);
+  }
   return names;
 }
 
@@ -106,6 +113,36 @@ Dataset GenerateNav2dDataset(const GenerateFlags& flags) {
   return GenerateNav2d(options);
 }
 
+// nav3d: its sigmas are six (x, y, z, rx, ry, rz) and its
+// misspecification the preset's; the nav2d and city flags do not apply.
+Dataset GenerateNav3dDataset(const GenerateFlags& flags) {
+  for (const auto& [given, flag] :
+       {std::pair{!flags.loop_sigmas.empty(), "--loop-sigmas"},
+        std::pair{flags.blocks_given, "--blocks"},
+        std::pair{flags.gps_correlation != 0.0, "--gps-correlation"},
+        std::pair{flags.odom_scale_bias != 0.0, "--odom-scale-bias"},
+        std::pair{flags.odom_heading_drift != 0.0, "--odom-heading-drift"},
+        std::pair{flags.gps_outlier_dof != 0.0, "--gps-outlier-dof"}}) {
+    if (given) {
+      throw InvalidArgumentError(
+          std::string(flag) + " does not apply to --preset " + flags.preset +
+          " (nav3d-mis is the misspecified nav3d preset)");
+    }
+  }
+  Nav3dOptions options =
+      Nav3dOptions::Preset(flags.preset.substr(kNav3dPrefix.size()));
+  options.trajectories = flags.trajectories;
+  options.steps = flags.steps_given ? flags.steps : kNav2dDefaultSteps;
+  options.seed = flags.seed;
+  if (!flags.odom_sigmas.empty()) {
+    options.odom_sigmas = ParseVector(flags.odom_sigmas, 6, "--odom-sigmas");
+  }
+  if (!flags.gps_sigmas.empty()) {
+    options.gps_sigmas = ParseVector(flags.gps_sigmas, 6, "--gps-sigmas");
+  }
+  return GenerateNav3d(options);
+}
+
 int RunGenerate(const GenerateFlags& flags) {
   const std::vector<std::string> names = PresetNames();
   if (std::find(names.begin(), names.end(), flags.preset) == names.end()) {
@@ -115,8 +152,10 @@ int RunGenerate(const GenerateFlags& flags) {
   const bool city = flags.preset == kCityPreset;
   // The generators report no progress: a spinner for big sets.
   ProgressBar bar(0, !flags.json, "generate " + flags.preset);
-  const Dataset dataset =
-      city ? GenerateCityDataset(flags) : GenerateNav2dDataset(flags);
+  const bool nav3d = flags.preset.starts_with(kNav3dPrefix);
+  const Dataset dataset = city    ? GenerateCityDataset(flags)
+                          : nav3d ? GenerateNav3dDataset(flags)
+                                  : GenerateNav2dDataset(flags);
   bar.SetStatus("writing " + flags.out);
   WriteDatasetFile(dataset, flags.out);
   bar.Finish();
@@ -165,17 +204,24 @@ void AddGenerateCommand(CLI::App& app, std::function<int()>& run) {
       "  city  Manhattan-world pose graph (like M3500): 1 m steps on a grid\n"
       "        of streets, a prior on pose 0, odometry, and loop closures\n"
       "        (between) on half the revisits; odom and loop sigmas\n"
-      "        0.05,0.05,0.01");
+      "        0.05,0.05,0.01\n"
+      "  nav3d-d1   a drone's 6-dof flight (SE(3) poses, \"space\": \"se3\"):\n"
+      "        odom3 every step, gps3 every fifth pose; odom sigmas\n"
+      "        0.05,0.05,0.05,0.01,0.01,0.02, gps 1,1,1.5,0.05,0.05,0.1\n"
+      "  nav3d-mis  nav3d-d1 misspecified: odometry scale bias 0.1, yaw\n"
+      "        drift 0.02 rad a step, gps AR(1) 0.9 and Student-t 3");
   AddExamples(cmd,
               {"sigmactl generate --preset d1 --trajectories 5 --steps 100 "
                "--seed 1 --out train.json",
+               "sigmactl generate --preset nav3d-d1 -n 5 --out drone.json",
                "sigmactl generate --preset d1 --gps-correlation 0.9 "
                "--gps-outlier-dof 4 --odom-scale-bias 0.05 --out "
                "misspecified.json",
                "sigmactl generate --preset city --steps 3000 --blocks 20 "
                "--out city.json"});
   cmd->add_option("--preset", flags->preset,
-                  "Generator and generating sigmas: d1, d2 or city")
+                  "Generator and generating sigmas: d1, d2, city, nav3d-d1 or "
+                  "nav3d-mis")
       ->capture_default_str();
   cmd->add_option("--trajectories,-n", flags->trajectories,
                   "Number of trajectories")
@@ -188,9 +234,11 @@ void AddGenerateCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--seed", flags->seed, "Random seed (same seed, same data)")
       ->capture_default_str();
   cmd->add_option("--odom-sigmas", flags->odom_sigmas,
-                  "Override the preset's odometry sigmas: x,y,theta");
+                  "Override the preset's odometry sigmas: x,y,theta "
+                  "(nav3d: x,y,z,rx,ry,rz)");
   cmd->add_option("--gps-sigmas", flags->gps_sigmas,
-                  "Override the preset's gps sigmas: x,y,theta (d1, d2)");
+                  "Override the preset's gps sigmas: x,y,theta (d1, d2; "
+                  "nav3d: x,y,z,rx,ry,rz)");
   // Misspecified nav2d data: noise the Gaussian model does not describe.
   cmd->add_option("--gps-correlation", flags->gps_correlation,
                   "GPS noise AR(1) in time with coefficient R in [0, 1), "

@@ -119,6 +119,27 @@ Values RunIncremental(const Trajectory& t, const Isam2Options& options,
   return isam.Estimate();
 }
 
+// The same for an SE(3) trajectory: the learner's replay without a model,
+// its updates timed (the bar counts them once it is done).
+Values RunIncremental3(const Trajectory& t, const Isam2Options& options,
+                       IncrementalStats* stats, ProgressBar& bar, int* done) {
+  Isam2 isam(options);
+  ReplayResult replay;
+  ReplayTrajectory(t, nullptr, &isam, &replay,
+                   {.record_online = true, .record_update_times = true});
+  for (double seconds : replay.update_s) {
+    stats->update_s.push_back(seconds);
+    stats->total_s += seconds;
+  }
+  *done += static_cast<int>(t.num_steps());
+  bar.Update(*done);
+  stats->final_error += isam.Error();
+  if (t.has_ground_truth()) {
+    stats->online.Add(CompareTrajectories(replay.online3, t.ground_truth3));
+  }
+  return isam.Estimate();
+}
+
 // Dataset files are JSON objects; anything else is a pose-graph text file.
 bool LooksLikeJson(const std::string& path) {
   std::ifstream in(path);
@@ -167,8 +188,10 @@ SolveReport SolveDataset(const std::string& path, const Solvers& solvers,
     const FactorGraph graph = t.Graph();
     Values values;
     if (solvers.incremental) {
-      values =
-          RunIncremental(t, solvers.isam2, &report.incremental, bar, &done);
+      values = t.is_se3() ? RunIncremental3(t, solvers.isam2,
+                                            &report.incremental, bar, &done)
+                          : RunIncremental(t, solvers.isam2,
+                                           &report.incremental, bar, &done);
     } else {
       values = t.AbsoluteGuess();
       Accumulate(SolveBatch(graph, &values, solvers.batch), &report.batch);
@@ -176,9 +199,7 @@ SolveReport SolveDataset(const std::string& path, const Solvers& solvers,
     }
     report.poses += values.size();
     report.factors += graph.size();
-    if (t.has_ground_truth()) {
-      mean.Add(CompareTrajectories(values.poses(), t.ground_truth));
-    }
+    if (t.has_ground_truth()) mean.Add(CompareWithGroundTruth(t, values));
   }
   report.has_accuracy = mean.count() > 0;
   report.accuracy = mean.Mean();

@@ -62,6 +62,20 @@ TrajectoryErrors CompareTrajectories(std::span<const SE2> estimate,
   return errors;
 }
 
+TrajectoryErrors CompareWithGroundTruth(const Trajectory& trajectory,
+                                        const Values& estimate) {
+  if (!trajectory.is_se3()) {
+    return CompareTrajectories(estimate.poses(), trajectory.ground_truth);
+  }
+  std::vector<SE3> poses;
+  for (std::size_t s = 0; s < estimate.size(); ++s) {
+    if (estimate.kind(s) == VariableKind::kPose3) {
+      poses.push_back(estimate.pose3_at_slot(s));
+    }
+  }
+  return CompareTrajectories(poses, trajectory.ground_truth3);
+}
+
 void TrajectoryErrorsMean::Add(const TrajectoryErrors& errors) {
   sum_.rmse_t += errors.rmse_t;
   sum_.rmse_t_axis += errors.rmse_t_axis;

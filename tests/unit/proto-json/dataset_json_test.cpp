@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sigmad/data/nav2d.h"
+#include "sigmad/data/nav3d.h"
 #include "sigmad/error.h"
 #include "sigmad/graph/factor.h"
 #include "sigmad/graph/feature.h"
@@ -41,6 +42,20 @@ class DatasetJsonTest : public ::testing::Test {
     std::stringstream buffer;
     buffer << in.rdbuf();
     return buffer.str();
+  }
+
+  // `doc` written as bad.json fails to read with an error holding
+  // `message`.
+  void ExpectReadFails(const json& doc, const std::string& message) const {
+    WriteText("bad.json", doc.dump());
+    try {
+      ReadDatasetFile(Path("bad.json"));
+      ADD_FAILURE() << message;
+    } catch (const ParseError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(message), std::string::npos) << what << "\n"
+                                                       << message;
+    }
   }
 
   // Writes `original`, reads it back (every number bit for bit) and
@@ -316,13 +331,14 @@ TEST_F(DatasetJsonTest, EachBadFieldIsNamedByItsPath) {
       {"/format", {}, true, "$: missing field \"format\""},
       {"/format", "sigmad.model", false,
        "format: expected \"sigmad.dataset\", got string \"sigmad.model\""},
-      {"/version", 4, false,
-       "version: this reader reads versions 1 to 3, got number 4"},
-      {"/version", 0, false, "version: this reader reads versions 1 to 3"},
-      {"/version", "1", false, "version: this reader reads versions 1 to 3"},
+      {"/version", 5, false,
+       "version: this reader reads versions 1 to 4, got number 5"},
+      {"/version", 0, false, "version: this reader reads versions 1 to 4"},
+      {"/version", "1", false, "version: this reader reads versions 1 to 4"},
       {"/extra", true, false,
-       "extra: unknown field (known fields: format, version, preset, seed, "
-       "model, generator, beacons, ground_truth_heading, trajectories)"},
+       "extra: unknown field (known fields: format, version, space, preset, "
+       "seed, model, generator, beacons, ground_truth_heading, "
+       "trajectories)"},
       {"/ground_truth_heading", 0, false,
        "ground_truth_heading: expected true or false, got number 0"},
       {"/beacons", json::object(), false,
@@ -614,15 +630,15 @@ TEST_F(DatasetJsonTest, DeepNestingIsRejectedBeforeParsing) {
 
 TEST_F(DatasetJsonTest, SemanticErrorsInFilesNameTheFile) {
   json doc = ValidDocument();
-  doc["version"] = 4;
-  WriteText("v4.json", doc.dump());
+  doc["version"] = 5;
+  WriteText("v5.json", doc.dump());
   try {
-    ReadDatasetFile(Path("v4.json"));
+    ReadDatasetFile(Path("v5.json"));
     FAIL() << "no error";
   } catch (const ParseError& e) {
     EXPECT_EQ(std::string(e.what()),
-              Path("v4.json") +
-                  ": version: this reader reads versions 1 to 3, got number 4");
+              Path("v5.json") +
+                  ": version: this reader reads versions 1 to 4, got number 5");
   }
 }
 
@@ -1124,15 +1140,114 @@ TEST_F(DatasetJsonTest, LandmarkErrorsNameTheFileAndThePath) {
   for (const Case& c : cases) {
     json doc = good;
     doc[json::json_pointer(c.pointer)] = c.value;
-    WriteText("bad.json", doc.dump());
-    try {
-      ReadDatasetFile(Path("bad.json"));
-      ADD_FAILURE() << c.message;
-    } catch (const ParseError& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find(c.message), std::string::npos) << what << "\n"
-                                                         << c.message;
+    ExpectReadFails(doc, c.message);
+  }
+}
+
+// Every number of two JSON documents of the same shape within `tolerance`.
+void ExpectSameNumbers(const json& a, const json& b, double tolerance,
+                       const std::string& at = "$") {
+  ASSERT_EQ(a.type(), b.type()) << at;
+  if (a.is_number_float()) {
+    EXPECT_NEAR(a.get<double>(), b.get<double>(), tolerance) << at;
+  } else if (a.is_array() || a.is_object()) {
+    ASSERT_EQ(a.size(), b.size()) << at;
+    for (auto i = a.begin(), j = b.begin(); i != a.end(); ++i, ++j) {
+      ExpectSameNumbers(*i, *j, tolerance,
+                        at + "/" + (a.is_object() ? i.key() : ""));
     }
+  } else {
+    EXPECT_EQ(a, b) << at;
+  }
+}
+
+// An SE(3) dataset (nav3d): "space": "se3", version 4, SE(3) ground truth
+// and factors, through a file to rounding (a factor keeps its SE(3)
+// measurement in its 2D fields, factor.h: its quaternion reads back within
+// 1e-15, not bit for bit).
+TEST_F(DatasetJsonTest, Se3DatasetsRoundTripAsVersion4) {
+  Nav3dOptions options = Nav3dOptions::Preset("mis");
+  options.trajectories = 2;
+  options.steps = 12;
+  const Dataset original = GenerateNav3d(options);
+  WriteDatasetFile(original, Path("a.json"));
+  const Dataset read = ReadDatasetFile(Path("a.json"));
+  WriteDatasetFile(read, Path("b.json"));
+  const json j = json::parse(ReadText("a.json"));
+  ExpectSameNumbers(j, json::parse(ReadText("b.json")), 1e-15);
+  EXPECT_EQ(j["version"], 4);
+  EXPECT_EQ(j["space"], "se3");
+  EXPECT_EQ(ReadText("a.json").find("{\"format\":\"sigmad.dataset\","
+                                    "\"version\":4,\"space\":\"se3\","),
+            0u);
+  EXPECT_EQ(j["trajectories"][0]["ground_truth"][0].size(), 7u);
+  EXPECT_EQ(j["trajectories"][0]["steps"][1]["factors"][0]["type"], "odom3");
+  ASSERT_EQ(read.trajectories.size(), 2u);
+  EXPECT_EQ(read.misspecification, original.misspecification);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const Trajectory& a = original.trajectories[k];
+    const Trajectory& b = read.trajectories[k];
+    EXPECT_TRUE(b.is_se3());
+    ASSERT_EQ(b.ground_truth3.size(), a.ground_truth3.size());
+    for (std::size_t t = 0; t < a.ground_truth3.size(); ++t) {
+      // The quaternion's sign is canonical (qw >= 0): compare matrices.
+      EXPECT_EQ(a.ground_truth3[t].translation(),
+                b.ground_truth3[t].translation());
+      EXPECT_LT((a.ground_truth3[t].rotation().Matrix() -
+                 b.ground_truth3[t].rotation().Matrix())
+                    .norm(),
+                1e-15);
+    }
+    ASSERT_EQ(b.num_factors(), a.num_factors());
+    for (std::size_t i = 0; i < a.num_factors(); ++i) {
+      EXPECT_EQ(b.factors()[i].type, a.factors()[i].type);
+      EXPECT_LT((b.factors()[i].pose3_z().Vector() -
+                 a.factors()[i].pose3_z().Vector())
+                    .norm(),
+                1e-15);
+      EXPECT_EQ(b.factors()[i].noise.SigmasVector(),
+                a.factors()[i].noise.SigmasVector());
+    }
+  }
+}
+
+TEST_F(DatasetJsonTest, Se3ErrorsNameTheFileAndThePath) {
+  Nav3dOptions options = Nav3dOptions::Preset("d1");
+  options.steps = 6;
+  WriteDatasetFile(GenerateNav3d(options), Path("a.json"));
+  const json se3 = json::parse(ReadText("a.json"));
+  WriteDatasetFile(MixedDataset(), Path("b.json"));
+  const json se2 = json::parse(ReadText("b.json"));
+  struct Case {
+    const json* document;
+    std::string pointer;
+    json value;
+    std::string message;
+  };
+  const std::string f = "trajectories[0].steps[1].factors[0]";
+  const Case cases[] = {
+      {&se3, "/space", "se4", "space: expected \"se2\" or \"se3\""},
+      {&se3, "/trajectories/0/ground_truth/2", json::parse("[1, 2, 3]"),
+       "trajectories[0].ground_truth[2]: expected an array of 7 numbers"},
+      {&se3, "/trajectories/0/ground_truth/2",
+       json::parse("[1, 2, 3, 1.2, 0, 0, 0]"),
+       "trajectories[0].ground_truth[2]: a quaternion must have unit length"},
+      {&se3, "/trajectories/0/steps/1/factors/0/type", "odom",
+       f + ".type: odom measures SE(2) poses; this is an se3 dataset: use "
+           "odom3"},
+      {&se3, "/trajectories/0/landmarks", json::parse("[{\"key\": 100}]"),
+       "trajectories[0].landmarks: landmarks are 2D points: an se3 dataset "
+       "takes none yet"},
+      {&se3, "/beacons", json::parse("[]"),
+       "beacons: an se3 dataset declares no beacons yet"},
+      {&se2, "/trajectories/0/steps/1/factors/0/type", "odom3",
+       f + ".type: odom3 measures SE(3) poses; this is an se2 dataset: give "
+           "the file \"space\": \"se3\""},
+  };
+  for (const Case& c : cases) {
+    json doc = *c.document;
+    doc[json::json_pointer(c.pointer)] = c.value;
+    ExpectReadFails(doc, c.message);
   }
 }
 

@@ -198,14 +198,14 @@ TEST(Factor3JsonTest, EachSpaceTakesItsOwnTypes) {
       Failure({{"type", "lidar"}, {"keys", {0}}, {"z", 1}}, Space::kSe3).second,
       "unknown factor type \"lidar\"; known types: range odom3 "
       "between3 gps3 prior3 gps_xyz altitude gravity");
-  // An se2 reader answers as it did before sessions had a space.
+  // An se2 reader names the space that takes the type.
   const json odom3 = {
       {"type", "odom3"}, {"keys", {0, 1}}, {"z", {0, 0, 0, 1, 0, 0, 0}}};
   EXPECT_EQ(Failure(odom3, Space::kSe2),
             std::make_pair(std::string("f.type"),
-                           std::string("odom3 measures SE(3) poses: 3D "
-                                       "sessions and datasets are not on the "
-                                       "wire yet")));
+                           std::string("odom3 measures SE(3) poses; this is "
+                                       "an se2 session: create the session "
+                                       "with \"space\": \"se3\"")));
   EXPECT_EQ(
       Failure({{"type", "lidar"}, {"keys", {0}}, {"z", 1}}, Space::kSe2).second,
       "unknown factor type \"lidar\"; known types: odom between gps "

@@ -283,8 +283,8 @@ TEST(ServiceSe3Test, BadInputIsRefusedNamingTheFieldAndChangesNothing) {
       "session.update",
       {{"session", "s-2"}, {"poses", {{{"key", 0}}}}, {"factors", {odom3}}});
   EXPECT_EQ(error["message"],
-            "params.factors[0].type: odom3 measures SE(3) poses: 3D sessions "
-            "and datasets are not on the wire yet");
+            "params.factors[0].type: odom3 measures SE(3) poses; this is an "
+            "se2 session: create the session with \"space\": \"se3\"");
   EXPECT_EQ(Read(client, "s-1", 6), before);
   // A model of 2D types for an se3 session.
   const json model_error = client.CallError(

@@ -25,6 +25,11 @@ TrajectoryErrors CompareTrajectories(std::span<const SE2> estimate,
 TrajectoryErrors CompareTrajectories(std::span<const SE3> estimate,
                                      std::span<const SE3> ground_truth);
 
+// The poses of `estimate` of the trajectory's kind (SE(2) or SE(3)), in
+// slot order, against its ground truth.
+TrajectoryErrors CompareWithGroundTruth(const Trajectory& trajectory,
+                                        const Values& estimate);
+
 // The mean of each figure over several trajectories.
 class TrajectoryErrorsMean {
  public:

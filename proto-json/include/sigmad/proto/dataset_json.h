@@ -18,8 +18,9 @@ namespace sigmad {
 inline constexpr const char* kDatasetFormat = "sigmad.dataset";
 // The newest version written and read; older files read as before. Each
 // file is written in the oldest version that holds it: 1, 2 (beacons,
-// range and heading factors, corrections), 3 (features).
-inline constexpr int kDatasetVersion = 3;
+// range and heading factors, corrections), 3 (features, landmarks), 4
+// ("space": "se3", SE(3) poses).
+inline constexpr int kDatasetVersion = 4;
 // Deeper JSON is rejected while reading a file (a dataset needs 7 levels).
 inline constexpr int kDatasetMaxDepth = 64;
 
