@@ -91,11 +91,6 @@ std::vector<std::shared_ptr<Session>> LearningMethods::Select(
     }
   }
   for (const std::shared_ptr<Session>& s : out) {
-    if (s->space() == Space::kSe3) {
-      throw InvalidArgumentError(path + ": session " + s->id() +
-                                 " is an se3 session: learning on se3 "
-                                 "sessions is not served yet");
-    }
     if (s->fixed_lag() && !state_.store.enabled()) {
       throw InvalidArgumentError(
           path + ": session " + s->id() + " is fixed-lag (it keeps " +

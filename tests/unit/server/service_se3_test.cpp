@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -296,23 +297,34 @@ TEST(ServiceSe3Test, BadInputIsRefusedNamingTheFieldAndChangesNothing) {
   EXPECT_EQ(Read(client, "s-1", 6), before);
 }
 
-TEST(ServiceSe3Test, LearningOnAnSe3SessionIsRefusedForNow) {
+// Learning on se3 sessions: their streams replay as SE(3) trajectories
+// with their pose3 ground truth (the engine's learners, se3_learning_test).
+TEST(ServiceSe3Test, LearningRunsOnSe3Sessions) {
   Daemon daemon(InMemory());
   Client& client = daemon.client;
-  CreateAndStream(client, "d", 5);
-  const std::string message =
-      "params.train: session s-1 is an se3 session: learning on se3 sessions "
-      "is not served yet";
+  CreateAndStream(client, "d", 30);
   const json gradient =
-      client.CallError("learn.gradient", {{"train", {{"sessions", {"s-1"}}}},
-                                          {"model", kModel},
-                                          {"method", "fd"}});
-  EXPECT_EQ(gradient["code"], -32602);
-  EXPECT_EQ(gradient["message"], message);
-  const json start = client.CallError(
-      "learn.start", {{"train", {{"sessions", {"s-1"}}}}, {"method", "mle"}});
-  EXPECT_EQ(start["code"], -32602);
-  EXPECT_EQ(start["message"], message);
+      client.Call("learn.gradient", {{"train", {{"sessions", {"s-1"}}}},
+                                     {"model", kModel},
+                                     {"method", "fd"}});
+  ASSERT_GE(gradient["gradient"].size(), 6u) << gradient.dump();
+  ASSERT_EQ(gradient["parameters"].size(), gradient["gradient"].size());
+  const json& names = gradient["parameters"];
+  EXPECT_NE(std::find(names.begin(), names.end(), "odom3.rz"), names.end())
+      << gradient.dump();
+  for (const json& g : gradient["gradient"]) {
+    EXPECT_TRUE(std::isfinite(g.get<double>())) << gradient.dump();
+  }
+  EXPECT_GT(gradient["loss"].get<double>(), 0.0);
+  const json job =
+      client.Call("learn.start", {{"train", {{"sessions", {"s-1"}}}},
+                                  {"init", kModel},
+                                  {"learn", {"odom3.sigma"}},
+                                  {"method", "mle"}});
+  const json done =
+      client.Call("job.wait", {{"job", job["job"]}, {"timeout_s", 30}});
+  ASSERT_EQ(done["state"], "succeeded") << done.dump();
+  EXPECT_EQ(done["result"]["model"]["odom3"].size(), 6u) << done.dump();
 }
 
 TEST(ServiceSe3Test, SetModelReplaysWithSixSigmas) {
