@@ -351,12 +351,23 @@ struct Daemon {
         true);
     using namespace sigmad;  // the Parse*Params functions
     add("session.create", ParseSessionCreateParams, false);
-    add("session.update", ParseSessionUpdateParams, false);
+    // A session's space picks its parser: every input goes through the se3
+    // one (its errors dropped) and then the se2 one, which answers.
+    const auto both_spaces = [](auto parse) {
+      return [parse](const json& params) {
+        try {
+          parse(params, Space::kSe3);
+        } catch (const std::exception&) {
+        }
+        return parse(params, Space::kSe2);
+      };
+    };
+    add("session.update", both_spaces(ParseSessionUpdateParams), false);
     add("session.estimate", ParseSessionEstimateParams, false);
     add("session.marginal", ParseSessionMarginalParams, false);
     add("session.info", ParseSessionParams, false);
     add("session.list", ParseSessionListParams, false);
-    add("session.set_model", ParseSessionSetModelParams, false);
+    add("session.set_model", both_spaces(ParseSessionSetModelParams), false);
     add("session.close", ParseSessionParams, false);
     add("learn.gradient", ParseLearnGradientParams, false);
     add("learn.start", ParseLearnStartParams, false);
