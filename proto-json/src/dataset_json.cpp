@@ -299,81 +299,58 @@ std::string Dump(const json& j) {
   return j.dump(-1, ' ', false, json::error_handler_t::strict);
 }
 
-}  // namespace
-
-json DatasetToJson(const Dataset& dataset) {
-  json model = ObservationModelToJson(dataset.generating_model);
-  // The space of the first trajectory's poses, every other's too.
-  const bool se3 =
-      !dataset.trajectories.empty() && dataset.trajectories[0].is_se3();
-  if (se3 && !dataset.beacons.empty()) {
-    throw InvalidArgumentError("cannot write beacons in an se3 dataset yet");
-  }
-  json trajectories = json::array();
-  for (const Trajectory& trajectory : dataset.trajectories) {
-    json out = json::object();
-    out["name"] = trajectory.name;
-    if (trajectory.is_se3() != se3) {
-      throw InvalidArgumentError(
-          "cannot write a dataset whose trajectories' poses are of different "
-          "spaces (SE(2) and SE(3))");
-    }
-    if (!trajectory.ground_truth3.empty()) {
-      if (trajectory.ground_truth3.size() != trajectory.num_steps()) {
-        throw InvalidArgumentError(
-            "trajectory '" + trajectory.name + "' has " +
-            std::to_string(trajectory.ground_truth3.size()) +
-            " ground-truth poses for " +
-            std::to_string(trajectory.num_steps()) + " steps");
-      }
-      json gt = json::array();
-      for (const SE3& pose : trajectory.ground_truth3) {
-        gt.push_back(PoseToJson(pose));
-      }
-      out["ground_truth"] = std::move(gt);
-    }
-    if (!trajectory.ground_truth.empty()) {
-      if (trajectory.ground_truth.size() != trajectory.num_steps()) {
-        throw InvalidArgumentError(
-            "trajectory '" + trajectory.name + "' has " +
-            std::to_string(trajectory.ground_truth.size()) +
-            " ground-truth poses for " +
-            std::to_string(trajectory.num_steps()) + " steps");
-      }
-      json gt = json::array();
-      for (const SE2& pose : trajectory.ground_truth) {
-        gt.push_back(PoseToJson(pose));
-      }
-      out["ground_truth"] = std::move(gt);
-    }
-    if (!trajectory.landmarks().empty()) {
-      out["landmarks"] = LandmarksToJson(trajectory);
-    }
-    json steps = json::array();
-    for (std::size_t t = 0; t < trajectory.num_steps(); ++t) {
-      json factors = json::array();
-      for (const Factor& factor : trajectory.StepFactors(t)) {
-        factors.push_back(FactorToJson(factor, dataset.generating_model));
-      }
-      steps.push_back({{"pose", t}, {"factors", std::move(factors)}});
-    }
-    out["steps"] = std::move(steps);
-    trajectories.push_back(std::move(out));
-  }
-  // Version 2 only when the file needs what version 1 lacks (beacons, a
-  // heading-less ground truth, a model with more than sigmas, a range,
-  // heading or bearing_range factor), version 3 only for what version 2 lacks
-  // (a feature model, factors carrying features), so that older files write
-  // back byte for byte.
-  const bool heading = GroundTruthHeadingsKnown(dataset.trajectories);
-  const bool any_heading =
-      std::any_of(dataset.trajectories.begin(), dataset.trajectories.end(),
-                  [](const Trajectory& t) { return t.ground_truth_heading; });
-  if (!heading && any_heading) {
+// A trajectory's ground truth as poses of its space; throws
+// InvalidArgumentError unless it is one pose per step.
+template <typename Pose>
+json GroundTruthToJson(const Trajectory& trajectory,
+                       const std::vector<Pose>& poses) {
+  if (poses.size() != trajectory.num_steps()) {
     throw InvalidArgumentError(
-        "cannot write a dataset whose trajectories differ in whether their "
-        "ground truth has a heading");
+        "trajectory '" + trajectory.name + "' has " +
+        std::to_string(poses.size()) + " ground-truth poses for " +
+        std::to_string(trajectory.num_steps()) + " steps");
   }
+  json gt = json::array();
+  for (const Pose& pose : poses) gt.push_back(PoseToJson(pose));
+  return gt;
+}
+
+json TrajectoryToJson(const Trajectory& trajectory,
+                      const ObservationModel& model) {
+  json out = json::object();
+  out["name"] = trajectory.name;
+  if (!trajectory.ground_truth3.empty()) {
+    out["ground_truth"] =
+        GroundTruthToJson(trajectory, trajectory.ground_truth3);
+  }
+  if (!trajectory.ground_truth.empty()) {
+    out["ground_truth"] =
+        GroundTruthToJson(trajectory, trajectory.ground_truth);
+  }
+  if (!trajectory.landmarks().empty()) {
+    out["landmarks"] = LandmarksToJson(trajectory);
+  }
+  json steps = json::array();
+  for (std::size_t t = 0; t < trajectory.num_steps(); ++t) {
+    json factors = json::array();
+    for (const Factor& factor : trajectory.StepFactors(t)) {
+      factors.push_back(FactorToJson(factor, model));
+    }
+    steps.push_back({{"pose", t}, {"factors", std::move(factors)}});
+  }
+  out["steps"] = std::move(steps);
+  return out;
+}
+
+// The oldest version that holds the dataset: 2 only when the file needs
+// what version 1 lacks (beacons, a heading-less ground truth, a model with
+// more than sigmas, a range, heading or bearing_range factor), 3 only for
+// what version 2 lacks (a feature model, factors carrying features,
+// landmarks), 4 only for SE(3) poses, so that older files write back byte
+// for byte.
+int FileVersion(const Dataset& dataset, const json& model, bool heading,
+                bool se3) {
+  if (se3) return 4;
   const int model_version = ModelJsonVersion(model);
   bool v2 = !dataset.beacons.empty() || !heading || model_version >= 2;
   bool v3 = model_version >= 3;
@@ -386,8 +363,41 @@ json DatasetToJson(const Dataset& dataset) {
     }
     v3 = v3 || !t.landmarks().empty();
   }
+  return v3 ? 3 : v2 ? 2 : 1;
+}
+
+}  // namespace
+
+json DatasetToJson(const Dataset& dataset) {
+  json model = ObservationModelToJson(dataset.generating_model);
+  // The space of the first trajectory's poses, every other's too.
+  const bool se3 =
+      !dataset.trajectories.empty() && dataset.trajectories[0].is_se3();
+  if (se3 && !dataset.beacons.empty()) {
+    throw InvalidArgumentError("cannot write beacons in an se3 dataset yet");
+  }
+  json trajectories = json::array();
+  for (const Trajectory& trajectory : dataset.trajectories) {
+    if (trajectory.is_se3() != se3) {
+      throw InvalidArgumentError(
+          "cannot write a dataset whose trajectories' poses are of different "
+          "spaces (SE(2) and SE(3))");
+    }
+    trajectories.push_back(
+        TrajectoryToJson(trajectory, dataset.generating_model));
+  }
+  const bool heading = GroundTruthHeadingsKnown(dataset.trajectories);
+  const bool any_heading =
+      std::any_of(dataset.trajectories.begin(), dataset.trajectories.end(),
+                  [](const Trajectory& t) { return t.ground_truth_heading; });
+  if (!heading && any_heading) {
+    throw InvalidArgumentError(
+        "cannot write a dataset whose trajectories differ in whether their "
+        "ground truth has a heading");
+  }
+  const int version = FileVersion(dataset, model, heading, se3);
   json out = {
-      {"format", kDatasetFormat},  {"version", se3 ? 4 : v3 ? 3 : v2 ? 2 : 1},
+      {"format", kDatasetFormat},  {"version", version},
       {"preset", dataset.preset},  {"seed", dataset.seed},
       {"model", std::move(model)}, {"trajectories", std::move(trajectories)}};
   // Only misspecified data has it, so other files read as before.

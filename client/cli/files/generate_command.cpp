@@ -1,6 +1,7 @@
 #include "cli/files/generate_command.h"
 
 #include <algorithm>
+#include <initializer_list>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -86,16 +87,20 @@ Dataset GenerateCityDataset(const GenerateFlags& flags) {
   return GenerateCity(options);
 }
 
-Dataset GenerateNav2dDataset(const GenerateFlags& flags) {
-  for (const auto& [given, flag] :
-       {std::pair{!flags.loop_sigmas.empty(), "--loop-sigmas"},
-        std::pair{flags.blocks_given, "--blocks"}}) {
-    if (given) {
-      throw InvalidArgumentError(
-          std::string(flag) + " applies only to --preset city; the nav2d " +
-          "preset " + flags.preset + " has no loop closures and no streets");
-    }
+// Throws InvalidArgumentError "<flag><why>" for the first flag given.
+void RefuseFlags(
+    std::initializer_list<std::pair<bool, const char*>> flags_given,
+    const std::string& why) {
+  for (const auto& [given, flag] : flags_given) {
+    if (given) throw InvalidArgumentError(std::string(flag) + why);
   }
+}
+
+Dataset GenerateNav2dDataset(const GenerateFlags& flags) {
+  RefuseFlags({{!flags.loop_sigmas.empty(), "--loop-sigmas"},
+               {flags.blocks_given, "--blocks"}},
+              " applies only to --preset city; the nav2d preset " +
+                  flags.preset + " has no loop closures and no streets");
   Nav2dOptions options = Nav2dOptions::Preset(flags.preset);
   options.trajectories = flags.trajectories;
   options.steps = flags.steps_given ? flags.steps : kNav2dDefaultSteps;
@@ -116,19 +121,14 @@ Dataset GenerateNav2dDataset(const GenerateFlags& flags) {
 // nav3d: its sigmas are six (x, y, z, rx, ry, rz) and its
 // misspecification the preset's; the nav2d and city flags do not apply.
 Dataset GenerateNav3dDataset(const GenerateFlags& flags) {
-  for (const auto& [given, flag] :
-       {std::pair{!flags.loop_sigmas.empty(), "--loop-sigmas"},
-        std::pair{flags.blocks_given, "--blocks"},
-        std::pair{flags.gps_correlation != 0.0, "--gps-correlation"},
-        std::pair{flags.odom_scale_bias != 0.0, "--odom-scale-bias"},
-        std::pair{flags.odom_heading_drift != 0.0, "--odom-heading-drift"},
-        std::pair{flags.gps_outlier_dof != 0.0, "--gps-outlier-dof"}}) {
-    if (given) {
-      throw InvalidArgumentError(
-          std::string(flag) + " does not apply to --preset " + flags.preset +
-          " (nav3d-mis is the misspecified nav3d preset)");
-    }
-  }
+  RefuseFlags({{!flags.loop_sigmas.empty(), "--loop-sigmas"},
+               {flags.blocks_given, "--blocks"},
+               {flags.gps_correlation != 0.0, "--gps-correlation"},
+               {flags.odom_scale_bias != 0.0, "--odom-scale-bias"},
+               {flags.odom_heading_drift != 0.0, "--odom-heading-drift"},
+               {flags.gps_outlier_dof != 0.0, "--gps-outlier-dof"}},
+              " does not apply to --preset " + flags.preset +
+                  " (nav3d-mis is the misspecified nav3d preset)");
   Nav3dOptions options =
       Nav3dOptions::Preset(flags.preset.substr(kNav3dPrefix.size()));
   options.trajectories = flags.trajectories;
@@ -193,6 +193,31 @@ int RunGenerate(const GenerateFlags& flags) {
 
 }  // namespace
 
+namespace {
+
+// Misspecified nav2d data: noise the Gaussian model does not describe.
+void AddMisspecificationFlags(CLI::App* cmd, GenerateFlags& flags) {
+  cmd->add_option("--gps-correlation", flags.gps_correlation,
+                  "GPS noise AR(1) in time with coefficient R in [0, 1), "
+                  "std still the gps sigma (d1, d2) [default: 0]")
+      ->type_name("R");
+  cmd->add_option("--odom-scale-bias", flags.odom_scale_bias,
+                  "Odometry translation scaled by (1 + B) before the noise, "
+                  "|B| < 0.5 (d1, d2) [default: 0]")
+      ->type_name("B");
+  cmd->add_option("--odom-heading-drift", flags.odom_heading_drift,
+                  "D rad added to every odometry heading change before the "
+                  "noise (d1, d2) [default: 0]")
+      ->type_name("D");
+  cmd->add_option("--gps-outlier-dof", flags.gps_outlier_dof,
+                  "Heavy-tailed gps noise: Student-t with NU > 2 degrees of "
+                  "freedom, std the gps sigma; 0 = Gaussian (d1, d2) "
+                  "[default: 0]")
+      ->type_name("NU");
+}
+
+}  // namespace
+
 void AddGenerateCommand(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<GenerateFlags>();
   CLI::App* cmd = app.add_subcommand(
@@ -239,24 +264,7 @@ void AddGenerateCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--gps-sigmas", flags->gps_sigmas,
                   "Override the preset's gps sigmas: x,y,theta (d1, d2; "
                   "nav3d: x,y,z,rx,ry,rz)");
-  // Misspecified nav2d data: noise the Gaussian model does not describe.
-  cmd->add_option("--gps-correlation", flags->gps_correlation,
-                  "GPS noise AR(1) in time with coefficient R in [0, 1), "
-                  "std still the gps sigma (d1, d2) [default: 0]")
-      ->type_name("R");
-  cmd->add_option("--odom-scale-bias", flags->odom_scale_bias,
-                  "Odometry translation scaled by (1 + B) before the noise, "
-                  "|B| < 0.5 (d1, d2) [default: 0]")
-      ->type_name("B");
-  cmd->add_option("--odom-heading-drift", flags->odom_heading_drift,
-                  "D rad added to every odometry heading change before the "
-                  "noise (d1, d2) [default: 0]")
-      ->type_name("D");
-  cmd->add_option("--gps-outlier-dof", flags->gps_outlier_dof,
-                  "Heavy-tailed gps noise: Student-t with NU > 2 degrees of "
-                  "freedom, std the gps sigma; 0 = Gaussian (d1, d2) "
-                  "[default: 0]")
-      ->type_name("NU");
+  AddMisspecificationFlags(cmd, *flags);
   cmd->add_option("--loop-sigmas", flags->loop_sigmas,
                   "Override the loop-closure sigmas: x,y,theta (city)");
   CLI::Option* blocks =

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "sigmad/data/random.h"
 #include "sigmad/lie/matrix_aliases.h"
@@ -17,7 +18,15 @@ std::string GeneratedTrajectoryName(int k);
 // what to change.
 std::string CheckRunSizes(int trajectories, int steps);
 
-// The names of `presets` (each with a `name`), joined by ", ".
+// The names of `presets` (each with a `name`), in order.
+template <typename Presets>
+std::vector<std::string> PresetNamesOf(const Presets& presets) {
+  std::vector<std::string> names;
+  for (const auto& p : presets) names.emplace_back(p.name);
+  return names;
+}
+
+// The same joined by ", ".
 template <typename Presets>
 std::string JoinPresetNames(const Presets& presets) {
   std::string names;

@@ -306,9 +306,7 @@ Nav2dOptions Nav2dOptions::Preset(const std::string& name) {
 }
 
 std::vector<std::string> Nav2dOptions::PresetNames() {
-  std::vector<std::string> names;
-  for (const PresetSigmas& p : Presets()) names.emplace_back(p.name);
-  return names;
+  return PresetNamesOf(Presets());
 }
 
 Dataset GenerateNav2d(const Nav2dOptions& options) {

@@ -175,9 +175,7 @@ Nav3dOptions Nav3dOptions::Preset(const std::string& name) {
 }
 
 std::vector<std::string> Nav3dOptions::PresetNames() {
-  std::vector<std::string> names;
-  for (const auto& p : Presets()) names.emplace_back(p.name);
-  return names;
+  return PresetNamesOf(Presets());
 }
 
 ObservationModel Nav3dOptions::GeneratingModel() const {

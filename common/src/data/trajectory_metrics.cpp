@@ -5,6 +5,7 @@
 #include <string>
 
 #include "sigmad/error.h"
+#include "sigmad/graph/pose_space.h"
 
 namespace sigmad {
 
@@ -18,48 +19,47 @@ void CheckLengths(std::size_t estimate, std::size_t ground_truth) {
   }
 }
 
-}  // namespace
+// The squared angle between two rotations.
+double SquaredAngle(const SO2& a, const SO2& b) {
+  const double dphi = a.Between(b).Log();
+  return dphi * dphi;
+}
+double SquaredAngle(const SO3& a, const SO3& b) {
+  return a.Between(b).Log().squaredNorm();
+}
 
-TrajectoryErrors CompareTrajectories(std::span<const SE3> estimate,
-                                     std::span<const SE3> ground_truth) {
+// The figures in either space: translation pooled over its axes.
+template <typename Pose>
+TrajectoryErrors Compare(std::span<const Pose> estimate,
+                         std::span<const Pose> ground_truth) {
   CheckLengths(estimate.size(), ground_truth.size());
+  constexpr double kAxes =
+      PoseSpace<Pose>::kKind == VariableKind::kPose3 ? 3 : 2;
   double sum_t = 0.0;
   double sum_r = 0.0;
   for (std::size_t i = 0; i < estimate.size(); ++i) {
     sum_t += (estimate[i].translation() - ground_truth[i].translation())
                  .squaredNorm();
-    sum_r += estimate[i]
-                 .rotation()
-                 .Between(ground_truth[i].rotation())
-                 .Log()
-                 .squaredNorm();
+    sum_r += SquaredAngle(estimate[i].rotation(), ground_truth[i].rotation());
   }
   const double n = static_cast<double>(estimate.size());
   TrajectoryErrors errors;
   errors.rmse_t = std::sqrt(sum_t / n);
-  errors.rmse_t_axis = std::sqrt(sum_t / (3.0 * n));
+  errors.rmse_t_axis = std::sqrt(sum_t / (kAxes * n));
   errors.rmse_r = std::sqrt(sum_r / n);
   return errors;
 }
 
+}  // namespace
+
+TrajectoryErrors CompareTrajectories(std::span<const SE3> estimate,
+                                     std::span<const SE3> ground_truth) {
+  return Compare(estimate, ground_truth);
+}
+
 TrajectoryErrors CompareTrajectories(std::span<const SE2> estimate,
                                      std::span<const SE2> ground_truth) {
-  CheckLengths(estimate.size(), ground_truth.size());
-  double sum_t = 0.0;
-  double sum_r = 0.0;
-  for (std::size_t i = 0; i < estimate.size(); ++i) {
-    sum_t += (estimate[i].translation() - ground_truth[i].translation())
-                 .squaredNorm();
-    const double dphi =
-        estimate[i].rotation().Between(ground_truth[i].rotation()).Log();
-    sum_r += dphi * dphi;
-  }
-  const double n = static_cast<double>(estimate.size());
-  TrajectoryErrors errors;
-  errors.rmse_t = std::sqrt(sum_t / n);
-  errors.rmse_t_axis = std::sqrt(sum_t / (2.0 * n));
-  errors.rmse_r = std::sqrt(sum_r / n);
-  return errors;
+  return Compare(estimate, ground_truth);
 }
 
 TrajectoryErrors CompareWithGroundTruth(const Trajectory& trajectory,

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sigmad/error.h"
+#include "sigmad/graph/pose_space.h"
 #include "sigmad/learn/sharded_for.h"
 
 namespace sigmad {
@@ -67,18 +68,6 @@ Vector3 PoseTrackingResidual(const SE2& estimate, const SE2& ground_truth,
   return r;
 }
 
-Eigen::VectorXd TrackingResidual(std::span<const SE2> estimate,
-                                 std::span<const SE2> ground_truth,
-                                 const Eigen::Vector3d& weights, bool heading) {
-  const Eigen::Vector3d root = weights.cwiseSqrt();
-  Eigen::VectorXd r(3 * static_cast<Eigen::Index>(estimate.size()));
-  for (std::size_t t = 0; t < estimate.size(); ++t) {
-    r.segment<3>(3 * t) = root.cwiseProduct(
-        PoseTrackingResidual(estimate[t], ground_truth[t], heading));
-  }
-  return r;
-}
-
 Vector6 PoseTrackingResidual(const SE3& estimate, const SE3& ground_truth,
                              bool heading, Matrix6* J_r_x) {
   if (!heading) {
@@ -102,39 +91,68 @@ Vector6 Se3ResidualWeights(const Eigen::Vector3d& weights) {
   return w;
 }
 
-Eigen::VectorXd TrackingResidual(std::span<const SE3> estimate,
-                                 std::span<const SE3> ground_truth,
-                                 const Eigen::Vector3d& weights, bool heading) {
-  const Vector6 root = Se3ResidualWeights(weights).cwiseSqrt();
-  Eigen::VectorXd r(6 * static_cast<Eigen::Index>(estimate.size()));
+namespace {
+
+// vec(√w ⊙ r) in either space: w as given for SE(2), Se3ResidualWeights'
+// six for SE(3).
+template <typename Pose>
+Eigen::VectorXd StackedResidual(std::span<const Pose> estimate,
+                                std::span<const Pose> ground_truth,
+                                const Eigen::Vector3d& weights, bool heading) {
+  constexpr int D = KindDim(PoseSpace<Pose>::kKind);
+  Eigen::Matrix<double, D, 1> root;
+  if constexpr (D == 6) {
+    root = Se3ResidualWeights(weights).cwiseSqrt();
+  } else {
+    root = weights.cwiseSqrt();
+  }
+  Eigen::VectorXd r(D * static_cast<Eigen::Index>(estimate.size()));
   for (std::size_t t = 0; t < estimate.size(); ++t) {
-    r.segment<6>(6 * t) = root.cwiseProduct(
+    r.segment<D>(D * t) = root.cwiseProduct(
         PoseTrackingResidual(estimate[t], ground_truth[t], heading));
   }
   return r;
 }
 
+}  // namespace
+
+Eigen::VectorXd TrackingResidual(std::span<const SE2> estimate,
+                                 std::span<const SE2> ground_truth,
+                                 const Eigen::Vector3d& weights, bool heading) {
+  return StackedResidual(estimate, ground_truth, weights, heading);
+}
+
+Eigen::VectorXd TrackingResidual(std::span<const SE3> estimate,
+                                 std::span<const SE3> ground_truth,
+                                 const Eigen::Vector3d& weights, bool heading) {
+  return StackedResidual(estimate, ground_truth, weights, heading);
+}
+
 namespace {
 
-// A replay's accuracy and, under `loss`, its tracking residual, in the
-// trajectory's space.
-void Score(const Trajectory& t, const ReplayResult& replay, LossMode loss,
-           const Eigen::Vector3d& weights, TrajectoryOutcome* outcome) {
-  const bool smoothed = loss == LossMode::kSmoothed;
+// A replay's accuracy against the trajectory's ground truth, in its space.
+void Accuracy(const Trajectory& t, const ReplayResult& replay,
+              TrajectoryOutcome* outcome) {
   if (t.is_se3()) {
     outcome->smoothed = CompareTrajectories(replay.smoothed3, t.ground_truth3);
     outcome->online = CompareTrajectories(replay.online3, t.ground_truth3);
-    outcome->residual =
-        TrackingResidual(smoothed ? replay.smoothed3 : replay.online3,
-                         t.ground_truth3, weights, t.ground_truth_heading);
   } else {
     outcome->smoothed = CompareTrajectories(replay.smoothed, t.ground_truth);
     outcome->online = CompareTrajectories(replay.online, t.ground_truth);
-    outcome->residual =
-        TrackingResidual(smoothed ? replay.smoothed : replay.online,
-                         t.ground_truth, weights, t.ground_truth_heading);
   }
   outcome->landmarks = CompareLandmarks(t, replay.landmarks);
+}
+
+// The replay's tracking residual under `loss`, in the trajectory's space.
+Eigen::VectorXd Residual(const Trajectory& t, const ReplayResult& replay,
+                         LossMode loss, const Eigen::Vector3d& weights) {
+  const bool smoothed = loss == LossMode::kSmoothed;
+  if (t.is_se3()) {
+    return TrackingResidual(smoothed ? replay.smoothed3 : replay.online3,
+                            t.ground_truth3, weights, t.ground_truth_heading);
+  }
+  return TrackingResidual(smoothed ? replay.smoothed : replay.online,
+                          t.ground_truth, weights, t.ground_truth_heading);
 }
 
 }  // namespace
@@ -158,7 +176,9 @@ TrajectoryOutcome ReplayWithModel(const LearningProblem& problem,
     EstimateLandmarks(t, smoother, &replay.landmarks);
   }
   TrajectoryOutcome outcome;
-  Score(t, replay, problem.loss, problem.residual_weights, &outcome);
+  Accuracy(t, replay, &outcome);
+  outcome.residual =
+      Residual(t, replay, problem.loss, problem.residual_weights);
   return outcome;
 }
 
@@ -232,7 +252,7 @@ ModelEvaluation EvaluateModel(std::span<const Trajectory> trajectories,
     ReplayResult& replay = workspace.replay(worker);
     ReplayTrajectory(t, &model, &workspace.smoother(worker), &replay);
     TrajectoryOutcome outcome;
-    Score(t, replay, LossMode::kSmoothed, Eigen::Vector3d::Ones(), &outcome);
+    Accuracy(t, replay, &outcome);
     smoothed[j] = outcome.smoothed;
     online[j] = outcome.online;
     landmarks[j] = outcome.landmarks;
