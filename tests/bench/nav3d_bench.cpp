@@ -35,7 +35,9 @@ void Run(int steps, int runs) {
     Isam2 smoother;
     ReplayResult replay;
     ReplayTrajectory(t, &d.generating_model, &smoother, &replay,
-                     {.record_online = true, .record_update_times = true});
+                     {.record_online = true,
+                      .record_update_times = true,
+                      .after_update = {}});
     double total = 0.0;
     for (double s : replay.update_s) total += s;
     totals.push_back(total);

@@ -1,7 +1,6 @@
 #include "cli/files/solve_command.h"
 
 #include <algorithm>
-#include <chrono>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -82,60 +81,27 @@ Trajectory StreamOf(const PoseGraph& pg) {
   return t;
 }
 
-// Replays the stream through iSAM2 as a robot would (pose t guessed from
-// the estimate of t - 1 and the odometry, one update per pose), timing each
-// update and counting it on `bar`, and returns the smoothed estimate.
+// Replays the stream through iSAM2 as a robot would (the learner's replay
+// without a model: pose t guessed from the estimate of t - 1 and the
+// odometry, one update per pose), timing each update and counting it on
+// `bar`, and returns the smoothed estimate. Either space.
 Values RunIncremental(const Trajectory& t, const Isam2Options& options,
                       IncrementalStats* stats, ProgressBar& bar, int* done) {
-  using Clock = std::chrono::steady_clock;
-  Isam2 isam(options);
-  isam.Reserve(t.num_steps(), t.num_factors());
-  std::vector<SE2> online;
-  online.reserve(t.num_steps());
-  Values new_values;
-  std::vector<char> seen(t.landmarks().size(), 0);
-  for (std::size_t k = 0; k < t.num_steps(); ++k) {
-    const std::span<const Factor> step = t.StepFactors(k);
-    new_values.Clear();
-    const SE2 predicted =
-        PredictPose(step, k, k > 0 ? &online.back() : nullptr);
-    new_values.Insert(k, predicted);
-    if (!seen.empty()) {
-      InsertFirstSeenLandmarks(t, step, k, predicted, isam, seen, &new_values);
-    }
-    const Clock::time_point start = Clock::now();
-    isam.Update(step, new_values);
-    const double seconds =
-        std::chrono::duration<double>(Clock::now() - start).count();
-    stats->update_s.push_back(seconds);
-    stats->total_s += seconds;
-    online.push_back(isam.Estimate(k));
-    bar.Update(++*done);
-  }
-  stats->final_error += isam.Error();
-  if (t.has_ground_truth()) {
-    stats->online.Add(CompareTrajectories(online, t.ground_truth));
-  }
-  return isam.Estimate();
-}
-
-// The same for an SE(3) trajectory: the learner's replay without a model,
-// its updates timed (the bar counts them once it is done).
-Values RunIncremental3(const Trajectory& t, const Isam2Options& options,
-                       IncrementalStats* stats, ProgressBar& bar, int* done) {
   Isam2 isam(options);
   ReplayResult replay;
   ReplayTrajectory(t, nullptr, &isam, &replay,
-                   {.record_online = true, .record_update_times = true});
+                   {.record_online = true,
+                    .record_update_times = true,
+                    .after_update = [&] { bar.Update(++*done); }});
   for (double seconds : replay.update_s) {
     stats->update_s.push_back(seconds);
     stats->total_s += seconds;
   }
-  *done += static_cast<int>(t.num_steps());
-  bar.Update(*done);
   stats->final_error += isam.Error();
   if (t.has_ground_truth()) {
-    stats->online.Add(CompareTrajectories(replay.online3, t.ground_truth3));
+    stats->online.Add(t.is_se3()
+                          ? CompareTrajectories(replay.online3, t.ground_truth3)
+                          : CompareTrajectories(replay.online, t.ground_truth));
   }
   return isam.Estimate();
 }
@@ -188,10 +154,8 @@ SolveReport SolveDataset(const std::string& path, const Solvers& solvers,
     const FactorGraph graph = t.Graph();
     Values values;
     if (solvers.incremental) {
-      values = t.is_se3() ? RunIncremental3(t, solvers.isam2,
-                                            &report.incremental, bar, &done)
-                          : RunIncremental(t, solvers.isam2,
-                                           &report.incremental, bar, &done);
+      values =
+          RunIncremental(t, solvers.isam2, &report.incremental, bar, &done);
     } else {
       values = t.AbsoluteGuess();
       Accumulate(SolveBatch(graph, &values, solvers.batch), &report.batch);

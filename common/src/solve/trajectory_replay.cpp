@@ -76,6 +76,7 @@ void ReplaySteps(const Trajectory& trajectory, const ObservationModel* model,
     }
     previous = EstimateOf(*smoother, t, &previous);
     if (options.record_online) online->push_back(previous);
+    if (options.after_update) options.after_update();
   }
 }
 

@@ -5,6 +5,7 @@
 // the result's storage and logs nothing.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "sigmad/data/trajectory.h"
@@ -28,6 +29,8 @@ struct ReplayResult {
 struct ReplayOptions {
   bool record_online = true;
   bool record_update_times = false;
+  // Called after each step's update (e.g. a progress bar); empty: none.
+  std::function<void()> after_update;
 };
 
 // Resets `smoother` and replays the trajectory; `model` (may be null)
